@@ -1,0 +1,49 @@
+// Pinhole camera model in the OpenCV convention: camera frame C has x right, y down, z forward;
+// pixel (u, v) has its centre at integer coordinates, v = 0 is the top row.
+// X_WC is the pose of the camera in the world (p_W = X_WC * p_C).
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+namespace silbench {
+
+struct CameraIntrinsics {
+  int width = 0;
+  int height = 0;
+  double fx = 0.0;  // px
+  double fy = 0.0;  // px
+  double cx = 0.0;  // px
+  double cy = 0.0;  // px
+  // Brown-Conrady distortion k1, k2, p1, p2, k3 (zeros: the rendered images are ideal pinhole).
+  std::array<double, 5> distortion{};
+};
+
+struct CameraModel {
+  CameraIntrinsics intrinsics;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+
+  // Projects a point given in the camera frame; nullopt when it lies at or behind z = min_z.
+  std::optional<Eigen::Vector2d> ProjectCamera(const Eigen::Vector3d& p_C,
+                                               double min_z = 1e-6) const {
+    if (!(p_C.z() > min_z)) return std::nullopt;
+    return Eigen::Vector2d(intrinsics.fx * p_C.x() / p_C.z() + intrinsics.cx,
+                           intrinsics.fy * p_C.y() / p_C.z() + intrinsics.cy);
+  }
+  std::optional<Eigen::Vector2d> ProjectWorld(const Eigen::Vector3d& p_W,
+                                              double min_z = 1e-6) const {
+    return ProjectCamera(X_WC.inverse() * p_W, min_z);
+  }
+};
+
+// Builds X_WC for a camera at p_WC looking at p_W_target with the world direction `up_W`
+// pointing up in the image.
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_W_target,
+                         const Eigen::Vector3d& up_W);
+
+// Square-pixel intrinsics from a horizontal field of view, principal point at the image centre.
+CameraIntrinsics IntrinsicsFromHfov(int width, int height, double hfov_deg);
+
+}  // namespace silbench

@@ -1,0 +1,38 @@
+#include "silbench/core/camera_model.h"
+
+#include <cmath>
+
+#include "silbench/core/errors.h"
+
+namespace silbench {
+
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_W_target,
+                         const Eigen::Vector3d& up_W) {
+  const Eigen::Vector3d z_C = (p_W_target - p_WC).normalized();
+  const Eigen::Vector3d x_raw = z_C.cross(up_W);
+  SILBENCH_THROW_UNLESS(x_raw.norm() > 1e-9, "camera up vector is parallel to the view direction");
+  const Eigen::Vector3d x_C = x_raw.normalized();
+  const Eigen::Vector3d y_C = z_C.cross(x_C);
+  Eigen::Matrix3d R_WC;
+  R_WC.col(0) = x_C;
+  R_WC.col(1) = y_C;
+  R_WC.col(2) = z_C;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = R_WC;
+  X_WC.translation() = p_WC;
+  return X_WC;
+}
+
+CameraIntrinsics IntrinsicsFromHfov(int width, int height, double hfov_deg) {
+  constexpr double kPi = 3.14159265358979323846;
+  CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = 0.5 * width / std::tan(0.5 * hfov_deg * kPi / 180.0);
+  k.fy = k.fx;
+  k.cx = 0.5 * (width - 1);
+  k.cy = 0.5 * (height - 1);
+  return k;
+}
+
+}  // namespace silbench

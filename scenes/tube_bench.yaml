@@ -1,0 +1,90 @@
+# The trunk/tube trigger bench of shared/papers/trunk_seek_test_bench_pta.txt §2.3:
+# a conveyor (0..1 m/s, encoder) carries vertical tissue tubes at 1.5 m intervals in +x past a
+# RealSense D455 at the side of the belt; an A0620 laser through-beam pair spans the belt in the
+# camera's optical-axis plane (x = 0). Units are SI unless a key says otherwise (_ms, _deg, _hz).
+seed: 1
+assets_dir: ../assets          # relative to this file
+
+physics:
+  rate_hz: 1000                # fixed step (>= 240)
+  gravity: 9.81
+
+belt:
+  length: 5.0                  # m, centred on x = 0, moving towards +x
+  width: 0.4
+  thickness: 0.2               # a thick belt box keeps Bullet stable in float
+  top_z: 0.75                  # belt surface height
+  speed: 0.5                   # m/s set point, 0..1
+  ramp_time: 2.0               # s, smooth start (an instant start tips tall tubes)
+  ripple_amplitude: 0.0        # m/s
+  ripple_frequency: 2.0        # Hz
+  friction: 0.9
+  restitution: 0.0
+  color: [0.22, 0.22, 0.23]
+  asset: belt.gltf
+  texture_tile: 0.25           # m of belt per texture repeat
+
+encoder:
+  pulses_per_metre: 10000
+  window: 0.05                 # s; resolution = 1 / (pulses_per_metre * window) = 2 mm/s
+
+targets:
+  count: 10
+  spacing: 1.5                 # m between tube centres
+  first_x: -0.5                # m, belt coordinate of the first tube at t = 0
+  friction: 0.8
+  asset: tube.gltf
+  tube:                        # tissue tube (4 / 7 / 10 cm in the paper)
+    y: 0.0
+    diameter: 0.07
+    height: 0.30
+    mass: 0.08
+    color: [0.80, 0.70, 0.52]
+
+beam_sensor:
+  x: 0.0                       # beam plane, parallel to the camera's optical axis
+  response_delay_ms: 5.0       # A0620: < 10 ms
+  jitter_ms: 0.5
+  debounce_ms: 2.0             # output switches once the beam state held this long
+  overhang: 0.1
+  beams:                       # heights above the belt surface, 20 mm apart
+    - {z: 0.10}
+    - {z: 0.12}
+
+camera:                        # RealSense D455 RGB with aligned depth
+  position: [0.0, -0.9, 0.92]
+  look_at: [0.0, 0.0, 0.88]
+  up: [0.0, 0.0, 1.0]
+  width: 848
+  height: 480
+  hfov_deg: 90.0
+  fps: 30
+  first_frame_time: 2.5        # s, after the belt ramp
+  exposure_ms: 8.0
+  motion_blur: true
+  blur_subframes: 8
+  rgb_noise_std: 2.0           # DN
+  near: 0.05
+  far: 20.0
+  depth:
+    noise: true
+    baseline: 0.095
+    hfov_deg: 87.0
+    subpixel: 0.08             # px
+    quantization: 0.001        # m
+    min_range: 0.4
+    max_range: 6.0
+    edge_jump: 0.05
+
+lighting:
+  sun_direction: [0.3, 0.7, -1.0]   # light travels away from the camera side
+  sun_color: [0.85, 0.82, 0.78]
+  ambient: [0.35, 0.36, 0.38]
+
+scenery:
+  floor: true
+  floor_color: [0.45, 0.44, 0.42]
+  wall: true
+  wall_y: 1.6
+  wall_color: [0.72, 0.74, 0.76]
+  box_asset: box.gltf

@@ -1,0 +1,15 @@
+add_library(silbench_sim
+  src/scene/scene_config.cc
+  src/scene/scene_loader.cc
+  src/physics/bench_world.cc
+  src/render/osmesa_context.cc
+  src/render/gltf_asset.cc
+  src/render/renderer.cc
+  src/render/sensor_noise.cc
+  src/tube_bench_rig.cc)
+target_include_directories(silbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Bullet, GL/OSMesa, GLM, tinygltf and yaml-cpp are private: no public header names them.
+target_link_libraries(silbench_sim
+  PUBLIC silbench_core
+  PRIVATE silbench_warnings PkgConfig::BULLET PkgConfig::OSMESA glm::glm TinyGLTF::TinyGLTF
+          yaml-cpp nlohmann_json::nlohmann_json)

@@ -1,0 +1,72 @@
+// Rasterises a list of mesh instances with one camera into RGB, metric depth and instance ids.
+// OpenGL (through a GlContext) and GLM stay inside the implementation; this header speaks Eigen.
+//
+// Output conventions: row 0 is the top image row; depth is the camera-frame z in metres,
+// linearised from the float depth buffer, 0 where nothing was drawn; ids are the DrawItem's
+// instance_id, 0 for background.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "silbench/core/camera_model.h"
+#include "silbench/core/image.h"
+#include "silbench/sim/render/gltf_asset.h"
+
+namespace silbench::sim::render {
+
+struct DrawItem {
+  int asset = 0;  // handle from Renderer::AddAsset
+  Eigen::Matrix4d X_WA = Eigen::Matrix4d::Identity();  // asset frame → world, may include scale
+  Eigen::Vector3f color{1.0f, 1.0f, 1.0f};              // multiplies the asset's base colour
+  Eigen::Vector2f uv_scale{1.0f, 1.0f};
+  Eigen::Vector2f uv_offset{0.0f, 0.0f};
+  std::uint16_t instance_id = 0;
+};
+
+struct Lighting {
+  Eigen::Vector3f sun_direction_W{0.0f, 0.0f, -1.0f};  // direction the light travels
+  Eigen::Vector3f sun_color{1.0f, 1.0f, 1.0f};
+  Eigen::Vector3f ambient{0.3f, 0.3f, 0.3f};
+};
+
+struct RenderRequest {
+  bool rgb = true;
+  bool depth = true;
+  bool ids = true;
+};
+
+struct RenderOutput {
+  ImageRgb8 rgb;
+  DepthImage depth;
+  IdImage ids;
+};
+
+class Renderer {
+ public:
+  Renderer(int width, int height);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Uploads an asset's meshes and textures; returns its handle.
+  int AddAsset(const Asset& asset);
+
+  // Draws `items` seen by `camera` (its intrinsics must match the renderer's size).
+  void Render(const CameraModel& camera, double near, double far, const std::vector<DrawItem>& items,
+              const Lighting& lighting, const RenderRequest& request, RenderOutput* out);
+
+  std::string Description() const;
+  int width() const;
+  int height() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace silbench::sim::render

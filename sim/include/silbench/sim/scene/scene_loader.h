@@ -1,0 +1,30 @@
+// Scene files (YAML) → validated SceneConfig.
+//
+// Every error is an InputError that names the file, the dotted key and the 1-based line: unknown
+// keys, wrong types, out-of-range or non-finite values, missing assets. Values given with
+// `--set key=value` override the file before validation; errors in them name the --set argument.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "silbench/sim/scene/scene_config.h"
+
+namespace silbench::sim {
+
+struct SceneLoadOptions {
+  std::vector<std::string> overrides;  // "key=value", value in YAML syntax ("0.5", "[0, 1, 2]")
+  std::optional<std::uint64_t> seed;   // replaces the file's `seed`
+  // Directory that relative asset names resolve against. Empty: the scene file's `assets_dir`
+  // key (default "../assets", relative to the scene file's folder).
+  std::string assets_dir;
+};
+
+SceneConfig LoadScene(const std::string& path, const SceneLoadOptions& options = {});
+
+// Parses YAML text as if it were the file `display_name` (for tests and embedded scenes).
+SceneConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
+                                const std::string& base_dir, const SceneLoadOptions& options = {});
+
+}  // namespace silbench::sim

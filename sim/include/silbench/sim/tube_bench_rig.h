@@ -1,0 +1,68 @@
+// The tube trigger bench with its camera: physics (BenchWorld) plus the D455-like RGB-D camera.
+// Produces SensorFrames at the camera rate (what perception may see) and, separately, the
+// ground truth of each frame (what only metrics and dataset writers may see).
+//
+// Frame i is captured at t_i = camera.first_frame_time + i / fps (mid-exposure). RGB averages
+// `blur_subframes` renders spread over the exposure window (poses interpolated between physics
+// steps); depth and instance ids are rendered at t_i.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "silbench/core/sensor_frame.h"
+#include "silbench/sim/physics/bench_world.h"
+#include "silbench/sim/scene/scene_config.h"
+
+namespace silbench::sim {
+
+struct ObjectTruth {
+  int id = 0;
+  std::string class_name = "tube";
+  double diameter = 0.0;
+  std::array<double, 4> bbox_px{};  // x0, y0, x1, y1 of the projected silhouette, clipped
+  double visible_fraction = 0.0;    // visible pixels / full projected silhouette area
+  int visible_pixels = 0;
+  Eigen::Vector3d center_W = Eigen::Vector3d::Zero();
+};
+
+struct FrameTruth {
+  std::vector<ObjectTruth> objects;  // targets whose silhouette overlaps the image, ascending id
+  IdImage ids;                        // instance ids at t_capture
+  double belt_position = 0.0;         // m
+  double belt_speed = 0.0;            // m/s, true
+};
+
+struct RigFrame {
+  SensorFrame sensor;
+  FrameTruth truth;
+};
+
+class TubeBenchRig {
+ public:
+  // Loads the scene's assets (InputError naming the asset on failure) and creates the renderer.
+  explicit TubeBenchRig(const SceneConfig& config);
+  ~TubeBenchRig();
+  TubeBenchRig(const TubeBenchRig&) = delete;
+  TubeBenchRig& operator=(const TubeBenchRig&) = delete;
+
+  // Simulates up to the end of the next frame's exposure and renders it.
+  RigFrame NextFrame();
+
+  SimTime FrameTime(std::int64_t index) const;
+  std::int64_t next_frame_index() const;
+  const CameraModel& camera() const;
+  const BenchWorld& world() const;
+  BenchWorld& world();
+  std::string RendererDescription() const;
+  std::size_t SceneTriangleCount() const;  // triangles drawn in the last frame's t_capture render
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace silbench::sim

@@ -1,0 +1,338 @@
+#include "silbench/sim/render/renderer.h"
+
+#include <glm/glm.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <stdexcept>
+
+#include "gl.h"
+#include "silbench/core/errors.h"
+#include "silbench/sim/render/gl_context.h"
+
+namespace silbench::sim::render {
+namespace {
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+uniform mat4 u_model;
+uniform mat4 u_view_projection;
+uniform mat3 u_normal_matrix;
+uniform vec2 u_uv_scale;
+uniform vec2 u_uv_offset;
+out vec3 v_normal_W;
+out vec2 v_uv;
+void main() {
+  gl_Position = u_view_projection * (u_model * vec4(a_position, 1.0));
+  v_normal_W = u_normal_matrix * a_normal;
+  v_uv = a_uv * u_uv_scale + u_uv_offset;
+}
+)";
+
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec3 v_normal_W;
+in vec2 v_uv;
+uniform vec4 u_base_color;
+uniform int u_has_texture;
+uniform sampler2D u_texture;
+uniform vec3 u_to_sun_W;
+uniform vec3 u_sun_color;
+uniform vec3 u_ambient;
+uniform uint u_instance_id;
+layout(location = 0) out vec4 o_color;
+layout(location = 1) out uint o_id;
+void main() {
+  vec3 n = normalize(v_normal_W);
+  vec4 albedo = u_base_color;
+  if (u_has_texture != 0) albedo *= texture(u_texture, v_uv);
+  float lambert = max(dot(n, u_to_sun_W), 0.0);
+  o_color = vec4(clamp(albedo.rgb * (u_ambient + u_sun_color * lambert), 0.0, 1.0), 1.0);
+  o_id = u_instance_id;
+}
+)";
+
+GLuint Compile(GLenum type, const char* src) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof(log), nullptr, log);
+    throw std::runtime_error(std::string("GL shader compile failed: ") + log);
+  }
+  return s;
+}
+
+glm::mat4 ToGlm(const Eigen::Matrix4d& m) {
+  glm::mat4 g(1.0f);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) g[c][r] = static_cast<float>(m(r, c));
+  return g;
+}
+
+struct GpuPrimitive {
+  GLuint vao = 0;
+  GLuint vbo = 0;
+  GLuint ebo = 0;
+  GLsizei index_count = 0;
+  Eigen::Vector4f base_color;
+  int texture = -1;  // index into Impl::textures
+};
+
+struct GpuAsset {
+  std::vector<GpuPrimitive> primitives;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  int width;
+  int height;
+  std::unique_ptr<GlContext> context;
+  GLuint program = 0;
+  GLuint fbo = 0;
+  GLuint color_rb = 0;
+  GLuint id_rb = 0;
+  GLuint depth_rb = 0;
+  std::vector<GpuAsset> assets;
+  std::vector<GLuint> textures;
+  GLint u_model = -1, u_vp = -1, u_nm = -1, u_uv_scale = -1, u_uv_offset = -1, u_base = -1,
+        u_has_tex = -1, u_tex = -1, u_sun = -1, u_sun_color = -1, u_ambient = -1, u_id = -1;
+  std::vector<float> depth_buffer;
+
+  Impl(int w, int h) : width(w), height(h), context(CreateGlContext()) {
+    const GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader);
+    const GLuint fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
+    program = glCreateProgram();
+    glAttachShader(program, vs);
+    glAttachShader(program, fs);
+    glLinkProgram(program);
+    GLint ok = 0;
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) throw std::runtime_error("GL program link failed");
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    u_model = glGetUniformLocation(program, "u_model");
+    u_vp = glGetUniformLocation(program, "u_view_projection");
+    u_nm = glGetUniformLocation(program, "u_normal_matrix");
+    u_uv_scale = glGetUniformLocation(program, "u_uv_scale");
+    u_uv_offset = glGetUniformLocation(program, "u_uv_offset");
+    u_base = glGetUniformLocation(program, "u_base_color");
+    u_has_tex = glGetUniformLocation(program, "u_has_texture");
+    u_tex = glGetUniformLocation(program, "u_texture");
+    u_sun = glGetUniformLocation(program, "u_to_sun_W");
+    u_sun_color = glGetUniformLocation(program, "u_sun_color");
+    u_ambient = glGetUniformLocation(program, "u_ambient");
+    u_id = glGetUniformLocation(program, "u_instance_id");
+
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(1, &color_rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, color_rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
+    glGenRenderbuffers(1, &id_rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, id_rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_R16UI, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, id_rb);
+    glGenRenderbuffers(1, &depth_rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
+    const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, bufs);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("GL framebuffer incomplete");
+    }
+    glViewport(0, 0, w, h);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_CULL_FACE);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  }
+
+  ~Impl() {
+    context->MakeCurrent();
+    for (GpuAsset& a : assets) {
+      for (GpuPrimitive& p : a.primitives) {
+        glDeleteVertexArrays(1, &p.vao);
+        glDeleteBuffers(1, &p.vbo);
+        glDeleteBuffers(1, &p.ebo);
+      }
+    }
+    if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
+    glDeleteRenderbuffers(1, &color_rb);
+    glDeleteRenderbuffers(1, &id_rb);
+    glDeleteRenderbuffers(1, &depth_rb);
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteProgram(program);
+  }
+
+  int AddAsset(const Asset& asset) {
+    context->MakeCurrent();
+    const int tex_base = static_cast<int>(textures.size());
+    for (const TextureImage& t : asset.textures) {
+      GLuint tex = 0;
+      glGenTextures(1, &tex);
+      glBindTexture(GL_TEXTURE_2D, tex);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                   t.rgba.data());
+      glGenerateMipmap(GL_TEXTURE_2D);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+      textures.push_back(tex);
+    }
+    GpuAsset gpu;
+    for (const MeshPrimitive& p : asset.primitives) {
+      const std::size_t nv = p.positions.size() / 3;
+      std::vector<float> interleaved(nv * 8);
+      for (std::size_t i = 0; i < nv; ++i) {
+        for (int c = 0; c < 3; ++c) {
+          interleaved[8 * i + static_cast<std::size_t>(c)] = p.positions[3 * i + static_cast<std::size_t>(c)];
+          interleaved[8 * i + 3 + static_cast<std::size_t>(c)] = p.normals[3 * i + static_cast<std::size_t>(c)];
+        }
+        interleaved[8 * i + 6] = p.uvs[2 * i];
+        interleaved[8 * i + 7] = p.uvs[2 * i + 1];
+      }
+      GpuPrimitive g;
+      glGenVertexArrays(1, &g.vao);
+      glBindVertexArray(g.vao);
+      glGenBuffers(1, &g.vbo);
+      glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
+                   interleaved.data(), GL_STATIC_DRAW);
+      glGenBuffers(1, &g.ebo);
+      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+      glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                   static_cast<GLsizeiptr>(p.indices.size() * sizeof(std::uint32_t)),
+                   p.indices.data(), GL_STATIC_DRAW);
+      const GLsizei stride = 8 * sizeof(float);
+      glEnableVertexAttribArray(0);
+      glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
+      glEnableVertexAttribArray(1);
+      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
+      glEnableVertexAttribArray(2);
+      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+      glBindVertexArray(0);
+      g.index_count = static_cast<GLsizei>(p.indices.size());
+      g.base_color = p.base_color;
+      g.texture = p.texture < 0 ? -1 : tex_base + p.texture;
+      gpu.primitives.push_back(g);
+    }
+    assets.push_back(std::move(gpu));
+    return static_cast<int>(assets.size()) - 1;
+  }
+
+  // OpenGL projection from pinhole intrinsics (OpenCV pixel convention) with the image flipped
+  // vertically so that the first row read back is the top image row.
+  Eigen::Matrix4d Projection(const CameraIntrinsics& k, double n, double f) const {
+    Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+    const double W = k.width;
+    const double H = k.height;
+    P(0, 0) = 2.0 * k.fx / W;
+    P(0, 2) = 1.0 - 2.0 * (k.cx + 0.5) / W;
+    P(1, 1) = -2.0 * k.fy / H;
+    P(1, 2) = 1.0 - 2.0 * (k.cy + 0.5) / H;
+    P(2, 2) = -(f + n) / (f - n);
+    P(2, 3) = -2.0 * f * n / (f - n);
+    P(3, 2) = -1.0;
+    return P;
+  }
+
+  void Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
+              const Lighting& light, const RenderRequest& req, RenderOutput* out) {
+    SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
+                          "camera size differs from the renderer's");
+    context->MakeCurrent();
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    const GLfloat black[] = {0.0f, 0.0f, 0.0f, 1.0f};
+    const GLuint zero[] = {0, 0, 0, 0};
+    const GLfloat far_depth = 1.0f;
+    glClearBufferfv(GL_COLOR, 0, black);
+    glClearBufferuiv(GL_COLOR, 1, zero);
+    glClearBufferfv(GL_DEPTH, 0, &far_depth);
+
+    // GL eye frame (x right, y up, z back) from the OpenCV camera frame.
+    Eigen::Matrix4d eye_from_camera = Eigen::Matrix4d::Identity();
+    eye_from_camera(1, 1) = -1.0;
+    eye_from_camera(2, 2) = -1.0;
+    const Eigen::Matrix4d view = eye_from_camera * camera.X_WC.inverse().matrix();
+    const glm::mat4 vp = ToGlm(Projection(camera.intrinsics, n, f) * view);
+
+    glUseProgram(program);
+    glUniformMatrix4fv(u_vp, 1, GL_FALSE, glm::value_ptr(vp));
+    const Eigen::Vector3f to_sun = -light.sun_direction_W.normalized();
+    glUniform3f(u_sun, to_sun.x(), to_sun.y(), to_sun.z());
+    glUniform3f(u_sun_color, light.sun_color.x(), light.sun_color.y(), light.sun_color.z());
+    glUniform3f(u_ambient, light.ambient.x(), light.ambient.y(), light.ambient.z());
+    glUniform1i(u_tex, 0);
+    glActiveTexture(GL_TEXTURE0);
+    for (const DrawItem& item : items) {
+      SILBENCH_THROW_UNLESS(item.asset >= 0 && static_cast<std::size_t>(item.asset) < assets.size(),
+                            "bad asset handle " + std::to_string(item.asset));
+      const glm::mat4 model = ToGlm(item.X_WA);
+      const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(model)));
+      glUniformMatrix4fv(u_model, 1, GL_FALSE, glm::value_ptr(model));
+      glUniformMatrix3fv(u_nm, 1, GL_FALSE, glm::value_ptr(normal_matrix));
+      glUniform2f(u_uv_scale, item.uv_scale.x(), item.uv_scale.y());
+      glUniform2f(u_uv_offset, item.uv_offset.x(), item.uv_offset.y());
+      glUniform1ui(u_id, item.instance_id);
+      for (const GpuPrimitive& p : assets[static_cast<std::size_t>(item.asset)].primitives) {
+        glUniform4f(u_base, p.base_color[0] * item.color.x(), p.base_color[1] * item.color.y(),
+                    p.base_color[2] * item.color.z(), p.base_color[3]);
+        glUniform1i(u_has_tex, p.texture >= 0 ? 1 : 0);
+        if (p.texture >= 0) glBindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.texture)]);
+        glBindVertexArray(p.vao);
+        glDrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
+      }
+    }
+    glBindVertexArray(0);
+
+    if (req.rgb) {
+      out->rgb = ImageRgb8(width, height, 3);
+      glReadBuffer(GL_COLOR_ATTACHMENT0);
+      glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data.data());
+    }
+    if (req.ids) {
+      out->ids = IdImage(width, height, 1);
+      glReadBuffer(GL_COLOR_ATTACHMENT1);
+      glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out->ids.data.data());
+    }
+    if (req.depth) {
+      depth_buffer.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+      glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth_buffer.data());
+      out->depth = DepthImage(width, height, 1);
+      for (std::size_t i = 0; i < depth_buffer.size(); ++i) {
+        const double d = depth_buffer[i];
+        if (d >= 1.0) {
+          out->depth.data[i] = 0.0f;
+          continue;
+        }
+        const double z_ndc = 2.0 * d - 1.0;
+        out->depth.data[i] = static_cast<float>(2.0 * f * n / (f + n - z_ndc * (f - n)));
+      }
+    }
+    const GLenum err = glGetError();
+    SILBENCH_THROW_UNLESS(err == GL_NO_ERROR, "GL error " + std::to_string(err));
+  }
+};
+
+Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>(width, height)) {}
+Renderer::~Renderer() = default;
+int Renderer::AddAsset(const Asset& asset) { return impl_->AddAsset(asset); }
+void Renderer::Render(const CameraModel& camera, double near, double far,
+                      const std::vector<DrawItem>& items, const Lighting& lighting,
+                      const RenderRequest& request, RenderOutput* out) {
+  impl_->Render(camera, near, far, items, lighting, request, out);
+}
+std::string Renderer::Description() const { return impl_->context->Description(); }
+int Renderer::width() const { return impl_->width; }
+int Renderer::height() const { return impl_->height; }
+
+}  // namespace silbench::sim::render

@@ -1,0 +1,168 @@
+#include "silbench/sim/scene/scene_config.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace silbench::sim {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void CheckRange(const std::string& key, double v, double lo, double hi) {
+  if (!std::isfinite(v)) throw ConfigError{key, "must be a finite number, got " + Num(v)};
+  if (v < lo || v > hi) {
+    throw ConfigError{key, "must be in [" + Num(lo) + ", " + Num(hi) + "], got " + Num(v)};
+  }
+}
+
+void CheckPositive(const std::string& key, double v, double hi) {
+  if (!std::isfinite(v)) throw ConfigError{key, "must be a finite number, got " + Num(v)};
+  if (!(v > 0.0) || v > hi) {
+    throw ConfigError{key, "must be in (0, " + Num(hi) + "], got " + Num(v)};
+  }
+}
+
+void CheckColor(const std::string& key, const Eigen::Vector3d& c) {
+  for (int i = 0; i < 3; ++i) CheckRange(key + "[" + std::to_string(i) + "]", c[i], 0.0, 1.0);
+}
+
+void CheckVector(const std::string& key, const Eigen::Vector3d& v, double bound) {
+  for (int i = 0; i < 3; ++i) CheckRange(key + "[" + std::to_string(i) + "]", v[i], -bound, bound);
+}
+
+void CheckTube(const std::string& key, const TargetSpec& t, const BeltConfig& belt, bool check_x) {
+  if (check_x) CheckRange(key + ".x", t.x, -1e4, 0.5 * belt.length);
+  CheckRange(key + ".y", t.y, -0.5 * belt.width, 0.5 * belt.width);
+  CheckRange(key + ".diameter", t.diameter, 0.005, 0.5);
+  CheckRange(key + ".height", t.height, 0.01, 2.0);
+  CheckRange(key + ".mass", t.mass, 0.001, 50.0);
+  CheckColor(key + ".color", t.color);
+  if (std::abs(t.y) + 0.5 * t.diameter > 0.5 * belt.width) {
+    throw ConfigError{key + ".y", "the tube (y " + Num(t.y) + ", diameter " + Num(t.diameter) +
+                                      ") does not fit on the belt (width " + Num(belt.width) + ")"};
+  }
+}
+
+}  // namespace
+
+void SceneConfig::Validate() const {
+  CheckRange("physics.rate_hz", physics.rate_hz, 240.0, 10000.0);
+  CheckRange("physics.gravity", physics.gravity, 0.0, 100.0);
+
+  CheckRange("belt.length", belt.length, 1.0, 20.0);
+  CheckRange("belt.width", belt.width, 0.05, 5.0);
+  CheckRange("belt.thickness", belt.thickness, 0.05, 1.0);
+  CheckRange("belt.top_z", belt.top_z, belt.thickness, 5.0);
+  CheckRange("belt.speed", belt.speed, 0.0, 1.0);
+  CheckRange("belt.ramp_time", belt.ramp_time, 0.0, 60.0);
+  CheckRange("belt.ripple_amplitude", belt.ripple_amplitude, 0.0, 0.1);
+  CheckRange("belt.ripple_frequency", belt.ripple_frequency, 0.0, 100.0);
+  CheckRange("belt.friction", belt.friction, 0.0, 2.0);
+  CheckRange("belt.restitution", belt.restitution, 0.0, 1.0);
+  CheckColor("belt.color", belt.color);
+  CheckPositive("belt.texture_tile", belt.texture_tile, 100.0);
+  if (belt.asset.empty()) throw ConfigError{"belt.asset", "must name a glTF file"};
+
+  CheckRange("encoder.pulses_per_metre", encoder.pulses_per_metre, 1.0, 1e7);
+  CheckRange("encoder.window", encoder.window, 1.0 / physics.rate_hz, 10.0);
+
+  CheckRange("targets.count", targets.count, 0, 100000);
+  CheckRange("targets.spacing", targets.spacing, 0.05, 100.0);
+  CheckRange("targets.first_x", targets.first_x, -1e4, 0.5 * belt.length);
+  CheckRange("targets.friction", targets.friction, 0.0, 2.0);
+  if (targets.asset.empty()) throw ConfigError{"targets.asset", "must name a glTF file"};
+  CheckTube("targets.tube", targets.tube, belt, false);
+  if (targets.tube.diameter + 0.01 > targets.spacing) {
+    throw ConfigError{"targets.spacing", "must exceed the tube diameter " +
+                                             Num(targets.tube.diameter) + " by 1 cm, got " +
+                                             Num(targets.spacing)};
+  }
+  for (std::size_t i = 0; i < targets.list.size(); ++i) {
+    CheckTube("targets.list[" + std::to_string(i) + "]", targets.list[i], belt, true);
+  }
+
+  CheckRange("beam_sensor.x", beam_sensor.x, -0.5 * belt.length, 0.5 * belt.length);
+  if (!std::isfinite(beam_sensor.response_delay_ms) || beam_sensor.response_delay_ms < 0.0 ||
+      beam_sensor.response_delay_ms >= 10.0) {
+    throw ConfigError{"beam_sensor.response_delay_ms",
+                      "must be in [0, 10) (A0620 response < 10 ms), got " +
+                          Num(beam_sensor.response_delay_ms)};
+  }
+  CheckRange("beam_sensor.jitter_ms", beam_sensor.jitter_ms, 0.0,
+             2.0 * beam_sensor.response_delay_ms);
+  if (beam_sensor.response_delay_ms + 0.5 * beam_sensor.jitter_ms >= 10.0) {
+    throw ConfigError{"beam_sensor.jitter_ms", "delay + jitter/2 must stay below 10 ms"};
+  }
+  CheckRange("beam_sensor.debounce_ms", beam_sensor.debounce_ms, 0.0,
+             beam_sensor.response_delay_ms);
+  CheckRange("beam_sensor.overhang", beam_sensor.overhang, 0.0, 2.0);
+  if (beam_sensor.beams.empty()) throw ConfigError{"beam_sensor.beams", "needs at least one beam"};
+  for (std::size_t i = 0; i < beam_sensor.beams.size(); ++i) {
+    const std::string k = "beam_sensor.beams[" + std::to_string(i) + "]";
+    CheckRange(k + ".z", beam_sensor.beams[i].z, 0.001, 2.0);
+    CheckRange(k + ".dx", beam_sensor.beams[i].dx, -0.5, 0.5);
+  }
+
+  CheckVector("camera.position", camera.position, 100.0);
+  CheckVector("camera.look_at", camera.look_at, 100.0);
+  CheckVector("camera.up", camera.up, 100.0);
+  if ((camera.look_at - camera.position).norm() < 1e-6) {
+    throw ConfigError{"camera.look_at", "must differ from camera.position"};
+  }
+  if ((camera.look_at - camera.position).normalized().cross(camera.up).norm() < 1e-6) {
+    throw ConfigError{"camera.up", "must not be parallel to the viewing direction"};
+  }
+  CheckRange("camera.width", camera.width, 16, 4096);
+  CheckRange("camera.height", camera.height, 16, 4096);
+  CheckRange("camera.hfov_deg", camera.hfov_deg, 10.0, 150.0);
+  CheckRange("camera.fps", camera.fps, 1.0, 1000.0);
+  CheckRange("camera.first_frame_time", camera.first_frame_time, 0.0, 1e5);
+  CheckRange("camera.exposure_ms", camera.exposure_ms, 0.0, 1000.0 / camera.fps);
+  CheckRange("camera.blur_subframes", camera.blur_subframes, 1, 64);
+  CheckRange("camera.rgb_noise_std", camera.rgb_noise_std, 0.0, 50.0);
+  CheckRange("camera.near", camera.near, 1e-3, 10.0);
+  CheckRange("camera.far", camera.far, camera.near * 2.0, 1000.0);
+  if (1e-3 * camera.exposure_ms * 0.5 > camera.first_frame_time) {
+    throw ConfigError{"camera.first_frame_time", "must be at least half the exposure time"};
+  }
+  const DepthNoiseConfig& d = camera.depth;
+  CheckPositive("camera.depth.baseline", d.baseline, 1.0);
+  CheckRange("camera.depth.hfov_deg", d.hfov_deg, 10.0, 150.0);
+  CheckRange("camera.depth.subpixel", d.subpixel, 0.0, 2.0);
+  CheckRange("camera.depth.quantization", d.quantization, 0.0, 0.1);
+  CheckRange("camera.depth.min_range", d.min_range, 0.0, 100.0);
+  CheckRange("camera.depth.max_range", d.max_range, d.min_range, 65.0);
+  CheckRange("camera.depth.edge_jump", d.edge_jump, 0.0, 10.0);
+
+  CheckVector("lighting.sun_direction", lighting.sun_direction, 1e3);
+  if (lighting.sun_direction.norm() < 1e-9) {
+    throw ConfigError{"lighting.sun_direction", "must not be the zero vector"};
+  }
+  for (int i = 0; i < 3; ++i) {
+    CheckRange("lighting.sun_color[" + std::to_string(i) + "]", lighting.sun_color[i], 0.0, 4.0);
+    CheckRange("lighting.ambient[" + std::to_string(i) + "]", lighting.ambient[i], 0.0, 4.0);
+  }
+  CheckColor("scenery.floor_color", scenery.floor_color);
+  CheckColor("scenery.wall_color", scenery.wall_color);
+  CheckRange("scenery.wall_y", scenery.wall_y, 0.5 * belt.width + 0.01, 100.0);
+  if (scenery.box_asset.empty()) throw ConfigError{"scenery.box_asset", "must name a glTF file"};
+}
+
+std::vector<TargetSpec> ResolveTargets(const SceneConfig& config) {
+  const TargetsConfig& t = config.targets;
+  if (!t.list.empty()) return t.list;
+  std::vector<TargetSpec> out;
+  out.reserve(static_cast<std::size_t>(t.count));
+  for (int i = 0; i < t.count; ++i) {
+    TargetSpec s = t.tube;
+    s.x = t.first_x - t.spacing * i;
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace silbench::sim

@@ -1,0 +1,375 @@
+#include "silbench/sim/scene/scene_loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "silbench/core/errors.h"
+
+namespace silbench::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Reads YAML maps into config structs, remembering the line of every key and complaining about
+// keys nobody asked for.
+class SceneReader {
+ public:
+  SceneReader(std::string file, std::map<std::string, std::string> overrides)
+      : file_(std::move(file)), overrides_(std::move(overrides)) {}
+
+  [[noreturn]] void Fail(const std::string& key, int line, const std::string& msg) const {
+    auto it = overrides_.find(key);
+    if (it != overrides_.end()) throw InputError("--set " + key + "=" + it->second, key, 0, msg);
+    throw InputError(file_, key, line, msg);
+  }
+
+  static int LineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+  // Checks that `map` (at `path`) is a map whose keys are all in `allowed`.
+  void ExpectMap(const YAML::Node& map, const std::string& path,
+                 std::initializer_list<const char*> allowed) {
+    if (!map.IsMap()) Fail(path, LineOf(map), "expected a map of keys");
+    std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string full = path.empty() ? key : path + "." + key;
+      if (!ok.count(key)) {
+        std::string list;
+        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+        Fail(full, LineOf(kv.first), "unknown key; allowed here: " + list);
+      }
+      lines_[full] = LineOf(kv.first);
+    }
+  }
+
+  template <typename T>
+  void Scalar(const YAML::Node& map, const std::string& path, const char* key, T* out,
+              const char* what) {
+    const YAML::Node n = map[key];
+    if (!n) return;
+    const std::string full = Join(path, key);
+    if (!n.IsScalar()) Fail(full, LineOf(n), std::string("expected ") + what);
+    try {
+      *out = n.as<T>();
+    } catch (const YAML::Exception&) {
+      Fail(full, LineOf(n), std::string("expected ") + what + ", got '" + n.Scalar() + "'");
+    }
+  }
+  void Number(const YAML::Node& m, const std::string& p, const char* k, double* out) {
+    Scalar(m, p, k, out, "a number");
+  }
+  void Integer(const YAML::Node& m, const std::string& p, const char* k, int* out) {
+    Scalar(m, p, k, out, "an integer");
+  }
+  void Bool(const YAML::Node& m, const std::string& p, const char* k, bool* out) {
+    Scalar(m, p, k, out, "true or false");
+  }
+  void String(const YAML::Node& m, const std::string& p, const char* k, std::string* out) {
+    Scalar(m, p, k, out, "a string");
+  }
+  void Vector3(const YAML::Node& map, const std::string& path, const char* key,
+               Eigen::Vector3d* out) {
+    const YAML::Node n = map[key];
+    if (!n) return;
+    const std::string full = Join(path, key);
+    if (!n.IsSequence() || n.size() != 3) Fail(full, LineOf(n), "expected a list of 3 numbers");
+    for (int i = 0; i < 3; ++i) {
+      try {
+        (*out)[i] = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        Fail(full, LineOf(n[i]), "expected a list of 3 numbers");
+      }
+    }
+  }
+
+  static std::string Join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+  // Line of a key reported by Validate(); falls back to its parents ("a.b[2].c" → "a.b[2]" → ...).
+  int LineFor(std::string key) const {
+    while (!key.empty()) {
+      auto it = lines_.find(key);
+      if (it != lines_.end()) return it->second;
+      const auto cut = key.find_last_of(".[");
+      if (cut == std::string::npos) break;
+      key = key.substr(0, cut);
+    }
+    return 0;
+  }
+  void NoteLine(const std::string& key, int line) { lines_[key] = line; }
+
+ private:
+  std::string file_;
+  std::map<std::string, std::string> overrides_;
+  std::map<std::string, int> lines_;
+};
+
+void ReadTube(SceneReader& r, const YAML::Node& n, const std::string& path, TargetSpec* t,
+              bool with_x) {
+  if (with_x) {
+    r.ExpectMap(n, path, {"x", "y", "diameter", "height", "mass", "color"});
+    r.Number(n, path, "x", &t->x);
+  } else {
+    r.ExpectMap(n, path, {"y", "diameter", "height", "mass", "color"});
+  }
+  r.Number(n, path, "y", &t->y);
+  r.Number(n, path, "diameter", &t->diameter);
+  r.Number(n, path, "height", &t->height);
+  r.Number(n, path, "mass", &t->mass);
+  r.Vector3(n, path, "color", &t->color);
+}
+
+void ReadDepth(SceneReader& r, const YAML::Node& n, DepthNoiseConfig* d) {
+  const std::string p = "camera.depth";
+  r.ExpectMap(n, p, {"noise", "baseline", "hfov_deg", "subpixel", "quantization", "min_range",
+                     "max_range", "edge_jump"});
+  r.Bool(n, p, "noise", &d->enabled);
+  r.Number(n, p, "baseline", &d->baseline);
+  r.Number(n, p, "hfov_deg", &d->hfov_deg);
+  r.Number(n, p, "subpixel", &d->subpixel);
+  r.Number(n, p, "quantization", &d->quantization);
+  r.Number(n, p, "min_range", &d->min_range);
+  r.Number(n, p, "max_range", &d->max_range);
+  r.Number(n, p, "edge_jump", &d->edge_jump);
+}
+
+void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::string* assets_dir) {
+  if (!root || root.IsNull()) r.Fail("", 1, "the scene file is empty");
+  r.ExpectMap(root, "", {"seed", "assets_dir", "physics", "belt", "encoder", "targets",
+                         "beam_sensor", "camera", "lighting", "scenery"});
+  if (root["seed"]) {
+    long long seed = 0;
+    r.Scalar(root, "", "seed", &seed, "a non-negative integer");
+    if (seed < 0) r.Fail("seed", SceneReader::LineOf(root["seed"]), "must be >= 0");
+    c->seed = static_cast<std::uint64_t>(seed);
+  }
+  r.String(root, "", "assets_dir", assets_dir);
+
+  if (const YAML::Node n = root["physics"]) {
+    r.ExpectMap(n, "physics", {"rate_hz", "gravity"});
+    r.Number(n, "physics", "rate_hz", &c->physics.rate_hz);
+    r.Number(n, "physics", "gravity", &c->physics.gravity);
+  }
+  if (const YAML::Node n = root["belt"]) {
+    const std::string p = "belt";
+    r.ExpectMap(n, p, {"length", "width", "thickness", "top_z", "speed", "ramp_time",
+                       "ripple_amplitude", "ripple_frequency", "friction", "restitution", "color",
+                       "asset", "texture_tile"});
+    BeltConfig& b = c->belt;
+    r.Number(n, p, "length", &b.length);
+    r.Number(n, p, "width", &b.width);
+    r.Number(n, p, "thickness", &b.thickness);
+    r.Number(n, p, "top_z", &b.top_z);
+    r.Number(n, p, "speed", &b.speed);
+    r.Number(n, p, "ramp_time", &b.ramp_time);
+    r.Number(n, p, "ripple_amplitude", &b.ripple_amplitude);
+    r.Number(n, p, "ripple_frequency", &b.ripple_frequency);
+    r.Number(n, p, "friction", &b.friction);
+    r.Number(n, p, "restitution", &b.restitution);
+    r.Vector3(n, p, "color", &b.color);
+    r.String(n, p, "asset", &b.asset);
+    r.Number(n, p, "texture_tile", &b.texture_tile);
+  }
+  if (const YAML::Node n = root["encoder"]) {
+    r.ExpectMap(n, "encoder", {"pulses_per_metre", "window"});
+    r.Number(n, "encoder", "pulses_per_metre", &c->encoder.pulses_per_metre);
+    r.Number(n, "encoder", "window", &c->encoder.window);
+  }
+  if (const YAML::Node n = root["targets"]) {
+    const std::string p = "targets";
+    r.ExpectMap(n, p, {"count", "spacing", "first_x", "tube", "list", "friction", "asset"});
+    TargetsConfig& t = c->targets;
+    r.Integer(n, p, "count", &t.count);
+    r.Number(n, p, "spacing", &t.spacing);
+    r.Number(n, p, "first_x", &t.first_x);
+    r.Number(n, p, "friction", &t.friction);
+    r.String(n, p, "asset", &t.asset);
+    if (const YAML::Node tube = n["tube"]) ReadTube(r, tube, "targets.tube", &t.tube, false);
+    if (const YAML::Node list = n["list"]) {
+      if (!list.IsSequence()) r.Fail("targets.list", SceneReader::LineOf(list), "expected a list");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string k = "targets.list[" + std::to_string(i) + "]";
+        r.NoteLine(k, SceneReader::LineOf(list[i]));
+        TargetSpec spec = t.tube;
+        ReadTube(r, list[i], k, &spec, true);
+        t.list.push_back(spec);
+      }
+    }
+  }
+  if (const YAML::Node n = root["beam_sensor"]) {
+    const std::string p = "beam_sensor";
+    r.ExpectMap(n, p, {"x", "response_delay_ms", "jitter_ms", "debounce_ms", "overhang", "beams"});
+    BeamSensorConfig& s = c->beam_sensor;
+    r.Number(n, p, "x", &s.x);
+    r.Number(n, p, "response_delay_ms", &s.response_delay_ms);
+    r.Number(n, p, "jitter_ms", &s.jitter_ms);
+    r.Number(n, p, "debounce_ms", &s.debounce_ms);
+    r.Number(n, p, "overhang", &s.overhang);
+    if (const YAML::Node beams = n["beams"]) {
+      if (!beams.IsSequence()) {
+        r.Fail("beam_sensor.beams", SceneReader::LineOf(beams), "expected a list of beams");
+      }
+      s.beams.clear();
+      for (std::size_t i = 0; i < beams.size(); ++i) {
+        const std::string k = "beam_sensor.beams[" + std::to_string(i) + "]";
+        r.NoteLine(k, SceneReader::LineOf(beams[i]));
+        r.ExpectMap(beams[i], k, {"z", "dx"});
+        BeamConfig b;
+        r.Number(beams[i], k, "z", &b.z);
+        r.Number(beams[i], k, "dx", &b.dx);
+        s.beams.push_back(b);
+      }
+    }
+  }
+  if (const YAML::Node n = root["camera"]) {
+    const std::string p = "camera";
+    r.ExpectMap(n, p, {"position", "look_at", "up", "width", "height", "hfov_deg", "fps",
+                       "first_frame_time", "exposure_ms", "motion_blur", "blur_subframes",
+                       "rgb_noise_std", "near", "far", "depth"});
+    CameraConfig& k = c->camera;
+    r.Vector3(n, p, "position", &k.position);
+    r.Vector3(n, p, "look_at", &k.look_at);
+    r.Vector3(n, p, "up", &k.up);
+    r.Integer(n, p, "width", &k.width);
+    r.Integer(n, p, "height", &k.height);
+    r.Number(n, p, "hfov_deg", &k.hfov_deg);
+    r.Number(n, p, "fps", &k.fps);
+    r.Number(n, p, "first_frame_time", &k.first_frame_time);
+    r.Number(n, p, "exposure_ms", &k.exposure_ms);
+    r.Bool(n, p, "motion_blur", &k.motion_blur);
+    r.Integer(n, p, "blur_subframes", &k.blur_subframes);
+    r.Number(n, p, "rgb_noise_std", &k.rgb_noise_std);
+    r.Number(n, p, "near", &k.near);
+    r.Number(n, p, "far", &k.far);
+    if (const YAML::Node d = n["depth"]) ReadDepth(r, d, &k.depth);
+  }
+  if (const YAML::Node n = root["lighting"]) {
+    r.ExpectMap(n, "lighting", {"sun_direction", "sun_color", "ambient"});
+    r.Vector3(n, "lighting", "sun_direction", &c->lighting.sun_direction);
+    r.Vector3(n, "lighting", "sun_color", &c->lighting.sun_color);
+    r.Vector3(n, "lighting", "ambient", &c->lighting.ambient);
+  }
+  if (const YAML::Node n = root["scenery"]) {
+    const std::string p = "scenery";
+    r.ExpectMap(n, p, {"floor", "floor_color", "wall", "wall_y", "wall_color", "box_asset"});
+    r.Bool(n, p, "floor", &c->scenery.floor);
+    r.Vector3(n, p, "floor_color", &c->scenery.floor_color);
+    r.Bool(n, p, "wall", &c->scenery.wall);
+    r.Number(n, p, "wall_y", &c->scenery.wall_y);
+    r.Vector3(n, p, "wall_color", &c->scenery.wall_color);
+    r.String(n, p, "box_asset", &c->scenery.box_asset);
+  }
+}
+
+// Applies "a.b.c=value" to the YAML tree, creating maps on the way.
+void ApplyOverride(YAML::Node root, const std::string& key, const std::string& value) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) {
+    if (part.empty()) throw InputError("--set " + key + "=" + value, key, 0, "empty key segment");
+    parts.push_back(part);
+  }
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw InputError("--set " + key + "=" + value, key, 0, "value is not valid YAML: " + e.msg);
+  }
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = chain.back()[parts[i]];
+    if (next && !next.IsMap()) {
+      throw InputError("--set " + key + "=" + value, key, 0,
+                       "'" + parts[i] + "' is not a section of keys");
+    }
+    if (!next) next = YAML::Node(YAML::NodeType::Map);
+    chain.back()[parts[i]] = next;
+    chain.push_back(chain.back()[parts[i]]);
+  }
+  chain.back()[parts.back()] = parsed;
+}
+
+SceneConfig Build(YAML::Node root, const std::string& display_name, const std::string& base_dir,
+                  const SceneLoadOptions& options) {
+  std::map<std::string, std::string> overrides;
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw InputError(display_name, "", 1, "a scene file must be a map of keys");
+  for (const std::string& kv : options.overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw InputError("--set " + kv, "", 0, "expected key=value, for example belt.speed=0.5");
+    }
+    const std::string key = kv.substr(0, eq);
+    const std::string value = kv.substr(eq + 1);
+    ApplyOverride(root, key, value);
+    overrides[key] = value;
+  }
+  SceneReader reader(display_name, overrides);
+  SceneConfig config;
+  std::string assets_dir = "../assets";
+  ReadScene(reader, root, &config, &assets_dir);
+  if (options.seed) config.seed = *options.seed;
+  config.source_file = display_name;
+  fs::path dir = options.assets_dir.empty() ? fs::path(base_dir) / assets_dir
+                                            : fs::path(options.assets_dir);
+  config.assets_dir = dir.lexically_normal().string();
+
+  try {
+    config.Validate();
+  } catch (const ConfigError& e) {
+    reader.Fail(e.key, reader.LineFor(e.key), e.message);
+  }
+  // Assets must exist before anything is written.
+  const std::pair<const char*, std::string> assets[] = {
+      {"belt.asset", config.belt.asset},
+      {"targets.asset", config.targets.asset},
+      {"scenery.box_asset", config.scenery.box_asset}};
+  for (const auto& [key, name] : assets) {
+    const fs::path p(name);
+    if (p.is_absolute() || name.find("..") != std::string::npos) {
+      reader.Fail(key, reader.LineFor(key),
+                  "asset names are relative to the assets folder and may not contain '..'");
+    }
+    const fs::path full = fs::path(config.assets_dir) / p;
+    std::error_code ec;
+    if (!fs::is_regular_file(full, ec)) {
+      reader.Fail(key, reader.LineFor(key), "asset not found: " + full.string());
+    }
+  }
+  return config;
+}
+
+}  // namespace
+
+SceneConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
+                                const std::string& base_dir, const SceneLoadOptions& options) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(display_name, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                     "invalid YAML: " + e.msg);
+  }
+  return Build(root, display_name, base_dir, options);
+}
+
+SceneConfig LoadScene(const std::string& path, const SceneLoadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  if (!in || fs::is_directory(path, ec)) {
+    throw InputError(path, "", 0, "cannot open the scene file");
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const fs::path base = fs::path(path).parent_path();
+  return LoadSceneFromString(ss.str(), path, base.empty() ? "." : base.string(), options);
+}
+
+}  // namespace silbench::sim

@@ -1,0 +1,323 @@
+#include "silbench/sim/tube_bench_rig.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+
+#include "silbench/core/errors.h"
+#include "silbench/core/random.h"
+#include "silbench/sim/render/gltf_asset.h"
+#include "silbench/sim/render/renderer.h"
+#include "silbench/sim/render/sensor_noise.h"
+
+namespace silbench::sim {
+namespace {
+
+using render::DrawItem;
+
+Eigen::Matrix4d Scaled(const Eigen::Isometry3d& X, const Eigen::Vector3d& scale) {
+  Eigen::Matrix4d M = X.matrix();
+  for (int c = 0; c < 3; ++c) M.col(c) *= scale[c];
+  return M;
+}
+
+Eigen::Matrix4d BoxAt(const Eigen::Vector3d& center, const Eigen::Vector3d& size) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = center;
+  return Scaled(X, size);
+}
+
+// Area and bounding box of the convex hull of 2D points (Andrew's monotone chain).
+double HullArea(std::vector<Eigen::Vector2d> p) {
+  if (p.size() < 3) return 0.0;
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  double area = 0.0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const Eigen::Vector2d& a = h[i];
+    const Eigen::Vector2d& b = h[(i + 1) % h.size()];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  return 0.5 * std::abs(area);
+}
+
+}  // namespace
+
+struct TubeBenchRig::Impl {
+  const SceneConfig config;
+  BenchWorld world;
+  CameraModel camera;
+  render::Renderer renderer;
+  render::Lighting lighting;
+  int belt_asset = 0;
+  int tube_asset = 0;
+  int box_asset = 0;
+  std::vector<Eigen::Vector3d> tube_vertices;  // unit tube mesh, asset frame
+  double tube_asset_radius = 0.0;              // bounding radius of the unit mesh
+  std::size_t tube_triangles = 0;
+  std::size_t box_triangles = 0;
+  std::size_t belt_triangles = 0;
+  std::size_t last_triangles = 0;
+  std::deque<BenchSnapshot> history;
+  std::int64_t next_frame = 0;
+
+  static render::Asset Load(const SceneConfig& c, const std::string& name) {
+    return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
+  }
+
+  explicit Impl(const SceneConfig& c)
+      : config(c), world(c), renderer(c.camera.width, c.camera.height) {
+    camera.intrinsics = IntrinsicsFromHfov(c.camera.width, c.camera.height, c.camera.hfov_deg);
+    camera.X_WC = LookAt(c.camera.position, c.camera.look_at, c.camera.up);
+    lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
+    lighting.sun_color = c.lighting.sun_color.cast<float>();
+    lighting.ambient = c.lighting.ambient.cast<float>();
+    const render::Asset belt = Load(c, c.belt.asset);
+    const render::Asset tube = Load(c, c.targets.asset);
+    const render::Asset box = Load(c, c.scenery.box_asset);
+    belt_asset = renderer.AddAsset(belt);
+    tube_asset = renderer.AddAsset(tube);
+    box_asset = renderer.AddAsset(box);
+    belt_triangles = belt.TriangleCount();
+    tube_triangles = tube.TriangleCount();
+    box_triangles = box.TriangleCount();
+    for (const render::MeshPrimitive& p : tube.primitives) {
+      for (std::size_t i = 0; i + 2 < p.positions.size(); i += 3) {
+        tube_vertices.emplace_back(p.positions[i], p.positions[i + 1], p.positions[i + 2]);
+        tube_asset_radius = std::max(tube_asset_radius, tube_vertices.back().norm());
+      }
+    }
+    history.push_back(world.Snapshot());
+  }
+
+  SimTime FrameTime(std::int64_t i) const {
+    return SecondsToSimTime(config.camera.first_frame_time) + TickTime(i, config.camera.fps);
+  }
+
+  // Poses at time t, interpolated between the two physics snapshots around it.
+  BenchSnapshot At(SimTime t) const {
+    SILBENCH_THROW_UNLESS(!history.empty() && history.front().t <= t && history.back().t >= t,
+                          "snapshot history does not cover t=" + std::to_string(t));
+    std::size_t k = 1;
+    while (k < history.size() && history[k].t < t) ++k;
+    if (k >= history.size()) return history.back();
+    if (history[k].t == t) return history[k];
+    const BenchSnapshot& a = history[k - 1];
+    const BenchSnapshot& b = history[k];
+    const double s = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+    BenchSnapshot out;
+    out.t = t;
+    out.belt_position = a.belt_position + s * (b.belt_position - a.belt_position);
+    out.belt_speed = a.belt_speed + s * (b.belt_speed - a.belt_speed);
+    for (const TargetPose& pa : a.targets) {
+      auto it = std::find_if(b.targets.begin(), b.targets.end(),
+                             [&](const TargetPose& p) { return p.id == pa.id; });
+      if (it == b.targets.end()) continue;  // retired within this step
+      TargetPose p;
+      p.id = pa.id;
+      const Eigen::Quaterniond qa(pa.X_WT.linear());
+      const Eigen::Quaterniond qb(it->X_WT.linear());
+      p.X_WT.linear() = qa.slerp(s, qb).toRotationMatrix();
+      p.X_WT.translation() = (1.0 - s) * pa.X_WT.translation() + s * it->X_WT.translation();
+      out.targets.push_back(p);
+    }
+    return out;
+  }
+
+  void SimulateTo(SimTime t_end, SimTime keep_from) {
+    while (world.time() < t_end) {
+      world.Step();
+      history.push_back(world.Snapshot());
+    }
+    while (history.size() > 2 && history[1].t <= keep_from) history.pop_front();
+  }
+
+  Eigen::Matrix4d TubeMatrix(const TargetPose& p, const TargetSpec& s) const {
+    return Scaled(p.X_WT, Eigen::Vector3d(s.diameter, s.diameter, s.height));
+  }
+
+  const TargetSpec& Spec(int id) const { return schedule[static_cast<std::size_t>(id - 1)]; }
+  std::vector<TargetSpec> schedule = ResolveTargets(config);
+
+  bool InView(const Eigen::Matrix4d& M, double radius) const {
+    const Eigen::Vector3d c_W = M.block<3, 1>(0, 3);
+    const Eigen::Vector3d c_C = camera.X_WC.inverse() * c_W;
+    if (c_C.z() + radius < config.camera.near) return false;
+    const CameraIntrinsics& k = camera.intrinsics;
+    const double z = std::max(c_C.z(), config.camera.near);
+    const double r_px = radius * std::max(k.fx, k.fy) / z + 2.0;
+    const double u = k.fx * c_C.x() / z + k.cx;
+    const double v = k.fy * c_C.y() / z + k.cy;
+    return u + r_px >= 0 && u - r_px <= k.width && v + r_px >= 0 && v - r_px <= k.height;
+  }
+
+  std::vector<DrawItem> Items(const BenchSnapshot& s, std::size_t* triangles) const {
+    std::vector<DrawItem> items;
+    *triangles = 0;
+    const BeltConfig& b = config.belt;
+    DrawItem belt;
+    belt.asset = belt_asset;
+    belt.X_WA = BoxAt(Eigen::Vector3d(0, 0, b.top_z - 0.5 * b.thickness),
+                      Eigen::Vector3d(b.length, b.width, b.thickness));
+    belt.color = b.color.cast<float>();
+    belt.uv_scale = Eigen::Vector2f(static_cast<float>(b.length / b.texture_tile),
+                                    static_cast<float>(b.width / b.texture_tile));
+    // The texture moves with the belt surface.
+    belt.uv_offset = Eigen::Vector2f(static_cast<float>(-std::fmod(s.belt_position, b.texture_tile) / b.texture_tile), 0.0f);
+    items.push_back(belt);
+    *triangles += belt_triangles;
+    if (config.scenery.floor) {
+      DrawItem floor;
+      floor.asset = box_asset;
+      floor.X_WA = BoxAt(Eigen::Vector3d(0, 0, -0.05), Eigen::Vector3d(30, 30, 0.1));
+      floor.color = config.scenery.floor_color.cast<float>();
+      items.push_back(floor);
+      *triangles += box_triangles;
+    }
+    if (config.scenery.wall) {
+      DrawItem wall;
+      wall.asset = box_asset;
+      wall.X_WA = BoxAt(Eigen::Vector3d(0, config.scenery.wall_y + 0.05, 2.0), Eigen::Vector3d(30, 0.1, 4.0));
+      wall.color = config.scenery.wall_color.cast<float>();
+      items.push_back(wall);
+      *triangles += box_triangles;
+    }
+    for (const TargetPose& p : s.targets) {
+      const TargetSpec& spec = Spec(p.id);
+      DrawItem tube;
+      tube.asset = tube_asset;
+      tube.X_WA = TubeMatrix(p, spec);
+      const double radius = tube_asset_radius * std::max(spec.diameter, spec.height);
+      if (!InView(tube.X_WA, radius)) continue;
+      tube.color = spec.color.cast<float>();
+      tube.instance_id = static_cast<std::uint16_t>(p.id);
+      items.push_back(tube);
+      *triangles += tube_triangles;
+    }
+    return items;
+  }
+
+  FrameTruth Truth(const BenchSnapshot& s, IdImage ids) const {
+    FrameTruth truth;
+    truth.belt_position = s.belt_position;
+    truth.belt_speed = s.belt_speed;
+    const CameraIntrinsics& k = camera.intrinsics;
+    const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
+    std::vector<int> counts;
+    for (const TargetPose& p : s.targets) {
+      const TargetSpec& spec = Spec(p.id);
+      const Eigen::Matrix4d M = TubeMatrix(p, spec);
+      std::vector<Eigen::Vector2d> px;
+      bool behind = false;
+      for (const Eigen::Vector3d& v : tube_vertices) {
+        const Eigen::Vector3d p_C = X_CW * (M * v.homogeneous()).head<3>();
+        const auto uv = camera.ProjectCamera(p_C, config.camera.near);
+        if (!uv) {
+          behind = true;
+          break;
+        }
+        px.push_back(*uv);
+      }
+      if (behind || px.empty()) continue;
+      double x0 = px[0].x(), x1 = x0, y0 = px[0].y(), y1 = y0;
+      for (const auto& q : px) {
+        x0 = std::min(x0, q.x()); x1 = std::max(x1, q.x());
+        y0 = std::min(y0, q.y()); y1 = std::max(y1, q.y());
+      }
+      // Pixel-edge coordinates: pixel u covers [u - 0.5, u + 0.5].
+      x0 += 0.5; x1 += 0.5; y0 += 0.5; y1 += 0.5;
+      if (x1 <= 0 || y1 <= 0 || x0 >= k.width || y0 >= k.height) continue;
+      ObjectTruth o;
+      o.id = p.id;
+      o.diameter = spec.diameter;
+      o.bbox_px = {std::clamp(x0, 0.0, double(k.width)), std::clamp(y0, 0.0, double(k.height)),
+                   std::clamp(x1, 0.0, double(k.width)), std::clamp(y1, 0.0, double(k.height))};
+      o.center_W = p.X_WT.translation();
+      const double area = HullArea(px);
+      int visible = 0;
+      for (std::uint16_t id : ids.data) visible += id == p.id;
+      o.visible_pixels = visible;
+      o.visible_fraction = area > 0 ? std::min(1.0, visible / area) : 0.0;
+      truth.objects.push_back(o);
+    }
+    truth.ids = std::move(ids);
+    return truth;
+  }
+
+  RigFrame Next() {
+    const std::int64_t index = next_frame++;
+    const SimTime t_c = FrameTime(index);
+    const CameraConfig& cc = config.camera;
+    const SimTime exposure = static_cast<SimTime>(std::llround(cc.exposure_ms * 1e6));
+    const bool blur = cc.motion_blur && cc.blur_subframes > 1 && exposure > 0;
+    const SimTime t0 = t_c - exposure / 2;
+    SimulateTo(t_c + (exposure - exposure / 2), blur ? t0 : t_c);
+
+    RigFrame frame;
+    frame.sensor.index = index;
+    frame.sensor.t_capture = t_c;
+    frame.sensor.camera = camera;
+    frame.sensor.belt_speed_encoder_mps = world.EncoderSpeed();
+
+    const BenchSnapshot at_c = At(t_c);
+    render::RenderOutput out;
+    render::RenderRequest req;
+    req.rgb = !blur;
+    renderer.Render(camera, cc.near, cc.far, Items(at_c, &last_triangles), lighting, req, &out);
+    if (blur) {
+      const int n = cc.blur_subframes;
+      std::vector<std::uint32_t> acc(static_cast<std::size_t>(cc.width) * cc.height * 3, 0);
+      render::RenderOutput sub;
+      render::RenderRequest rgb_only{true, false, false};
+      for (int i = 0; i < n; ++i) {
+        const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
+        std::size_t tris = 0;
+        renderer.Render(camera, cc.near, cc.far, Items(At(t), &tris), lighting, rgb_only, &sub);
+        for (std::size_t j = 0; j < acc.size(); ++j) acc[j] += sub.rgb.data[j];
+      }
+      out.rgb = ImageRgb8(cc.width, cc.height, 3);
+      const auto half = static_cast<std::uint32_t>(n / 2);
+      for (std::size_t j = 0; j < acc.size(); ++j) {
+        out.rgb.data[j] = static_cast<std::uint8_t>((acc[j] + half) / static_cast<std::uint32_t>(n));
+      }
+    }
+    const auto stream = [&](RandomStream s) {
+      return StreamSeed(config.seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
+    };
+    render::ApplyRgbNoise(cc.rgb_noise_std, stream(RandomStream::kRgbNoise), &out.rgb);
+    render::ApplyDepthNoise(cc.depth, stream(RandomStream::kDepthNoise), &out.depth);
+    frame.sensor.rgb = std::move(out.rgb);
+    frame.sensor.depth = std::move(out.depth);
+    frame.truth = Truth(at_c, std::move(out.ids));
+    return frame;
+  }
+};
+
+TubeBenchRig::TubeBenchRig(const SceneConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+TubeBenchRig::~TubeBenchRig() = default;
+RigFrame TubeBenchRig::NextFrame() { return impl_->Next(); }
+SimTime TubeBenchRig::FrameTime(std::int64_t index) const { return impl_->FrameTime(index); }
+std::int64_t TubeBenchRig::next_frame_index() const { return impl_->next_frame; }
+const CameraModel& TubeBenchRig::camera() const { return impl_->camera; }
+const BenchWorld& TubeBenchRig::world() const { return impl_->world; }
+BenchWorld& TubeBenchRig::world() { return impl_->world; }
+std::string TubeBenchRig::RendererDescription() const { return impl_->renderer.Description(); }
+std::size_t TubeBenchRig::SceneTriangleCount() const { return impl_->last_triangles; }
+
+}  // namespace silbench::sim
