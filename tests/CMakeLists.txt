@@ -2,9 +2,24 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(silbench_tests
-  physics_test.cc)
+  physics_test.cc
+  render_test.cc
+  scene_loader_test.cc
+  gltf_loader_test.cc
+  cli_test.cc)
 target_compile_definitions(silbench_tests PRIVATE
-  SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  SILBENCH_CLI="$<TARGET_FILE:silbench>")
 target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim silbench_core
-                      silbench_warnings GTest::gtest_main)
+                      silbench_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
+add_dependencies(silbench_tests silbench silbench_make_assets)
 gtest_discover_tests(silbench_tests DISCOVERY_TIMEOUT 60)
+
+# perception/ and sim/ never include each other; only experiments/ sees both.
+add_test(NAME ModuleLayering
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+# assets/ is exactly what tools/make_assets.cc writes.
+add_test(NAME AssetsAreReproducible
+         COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:silbench_make_assets>
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/test_scratch/assets
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_assets.cmake)

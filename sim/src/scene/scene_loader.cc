@@ -140,7 +140,6 @@ void ReadDepth(SceneReader& r, const YAML::Node& n, DepthNoiseConfig* d) {
 }
 
 void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::string* assets_dir) {
-  if (!root || root.IsNull()) r.Fail("", 1, "the scene file is empty");
   r.ExpectMap(root, "", {"seed", "assets_dir", "physics", "belt", "encoder", "targets",
                          "beam_sensor", "camera", "lighting", "scenery"});
   if (root["seed"]) {
@@ -299,7 +298,7 @@ void ApplyOverride(YAML::Node root, const std::string& key, const std::string& v
 SceneConfig Build(YAML::Node root, const std::string& display_name, const std::string& base_dir,
                   const SceneLoadOptions& options) {
   std::map<std::string, std::string> overrides;
-  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root || root.IsNull()) throw InputError(display_name, "", 0, "the scene file is empty");
   if (!root.IsMap()) throw InputError(display_name, "", 1, "a scene file must be a map of keys");
   for (const std::string& kv : options.overrides) {
     const auto eq = kv.find('=');

@@ -32,7 +32,7 @@ class InputError : public std::runtime_error {
     os << (file.empty() ? "<input>" : file);
     if (line > 0) os << ":" << line;
     os << ": ";
-    if (!key.empty()) os << "key '" << key << "': ";
+    if (!key.empty() && key != file) os << "key '" << key << "': ";
     os << message;
     return os.str();
   }

@@ -1,0 +1,38 @@
+# Fails when a module includes a module it must not depend on (shared/ARCHITECTURE.md):
+#   core/ includes no other module; sim/ and perception/ include only core/ (and themselves);
+#   Bullet, GL/OSMesa, GLM and tinygltf appear in no public header outside sim/src.
+set(violations "")
+function(check_dir dir forbidden_regex what)
+  file(GLOB_RECURSE files "${SOURCE_DIR}/${dir}/*.h" "${SOURCE_DIR}/${dir}/*.cc")
+  foreach(f ${files})
+    file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include")
+    foreach(l ${lines})
+      if(l MATCHES "${forbidden_regex}")
+        list(APPEND violations "${f}: ${l}  (${what})")
+      endif()
+    endforeach()
+  endforeach()
+  set(violations "${violations}" PARENT_SCOPE)
+endfunction()
+
+check_dir(core "silbench/(sim|perception|experiments)/" "core depends on nothing")
+check_dir(sim "silbench/(perception|experiments)/" "sim depends on core only")
+check_dir(perception "silbench/(sim|experiments)/" "perception never sees sim or ground truth")
+# Third-party types stay inside: no public header of any module names them.
+foreach(mod core sim perception experiments)
+  file(GLOB_RECURSE headers "${SOURCE_DIR}/${mod}/include/*.h")
+  foreach(f ${headers})
+    file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include")
+    foreach(l ${lines})
+      if(l MATCHES "(btBullet|Bullet[A-Za-z]*/|GL/|EGL/|glm/|tiny_gltf|yaml-cpp)")
+        list(APPEND violations "${f}: ${l}  (third-party type in a public header)")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+
+if(violations)
+  string(REPLACE ";" "\n" msg "${violations}")
+  message(FATAL_ERROR "Module layering violated:\n${msg}")
+endif()
+message(STATUS "module layering holds")

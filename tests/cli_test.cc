@@ -1,0 +1,122 @@
+// The silbench command as a user runs it: bad input exits 2 and writes nothing; a render writes
+// every promised file; the same seed reproduces the output folder byte for byte.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "silbench/experiments/png_io.h"
+#include "test_util.h"
+
+namespace silbench {
+namespace {
+
+namespace fs = std::filesystem;
+using silbench::testing::ScratchDir;
+using silbench::testing::SourceDir;
+
+int RunCli(const std::string& args, std::string* output = nullptr) {
+  const std::string log = silbench::testing::BuildDir() + "/test_scratch/cli_last.log";
+  const std::string cmd = std::string(SILBENCH_CLI) + " " + args + " > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (output) {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *output = ss.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::map<std::string, std::string> ReadAll(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    files[e.path().filename().string()] = ss.str();
+  }
+  return files;
+}
+
+const std::string kScene = SourceDir() + "/scenes/tube_bench.yaml";
+
+TEST(CliTest, HelpExplainsEveryOption) {
+  std::string out;
+  EXPECT_EQ(RunCli("--help", &out), 0);
+  EXPECT_NE(out.find("render"), std::string::npos);
+  EXPECT_EQ(RunCli("render --help", &out), 0);
+  for (const char* opt : {"--frames", "--out", "--set", "--seed", "SCENE"}) {
+    EXPECT_NE(out.find(opt), std::string::npos) << opt;
+  }
+}
+
+TEST(CliTest, BadInputExitsTwoAndWritesNothing) {
+  const std::string base = ScratchDir("cli_bad");
+  const std::string out = base + "/out";
+  std::string log;
+  EXPECT_EQ(RunCli("render " + SourceDir() + "/tests/data/bad_scenes/unknown_key.yaml --out " + out, &log), 2);
+  EXPECT_NE(log.find("unknown_key.yaml:4: key 'belt.sped'"), std::string::npos) << log;
+  EXPECT_EQ(RunCli("render " + kScene + " --out " + out + " --set belt.speed=1.5", &log), 2);
+  EXPECT_NE(log.find("--set belt.speed=1.5"), std::string::npos) << log;
+  EXPECT_EQ(RunCli("render " + kScene + " --out " + out + " --frames 0"), 2);
+  EXPECT_EQ(RunCli("render " + kScene + " --out " + out + " --frames many"), 2);
+  EXPECT_EQ(RunCli("render " + kScene + " --out " + out + " --seed -3"), 2);
+  EXPECT_EQ(RunCli("render /no/such/scene.yaml --out " + out), 2);
+  EXPECT_EQ(RunCli("render " + kScene), 2);  // --out is required
+  EXPECT_EQ(RunCli("render " + kScene + " --out " + out + " --set targets.asset=missing.gltf"), 2);
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(base)) ADD_FAILURE() << "left behind: " << e.path();
+  // An existing, non-empty output folder is never overwritten.
+  fs::create_directories(out);
+  std::ofstream(out + "/keep.txt") << "mine";
+  EXPECT_EQ(RunCli("render " + kScene + " --out " + out + " --frames 1"), 2);
+  EXPECT_TRUE(fs::exists(out + "/keep.txt"));
+}
+
+TEST(CliTest, RenderWritesFramesGroundTruthAndIsReproducible) {
+  const std::string base = ScratchDir("cli_render");
+  const std::string args = "render " + kScene + " --frames 3 --set belt.speed=0.7 --out ";
+  ASSERT_EQ(RunCli(args + base + "/a"), 0);
+  ASSERT_EQ(RunCli(args + base + "/b"), 0);
+  ASSERT_EQ(RunCli(args + base + "/c --seed 7"), 0);
+  const auto a = ReadAll(base + "/a");
+  const auto b = ReadAll(base + "/b");
+  const auto c = ReadAll(base + "/c");
+  for (const char* f : {"frame_000000_rgb.png", "frame_000002_depth.png", "frame_000001_ids.png",
+                        "frame_000002.json", "beams.csv", "laser.csv", "targets.csv",
+                        "trajectory.csv", "run.json"}) {
+    ASSERT_TRUE(a.count(f)) << f;
+  }
+  EXPECT_EQ(a.size(), 3u * 4u + 5u);
+  EXPECT_EQ(a, b) << "same seed must give byte-identical outputs";
+  EXPECT_NE(a.at("frame_000000_depth.png"), c.at("frame_000000_depth.png"));
+  EXPECT_EQ(a.at("frame_000000_ids.png"), c.at("frame_000000_ids.png"));
+
+  const nlohmann::json j = nlohmann::json::parse(a.at("frame_000001.json"));
+  for (const char* k : {"time_ns", "width", "height", "fx", "fy", "cx", "cy", "X_WC", "objects"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["X_WC"].size(), 4u);
+  EXPECT_EQ(j["time_ns"].get<long long>(), 2'500'000'000LL + 33'333'333LL);
+  ASSERT_FALSE(j["objects"].empty());
+  const auto& o = j["objects"][0];
+  for (const char* k : {"id", "class", "diameter_m", "bbox_px", "visible_fraction", "center_W"}) {
+    EXPECT_TRUE(o.contains(k)) << k;
+  }
+  const auto depth = experiments::ReadPngGray16(base + "/a/frame_000000_depth.png");
+  EXPECT_EQ(depth.width, 848);
+  EXPECT_EQ(depth.height, 480);
+  // The wall behind the belt is 2.5 m from the camera: depth in millimetres.
+  EXPECT_NEAR(depth.at(424, 40), 2520, 60);
+  EXPECT_EQ(a.at("beams.csv").rfind("time_ns,beam_id,state\n", 0), 0u);
+}
+
+}  // namespace
+}  // namespace silbench

@@ -1,0 +1,2 @@
+belt:
+  asset: ../../../../etc/passwd

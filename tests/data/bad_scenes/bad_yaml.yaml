@@ -1,0 +1,3 @@
+belt:
+  speed: [0.5
+  width: 0.4

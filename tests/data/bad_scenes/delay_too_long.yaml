@@ -1,0 +1,2 @@
+beam_sensor:
+  response_delay_ms: 12

@@ -1,0 +1,2 @@
+camera:
+  exposure_ms: .inf

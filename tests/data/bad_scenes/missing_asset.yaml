@@ -1,0 +1,2 @@
+targets:
+  asset: no_such_tube.gltf

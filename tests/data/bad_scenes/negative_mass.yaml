@@ -1,0 +1,3 @@
+targets:
+  tube:
+    mass: -1.0

@@ -1,0 +1,2 @@
+- belt
+- targets

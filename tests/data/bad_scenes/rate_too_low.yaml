@@ -1,0 +1,2 @@
+physics:
+  rate_hz: 100

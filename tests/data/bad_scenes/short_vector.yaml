@@ -1,0 +1,2 @@
+camera:
+  position: [0.0, -0.9]

@@ -1,0 +1,3 @@
+targets:
+  count: 3
+  spacing: 0.05

@@ -1,0 +1,3 @@
+belt:
+  width: 0.4
+  speed: 1.5

@@ -1,0 +1,4 @@
+targets:
+  tube:
+    y: 0.19
+    diameter: 0.10

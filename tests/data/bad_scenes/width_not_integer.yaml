@@ -1,0 +1,2 @@
+camera:
+  width: 848.5

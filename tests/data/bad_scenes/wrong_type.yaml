@@ -1,0 +1,2 @@
+belt:
+  speed: fast

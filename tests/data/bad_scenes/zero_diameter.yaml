@@ -1,0 +1,3 @@
+targets:
+  tube:
+    diameter: 0

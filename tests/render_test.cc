@@ -1,0 +1,185 @@
+// The RGB-D camera: metric depth, ground-truth boxes that match the rendered silhouettes,
+// motion blur, noise, and byte-identical frames for the same seed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "silbench/sim/tube_bench_rig.h"
+#include "test_util.h"
+
+namespace silbench::sim {
+namespace {
+
+using silbench::testing::LoadBench;
+
+// A scene with one tube in view at the first frame and no noise or blur.
+SceneConfig CleanScene(std::vector<std::string> extra = {}) {
+  std::vector<std::string> o = {"camera.depth.noise=false", "camera.rgb_noise_std=0",
+                                "camera.motion_blur=false", "targets.first_x=-1.4",
+                                "belt.speed=0.5", "camera.first_frame_time=3.0"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return LoadBench(o);
+}
+
+// Camera-frame z of the first intersection of the pixel's ray with an upright cylinder.
+std::optional<double> RayCylinderZ(const CameraModel& cam, double u, double v,
+                                   const Eigen::Vector3d& c_W, double r, double h) {
+  const CameraIntrinsics& k = cam.intrinsics;
+  const Eigen::Vector3d d_C((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+  const Eigen::Vector3d o_W = cam.X_WC.translation();
+  const Eigen::Vector3d d_W = cam.X_WC.linear() * d_C;  // z_C component is 1
+  const double ox = o_W.x() - c_W.x(), oy = o_W.y() - c_W.y();
+  const double a = d_W.x() * d_W.x() + d_W.y() * d_W.y();
+  const double b = 2 * (ox * d_W.x() + oy * d_W.y());
+  const double cc = ox * ox + oy * oy - r * r;
+  const double disc = b * b - 4 * a * cc;
+  if (disc < 0) return std::nullopt;
+  const double s = (-b - std::sqrt(disc)) / (2 * a);
+  const double z = o_W.z() + s * d_W.z();
+  if (std::abs(z - c_W.z()) > 0.5 * h) return std::nullopt;
+  return s;  // d_C has unit z, so the parameter is the camera-frame depth
+}
+
+TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
+  for (const char* d : {"0.04", "0.10"}) {
+    const SceneConfig c = CleanScene({std::string("targets.tube.diameter=") + d});
+    TubeBenchRig rig(c);
+    const RigFrame f = rig.NextFrame();
+    ASSERT_FALSE(f.truth.objects.empty());
+    const ObjectTruth& o = f.truth.objects.front();
+    const auto uv = rig.camera().ProjectWorld(o.center_W);
+    ASSERT_TRUE(uv.has_value());
+    const int u = static_cast<int>(std::lround(uv->x()));
+    const int v = static_cast<int>(std::lround(uv->y()));
+    const auto z_true = RayCylinderZ(rig.camera(), u, v, o.center_W, 0.5 * o.diameter,
+                                     c.targets.tube.height);
+    ASSERT_TRUE(z_true.has_value());
+    EXPECT_EQ(f.truth.ids.at(u, v), o.id);
+    EXPECT_NEAR(f.sensor.depth.at(u, v), *z_true, 0.002) << "diameter " << d;
+  }
+}
+
+TEST(RgbdCameraTest, GroundTruthBoxMatchesRenderedSilhouette) {
+  const SceneConfig c = CleanScene();
+  TubeBenchRig rig(c);
+  int checked = 0;
+  for (int i = 0; i < 20; ++i) {
+    const RigFrame f = rig.NextFrame();
+    for (const ObjectTruth& o : f.truth.objects) {
+      int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+      for (int y = 0; y < f.truth.ids.height; ++y)
+        for (int x = 0; x < f.truth.ids.width; ++x)
+          if (f.truth.ids.at(x, y) == o.id) {
+            x0 = std::min(x0, x); y0 = std::min(y0, y);
+            x1 = std::max(x1, x + 1); y1 = std::max(y1, y + 1);
+          }
+      ASSERT_GE(x1, 0) << "object " << o.id << " listed but not rendered";
+      const double ix = std::max(0.0, std::min<double>(x1, o.bbox_px[2]) - std::max<double>(x0, o.bbox_px[0]));
+      const double iy = std::max(0.0, std::min<double>(y1, o.bbox_px[3]) - std::max<double>(y0, o.bbox_px[1]));
+      const double inter = ix * iy;
+      const double uni = (x1 - x0) * (y1 - y0) +
+                         (o.bbox_px[2] - o.bbox_px[0]) * (o.bbox_px[3] - o.bbox_px[1]) - inter;
+      EXPECT_GE(inter / uni, 0.95) << "frame " << i << " object " << o.id;
+      EXPECT_GT(o.visible_fraction, 0.0);
+      EXPECT_LE(o.visible_fraction, 1.0);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 10);
+}
+
+TEST(RgbdCameraTest, VisibleFractionIsOneForAnUnoccludedTubeInsideTheImage) {
+  const SceneConfig c = CleanScene();
+  TubeBenchRig rig(c);
+  const RigFrame f = rig.NextFrame();
+  ASSERT_FALSE(f.truth.objects.empty());
+  const ObjectTruth& o = f.truth.objects.front();
+  ASSERT_GT(o.bbox_px[0], 0.0);
+  ASSERT_LT(o.bbox_px[2], c.camera.width);
+  EXPECT_NEAR(o.visible_fraction, 1.0, 0.03);
+}
+
+// The blurred tube edge spreads over about v * exposure * fx / z pixels.
+TEST(RgbdCameraTest, MotionBlurSmearsTheMovingEdge) {
+  // Background pixels of a row (outside the tube's silhouette at t_capture) that carry some tube
+  // colour (over 10 % of the way from wall to tube on R - B: the tube is yellow, the wall grey).
+  auto edge_width = [](const RigFrame& f, int row, int tube_x) {
+    const ImageRgb8& im = f.sensor.rgb;
+    auto rb = [&](int x) { return int(im.at(x, row, 0)) - int(im.at(x, row, 2)); };
+    const double wall = rb(5);
+    const double tube = rb(tube_x);
+    int mixed = 0;
+    for (int x = 0; x < im.width; ++x) {
+      const double a = (rb(x) - wall) / (tube - wall);
+      if (a > 0.1 && f.truth.ids.at(x, row) == 0) ++mixed;
+    }
+    return mixed;
+  };
+  const SceneConfig sharp = CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1"});
+  const SceneConfig blurred = CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1",
+                                          "camera.motion_blur=true", "camera.blur_subframes=16"});
+  TubeBenchRig a(sharp);
+  TubeBenchRig b(blurred);
+  const RigFrame fa = a.NextFrame();
+  const RigFrame fb = b.NextFrame();
+  ASSERT_FALSE(fa.truth.objects.empty());
+  const int row = static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[1] + fa.truth.objects[0].bbox_px[3]));
+  const double z = (a.camera().X_WC.inverse() * fa.truth.objects[0].center_W).z();
+  const double expected_px = 1.0 * 0.016 * a.camera().intrinsics.fx / z;  // ~7 px per edge
+  const int tube_x = static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[0] + fa.truth.objects[0].bbox_px[2]));
+  // Sharp: none. Blurred: the exposure is centred on t_capture, so each edge smears about
+  // expected_px / 2 beyond the silhouette, expected_px in all.
+  EXPECT_LE(edge_width(fa, row, tube_x), 1);
+  EXPECT_GE(edge_width(fb, row, tube_x), static_cast<int>(0.6 * expected_px));
+  EXPECT_LE(edge_width(fb, row, tube_x), static_cast<int>(1.5 * expected_px + 2));
+}
+
+TEST(RgbdCameraTest, DepthNoiseFollowsTheRmsModel) {
+  // A flat wall straight ahead: the spread of depth over a patch matches z^2 s / (f B).
+  const SceneConfig c = LoadBench({"targets.count=0", "camera.look_at=[0, 0, 0.92]",
+                                   "camera.depth.quantization=0"});
+  TubeBenchRig rig(c);
+  const RigFrame f = rig.NextFrame();
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int y = 60; y < 120; ++y)
+    for (int x = 300; x < 540; ++x) {
+      const double z = f.sensor.depth.at(x, y);
+      ASSERT_GT(z, 0.0);
+      sum += z;
+      sum2 += z * z;
+      ++n;
+    }
+  const double mean = sum / n;
+  const double std = std::sqrt(sum2 / n - mean * mean);
+  const double f_px = 0.5 * c.camera.width / std::tan(0.5 * c.camera.depth.hfov_deg * M_PI / 180.0);
+  const double rms = mean * mean * c.camera.depth.subpixel / (f_px * c.camera.depth.baseline);
+  // The wall is not exactly fronto-parallel over the patch; allow 15 %.
+  EXPECT_NEAR(std, rms, 0.15 * rms);
+}
+
+bool SameFrame(const RigFrame& a, const RigFrame& b) {
+  return a.sensor.rgb.data == b.sensor.rgb.data && a.sensor.depth.data == b.sensor.depth.data &&
+         a.truth.ids.data == b.truth.ids.data && a.sensor.t_capture == b.sensor.t_capture;
+}
+
+TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
+  SceneConfig c = LoadBench({"belt.speed=0.7"});
+  TubeBenchRig a(c);
+  TubeBenchRig b(c);
+  c.seed = 99;
+  TubeBenchRig other(c);
+  for (int i = 0; i < 4; ++i) {
+    const RigFrame fa = a.NextFrame();
+    const RigFrame fb = b.NextFrame();
+    const RigFrame fo = other.NextFrame();
+    EXPECT_TRUE(SameFrame(fa, fb)) << "frame " << i;
+    EXPECT_NE(fa.sensor.depth.data, fo.sensor.depth.data) << "frame " << i;
+    EXPECT_NE(fa.sensor.rgb.data, fo.sensor.rgb.data) << "frame " << i;
+    EXPECT_EQ(fa.truth.ids.data, fo.truth.ids.data) << "ground truth does not depend on noise";
+  }
+}
+
+}  // namespace
+}  // namespace silbench::sim

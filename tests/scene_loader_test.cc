@@ -1,0 +1,125 @@
+// Scene files: the shipped scene loads; every malformed file of the corpus in
+// tests/data/bad_scenes is rejected with an InputError naming the file, the key and the line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "silbench/core/errors.h"
+#include "silbench/sim/scene/scene_loader.h"
+#include "test_util.h"
+
+namespace silbench::sim {
+namespace {
+
+using silbench::testing::SourceDir;
+
+TEST(SceneLoaderTest, ShippedBenchSceneLoadsWithPaperDefaults) {
+  const SceneConfig c = silbench::testing::LoadBench();
+  EXPECT_EQ(c.targets.spacing, 1.5);
+  EXPECT_EQ(c.camera.width, 848);
+  EXPECT_EQ(c.camera.height, 480);
+  EXPECT_EQ(c.camera.fps, 30.0);
+  ASSERT_EQ(c.beam_sensor.beams.size(), 2u);
+  EXPECT_NEAR(c.beam_sensor.beams[1].z - c.beam_sensor.beams[0].z, 0.020, 1e-12);
+  EXPECT_LT(c.beam_sensor.response_delay_ms, 10.0);
+  EXPECT_GE(c.physics.rate_hz, 240.0);
+}
+
+TEST(SceneLoaderTest, SetOverridesAnyKey) {
+  const SceneConfig c = silbench::testing::LoadBench(
+      {"belt.speed=0.7", "targets.tube.diameter=0.04", "camera.position=[0, -1.2, 1.0]",
+       "beam_sensor.beams=[{z: 0.05}]"});
+  EXPECT_EQ(c.belt.speed, 0.7);
+  EXPECT_EQ(c.targets.tube.diameter, 0.04);
+  EXPECT_EQ(c.camera.position.y(), -1.2);
+  ASSERT_EQ(c.beam_sensor.beams.size(), 1u);
+  EXPECT_EQ(c.beam_sensor.beams[0].z, 0.05);
+}
+
+TEST(SceneLoaderTest, BadSetIsNamed) {
+  try {
+    silbench::testing::LoadBench({"belt.sped=0.7"});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "belt.sped");
+    EXPECT_NE(std::string(e.what()).find("--set belt.sped=0.7"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(silbench::testing::LoadBench({"belt.speed=2"}), InputError);
+  EXPECT_THROW(silbench::testing::LoadBench({"nokey"}), InputError);
+  EXPECT_THROW(silbench::testing::LoadBench({"belt.speed.x=1"}), InputError);
+}
+
+TEST(SceneLoaderTest, MissingFileIsAnInputError) {
+  EXPECT_THROW(LoadScene("/nonexistent/scene.yaml"), InputError);
+}
+
+struct BadScene {
+  const char* file;
+  const char* key;  // dotted key the error must name ("" for file-level errors)
+  int line;         // 1-based, 0 = not checked
+  const char* says;  // a phrase the message must contain
+};
+
+void PrintTo(const BadScene& b, std::ostream* os) { *os << b.file; }
+
+class BadSceneTest : public ::testing::TestWithParam<BadScene> {};
+
+TEST_P(BadSceneTest, IsRejectedWithFileKeyAndLine) {
+  const BadScene& b = GetParam();
+  const std::string path = SourceDir() + "/tests/data/bad_scenes/" + b.file;
+  ASSERT_TRUE(std::filesystem::exists(path)) << path;
+  SceneLoadOptions o;
+  o.assets_dir = SourceDir() + "/assets";
+  try {
+    LoadScene(path, o);
+    FAIL() << b.file << " was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.file(), path) << what;
+    EXPECT_EQ(e.key(), b.key) << what;
+    if (b.line > 0) {
+      EXPECT_EQ(e.line(), b.line) << what;
+    }
+    EXPECT_NE(what.find(b.says), std::string::npos) << what;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Corpus, BadSceneTest,
+    ::testing::Values(
+        BadScene{"unknown_key.yaml", "belt.sped", 4, "unknown key"},
+        BadScene{"wrong_type.yaml", "belt.speed", 2, "expected a number"},
+        BadScene{"speed_out_of_range.yaml", "belt.speed", 3, "[0, 1]"},
+        BadScene{"speed_nan.yaml", "belt.speed", 2, "finite"},
+        BadScene{"exposure_inf.yaml", "camera.exposure_ms", 2, "finite"},
+        BadScene{"missing_asset.yaml", "targets.asset", 2, "asset not found"},
+        BadScene{"asset_traversal.yaml", "belt.asset", 2, "'..'"},
+        BadScene{"bad_yaml.yaml", "", 0, "invalid YAML"},
+        BadScene{"not_a_map.yaml", "", 1, "map"},
+        BadScene{"empty.yaml", "", 0, "empty"},
+        BadScene{"negative_mass.yaml", "targets.tube.mass", 3, "[0.001, 50]"},
+        BadScene{"zero_diameter.yaml", "targets.tube.diameter", 3, "[0.005, 0.5]"},
+        BadScene{"delay_too_long.yaml", "beam_sensor.response_delay_ms", 2, "< 10 ms"},
+        BadScene{"short_vector.yaml", "camera.position", 2, "3 numbers"},
+        BadScene{"list_item_unknown_key.yaml", "targets.list[1].colour", 4, "unknown key"},
+        BadScene{"tube_off_belt.yaml", "targets.tube.y", 3, "does not fit"},
+        BadScene{"rate_too_low.yaml", "physics.rate_hz", 2, "[240, 10000]"},
+        BadScene{"width_not_integer.yaml", "camera.width", 2, "integer"},
+        BadScene{"section_not_map.yaml", "belt", 1, "map"},
+        BadScene{"spacing_below_diameter.yaml", "targets.spacing", 3, "diameter"}),
+    [](const ::testing::TestParamInfo<BadScene>& info) {
+      std::string n = info.param.file;
+      return n.substr(0, n.find('.'));
+    });
+
+// The corpus table above covers every file in the folder.
+TEST(BadSceneCorpusTest, EveryFileIsListed) {
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(SourceDir() + "/tests/data/bad_scenes")) {
+    files += e.path().extension() == ".yaml";
+  }
+  EXPECT_EQ(files, 20);
+}
+
+}  // namespace
+}  // namespace silbench::sim
