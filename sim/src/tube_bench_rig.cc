@@ -167,9 +167,22 @@ struct TubeBenchRig::Impl {
     return u + r_px >= 0 && u - r_px <= k.width && v + r_px >= 0 && v - r_px <= k.height;
   }
 
+  // Draw list, nearest first: llvmpipe's early depth test then skips shading hidden pixels.
   std::vector<DrawItem> Items(const BenchSnapshot& s, std::size_t* triangles) const {
     std::vector<DrawItem> items;
     *triangles = 0;
+    for (const TargetPose& p : s.targets) {
+      const TargetSpec& spec = Spec(p.id);
+      DrawItem tube;
+      tube.asset = tube_asset;
+      tube.X_WA = TubeMatrix(p, spec);
+      const double radius = tube_asset_radius * std::max(spec.diameter, spec.height);
+      if (!InView(tube.X_WA, radius)) continue;
+      tube.color = spec.color.cast<float>();
+      tube.instance_id = static_cast<std::uint16_t>(p.id);
+      items.push_back(tube);
+      *triangles += tube_triangles;
+    }
     const BeltConfig& b = config.belt;
     DrawItem belt;
     belt.asset = belt_asset;
@@ -179,7 +192,8 @@ struct TubeBenchRig::Impl {
     belt.uv_scale = Eigen::Vector2f(static_cast<float>(b.length / b.texture_tile),
                                     static_cast<float>(b.width / b.texture_tile));
     // The texture moves with the belt surface.
-    belt.uv_offset = Eigen::Vector2f(static_cast<float>(-std::fmod(s.belt_position, b.texture_tile) / b.texture_tile), 0.0f);
+    belt.uv_offset = Eigen::Vector2f(
+        static_cast<float>(-std::fmod(s.belt_position, b.texture_tile) / b.texture_tile), 0.0f);
     items.push_back(belt);
     *triangles += belt_triangles;
     if (config.scenery.floor) {
@@ -193,22 +207,11 @@ struct TubeBenchRig::Impl {
     if (config.scenery.wall) {
       DrawItem wall;
       wall.asset = box_asset;
-      wall.X_WA = BoxAt(Eigen::Vector3d(0, config.scenery.wall_y + 0.05, 2.0), Eigen::Vector3d(30, 0.1, 4.0));
+      wall.X_WA = BoxAt(Eigen::Vector3d(0, config.scenery.wall_y + 0.05, 2.0),
+                        Eigen::Vector3d(30, 0.1, 4.0));
       wall.color = config.scenery.wall_color.cast<float>();
       items.push_back(wall);
       *triangles += box_triangles;
-    }
-    for (const TargetPose& p : s.targets) {
-      const TargetSpec& spec = Spec(p.id);
-      DrawItem tube;
-      tube.asset = tube_asset;
-      tube.X_WA = TubeMatrix(p, spec);
-      const double radius = tube_asset_radius * std::max(spec.diameter, spec.height);
-      if (!InView(tube.X_WA, radius)) continue;
-      tube.color = spec.color.cast<float>();
-      tube.instance_id = static_cast<std::uint16_t>(p.id);
-      items.push_back(tube);
-      *triangles += tube_triangles;
     }
     return items;
   }
@@ -219,7 +222,14 @@ struct TubeBenchRig::Impl {
     truth.belt_speed = s.belt_speed;
     const CameraIntrinsics& k = camera.intrinsics;
     const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
-    std::vector<int> counts;
+    // Visible pixels per instance id, in one pass over the id image.
+    std::vector<int> counts(1, 0);
+    for (const TargetPose& p : s.targets) {
+      counts.resize(std::max<std::size_t>(counts.size(), static_cast<std::size_t>(p.id) + 1), 0);
+    }
+    for (std::uint16_t id : ids.data) {
+      if (id < counts.size()) ++counts[id];
+    }
     for (const TargetPose& p : s.targets) {
       const TargetSpec& spec = Spec(p.id);
       const Eigen::Matrix4d M = TubeMatrix(p, spec);
@@ -250,8 +260,7 @@ struct TubeBenchRig::Impl {
                    std::clamp(x1, 0.0, double(k.width)), std::clamp(y1, 0.0, double(k.height))};
       o.center_W = p.X_WT.translation();
       const double area = HullArea(px);
-      int visible = 0;
-      for (std::uint16_t id : ids.data) visible += id == p.id;
+      const int visible = counts[static_cast<std::size_t>(p.id)];
       o.visible_pixels = visible;
       o.visible_fraction = area > 0 ? std::min(1.0, visible / area) : 0.0;
       truth.objects.push_back(o);

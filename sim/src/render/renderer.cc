@@ -12,6 +12,8 @@
 namespace silbench::sim::render {
 namespace {
 
+// Lambert lighting per vertex (Gouraud): exact for the flat boxes, and the 32-sided tubes shade
+// smoothly; it halves llvmpipe's per-pixel cost compared with per-fragment lighting.
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -21,33 +23,33 @@ uniform mat4 u_view_projection;
 uniform mat3 u_normal_matrix;
 uniform vec2 u_uv_scale;
 uniform vec2 u_uv_offset;
-out vec3 v_normal_W;
+uniform vec4 u_base_color;
+uniform vec3 u_to_sun_W;
+uniform vec3 u_sun_color;
+uniform vec3 u_ambient;
+out vec3 v_color;
 out vec2 v_uv;
 void main() {
   gl_Position = u_view_projection * (u_model * vec4(a_position, 1.0));
-  v_normal_W = u_normal_matrix * a_normal;
+  vec3 n = normalize(u_normal_matrix * a_normal);
+  float lambert = max(dot(n, u_to_sun_W), 0.0);
+  v_color = u_base_color.rgb * (u_ambient + u_sun_color * lambert);
   v_uv = a_uv * u_uv_scale + u_uv_offset;
 }
 )";
 
 constexpr const char* kFragmentShader = R"(#version 330 core
-in vec3 v_normal_W;
+in vec3 v_color;
 in vec2 v_uv;
-uniform vec4 u_base_color;
 uniform int u_has_texture;
 uniform sampler2D u_texture;
-uniform vec3 u_to_sun_W;
-uniform vec3 u_sun_color;
-uniform vec3 u_ambient;
 uniform uint u_instance_id;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out uint o_id;
 void main() {
-  vec3 n = normalize(v_normal_W);
-  vec4 albedo = u_base_color;
-  if (u_has_texture != 0) albedo *= texture(u_texture, v_uv);
-  float lambert = max(dot(n, u_to_sun_W), 0.0);
-  o_color = vec4(clamp(albedo.rgb * (u_ambient + u_sun_color * lambert), 0.0, 1.0), 1.0);
+  vec3 c = v_color;
+  if (u_has_texture != 0) c *= texture(u_texture, v_uv).rgb;
+  o_color = vec4(clamp(c, 0.0, 1.0), 1.0);
   o_id = u_instance_id;
 }
 )";
@@ -182,7 +184,7 @@ struct Renderer::Impl {
       glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
                    t.rgba.data());
       glGenerateMipmap(GL_TEXTURE_2D);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);

@@ -25,20 +25,24 @@ double NormalQuantile(double p) {
   return x;
 }
 
-// Four 16-bit table indices per 64-bit hash.
-class GaussianStream {
- public:
-  explicit GaussianStream(std::uint64_t seed) : seed_(seed), table_(GaussianTable()) {}
-  float operator()(std::size_t i) const {
-    const std::uint64_t h = Mix64(seed_ + (i >> 2));
-    const auto idx = static_cast<std::size_t>((h >> ((i & 3u) * 16u)) & 0xFFFFu);
-    return table_[idx];
+// Standard normal draws for a run of samples: four 16-bit table indices per 64-bit hash of
+// (seed, i / 4), so sample i is the same whatever order the samples are drawn in.
+template <typename Fn>
+void ForEachGaussian(std::uint64_t seed, std::size_t n, Fn&& fn) {
+  const float* table = GaussianTable();
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const std::uint64_t h = Mix64(seed + (i >> 2));
+    fn(i, table[h & 0xFFFFu]);
+    fn(i + 1, table[(h >> 16) & 0xFFFFu]);
+    fn(i + 2, table[(h >> 32) & 0xFFFFu]);
+    fn(i + 3, table[(h >> 48) & 0xFFFFu]);
   }
-
- private:
-  std::uint64_t seed_;
-  const float* table_;
-};
+  if (i < n) {
+    const std::uint64_t h = Mix64(seed + (i >> 2));
+    for (unsigned k = 0; i < n; ++i, ++k) fn(i, table[(h >> (16 * k)) & 0xFFFFu]);
+  }
+}
 
 }  // namespace
 
@@ -60,50 +64,57 @@ double DepthFocalPx(const DepthNoiseConfig& config, int width) {
 void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, DepthImage* depth) {
   const int w = depth->width;
   const int h = depth->height;
-  std::vector<float>& z = depth->data;
+  float* z = depth->data.data();
+  const std::size_t n = depth->data.size();
   if (config.enabled && config.edge_jump > 0.0) {
-    // Invalidate the far pixel of every neighbour pair across a depth jump.
-    std::vector<std::uint8_t> invalid(z.size(), 0);
+    // Invalidate the far pixel of every neighbour pair across a depth jump (stereo shadow).
+    std::vector<std::uint8_t> invalid(n, 0);
     const auto jump = static_cast<float>(config.edge_jump);
+    const auto W = static_cast<std::size_t>(w);
     for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = depth->Index(x, y);
-        if (x + 1 < w) {
-          const std::size_t j = i + 1;
-          if (std::abs(z[i] - z[j]) > jump) invalid[z[i] > z[j] ? i : j] = 1;
-        }
-        if (y + 1 < h) {
-          const std::size_t j = i + static_cast<std::size_t>(w);
-          if (std::abs(z[i] - z[j]) > jump) invalid[z[i] > z[j] ? i : j] = 1;
+      const std::size_t row = static_cast<std::size_t>(y) * W;
+      for (std::size_t i = row; i + 1 < row + W; ++i) {
+        if (std::abs(z[i] - z[i + 1]) > jump) invalid[z[i] > z[i + 1] ? i : i + 1] = 1;
+      }
+      if (y + 1 < h) {
+        for (std::size_t i = row; i < row + W; ++i) {
+          if (std::abs(z[i] - z[i + W]) > jump) invalid[z[i] > z[i + W] ? i : i + W] = 1;
         }
       }
     }
-    for (std::size_t i = 0; i < z.size(); ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
       if (invalid[i]) z[i] = 0.0f;
     }
   }
-  const double k = config.subpixel / (DepthFocalPx(config, w) * config.baseline);
-  const GaussianStream gauss(frame_seed);
-  const double q = config.quantization;
-  for (std::size_t i = 0; i < z.size(); ++i) {
-    double v = z[i];
-    if (v <= 0.0) continue;
-    if (config.enabled) {
-      v += v * v * k * static_cast<double>(gauss(i));
-      if (q > 0.0) v = std::round(v / q) * q;
+  const auto lo = static_cast<float>(config.min_range);
+  const auto hi = static_cast<float>(config.max_range);
+  if (!config.enabled) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (z[i] < lo || z[i] > hi) z[i] = 0.0f;
     }
-    z[i] = (v < config.min_range || v > config.max_range) ? 0.0f : static_cast<float>(v);
+    return;
   }
+  const auto k = static_cast<float>(config.subpixel / (DepthFocalPx(config, w) * config.baseline));
+  const auto q = static_cast<float>(config.quantization);
+  const float inv_q = q > 0.0f ? 1.0f / q : 0.0f;
+  ForEachGaussian(frame_seed, n, [&](std::size_t i, float g) {
+    float v = z[i];
+    if (v <= 0.0f) return;
+    v += v * v * k * g;
+    // v > 0 here (noise is tiny against range), so truncation of v / q + 0.5 rounds.
+    if (q > 0.0f && v > 0.0f) v = q * static_cast<float>(static_cast<std::int64_t>(v * inv_q + 0.5f));
+    z[i] = (v < lo || v > hi) ? 0.0f : v;
+  });
 }
 
 void ApplyRgbNoise(double std_dn, std::uint64_t frame_seed, ImageRgb8* rgb) {
   if (std_dn <= 0.0) return;
-  const GaussianStream gauss(frame_seed);
   const auto s = static_cast<float>(std_dn);
-  for (std::size_t i = 0; i < rgb->data.size(); ++i) {
-    const float v = static_cast<float>(rgb->data[i]) + s * gauss(i);
-    rgb->data[i] = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
-  }
+  std::uint8_t* p = rgb->data.data();
+  ForEachGaussian(frame_seed, rgb->data.size(), [&](std::size_t i, float g) {
+    const float v = std::clamp(static_cast<float>(p[i]) + s * g, 0.0f, 255.0f);
+    p[i] = static_cast<std::uint8_t>(v + 0.5f);  // v >= 0: truncation rounds half up
+  });
 }
 
 }  // namespace silbench::sim::render

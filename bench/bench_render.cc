@@ -1,0 +1,89 @@
+// Benchmark: physics + render of the tube bench per camera frame (RGB + depth + instance ids,
+// noise on), with motion blur off and on. Prints per-frame wall-time percentiles.
+//
+// Usage: silbench_bench_render [--frames N] [--scene FILE] [--set key=value ...]
+// For the one-core figure run it as `taskset -c 0 silbench_bench_render`.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "silbench/core/errors.h"
+#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/sim/tube_bench_rig.h"
+
+namespace {
+
+struct Stats {
+  double mean, p50, p90, p99, max;
+};
+
+Stats Summarise(std::vector<double> ms) {
+  std::sort(ms.begin(), ms.end());
+  auto pct = [&](double p) {
+    const std::size_t i = std::min(ms.size() - 1, static_cast<std::size_t>(p * (ms.size() - 1) + 0.5));
+    return ms[i];
+  };
+  double sum = 0;
+  for (double v : ms) sum += v;
+  return {sum / ms.size(), pct(0.5), pct(0.9), pct(0.99), ms.back()};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 300;
+  std::string scene = SILBENCH_SOURCE_DIR "/scenes/tube_bench.yaml";
+  std::vector<std::string> sets;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
+    else if (a == "--scene" && i + 1 < argc) scene = argv[++i];
+    else if (a == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: %s [--frames N] [--scene FILE] [--set key=value ...]\n", argv[0]);
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  if (frames < 10) {
+    std::fprintf(stderr, "--frames must be >= 10\n");
+    return 2;
+  }
+  std::printf("| blur | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms | frames/s |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  try {
+    for (const char* blur : {"false", "true"}) {
+      silbench::sim::SceneLoadOptions o;
+      o.overrides = sets;
+      o.overrides.push_back(std::string("camera.motion_blur=") + blur);
+      const silbench::sim::SceneConfig config = silbench::sim::LoadScene(scene, o);
+      silbench::sim::TubeBenchRig rig(config);
+      rig.NextFrame();  // warm-up: shaders, first physics span up to the first frame
+      std::vector<double> ms;
+      const auto start = std::chrono::steady_clock::now();
+      for (int i = 0; i < frames; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const silbench::sim::RigFrame f = rig.NextFrame();
+        const auto t1 = std::chrono::steady_clock::now();
+        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        if (f.sensor.rgb.empty()) return 1;
+      }
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const Stats s = Summarise(ms);
+      std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
+                  std::strcmp(blur, "true") == 0 ? "on" : "off",
+                  std::strcmp(blur, "true") == 0 ? config.camera.blur_subframes : 1, frames, s.mean,
+                  s.p50, s.p90, s.p99, s.max, frames / wall);
+      if (std::strcmp(blur, "false") == 0) {
+        std::fprintf(stderr, "renderer: %s; %zu triangles in the last frame\n",
+                     rig.RendererDescription().c_str(), rig.SceneTriangleCount());
+      }
+    }
+  } catch (const silbench::InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package SILBench needs to build, test and run. Idempotent and
+# non-interactive: it does nothing when all packages are present.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libbullet-dev          # physics
+  libosmesa6-dev libgl-dev  # offscreen OpenGL (llvmpipe) and its headers
+  libtinygltf-dev        # glTF 2.0 assets
+  libglm-dev libeigen3-dev
+  libyaml-cpp-dev        # scene files
+  libcli11-dev nlohmann-json3-dev libpng-dev
+  libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install_deps: run as root or install sudo" >&2; exit 1; }
+  SUDO="sudo"
+fi
+echo "install_deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
