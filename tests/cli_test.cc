@@ -22,6 +22,7 @@ using silbench::testing::ScratchDir;
 using silbench::testing::SourceDir;
 
 int RunCli(const std::string& args, std::string* output = nullptr) {
+  fs::create_directories(silbench::testing::BuildDir() + "/test_scratch");
   const std::string log = silbench::testing::BuildDir() + "/test_scratch/cli_last.log";
   const std::string cmd = std::string(SILBENCH_CLI) + " " + args + " > " + log + " 2>&1";
   const int status = std::system(cmd.c_str());

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <regex>
+#include <cctype>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -25,11 +25,22 @@ namespace fs = std::filesystem;
   throw InputError(path, key, line, msg);
 }
 
+// RFC 3986 scheme: ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ) ":" (also catches "C:").
+bool HasScheme(const std::string& uri) {
+  if (uri.empty() || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;
+  for (char ch : uri) {
+    if (ch == ':') return true;
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '+' && ch != '-' && ch != '.') {
+      return false;
+    }
+  }
+  return false;
+}
+
 // A URI must be a plain relative path inside the asset's folder.
 void CheckUri(const std::string& path, const std::string& key, const std::string& uri) {
-  static const std::regex kScheme("^[A-Za-z][A-Za-z0-9+.-]*:");
   if (uri.empty()) Fail(path, key, "empty uri");
-  if (std::regex_search(uri, kScheme)) {
+  if (HasScheme(uri)) {
     Fail(path, key, "URI schemes are not allowed (got '" + uri.substr(0, 40) + "'); use a relative file name");
   }
   if (uri[0] == '/' || uri[0] == '\\') Fail(path, key, "absolute paths are not allowed: '" + uri + "'");
