@@ -85,9 +85,10 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
     WritePngGray16(out.Path(FrameName(f.sensor.index, "_depth.png")), DepthToMillimetres(f.sensor.depth));
     WritePngGray16(out.Path(FrameName(f.sensor.index, "_ids.png")), f.truth.ids);
     WriteText(out.Path(FrameName(f.sensor.index, ".json")), FrameJson(f).dump(2) + "\n");
-    for (const sim::ObjectTruth& o : f.truth.objects) {
-      trajectory << f.sensor.t_capture << ',' << o.id << ',' << o.center_W.x() << ','
-                 << o.center_W.y() << ',' << o.center_W.z() << '\n';
+    for (const sim::TargetPose& p : f.truth.targets) {
+      const Eigen::Vector3d c = p.X_WT.translation();
+      trajectory << f.sensor.t_capture << ',' << p.id << ',' << c.x() << ',' << c.y() << ','
+                 << c.z() << '\n';
     }
     if (options.progress) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

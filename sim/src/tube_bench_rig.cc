@@ -218,6 +218,7 @@ struct TubeBenchRig::Impl {
 
   FrameTruth Truth(const BenchSnapshot& s, IdImage ids) const {
     FrameTruth truth;
+    truth.targets = s.targets;
     truth.belt_position = s.belt_position;
     truth.belt_speed = s.belt_speed;
     const CameraIntrinsics& k = camera.intrinsics;
