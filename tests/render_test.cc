@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "silbench/sim/render/gltf_asset.h"
+#include "silbench/sim/render/renderer.h"
 #include "silbench/sim/tube_bench_rig.h"
 #include "test_util.h"
 
@@ -183,3 +185,51 @@ TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
 
 }  // namespace
 }  // namespace silbench::sim
+
+namespace silbench::sim::render {
+namespace {
+
+// Drawing static scenery once and copying it must give exactly the pixels of drawing it every
+// time, including after the static items change.
+TEST(RendererTest, CachedStaticLayerIsExact) {
+  const Asset box = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/box.gltf");
+  const Asset belt = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/belt.gltf");
+  CameraModel cam;
+  cam.intrinsics = IntrinsicsFromHfov(320, 240, 80.0);
+  cam.X_WC = LookAt(Eigen::Vector3d(0.3, -2, 1), Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d::UnitZ());
+  Renderer cached(320, 240);
+  Renderer fresh(320, 240);
+  const int box_c = cached.AddAsset(box), belt_c = cached.AddAsset(belt);
+  const int box_f = fresh.AddAsset(box), belt_f = fresh.AddAsset(belt);
+  ASSERT_EQ(box_c, box_f);
+  ASSERT_EQ(belt_c, belt_f);
+  Lighting light;
+  for (int frame = 0; frame < 4; ++frame) {
+    std::vector<DrawItem> items(3);
+    items[0].asset = belt_c;  // moving: texture offset changes
+    items[0].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(2, 0.5, 0.2).asDiagonal();
+    items[0].uv_offset = Eigen::Vector2f(0.1f * frame, 0);
+    items[0].instance_id = 3;
+    items[1].asset = box_c;  // wall, static; moves once at frame 2
+    items[1].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(6, 0.1, 3).asDiagonal();
+    items[1].X_WA(1, 3) = frame < 2 ? 1.0 : 1.3;
+    items[1].is_static = true;
+    items[2].asset = box_c;  // floor, static
+    items[2].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(6, 6, 0.1).asDiagonal();
+    items[2].X_WA(2, 3) = -0.15;
+    items[2].color = Eigen::Vector3f(0.4f, 0.5f, 0.3f);
+    items[2].is_static = true;
+    std::vector<DrawItem> all_dynamic = items;
+    for (DrawItem& i : all_dynamic) i.is_static = false;
+    RenderOutput a, b;
+    cached.Render(cam, 0.05, 20, items, light, {}, &a);
+    fresh.Render(cam, 0.05, 20, all_dynamic, light, {}, &b);
+    EXPECT_EQ(a.rgb.data, b.rgb.data) << "frame " << frame;
+    EXPECT_EQ(a.depth.data, b.depth.data) << "frame " << frame;
+    EXPECT_EQ(a.ids.data, b.ids.data) << "frame " << frame;
+    EXPECT_GT(std::count(a.ids.data.begin(), a.ids.data.end(), 3), 1000);
+  }
+}
+
+}  // namespace
+}  // namespace silbench::sim::render

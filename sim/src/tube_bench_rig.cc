@@ -201,6 +201,7 @@ struct TubeBenchRig::Impl {
       floor.asset = box_asset;
       floor.X_WA = BoxAt(Eigen::Vector3d(0, 0, -0.05), Eigen::Vector3d(30, 30, 0.1));
       floor.color = config.scenery.floor_color.cast<float>();
+      floor.is_static = true;
       items.push_back(floor);
       *triangles += box_triangles;
     }
@@ -210,6 +211,7 @@ struct TubeBenchRig::Impl {
       wall.X_WA = BoxAt(Eigen::Vector3d(0, config.scenery.wall_y + 0.05, 2.0),
                         Eigen::Vector3d(30, 0.1, 4.0));
       wall.color = config.scenery.wall_color.cast<float>();
+      wall.is_static = true;
       items.push_back(wall);
       *triangles += box_triangles;
     }
@@ -302,9 +304,9 @@ struct TubeBenchRig::Impl {
         for (std::size_t j = 0; j < acc.size(); ++j) acc[j] += sub.rgb.data[j];
       }
       out.rgb = ImageRgb8(cc.width, cc.height, 3);
-      const auto half = static_cast<std::uint32_t>(n / 2);
+      const float inv_n = 1.0f / static_cast<float>(n);
       for (std::size_t j = 0; j < acc.size(); ++j) {
-        out.rgb.data[j] = static_cast<std::uint8_t>((acc[j] + half) / static_cast<std::uint32_t>(n));
+        out.rgb.data[j] = static_cast<std::uint8_t>(static_cast<float>(acc[j]) * inv_n + 0.5f);
       }
     }
     const auto stream = [&](RandomStream s) {

@@ -105,6 +105,14 @@ struct Renderer::Impl {
         u_has_tex = -1, u_tex = -1, u_sun = -1, u_sun_color = -1, u_ambient = -1, u_id = -1;
   std::vector<float> depth_buffer;
 
+  // The static layer: an FBO like the main one, and what it was drawn with.
+  GLuint static_fbo = 0;
+  GLuint static_rbs[3] = {0, 0, 0};
+  bool static_valid = false;
+  Eigen::Matrix4d static_vp = Eigen::Matrix4d::Zero();
+  Lighting static_lighting;
+  std::vector<DrawItem> static_items;
+
   Impl(int w, int h) : width(w), height(h), context(CreateGlContext()) {
     const GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader);
     const GLuint fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
@@ -130,31 +138,37 @@ struct Renderer::Impl {
     u_ambient = glGetUniformLocation(program, "u_ambient");
     u_id = glGetUniformLocation(program, "u_instance_id");
 
-    glGenFramebuffers(1, &fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glGenRenderbuffers(1, &color_rb);
-    glBindRenderbuffer(GL_RENDERBUFFER, color_rb);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
-    glGenRenderbuffers(1, &id_rb);
-    glBindRenderbuffer(GL_RENDERBUFFER, id_rb);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_R16UI, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, id_rb);
-    glGenRenderbuffers(1, &depth_rb);
-    glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
-    const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glDrawBuffers(2, bufs);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-      throw std::runtime_error("GL framebuffer incomplete");
-    }
+    GLuint rbs[3];
+    MakeFramebuffer(&static_fbo, static_rbs);
+    MakeFramebuffer(&fbo, rbs);
+    color_rb = rbs[0];
+    id_rb = rbs[1];
+    depth_rb = rbs[2];
     glViewport(0, 0, w, h);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDisable(GL_CULL_FACE);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  }
+
+  // Colour (RGBA8), instance id (R16UI) and float depth, rendered to together.
+  void MakeFramebuffer(GLuint* fb, GLuint rbs[3]) const {
+    glGenFramebuffers(1, fb);
+    glBindFramebuffer(GL_FRAMEBUFFER, *fb);
+    glGenRenderbuffers(3, rbs);
+    const GLenum formats[3] = {GL_RGBA8, GL_R16UI, GL_DEPTH_COMPONENT32F};
+    const GLenum points[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_DEPTH_ATTACHMENT};
+    for (int i = 0; i < 3; ++i) {
+      glBindRenderbuffer(GL_RENDERBUFFER, rbs[i]);
+      glRenderbufferStorage(GL_RENDERBUFFER, formats[i], width, height);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, points[i], GL_RENDERBUFFER, rbs[i]);
+    }
+    const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, bufs);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("GL framebuffer incomplete");
+    }
   }
 
   ~Impl() {
@@ -171,6 +185,8 @@ struct Renderer::Impl {
     glDeleteRenderbuffers(1, &id_rb);
     glDeleteRenderbuffers(1, &depth_rb);
     glDeleteFramebuffers(1, &fbo);
+    glDeleteRenderbuffers(3, static_rbs);
+    glDeleteFramebuffers(1, &static_fbo);
     glDeleteProgram(program);
   }
 
@@ -247,26 +263,53 @@ struct Renderer::Impl {
     return P;
   }
 
-  void Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
-              const Lighting& light, const RenderRequest& req, RenderOutput* out) {
-    SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
-                          "camera size differs from the renderer's");
-    context->MakeCurrent();
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  void Clear() {
     const GLfloat black[] = {0.0f, 0.0f, 0.0f, 1.0f};
     const GLuint zero[] = {0, 0, 0, 0};
     const GLfloat far_depth = 1.0f;
     glClearBufferfv(GL_COLOR, 0, black);
     glClearBufferuiv(GL_COLOR, 1, zero);
     glClearBufferfv(GL_DEPTH, 0, &far_depth);
+  }
 
-    // GL eye frame (x right, y up, z back) from the OpenCV camera frame.
-    Eigen::Matrix4d eye_from_camera = Eigen::Matrix4d::Identity();
-    eye_from_camera(1, 1) = -1.0;
-    eye_from_camera(2, 2) = -1.0;
-    const Eigen::Matrix4d view = eye_from_camera * camera.X_WC.inverse().matrix();
-    const glm::mat4 vp = ToGlm(Projection(camera.intrinsics, n, f) * view);
+  static bool SameItems(const std::vector<DrawItem>& a, const std::vector<DrawItem>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (a[i].asset != b[i].asset || a[i].X_WA != b[i].X_WA || a[i].color != b[i].color ||
+          a[i].uv_scale != b[i].uv_scale || a[i].uv_offset != b[i].uv_offset ||
+          a[i].instance_id != b[i].instance_id) {
+        return false;
+      }
+    }
+    return true;
+  }
+  static bool SameLighting(const Lighting& a, const Lighting& b) {
+    return a.sun_direction_W == b.sun_direction_W && a.sun_color == b.sun_color &&
+           a.ambient == b.ambient;
+  }
 
+  // Copies colour, ids and depth of the static layer into the main framebuffer (exact copies:
+  // same formats, nearest filtering), leaving it bound for drawing.
+  void CopyStaticLayer() {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
+    const GLenum only1[] = {GL_NONE, GL_COLOR_ATTACHMENT1};
+    const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glDrawBuffers(2, only0);
+    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height,
+                      GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glDrawBuffers(2, only1);
+    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glDrawBuffers(2, both);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  }
+
+  void Draw(const Eigen::Matrix4d& view_projection, const std::vector<DrawItem>& items,
+            const Lighting& light) {
+    const glm::mat4 vp = ToGlm(view_projection);
     glUseProgram(program);
     glUniformMatrix4fv(u_vp, 1, GL_FALSE, glm::value_ptr(vp));
     const Eigen::Vector3f to_sun = -light.sun_direction_W.normalized();
@@ -295,6 +338,40 @@ struct Renderer::Impl {
       }
     }
     glBindVertexArray(0);
+  }
+
+  void Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
+              const Lighting& light, const RenderRequest& req, RenderOutput* out) {
+    SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
+                          "camera size differs from the renderer's");
+    context->MakeCurrent();
+    // GL eye frame (x right, y up, z back) from the OpenCV camera frame.
+    Eigen::Matrix4d eye_from_camera = Eigen::Matrix4d::Identity();
+    eye_from_camera(1, 1) = -1.0;
+    eye_from_camera(2, 2) = -1.0;
+    const Eigen::Matrix4d view = eye_from_camera * camera.X_WC.inverse().matrix();
+    const Eigen::Matrix4d vp = Projection(camera.intrinsics, n, f) * view;
+
+    std::vector<DrawItem> statics;
+    std::vector<DrawItem> dynamics;
+    for (const DrawItem& item : items) (item.is_static ? statics : dynamics).push_back(item);
+    if (statics.empty()) {
+      glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+      Clear();
+    } else {
+      if (!static_valid || vp != static_vp || !SameItems(statics, static_items) ||
+          !SameLighting(light, static_lighting)) {
+        glBindFramebuffer(GL_FRAMEBUFFER, static_fbo);
+        Clear();
+        Draw(vp, statics, light);
+        static_valid = true;
+        static_vp = vp;
+        static_items = statics;
+        static_lighting = light;
+      }
+      CopyStaticLayer();
+    }
+    Draw(vp, dynamics, light);
 
     if (req.rgb) {
       out->rgb = ImageRgb8(width, height, 3);

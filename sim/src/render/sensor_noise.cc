@@ -109,12 +109,28 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
 
 void ApplyRgbNoise(double std_dn, std::uint64_t frame_seed, ImageRgb8* rgb) {
   if (std_dn <= 0.0) return;
-  const auto s = static_cast<float>(std_dn);
+  // round(v + s g) = v + round(s g) for integer v, so the noise is tabulated in whole DN.
+  std::vector<std::int16_t> dn(kTableSize);
+  const float* table = GaussianTable();
+  for (std::size_t k = 0; k < kTableSize; ++k) {
+    dn[k] = static_cast<std::int16_t>(std::clamp(std::lround(std_dn * table[k]), -255L, 255L));
+  }
   std::uint8_t* p = rgb->data.data();
-  ForEachGaussian(frame_seed, rgb->data.size(), [&](std::size_t i, float g) {
-    const float v = std::clamp(static_cast<float>(p[i]) + s * g, 0.0f, 255.0f);
-    p[i] = static_cast<std::uint8_t>(v + 0.5f);  // v >= 0: truncation rounds half up
-  });
+  const std::size_t n = rgb->data.size();
+  auto add = [&](std::size_t i, std::uint64_t idx) {
+    const int v = static_cast<int>(p[i]) + dn[static_cast<std::size_t>(idx)];
+    p[i] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+  };
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const std::uint64_t h = Mix64(frame_seed + (i >> 2));
+    add(i, h & 0xFFFFu);
+    add(i + 1, (h >> 16) & 0xFFFFu);
+    add(i + 2, (h >> 32) & 0xFFFFu);
+    add(i + 3, (h >> 48) & 0xFFFFu);
+  }
+  const std::uint64_t h = Mix64(frame_seed + (i >> 2));
+  for (unsigned k = 0; i < n; ++i, ++k) add(i, (h >> (16 * k)) & 0xFFFFu);
 }
 
 }  // namespace silbench::sim::render

@@ -26,6 +26,9 @@ struct DrawItem {
   Eigen::Vector2f uv_scale{1.0f, 1.0f};
   Eigen::Vector2f uv_offset{0.0f, 0.0f};
   std::uint16_t instance_id = 0;
+  // Static scenery (fixed pose, colour and texture offset): drawn once into a cached layer that
+  // later frames copy, as long as the camera, lighting and static items stay the same.
+  bool is_static = false;
 };
 
 struct Lighting {
