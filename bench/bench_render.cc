@@ -1,7 +1,7 @@
 // Benchmark: physics + render of the tube bench per camera frame (RGB + depth + instance ids,
 // noise on), with motion blur off and on. Prints per-frame wall-time percentiles.
 //
-// Usage: silbench_bench_render [--frames N] [--scene FILE] [--set key=value ...]
+// Usage: silbench_bench_render [--frames N] [--blur off|on|both] [--scene FILE] [--set k=v ...]
 // For the one-core figure run it as `taskset -c 0 silbench_bench_render`.
 #include <algorithm>
 #include <chrono>
@@ -37,15 +37,23 @@ int main(int argc, char** argv) {
   int frames = 300;
   std::string scene = SILBENCH_SOURCE_DIR "/scenes/tube_bench.yaml";
   std::vector<std::string> sets;
+  std::string blur_modes = "both";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
     else if (a == "--scene" && i + 1 < argc) scene = argv[++i];
+    else if (a == "--blur" && i + 1 < argc) blur_modes = argv[++i];
     else if (a == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--scene FILE] [--set key=value ...]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--frames N] [--blur off|on|both] [--scene FILE] [--set key=value ...]\n",
+                   argv[0]);
       return a == "--help" ? 0 : 2;
     }
+  }
+  if (blur_modes != "off" && blur_modes != "on" && blur_modes != "both") {
+    std::fprintf(stderr, "--blur must be off, on or both\n");
+    return 2;
   }
   if (frames < 10) {
     std::fprintf(stderr, "--frames must be >= 10\n");
@@ -55,6 +63,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|\n");
   try {
     for (const char* blur : {"false", "true"}) {
+      if (blur_modes != "both" && (blur_modes == "on") != (std::strcmp(blur, "true") == 0)) continue;
       silbench::sim::SceneLoadOptions o;
       o.overrides = sets;
       o.overrides.push_back(std::string("camera.motion_blur=") + blur);

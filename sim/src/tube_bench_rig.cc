@@ -225,14 +225,6 @@ struct TubeBenchRig::Impl {
     truth.belt_speed = s.belt_speed;
     const CameraIntrinsics& k = camera.intrinsics;
     const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
-    // Visible pixels per instance id, in one pass over the id image.
-    std::vector<int> counts(1, 0);
-    for (const TargetPose& p : s.targets) {
-      counts.resize(std::max<std::size_t>(counts.size(), static_cast<std::size_t>(p.id) + 1), 0);
-    }
-    for (std::uint16_t id : ids.data) {
-      if (id < counts.size()) ++counts[id];
-    }
     for (const TargetPose& p : s.targets) {
       const TargetSpec& spec = Spec(p.id);
       const Eigen::Matrix4d M = TubeMatrix(p, spec);
@@ -263,7 +255,15 @@ struct TubeBenchRig::Impl {
                    std::clamp(x1, 0.0, double(k.width)), std::clamp(y1, 0.0, double(k.height))};
       o.center_W = p.X_WT.translation();
       const double area = HullArea(px);
-      const int visible = counts[static_cast<std::size_t>(p.id)];
+      // Visible pixels: the silhouette lies inside the box, so only the box is scanned.
+      int visible = 0;
+      const int bx0 = static_cast<int>(o.bbox_px[0]), by0 = static_cast<int>(o.bbox_px[1]);
+      const int bx1 = std::min(k.width, static_cast<int>(std::ceil(o.bbox_px[2])));
+      const int by1 = std::min(k.height, static_cast<int>(std::ceil(o.bbox_px[3])));
+      for (int y = by0; y < by1; ++y) {
+        const std::uint16_t* row = &ids.data[ids.Index(0, y)];
+        for (int x = bx0; x < bx1; ++x) visible += row[x] == p.id;
+      }
       o.visible_pixels = visible;
       o.visible_fraction = area > 0 ? std::min(1.0, visible / area) : 0.0;
       truth.objects.push_back(o);

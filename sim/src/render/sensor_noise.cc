@@ -68,22 +68,27 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
   const std::size_t n = depth->data.size();
   if (config.enabled && config.edge_jump > 0.0) {
     // Invalidate the far pixel of every neighbour pair across a depth jump (stereo shadow).
-    std::vector<std::uint8_t> invalid(n, 0);
-    const auto jump = static_cast<float>(config.edge_jump);
+    // Row y is cleared only after its comparisons with rows y - 1 and y + 1 used its values.
     const auto W = static_cast<std::size_t>(w);
+    const auto jump = static_cast<float>(config.edge_jump);
+    std::vector<std::uint8_t> cur(W, 0);
+    std::vector<std::uint8_t> below(W, 0);
     for (int y = 0; y < h; ++y) {
-      const std::size_t row = static_cast<std::size_t>(y) * W;
-      for (std::size_t i = row; i + 1 < row + W; ++i) {
-        if (std::abs(z[i] - z[i + 1]) > jump) invalid[z[i] > z[i + 1] ? i : i + 1] = 1;
+      float* r = z + static_cast<std::size_t>(y) * W;
+      for (std::size_t x = 0; x + 1 < W; ++x) {
+        if (std::abs(r[x] - r[x + 1]) > jump) cur[r[x] > r[x + 1] ? x : x + 1] = 1;
       }
       if (y + 1 < h) {
-        for (std::size_t i = row; i < row + W; ++i) {
-          if (std::abs(z[i] - z[i + W]) > jump) invalid[z[i] > z[i + W] ? i : i + W] = 1;
+        const float* d = r + W;
+        for (std::size_t x = 0; x < W; ++x) {
+          if (std::abs(r[x] - d[x]) > jump) (r[x] > d[x] ? cur : below)[x] = 1;
         }
       }
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (invalid[i]) z[i] = 0.0f;
+      for (std::size_t x = 0; x < W; ++x) {
+        if (cur[x]) r[x] = 0.0f;
+      }
+      std::swap(cur, below);
+      std::fill(below.begin(), below.end(), 0);
     }
   }
   const auto lo = static_cast<float>(config.min_range);
@@ -109,28 +114,30 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
 
 void ApplyRgbNoise(double std_dn, std::uint64_t frame_seed, ImageRgb8* rgb) {
   if (std_dn <= 0.0) return;
-  // round(v + s g) = v + round(s g) for integer v, so the noise is tabulated in whole DN.
-  std::vector<std::int16_t> dn(kTableSize);
-  const float* table = GaussianTable();
-  for (std::size_t k = 0; k < kTableSize; ++k) {
-    dn[k] = static_cast<std::int16_t>(std::clamp(std::lround(std_dn * table[k]), -255L, 255L));
+  // round(v + s g) = v + round(s g) for integer v, so the noise is tabulated in whole DN; a
+  // 4096-quantile table (8 KiB, cache-resident) is finer than the 1 DN step. Five 12-bit
+  // indices per 64-bit hash of (seed, i / 5).
+  constexpr std::size_t kSmall = 4096;
+  static const std::vector<double> quantiles = [] {
+    std::vector<double> q(kSmall);
+    for (std::size_t k = 0; k < kSmall; ++k) {
+      q[k] = NormalQuantile((static_cast<double>(k) + 0.5) / kSmall);
+    }
+    return q;
+  }();
+  std::int16_t dn[kSmall];
+  for (std::size_t k = 0; k < kSmall; ++k) {
+    dn[k] = static_cast<std::int16_t>(std::clamp(std::lround(std_dn * quantiles[k]), -255L, 255L));
   }
   std::uint8_t* p = rgb->data.data();
   const std::size_t n = rgb->data.size();
-  auto add = [&](std::size_t i, std::uint64_t idx) {
-    const int v = static_cast<int>(p[i]) + dn[static_cast<std::size_t>(idx)];
-    p[i] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
-  };
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    const std::uint64_t h = Mix64(frame_seed + (i >> 2));
-    add(i, h & 0xFFFFu);
-    add(i + 1, (h >> 16) & 0xFFFFu);
-    add(i + 2, (h >> 32) & 0xFFFFu);
-    add(i + 3, (h >> 48) & 0xFFFFu);
+  for (std::size_t i = 0, block = 0; i < n; ++block) {
+    std::uint64_t h = Mix64(frame_seed + block);
+    for (int k = 0; k < 5 && i < n; ++k, ++i, h >>= 12) {
+      const int v = static_cast<int>(p[i]) + dn[h & 0xFFFu];
+      p[i] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+    }
   }
-  const std::uint64_t h = Mix64(frame_seed + (i >> 2));
-  for (unsigned k = 0; i < n; ++i, ++k) add(i, (h >> (16 * k)) & 0xFFFFu);
 }
 
 }  // namespace silbench::sim::render
