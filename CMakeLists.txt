@@ -49,3 +49,9 @@ endif()
 if(SILBENCH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The module layering of shared/ARCHITECTURE.md is checked on every build: a forbidden include
+# fails the build, not only the tests.
+add_custom_target(check_layering ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/tests/check_layering.cmake
+  COMMENT "Checking module layering")

@@ -23,7 +23,8 @@ struct Stats {
 Stats Summarise(std::vector<double> ms) {
   std::sort(ms.begin(), ms.end());
   auto pct = [&](double p) {
-    const std::size_t i = std::min(ms.size() - 1, static_cast<std::size_t>(p * (ms.size() - 1) + 0.5));
+    const std::size_t i =
+        std::min(ms.size() - 1, static_cast<std::size_t>(p * (ms.size() - 1) + 0.5));
     return ms[i];
   };
   double sum = 0;
@@ -40,14 +41,19 @@ int main(int argc, char** argv) {
   std::string blur_modes = "both";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
-    else if (a == "--scene" && i + 1 < argc) scene = argv[++i];
-    else if (a == "--blur" && i + 1 < argc) blur_modes = argv[++i];
-    else if (a == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
+    if (a == "--frames" && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (a == "--scene" && i + 1 < argc)
+      scene = argv[++i];
+    else if (a == "--blur" && i + 1 < argc)
+      blur_modes = argv[++i];
+    else if (a == "--set" && i + 1 < argc)
+      sets.push_back(argv[++i]);
     else {
-      std::fprintf(stderr,
-                   "usage: %s [--frames N] [--blur off|on|both] [--scene FILE] [--set key=value ...]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--frames N] [--blur off|on|both] [--scene FILE] [--set key=value ...]\n",
+          argv[0]);
       return a == "--help" ? 0 : 2;
     }
   }
@@ -63,7 +69,8 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|\n");
   try {
     for (const char* blur : {"false", "true"}) {
-      if (blur_modes != "both" && (blur_modes == "on") != (std::strcmp(blur, "true") == 0)) continue;
+      if (blur_modes != "both" && (blur_modes == "on") != (std::strcmp(blur, "true") == 0))
+        continue;
       silbench::sim::SceneLoadOptions o;
       o.overrides = sets;
       o.overrides.push_back(std::string("camera.motion_blur=") + blur);
@@ -79,7 +86,8 @@ int main(int argc, char** argv) {
         ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         if (f.sensor.rgb.empty()) return 1;
       }
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const Stats s = Summarise(ms);
       std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
                   std::strcmp(blur, "true") == 0 ? "on" : "off",

@@ -1,7 +1,6 @@
 // The silbench command as a user runs it: bad input exits 2 and writes nothing; a render writes
 // every promised file; the same seed reproduces the output folder byte for byte.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -62,7 +61,9 @@ TEST(CliTest, BadInputExitsTwoAndWritesNothing) {
   const std::string base = ScratchDir("cli_bad");
   const std::string out = base + "/out";
   std::string log;
-  EXPECT_EQ(RunCli("render " + SourceDir() + "/tests/data/bad_scenes/unknown_key.yaml --out " + out, &log), 2);
+  EXPECT_EQ(RunCli("render " + SourceDir() + "/tests/data/bad_scenes/unknown_key.yaml --out " + out,
+                   &log),
+            2);
   EXPECT_NE(log.find("unknown_key.yaml:4: key 'belt.sped'"), std::string::npos) << log;
   EXPECT_EQ(RunCli("render " + kScene + " --out " + out + " --set belt.speed=1.5", &log), 2);
   EXPECT_NE(log.find("--set belt.speed=1.5"), std::string::npos) << log;

@@ -23,8 +23,8 @@ double CentreX(const BenchWorld& w, int id) {
 // After the ramp a tube moves with the belt: displacement over 1 s equals belt travel within 1 %.
 TEST(BeltTest, TubeSpeedEqualsBeltSpeedAfterRamp) {
   for (const char* speed : {"0.3", "0.5", "0.7", "1.0"}) {
-    const SceneConfig c = LoadBench({std::string("belt.speed=") + speed, "targets.first_x=-2.2",
-                                     "targets.count=1"});
+    const SceneConfig c =
+        LoadBench({std::string("belt.speed=") + speed, "targets.first_x=-2.2", "targets.count=1"});
     BenchWorld w(c);
     w.AdvanceTo(SecondsToSimTime(c.belt.ramp_time + 0.2));
     const double x0 = CentreX(w, 1);
@@ -39,8 +39,8 @@ TEST(BeltTest, TubeSpeedEqualsBeltSpeedAfterRamp) {
 
 // The tube stays upright and on its lane while carried.
 TEST(BeltTest, TubeStaysUpright) {
-  const SceneConfig c = LoadBench({"belt.speed=1.0", "targets.first_x=-2.2", "targets.count=1",
-                                   "targets.tube.diameter=0.04"});
+  const SceneConfig c = LoadBench(
+      {"belt.speed=1.0", "targets.first_x=-2.2", "targets.count=1", "targets.tube.diameter=0.04"});
   BenchWorld w(c);
   w.AdvanceTo(SecondsToSimTime(3.5));
   const BenchSnapshot s = w.Snapshot();
@@ -53,9 +53,9 @@ TEST(BeltTest, TubeStaysUpright) {
 TEST(BeamTest, PulseDurationTimesSpeedEqualsDiameter) {
   for (const char* d : {"0.04", "0.07", "0.10"}) {
     for (const char* v : {"0.3", "0.7"}) {
-      const SceneConfig c = LoadBench({std::string("targets.tube.diameter=") + d,
-                                       std::string("belt.speed=") + v, "targets.first_x=-1.5",
-                                       "targets.count=2", "beam_sensor.x=0.5"});
+      const SceneConfig c =
+          LoadBench({std::string("targets.tube.diameter=") + d, std::string("belt.speed=") + v,
+                     "targets.first_x=-1.5", "targets.count=2", "beam_sensor.x=0.5"});
       BenchWorld w(c);
       w.AdvanceTo(SecondsToSimTime(2.0 + 3.5 / c.belt.speed + 1.0));
       const auto& edges = w.laser_edges();
@@ -64,8 +64,7 @@ TEST(BeamTest, PulseDurationTimesSpeedEqualsDiameter) {
       for (int k = 0; k < 2; ++k) {
         ASSERT_TRUE(edges[2 * k].high);
         ASSERT_FALSE(edges[2 * k + 1].high);
-        const double length =
-            SimTimeToSeconds(edges[2 * k + 1].t - edges[2 * k].t) * c.belt.speed;
+        const double length = SimTimeToSeconds(edges[2 * k + 1].t - edges[2 * k].t) * c.belt.speed;
         EXPECT_NEAR(length, c.targets.tube.diameter, tol) << "d=" << d << " v=" << v;
       }
       // The rising edge follows the geometric crossing by the response delay (± jitter/2).
@@ -83,7 +82,8 @@ TEST(EncoderTest, ReadsBeltSpeedWithinResolution) {
   w.AdvanceTo(SecondsToSimTime(3.0));
   const double resolution = 1.0 / (c.encoder.pulses_per_metre * c.encoder.window);
   EXPECT_NEAR(w.EncoderSpeed(), 0.7, resolution + 1e-9);
-  EXPECT_EQ(w.EncoderCount(), static_cast<std::int64_t>(std::floor(w.Snapshot().belt_position * 10000)));
+  EXPECT_EQ(w.EncoderCount(),
+            static_cast<std::int64_t>(std::floor(w.Snapshot().belt_position * 10000)));
 }
 
 TEST(DeterminismTest, SameSeedSameBeamsAndPoses) {

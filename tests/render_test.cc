@@ -19,7 +19,7 @@ using silbench::testing::LoadBench;
 SceneConfig CleanScene(std::vector<std::string> extra = {}) {
   std::vector<std::string> o = {"camera.depth.noise=false", "camera.rgb_noise_std=0",
                                 "camera.motion_blur=false", "targets.first_x=-1.4",
-                                "belt.speed=0.5", "camera.first_frame_time=3.0"};
+                                "belt.speed=0.5",           "camera.first_frame_time=3.0"};
   o.insert(o.end(), extra.begin(), extra.end());
   return LoadBench(o);
 }
@@ -54,8 +54,8 @@ TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
     ASSERT_TRUE(uv.has_value());
     const int u = static_cast<int>(std::lround(uv->x()));
     const int v = static_cast<int>(std::lround(uv->y()));
-    const auto z_true = RayCylinderZ(rig.camera(), u, v, o.center_W, 0.5 * o.diameter,
-                                     c.targets.tube.height);
+    const auto z_true =
+        RayCylinderZ(rig.camera(), u, v, o.center_W, 0.5 * o.diameter, c.targets.tube.height);
     ASSERT_TRUE(z_true.has_value());
     EXPECT_EQ(f.truth.ids.at(u, v), o.id);
     EXPECT_NEAR(f.sensor.depth.at(u, v), *z_true, 0.002) << "diameter " << d;
@@ -73,12 +73,16 @@ TEST(RgbdCameraTest, GroundTruthBoxMatchesRenderedSilhouette) {
       for (int y = 0; y < f.truth.ids.height; ++y)
         for (int x = 0; x < f.truth.ids.width; ++x)
           if (f.truth.ids.at(x, y) == o.id) {
-            x0 = std::min(x0, x); y0 = std::min(y0, y);
-            x1 = std::max(x1, x + 1); y1 = std::max(y1, y + 1);
+            x0 = std::min(x0, x);
+            y0 = std::min(y0, y);
+            x1 = std::max(x1, x + 1);
+            y1 = std::max(y1, y + 1);
           }
       ASSERT_GE(x1, 0) << "object " << o.id << " listed but not rendered";
-      const double ix = std::max(0.0, std::min<double>(x1, o.bbox_px[2]) - std::max<double>(x0, o.bbox_px[0]));
-      const double iy = std::max(0.0, std::min<double>(y1, o.bbox_px[3]) - std::max<double>(y0, o.bbox_px[1]));
+      const double ix =
+          std::max(0.0, std::min<double>(x1, o.bbox_px[2]) - std::max<double>(x0, o.bbox_px[0]));
+      const double iy =
+          std::max(0.0, std::min<double>(y1, o.bbox_px[3]) - std::max<double>(y0, o.bbox_px[1]));
       const double inter = ix * iy;
       const double uni = (x1 - x0) * (y1 - y0) +
                          (o.bbox_px[2] - o.bbox_px[0]) * (o.bbox_px[3] - o.bbox_px[1]) - inter;
@@ -118,18 +122,22 @@ TEST(RgbdCameraTest, MotionBlurSmearsTheMovingEdge) {
     }
     return mixed;
   };
-  const SceneConfig sharp = CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1"});
-  const SceneConfig blurred = CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1",
-                                          "camera.motion_blur=true", "camera.blur_subframes=16"});
+  const SceneConfig sharp =
+      CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1"});
+  const SceneConfig blurred =
+      CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1",
+                  "camera.motion_blur=true", "camera.blur_subframes=16"});
   TubeBenchRig a(sharp);
   TubeBenchRig b(blurred);
   const RigFrame fa = a.NextFrame();
   const RigFrame fb = b.NextFrame();
   ASSERT_FALSE(fa.truth.objects.empty());
-  const int row = static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[1] + fa.truth.objects[0].bbox_px[3]));
+  const int row =
+      static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[1] + fa.truth.objects[0].bbox_px[3]));
   const double z = (a.camera().X_WC.inverse() * fa.truth.objects[0].center_W).z();
   const double expected_px = 1.0 * 0.016 * a.camera().intrinsics.fx / z;  // ~7 px per edge
-  const int tube_x = static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[0] + fa.truth.objects[0].bbox_px[2]));
+  const int tube_x =
+      static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[0] + fa.truth.objects[0].bbox_px[2]));
   // Sharp: none. Blurred: the exposure is centred on t_capture, so each edge smears about
   // expected_px / 2 beyond the silhouette, expected_px in all.
   EXPECT_LE(edge_width(fa, row, tube_x), 1);
@@ -139,8 +147,8 @@ TEST(RgbdCameraTest, MotionBlurSmearsTheMovingEdge) {
 
 TEST(RgbdCameraTest, DepthNoiseFollowsTheRmsModel) {
   // A flat wall straight ahead: the spread of depth over a patch matches z^2 s / (f B).
-  const SceneConfig c = LoadBench({"targets.count=0", "camera.look_at=[0, 0, 0.92]",
-                                   "camera.depth.quantization=0"});
+  const SceneConfig c =
+      LoadBench({"targets.count=0", "camera.look_at=[0, 0, 0.92]", "camera.depth.quantization=0"});
   TubeBenchRig rig(c);
   const RigFrame f = rig.NextFrame();
   double sum = 0, sum2 = 0;
@@ -196,7 +204,8 @@ TEST(RendererTest, CachedStaticLayerIsExact) {
   const Asset belt = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/belt.gltf");
   CameraModel cam;
   cam.intrinsics = IntrinsicsFromHfov(320, 240, 80.0);
-  cam.X_WC = LookAt(Eigen::Vector3d(0.3, -2, 1), Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d::UnitZ());
+  cam.X_WC =
+      LookAt(Eigen::Vector3d(0.3, -2, 1), Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d::UnitZ());
   Renderer cached(320, 240);
   Renderer fresh(320, 240);
   const int box_c = cached.AddAsset(box), belt_c = cached.AddAsset(belt);

@@ -1,11 +1,12 @@
 // Scene files: the shipped scene loads; every malformed file of the corpus in
 // tests/data/bad_scenes is rejected with an InputError naming the file, the key and the line.
+#include "silbench/sim/scene/scene_loader.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "silbench/core/errors.h"
-#include "silbench/sim/scene/scene_loader.h"
 #include "test_util.h"
 
 namespace silbench::sim {
@@ -55,8 +56,8 @@ TEST(SceneLoaderTest, MissingFileIsAnInputError) {
 
 struct BadScene {
   const char* file;
-  const char* key;  // dotted key the error must name ("" for file-level errors)
-  int line;         // 1-based, 0 = not checked
+  const char* key;   // dotted key the error must name ("" for file-level errors)
+  int line;          // 1-based, 0 = not checked
   const char* says;  // a phrase the message must contain
 };
 
@@ -94,8 +95,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"exposure_inf.yaml", "camera.exposure_ms", 2, "finite"},
         BadScene{"missing_asset.yaml", "targets.asset", 2, "asset not found"},
         BadScene{"asset_traversal.yaml", "belt.asset", 2, "'..'"},
-        BadScene{"bad_yaml.yaml", "", 0, "invalid YAML"},
-        BadScene{"not_a_map.yaml", "", 1, "map"},
+        BadScene{"bad_yaml.yaml", "", 0, "invalid YAML"}, BadScene{"not_a_map.yaml", "", 1, "map"},
         BadScene{"empty.yaml", "", 0, "empty"},
         BadScene{"negative_mass.yaml", "targets.tube.mass", 3, "[0.001, 50]"},
         BadScene{"zero_diameter.yaml", "targets.tube.diameter", 3, "[0.005, 0.5]"},
@@ -115,7 +115,8 @@ INSTANTIATE_TEST_SUITE_P(
 // The corpus table above covers every file in the folder.
 TEST(BadSceneCorpusTest, EveryFileIsListed) {
   int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(SourceDir() + "/tests/data/bad_scenes")) {
+  for (const auto& e :
+       std::filesystem::directory_iterator(SourceDir() + "/tests/data/bad_scenes")) {
     files += e.path().extension() == ".yaml";
   }
   EXPECT_EQ(files, 20);

@@ -44,7 +44,8 @@ Mesh Cylinder(int sides) {
   }
   for (int i = 0; i < sides; ++i) {
     const auto b0 = static_cast<std::uint16_t>(2 * i), t0 = static_cast<std::uint16_t>(2 * i + 1);
-    const auto b1 = static_cast<std::uint16_t>(2 * i + 2), t1 = static_cast<std::uint16_t>(2 * i + 3);
+    const auto b1 = static_cast<std::uint16_t>(2 * i + 2),
+               t1 = static_cast<std::uint16_t>(2 * i + 3);
     m.idx.insert(m.idx.end(), {b0, b1, t1, b0, t1, t0});
   }
   for (int cap = 0; cap < 2; ++cap) {
@@ -61,8 +62,10 @@ Mesh Cylinder(int sides) {
     for (int i = 0; i < sides; ++i) {
       const auto a = static_cast<std::uint16_t>(first + i);
       const auto b = static_cast<std::uint16_t>(first + (i + 1) % sides);
-      if (cap) m.idx.insert(m.idx.end(), {centre, a, b});
-      else m.idx.insert(m.idx.end(), {centre, b, a});
+      if (cap)
+        m.idx.insert(m.idx.end(), {centre, a, b});
+      else
+        m.idx.insert(m.idx.end(), {centre, b, a});
     }
   }
   return m;
@@ -136,14 +139,14 @@ void WriteGltf(const std::filesystem::path& dir, const std::string& name, const 
   mesh["name"] = name;
   mesh["primitives"] = nlohmann::ordered_json::array({prim});
   j["meshes"] = nlohmann::ordered_json::array({mesh});
-  nlohmann::ordered_json pbr = {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
-                                {"metallicFactor", 0.0},
-                                {"roughnessFactor", 0.9}};
+  nlohmann::ordered_json pbr = {
+      {"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.9}};
   if (!texture.empty()) pbr["baseColorTexture"] = {{"index", 0}};
   j["materials"] = {{{"name", name}, {"pbrMetallicRoughness", pbr}}};
   if (!texture.empty()) {
     j["textures"] = {{{"source", 0}, {"sampler", 0}}};
-    j["samplers"] = {{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}};
+    j["samplers"] = {
+        {{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}};
     j["images"] = {{{"uri", texture}}};
   }
   j["buffers"] = {{{"uri", name + ".bin"}, {"byteLength", bin.size()}}};
@@ -151,10 +154,17 @@ void WriteGltf(const std::filesystem::path& dir, const std::string& name, const 
       {{"buffer", 0}, {"byteOffset", off_pos}, {"byteLength", m.pos.size() * 4}, {"target", 34962}},
       {{"buffer", 0}, {"byteOffset", off_nrm}, {"byteLength", m.nrm.size() * 4}, {"target", 34962}},
       {{"buffer", 0}, {"byteOffset", off_uv}, {"byteLength", m.uv.size() * 4}, {"target", 34962}},
-      {{"buffer", 0}, {"byteOffset", off_idx}, {"byteLength", m.idx.size() * 2}, {"target", 34963}}};
+      {{"buffer", 0},
+       {"byteOffset", off_idx},
+       {"byteLength", m.idx.size() * 2},
+       {"target", 34963}}};
   j["accessors"] = {
-      {{"bufferView", 0}, {"componentType", 5126}, {"count", nv}, {"type", "VEC3"},
-       {"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}},
+      {{"bufferView", 0},
+       {"componentType", 5126},
+       {"count", nv},
+       {"type", "VEC3"},
+       {"min", {lo[0], lo[1], lo[2]}},
+       {"max", {hi[0], hi[1], hi[2]}}},
       {{"bufferView", 1}, {"componentType", 5126}, {"count", nv}, {"type", "VEC3"}},
       {{"bufferView", 2}, {"componentType", 5126}, {"count", nv}, {"type", "VEC2"}},
       {{"bufferView", 3}, {"componentType", 5123}, {"count", m.idx.size()}, {"type", "SCALAR"}}};
@@ -163,52 +173,44 @@ void WriteGltf(const std::filesystem::path& dir, const std::string& name, const 
   b.write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
 }
 
-// A tissue tube's cardboard: light grain and the spiral seam of its wound strip. u runs around
-// the tube, v along it; the seam advances one turn per texture height.
-silbench::ImageRgb8 TubeTexture() {
+// A 64x64 grey texture: uniform grain of `grain` around `base` (hashed from `seed`), shaped per
+// texel by `pattern(x, y)` (a factor near 1). Values near 1 so the scene colour sets the shade.
+template <typename Pattern>
+silbench::ImageRgb8 GreyTexture(std::uint64_t seed, double base, double grain, Pattern pattern) {
   constexpr int kSize = 64;
   silbench::ImageRgb8 img(kSize, kSize, 3);
   for (int y = 0; y < kSize; ++y) {
     for (int x = 0; x < kSize; ++x) {
-      const std::uint64_t h = silbench::Mix64(static_cast<std::uint64_t>(y * kSize + x) + 777);
-      double v = 0.90 + 0.10 * static_cast<double>(h & 0xFF) / 255.0;
-      const int seam = (x + y) % kSize;
-      if (seam == 0) v *= 0.70;
-      if (seam == 1) v *= 0.85;
+      const std::uint64_t h = silbench::Mix64(static_cast<std::uint64_t>(y * kSize + x) + seed);
+      const double v = (base + grain * static_cast<double>(h & 0xFF) / 255.0) * pattern(x, y);
       const auto b = static_cast<std::uint8_t>(std::lround(255.0 * v));
-      img.at(x, y, 0) = b;
-      img.at(x, y, 1) = b;
-      img.at(x, y, 2) = b;
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = b;
     }
   }
   return img;
 }
 
-// A rubber belt: fine grain plus a faint transverse joint line, tileable, values near 1 so the
-// scene's belt colour sets the shade.
+// A tissue tube's cardboard: light grain and the spiral seam of its wound strip. u runs around
+// the tube, v along it; the seam advances one turn per texture height.
+silbench::ImageRgb8 TubeTexture() {
+  return GreyTexture(777, 0.90, 0.10, [](int x, int y) {
+    const int seam = (x + y) % 64;
+    return seam == 0 ? 0.70 : seam == 1 ? 0.85 : 1.0;
+  });
+}
+
+// A rubber belt: fine grain plus a transverse joint line, tileable.
 silbench::ImageRgb8 BeltTexture() {
-  constexpr int kSize = 64;
-  silbench::ImageRgb8 img(kSize, kSize, 3);
-  for (int y = 0; y < kSize; ++y) {
-    for (int x = 0; x < kSize; ++x) {
-      const std::uint64_t h = silbench::Mix64(static_cast<std::uint64_t>(y * kSize + x) + 12345);
-      double v = 0.78 + 0.22 * static_cast<double>(h & 0xFF) / 255.0;
-      if (x == 0 || x == 1) v *= 0.55;  // joint line across the belt
-      const auto b = static_cast<std::uint8_t>(std::lround(255.0 * v));
-      img.at(x, y, 0) = b;
-      img.at(x, y, 1) = b;
-      img.at(x, y, 2) = b;
-    }
-  }
-  return img;
+  return GreyTexture(12345, 0.78, 0.22, [](int x, int) { return x <= 1 ? 0.55 : 1.0; });
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 2 || std::string(argv[1]) == "--help") {
-    std::cerr << "usage: silbench_make_assets OUT_DIR\n"
-                 "Writes tube.gltf, box.gltf, belt.gltf (+ .bin), belt_texture.png, tube_texture.png.\n";
+    std::cerr
+        << "usage: silbench_make_assets OUT_DIR\n"
+           "Writes tube.gltf, box.gltf, belt.gltf (+ .bin), belt_texture.png, tube_texture.png.\n";
     return argc == 2 ? 0 : 2;
   }
   const std::filesystem::path dir(argv[1]);

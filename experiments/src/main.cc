@@ -24,11 +24,12 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "silbench 0.1.0");
 
   CLI::App* render = app.add_subcommand(
-      "render", "Simulate a scene and write N camera frames with ground truth.\n"
-                "Per frame: frame_NNNNNN_rgb.png (RGB8), frame_NNNNNN_depth.png (uint16 mm,\n"
-                "0 = invalid), frame_NNNNNN_ids.png (uint16 instance ids, 0 = background) and\n"
-                "frame_NNNNNN.json (time_ns, intrinsics, X_WC, objects). Also beams.csv,\n"
-                "laser.csv, targets.csv, trajectory.csv and run.json.");
+      "render",
+      "Simulate a scene and write N camera frames with ground truth.\n"
+      "Per frame: frame_NNNNNN_rgb.png (RGB8), frame_NNNNNN_depth.png (uint16 mm,\n"
+      "0 = invalid), frame_NNNNNN_ids.png (uint16 instance ids, 0 = background) and\n"
+      "frame_NNNNNN.json (time_ns, intrinsics, X_WC, objects). Also beams.csv,\n"
+      "laser.csv, targets.csv, trajectory.csv and run.json.");
   std::string scene_path;
   silbench::experiments::RenderJobOptions options;
   std::vector<std::string> overrides;
@@ -37,8 +38,9 @@ int main(int argc, char** argv) {
       ->required();
   render->add_option("--frames,-n", options.frames, "Number of frames to render (1..1000000)")
       ->default_val(30);
-  render->add_option("--out,-o", options.out_dir,
-                     "Output folder (must not exist or be empty; written atomically)")
+  render
+      ->add_option("--out,-o", options.out_dir,
+                   "Output folder (must not exist or be empty; written atomically)")
       ->required();
   render->add_option("--set", overrides,
                      "Override a scene value, key=value in YAML syntax (repeatable),\n"

@@ -18,8 +18,9 @@ void CheckOutputDirUsable(const std::string& target) {
       throw InputError("--out", "--out", 0, "'" + target + "' exists and is not a folder");
     }
     if (!fs::is_empty(target, ec)) {
-      throw InputError("--out", "--out", 0,
-                       "'" + target + "' exists and is not empty; choose a new folder or remove it");
+      throw InputError(
+          "--out", "--out", 0,
+          "'" + target + "' exists and is not empty; choose a new folder or remove it");
     }
   }
   const fs::path parent = fs::absolute(fs::path(target), ec).parent_path();

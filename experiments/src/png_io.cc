@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -72,7 +72,8 @@ Decoded Read(const std::string& path) {
   const std::size_t row_bytes = png_get_rowbytes(png, info);
   d.bytes.resize(row_bytes * static_cast<std::size_t>(d.height));
   std::vector<png_bytep> rows(static_cast<std::size_t>(d.height));
-  for (int y = 0; y < d.height; ++y) rows[static_cast<std::size_t>(y)] = d.bytes.data() + row_bytes * static_cast<std::size_t>(y);
+  for (int y = 0; y < d.height; ++y)
+    rows[static_cast<std::size_t>(y)] = d.bytes.data() + row_bytes * static_cast<std::size_t>(y);
   png_read_image(png, rows.data());
   png_destroy_read_struct(&png, &info, nullptr);
   return d;

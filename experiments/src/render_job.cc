@@ -82,7 +82,8 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
   for (int i = 0; i < options.frames; ++i) {
     const sim::RigFrame f = rig.NextFrame();
     WritePngRgb8(out.Path(FrameName(f.sensor.index, "_rgb.png")), f.sensor.rgb);
-    WritePngGray16(out.Path(FrameName(f.sensor.index, "_depth.png")), DepthToMillimetres(f.sensor.depth));
+    WritePngGray16(out.Path(FrameName(f.sensor.index, "_depth.png")),
+                   DepthToMillimetres(f.sensor.depth));
     WritePngGray16(out.Path(FrameName(f.sensor.index, "_ids.png")), f.truth.ids);
     WriteText(out.Path(FrameName(f.sensor.index, ".json")), FrameJson(f).dump(2) + "\n");
     for (const sim::TargetPose& p : f.truth.targets) {
@@ -91,7 +92,8 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
                  << c.z() << '\n';
     }
     if (options.progress) {
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       std::fprintf(stderr, "\rrender: frame %d/%d  %.1f frames/s   ", i + 1, options.frames,
                    wall > 0 ? (i + 1) / wall : 0.0);
       std::fflush(stderr);
@@ -113,7 +115,8 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
   }
   WriteText(out.Path("laser.csv"), laser.str());
   std::ostringstream targets;
-  targets << "id,diameter_m,height_m,spawn_time_ns,lead_cross_ns,trail_cross_ns,retire_time_ns,fate\n";
+  targets
+      << "id,diameter_m,height_m,spawn_time_ns,lead_cross_ns,trail_cross_ns,retire_time_ns,fate\n";
   for (const sim::TargetTruth& t : world.targets()) {
     targets << t.id << ',' << t.diameter << ',' << t.height << ',' << t.spawn_time << ','
             << t.lead_cross_time << ',' << t.trail_cross_time << ',' << t.retire_time << ','

@@ -242,11 +242,16 @@ struct TubeBenchRig::Impl {
       if (behind || px.empty()) continue;
       double x0 = px[0].x(), x1 = x0, y0 = px[0].y(), y1 = y0;
       for (const auto& q : px) {
-        x0 = std::min(x0, q.x()); x1 = std::max(x1, q.x());
-        y0 = std::min(y0, q.y()); y1 = std::max(y1, q.y());
+        x0 = std::min(x0, q.x());
+        x1 = std::max(x1, q.x());
+        y0 = std::min(y0, q.y());
+        y1 = std::max(y1, q.y());
       }
       // Pixel-edge coordinates: pixel u covers [u - 0.5, u + 0.5].
-      x0 += 0.5; x1 += 0.5; y0 += 0.5; y1 += 0.5;
+      x0 += 0.5;
+      x1 += 0.5;
+      y0 += 0.5;
+      y1 += 0.5;
       if (x1 <= 0 || y1 <= 0 || x0 >= k.width || y0 >= k.height) continue;
       ObjectTruth o;
       o.id = p.id;
@@ -310,7 +315,8 @@ struct TubeBenchRig::Impl {
       }
     }
     const auto stream = [&](RandomStream s) {
-      return StreamSeed(config.seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
+      return StreamSeed(config.seed, static_cast<std::uint64_t>(s),
+                        static_cast<std::uint64_t>(index));
     };
     render::ApplyRgbNoise(cc.rgb_noise_std, stream(RandomStream::kRgbNoise), &out.rgb);
     render::ApplyDepthNoise(cc.depth, stream(RandomStream::kDepthNoise), &out.depth);

@@ -9,9 +9,9 @@
 #include <mutex>
 #include <random>
 
+#include "segment_distance.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
-#include "segment_distance.h"
 
 namespace silbench::sim {
 namespace {
@@ -31,7 +31,8 @@ struct BeltSurface {
 // (Bullet's contact "surface motion"; honoured with SOLVER_ENABLE_FRICTION_DIRECTION_CACHING).
 void ApplyBeltMotion(btManifoldPoint& cp, const btCollisionObject* body0,
                      const btCollisionObject* body1) {
-  const bool belt_is_0 = body0->getCollisionFlags() & btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK;
+  const bool belt_is_0 =
+      body0->getCollisionFlags() & btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK;
   const btCollisionObject* belt_obj = belt_is_0 ? body0 : body1;
   const auto* belt = static_cast<const BeltSurface*>(belt_obj->getUserPointer());
   if (belt == nullptr) return;
@@ -79,9 +80,9 @@ struct ActiveTarget {
 struct BeamChannel {
   Eigen::Vector3d from;
   Eigen::Vector3d to;
-  bool blocked = false;         // ray state at the last step
-  bool output = false;          // debounced state
-  SimTime pending_since = -1;   // raw time of an unconfirmed change, -1 if none
+  bool blocked = false;        // ray state at the last step
+  bool output = false;         // debounced state
+  SimTime pending_since = -1;  // raw time of an unconfirmed change, -1 if none
   double prev_clearance = std::numeric_limits<double>::infinity();
   SimTime last_output = std::numeric_limits<SimTime>::min();
 };
@@ -120,7 +121,8 @@ struct BenchWorld::Impl {
   std::deque<std::pair<SimTime, std::int64_t>> encoder_history;
 
   explicit Impl(const SceneConfig& c)
-      : config(c), schedule(ResolveTargets(c)),
+      : config(c),
+        schedule(ResolveTargets(c)),
         jitter_rng(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kBeamJitter))) {
     std::mt19937_64 ripple_rng(
         StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kBeltRipple)));
@@ -144,8 +146,8 @@ struct BenchWorld::Impl {
     // The belt surface is a static plane at top_z: Bullet's box-cylinder contact glitches when a
     // tube passes over the box centre, the plane-convex contact does not. Tubes are retired at
     // the belt's ends and sides, so the plane never carries anything beyond the belt.
-    belt_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1),
-                                                      static_cast<btScalar>(b.top_z));
+    belt_shape =
+        std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), static_cast<btScalar>(b.top_z));
     btRigidBody::btRigidBodyConstructionInfo belt_info(0, nullptr, belt_shape.get());
     belt_info.m_startWorldTransform.setIdentity();
     belt_info.m_friction = static_cast<btScalar>(b.friction);
@@ -155,7 +157,6 @@ struct BenchWorld::Impl {
                                  btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
     belt_body->setUserPointer(&belt_surface);
     world->addRigidBody(belt_body.get(), kGroupStatic, kGroupTarget);
-
 
     truth.resize(schedule.size());
     for (std::size_t i = 0; i < schedule.size(); ++i) {
@@ -349,9 +350,12 @@ struct BenchWorld::Impl {
       TargetTruth& gt = truth[static_cast<std::size_t>(it->id - 1)];
       std::string fate;
       const double y = X.getOrigin().y();
-      if (z < top || std::abs(y) > 0.5 * config.belt.width) fate = "fell";
-      else if (tilt > 0.25 * kPi) fate = "tipped";
-      else if (x > ExitX(it->spec)) fate = "exited";
+      if (z < top || std::abs(y) > 0.5 * config.belt.width)
+        fate = "fell";
+      else if (tilt > 0.25 * kPi)
+        fate = "tipped";
+      else if (x > ExitX(it->spec))
+        fate = "exited";
       if (fate.empty()) {
         ++it;
         continue;

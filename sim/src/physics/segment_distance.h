@@ -1,11 +1,10 @@
 // Closest distance between two 3D segments (Ericson, Real-Time Collision Detection §5.1.9).
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <utility>
-
-#include <Eigen/Core>
 
 namespace silbench::sim::internal {
 

@@ -2,16 +2,15 @@
 
 #include <tiny_gltf.h>
 
+#include <Eigen/Geometry>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <cctype>
 #include <sstream>
-
-#include <Eigen/Geometry>
 
 #include "silbench/core/errors.h"
 
@@ -41,9 +40,11 @@ bool HasScheme(const std::string& uri) {
 void CheckUri(const std::string& path, const std::string& key, const std::string& uri) {
   if (uri.empty()) Fail(path, key, "empty uri");
   if (HasScheme(uri)) {
-    Fail(path, key, "URI schemes are not allowed (got '" + uri.substr(0, 40) + "'); use a relative file name");
+    Fail(path, key,
+         "URI schemes are not allowed (got '" + uri.substr(0, 40) + "'); use a relative file name");
   }
-  if (uri[0] == '/' || uri[0] == '\\') Fail(path, key, "absolute paths are not allowed: '" + uri + "'");
+  if (uri[0] == '/' || uri[0] == '\\')
+    Fail(path, key, "absolute paths are not allowed: '" + uri + "'");
   if (uri.find("..") != std::string::npos) Fail(path, key, "'..' is not allowed in '" + uri + "'");
   if (uri.find('%') != std::string::npos) Fail(path, key, "percent-encoded URIs are not allowed");
 }
@@ -82,16 +83,19 @@ void PreValidate(const std::string& path, const std::string& text, const GltfLim
       }
       total += static_cast<std::size_t>(len);
       if (total > limits.max_total_bytes) Fail(path, key, "buffers exceed the total size limit");
-      if (!b.contains("uri") || !b["uri"].is_string()) Fail(path, key + ".uri", "a .gltf buffer needs a uri");
+      if (!b.contains("uri") || !b["uri"].is_string())
+        Fail(path, key + ".uri", "a .gltf buffer needs a uri");
       const std::string uri = b["uri"].get<std::string>();
       CheckUri(path, key + ".uri", uri);
       std::error_code ec;
       const fs::path file = dir / uri;
-      if (!fs::is_regular_file(file, ec)) Fail(path, key + ".uri", "file not found: " + file.string());
+      if (!fs::is_regular_file(file, ec))
+        Fail(path, key + ".uri", "file not found: " + file.string());
       const auto size = fs::file_size(file, ec);
       if (ec || size < len) {
-        Fail(path, key + ".uri", "file " + file.string() + " has " + std::to_string(size) +
-                                     " bytes, byteLength says " + std::to_string(len));
+        Fail(path, key + ".uri",
+             "file " + file.string() + " has " + std::to_string(size) + " bytes, byteLength says " +
+                 std::to_string(len));
       }
     }
   }
@@ -107,8 +111,10 @@ void PreValidate(const std::string& path, const std::string& text, const GltfLim
         CheckUri(path, key + ".uri", uri);
         std::error_code ec;
         const fs::path file = dir / uri;
-        if (!fs::is_regular_file(file, ec)) Fail(path, key + ".uri", "file not found: " + file.string());
-        if (fs::file_size(file, ec) > limits.max_buffer_bytes) Fail(path, key + ".uri", "image file too large");
+        if (!fs::is_regular_file(file, ec))
+          Fail(path, key + ".uri", "file not found: " + file.string());
+        if (fs::file_size(file, ec) > limits.max_buffer_bytes)
+          Fail(path, key + ".uri", "image file too large");
       }
     }
   }
@@ -125,22 +131,31 @@ struct AccessorView {
 std::size_t ComponentSize(int component_type) {
   switch (component_type) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    default:
+      return 0;
   }
 }
 
 std::size_t ComponentCount(int type) {
   switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    default: return 0;
+    case TINYGLTF_TYPE_SCALAR:
+      return 1;
+    case TINYGLTF_TYPE_VEC2:
+      return 2;
+    case TINYGLTF_TYPE_VEC3:
+      return 3;
+    case TINYGLTF_TYPE_VEC4:
+      return 4;
+    default:
+      return 0;
   }
 }
 
@@ -167,12 +182,15 @@ AccessorView View(const std::string& path, const tinygltf::Model& m, int index,
   const std::size_t stride = bv.byteStride == 0 ? elem : bv.byteStride;
   if (stride < elem) Fail(path, akey, "byteStride smaller than the element");
   if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset) {
-    Fail(path, "bufferViews[" + std::to_string(a.bufferView) + "]", "extends past the end of its buffer");
+    Fail(path, "bufferViews[" + std::to_string(a.bufferView) + "]",
+         "extends past the end of its buffer");
   }
   if (a.count > 0) {
     const std::size_t need = a.byteOffset + stride * (a.count - 1) + elem;
-    if (a.byteOffset > bv.byteLength || need > bv.byteLength || (a.count - 1) > bv.byteLength / stride) {
-      Fail(path, akey, "count " + std::to_string(a.count) + " extends past the end of its bufferView");
+    if (a.byteOffset > bv.byteLength || need > bv.byteLength ||
+        (a.count - 1) > bv.byteLength / stride) {
+      Fail(path, akey,
+           "count " + std::to_string(a.count) + " extends past the end of its bufferView");
     }
   }
   AccessorView v;
@@ -187,7 +205,8 @@ AccessorView View(const std::string& path, const tinygltf::Model& m, int index,
 std::vector<float> ReadFloats(const std::string& path, const AccessorView& v, int want_type,
                               const std::string& key) {
   if (v.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT || v.type != want_type) {
-    Fail(path, key, "expected float " + std::string(want_type == TINYGLTF_TYPE_VEC3 ? "VEC3" : "VEC2"));
+    Fail(path, key,
+         "expected float " + std::string(want_type == TINYGLTF_TYPE_VEC3 ? "VEC3" : "VEC2"));
   }
   const std::size_t n = ComponentCount(want_type);
   std::vector<float> out(v.count * n);
@@ -208,9 +227,11 @@ Eigen::Matrix4d NodeMatrix(const tinygltf::Node& n) {
     return M;
   }
   Eigen::Affine3d X = Eigen::Affine3d::Identity();
-  if (n.translation.size() == 3) X.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.translation.size() == 3)
+    X.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
   if (n.rotation.size() == 4) {
-    X.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
+    X.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2])
+                 .normalized());
   }
   if (n.scale.size() == 3) X.scale(Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]));
   return X.matrix();
@@ -242,24 +263,29 @@ class Flattener {
     const Eigen::Matrix3d N = M.topLeftCorner<3, 3>().inverse().transpose();
     for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
       const tinygltf::Primitive& prim = mesh.primitives[p];
-      const std::string key = "meshes[" + std::to_string(index) + "].primitives[" + std::to_string(p) + "]";
-      if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) Fail(path_, key + ".mode", "only triangles are supported");
+      const std::string key =
+          "meshes[" + std::to_string(index) + "].primitives[" + std::to_string(p) + "]";
+      if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1)
+        Fail(path_, key + ".mode", "only triangles are supported");
       auto pos_it = prim.attributes.find("POSITION");
       if (pos_it == prim.attributes.end()) Fail(path_, key, "has no POSITION attribute");
       MeshPrimitive out;
       const std::vector<float> pos =
-          ReadFloats(path_, View(path_, m_, pos_it->second, key + ".POSITION"), TINYGLTF_TYPE_VEC3, key + ".POSITION");
+          ReadFloats(path_, View(path_, m_, pos_it->second, key + ".POSITION"), TINYGLTF_TYPE_VEC3,
+                     key + ".POSITION");
       const std::size_t nv = pos.size() / 3;
       vertices_ += nv;
       if (vertices_ > limits_.max_vertices) Fail(path_, key, "too many vertices");
       std::vector<float> nrm;
       if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-        nrm = ReadFloats(path_, View(path_, m_, it->second, key + ".NORMAL"), TINYGLTF_TYPE_VEC3, key + ".NORMAL");
+        nrm = ReadFloats(path_, View(path_, m_, it->second, key + ".NORMAL"), TINYGLTF_TYPE_VEC3,
+                         key + ".NORMAL");
         if (nrm.size() != pos.size()) Fail(path_, key + ".NORMAL", "count differs from POSITION");
       }
       std::vector<float> uv(nv * 2, 0.0f);
       if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
-        uv = ReadFloats(path_, View(path_, m_, it->second, key + ".TEXCOORD_0"), TINYGLTF_TYPE_VEC2, key + ".TEXCOORD_0");
+        uv = ReadFloats(path_, View(path_, m_, it->second, key + ".TEXCOORD_0"), TINYGLTF_TYPE_VEC2,
+                        key + ".TEXCOORD_0");
         if (uv.size() != nv * 2) Fail(path_, key + ".TEXCOORD_0", "count differs from POSITION");
       }
       if (prim.indices >= 0) {
@@ -270,26 +296,40 @@ class Flattener {
           const unsigned char* d = iv.data + i * iv.stride;
           std::uint32_t v = 0;
           switch (iv.component_type) {
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = d[0]; break;
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { std::uint16_t s; std::memcpy(&s, d, 2); v = s; break; }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&v, d, 4); break;
-            default: Fail(path_, key + ".indices", "must be unsigned byte, short or int");
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+              v = d[0];
+              break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+              std::uint16_t s;
+              std::memcpy(&s, d, 2);
+              v = s;
+              break;
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+              std::memcpy(&v, d, 4);
+              break;
+            default:
+              Fail(path_, key + ".indices", "must be unsigned byte, short or int");
           }
-          if (v >= nv) Fail(path_, key + ".indices", "index " + std::to_string(v) + " >= vertex count " + std::to_string(nv));
+          if (v >= nv)
+            Fail(path_, key + ".indices",
+                 "index " + std::to_string(v) + " >= vertex count " + std::to_string(nv));
           out.indices[i] = v;
         }
       } else {
         out.indices.resize(nv);
         for (std::size_t i = 0; i < nv; ++i) out.indices[i] = static_cast<std::uint32_t>(i);
       }
-      if (out.indices.size() % 3 != 0) Fail(path_, key + ".indices", "count is not a multiple of 3");
+      if (out.indices.size() % 3 != 0)
+        Fail(path_, key + ".indices", "count is not a multiple of 3");
       triangles_ += out.indices.size() / 3;
       if (triangles_ > limits_.max_triangles) Fail(path_, key, "too many triangles");
       if (nrm.empty()) nrm = FlatNormals(pos, out.indices);
       out.positions.resize(pos.size());
       out.normals.resize(pos.size());
       for (std::size_t i = 0; i < nv; ++i) {
-        const Eigen::Vector4d p = M * Eigen::Vector4d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
+        const Eigen::Vector4d p =
+            M * Eigen::Vector4d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
         Eigen::Vector3d q = N * Eigen::Vector3d(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
         if (q.norm() > 1e-12) q.normalize();
         for (int c = 0; c < 3; ++c) {
@@ -303,36 +343,44 @@ class Flattener {
     }
   }
 
-  static std::vector<float> FlatNormals(const std::vector<float>& pos, const std::vector<std::uint32_t>& idx) {
+  static std::vector<float> FlatNormals(const std::vector<float>& pos,
+                                        const std::vector<std::uint32_t>& idx) {
     std::vector<float> n(pos.size(), 0.0f);
     for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
-      const auto P = [&](std::uint32_t i) { return Eigen::Vector3f(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]); };
+      const auto P = [&](std::uint32_t i) {
+        return Eigen::Vector3f(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+      };
       const Eigen::Vector3f f = (P(idx[t + 1]) - P(idx[t])).cross(P(idx[t + 2]) - P(idx[t]));
       for (int k = 0; k < 3; ++k)
-        for (int c = 0; c < 3; ++c) n[3 * idx[t + static_cast<std::size_t>(k)] + static_cast<std::size_t>(c)] += f[c];
+        for (int c = 0; c < 3; ++c)
+          n[3 * idx[t + static_cast<std::size_t>(k)] + static_cast<std::size_t>(c)] += f[c];
     }
     return n;
   }
 
   void Material(int index, const std::string& key, MeshPrimitive* out) {
     if (index < 0) return;
-    if (static_cast<std::size_t>(index) >= m_.materials.size()) Fail(path_, key + ".material", "out of range");
+    if (static_cast<std::size_t>(index) >= m_.materials.size())
+      Fail(path_, key + ".material", "out of range");
     const tinygltf::Material& mat = m_.materials[static_cast<std::size_t>(index)];
     const auto& f = mat.pbrMetallicRoughness.baseColorFactor;
     if (f.size() == 4) {
       for (int c = 0; c < 4; ++c) {
         const double v = f[static_cast<std::size_t>(c)];
         if (!std::isfinite(v) || v < 0.0 || v > 1.0) {
-          Fail(path_, "materials[" + std::to_string(index) + "].baseColorFactor", "values must be in [0, 1]");
+          Fail(path_, "materials[" + std::to_string(index) + "].baseColorFactor",
+               "values must be in [0, 1]");
         }
         out->base_color[c] = static_cast<float>(v);
       }
     }
     const int tex = mat.pbrMetallicRoughness.baseColorTexture.index;
     if (tex < 0) return;
-    if (static_cast<std::size_t>(tex) >= m_.textures.size()) Fail(path_, "textures", "texture index out of range");
+    if (static_cast<std::size_t>(tex) >= m_.textures.size())
+      Fail(path_, "textures", "texture index out of range");
     const int src = m_.textures[static_cast<std::size_t>(tex)].source;
-    if (src < 0 || static_cast<std::size_t>(src) >= m_.images.size()) Fail(path_, "textures", "image index out of range");
+    if (src < 0 || static_cast<std::size_t>(src) >= m_.images.size())
+      Fail(path_, "textures", "image index out of range");
     auto cached = image_slots_.find(src);
     if (cached != image_slots_.end()) {
       out->texture = cached->second;
@@ -345,7 +393,8 @@ class Flattener {
     }
     const std::size_t px = static_cast<std::size_t>(im.width) * static_cast<std::size_t>(im.height);
     if (px > limits_.max_image_pixels) Fail(path_, ikey, "image too large");
-    if (im.image.size() != px * static_cast<std::size_t>(im.component)) Fail(path_, ikey, "decoded size mismatch");
+    if (im.image.size() != px * static_cast<std::size_t>(im.component))
+      Fail(path_, ikey, "decoded size mismatch");
     TextureImage t;
     t.width = im.width;
     t.height = im.height;
@@ -355,7 +404,9 @@ class Flattener {
       const unsigned char* s = &im.image[i * comp];
       std::uint8_t* d = &t.rgba[i * 4];
       if (comp >= 3) {
-        d[0] = s[0]; d[1] = s[1]; d[2] = s[2];
+        d[0] = s[0];
+        d[1] = s[1];
+        d[2] = s[2];
       } else {
         d[0] = d[1] = d[2] = s[0];
       }
@@ -386,7 +437,8 @@ std::size_t Asset::TriangleCount() const {
 Asset LoadGltfAsset(const std::string& path, const GltfLimits& limits) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) Fail(path, "", "asset file not found");
-  if (fs::path(path).extension() != ".gltf") Fail(path, "", "only .gltf (JSON) assets are supported");
+  if (fs::path(path).extension() != ".gltf")
+    Fail(path, "", "only .gltf (JSON) assets are supported");
   if (fs::file_size(path, ec) > limits.max_file_bytes) Fail(path, "", "file too large");
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
@@ -403,14 +455,16 @@ Asset LoadGltfAsset(const std::string& path, const GltfLimits& limits) {
                                              static_cast<unsigned int>(text.size()), base);
   if (!ok) Fail(path, "", "tinygltf: " + (err.empty() ? std::string("cannot load") : err));
   for (std::size_t i = 0; i < model.buffers.size(); ++i) {
-    if (model.buffers[i].data.size() > limits.max_buffer_bytes) Fail(path, "buffers", "buffer too large");
+    if (model.buffers[i].data.size() > limits.max_buffer_bytes)
+      Fail(path, "buffers", "buffer too large");
   }
 
   Asset asset;
   asset.path = path;
   Flattener flat(path, model, limits, &asset);
   std::vector<int> roots;
-  if (model.defaultScene >= 0 && static_cast<std::size_t>(model.defaultScene) < model.scenes.size()) {
+  if (model.defaultScene >= 0 &&
+      static_cast<std::size_t>(model.defaultScene) < model.scenes.size()) {
     roots = model.scenes[static_cast<std::size_t>(model.defaultScene)].nodes;
   } else if (!model.scenes.empty()) {
     roots = model.scenes[0].nodes;

@@ -2,7 +2,6 @@
 
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
-
 #include <stdexcept>
 
 #include "gl.h"
@@ -212,8 +211,10 @@ struct Renderer::Impl {
       std::vector<float> interleaved(nv * 8);
       for (std::size_t i = 0; i < nv; ++i) {
         for (int c = 0; c < 3; ++c) {
-          interleaved[8 * i + static_cast<std::size_t>(c)] = p.positions[3 * i + static_cast<std::size_t>(c)];
-          interleaved[8 * i + 3 + static_cast<std::size_t>(c)] = p.normals[3 * i + static_cast<std::size_t>(c)];
+          interleaved[8 * i + static_cast<std::size_t>(c)] =
+              p.positions[3 * i + static_cast<std::size_t>(c)];
+          interleaved[8 * i + 3 + static_cast<std::size_t>(c)] =
+              p.normals[3 * i + static_cast<std::size_t>(c)];
         }
         interleaved[8 * i + 6] = p.uvs[2 * i];
         interleaved[8 * i + 7] = p.uvs[2 * i + 1];
@@ -234,9 +235,11 @@ struct Renderer::Impl {
       glEnableVertexAttribArray(0);
       glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
       glEnableVertexAttribArray(1);
-      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
+      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<void*>(3 * sizeof(float)));
       glEnableVertexAttribArray(2);
-      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<void*>(6 * sizeof(float)));
       glBindVertexArray(0);
       g.index_count = static_cast<GLsizei>(p.indices.size());
       g.base_color = p.base_color;
@@ -332,7 +335,8 @@ struct Renderer::Impl {
         glUniform4f(u_base, p.base_color[0] * item.color.x(), p.base_color[1] * item.color.y(),
                     p.base_color[2] * item.color.z(), p.base_color[3]);
         glUniform1i(u_has_tex, p.texture >= 0 ? 1 : 0);
-        if (p.texture >= 0) glBindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.texture)]);
+        if (p.texture >= 0)
+          glBindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.texture)]);
         glBindVertexArray(p.vao);
         glDrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
       }

@@ -107,7 +107,8 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
     if (v <= 0.0f) return;
     v += v * v * k * g;
     // v > 0 here (noise is tiny against range), so truncation of v / q + 0.5 rounds.
-    if (q > 0.0f && v > 0.0f) v = q * static_cast<float>(static_cast<std::int64_t>(v * inv_q + 0.5f));
+    if (q > 0.0f && v > 0.0f)
+      v = q * static_cast<float>(static_cast<std::int64_t>(v * inv_q + 0.5f));
     z[i] = (v < lo || v > hi) ? 0.0f : v;
   });
 }

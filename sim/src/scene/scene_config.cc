@@ -88,9 +88,9 @@ void SceneConfig::Validate() const {
   CheckRange("beam_sensor.x", beam_sensor.x, -0.5 * belt.length, 0.5 * belt.length);
   if (!std::isfinite(beam_sensor.response_delay_ms) || beam_sensor.response_delay_ms < 0.0 ||
       beam_sensor.response_delay_ms >= 10.0) {
-    throw ConfigError{"beam_sensor.response_delay_ms",
-                      "must be in [0, 10) (A0620 response < 10 ms), got " +
-                          Num(beam_sensor.response_delay_ms)};
+    throw ConfigError{
+        "beam_sensor.response_delay_ms",
+        "must be in [0, 10) (A0620 response < 10 ms), got " + Num(beam_sensor.response_delay_ms)};
   }
   CheckRange("beam_sensor.jitter_ms", beam_sensor.jitter_ms, 0.0,
              2.0 * beam_sensor.response_delay_ms);

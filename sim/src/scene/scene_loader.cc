@@ -127,8 +127,9 @@ void ReadTube(SceneReader& r, const YAML::Node& n, const std::string& path, Targ
 
 void ReadDepth(SceneReader& r, const YAML::Node& n, DepthNoiseConfig* d) {
   const std::string p = "camera.depth";
-  r.ExpectMap(n, p, {"noise", "baseline", "hfov_deg", "subpixel", "quantization", "min_range",
-                     "max_range", "edge_jump"});
+  r.ExpectMap(n, p,
+              {"noise", "baseline", "hfov_deg", "subpixel", "quantization", "min_range",
+               "max_range", "edge_jump"});
   r.Bool(n, p, "noise", &d->enabled);
   r.Number(n, p, "baseline", &d->baseline);
   r.Number(n, p, "hfov_deg", &d->hfov_deg);
@@ -140,8 +141,9 @@ void ReadDepth(SceneReader& r, const YAML::Node& n, DepthNoiseConfig* d) {
 }
 
 void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::string* assets_dir) {
-  r.ExpectMap(root, "", {"seed", "assets_dir", "physics", "belt", "encoder", "targets",
-                         "beam_sensor", "camera", "lighting", "scenery"});
+  r.ExpectMap(root, "",
+              {"seed", "assets_dir", "physics", "belt", "encoder", "targets", "beam_sensor",
+               "camera", "lighting", "scenery"});
   if (root["seed"]) {
     long long seed = 0;
     r.Scalar(root, "", "seed", &seed, "a non-negative integer");
@@ -157,9 +159,9 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
   }
   if (const YAML::Node n = root["belt"]) {
     const std::string p = "belt";
-    r.ExpectMap(n, p, {"length", "width", "thickness", "top_z", "speed", "ramp_time",
-                       "ripple_amplitude", "ripple_frequency", "friction", "restitution", "color",
-                       "asset", "texture_tile"});
+    r.ExpectMap(n, p,
+                {"length", "width", "thickness", "top_z", "speed", "ramp_time", "ripple_amplitude",
+                 "ripple_frequency", "friction", "restitution", "color", "asset", "texture_tile"});
     BeltConfig& b = c->belt;
     r.Number(n, p, "length", &b.length);
     r.Number(n, p, "width", &b.width);
@@ -228,9 +230,10 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
   }
   if (const YAML::Node n = root["camera"]) {
     const std::string p = "camera";
-    r.ExpectMap(n, p, {"position", "look_at", "up", "width", "height", "hfov_deg", "fps",
-                       "first_frame_time", "exposure_ms", "motion_blur", "blur_subframes",
-                       "rgb_noise_std", "near", "far", "depth"});
+    r.ExpectMap(
+        n, p,
+        {"position", "look_at", "up", "width", "height", "hfov_deg", "fps", "first_frame_time",
+         "exposure_ms", "motion_blur", "blur_subframes", "rgb_noise_std", "near", "far", "depth"});
     CameraConfig& k = c->camera;
     r.Vector3(n, p, "position", &k.position);
     r.Vector3(n, p, "look_at", &k.look_at);
@@ -316,8 +319,8 @@ SceneConfig Build(YAML::Node root, const std::string& display_name, const std::s
   ReadScene(reader, root, &config, &assets_dir);
   if (options.seed) config.seed = *options.seed;
   config.source_file = display_name;
-  fs::path dir = options.assets_dir.empty() ? fs::path(base_dir) / assets_dir
-                                            : fs::path(options.assets_dir);
+  fs::path dir =
+      options.assets_dir.empty() ? fs::path(base_dir) / assets_dir : fs::path(options.assets_dir);
   config.assets_dir = dir.lexically_normal().string();
 
   try {

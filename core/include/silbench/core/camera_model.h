@@ -3,10 +3,9 @@
 // X_WC is the pose of the camera in the world (p_W = X_WC * p_C).
 #pragma once
 
+#include <Eigen/Geometry>
 #include <array>
 #include <optional>
-
-#include <Eigen/Geometry>
 
 namespace silbench {
 

@@ -57,9 +57,9 @@ namespace internal {
 
 // Throws std::logic_error naming the condition; `detail` is a std::string expression that should
 // show the offending values.
-#define SILBENCH_THROW_UNLESS(condition, detail)                                  \
-  do {                                                                            \
-    if (!(condition)) {                                                           \
+#define SILBENCH_THROW_UNLESS(condition, detail)                                    \
+  do {                                                                              \
+    if (!(condition)) {                                                             \
       ::silbench::internal::ThrowInvariant(#condition, __FILE__, __LINE__, detail); \
-    }                                                                             \
+    }                                                                               \
   } while (0)

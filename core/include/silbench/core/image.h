@@ -16,12 +16,17 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, int c, T fill = T{})
-      : width(w), height(h), channels(c),
-        data(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(c), fill) {}
+      : width(w),
+        height(h),
+        channels(c),
+        data(
+            static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(c),
+            fill) {}
 
   bool empty() const { return data.empty(); }
   std::size_t Index(int x, int y, int c = 0) const {
-    return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) *
+    return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+            static_cast<std::size_t>(x)) *
                static_cast<std::size_t>(channels) +
            static_cast<std::size_t>(c);
   }
@@ -29,8 +34,8 @@ struct Image {
   const T& at(int x, int y, int c = 0) const { return data[Index(x, y, c)]; }
 };
 
-using ImageRgb8 = Image<std::uint8_t>;   // 3 channels, sRGB-ish display values
-using DepthImage = Image<float>;         // metres along the optical axis; 0 = invalid
-using IdImage = Image<std::uint16_t>;    // instance ids; 0 = background / static scenery
+using ImageRgb8 = Image<std::uint8_t>;  // 3 channels, sRGB-ish display values
+using DepthImage = Image<float>;        // metres along the optical axis; 0 = invalid
+using IdImage = Image<std::uint16_t>;   // instance ids; 0 = background / static scenery
 
 }  // namespace silbench

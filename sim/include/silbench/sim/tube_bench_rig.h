@@ -32,9 +32,9 @@ struct ObjectTruth {
 struct FrameTruth {
   std::vector<ObjectTruth> objects;  // targets whose silhouette overlaps the image, ascending id
   std::vector<TargetPose> targets;   // every tube on the belt at t_capture (true poses)
-  IdImage ids;                        // instance ids at t_capture
-  double belt_position = 0.0;         // m
-  double belt_speed = 0.0;            // m/s, true
+  IdImage ids;                       // instance ids at t_capture
+  double belt_position = 0.0;        // m
+  double belt_speed = 0.0;           // m/s, true
 };
 
 struct RigFrame {

@@ -6,12 +6,11 @@
 // world per run and a fixed step make a run deterministic for a given config and seed.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "silbench/core/sim_time.h"
 #include "silbench/sim/scene/scene_config.h"
@@ -26,15 +25,15 @@ struct TargetPose {
 // Everything the renderer needs at one instant.
 struct BenchSnapshot {
   SimTime t = 0;
-  double belt_position = 0.0;  // m travelled by the belt surface since t = 0
-  double belt_speed = 0.0;     // m/s, true surface speed
+  double belt_position = 0.0;       // m travelled by the belt surface since t = 0
+  double belt_speed = 0.0;          // m/s, true surface speed
   std::vector<TargetPose> targets;  // active targets, ascending id
 };
 
 // One output edge of a beam channel, after the sensor's response delay.
 struct BeamEdge {
   SimTime t = 0;
-  int beam_id = 0;   // index into BeamSensorConfig::beams
+  int beam_id = 0;    // index into BeamSensorConfig::beams
   bool high = false;  // true: the beam became blocked (output high)
 };
 
@@ -50,8 +49,8 @@ struct TargetTruth {
   double diameter = 0.0;
   double height = 0.0;
   SimTime spawn_time = -1;
-  SimTime retire_time = -1;       // -1 while on the belt
-  std::string fate = "pending";   // pending, on_belt, exited, fell, tipped
+  SimTime retire_time = -1;      // -1 while on the belt
+  std::string fate = "pending";  // pending, on_belt, exited, fell, tipped
   // Times the leading (x + r) and trailing (x - r) surfaces crossed the beam plane; -1 if not yet.
   SimTime lead_cross_time = -1;
   SimTime trail_cross_time = -1;

@@ -6,12 +6,11 @@
 // malformed file gives an InputError (file, key, message), never a crash.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace silbench::sim::render {
 
@@ -22,9 +21,9 @@ struct TextureImage {
 };
 
 struct MeshPrimitive {
-  std::vector<float> positions;  // x y z per vertex, metres, asset frame
-  std::vector<float> normals;    // unit, per vertex
-  std::vector<float> uvs;        // u v per vertex (0 when the asset has none)
+  std::vector<float> positions;        // x y z per vertex, metres, asset frame
+  std::vector<float> normals;          // unit, per vertex
+  std::vector<float> uvs;              // u v per vertex (0 when the asset has none)
   std::vector<std::uint32_t> indices;  // triangles
   Eigen::Vector4f base_color{1.0f, 1.0f, 1.0f, 1.0f};
   int texture = -1;  // index into Asset::textures, -1 for none
@@ -38,9 +37,9 @@ struct Asset {
 };
 
 struct GltfLimits {
-  std::size_t max_file_bytes = 16u << 20;     // the .gltf JSON itself
-  std::size_t max_buffer_bytes = 64u << 20;   // per buffer
-  std::size_t max_total_bytes = 128u << 20;   // all buffers
+  std::size_t max_file_bytes = 16u << 20;    // the .gltf JSON itself
+  std::size_t max_buffer_bytes = 64u << 20;  // per buffer
+  std::size_t max_total_bytes = 128u << 20;  // all buffers
   std::size_t max_image_pixels = 4096u * 4096u;
   std::size_t max_vertices = 1u << 20;
   std::size_t max_triangles = 1u << 20;

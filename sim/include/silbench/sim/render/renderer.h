@@ -6,12 +6,11 @@
 // instance_id, 0 for background.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "silbench/core/camera_model.h"
 #include "silbench/core/image.h"
@@ -20,9 +19,9 @@
 namespace silbench::sim::render {
 
 struct DrawItem {
-  int asset = 0;  // handle from Renderer::AddAsset
+  int asset = 0;                                       // handle from Renderer::AddAsset
   Eigen::Matrix4d X_WA = Eigen::Matrix4d::Identity();  // asset frame → world, may include scale
-  Eigen::Vector3f color{1.0f, 1.0f, 1.0f};              // multiplies the asset's base colour
+  Eigen::Vector3f color{1.0f, 1.0f, 1.0f};             // multiplies the asset's base colour
   Eigen::Vector2f uv_scale{1.0f, 1.0f};
   Eigen::Vector2f uv_offset{0.0f, 0.0f};
   std::uint16_t instance_id = 0;
@@ -60,8 +59,9 @@ class Renderer {
   int AddAsset(const Asset& asset);
 
   // Draws `items` seen by `camera` (its intrinsics must match the renderer's size).
-  void Render(const CameraModel& camera, double near, double far, const std::vector<DrawItem>& items,
-              const Lighting& lighting, const RenderRequest& request, RenderOutput* out);
+  void Render(const CameraModel& camera, double near, double far,
+              const std::vector<DrawItem>& items, const Lighting& lighting,
+              const RenderRequest& request, RenderOutput* out);
 
   std::string Description() const;
   int width() const;

@@ -6,12 +6,11 @@
 // §2.3 with the sensor facts of shared/reference/sensors.md.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 namespace silbench::sim {
 
@@ -27,12 +26,12 @@ struct PhysicsConfig {
 };
 
 struct BeltConfig {
-  double length = 5.0;     // m, along +x (the motion direction), centred on x = 0
-  double width = 0.4;      // m, along y
-  double thickness = 0.2;  // m (a thin belt box is numerically unstable in float)
-  double top_z = 0.75;     // m, height of the belt surface above the floor
-  double speed = 0.5;      // m/s, 0 .. 1 (set point)
-  double ramp_time = 2.0;  // s, smoothstep start-up from rest to `speed`
+  double length = 5.0;            // m, along +x (the motion direction), centred on x = 0
+  double width = 0.4;             // m, along y
+  double thickness = 0.2;         // m (a thin belt box is numerically unstable in float)
+  double top_z = 0.75;            // m, height of the belt surface above the floor
+  double speed = 0.5;             // m/s, 0 .. 1 (set point)
+  double ramp_time = 2.0;         // s, smoothstep start-up from rest to `speed`
   double ripple_amplitude = 0.0;  // m/s, sinusoidal speed ripple (scaled by the ramp)
   double ripple_frequency = 2.0;  // Hz
   double friction = 0.9;
@@ -49,8 +48,8 @@ struct EncoderConfig {
 };
 
 struct TargetSpec {  // one tube
-  double x = 0.0;         // m, belt coordinate at belt position 0 (spawned when it reaches the belt)
-  double y = 0.0;         // m, lateral offset on the belt
+  double x = 0.0;    // m, belt coordinate at belt position 0 (spawned when it reaches the belt)
+  double y = 0.0;    // m, lateral offset on the belt
   double diameter = 0.07;  // m
   double height = 0.30;    // m
   double mass = 0.08;      // kg
@@ -58,18 +57,18 @@ struct TargetSpec {  // one tube
 };
 
 struct TargetsConfig {
-  int count = 10;          // tubes placed at `spacing`, the first at `first_x`
-  double spacing = 1.5;    // m
-  double first_x = -0.5;   // m
-  TargetSpec tube;         // template for the counted tubes (x ignored)
+  int count = 10;                // tubes placed at `spacing`, the first at `first_x`
+  double spacing = 1.5;          // m
+  double first_x = -0.5;         // m
+  TargetSpec tube;               // template for the counted tubes (x ignored)
   std::vector<TargetSpec> list;  // explicit tubes; when non-empty, replaces count/spacing
   double friction = 0.8;
   std::string asset = "tube.gltf";
 };
 
 struct BeamConfig {
-  double z = 0.10;   // m above the belt surface
-  double dx = 0.0;   // m offset along the belt from the beam plane
+  double z = 0.10;  // m above the belt surface
+  double dx = 0.0;  // m offset along the belt from the beam plane
 };
 
 struct BeamSensorConfig {
@@ -79,35 +78,35 @@ struct BeamSensorConfig {
   // The output switches only after the beam state has held this long (the receiver's
   // integration; it also removes one-step flickers of a grazing ray). <= response_delay_ms.
   double debounce_ms = 2.0;
-  double overhang = 0.1;           // m, emitter/receiver distance beyond the belt edges
+  double overhang = 0.1;  // m, emitter/receiver distance beyond the belt edges
   std::vector<BeamConfig> beams{{0.10, 0.0}, {0.12, 0.0}};  // A0620 pair, 20 mm apart
 };
 
 struct DepthNoiseConfig {
   bool enabled = true;
-  double baseline = 0.095;       // m, D455 stereo baseline
-  double hfov_deg = 87.0;        // depth imager FOV, sets f_px of the RMS model
-  double subpixel = 0.08;        // px, matching error s of RMS_z = z^2 s / (f_px B)
-  double quantization = 0.001;   // m (1 mm units)
-  double min_range = 0.4;        // m; closer is invalid (0)
-  double max_range = 6.0;        // m; farther is invalid (0)
-  double edge_jump = 0.05;       // m; a pixel next to a jump larger than this is invalid; 0 = off
+  double baseline = 0.095;      // m, D455 stereo baseline
+  double hfov_deg = 87.0;       // depth imager FOV, sets f_px of the RMS model
+  double subpixel = 0.08;       // px, matching error s of RMS_z = z^2 s / (f_px B)
+  double quantization = 0.001;  // m (1 mm units)
+  double min_range = 0.4;       // m; closer is invalid (0)
+  double max_range = 6.0;       // m; farther is invalid (0)
+  double edge_jump = 0.05;      // m; a pixel next to a jump larger than this is invalid; 0 = off
 };
 
 struct CameraConfig {
   Eigen::Vector3d position{0.0, -0.9, 0.92};  // m, world
   Eigen::Vector3d look_at{0.0, 0.0, 0.88};
   Eigen::Vector3d up{0.0, 0.0, 1.0};
-  int width = 848;               // px
-  int height = 480;              // px
-  double hfov_deg = 90.0;        // D455 RGB
+  int width = 848;         // px
+  int height = 480;        // px
+  double hfov_deg = 90.0;  // D455 RGB
   double fps = 30.0;
   double first_frame_time = 2.5;  // s, capture time of frame 0
   double exposure_ms = 8.0;
   bool motion_blur = true;
-  int blur_subframes = 8;        // sub-frames averaged over the exposure window
-  double rgb_noise_std = 2.0;    // DN (0..255), per channel; 0 = off
-  double near = 0.05;            // m, GL clip planes
+  int blur_subframes = 8;      // sub-frames averaged over the exposure window
+  double rgb_noise_std = 2.0;  // DN (0..255), per channel; 0 = off
+  double near = 0.05;          // m, GL clip planes
   double far = 20.0;
   DepthNoiseConfig depth;
 };
