@@ -118,6 +118,19 @@ TEST(CliTest, RenderWritesFramesGroundTruthAndIsReproducible) {
   // The wall behind the belt is 2.5 m from the camera: depth in millimetres.
   EXPECT_NEAR(depth.at(424, 40), 2520, 60);
   EXPECT_EQ(a.at("beams.csv").rfind("time_ns,beam_id,state\n", 0), 0u);
+  // beams.csv is in time order.
+  std::istringstream beams(a.at("beams.csv"));
+  std::string line;
+  std::getline(beams, line);
+  long long last = -1;
+  int rows = 0;
+  while (std::getline(beams, line)) {
+    const long long t = std::stoll(line.substr(0, line.find(',')));
+    EXPECT_GE(t, last) << line;
+    last = t;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4);  // tube 1 crossed both beams before the frames; tube 2 has not yet
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "silbench/experiments/render_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -104,7 +105,12 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
   const sim::BenchWorld& world = rig.world();
   std::ostringstream beams;
   beams << "time_ns,beam_id,state\n";
-  for (const sim::BeamEdge& e : world.beam_edges()) {
+  // Time order across beams, as an oscilloscope shows them (each beam's jitter is its own).
+  std::vector<sim::BeamEdge> edges = world.beam_edges();
+  std::stable_sort(edges.begin(), edges.end(), [](const sim::BeamEdge& a, const sim::BeamEdge& b) {
+    return a.t < b.t || (a.t == b.t && a.beam_id < b.beam_id);
+  });
+  for (const sim::BeamEdge& e : edges) {
     if (e.t <= world.time()) beams << e.t << ',' << e.beam_id << ',' << (e.high ? 1 : 0) << '\n';
   }
   WriteText(out.Path("beams.csv"), beams.str());
