@@ -36,9 +36,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 
 add_subdirectory(core)
 add_subdirectory(sim)
+add_subdirectory(perception)
 add_subdirectory(experiments)
 add_subdirectory(tools)
 

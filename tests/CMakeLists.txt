@@ -6,11 +6,13 @@ add_executable(silbench_tests
   render_test.cc
   scene_loader_test.cc
   gltf_loader_test.cc
-  cli_test.cc)
+  cli_test.cc
+  perception_test.cc
+  detector_test.cc)
 target_compile_definitions(silbench_tests PRIVATE
   SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SILBENCH_CLI="$<TARGET_FILE:silbench>")
-target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim silbench_core
+target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim silbench_perception silbench_core
                       silbench_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 add_dependencies(silbench_tests silbench silbench_make_assets)
 gtest_discover_tests(silbench_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,196 @@
+#include "silbench/perception/byte_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "silbench/perception/linear_assignment.h"
+
+namespace silbench::perception {
+namespace {
+
+std::vector<std::vector<double>> IouCost(const std::vector<Track*>& tracks,
+                                         const std::vector<const Detection*>& dets, bool fuse) {
+  std::vector<std::vector<double>> c(tracks.size(), std::vector<double>(dets.size(), 1.0));
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    for (std::size_t j = 0; j < dets.size(); ++j) {
+      double iou = IoU(tracks[i]->kalman_box, dets[j]->box);
+      if (fuse) iou *= dets[j]->score;
+      c[i][j] = 1.0 - iou;
+    }
+  }
+  return c;
+}
+
+void Apply(Track* t, const Detection& d, std::int64_t frame) {
+  KalmanBoxFilter::Update(&t->kf, MeasurementFromBox(d.box));
+  t->kalman_box = BoxFromState(t->kf);
+  t->detection_box = d.box;
+  t->score = d.score;
+  t->matched_this_frame = true;
+  t->state = TrackState::kTracked;
+  t->last_frame = frame;
+  ++t->hits;
+}
+
+}  // namespace
+
+Box BoxFromState(const KalmanBoxState& s) {
+  const double x = s.mean[0], y = s.mean[1], a = s.mean[2], h = s.mean[3];
+  const double w = a * h;
+  return Box{x - 0.5 * w, y - 0.5 * h, x + 0.5 * w, y + 0.5 * h};
+}
+
+Eigen::Vector4d MeasurementFromBox(const Box& b) {
+  return Eigen::Vector4d(b.cx(), b.cy(), b.width() / std::max(b.height(), 1e-9), b.height());
+}
+
+std::string ByteTrackConfig::Validate() const {
+  auto in01 = [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; };
+  if (!in01(track_thresh)) return "track_thresh: must be in [0, 1]";
+  if (!in01(low_thresh) || low_thresh > track_thresh)
+    return "low_thresh: must be in [0, track_thresh]";
+  if (!in01(new_track_thresh)) return "new_track_thresh: must be in [0, 1]";
+  if (!in01(match_thresh)) return "match_thresh: must be in [0, 1]";
+  if (!in01(second_match_thresh)) return "second_match_thresh: must be in [0, 1]";
+  if (!in01(unconfirmed_match_thresh)) return "unconfirmed_match_thresh: must be in [0, 1]";
+  if (track_buffer < 1 || track_buffer > 100000) return "track_buffer: must be in [1, 100000]";
+  if (!std::isfinite(frame_rate) || frame_rate <= 0.0 || frame_rate > 10000.0) {
+    return "frame_rate: must be in (0, 10000]";
+  }
+  return "";
+}
+
+ByteTracker::ByteTracker(const ByteTrackConfig& config) : config_(config) {
+  const std::string err = config_.Validate();
+  if (!err.empty()) throw std::invalid_argument("ByteTrackConfig." + err);
+}
+
+void ByteTracker::Predict(std::vector<Track*>& tracks, double dt) {
+  for (Track* t : tracks) {
+    // A lost track's height velocity is frozen as in ByteTrack (mean[7] = 0 when not tracked).
+    if (t->state != TrackState::kTracked) t->kf.mean[7] = 0.0;
+    KalmanBoxFilter::Predict(&t->kf, dt);
+    t->kalman_box = BoxFromState(t->kf);
+  }
+}
+
+std::vector<Track> ByteTracker::Update(const std::vector<Detection>& detections, SimTime t) {
+  // Frames elapsed since the last update (1 at the nominal rate, more after dropped frames).
+  double dt = 1.0;
+  if (started_) {
+    dt = std::max(1.0, std::round(SimTimeToSeconds(t - last_time_) * config_.frame_rate));
+  }
+  frame_ += started_ ? static_cast<std::int64_t>(dt) : 1;
+  started_ = true;
+  last_time_ = t;
+
+  std::vector<const Detection*> high, low;
+  for (const Detection& d : detections) {
+    if (d.score >= config_.track_thresh)
+      high.push_back(&d);
+    else if (d.score > config_.low_thresh)
+      low.push_back(&d);
+  }
+
+  std::vector<Track*> unconfirmed, tracked;
+  for (Track& tr : tracked_) {
+    tr.matched_this_frame = false;
+    (tr.state == TrackState::kTentative ? unconfirmed : tracked).push_back(&tr);
+  }
+  // First association: tracked and lost tracks against high-score detections.
+  std::vector<Track*> pool = tracked;
+  for (Track& tr : lost_) {
+    tr.matched_this_frame = false;
+    pool.push_back(&tr);
+  }
+  Predict(pool, dt);
+  Predict(unconfirmed, dt);
+
+  const Assignment first = SolveAssignment(IouCost(pool, high, config_.fuse_score),
+                                           static_cast<int>(high.size()), config_.match_thresh);
+  for (const auto& [r, c] : first.matches) Apply(pool[r], *high[c], frame_);
+
+  // Second association: remaining *tracked* tracks against low-score detections.
+  std::vector<Track*> remaining;
+  for (int r : first.unmatched_rows) {
+    if (pool[r]->state == TrackState::kTracked) remaining.push_back(pool[r]);
+  }
+  const Assignment second = SolveAssignment(
+      IouCost(remaining, low, false), static_cast<int>(low.size()), config_.second_match_thresh);
+  for (const auto& [r, c] : second.matches) Apply(remaining[r], *low[c], frame_);
+  for (int r : second.unmatched_rows) remaining[r]->state = TrackState::kLost;
+
+  // Unconfirmed tracks against the high detections left over.
+  std::vector<const Detection*> left_high;
+  for (int c : first.unmatched_cols) left_high.push_back(high[c]);
+  const Assignment third =
+      SolveAssignment(IouCost(unconfirmed, left_high, config_.fuse_score),
+                      static_cast<int>(left_high.size()), config_.unconfirmed_match_thresh);
+  for (const auto& [r, c] : third.matches) Apply(unconfirmed[r], *left_high[c], frame_);
+  for (int r : third.unmatched_rows) unconfirmed[r]->state = TrackState::kRemoved;
+
+  // New tracks from unmatched high detections; active at once on the first frame.
+  std::vector<Track> born;
+  for (int c : third.unmatched_cols) {
+    const Detection& d = *left_high[c];
+    if (d.score < config_.new_track_thresh) continue;
+    Track tr;
+    tr.id = next_id_++;
+    tr.kf = KalmanBoxFilter::Initiate(MeasurementFromBox(d.box));
+    tr.kalman_box = BoxFromState(tr.kf);
+    tr.detection_box = d.box;
+    tr.score = d.score;
+    tr.matched_this_frame = true;
+    tr.hits = 1;
+    tr.start_frame = frame_;
+    tr.last_frame = frame_;
+    tr.state = frame_ == 1 ? TrackState::kTracked : TrackState::kTentative;
+    born.push_back(tr);
+  }
+
+  // Re-sort the pools: tracked (incl. re-found lost ones) and tentative stay, lost go to lost_.
+  const double max_lost = std::ceil(config_.frame_rate / 30.0 * config_.track_buffer);
+  std::vector<Track> next_tracked, next_lost;
+  auto route = [&](Track& tr) {
+    if (tr.state == TrackState::kTracked || tr.state == TrackState::kTentative) {
+      next_tracked.push_back(tr);
+    } else if (tr.state == TrackState::kLost) {
+      if (static_cast<double>(frame_ - tr.last_frame) <= max_lost) next_lost.push_back(tr);
+    }
+  };
+  for (Track& tr : tracked_) route(tr);
+  for (Track& tr : lost_) route(tr);
+  for (Track& tr : born) next_tracked.push_back(tr);
+
+  // Duplicates between tracked and lost (IoU > 0.85): keep the older track.
+  for (Track& a : next_tracked) {
+    if (a.state != TrackState::kTracked) continue;
+    for (Track& b : next_lost) {
+      if (b.state == TrackState::kRemoved) continue;
+      if (1.0 - IoU(a.kalman_box, b.kalman_box) < 0.15) {
+        if (a.last_frame - a.start_frame >= b.last_frame - b.start_frame)
+          b.state = TrackState::kRemoved;
+        else
+          a.state = TrackState::kRemoved;
+      }
+    }
+  }
+  auto removed = [](const Track& tr) { return tr.state == TrackState::kRemoved; };
+  next_tracked.erase(std::remove_if(next_tracked.begin(), next_tracked.end(), removed),
+                     next_tracked.end());
+  next_lost.erase(std::remove_if(next_lost.begin(), next_lost.end(), removed), next_lost.end());
+  auto by_id = [](const Track& a, const Track& b) { return a.id < b.id; };
+  std::sort(next_tracked.begin(), next_tracked.end(), by_id);
+  std::sort(next_lost.begin(), next_lost.end(), by_id);
+  tracked_ = std::move(next_tracked);
+  lost_ = std::move(next_lost);
+
+  std::vector<Track> out;
+  for (const Track& tr : tracked_) {
+    if (tr.state == TrackState::kTracked) out.push_back(tr);
+  }
+  return out;
+}
+
+}  // namespace silbench::perception

@@ -1,0 +1,143 @@
+#include "silbench/perception/classical_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace silbench::perception {
+namespace {
+
+// Linear membership: 1 at the centre of [lo, hi], 0 at its ends.
+double Membership(double v, double lo, double hi) {
+  const double c = 0.5 * (lo + hi);
+  const double half = 0.5 * (hi - lo);
+  if (half <= 0.0) return v == c ? 1.0 : 0.0;
+  return std::max(0.0, 1.0 - std::abs(v - c) / half);
+}
+
+}  // namespace
+
+std::string ClassicalDetectorConfig::Validate() const {
+  auto finite = [](double v) { return std::isfinite(v); };
+  if (!finite(hue_min) || !finite(hue_max) || hue_min < 0 || hue_max > 180 || hue_min > 180 ||
+      hue_max < 0) {
+    return "hue_min/hue_max: must be in [0, 180]";
+  }
+  if (!finite(sat_min) || !finite(sat_max) || sat_min < 0 || sat_max > 255 || sat_min > sat_max) {
+    return "sat_min/sat_max: must satisfy 0 <= sat_min <= sat_max <= 255";
+  }
+  if (!finite(val_min) || !finite(val_max) || val_min < 0 || val_max > 255 || val_min > val_max) {
+    return "val_min/val_max: must satisfy 0 <= val_min <= val_max <= 255";
+  }
+  if (open_px < 0 || open_px > 51) return "open_px: must be in [0, 51]";
+  if (close_px < 0 || close_px > 51) return "close_px: must be in [0, 51]";
+  if (!finite(min_area_px) || min_area_px < 1) return "min_area_px: must be >= 1";
+  if (!finite(max_area_fraction) || max_area_fraction <= 0 || max_area_fraction > 1) {
+    return "max_area_fraction: must be in (0, 1]";
+  }
+  if (!finite(min_aspect) || !finite(max_aspect) || min_aspect <= 0 || min_aspect > max_aspect) {
+    return "min_aspect/max_aspect: must satisfy 0 < min_aspect <= max_aspect";
+  }
+  if (!finite(min_score) || min_score < 0 || min_score > 1) return "min_score: must be in [0, 1]";
+  if (!finite(min_depth) || !finite(max_depth) || min_depth < 0 || min_depth > max_depth) {
+    return "min_depth/max_depth: must satisfy 0 <= min_depth <= max_depth";
+  }
+  return "";
+}
+
+ClassicalDetector::ClassicalDetector(const ClassicalDetectorConfig& config) : config_(config) {
+  const std::string err = config_.Validate();
+  if (!err.empty()) throw std::invalid_argument("ClassicalDetectorConfig." + err);
+}
+
+std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const {
+  const ClassicalDetectorConfig& c = config_;
+  const ImageRgb8& im = frame.rgb;
+  if (im.empty() || im.channels != 3) throw std::invalid_argument("Detect needs an RGB frame");
+  const cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
+  cv::Mat hsv;
+  cv::cvtColor(rgb, hsv, cv::COLOR_RGB2HSV);
+
+  // Colour mask and per-pixel membership.
+  cv::Mat mask(hsv.size(), CV_8U, cv::Scalar(0));
+  cv::Mat member(hsv.size(), CV_32F, cv::Scalar(0));
+  const bool wrap = c.hue_min > c.hue_max;
+  const double hue_span = wrap ? (180.0 - c.hue_min + c.hue_max) : (c.hue_max - c.hue_min);
+  for (int y = 0; y < hsv.rows; ++y) {
+    const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(y);
+    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    float* w = member.ptr<float>(y);
+    for (int x = 0; x < hsv.cols; ++x) {
+      const double h = row[x][0], s = row[x][1], v = row[x][2];
+      const bool in_h =
+          wrap ? (h >= c.hue_min || h <= c.hue_max) : (h >= c.hue_min && h <= c.hue_max);
+      if (!in_h || s < c.sat_min || s > c.sat_max || v < c.val_min || v > c.val_max) continue;
+      m[x] = 255;
+      double dh = wrap ? (h >= c.hue_min ? h - c.hue_min : h + 180.0 - c.hue_min) : h - c.hue_min;
+      const double mh = Membership(dh, 0.0, hue_span);
+      const double ms = Membership(s, c.sat_min, c.sat_max);
+      w[x] = static_cast<float>(std::sqrt(mh * std::max(ms, 0.5)));
+    }
+  }
+  if (c.open_px > 0) {
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(c.open_px, c.open_px)));
+  }
+  if (c.close_px > 0) {
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(c.close_px, c.close_px)));
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<double> member_sum(static_cast<std::size_t>(n), 0.0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const float* w = member.ptr<float>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (l[x] > 0) member_sum[static_cast<std::size_t>(l[x])] += w[x];
+    }
+  }
+  const double max_area = c.max_area_fraction * im.width * im.height;
+  std::vector<Detection> out;
+  for (int i = 1; i < n; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT);
+    const int y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH);
+    const int h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < c.min_area_px || area > max_area) continue;
+    const double aspect = static_cast<double>(w) / h;
+    if (aspect < c.min_aspect || aspect > c.max_aspect) continue;
+    const double fill = static_cast<double>(area) / (static_cast<double>(w) * h);
+    const double score =
+        std::clamp(member_sum[static_cast<std::size_t>(i)] / area * fill, 0.0, 1.0);
+    if (score < c.min_score) continue;
+    if (c.depth_gating && !frame.depth.empty()) {
+      std::vector<float> d;
+      for (int yy = y; yy < y + h; ++yy) {
+        for (int xx = x; xx < x + w; ++xx) {
+          const float z = frame.depth.at(xx, yy);
+          if (z > 0.0f && labels.at<int>(yy, xx) == i) d.push_back(z);
+        }
+      }
+      if (d.empty()) continue;
+      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+      const double median = d[d.size() / 2];
+      if (median < c.min_depth || median > c.max_depth) continue;
+    }
+    Detection det;
+    det.box = Box{static_cast<double>(x), static_cast<double>(y), static_cast<double>(x + w),
+                  static_cast<double>(y + h)};
+    det.score = score;
+    det.class_id = c.class_id;
+    out.push_back(det);
+  }
+  std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) {
+    return a.box.x0 < b.box.x0 || (a.box.x0 == b.box.x0 && a.box.y0 < b.box.y0);
+  });
+  return out;
+}
+
+}  // namespace silbench::perception
