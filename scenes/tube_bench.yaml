@@ -31,7 +31,8 @@ encoder:
 targets:
   count: 10
   spacing: 1.5                 # m between tube centres
-  first_x: -0.5                # m, belt coordinate of the first tube at t = 0
+  spacing_jitter: 0.02         # m, hand placement: each tube +-1 cm
+  first_x: -2.0                # m, belt coordinate of the first tube at t = 0
   friction: 0.8
   asset: tube.gltf
   tube:                        # tissue tube (4 / 7 / 10 cm in the paper)
@@ -59,10 +60,11 @@ camera:                        # RealSense D455 RGB with aligned depth
   height: 480
   hfov_deg: 90.0
   fps: 30
-  first_frame_time: 2.5        # s, after the belt ramp
+  first_frame_time: 2.0        # s, the end of the belt ramp
   exposure_ms: 8.0
   motion_blur: true
-  blur_subframes: 8
+  blur_subframes: 8            # at most; fewer when the belt moves less than
+  blur_max_step_px: 0.5        #   this many pixels between sub-frames
   rgb_noise_std: 2.0           # DN
   near: 0.05
   far: 20.0
@@ -88,3 +90,41 @@ scenery:
   wall_y: 1.6
   wall_color: [0.72, 0.74, 0.76]
   box_asset: box.gltf
+
+perception:                    # the stack under test and the edge device running it
+  detector:                    # classical HSV detector (OpenCV ranges: H 0..180, S/V 0..255)
+    hue_min: 8
+    hue_max: 30
+    sat_min: 35
+    sat_max: 135
+    val_min: 45
+    val_max: 255
+    open_px: 3
+    close_px: 5
+    min_area_px: 150
+    max_area_fraction: 0.5
+    min_aspect: 0.05
+    max_aspect: 3.0
+    min_score: 0.05
+    depth_gating: false
+    min_depth: 0.3
+    max_depth: 3.0
+  tracker:                     # ByteTrack, published defaults
+    track_thresh: 0.5
+    low_thresh: 0.1
+    new_track_thresh: 0.6
+    match_thresh: 0.8
+    second_match_thresh: 0.5
+    unconfirmed_match_thresh: 0.7
+    track_buffer: 30
+    fuse_score: false
+  trigger:
+    line: []                   # [ax, ay, bx, by] px; [] = vertical through the image centre
+    box: kalman                # kalman or detection
+  device:                      # Jetson Orin NX running the stack (paper 004)
+    latency_ms: 32.5
+    jitter_ms: 0.0
+    budget_ms: 33.3
+  calibration:                 # fixed-latency calibration passes (§2.3)
+    passes: 3
+    speed: 0.3

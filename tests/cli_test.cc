@@ -84,7 +84,10 @@ TEST(CliTest, BadInputExitsTwoAndWritesNothing) {
 
 TEST(CliTest, RenderWritesFramesGroundTruthAndIsReproducible) {
   const std::string base = ScratchDir("cli_render");
-  const std::string args = "render " + kScene + " --frames 3 --set belt.speed=0.7 --out ";
+  // Tube 1 starts near the beams so that it crosses them before the frames (at about 1.8 s).
+  const std::string args =
+      "render " + kScene +
+      " --frames 3 --set belt.speed=0.7 --set targets.first_x=-0.5 --set targets.spacing_jitter=0 --out ";
   ASSERT_EQ(RunCli(args + base + "/a"), 0);
   ASSERT_EQ(RunCli(args + base + "/b"), 0);
   ASSERT_EQ(RunCli(args + base + "/c --seed 7"), 0);
@@ -97,16 +100,17 @@ TEST(CliTest, RenderWritesFramesGroundTruthAndIsReproducible) {
     ASSERT_TRUE(a.count(f)) << f;
   }
   EXPECT_EQ(a.size(), 3u * 4u + 5u);
-  EXPECT_EQ(a, b) << "same seed must give byte-identical outputs";
-  EXPECT_NE(a.at("frame_000000_depth.png"), c.at("frame_000000_depth.png"));
-  EXPECT_EQ(a.at("frame_000000_ids.png"), c.at("frame_000000_ids.png"));
+  EXPECT_TRUE(a == b) << "same seed must give byte-identical outputs";
+  // Another seed changes the noise, not the (jitter-free) ground truth.
+  EXPECT_TRUE(a.at("frame_000000_depth.png") != c.at("frame_000000_depth.png"));
+  EXPECT_TRUE(a.at("frame_000000_ids.png") == c.at("frame_000000_ids.png"));
 
   const nlohmann::json j = nlohmann::json::parse(a.at("frame_000001.json"));
   for (const char* k : {"time_ns", "width", "height", "fx", "fy", "cx", "cy", "X_WC", "objects"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["X_WC"].size(), 4u);
-  EXPECT_EQ(j["time_ns"].get<long long>(), 2'500'000'000LL + 33'333'333LL);
+  EXPECT_EQ(j["time_ns"].get<long long>(), 2'000'000'000LL + 33'333'333LL);
   ASSERT_FALSE(j["objects"].empty());
   const auto& o = j["objects"][0];
   for (const char* k : {"id", "class", "diameter_m", "bbox_px", "visible_fraction", "center_W"}) {

@@ -110,8 +110,8 @@ TEST(DeterminismTest, DifferentSeedChangesJitter) {
   BenchWorld a(c);
   c.seed = 2;
   BenchWorld b(c);
-  a.AdvanceTo(SecondsToSimTime(4.0));
-  b.AdvanceTo(SecondsToSimTime(4.0));
+  a.AdvanceTo(SecondsToSimTime(6.0));  // tube 1 crosses the beams at about 5 s
+  b.AdvanceTo(SecondsToSimTime(6.0));
   ASSERT_EQ(a.beam_edges().size(), b.beam_edges().size());
   ASSERT_FALSE(a.beam_edges().empty());
   EXPECT_NE(a.beam_edges()[0].t, b.beam_edges()[0].t);

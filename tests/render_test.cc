@@ -175,7 +175,8 @@ bool SameFrame(const RigFrame& a, const RigFrame& b) {
 }
 
 TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
-  SceneConfig c = LoadBench({"belt.speed=0.7"});
+  // Tube 1 in view from the first frame; no placement jitter, so only the noise depends on the seed.
+  SceneConfig c = LoadBench({"belt.speed=0.7", "targets.first_x=-0.9", "targets.spacing_jitter=0"});
   TubeBenchRig a(c);
   TubeBenchRig b(c);
   c.seed = 99;
@@ -185,9 +186,10 @@ TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
     const RigFrame fb = b.NextFrame();
     const RigFrame fo = other.NextFrame();
     EXPECT_TRUE(SameFrame(fa, fb)) << "frame " << i;
-    EXPECT_NE(fa.sensor.depth.data, fo.sensor.depth.data) << "frame " << i;
-    EXPECT_NE(fa.sensor.rgb.data, fo.sensor.rgb.data) << "frame " << i;
-    EXPECT_EQ(fa.truth.ids.data, fo.truth.ids.data) << "ground truth does not depend on noise";
+    EXPECT_TRUE(fa.sensor.depth.data != fo.sensor.depth.data) << "frame " << i;
+    EXPECT_TRUE(fa.sensor.rgb.data != fo.sensor.rgb.data) << "frame " << i;
+    EXPECT_TRUE(fa.truth.ids.data == fo.truth.ids.data) << "ground truth does not depend on noise";
+    EXPECT_FALSE(fa.truth.objects.empty());
   }
 }
 
@@ -233,9 +235,9 @@ TEST(RendererTest, CachedStaticLayerIsExact) {
     RenderOutput a, b;
     cached.Render(cam, 0.05, 20, items, light, {}, &a);
     fresh.Render(cam, 0.05, 20, all_dynamic, light, {}, &b);
-    EXPECT_EQ(a.rgb.data, b.rgb.data) << "frame " << frame;
-    EXPECT_EQ(a.depth.data, b.depth.data) << "frame " << frame;
-    EXPECT_EQ(a.ids.data, b.ids.data) << "frame " << frame;
+    EXPECT_TRUE(a.rgb.data == b.rgb.data) << "frame " << frame;
+    EXPECT_TRUE(a.depth.data == b.depth.data) << "frame " << frame;
+    EXPECT_TRUE(a.ids.data == b.ids.data) << "frame " << frame;
     EXPECT_GT(std::count(a.ids.data.begin(), a.ids.data.end(), 3), 1000);
   }
 }

@@ -106,6 +106,24 @@ struct TubeBenchRig::Impl {
     history.push_back(world.Snapshot());
   }
 
+  // Sub-frames for the exposure: the nearest belt surface may move at most blur_max_step_px
+  // between two of them (its image speed bounds that of everything it carries).
+  int SubframeCount() const {
+    const CameraConfig& cc = config.camera;
+    const BeltConfig& b = config.belt;
+    double z_min = 1e9;
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d corner((i & 1 ? 0.5 : -0.5) * b.length, (i & 2 ? 0.5 : -0.5) * b.width,
+                                   b.top_z - (i & 4 ? b.thickness : 0.0));
+      z_min = std::min(z_min, (camera.X_WC.inverse() * corner).z());
+    }
+    z_min = std::max(z_min, 0.1);
+    const double v_max = b.speed + b.ripple_amplitude;
+    const double blur_px = v_max * cc.exposure_ms * 1e-3 * camera.intrinsics.fx / z_min;
+    const int n = static_cast<int>(std::ceil(blur_px / cc.blur_max_step_px));
+    return std::clamp(n, 1, cc.blur_subframes);
+  }
+
   SimTime FrameTime(std::int64_t i) const {
     return SecondsToSimTime(config.camera.first_frame_time) + TickTime(i, config.camera.fps);
   }
@@ -298,7 +316,7 @@ struct TubeBenchRig::Impl {
     req.rgb = !blur;
     renderer.Render(camera, cc.near, cc.far, Items(at_c, &last_triangles), lighting, req, &out);
     if (blur) {
-      const int n = cc.blur_subframes;
+      const int n = SubframeCount();
       std::vector<std::uint32_t> acc(static_cast<std::size_t>(cc.width) * cc.height * 3, 0);
       render::RenderOutput sub;
       render::RenderRequest rgb_only{true, false, false};

@@ -1,7 +1,10 @@
 #include "silbench/sim/scene/scene_config.h"
 
 #include <cmath>
+#include <random>
 #include <sstream>
+
+#include "silbench/core/random.h"
 
 namespace silbench::sim {
 namespace {
@@ -49,6 +52,8 @@ void CheckTube(const std::string& key, const TargetSpec& t, const BeltConfig& be
 
 }  // namespace
 
+static void ValidatePerception(const PerceptionSettings& perception);
+
 void SceneConfig::Validate() const {
   CheckRange("physics.rate_hz", physics.rate_hz, 240.0, 10000.0);
   CheckRange("physics.gravity", physics.gravity, 0.0, 100.0);
@@ -73,10 +78,11 @@ void SceneConfig::Validate() const {
   CheckRange("targets.count", targets.count, 0, 100000);
   CheckRange("targets.spacing", targets.spacing, 0.05, 100.0);
   CheckRange("targets.first_x", targets.first_x, -1e4, 0.5 * belt.length);
+  CheckRange("targets.spacing_jitter", targets.spacing_jitter, 0.0, 0.5 * targets.spacing);
   CheckRange("targets.friction", targets.friction, 0.0, 2.0);
   if (targets.asset.empty()) throw ConfigError{"targets.asset", "must name a glTF file"};
   CheckTube("targets.tube", targets.tube, belt, false);
-  if (targets.tube.diameter + 0.01 > targets.spacing) {
+  if (targets.tube.diameter + 0.01 + targets.spacing_jitter > targets.spacing) {
     throw ConfigError{"targets.spacing", "must exceed the tube diameter " +
                                              Num(targets.tube.diameter) + " by 1 cm, got " +
                                              Num(targets.spacing)};
@@ -123,6 +129,7 @@ void SceneConfig::Validate() const {
   CheckRange("camera.first_frame_time", camera.first_frame_time, 0.0, 1e5);
   CheckRange("camera.exposure_ms", camera.exposure_ms, 0.0, 1000.0 / camera.fps);
   CheckRange("camera.blur_subframes", camera.blur_subframes, 1, 64);
+  CheckPositive("camera.blur_max_step_px", camera.blur_max_step_px, 100.0);
   CheckRange("camera.rgb_noise_std", camera.rgb_noise_std, 0.0, 50.0);
   CheckRange("camera.near", camera.near, 1e-3, 10.0);
   CheckRange("camera.far", camera.far, camera.near * 2.0, 1000.0);
@@ -150,6 +157,58 @@ void SceneConfig::Validate() const {
   CheckColor("scenery.wall_color", scenery.wall_color);
   CheckRange("scenery.wall_y", scenery.wall_y, 0.5 * belt.width + 0.01, 100.0);
   if (scenery.box_asset.empty()) throw ConfigError{"scenery.box_asset", "must name a glTF file"};
+
+  ValidatePerception(perception);
+}
+
+static void ValidatePerception(const PerceptionSettings& perception) {
+  const DetectorSettings& d = perception.detector;
+  const std::string pd = "perception.detector.";
+  CheckRange(pd + "hue_min", d.hue_min, 0.0, 180.0);
+  CheckRange(pd + "hue_max", d.hue_max, 0.0, 180.0);
+  CheckRange(pd + "sat_min", d.sat_min, 0.0, 255.0);
+  CheckRange(pd + "sat_max", d.sat_max, d.sat_min, 255.0);
+  CheckRange(pd + "val_min", d.val_min, 0.0, 255.0);
+  CheckRange(pd + "val_max", d.val_max, d.val_min, 255.0);
+  CheckRange(pd + "open_px", d.open_px, 0, 51);
+  CheckRange(pd + "close_px", d.close_px, 0, 51);
+  CheckRange(pd + "min_area_px", d.min_area_px, 1.0, 1e7);
+  CheckPositive(pd + "max_area_fraction", d.max_area_fraction, 1.0);
+  CheckPositive(pd + "min_aspect", d.min_aspect, 100.0);
+  CheckRange(pd + "max_aspect", d.max_aspect, d.min_aspect, 100.0);
+  CheckRange(pd + "min_score", d.min_score, 0.0, 1.0);
+  CheckRange(pd + "min_depth", d.min_depth, 0.0, 100.0);
+  CheckRange(pd + "max_depth", d.max_depth, d.min_depth, 100.0);
+  const TrackerSettings& t = perception.tracker;
+  const std::string pt = "perception.tracker.";
+  CheckRange(pt + "track_thresh", t.track_thresh, 0.0, 1.0);
+  CheckRange(pt + "low_thresh", t.low_thresh, 0.0, t.track_thresh);
+  CheckRange(pt + "new_track_thresh", t.new_track_thresh, 0.0, 1.0);
+  CheckRange(pt + "match_thresh", t.match_thresh, 0.0, 1.0);
+  CheckRange(pt + "second_match_thresh", t.second_match_thresh, 0.0, 1.0);
+  CheckRange(pt + "unconfirmed_match_thresh", t.unconfirmed_match_thresh, 0.0, 1.0);
+  CheckRange(pt + "track_buffer", t.track_buffer, 1, 100000);
+  const TriggerSettings& g = perception.trigger;
+  if (!g.line.empty()) {
+    if (g.line.size() != 4) {
+      throw ConfigError{"perception.trigger.line", "must be [ax, ay, bx, by] in pixels"};
+    }
+    for (std::size_t i = 0; i < 4; ++i) {
+      CheckRange("perception.trigger.line[" + std::to_string(i) + "]", g.line[i], -1e5, 1e5);
+    }
+    if (g.line[0] == g.line[2] && g.line[1] == g.line[3]) {
+      throw ConfigError{"perception.trigger.line", "A and B must differ"};
+    }
+  }
+  if (g.box != "kalman" && g.box != "detection") {
+    throw ConfigError{"perception.trigger.box", "must be kalman or detection, got '" + g.box + "'"};
+  }
+  const DeviceSettings& dev = perception.device;
+  CheckRange("perception.device.latency_ms", dev.latency_ms, 0.0, 10000.0);
+  CheckRange("perception.device.jitter_ms", dev.jitter_ms, 0.0, 2.0 * dev.latency_ms);
+  CheckPositive("perception.device.budget_ms", dev.budget_ms, 10000.0);
+  CheckRange("perception.calibration.passes", perception.calibration.passes, 0, 1000);
+  CheckPositive("perception.calibration.speed", perception.calibration.speed, 1.0);
 }
 
 std::vector<TargetSpec> ResolveTargets(const SceneConfig& config) {
@@ -157,9 +216,11 @@ std::vector<TargetSpec> ResolveTargets(const SceneConfig& config) {
   if (!t.list.empty()) return t.list;
   std::vector<TargetSpec> out;
   out.reserve(static_cast<std::size_t>(t.count));
+  std::mt19937_64 rng(StreamSeed(config.seed, static_cast<std::uint64_t>(RandomStream::kTargetPlacement)));
+  std::uniform_real_distribution<double> jitter(-0.5 * t.spacing_jitter, 0.5 * t.spacing_jitter);
   for (int i = 0; i < t.count; ++i) {
     TargetSpec s = t.tube;
-    s.x = t.first_x - t.spacing * i;
+    s.x = t.first_x - t.spacing * i + (t.spacing_jitter > 0.0 ? jitter(rng) : 0.0);
     out.push_back(s);
   }
   return out;

@@ -140,10 +140,82 @@ void ReadDepth(SceneReader& r, const YAML::Node& n, DepthNoiseConfig* d) {
   r.Number(n, p, "edge_jump", &d->edge_jump);
 }
 
+void ReadPerception(SceneReader& r, const YAML::Node& n, PerceptionSettings* p) {
+  r.ExpectMap(n, "perception", {"detector", "tracker", "trigger", "device", "calibration"});
+  if (const YAML::Node d = n["detector"]) {
+    const std::string k = "perception.detector";
+    r.ExpectMap(d, k, {"hue_min", "hue_max", "sat_min", "sat_max", "val_min", "val_max", "open_px",
+                       "close_px", "min_area_px", "max_area_fraction", "min_aspect", "max_aspect",
+                       "min_score", "depth_gating", "min_depth", "max_depth"});
+    DetectorSettings& s = p->detector;
+    r.Number(d, k, "hue_min", &s.hue_min);
+    r.Number(d, k, "hue_max", &s.hue_max);
+    r.Number(d, k, "sat_min", &s.sat_min);
+    r.Number(d, k, "sat_max", &s.sat_max);
+    r.Number(d, k, "val_min", &s.val_min);
+    r.Number(d, k, "val_max", &s.val_max);
+    r.Integer(d, k, "open_px", &s.open_px);
+    r.Integer(d, k, "close_px", &s.close_px);
+    r.Number(d, k, "min_area_px", &s.min_area_px);
+    r.Number(d, k, "max_area_fraction", &s.max_area_fraction);
+    r.Number(d, k, "min_aspect", &s.min_aspect);
+    r.Number(d, k, "max_aspect", &s.max_aspect);
+    r.Number(d, k, "min_score", &s.min_score);
+    r.Bool(d, k, "depth_gating", &s.depth_gating);
+    r.Number(d, k, "min_depth", &s.min_depth);
+    r.Number(d, k, "max_depth", &s.max_depth);
+  }
+  if (const YAML::Node t = n["tracker"]) {
+    const std::string k = "perception.tracker";
+    r.ExpectMap(t, k, {"track_thresh", "low_thresh", "new_track_thresh", "match_thresh",
+                       "second_match_thresh", "unconfirmed_match_thresh", "track_buffer",
+                       "fuse_score"});
+    TrackerSettings& s = p->tracker;
+    r.Number(t, k, "track_thresh", &s.track_thresh);
+    r.Number(t, k, "low_thresh", &s.low_thresh);
+    r.Number(t, k, "new_track_thresh", &s.new_track_thresh);
+    r.Number(t, k, "match_thresh", &s.match_thresh);
+    r.Number(t, k, "second_match_thresh", &s.second_match_thresh);
+    r.Number(t, k, "unconfirmed_match_thresh", &s.unconfirmed_match_thresh);
+    r.Integer(t, k, "track_buffer", &s.track_buffer);
+    r.Bool(t, k, "fuse_score", &s.fuse_score);
+  }
+  if (const YAML::Node g = n["trigger"]) {
+    const std::string k = "perception.trigger";
+    r.ExpectMap(g, k, {"line", "box"});
+    r.String(g, k, "box", &p->trigger.box);
+    if (const YAML::Node line = g["line"]) {
+      const int at = SceneReader::LineOf(line);
+      if (!line.IsSequence()) r.Fail(k + ".line", at, "expected [ax, ay, bx, by] in pixels");
+      p->trigger.line.clear();
+      for (std::size_t i = 0; i < line.size(); ++i) {
+        try {
+          p->trigger.line.push_back(line[i].as<double>());
+        } catch (const YAML::Exception&) {
+          r.Fail(k + ".line", at, "expected [ax, ay, bx, by] in pixels");
+        }
+      }
+    }
+  }
+  if (const YAML::Node d = n["device"]) {
+    const std::string k = "perception.device";
+    r.ExpectMap(d, k, {"latency_ms", "jitter_ms", "budget_ms"});
+    r.Number(d, k, "latency_ms", &p->device.latency_ms);
+    r.Number(d, k, "jitter_ms", &p->device.jitter_ms);
+    r.Number(d, k, "budget_ms", &p->device.budget_ms);
+  }
+  if (const YAML::Node c = n["calibration"]) {
+    const std::string k = "perception.calibration";
+    r.ExpectMap(c, k, {"passes", "speed"});
+    r.Integer(c, k, "passes", &p->calibration.passes);
+    r.Number(c, k, "speed", &p->calibration.speed);
+  }
+}
+
 void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::string* assets_dir) {
   r.ExpectMap(root, "",
               {"seed", "assets_dir", "physics", "belt", "encoder", "targets", "beam_sensor",
-               "camera", "lighting", "scenery"});
+               "camera", "lighting", "scenery", "perception"});
   if (root["seed"]) {
     long long seed = 0;
     r.Scalar(root, "", "seed", &seed, "a non-negative integer");
@@ -184,11 +256,12 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
   }
   if (const YAML::Node n = root["targets"]) {
     const std::string p = "targets";
-    r.ExpectMap(n, p, {"count", "spacing", "first_x", "tube", "list", "friction", "asset"});
+    r.ExpectMap(n, p, {"count", "spacing", "spacing_jitter", "first_x", "tube", "list", "friction", "asset"});
     TargetsConfig& t = c->targets;
     r.Integer(n, p, "count", &t.count);
     r.Number(n, p, "spacing", &t.spacing);
     r.Number(n, p, "first_x", &t.first_x);
+    r.Number(n, p, "spacing_jitter", &t.spacing_jitter);
     r.Number(n, p, "friction", &t.friction);
     r.String(n, p, "asset", &t.asset);
     if (const YAML::Node tube = n["tube"]) ReadTube(r, tube, "targets.tube", &t.tube, false);
@@ -233,7 +306,7 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     r.ExpectMap(
         n, p,
         {"position", "look_at", "up", "width", "height", "hfov_deg", "fps", "first_frame_time",
-         "exposure_ms", "motion_blur", "blur_subframes", "rgb_noise_std", "near", "far", "depth"});
+         "exposure_ms", "motion_blur", "blur_subframes", "blur_max_step_px", "rgb_noise_std", "near", "far", "depth"});
     CameraConfig& k = c->camera;
     r.Vector3(n, p, "position", &k.position);
     r.Vector3(n, p, "look_at", &k.look_at);
@@ -246,6 +319,7 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     r.Number(n, p, "exposure_ms", &k.exposure_ms);
     r.Bool(n, p, "motion_blur", &k.motion_blur);
     r.Integer(n, p, "blur_subframes", &k.blur_subframes);
+    r.Number(n, p, "blur_max_step_px", &k.blur_max_step_px);
     r.Number(n, p, "rgb_noise_std", &k.rgb_noise_std);
     r.Number(n, p, "near", &k.near);
     r.Number(n, p, "far", &k.far);
@@ -257,6 +331,7 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     r.Vector3(n, "lighting", "sun_color", &c->lighting.sun_color);
     r.Vector3(n, "lighting", "ambient", &c->lighting.ambient);
   }
+  if (const YAML::Node n = root["perception"]) ReadPerception(r, n, &c->perception);
   if (const YAML::Node n = root["scenery"]) {
     const std::string p = "scenery";
     r.ExpectMap(n, p, {"floor", "floor_color", "wall", "wall_y", "wall_color", "box_asset"});

@@ -26,6 +26,7 @@ enum class RandomStream : std::uint64_t {
   kDepthNoise = 0x64657074,  // "dept"
   kRgbNoise = 0x72676220,    // "rgb "
   kBeltRipple = 0x72697070,  // "ripp"
+  kTargetPlacement = 0x706c6163,  // "plac"
 };
 
 }  // namespace silbench

@@ -59,7 +59,10 @@ struct TargetSpec {  // one tube
 struct TargetsConfig {
   int count = 10;                // tubes placed at `spacing`, the first at `first_x`
   double spacing = 1.5;          // m
-  double first_x = -0.5;         // m
+  double first_x = -2.0;         // m (the belt's upstream end is at -length / 2)
+  // Tubes are placed by hand: each counted tube's position varies uniformly by +-jitter/2
+  // (seeded), so tubes meet the camera's frames at different phases.
+  double spacing_jitter = 0.02;  // m
   TargetSpec tube;               // template for the counted tubes (x ignored)
   std::vector<TargetSpec> list;  // explicit tubes; when non-empty, replaces count/spacing
   double friction = 0.8;
@@ -101,10 +104,13 @@ struct CameraConfig {
   int height = 480;        // px
   double hfov_deg = 90.0;  // D455 RGB
   double fps = 30.0;
-  double first_frame_time = 2.5;  // s, capture time of frame 0
+  double first_frame_time = 2.0;  // s, capture time of frame 0 (the end of the belt ramp)
   double exposure_ms = 8.0;
   bool motion_blur = true;
-  int blur_subframes = 8;      // sub-frames averaged over the exposure window
+  // Sub-frames averaged over the exposure window: enough that the nearest belt surface moves at
+  // most blur_max_step_px between two of them, at most blur_subframes.
+  int blur_subframes = 8;
+  double blur_max_step_px = 0.5;
   double rgb_noise_std = 2.0;  // DN (0..255), per channel; 0 = off
   double near = 0.05;          // m, GL clip planes
   double far = 20.0;
@@ -126,6 +132,59 @@ struct SceneryConfig {
   std::string box_asset = "box.gltf";
 };
 
+// Settings of the perception stack and the edge device that runs it, as plain numbers: sim/ does
+// not depend on perception/; experiments/ maps these onto the perception configs. Defaults match
+// perception's (a test checks they agree).
+struct DetectorSettings {  // ClassicalDetectorConfig
+  double hue_min = 8.0, hue_max = 30.0;  // OpenCV hue 0..180 (wraps when hue_min > hue_max)
+  double sat_min = 35.0, sat_max = 135.0;
+  double val_min = 45.0, val_max = 255.0;
+  int open_px = 3;
+  int close_px = 5;
+  double min_area_px = 150.0;
+  double max_area_fraction = 0.5;
+  double min_aspect = 0.05, max_aspect = 3.0;
+  double min_score = 0.05;
+  bool depth_gating = false;
+  double min_depth = 0.3, max_depth = 3.0;
+};
+
+struct TrackerSettings {  // ByteTrackConfig (published ByteTrack defaults)
+  double track_thresh = 0.5;
+  double low_thresh = 0.1;
+  double new_track_thresh = 0.6;
+  double match_thresh = 0.8;
+  double second_match_thresh = 0.5;
+  double unconfirmed_match_thresh = 0.7;
+  int track_buffer = 30;
+  bool fuse_score = false;
+};
+
+struct TriggerSettings {
+  // Virtual line AB in pixels [ax, ay, bx, by]; empty = vertical through the image centre.
+  std::vector<double> line;
+  std::string box = "kalman";  // which box the PTA uses: kalman or detection
+};
+
+struct DeviceSettings {  // the emulated edge device (paper 004: Jetson Orin NX)
+  double latency_ms = 32.5;  // modelled processing time per frame; events are stamped after it
+  double jitter_ms = 0.0;    // uniform, full width, per frame
+  double budget_ms = 33.3;   // a frame whose processing time exceeds this is dropped
+};
+
+struct CalibrationSettings {  // fixed-latency calibration of §2.3
+  int passes = 3;        // calibration targets passed at `speed` before the run; 0 = none
+  double speed = 0.3;    // m/s, the known speed
+};
+
+struct PerceptionSettings {
+  DetectorSettings detector;
+  TrackerSettings tracker;
+  TriggerSettings trigger;
+  DeviceSettings device;
+  CalibrationSettings calibration;
+};
+
 struct SceneConfig {
   std::uint64_t seed = 1;
   std::string source_file;  // the scene file (for messages)
@@ -138,12 +197,13 @@ struct SceneConfig {
   CameraConfig camera;
   LightingConfig lighting;
   SceneryConfig scenery;
+  PerceptionSettings perception;
 
   // Throws ConfigError naming the first invalid field.
   void Validate() const;
 };
 
-// The tubes of a scene in spawn order (ids are 1 + index).
+// The tubes of a scene in spawn order (ids are 1 + index), spacing jitter applied (seeded).
 std::vector<TargetSpec> ResolveTargets(const SceneConfig& config);
 
 }  // namespace silbench::sim

@@ -1,0 +1,34 @@
+// `silbench run`: one closed-loop bench run (calibration passes, then the measured targets),
+// written as summary.json, targets.csv, trace.csv (the oscilloscope), tracks.csv,
+// detections.csv, events.csv, trace.png (Fig. 11 style) and, with --video, an annotated PNG
+// sequence under video/.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+
+#include "silbench/experiments/bench_run.h"
+#include "silbench/sim/scene/scene_config.h"
+
+namespace silbench::experiments {
+
+struct RunJobOptions {
+  std::string out_dir;
+  bool video = false;
+  bool progress = false;
+  double trace_rate_hz = 1000.0;  // oscilloscope sample rate
+};
+
+// Throws InputError for bad input before anything is written.
+BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& options,
+                           std::ostream& log);
+
+// Draws the laser and PTA signals on one time axis: the whole run above, the first measured
+// target enlarged below (with L1 and L2). RGB image, width x height.
+ImageRgb8 PlotTrace(const BenchRunResult& result, int width = 1200, int height = 560);
+
+// Draws detections, tracks with ids, the trigger line (red while the PTA output is high) and
+// the time on a copy of the frame.
+ImageRgb8 AnnotateFrame(const FrameView& view);
+
+}  // namespace silbench::experiments
