@@ -1,8 +1,13 @@
 // Benchmark: physics + render of the tube bench per camera frame (RGB + depth + instance ids,
-// noise on), with motion blur off and on. Prints per-frame wall-time percentiles.
+// noise on), with motion blur off and on; with --perception also the stack of `silbench run`
+// (classical detector -> ByteTrack -> PTA) on every frame. Prints per-frame wall-time
+// percentiles.
 //
-// Usage: silbench_bench_render [--frames N] [--blur off|on|both] [--scene FILE] [--set k=v ...]
+// Usage: silbench_bench_render [--frames N] [--blur off|on|both] [--perception] [--scene FILE]
+//                              [--set k=v ...]
 // For the one-core figure run it as `taskset -c 0 silbench_bench_render`.
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -11,6 +16,10 @@
 #include <vector>
 
 #include "silbench/core/errors.h"
+#include "silbench/experiments/bench_run.h"
+#include "silbench/perception/byte_tracker.h"
+#include "silbench/perception/classical_detector.h"
+#include "silbench/perception/pta_trigger.h"
 #include "silbench/sim/scene/scene_loader.h"
 #include "silbench/sim/tube_bench_rig.h"
 
@@ -35,10 +44,15 @@ Stats Summarise(std::vector<double> ms) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Every frame allocates a few MB of images; keep freed blocks in the heap instead of
+  // returning them to the kernel each time (page faults cost ~2 ms a frame otherwise).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   int frames = 300;
   std::string scene = SILBENCH_SOURCE_DIR "/scenes/tube_bench.yaml";
   std::vector<std::string> sets;
   std::string blur_modes = "both";
+  bool with_perception = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -49,10 +63,12 @@ int main(int argc, char** argv) {
       blur_modes = argv[++i];
     else if (a == "--set" && i + 1 < argc)
       sets.push_back(argv[++i]);
+    else if (a == "--perception")
+      with_perception = true;
     else {
       std::fprintf(
           stderr,
-          "usage: %s [--frames N] [--blur off|on|both] [--scene FILE] [--set key=value ...]\n",
+          "usage: %s [--frames N] [--blur off|on|both] [--perception] [--scene FILE] [--set k=v ...]\n",
           argv[0]);
       return a == "--help" ? 0 : 2;
     }
@@ -76,12 +92,21 @@ int main(int argc, char** argv) {
       o.overrides.push_back(std::string("camera.motion_blur=") + blur);
       const silbench::sim::SceneConfig config = silbench::sim::LoadScene(scene, o);
       silbench::sim::TubeBenchRig rig(config);
+      const silbench::perception::ClassicalDetector detector;
+      silbench::perception::ByteTracker tracker(silbench::experiments::TrackerConfigFor(config));
+      silbench::perception::PtaTrigger pta(silbench::experiments::TriggerLineFor(config));
       rig.NextFrame();  // warm-up: shaders, first physics span up to the first frame
       std::vector<double> ms;
       const auto start = std::chrono::steady_clock::now();
       for (int i = 0; i < frames; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         const silbench::sim::RigFrame f = rig.NextFrame();
+        if (with_perception) {
+          const auto tracks = tracker.Update(detector.Detect(f.sensor), f.sensor.t_capture);
+          std::vector<silbench::perception::TrackBox> boxes;
+          for (const auto& t : tracks) boxes.push_back({t.id, t.kalman_box});
+          pta.Update(boxes, f.sensor.t_capture);
+        }
         const auto t1 = std::chrono::steady_clock::now();
         ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         if (f.sensor.rgb.empty()) return 1;

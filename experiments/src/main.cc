@@ -1,4 +1,5 @@
 // silbench: the command-line entry point. Exit codes: 0 success, 1 failure, 2 bad input.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -44,6 +45,10 @@ struct SceneArgs {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Every frame allocates a few MB of images; keep freed blocks in the heap instead of
+  // returning them to the kernel each time (page faults cost ~2 ms a frame otherwise).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{
       "SILBench: a simulation-in-the-loop test bench for agricultural-robot vision.\n"
       "Simulates the conveyor trigger bench (Bullet), renders its RGB-D camera (OSMesa) and\n"

@@ -60,27 +60,19 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
   cv::Mat hsv;
   cv::cvtColor(rgb, hsv, cv::COLOR_RGB2HSV);
 
-  // Colour mask and per-pixel membership.
-  cv::Mat mask(hsv.size(), CV_8U, cv::Scalar(0));
-  cv::Mat member(hsv.size(), CV_32F, cv::Scalar(0));
+  // Colour mask (vectorised range test; a wrapping hue range is the union of two).
+  cv::Mat mask;
   const bool wrap = c.hue_min > c.hue_max;
-  const double hue_span = wrap ? (180.0 - c.hue_min + c.hue_max) : (c.hue_max - c.hue_min);
-  for (int y = 0; y < hsv.rows; ++y) {
-    const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(y);
-    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
-    float* w = member.ptr<float>(y);
-    for (int x = 0; x < hsv.cols; ++x) {
-      const double h = row[x][0], s = row[x][1], v = row[x][2];
-      const bool in_h =
-          wrap ? (h >= c.hue_min || h <= c.hue_max) : (h >= c.hue_min && h <= c.hue_max);
-      if (!in_h || s < c.sat_min || s > c.sat_max || v < c.val_min || v > c.val_max) continue;
-      m[x] = 255;
-      double dh = wrap ? (h >= c.hue_min ? h - c.hue_min : h + 180.0 - c.hue_min) : h - c.hue_min;
-      const double mh = Membership(dh, 0.0, hue_span);
-      const double ms = Membership(s, c.sat_min, c.sat_max);
-      w[x] = static_cast<float>(std::sqrt(mh * std::max(ms, 0.5)));
-    }
+  if (!wrap) {
+    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min), cv::Scalar(c.hue_max, c.sat_max, c.val_max),
+                mask);
+  } else {
+    cv::Mat upper;
+    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min), cv::Scalar(180, c.sat_max, c.val_max), mask);
+    cv::inRange(hsv, cv::Scalar(0, c.sat_min, c.val_min), cv::Scalar(c.hue_max, c.sat_max, c.val_max), upper);
+    cv::bitwise_or(mask, upper, mask);
   }
+  const cv::Mat in_range = mask.clone();
   if (c.open_px > 0) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(c.open_px, c.open_px)));
@@ -91,14 +83,24 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
   }
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  std::vector<double> member_sum(static_cast<std::size_t>(n), 0.0);
-  for (int y = 0; y < labels.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const float* w = member.ptr<float>(y);
-    for (int x = 0; x < labels.cols; ++x) {
-      if (l[x] > 0) member_sum[static_cast<std::size_t>(l[x])] += w[x];
+  const double hue_span = wrap ? (180.0 - c.hue_min + c.hue_max) : (c.hue_max - c.hue_min);
+  // Mean colour membership of a component: pixels the closing added (outside the colour range)
+  // count 0; in range, sqrt(hue membership * max(saturation membership, 0.5)).
+  auto membership_sum = [&](int label, int x0, int y0, int w, int h) {
+    double sum = 0.0;
+    for (int y = y0; y < y0 + h; ++y) {
+      const int* l = labels.ptr<int>(y);
+      const std::uint8_t* r = in_range.ptr<std::uint8_t>(y);
+      const cv::Vec3b* p = hsv.ptr<cv::Vec3b>(y);
+      for (int x = x0; x < x0 + w; ++x) {
+        if (l[x] != label || r[x] == 0) continue;
+        const double hue = p[x][0], sat = p[x][1];
+        const double dh = wrap ? (hue >= c.hue_min ? hue - c.hue_min : hue + 180.0 - c.hue_min) : hue - c.hue_min;
+        sum += std::sqrt(Membership(dh, 0.0, hue_span) * std::max(Membership(sat, c.sat_min, c.sat_max), 0.5));
+      }
     }
-  }
+    return sum;
+  };
   const double max_area = c.max_area_fraction * im.width * im.height;
   std::vector<Detection> out;
   for (int i = 1; i < n; ++i) {
@@ -112,7 +114,7 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
     if (aspect < c.min_aspect || aspect > c.max_aspect) continue;
     const double fill = static_cast<double>(area) / (static_cast<double>(w) * h);
     const double score =
-        std::clamp(member_sum[static_cast<std::size_t>(i)] / area * fill, 0.0, 1.0);
+        std::clamp(membership_sum(i, x, y, w, h) / area * fill, 0.0, 1.0);
     if (score < c.min_score) continue;
     if (c.depth_gating && !frame.depth.empty()) {
       std::vector<float> d;

@@ -1,0 +1,100 @@
+// The closed loop on rendered frames (noise and blur on): the paper's bench cell d = 7 cm,
+// v = 0.5 m/s triggers every tube without false triggers, with a small Err, deterministically.
+#include <gtest/gtest.h>
+
+#include "silbench/experiments/bench_run.h"
+#include "silbench/perception/classical_detector.h"
+#include "test_util.h"
+
+namespace silbench::experiments {
+namespace {
+
+using silbench::testing::LoadBench;
+
+sim::SceneConfig Cell() {
+  // Tubes closer than on the bench (0.8 m instead of 1.5 m) to keep the test short.
+  return LoadBench({"targets.tube.diameter=0.07", "belt.speed=0.5", "targets.count=5",
+                    "targets.spacing=0.8", "perception.calibration.passes=2",
+                    "perception.calibration.speed=0.5"});
+}
+
+TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
+  const sim::SceneConfig c = Cell();
+  ASSERT_TRUE(c.camera.motion_blur);
+  ASSERT_TRUE(c.camera.depth.enabled);
+  ASSERT_GT(c.camera.rgb_noise_std, 0.0);
+  const BenchRunResult r = RunBench(c);
+  const RunSummary& s = r.summary;
+  EXPECT_EQ(s.total, 5);
+  EXPECT_EQ(s.triggered, 5);
+  EXPECT_DOUBLE_EQ(s.ptrig, 1.0);
+  EXPECT_EQ(s.false_triggers, 0);
+  EXPECT_EQ(s.id_switches, 0);
+  EXPECT_EQ(s.measured, 5);
+  EXPECT_LT(s.err_mean_m, 0.03);
+  EXPECT_GT(s.err_mean_m, 0.0);
+  EXPECT_EQ(s.calibration_targets, 2);
+  // The calibrated latency: the device's 32.5 ms, plus the wait for the next frame (0..33 ms),
+  // minus the laser's 5 ms delay and the lead of a blurred, closed detection box.
+  EXPECT_GT(s.calibration_latency_s, 0.0325 - 0.02);
+  EXPECT_LT(s.calibration_latency_s, 0.0325 + 1.0 / 30.0);
+  EXPECT_LT(std::abs(s.centre_offset_mean_m), 0.02);
+  for (const TargetRecord& t : r.targets) {
+    EXPECT_NEAR(t.l1_m, 0.07, 0.003) << "laser length of tube " << t.id;
+    EXPECT_NEAR(t.v_mps, 0.5, 0.005);
+  }
+  EXPECT_EQ(s.frames_dropped, 0);
+  EXPECT_FALSE(r.laser.empty());
+  EXPECT_EQ(r.pta.size(), 10u);  // five PTA pulses
+}
+
+TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
+  sim::SceneConfig c = Cell();
+  c.targets.count = 2;
+  c.perception.calibration.passes = 0;
+  const BenchRunResult a = RunBench(c);
+  const BenchRunResult b = RunBench(c);
+  EXPECT_EQ(a.summary.err_mean_m, b.summary.err_mean_m);
+  EXPECT_EQ(a.summary.frames, b.summary.frames);
+  ASSERT_EQ(a.pta.size(), b.pta.size());
+  for (std::size_t i = 0; i < a.pta.size(); ++i) EXPECT_EQ(a.pta[i].t, b.pta[i].t);
+  ASSERT_EQ(a.tracks.size(), b.tracks.size());
+  for (std::size_t i = 0; i < a.tracks.size(); ++i) {
+    EXPECT_EQ(a.tracks[i].track.kalman_box.x0, b.tracks[i].track.kalman_box.x0);
+  }
+  // Processing time 33.3 +- 2 ms against a 33.3 ms budget: about half the frames are dropped.
+  c.perception.device.latency_ms = 33.3;
+  c.perception.device.jitter_ms = 4.0;
+  const BenchRunResult d = RunBench(c);
+  EXPECT_GT(d.summary.frames_dropped, d.summary.frames / 4);
+  EXPECT_LT(d.summary.frames_dropped, 3 * d.summary.frames / 4);
+}
+
+// sim/ keeps the perception settings as plain numbers; their defaults must be perception's.
+TEST(BenchLoopTest, SceneDefaultsAgreeWithPerceptionDefaults) {
+  const sim::SceneConfig c;
+  const perception::ClassicalDetectorConfig d;
+  EXPECT_EQ(c.perception.detector.hue_min, d.hue_min);
+  EXPECT_EQ(c.perception.detector.hue_max, d.hue_max);
+  EXPECT_EQ(c.perception.detector.sat_min, d.sat_min);
+  EXPECT_EQ(c.perception.detector.sat_max, d.sat_max);
+  EXPECT_EQ(c.perception.detector.val_min, d.val_min);
+  EXPECT_EQ(c.perception.detector.open_px, d.open_px);
+  EXPECT_EQ(c.perception.detector.close_px, d.close_px);
+  EXPECT_EQ(c.perception.detector.min_area_px, d.min_area_px);
+  EXPECT_EQ(c.perception.detector.min_score, d.min_score);
+  const perception::ByteTrackConfig t;
+  const perception::ByteTrackConfig mapped = TrackerConfigFor(c);
+  EXPECT_EQ(mapped.track_thresh, t.track_thresh);
+  EXPECT_EQ(mapped.low_thresh, t.low_thresh);
+  EXPECT_EQ(mapped.new_track_thresh, t.new_track_thresh);
+  EXPECT_EQ(mapped.match_thresh, t.match_thresh);
+  EXPECT_EQ(mapped.second_match_thresh, t.second_match_thresh);
+  EXPECT_EQ(mapped.track_buffer, t.track_buffer);
+  const perception::TriggerLine line = TriggerLineFor(c);
+  EXPECT_EQ(line.a.x(), 424.0);
+  EXPECT_EQ(line.b.y(), 480.0);
+}
+
+}  // namespace
+}  // namespace silbench::experiments
