@@ -9,7 +9,9 @@
 namespace silbench::sim::render {
 namespace {
 
-constexpr int kTableBits = 16;
+// 4096 quantiles (16 KiB, cache-resident); finer than the 1 mm and 1 DN quantisation applied
+// after the noise. Five 12-bit indices per 64-bit hash.
+constexpr int kTableBits = 12;
 constexpr std::size_t kTableSize = std::size_t{1} << kTableBits;
 
 // Inverse of the standard normal CDF by Newton's method on 0.5 * erfc(-x / sqrt(2)).
@@ -27,21 +29,21 @@ double NormalQuantile(double p) {
 
 // Standard normal draws for a run of samples: four 16-bit table indices per 64-bit hash of
 // (seed, i / 4), so sample i is the same whatever order the samples are drawn in.
+// Table indices for a run of samples: fn(i, k) with k the table index of sample i.
 template <typename Fn>
-void ForEachGaussian(std::uint64_t seed, std::size_t n, Fn&& fn) {
-  const float* table = GaussianTable();
+void ForEachTableIndex(std::uint64_t seed, std::size_t n, Fn&& fn) {
+  constexpr std::uint64_t kMask = kTableSize - 1;
   std::size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    const std::uint64_t h = Mix64(seed + (i >> 2));
-    fn(i, table[h & 0xFFFFu]);
-    fn(i + 1, table[(h >> 16) & 0xFFFFu]);
-    fn(i + 2, table[(h >> 32) & 0xFFFFu]);
-    fn(i + 3, table[(h >> 48) & 0xFFFFu]);
+  for (std::uint64_t block = 0; i + 5 <= n; ++block, i += 5) {
+    const std::uint64_t h = Mix64(seed + block);
+    fn(i, h & kMask);
+    fn(i + 1, (h >> 12) & kMask);
+    fn(i + 2, (h >> 24) & kMask);
+    fn(i + 3, (h >> 36) & kMask);
+    fn(i + 4, (h >> 48) & kMask);
   }
-  if (i < n) {
-    const std::uint64_t h = Mix64(seed + (i >> 2));
-    for (unsigned k = 0; i < n; ++i, ++k) fn(i, table[(h >> (16 * k)) & 0xFFFFu]);
-  }
+  std::uint64_t h = Mix64(seed + i / 5);
+  for (; i < n; ++i, h >>= 12) fn(i, h & kMask);
 }
 
 }  // namespace
@@ -102,7 +104,9 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
   const auto k = static_cast<float>(config.subpixel / (DepthFocalPx(config, w) * config.baseline));
   const auto q = static_cast<float>(config.quantization);
   const float inv_q = q > 0.0f ? 1.0f / q : 0.0f;
-  ForEachGaussian(frame_seed, n, [&](std::size_t i, float g) {
+  const float* table = GaussianTable();
+  ForEachTableIndex(frame_seed, n, [&](std::size_t i, std::uint64_t idx) {
+    const float g = table[idx];
     float v = z[i];
     if (v <= 0.0f) return;
     v += v * v * k * g;
@@ -115,30 +119,17 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
 
 void ApplyRgbNoise(double std_dn, std::uint64_t frame_seed, ImageRgb8* rgb) {
   if (std_dn <= 0.0) return;
-  // round(v + s g) = v + round(s g) for integer v, so the noise is tabulated in whole DN; a
-  // 4096-quantile table (8 KiB, cache-resident) is finer than the 1 DN step. Five 12-bit
-  // indices per 64-bit hash of (seed, i / 5).
-  constexpr std::size_t kSmall = 4096;
-  static const std::vector<double> quantiles = [] {
-    std::vector<double> q(kSmall);
-    for (std::size_t k = 0; k < kSmall; ++k) {
-      q[k] = NormalQuantile((static_cast<double>(k) + 0.5) / kSmall);
-    }
-    return q;
-  }();
-  std::int16_t dn[kSmall];
-  for (std::size_t k = 0; k < kSmall; ++k) {
-    dn[k] = static_cast<std::int16_t>(std::clamp(std::lround(std_dn * quantiles[k]), -255L, 255L));
+  // round(v + s g) = v + round(s g) for integer v, so the noise is tabulated in whole DN.
+  const float* table = GaussianTable();
+  std::int16_t dn[kTableSize];
+  for (std::size_t k = 0; k < kTableSize; ++k) {
+    dn[k] = static_cast<std::int16_t>(std::clamp(std::lround(std_dn * table[k]), -255L, 255L));
   }
   std::uint8_t* p = rgb->data.data();
-  const std::size_t n = rgb->data.size();
-  for (std::size_t i = 0, block = 0; i < n; ++block) {
-    std::uint64_t h = Mix64(frame_seed + block);
-    for (int k = 0; k < 5 && i < n; ++k, ++i, h >>= 12) {
-      const int v = static_cast<int>(p[i]) + dn[h & 0xFFFu];
-      p[i] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
-    }
-  }
+  ForEachTableIndex(frame_seed, rgb->data.size(), [&](std::size_t i, std::uint64_t idx) {
+    const int v = static_cast<int>(p[i]) + dn[idx];
+    p[i] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+  });
 }
 
 }  // namespace silbench::sim::render

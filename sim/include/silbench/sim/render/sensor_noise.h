@@ -2,7 +2,7 @@
 //  - Depth: RealSense RMS model RMS_z = z^2 * s / (f_px * B) (shared/reference/sensors.md),
 //    quantisation, valid range, and invalid pixels on the far side of depth jumps (stereo shadow).
 //  - RGB: additive Gaussian read noise in DN.
-// The Gaussian draws come from a counter-based hash of (seed, frame, pixel) into a 65536-entry
+// The Gaussian draws come from a counter-based hash of (seed, frame, pixel) into a 4096-entry
 // inverse-CDF table, so the noise of a frame does not depend on what was drawn before it.
 #pragma once
 
@@ -13,7 +13,7 @@
 
 namespace silbench::sim::render {
 
-// Standard normal quantiles at (k + 0.5) / 65536.
+// Standard normal quantiles at (k + 0.5) / 4096.
 const float* GaussianTable();
 
 // f_px of the depth imager: 0.5 * width / tan(HFOV / 2).
