@@ -75,6 +75,10 @@ struct TubeBenchRig::Impl {
   std::size_t belt_triangles = 0;
   std::size_t last_triangles = 0;
   std::deque<BenchSnapshot> history;
+  // Noise for every frame: twice the largest per-frame need (RGB: three samples a pixel).
+  render::NoiseBank noise{StreamSeed(config.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
+                          6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
+                          config.camera.rgb_noise_std};
   std::int64_t next_frame = 0;
 
   static render::Asset Load(const SceneConfig& c, const std::string& name) {
@@ -336,8 +340,11 @@ struct TubeBenchRig::Impl {
       return StreamSeed(config.seed, static_cast<std::uint64_t>(s),
                         static_cast<std::uint64_t>(index));
     };
-    render::ApplyRgbNoise(cc.rgb_noise_std, stream(RandomStream::kRgbNoise), &out.rgb);
-    render::ApplyDepthNoise(cc.depth, stream(RandomStream::kDepthNoise), &out.depth);
+    if (cc.rgb_noise_std > 0.0) {
+      render::ApplyRgbNoise(noise.RgbDn(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
+    }
+    render::ApplyDepthNoise(cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),
+                            &out.depth);
     frame.sensor.rgb = std::move(out.rgb);
     frame.sensor.depth = std::move(out.depth);
     frame.truth = Truth(at_c, std::move(out.ids));

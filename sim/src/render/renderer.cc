@@ -391,14 +391,17 @@ struct Renderer::Impl {
       depth_buffer.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
       glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth_buffer.data());
       out->depth = DepthImage(width, height, 1);
+      // Window depth d in [0, 1] to camera z: z = f n / (f - d (f - n)); the far plane (d = 1)
+      // means nothing was drawn. Float is exact to microns here, and vectorises.
+      const auto fn = static_cast<float>(f * n);
+      const auto ff = static_cast<float>(f);
+      const auto span = static_cast<float>(f - n);
+      const float* src = depth_buffer.data();
+      float* dst = out->depth.data.data();
       for (std::size_t i = 0; i < depth_buffer.size(); ++i) {
-        const double d = depth_buffer[i];
-        if (d >= 1.0) {
-          out->depth.data[i] = 0.0f;
-          continue;
-        }
-        const double z_ndc = 2.0 * d - 1.0;
-        out->depth.data[i] = static_cast<float>(2.0 * f * n / (f + n - z_ndc * (f - n)));
+        const float d = src[i];
+        const float z = fn / (ff - d * span);
+        dst[i] = d < 1.0f ? z : 0.0f;
       }
     }
     const GLenum err = glGetError();

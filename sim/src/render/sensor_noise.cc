@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "silbench/core/random.h"
@@ -63,7 +64,7 @@ double DepthFocalPx(const DepthNoiseConfig& config, int width) {
   return 0.5 * width / std::tan(0.5 * config.hfov_deg * 3.14159265358979323846 / 180.0);
 }
 
-void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, DepthImage* depth) {
+void ApplyDepthNoise(const DepthNoiseConfig& config, const float* gaussian, DepthImage* depth) {
   const int w = depth->width;
   const int h = depth->height;
   float* z = depth->data.data();
@@ -75,20 +76,23 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
     const auto jump = static_cast<float>(config.edge_jump);
     std::vector<std::uint8_t> cur(W, 0);
     std::vector<std::uint8_t> below(W, 0);
+    // Branch-free passes (each writes one flag array) so that they vectorise.
     for (int y = 0; y < h; ++y) {
       float* r = z + static_cast<std::size_t>(y) * W;
       for (std::size_t x = 0; x + 1 < W; ++x) {
-        if (std::abs(r[x] - r[x + 1]) > jump) cur[r[x] > r[x + 1] ? x : x + 1] = 1;
+        cur[x] |= static_cast<std::uint8_t>(r[x] - r[x + 1] > jump);
+      }
+      for (std::size_t x = 0; x + 1 < W; ++x) {
+        cur[x + 1] |= static_cast<std::uint8_t>(r[x + 1] - r[x] > jump);
       }
       if (y + 1 < h) {
         const float* d = r + W;
         for (std::size_t x = 0; x < W; ++x) {
-          if (std::abs(r[x] - d[x]) > jump) (r[x] > d[x] ? cur : below)[x] = 1;
+          cur[x] |= static_cast<std::uint8_t>(r[x] - d[x] > jump);
+          below[x] |= static_cast<std::uint8_t>(d[x] - r[x] > jump);
         }
       }
-      for (std::size_t x = 0; x < W; ++x) {
-        if (cur[x]) r[x] = 0.0f;
-      }
+      for (std::size_t x = 0; x < W; ++x) r[x] = cur[x] ? 0.0f : r[x];
       std::swap(cur, below);
       std::fill(below.begin(), below.end(), 0);
     }
@@ -103,33 +107,55 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, D
   }
   const auto k = static_cast<float>(config.subpixel / (DepthFocalPx(config, w) * config.baseline));
   const auto q = static_cast<float>(config.quantization);
-  const float inv_q = q > 0.0f ? 1.0f / q : 0.0f;
+  // Branch-free so that it vectorises: invalid (0) pixels stay 0, the rest get noise, then
+  // quantisation by truncating v / q + 0.5 (v > 0; v / q < 2^31 for any valid range).
+  if (q > 0.0f) {
+    const float inv_q = 1.0f / q;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float v = z[i];
+      const float noisy = v + v * v * k * gaussian[i];
+      const float quantised = q * static_cast<float>(static_cast<std::int32_t>(noisy * inv_q + 0.5f));
+      z[i] = (v > 0.0f && quantised >= lo && quantised <= hi) ? quantised : 0.0f;
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const float v = z[i];
+      const float noisy = v + v * v * k * gaussian[i];
+      z[i] = (v > 0.0f && noisy >= lo && noisy <= hi) ? noisy : 0.0f;
+    }
+  }
+}
+
+void ApplyRgbNoise(const std::int8_t* dn, ImageRgb8* rgb) {
+  std::uint8_t* p = rgb->data.data();
+  const std::size_t n = rgb->data.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const int v = static_cast<int>(p[i]) + dn[i];
+    p[i] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+  }
+}
+
+NoiseBank::NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn)
+    : gaussian_(size), dn_(size) {
   const float* table = GaussianTable();
-  ForEachTableIndex(frame_seed, n, [&](std::size_t i, std::uint64_t idx) {
-    const float g = table[idx];
-    float v = z[i];
-    if (v <= 0.0f) return;
-    v += v * v * k * g;
-    // v > 0 here (noise is tiny against range), so truncation of v / q + 0.5 rounds.
-    if (q > 0.0f && v > 0.0f)
-      v = q * static_cast<float>(static_cast<std::int64_t>(v * inv_q + 0.5f));
-    z[i] = (v < lo || v > hi) ? 0.0f : v;
+  ForEachTableIndex(run_seed, size, [&](std::size_t i, std::uint64_t idx) {
+    gaussian_[i] = table[idx];
+    // round(v + s g) = v + round(s g) for integer v: the RGB noise is kept in whole DN.
+    dn_[i] = static_cast<std::int8_t>(std::clamp(std::lround(rgb_std_dn * table[idx]), -127L, 127L));
   });
 }
 
-void ApplyRgbNoise(double std_dn, std::uint64_t frame_seed, ImageRgb8* rgb) {
-  if (std_dn <= 0.0) return;
-  // round(v + s g) = v + round(s g) for integer v, so the noise is tabulated in whole DN.
-  const float* table = GaussianTable();
-  std::int16_t dn[kTableSize];
-  for (std::size_t k = 0; k < kTableSize; ++k) {
-    dn[k] = static_cast<std::int16_t>(std::clamp(std::lround(std_dn * table[k]), -255L, 255L));
-  }
-  std::uint8_t* p = rgb->data.data();
-  ForEachTableIndex(frame_seed, rgb->data.size(), [&](std::size_t i, std::uint64_t idx) {
-    const int v = static_cast<int>(p[i]) + dn[idx];
-    p[i] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
-  });
+std::size_t NoiseBank::Offset(std::uint64_t frame_seed, std::size_t n) const {
+  if (n * 2 > gaussian_.size()) throw std::logic_error("NoiseBank window larger than half the bank");
+  return static_cast<std::size_t>(Mix64(frame_seed) % (gaussian_.size() - n + 1));
+}
+
+const float* NoiseBank::Gaussian(std::uint64_t frame_seed, std::size_t n) const {
+  return gaussian_.data() + Offset(frame_seed, n);
+}
+
+const std::int8_t* NoiseBank::RgbDn(std::uint64_t frame_seed, std::size_t n) const {
+  return dn_.data() + Offset(frame_seed, n);
 }
 
 }  // namespace silbench::sim::render

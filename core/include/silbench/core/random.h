@@ -27,6 +27,7 @@ enum class RandomStream : std::uint64_t {
   kRgbNoise = 0x72676220,    // "rgb "
   kBeltRipple = 0x72697070,  // "ripp"
   kTargetPlacement = 0x706c6163,  // "plac"
+  kNoiseBank = 0x62616e6b,        // "bank"
 };
 
 }  // namespace silbench

@@ -2,11 +2,14 @@
 //  - Depth: RealSense RMS model RMS_z = z^2 * s / (f_px * B) (shared/reference/sensors.md),
 //    quantisation, valid range, and invalid pixels on the far side of depth jumps (stereo shadow).
 //  - RGB: additive Gaussian read noise in DN.
-// The Gaussian draws come from a counter-based hash of (seed, frame, pixel) into a 4096-entry
-// inverse-CDF table, so the noise of a frame does not depend on what was drawn before it.
+// A run draws its Gaussian samples once (NoiseBank: a counter-based hash of the run seed into a
+// 4096-entry inverse-CDF table); each frame reads a window of them at an offset drawn from the
+// frame's seed. Within a frame the samples are independent; a frame's noise does not depend on
+// what other frames drew, so frames stay reproducible one by one.
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "silbench/core/image.h"
 #include "silbench/sim/scene/scene_config.h"
@@ -19,10 +22,25 @@ const float* GaussianTable();
 // f_px of the depth imager: 0.5 * width / tan(HFOV / 2).
 double DepthFocalPx(const DepthNoiseConfig& config, int width);
 
-// Applies range limits, and when config.enabled, edge invalidation, noise and quantisation.
-void ApplyDepthNoise(const DepthNoiseConfig& config, std::uint64_t frame_seed, DepthImage* depth);
+class NoiseBank {
+ public:
+  // `size` standard-normal draws, and the same draws times rgb_std_dn rounded to whole DN.
+  NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn);
+  // n contiguous samples for a frame; n <= size / 2.
+  const float* Gaussian(std::uint64_t frame_seed, std::size_t n) const;
+  const std::int8_t* RgbDn(std::uint64_t frame_seed, std::size_t n) const;
 
-// Adds Gaussian noise of `std_dn` to every channel (no-op for std_dn <= 0).
-void ApplyRgbNoise(double std_dn, std::uint64_t frame_seed, ImageRgb8* rgb);
+ private:
+  std::size_t Offset(std::uint64_t frame_seed, std::size_t n) const;
+  std::vector<float> gaussian_;
+  std::vector<std::int8_t> dn_;
+};
+
+// Applies range limits, and when config.enabled, edge invalidation, noise and quantisation.
+// `gaussian` holds one standard-normal sample per pixel (unused when noise is off).
+void ApplyDepthNoise(const DepthNoiseConfig& config, const float* gaussian, DepthImage* depth);
+
+// Adds per-sample noise in whole DN (one value per channel sample) and clamps to 0..255.
+void ApplyRgbNoise(const std::int8_t* dn, ImageRgb8* rgb);
 
 }  // namespace silbench::sim::render
