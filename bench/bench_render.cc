@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--frames must be >= 10\n");
     return 2;
   }
-  std::printf("| blur | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms | frames/s |\n");
+  std::printf("| blur | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms | frames/s (1/mean) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   try {
     for (const char* blur : {"false", "true"}) {
@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
       const Stats s = Summarise(ms);
       std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
                   std::strcmp(blur, "true") == 0 ? "on" : "off",
-                  std::strcmp(blur, "true") == 0 ? config.camera.blur_subframes : 1, frames, s.mean,
+                  rig.BlurSubframes(), frames, s.mean,
                   s.p50, s.p90, s.p99, s.max, frames / wall);
       if (std::strcmp(blur, "false") == 0) {
         std::fprintf(stderr, "renderer: %s; %zu triangles in the last frame\n",

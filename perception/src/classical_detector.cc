@@ -81,57 +81,57 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
                      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(c.close_px, c.close_px)));
   }
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  // Components as external contours (8-connected; much cheaper than labelling every pixel):
+  // each component's own pixels are its filled contour AND the mask, inside its box.
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   const double hue_span = wrap ? (180.0 - c.hue_min + c.hue_max) : (c.hue_max - c.hue_min);
-  // Mean colour membership of a component: pixels the closing added (outside the colour range)
-  // count 0; in range, sqrt(hue membership * max(saturation membership, 0.5)).
-  auto membership_sum = [&](int label, int x0, int y0, int w, int h) {
-    double sum = 0.0;
-    for (int y = y0; y < y0 + h; ++y) {
-      const int* l = labels.ptr<int>(y);
-      const std::uint8_t* r = in_range.ptr<std::uint8_t>(y);
-      const cv::Vec3b* p = hsv.ptr<cv::Vec3b>(y);
-      for (int x = x0; x < x0 + w; ++x) {
-        if (l[x] != label || r[x] == 0) continue;
-        const double hue = p[x][0], sat = p[x][1];
-        const double dh = wrap ? (hue >= c.hue_min ? hue - c.hue_min : hue + 180.0 - c.hue_min) : hue - c.hue_min;
-        sum += std::sqrt(Membership(dh, 0.0, hue_span) * std::max(Membership(sat, c.sat_min, c.sat_max), 0.5));
-      }
-    }
-    return sum;
-  };
   const double max_area = c.max_area_fraction * im.width * im.height;
   std::vector<Detection> out;
-  for (int i = 1; i < n; ++i) {
-    const int x = stats.at<int>(i, cv::CC_STAT_LEFT);
-    const int y = stats.at<int>(i, cv::CC_STAT_TOP);
-    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH);
-    const int h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < c.min_area_px || area > max_area) continue;
-    const double aspect = static_cast<double>(w) / h;
+  for (std::size_t i = 0; i < contours.size(); ++i) {
+    const cv::Rect r = cv::boundingRect(contours[i]);
+    if (static_cast<double>(r.area()) < c.min_area_px) continue;  // the area is at most the box
+    const double aspect = static_cast<double>(r.width) / r.height;
     if (aspect < c.min_aspect || aspect > c.max_aspect) continue;
-    const double fill = static_cast<double>(area) / (static_cast<double>(w) * h);
-    const double score =
-        std::clamp(membership_sum(i, x, y, w, h) / area * fill, 0.0, 1.0);
+    cv::Mat own(r.size(), CV_8U, cv::Scalar(0));
+    cv::drawContours(own, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED, cv::LINE_8,
+                     cv::noArray(), 0, cv::Point(-r.x, -r.y));
+    cv::bitwise_and(own, mask(r), own);
+    // Mean colour membership: pixels the closing added (outside the colour range) count 0; in
+    // range, sqrt(hue membership * max(saturation membership, 0.5)).
+    int area = 0;
+    double membership = 0.0;
+    std::vector<float> depths;
+    for (int y = 0; y < r.height; ++y) {
+      const std::uint8_t* o = own.ptr<std::uint8_t>(y);
+      const std::uint8_t* in = in_range.ptr<std::uint8_t>(r.y + y) + r.x;
+      const cv::Vec3b* p = hsv.ptr<cv::Vec3b>(r.y + y) + r.x;
+      for (int x = 0; x < r.width; ++x) {
+        if (o[x] == 0) continue;
+        ++area;
+        if (c.depth_gating && !frame.depth.empty()) {
+          const float z = frame.depth.at(r.x + x, r.y + y);
+          if (z > 0.0f) depths.push_back(z);
+        }
+        if (in[x] == 0) continue;
+        const double hue = p[x][0], sat = p[x][1];
+        const double dh = wrap ? (hue >= c.hue_min ? hue - c.hue_min : hue + 180.0 - c.hue_min) : hue - c.hue_min;
+        membership += std::sqrt(Membership(dh, 0.0, hue_span) * std::max(Membership(sat, c.sat_min, c.sat_max), 0.5));
+      }
+    }
+    if (area < c.min_area_px || area > max_area) continue;
+    const double fill = static_cast<double>(area) / r.area();
+    const double score = std::clamp(membership / area * fill, 0.0, 1.0);
     if (score < c.min_score) continue;
     if (c.depth_gating && !frame.depth.empty()) {
-      std::vector<float> d;
-      for (int yy = y; yy < y + h; ++yy) {
-        for (int xx = x; xx < x + w; ++xx) {
-          const float z = frame.depth.at(xx, yy);
-          if (z > 0.0f && labels.at<int>(yy, xx) == i) d.push_back(z);
-        }
-      }
-      if (d.empty()) continue;
-      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-      const double median = d[d.size() / 2];
+      if (depths.empty()) continue;
+      std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
+      const double median = depths[depths.size() / 2];
       if (median < c.min_depth || median > c.max_depth) continue;
     }
     Detection det;
-    det.box = Box{static_cast<double>(x), static_cast<double>(y), static_cast<double>(x + w),
-                  static_cast<double>(y + h)};
+    det.box = Box{static_cast<double>(r.x), static_cast<double>(r.y), static_cast<double>(r.x + r.width),
+                  static_cast<double>(r.y + r.height)};
     det.score = score;
     det.class_id = c.class_id;
     out.push_back(det);

@@ -362,5 +362,9 @@ const BenchWorld& TubeBenchRig::world() const { return impl_->world; }
 BenchWorld& TubeBenchRig::world() { return impl_->world; }
 std::string TubeBenchRig::RendererDescription() const { return impl_->renderer.Description(); }
 std::size_t TubeBenchRig::SceneTriangleCount() const { return impl_->last_triangles; }
+int TubeBenchRig::BlurSubframes() const {
+  const CameraConfig& cc = impl_->config.camera;
+  return cc.motion_blur && cc.exposure_ms > 0.0 ? impl_->SubframeCount() : 1;
+}
 
 }  // namespace silbench::sim
