@@ -66,10 +66,10 @@ int main(int argc, char** argv) {
     else if (a == "--perception")
       with_perception = true;
     else {
-      std::fprintf(
-          stderr,
-          "usage: %s [--frames N] [--blur off|on|both] [--perception] [--scene FILE] [--set k=v ...]\n",
-          argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--frames N] [--blur off|on|both] [--perception] [--scene FILE] "
+                   "[--set k=v ...]\n",
+                   argv[0]);
       return a == "--help" ? 0 : 2;
     }
   }
@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--frames must be >= 10\n");
     return 2;
   }
-  std::printf("| blur | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms | frames/s (1/mean) |\n");
+  std::printf(
+      "| blur | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms | frames/s (1/mean) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   try {
     for (const char* blur : {"false", "true"}) {
@@ -115,9 +116,8 @@ int main(int argc, char** argv) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const Stats s = Summarise(ms);
       std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
-                  std::strcmp(blur, "true") == 0 ? "on" : "off",
-                  rig.BlurSubframes(), frames, s.mean,
-                  s.p50, s.p90, s.p99, s.max, frames / wall);
+                  std::strcmp(blur, "true") == 0 ? "on" : "off", rig.BlurSubframes(), frames,
+                  s.mean, s.p50, s.p90, s.p99, s.max, frames / wall);
       if (std::strcmp(blur, "false") == 0) {
         std::fprintf(stderr, "renderer: %s; %zu triangles in the last frame\n",
                      rig.RendererDescription().c_str(), rig.SceneTriangleCount());

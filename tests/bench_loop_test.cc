@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "silbench/experiments/bench_run.h"
+#include "silbench/experiments/run_job.h"
 #include "silbench/perception/classical_detector.h"
 #include "test_util.h"
 
@@ -46,6 +47,15 @@ TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
   EXPECT_EQ(s.frames_dropped, 0);
   EXPECT_FALSE(r.laser.empty());
   EXPECT_EQ(r.pta.size(), 10u);  // five PTA pulses
+  // The Fig. 11 plot draws both signals: laser blue and PTA red pixels are present.
+  const ImageRgb8 plot = PlotTrace(r);
+  int blue = 0, red = 0;
+  for (std::size_t i = 0; i + 2 < plot.data.size(); i += 3) {
+    blue += plot.data[i] == 40 && plot.data[i + 1] == 90 && plot.data[i + 2] == 220;
+    red += plot.data[i] == 220 && plot.data[i + 1] == 50 && plot.data[i + 2] == 40;
+  }
+  EXPECT_GT(blue, 500);
+  EXPECT_GT(red, 500);
 }
 
 TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
@@ -54,6 +64,7 @@ TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
   c.perception.calibration.passes = 0;
   const BenchRunResult a = RunBench(c);
   const BenchRunResult b = RunBench(c);
+  EXPECT_EQ(SummaryJson(a, c), SummaryJson(b, c)) << "summary.json must be byte-identical";
   EXPECT_EQ(a.summary.err_mean_m, b.summary.err_mean_m);
   EXPECT_EQ(a.summary.frames, b.summary.frames);
   ASSERT_EQ(a.pta.size(), b.pta.size());

@@ -85,9 +85,9 @@ TEST(CliTest, BadInputExitsTwoAndWritesNothing) {
 TEST(CliTest, RenderWritesFramesGroundTruthAndIsReproducible) {
   const std::string base = ScratchDir("cli_render");
   // Tube 1 starts near the beams so that it crosses them before the frames (at about 1.8 s).
-  const std::string args =
-      "render " + kScene +
-      " --frames 3 --set belt.speed=0.7 --set targets.first_x=-0.5 --set targets.spacing_jitter=0 --out ";
+  const std::string args = "render " + kScene +
+                           " --frames 3 --set belt.speed=0.7 --set targets.first_x=-0.5 --set "
+                           "targets.spacing_jitter=0 --out ";
   ASSERT_EQ(RunCli(args + base + "/a"), 0);
   ASSERT_EQ(RunCli(args + base + "/b"), 0);
   ASSERT_EQ(RunCli(args + base + "/c --seed 7"), 0);
@@ -135,6 +135,40 @@ TEST(CliTest, RenderWritesFramesGroundTruthAndIsReproducible) {
     ++rows;
   }
   EXPECT_EQ(rows, 4);  // tube 1 crossed both beams before the frames; tube 2 has not yet
+}
+
+TEST(CliTest, RunWritesTheBenchResults) {
+  const std::string base = ScratchDir("cli_run");
+  std::string log;
+  EXPECT_EQ(RunCli("run " + kScene + " --out " + base + "/bad --targets 0", &log), 2);
+  EXPECT_NE(log.find("--targets"), std::string::npos) << log;
+  EXPECT_EQ(
+      RunCli("run " + kScene + " --out " + base + "/bad --set perception.trigger.box=centre", &log),
+      2);
+  EXPECT_NE(log.find("perception.trigger.box"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(base + "/bad"));
+  // One tube, no calibration, near the beams: a short run.
+  ASSERT_EQ(RunCli("run " + kScene + " --out " + base +
+                       "/r --targets 1 --video --set targets.first_x=-1.0"
+                       " --set perception.calibration.passes=0",
+                   &log),
+            0)
+      << log;
+  const auto files = ReadAll(base + "/r");
+  for (const char* f : {"summary.json", "targets.csv", "trace.csv", "trace.png", "tracks.csv",
+                        "detections.csv", "events.csv"}) {
+    EXPECT_TRUE(files.count(f)) << f;
+  }
+  EXPECT_TRUE(fs::exists(base + "/r/video/frame_000000.png"));
+  const nlohmann::json s = nlohmann::json::parse(files.at("summary.json"));
+  for (const char* k : {"ptrig", "triggered", "total", "err_mean_m", "err_std_m", "t_mean_s",
+                        "false_triggers", "id_switches", "frames", "frames_dropped"}) {
+    EXPECT_TRUE(s.contains(k)) << k;
+  }
+  EXPECT_EQ(s["total"], 1);
+  EXPECT_EQ(s["triggered"], 1);
+  EXPECT_EQ(files.at("trace.csv").rfind("time_ns,laser,pta,belt_speed_mps\n", 0), 0u);
+  EXPECT_EQ(files.at("tracks.csv").rfind("frame,time_ns,track_id,det_x0", 0), 0u);
 }
 
 }  // namespace

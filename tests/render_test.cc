@@ -175,7 +175,8 @@ bool SameFrame(const RigFrame& a, const RigFrame& b) {
 }
 
 TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
-  // Tube 1 in view from the first frame; no placement jitter, so only the noise depends on the seed.
+  // Tube 1 in view from the first frame; no placement jitter, so only the noise depends on the
+  // seed.
   SceneConfig c = LoadBench({"belt.speed=0.7", "targets.first_x=-0.9", "targets.spacing_jitter=0"});
   TubeBenchRig a(c);
   TubeBenchRig b(c);

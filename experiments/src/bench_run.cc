@@ -41,7 +41,8 @@ perception::ClassicalDetectorConfig DetectorConfigFor(const sim::SceneConfig& c)
 }
 
 // Pulses [rise, fall] of a sequence of edges; an open pulse closes at `end`.
-std::vector<std::pair<SimTime, SimTime>> Pulses(const std::vector<SignalEdgeRow>& edges, SimTime end) {
+std::vector<std::pair<SimTime, SimTime>> Pulses(const std::vector<SignalEdgeRow>& edges,
+                                                SimTime end) {
   std::vector<std::pair<SimTime, SimTime>> out;
   SimTime rise = -1;
   for (const SignalEdgeRow& e : edges) {
@@ -69,8 +70,8 @@ Stats MeanStd(const std::vector<double>& v) {
 }
 
 // One pass of the bench: frames until every scheduled target has passed (or the time cap).
-BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_frame, bool progress,
-                        const char* label) {
+BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_frame,
+                        bool progress, const char* label) {
   BenchRunResult r;
   sim::TubeBenchRig rig(config);
   const perception::ClassicalDetector detector(DetectorConfigFor(config));
@@ -87,8 +88,9 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
   double last_x = 0.0;
   for (const sim::TargetSpec& s : schedule) last_x = std::min(last_x, s.x);
   const double v = std::max(config.belt.speed, 0.02);
-  const SimTime cap = SecondsToSimTime(config.belt.ramp_time + (std::abs(last_x) + config.belt.length) / v +
-                                       config.camera.first_frame_time + 5.0);
+  const SimTime cap =
+      SecondsToSimTime(config.belt.ramp_time + (std::abs(last_x) + config.belt.length) / v +
+                       config.camera.first_frame_time + 5.0);
 
   // Per-target association: target id -> (track id -> frames matched), last matched track.
   std::map<int, std::map<int, int>> assoc;
@@ -132,7 +134,8 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
       for (const sim::ObjectTruth& o : f.truth.objects) {
         const Box g{o.bbox_px[0], o.bbox_px[1], o.bbox_px[2], o.bbox_px[3]};
         std::vector<double> row;
-        for (const perception::Track& tr : tracks) row.push_back(1.0 - perception::IoU(g, tr.kalman_box));
+        for (const perception::Track& tr : tracks)
+          row.push_back(1.0 - perception::IoU(g, tr.kalman_box));
         cost.push_back(row);
         gt_ids.push_back(o.id);
       }
@@ -152,11 +155,13 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
       on_frame(view);
     }
     if (progress && r.summary.frames % 30 == 0) {
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       int passed = 0;
       for (const sim::TargetTruth& gt : rig.world().targets()) passed += gt.trail_cross_time >= 0;
       std::fprintf(stderr, "\r%s: t = %.1f s, %d/%zu targets passed, %.0f frames/s   ", label,
-                   SimTimeToSeconds(t), passed, schedule.size(), r.summary.frames / std::max(wall, 1e-9));
+                   SimTimeToSeconds(t), passed, schedule.size(),
+                   r.summary.frames / std::max(wall, 1e-9));
       std::fflush(stderr);
     }
     // Done when every target has crossed the beams (or left the belt) and 1 s has passed since.
@@ -180,7 +185,8 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
   // Per-target records.
   const auto laser_pulses = Pulses(r.laser, r.end);
   std::map<int, std::vector<SignalEdgeRow>> track_edges;
-  for (const perception::SignalEdge& e : r.pta_track_edges) track_edges[e.track_id].push_back({e.t, e.track_high});
+  for (const perception::SignalEdge& e : r.pta_track_edges)
+    track_edges[e.track_id].push_back({e.t, e.track_high});
   std::map<int, SimTime> trigger_of_track;
   for (const perception::TriggerEvent& e : r.triggers) trigger_of_track.emplace(e.track_id, e.t);
   std::map<int, int> target_of_track;
@@ -200,7 +206,8 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
     if (rec.track_id >= 0) target_of_track[rec.track_id] = gt.id;
     if (rec.passed) {
       const SimTime lo = gt.lead_cross_time - 2'000'000;
-      const SimTime hi = (gt.trail_cross_time >= 0 ? gt.trail_cross_time : gt.lead_cross_time) + 20'000'000;
+      const SimTime hi =
+          (gt.trail_cross_time >= 0 ? gt.trail_cross_time : gt.lead_cross_time) + 20'000'000;
       for (const auto& [rise, fall] : laser_pulses) {
         if (rise >= lo && rise <= hi) {
           rec.laser_rise = rise;
@@ -225,7 +232,8 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
       }
     }
     if (rec.laser_rise >= 0) {
-      auto enc = std::upper_bound(r.encoder.begin(), r.encoder.end(), std::make_pair(rec.laser_rise, 1e300));
+      auto enc = std::upper_bound(r.encoder.begin(), r.encoder.end(),
+                                  std::make_pair(rec.laser_rise, 1e300));
       rec.v_mps = enc == r.encoder.begin() ? 0.0 : std::prev(enc)->second;
     }
     rec.measured = rec.laser_rise >= 0 && rec.pta_rise >= 0 && rec.v_mps > 0.0;

@@ -66,10 +66,12 @@ int main(int argc, char** argv) {
   SceneArgs render_args;
   render_args.AddTo(render);
   silbench::experiments::RenderJobOptions render_options;
-  render->add_option("--frames,-n", render_options.frames, "Number of frames to render (1..1000000)")
+  render
+      ->add_option("--frames,-n", render_options.frames, "Number of frames to render (1..1000000)")
       ->default_val(30);
-  render->add_option("--out,-o", render_options.out_dir,
-                     "Output folder (must not exist or be empty; written atomically)")
+  render
+      ->add_option("--out,-o", render_options.out_dir,
+                   "Output folder (must not exist or be empty; written atomically)")
       ->required();
 
   CLI::App* run = app.add_subcommand(
@@ -86,7 +88,8 @@ int main(int argc, char** argv) {
   run->add_option("--out,-o", run_options.out_dir,
                   "Output folder (must not exist or be empty; written atomically)")
       ->required();
-  run->add_option("--targets,-t", targets, "Number of tubes to pass (replaces targets.count; 1..100000)");
+  run->add_option("--targets,-t", targets,
+                  "Number of tubes to pass (replaces targets.count; 1..100000)");
   run->add_flag("--video", run_options.video,
                 "Also write video/frame_NNNNNN.png: each frame with detections, track ids,\n"
                 "the trigger line (red while the PTA output is high) and the time");
@@ -120,8 +123,9 @@ int main(int argc, char** argv) {
       }
       const silbench::sim::SceneConfig config = run_args.Load(extra);
       if (run->count("--targets") > 0 && !config.targets.list.empty()) {
-        throw silbench::InputError("--targets", "--targets", 0,
-                                   "the scene lists its targets (targets.list); --targets needs a counted scene");
+        throw silbench::InputError(
+            "--targets", "--targets", 0,
+            "the scene lists its targets (targets.list); --targets needs a counted scene");
       }
       run_options.progress = tty;
       silbench::experiments::RunBenchJob(config, run_options, std::cout);

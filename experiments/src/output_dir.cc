@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "silbench/core/errors.h"
@@ -48,6 +49,14 @@ StagedOutputDir::~StagedOutputDir() {
 
 std::string StagedOutputDir::Path(const std::string& name) const {
   return (fs::path(staging_) / name).string();
+}
+
+void StagedOutputDir::WriteText(const std::string& name, const std::string& text) const {
+  const std::string path = Path(name);
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.flush();
+  if (!out) throw std::runtime_error("cannot write " + path);
 }
 
 void StagedOutputDir::Commit() {

@@ -59,12 +59,6 @@ nlohmann::json FrameJson(const sim::RigFrame& f) {
   return j;
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path);
-}
-
 }  // namespace
 
 void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& options,
@@ -86,7 +80,7 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
     WritePngGray16(out.Path(FrameName(f.sensor.index, "_depth.png")),
                    DepthToMillimetres(f.sensor.depth));
     WritePngGray16(out.Path(FrameName(f.sensor.index, "_ids.png")), f.truth.ids);
-    WriteText(out.Path(FrameName(f.sensor.index, ".json")), FrameJson(f).dump(2) + "\n");
+    out.WriteText(FrameName(f.sensor.index, ".json"), FrameJson(f).dump(2) + "\n");
     for (const sim::TargetPose& p : f.truth.targets) {
       const Eigen::Vector3d c = p.X_WT.translation();
       trajectory << f.sensor.t_capture << ',' << p.id << ',' << c.x() << ',' << c.y() << ','
@@ -113,13 +107,13 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
   for (const sim::BeamEdge& e : edges) {
     if (e.t <= world.time()) beams << e.t << ',' << e.beam_id << ',' << (e.high ? 1 : 0) << '\n';
   }
-  WriteText(out.Path("beams.csv"), beams.str());
+  out.WriteText("beams.csv", beams.str());
   std::ostringstream laser;
   laser << "time_ns,state\n";
   for (const sim::LaserEdge& e : world.laser_edges()) {
     if (e.t <= world.time()) laser << e.t << ',' << (e.high ? 1 : 0) << '\n';
   }
-  WriteText(out.Path("laser.csv"), laser.str());
+  out.WriteText("laser.csv", laser.str());
   std::ostringstream targets;
   targets
       << "id,diameter_m,height_m,spawn_time_ns,lead_cross_ns,trail_cross_ns,retire_time_ns,fate\n";
@@ -128,8 +122,8 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
             << t.lead_cross_time << ',' << t.trail_cross_time << ',' << t.retire_time << ','
             << t.fate << '\n';
   }
-  WriteText(out.Path("targets.csv"), targets.str());
-  WriteText(out.Path("trajectory.csv"), trajectory.str());
+  out.WriteText("targets.csv", targets.str());
+  out.WriteText("trajectory.csv", trajectory.str());
 
   nlohmann::json run;
   run["scene"] = config.source_file;
@@ -139,7 +133,7 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
   run["simulated_until_ns"] = world.time();
   run["physics_rate_hz"] = config.physics.rate_hz;
   run["renderer"] = rig.RendererDescription();
-  WriteText(out.Path("run.json"), run.dump(2) + "\n");
+  out.WriteText("run.json", run.dump(2) + "\n");
   out.Commit();
   log << "wrote " << options.frames << " frames to " << options.out_dir << "\n";
 }

@@ -18,18 +18,13 @@
 namespace silbench::experiments {
 namespace {
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path);
-}
-
 cv::Mat ToMat(const ImageRgb8& im) {
   return cv::Mat(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data())).clone();
 }
 ImageRgb8 FromMat(const cv::Mat& m) {
   ImageRgb8 im(m.cols, m.rows, 3);
-  for (int y = 0; y < m.rows; ++y) std::memcpy(&im.data[im.Index(0, y)], m.ptr(y), static_cast<std::size_t>(m.cols) * 3);
+  for (int y = 0; y < m.rows; ++y)
+    std::memcpy(&im.data[im.Index(0, y)], m.ptr(y), static_cast<std::size_t>(m.cols) * 3);
   return im;
 }
 
@@ -49,7 +44,8 @@ void DrawPanel(cv::Mat& img, const cv::Rect& area, const BenchRunResult& r, SimT
                const std::string& title) {
   const cv::Scalar kLaser(40, 90, 220), kPta(220, 50, 40), kAxis(60, 60, 60), kGrid(220, 220, 220);
   cv::rectangle(img, area, kAxis, 1);
-  cv::putText(img, title, {area.x, area.y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kAxis, 1, cv::LINE_AA);
+  cv::putText(img, title, {area.x, area.y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kAxis, 1,
+              cv::LINE_AA);
   const double span = static_cast<double>(std::max<SimTime>(1, t1 - t0));
   auto X = [&](SimTime t) { return area.x + static_cast<int>((t - t0) / span * area.width); };
   // Time ticks.
@@ -60,13 +56,15 @@ void DrawPanel(cv::Mat& img, const cv::Rect& area, const BenchRunResult& r, SimT
     step = s;
     if (seconds / s <= 10) break;
   }
-  for (double ts = std::ceil(SimTimeToSeconds(t0) / step) * step; ts <= SimTimeToSeconds(t1); ts += step) {
+  for (double ts = std::ceil(SimTimeToSeconds(t0) / step) * step; ts <= SimTimeToSeconds(t1);
+       ts += step) {
     const int x = X(SecondsToSimTime(ts));
     cv::line(img, {x, area.y + 1}, {x, area.y + area.height - 1}, kGrid, 1);
     cv::putText(img, Fmt(step < 0.1 ? "%.2f" : "%.1f", ts), {x - 14, area.y + area.height + 16},
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, kAxis, 1, cv::LINE_AA);
   }
-  auto draw = [&](const std::vector<SignalEdgeRow>& edges, int lo, int hi, const cv::Scalar& colour) {
+  auto draw = [&](const std::vector<SignalEdgeRow>& edges, int lo, int hi,
+                  const cv::Scalar& colour) {
     std::size_t cursor = 0;
     bool state = StateAt(edges, &cursor, t0, false);
     int x = area.x;
@@ -82,9 +80,13 @@ void DrawPanel(cv::Mat& img, const cv::Rect& area, const BenchRunResult& r, SimT
   const int h = area.height;
   draw(r.laser, area.y + h / 2 - 10, area.y + 14, kLaser);
   draw(r.pta, area.y + h - 10, area.y + h / 2 + 14, kPta);
-  cv::putText(img, "laser", {area.x + 6, area.y + h / 2 - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kLaser, 1, cv::LINE_AA);
-  cv::putText(img, "PTA", {area.x + 6, area.y + h - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kPta, 1, cv::LINE_AA);
+  cv::putText(img, "laser", {area.x + 6, area.y + h / 2 - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              kLaser, 1, cv::LINE_AA);
+  cv::putText(img, "PTA", {area.x + 6, area.y + h - 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kPta, 1,
+              cv::LINE_AA);
 }
+
+}  // namespace
 
 std::string SummaryJson(const BenchRunResult& r, const sim::SceneConfig& c) {
   const RunSummary& s = r.summary;
@@ -115,8 +117,6 @@ std::string SummaryJson(const BenchRunResult& r, const sim::SceneConfig& c) {
   return j.dump(2) + "\n";
 }
 
-}  // namespace
-
 ImageRgb8 PlotTrace(const BenchRunResult& r, int width, int height) {
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const int margin = 40;
@@ -137,8 +137,8 @@ ImageRgb8 PlotTrace(const BenchRunResult& r, int width, int height) {
     const SimTime t1 = std::max(first->laser_fall, first->pta_fall) + pad;
     DrawPanel(img, {margin, margin + gap + panel_h, width - 2 * margin, panel_h}, r, t0, t1,
               "target " + std::to_string(first->id) + ": L1 = " + Fmt("%.1f", first->l1_m * 100) +
-                  " cm (laser), L2 = " + Fmt("%.1f", first->l2_m * 100) + " cm (PTA), Err = " +
-                  Fmt("%.2f", first->err_m * 100) + " cm");
+                  " cm (laser), L2 = " + Fmt("%.1f", first->l2_m * 100) +
+                  " cm (PTA), Err = " + Fmt("%.2f", first->err_m * 100) + " cm");
   }
   return FromMat(img);
 }
@@ -149,22 +149,27 @@ ImageRgb8 AnnotateFrame(const FrameView& v) {
   const cv::Scalar line_colour = v.pta_high ? cv::Scalar(230, 30, 30) : cv::Scalar(30, 200, 30);
   cv::line(img, {int(l.a.x()), int(l.a.y())}, {int(l.b.x()), int(l.b.y())}, line_colour, 2);
   for (const perception::Detection& d : *v.detections) {
-    cv::rectangle(img, cv::Point(int(d.box.x0), int(d.box.y0)), cv::Point(int(d.box.x1), int(d.box.y1)),
-                  cv::Scalar(255, 255, 0), 1);
+    cv::rectangle(img, cv::Point(int(d.box.x0), int(d.box.y0)),
+                  cv::Point(int(d.box.x1), int(d.box.y1)), cv::Scalar(255, 255, 0), 1);
   }
   for (const perception::Track& t : *v.tracks) {
     const perception::Box& b = t.kalman_box;
-    cv::rectangle(img, cv::Point(int(b.x0), int(b.y0)), cv::Point(int(b.x1), int(b.y1)), cv::Scalar(255, 0, 255), 2);
-    cv::putText(img, "id " + std::to_string(t.id) + " " + Fmt("%.2f", t.score), {int(b.x0), int(b.y0) - 6},
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 0, 255), 1, cv::LINE_AA);
+    cv::rectangle(img, cv::Point(int(b.x0), int(b.y0)), cv::Point(int(b.x1), int(b.y1)),
+                  cv::Scalar(255, 0, 255), 2);
+    cv::putText(img, "id " + std::to_string(t.id) + " " + Fmt("%.2f", t.score),
+                {int(b.x0), int(b.y0) - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 0, 255),
+                1, cv::LINE_AA);
   }
-  const std::string status = "t = " + Fmt("%.3f", SimTimeToSeconds(v.frame->sensor.t_capture)) + " s   PTA " +
-                             (v.pta_high ? "HIGH" : "low") + (v.dropped ? "   frame dropped" : "");
-  cv::putText(img, status, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  const std::string status = "t = " + Fmt("%.3f", SimTimeToSeconds(v.frame->sensor.t_capture)) +
+                             " s   PTA " + (v.pta_high ? "HIGH" : "low") +
+                             (v.dropped ? "   frame dropped" : "");
+  cv::putText(img, status, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2,
+              cv::LINE_AA);
   return FromMat(img);
 }
 
-BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& options, std::ostream& log) {
+BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& options,
+                           std::ostream& log) {
   CheckOutputDirUsable(options.out_dir);
   { sim::TubeBenchRig probe(config); }  // loads the assets: InputError before anything is written
   StagedOutputDir out(options.out_dir);
@@ -175,24 +180,27 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
   if (options.video) {
     run.on_frame = [&](const FrameView& v) {
       char name[64];
-      std::snprintf(name, sizeof(name), "video/frame_%06lld.png", static_cast<long long>(v.frame->sensor.index));
+      std::snprintf(name, sizeof(name), "video/frame_%06lld.png",
+                    static_cast<long long>(v.frame->sensor.index));
       WritePngRgb8(out.Path(name), AnnotateFrame(v));
     };
   }
   const BenchRunResult r = RunBench(config, run);
 
-  WriteText(out.Path("summary.json"), SummaryJson(r, config));
+  out.WriteText("summary.json", SummaryJson(r, config));
   std::ostringstream targets;
   targets << std::setprecision(9)
-          << "id,diameter_m,passed,triggered,track_id,id_switches,laser_rise_ns,laser_fall_ns,pta_rise_ns,"
+          << "id,diameter_m,passed,triggered,track_id,id_switches,laser_rise_ns,laser_fall_ns,pta_"
+             "rise_ns,"
              "pta_fall_ns,trigger_ns,v_mps,l1_m,l2_m,err_m,t_s,centre_offset_m\n";
   for (const TargetRecord& t : r.targets) {
-    targets << t.id << ',' << t.diameter_m << ',' << t.passed << ',' << t.triggered << ',' << t.track_id << ','
-            << t.id_switches << ',' << t.laser_rise << ',' << t.laser_fall << ',' << t.pta_rise << ','
-            << t.pta_fall << ',' << t.trigger_time << ',' << t.v_mps << ',' << t.l1_m << ',' << t.l2_m << ','
-            << t.err_m << ',' << t.t_s << ',' << t.centre_offset_m << '\n';
+    targets << t.id << ',' << t.diameter_m << ',' << t.passed << ',' << t.triggered << ','
+            << t.track_id << ',' << t.id_switches << ',' << t.laser_rise << ',' << t.laser_fall
+            << ',' << t.pta_rise << ',' << t.pta_fall << ',' << t.trigger_time << ',' << t.v_mps
+            << ',' << t.l1_m << ',' << t.l2_m << ',' << t.err_m << ',' << t.t_s << ','
+            << t.centre_offset_m << '\n';
   }
-  WriteText(out.Path("targets.csv"), targets.str());
+  out.WriteText("targets.csv", targets.str());
 
   // The oscilloscope: both signals and the encoder on one time base.
   std::ostringstream trace;
@@ -208,44 +216,47 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
     while (ei < r.encoder.size() && r.encoder[ei].first <= t) speed = r.encoder[ei++].second;
     trace << t << ',' << laser << ',' << pta << ',' << speed << '\n';
   }
-  WriteText(out.Path("trace.csv"), trace.str());
+  out.WriteText("trace.csv", trace.str());
 
   std::ostringstream tracks;
   tracks << std::setprecision(9)
-         << "frame,time_ns,track_id,det_x0,det_y0,det_x1,det_y1,kf_x0,kf_y0,kf_x1,kf_y1,score,matched\n";
+         << "frame,time_ns,track_id,det_x0,det_y0,det_x1,det_y1,kf_x0,kf_y0,kf_x1,kf_y1,score,"
+            "matched\n";
   for (const TrackRow& row : r.tracks) {
     const perception::Box& d = row.track.detection_box;
     const perception::Box& k = row.track.kalman_box;
-    tracks << row.frame << ',' << row.t << ',' << row.track.id << ',' << d.x0 << ',' << d.y0 << ',' << d.x1 << ','
-           << d.y1 << ',' << k.x0 << ',' << k.y0 << ',' << k.x1 << ',' << k.y1 << ',' << row.track.score << ','
-           << row.track.matched_this_frame << '\n';
+    tracks << row.frame << ',' << row.t << ',' << row.track.id << ',' << d.x0 << ',' << d.y0 << ','
+           << d.x1 << ',' << d.y1 << ',' << k.x0 << ',' << k.y0 << ',' << k.x1 << ',' << k.y1 << ','
+           << row.track.score << ',' << row.track.matched_this_frame << '\n';
   }
-  WriteText(out.Path("tracks.csv"), tracks.str());
+  out.WriteText("tracks.csv", tracks.str());
   std::ostringstream dets;
   dets << std::setprecision(9) << "frame,time_ns,x0,y0,x1,y1,score,class\n";
   for (const DetectionRow& row : r.detections) {
     const perception::Box& b = row.detection.box;
-    dets << row.frame << ',' << row.t << ',' << b.x0 << ',' << b.y0 << ',' << b.x1 << ',' << b.y1 << ','
-         << row.detection.score << ',' << row.detection.class_id << '\n';
+    dets << row.frame << ',' << row.t << ',' << b.x0 << ',' << b.y0 << ',' << b.x1 << ',' << b.y1
+         << ',' << row.detection.score << ',' << row.detection.class_id << '\n';
   }
-  WriteText(out.Path("detections.csv"), dets.str());
+  out.WriteText("detections.csv", dets.str());
   std::ostringstream events;
   events << std::setprecision(9) << "time_ns,event,track_id,x_px,y_px\n";
   for (const perception::TriggerEvent& e : r.triggers) {
-    events << e.t << ",trigger," << e.track_id << ',' << e.crossing_px.x() << ',' << e.crossing_px.y() << '\n';
+    events << e.t << ",trigger," << e.track_id << ',' << e.crossing_px.x() << ','
+           << e.crossing_px.y() << '\n';
   }
   for (const perception::SignalEdge& e : r.pta_track_edges) {
     events << e.t << ',' << (e.track_high ? "rise" : "fall") << ',' << e.track_id << ",,\n";
   }
-  WriteText(out.Path("events.csv"), events.str());
+  out.WriteText("events.csv", events.str());
   WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
   out.Commit();
   const RunSummary& s = r.summary;
-  log << "Ptrig " << s.triggered << "/" << s.total << " = " << s.ptrig << ", Err mean " << s.err_mean_m * 100
-      << " cm (std " << s.err_std_m * 100 << "), T mean " << s.t_mean_s * 1000 << " ms, false triggers "
-      << s.false_triggers << ", id switches " << s.id_switches << ", frames " << s.frames << " (dropped "
-      << s.frames_dropped << ")\n";
-  log << "wrote " << options.out_dir << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv\n";
+  log << "Ptrig " << s.triggered << "/" << s.total << " = " << s.ptrig << ", Err mean "
+      << s.err_mean_m * 100 << " cm (std " << s.err_std_m * 100 << "), T mean " << s.t_mean_s * 1000
+      << " ms, false triggers " << s.false_triggers << ", id switches " << s.id_switches
+      << ", frames " << s.frames << " (dropped " << s.frames_dropped << ")\n";
+  log << "wrote " << options.out_dir
+      << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv\n";
   return r;
 }
 

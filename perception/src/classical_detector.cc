@@ -64,12 +64,14 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
   cv::Mat mask;
   const bool wrap = c.hue_min > c.hue_max;
   if (!wrap) {
-    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min), cv::Scalar(c.hue_max, c.sat_max, c.val_max),
-                mask);
+    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min),
+                cv::Scalar(c.hue_max, c.sat_max, c.val_max), mask);
   } else {
     cv::Mat upper;
-    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min), cv::Scalar(180, c.sat_max, c.val_max), mask);
-    cv::inRange(hsv, cv::Scalar(0, c.sat_min, c.val_min), cv::Scalar(c.hue_max, c.sat_max, c.val_max), upper);
+    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min),
+                cv::Scalar(180, c.sat_max, c.val_max), mask);
+    cv::inRange(hsv, cv::Scalar(0, c.sat_min, c.val_min),
+                cv::Scalar(c.hue_max, c.sat_max, c.val_max), upper);
     cv::bitwise_or(mask, upper, mask);
   }
   const cv::Mat in_range = mask.clone();
@@ -115,8 +117,10 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
         }
         if (in[x] == 0) continue;
         const double hue = p[x][0], sat = p[x][1];
-        const double dh = wrap ? (hue >= c.hue_min ? hue - c.hue_min : hue + 180.0 - c.hue_min) : hue - c.hue_min;
-        membership += std::sqrt(Membership(dh, 0.0, hue_span) * std::max(Membership(sat, c.sat_min, c.sat_max), 0.5));
+        const double dh =
+            wrap ? (hue >= c.hue_min ? hue - c.hue_min : hue + 180.0 - c.hue_min) : hue - c.hue_min;
+        membership += std::sqrt(Membership(dh, 0.0, hue_span) *
+                                std::max(Membership(sat, c.sat_min, c.sat_max), 0.5));
       }
     }
     if (area < c.min_area_px || area > max_area) continue;
@@ -125,13 +129,15 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
     if (score < c.min_score) continue;
     if (c.depth_gating && !frame.depth.empty()) {
       if (depths.empty()) continue;
-      std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
+      std::nth_element(depths.begin(),
+                       depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2),
+                       depths.end());
       const double median = depths[depths.size() / 2];
       if (median < c.min_depth || median > c.max_depth) continue;
     }
     Detection det;
-    det.box = Box{static_cast<double>(r.x), static_cast<double>(r.y), static_cast<double>(r.x + r.width),
-                  static_cast<double>(r.y + r.height)};
+    det.box = Box{static_cast<double>(r.x), static_cast<double>(r.y),
+                  static_cast<double>(r.x + r.width), static_cast<double>(r.y + r.height)};
     det.score = score;
     det.class_id = c.class_id;
     out.push_back(det);

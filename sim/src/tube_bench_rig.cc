@@ -76,9 +76,10 @@ struct TubeBenchRig::Impl {
   std::size_t last_triangles = 0;
   std::deque<BenchSnapshot> history;
   // Noise for every frame: twice the largest per-frame need (RGB: three samples a pixel).
-  render::NoiseBank noise{StreamSeed(config.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
-                          6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
-                          config.camera.rgb_noise_std};
+  render::NoiseBank noise{
+      StreamSeed(config.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
+      6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
+      config.camera.rgb_noise_std};
   std::int64_t next_frame = 0;
 
   static render::Asset Load(const SceneConfig& c, const std::string& name) {
@@ -341,10 +342,12 @@ struct TubeBenchRig::Impl {
                         static_cast<std::uint64_t>(index));
     };
     if (cc.rgb_noise_std > 0.0) {
-      render::ApplyRgbNoise(noise.RgbDn(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
+      render::ApplyRgbNoise(noise.RgbDn(stream(RandomStream::kRgbNoise), out.rgb.data.size()),
+                            &out.rgb);
     }
-    render::ApplyDepthNoise(cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),
-                            &out.depth);
+    render::ApplyDepthNoise(
+        cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),
+        &out.depth);
     frame.sensor.rgb = std::move(out.rgb);
     frame.sensor.depth = std::move(out.depth);
     frame.truth = Truth(at_c, std::move(out.ids));

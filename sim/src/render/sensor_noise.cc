@@ -114,7 +114,8 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, const float* gaussian, Dept
     for (std::size_t i = 0; i < n; ++i) {
       const float v = z[i];
       const float noisy = v + v * v * k * gaussian[i];
-      const float quantised = q * static_cast<float>(static_cast<std::int32_t>(noisy * inv_q + 0.5f));
+      const float quantised =
+          q * static_cast<float>(static_cast<std::int32_t>(noisy * inv_q + 0.5f));
       z[i] = (v > 0.0f && quantised >= lo && quantised <= hi) ? quantised : 0.0f;
     }
   } else {
@@ -141,12 +142,14 @@ NoiseBank::NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn
   ForEachTableIndex(run_seed, size, [&](std::size_t i, std::uint64_t idx) {
     gaussian_[i] = table[idx];
     // round(v + s g) = v + round(s g) for integer v: the RGB noise is kept in whole DN.
-    dn_[i] = static_cast<std::int8_t>(std::clamp(std::lround(rgb_std_dn * table[idx]), -127L, 127L));
+    dn_[i] =
+        static_cast<std::int8_t>(std::clamp(std::lround(rgb_std_dn * table[idx]), -127L, 127L));
   });
 }
 
 std::size_t NoiseBank::Offset(std::uint64_t frame_seed, std::size_t n) const {
-  if (n * 2 > gaussian_.size()) throw std::logic_error("NoiseBank window larger than half the bank");
+  if (n * 2 > gaussian_.size())
+    throw std::logic_error("NoiseBank window larger than half the bank");
   return static_cast<std::size_t>(Mix64(frame_seed) % (gaussian_.size() - n + 1));
 }
 

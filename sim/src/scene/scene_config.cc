@@ -216,7 +216,8 @@ std::vector<TargetSpec> ResolveTargets(const SceneConfig& config) {
   if (!t.list.empty()) return t.list;
   std::vector<TargetSpec> out;
   out.reserve(static_cast<std::size_t>(t.count));
-  std::mt19937_64 rng(StreamSeed(config.seed, static_cast<std::uint64_t>(RandomStream::kTargetPlacement)));
+  std::mt19937_64 rng(
+      StreamSeed(config.seed, static_cast<std::uint64_t>(RandomStream::kTargetPlacement)));
   std::uniform_real_distribution<double> jitter(-0.5 * t.spacing_jitter, 0.5 * t.spacing_jitter);
   for (int i = 0; i < t.count; ++i) {
     TargetSpec s = t.tube;

@@ -144,9 +144,10 @@ void ReadPerception(SceneReader& r, const YAML::Node& n, PerceptionSettings* p) 
   r.ExpectMap(n, "perception", {"detector", "tracker", "trigger", "device", "calibration"});
   if (const YAML::Node d = n["detector"]) {
     const std::string k = "perception.detector";
-    r.ExpectMap(d, k, {"hue_min", "hue_max", "sat_min", "sat_max", "val_min", "val_max", "open_px",
-                       "close_px", "min_area_px", "max_area_fraction", "min_aspect", "max_aspect",
-                       "min_score", "depth_gating", "min_depth", "max_depth"});
+    r.ExpectMap(d, k,
+                {"hue_min", "hue_max", "sat_min", "sat_max", "val_min", "val_max", "open_px",
+                 "close_px", "min_area_px", "max_area_fraction", "min_aspect", "max_aspect",
+                 "min_score", "depth_gating", "min_depth", "max_depth"});
     DetectorSettings& s = p->detector;
     r.Number(d, k, "hue_min", &s.hue_min);
     r.Number(d, k, "hue_max", &s.hue_max);
@@ -167,9 +168,9 @@ void ReadPerception(SceneReader& r, const YAML::Node& n, PerceptionSettings* p) 
   }
   if (const YAML::Node t = n["tracker"]) {
     const std::string k = "perception.tracker";
-    r.ExpectMap(t, k, {"track_thresh", "low_thresh", "new_track_thresh", "match_thresh",
-                       "second_match_thresh", "unconfirmed_match_thresh", "track_buffer",
-                       "fuse_score"});
+    r.ExpectMap(t, k,
+                {"track_thresh", "low_thresh", "new_track_thresh", "match_thresh",
+                 "second_match_thresh", "unconfirmed_match_thresh", "track_buffer", "fuse_score"});
     TrackerSettings& s = p->tracker;
     r.Number(t, k, "track_thresh", &s.track_thresh);
     r.Number(t, k, "low_thresh", &s.low_thresh);
@@ -256,7 +257,9 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
   }
   if (const YAML::Node n = root["targets"]) {
     const std::string p = "targets";
-    r.ExpectMap(n, p, {"count", "spacing", "spacing_jitter", "first_x", "tube", "list", "friction", "asset"});
+    r.ExpectMap(
+        n, p,
+        {"count", "spacing", "spacing_jitter", "first_x", "tube", "list", "friction", "asset"});
     TargetsConfig& t = c->targets;
     r.Integer(n, p, "count", &t.count);
     r.Number(n, p, "spacing", &t.spacing);
@@ -303,10 +306,10 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
   }
   if (const YAML::Node n = root["camera"]) {
     const std::string p = "camera";
-    r.ExpectMap(
-        n, p,
-        {"position", "look_at", "up", "width", "height", "hfov_deg", "fps", "first_frame_time",
-         "exposure_ms", "motion_blur", "blur_subframes", "blur_max_step_px", "rgb_noise_std", "near", "far", "depth"});
+    r.ExpectMap(n, p,
+                {"position", "look_at", "up", "width", "height", "hfov_deg", "fps",
+                 "first_frame_time", "exposure_ms", "motion_blur", "blur_subframes",
+                 "blur_max_step_px", "rgb_noise_std", "near", "far", "depth"});
     CameraConfig& k = c->camera;
     r.Vector3(n, p, "position", &k.position);
     r.Vector3(n, p, "look_at", &k.look_at);

@@ -22,10 +22,10 @@ constexpr std::uint64_t StreamSeed(std::uint64_t run_seed, std::uint64_t stream,
 
 // Stream labels, fixed forever so that outputs stay reproducible across versions.
 enum class RandomStream : std::uint64_t {
-  kBeamJitter = 0x6265616d,  // "beam"
-  kDepthNoise = 0x64657074,  // "dept"
-  kRgbNoise = 0x72676220,    // "rgb "
-  kBeltRipple = 0x72697070,  // "ripp"
+  kBeamJitter = 0x6265616d,       // "beam"
+  kDepthNoise = 0x64657074,       // "dept"
+  kRgbNoise = 0x72676220,         // "rgb "
+  kBeltRipple = 0x72697070,       // "ripp"
   kTargetPlacement = 0x706c6163,  // "plac"
   kNoiseBank = 0x62616e6b,        // "bank"
 };

@@ -95,8 +95,8 @@ struct BenchRunResult {
   std::vector<TrackRow> tracks;
   std::vector<DetectionRow> detections;
   std::vector<std::pair<SimTime, double>> encoder;  // (frame time, encoder speed)
-  SimTime start = 0;  // first frame's capture time
-  SimTime end = 0;    // simulated until
+  SimTime start = 0;                                // first frame's capture time
+  SimTime end = 0;                                  // simulated until
 };
 
 struct BenchRunOptions {

@@ -17,6 +17,8 @@ class StagedOutputDir {
 
   // Full path of a file inside the staging folder.
   std::string Path(const std::string& name) const;
+  // Writes `text` to the file `name` inside the staging folder; throws on failure.
+  void WriteText(const std::string& name, const std::string& text) const;
   void Commit();
 
  private:

@@ -1,6 +1,6 @@
 // A classical detector for tube / trunk targets: colour segmentation in HSV (OpenCV ranges:
-// H 0..180, S and V 0..255), morphological opening and closing, connected components (external contours), size and
-// aspect filters, and optional depth gating with the aligned depth image.
+// H 0..180, S and V 0..255), morphological opening and closing, connected components (external
+// contours), size and aspect filters, and optional depth gating with the aligned depth image.
 //
 // Confidence: the mean colour membership of the component's pixels (1 at the hue/saturation
 // centre, falling off linearly to 0 at the range limits) times the fill of its box (component

@@ -60,7 +60,8 @@ class TubeBenchRig {
   BenchWorld& world();
   std::string RendererDescription() const;
   std::size_t SceneTriangleCount() const;
-  int BlurSubframes() const;  // sub-frames per exposure (1 without motion blur)  // triangles drawn in the last frame's t_capture render
+  int BlurSubframes() const;  // sub-frames per exposure (1 without motion blur)  // triangles drawn
+                              // in the last frame's t_capture render
 
  private:
   struct Impl;

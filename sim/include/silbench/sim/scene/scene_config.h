@@ -57,9 +57,9 @@ struct TargetSpec {  // one tube
 };
 
 struct TargetsConfig {
-  int count = 10;                // tubes placed at `spacing`, the first at `first_x`
-  double spacing = 1.5;          // m
-  double first_x = -2.0;         // m (the belt's upstream end is at -length / 2)
+  int count = 10;         // tubes placed at `spacing`, the first at `first_x`
+  double spacing = 1.5;   // m
+  double first_x = -2.0;  // m (the belt's upstream end is at -length / 2)
   // Tubes are placed by hand: each counted tube's position varies uniformly by +-jitter/2
   // (seeded), so tubes meet the camera's frames at different phases.
   double spacing_jitter = 0.02;  // m
@@ -135,7 +135,7 @@ struct SceneryConfig {
 // Settings of the perception stack and the edge device that runs it, as plain numbers: sim/ does
 // not depend on perception/; experiments/ maps these onto the perception configs. Defaults match
 // perception's (a test checks they agree).
-struct DetectorSettings {  // ClassicalDetectorConfig
+struct DetectorSettings {                // ClassicalDetectorConfig
   double hue_min = 8.0, hue_max = 30.0;  // OpenCV hue 0..180 (wraps when hue_min > hue_max)
   double sat_min = 35.0, sat_max = 135.0;
   double val_min = 45.0, val_max = 255.0;
@@ -166,15 +166,15 @@ struct TriggerSettings {
   std::string box = "kalman";  // which box the PTA uses: kalman or detection
 };
 
-struct DeviceSettings {  // the emulated edge device (paper 004: Jetson Orin NX)
+struct DeviceSettings {      // the emulated edge device (paper 004: Jetson Orin NX)
   double latency_ms = 32.5;  // modelled processing time per frame; events are stamped after it
   double jitter_ms = 0.0;    // uniform, full width, per frame
   double budget_ms = 33.3;   // a frame whose processing time exceeds this is dropped
 };
 
 struct CalibrationSettings {  // fixed-latency calibration of §2.3
-  int passes = 3;        // calibration targets passed at `speed` before the run; 0 = none
-  double speed = 0.3;    // m/s, the known speed
+  int passes = 3;             // calibration targets passed at `speed` before the run; 0 = none
+  double speed = 0.3;         // m/s, the known speed
 };
 
 struct PerceptionSettings {
