@@ -20,7 +20,8 @@ belt:
   ripple_frequency: 2.0        # Hz
   friction: 0.9
   restitution: 0.0
-  color: [0.22, 0.22, 0.23]
+  color: [0.22, 0.22, 0.23]    # rubber belt surface (moves)
+  frame_color: [0.55, 0.57, 0.60]  # the conveyor's frame under it (static)
   asset: belt.gltf
   texture_tile: 0.25           # m of belt per texture repeat
 

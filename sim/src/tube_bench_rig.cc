@@ -207,18 +207,27 @@ struct TubeBenchRig::Impl {
       *triangles += tube_triangles;
     }
     const BeltConfig& b = config.belt;
+    // The moving belt is a thin textured slab on top of the conveyor's static frame: only the
+    // belt surface moves (its texture scrolls with the belt), the frame's sides stand still.
+    constexpr double kBeltSkin = 0.004;  // m
     DrawItem belt;
     belt.asset = belt_asset;
-    belt.X_WA = BoxAt(Eigen::Vector3d(0, 0, b.top_z - 0.5 * b.thickness),
-                      Eigen::Vector3d(b.length, b.width, b.thickness));
+    belt.X_WA = BoxAt(Eigen::Vector3d(0, 0, b.top_z - 0.5 * kBeltSkin),
+                      Eigen::Vector3d(b.length, b.width, kBeltSkin));
     belt.color = b.color.cast<float>();
     belt.uv_scale = Eigen::Vector2f(static_cast<float>(b.length / b.texture_tile),
                                     static_cast<float>(b.width / b.texture_tile));
-    // The texture moves with the belt surface.
     belt.uv_offset = Eigen::Vector2f(
         static_cast<float>(-std::fmod(s.belt_position, b.texture_tile) / b.texture_tile), 0.0f);
     items.push_back(belt);
-    *triangles += belt_triangles;
+    DrawItem frame;
+    frame.asset = box_asset;
+    frame.X_WA = BoxAt(Eigen::Vector3d(0, 0, b.top_z - kBeltSkin - 0.5 * (b.thickness - kBeltSkin)),
+                       Eigen::Vector3d(b.length, b.width + 0.002, b.thickness - kBeltSkin));
+    frame.color = b.frame_color.cast<float>();
+    frame.is_static = true;
+    items.push_back(frame);
+    *triangles += belt_triangles + box_triangles;
     if (config.scenery.floor) {
       DrawItem floor;
       floor.asset = box_asset;

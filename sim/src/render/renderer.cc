@@ -293,7 +293,10 @@ struct Renderer::Impl {
 
   // Copies colour, ids and depth of the static layer into the main framebuffer (exact copies:
   // same formats, nearest filtering), leaving it bound for drawing.
-  void CopyStaticLayer() {
+  // Copies colour and depth (and ids when wanted) of the static layer into the main framebuffer
+  // (exact copies: same formats, nearest filtering), leaving it bound for drawing. Without ids
+  // the id attachment is left out of the following draws too (RGB-only blur sub-frames).
+  void CopyStaticLayer(bool with_ids) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, static_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
     const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
@@ -303,10 +306,12 @@ struct Renderer::Impl {
     glDrawBuffers(2, only0);
     glBlitFramebuffer(0, 0, width, height, 0, 0, width, height,
                       GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glDrawBuffers(2, only1);
-    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    glDrawBuffers(2, both);
+    if (with_ids) {
+      glReadBuffer(GL_COLOR_ATTACHMENT1);
+      glDrawBuffers(2, only1);
+      glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      glDrawBuffers(2, both);
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   }
 
@@ -373,9 +378,11 @@ struct Renderer::Impl {
         static_items = statics;
         static_lighting = light;
       }
-      CopyStaticLayer();
+      CopyStaticLayer(req.ids);
     }
     Draw(vp, dynamics, light);
+    const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, both);
 
     if (req.rgb) {
       out->rgb = ImageRgb8(width, height, 3);

@@ -69,6 +69,7 @@ void SceneConfig::Validate() const {
   CheckRange("belt.friction", belt.friction, 0.0, 2.0);
   CheckRange("belt.restitution", belt.restitution, 0.0, 1.0);
   CheckColor("belt.color", belt.color);
+  CheckColor("belt.frame_color", belt.frame_color);
   CheckPositive("belt.texture_tile", belt.texture_tile, 100.0);
   if (belt.asset.empty()) throw ConfigError{"belt.asset", "must name a glTF file"};
 

@@ -234,7 +234,7 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     const std::string p = "belt";
     r.ExpectMap(n, p,
                 {"length", "width", "thickness", "top_z", "speed", "ramp_time", "ripple_amplitude",
-                 "ripple_frequency", "friction", "restitution", "color", "asset", "texture_tile"});
+                 "ripple_frequency", "friction", "restitution", "color", "frame_color", "asset", "texture_tile"});
     BeltConfig& b = c->belt;
     r.Number(n, p, "length", &b.length);
     r.Number(n, p, "width", &b.width);
@@ -247,6 +247,7 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     r.Number(n, p, "friction", &b.friction);
     r.Number(n, p, "restitution", &b.restitution);
     r.Vector3(n, p, "color", &b.color);
+    r.Vector3(n, p, "frame_color", &b.frame_color);
     r.String(n, p, "asset", &b.asset);
     r.Number(n, p, "texture_tile", &b.texture_tile);
   }

@@ -37,6 +37,7 @@ struct BeltConfig {
   double friction = 0.9;
   double restitution = 0.0;
   Eigen::Vector3d color{0.13, 0.13, 0.14};
+  Eigen::Vector3d frame_color{0.55, 0.57, 0.60};  // the conveyor's static frame (aluminium)
   std::string asset = "belt.gltf";
   double texture_tile = 0.25;  // m of belt per texture repeat
 };
