@@ -3,7 +3,8 @@ add_library(silbench_experiments
   src/output_dir.cc
   src/render_job.cc
   src/bench_run.cc
-  src/run_job.cc)
+  src/run_job.cc
+  src/regression.cc)
 target_include_directories(silbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(silbench_experiments
   PUBLIC silbench_core silbench_sim silbench_perception
