@@ -11,6 +11,7 @@ packages=(
   libglm-dev libeigen3-dev
   libyaml-cpp-dev        # scene files
   libcli11-dev nlohmann-json3-dev libpng-dev
+  libssl-dev             # SHA-256 of the outputs (manifests)
   libopencv-dev          # perception (imgproc)
   libgtest-dev libbenchmark-dev
 )

@@ -10,7 +10,9 @@ add_executable(silbench_tests
   perception_test.cc
   detector_test.cc
   bench_loop_test.cc
-  regression_test.cc)
+  regression_test.cc
+  experiment_test.cc
+  sweep_test.cc)
 target_compile_definitions(silbench_tests PRIVATE
   SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SILBENCH_CLI="$<TARGET_FILE:silbench>")

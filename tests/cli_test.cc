@@ -21,17 +21,8 @@ using silbench::testing::ScratchDir;
 using silbench::testing::SourceDir;
 
 int RunCli(const std::string& args, std::string* output = nullptr) {
-  fs::create_directories(silbench::testing::BuildDir() + "/test_scratch");
-  const std::string log = silbench::testing::BuildDir() + "/test_scratch/cli_last.log";
-  const std::string cmd = std::string(SILBENCH_CLI) + " " + args + " > " + log + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *output = ss.str();
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return silbench::testing::RunCapturing(std::string(SILBENCH_CLI) + " " + args, "cli_last.log",
+                                         output);
 }
 
 std::map<std::string, std::string> ReadAll(const std::string& dir) {

@@ -2,7 +2,12 @@
 // overrides, a scratch folder under the build tree.
 #pragma once
 
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -26,6 +31,23 @@ inline std::string ScratchDir(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
+}
+
+// Runs `command` through the shell with stdout and stderr captured into `output` (when given);
+// returns its exit code (-1 when it did not exit normally).
+inline int RunCapturing(const std::string& command, const std::string& log_name,
+                        std::string* output) {
+  const std::filesystem::path dir = std::filesystem::path(BuildDir()) / "test_scratch";
+  std::filesystem::create_directories(dir);
+  const std::string log = (dir / log_name).string();
+  const int status = std::system((command + " > " + log + " 2>&1").c_str());
+  if (output) {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *output = ss.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace silbench::testing

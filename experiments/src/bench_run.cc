@@ -71,7 +71,8 @@ Stats MeanStd(const std::vector<double>& v) {
 
 // One pass of the bench: frames until every scheduled target has passed (or the time cap).
 BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_frame,
-                        bool progress, const char* label) {
+                        const std::function<void()>& on_any_frame, bool progress,
+                        const char* label) {
   BenchRunResult r;
   sim::TubeBenchRig rig(config);
   const perception::ClassicalDetector detector(DetectorConfigFor(config));
@@ -111,6 +112,7 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
     if (dropped) {
       ++r.summary.frames_dropped;
     } else {
+      const auto perception0 = std::chrono::steady_clock::now();
       dets = detector.Detect(f.sensor);
       tracks = tracker.Update(dets, t);
       std::vector<perception::TrackBox> boxes;
@@ -125,6 +127,8 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
         r.pta.push_back({t_event, out.signal});
         pta_high = out.signal;
       }
+      r.timing.perception_s +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - perception0).count();
       for (const perception::Detection& d : dets) r.detections.push_back({f.sensor.index, t, d});
       for (const perception::Track& tr : tracks) r.tracks.push_back({f.sensor.index, t, tr});
 
@@ -150,6 +154,7 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
         last_track[gid] = tid;
       }
     }
+    if (on_any_frame) on_any_frame();
     if (on_frame) {
       FrameView view{&f, dropped, &dets, &tracks, &line, pta_high};
       on_frame(view);
@@ -177,6 +182,9 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
     if ((done && t > last_cross + kNsPerSecond) || t > cap) break;
   }
   if (progress) std::fprintf(stderr, "\n");
+  r.renderer = rig.RendererDescription();
+  r.timing.physics_s = rig.timing().physics_s;
+  r.timing.render_s = rig.timing().render_s;
   r.end = rig.world().time();
   for (const sim::LaserEdge& e : rig.world().laser_edges()) {
     if (e.t <= r.end) r.laser.push_back({e.t, e.high});
@@ -279,12 +287,13 @@ BenchRunResult RunBench(const sim::SceneConfig& config, const BenchRunOptions& o
   double latency_s = 0.0;
   int calibration_targets = 0;
   const sim::CalibrationSettings& cal = config.perception.calibration;
+  BenchRunResult calib;
   if (cal.passes > 0) {
     sim::SceneConfig c = config;
     c.belt.speed = cal.speed;
     c.targets.list.clear();
     c.targets.count = cal.passes;
-    const BenchRunResult calib = Simulate(c, {}, options.progress, "calibration");
+    calib = Simulate(c, {}, options.on_any_frame, options.progress, "calibration");
     std::vector<double> offsets;
     for (const TargetRecord& t : calib.targets) {
       if (t.measured) offsets.push_back(SimTimeToSeconds(t.pta_rise - t.laser_rise));
@@ -293,7 +302,11 @@ BenchRunResult RunBench(const sim::SceneConfig& config, const BenchRunOptions& o
     calibration_targets = static_cast<int>(offsets.size());
   }
 
-  BenchRunResult r = Simulate(config, options.on_frame, options.progress, "run");
+  BenchRunResult r =
+      Simulate(config, options.on_frame, options.on_any_frame, options.progress, "run");
+  r.timing.physics_s += calib.timing.physics_s;
+  r.timing.render_s += calib.timing.render_s;
+  r.timing.perception_s += calib.timing.perception_s;
   RunSummary& s = r.summary;
   s.seed = config.seed;
   s.calibration_latency_s = latency_s;

@@ -3,12 +3,16 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <iostream>
 #include <optional>
 
 #include "silbench/core/errors.h"
+#include "silbench/experiments/build_info.h"
+#include "silbench/experiments/experiment.h"
 #include "silbench/experiments/render_job.h"
 #include "silbench/experiments/run_job.h"
+#include "silbench/experiments/sweep.h"
 #include "silbench/sim/scene/scene_loader.h"
 
 namespace {
@@ -54,7 +58,8 @@ int main(int argc, char** argv) {
       "Simulates the conveyor trigger bench (Bullet), renders its RGB-D camera (OSMesa) and\n"
       "scores the perception stack (detector -> ByteTrack -> PTA) against the laser beams."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "silbench 0.1.0");
+  app.set_version_flag("--version", "silbench " + silbench::experiments::SilbenchVersion() + " (" +
+                                        silbench::experiments::BuildGitCommit() + ")");
 
   CLI::App* render = app.add_subcommand(
       "render",
@@ -94,6 +99,32 @@ int main(int argc, char** argv) {
                 "Also write video/frame_NNNNNN.png: each frame with detections, track ids,\n"
                 "the trigger line (red while the PTA output is high) and the time");
 
+  CLI::App* sweep = app.add_subcommand(
+      "sweep",
+      "Run every cell of an experiment file (a grid over scene keys, e.g. "
+      "experiments/table5.yaml)\n"
+      "as an independent, deterministic closed-loop run, on parallel worker processes.\n"
+      "Resumable: finished cells are kept under DIR/cells; run the same command again to\n"
+      "finish an interrupted sweep. When every cell is there, writes DIR/results.csv (one row\n"
+      "per cell), regression.json (the T(d, v) model), plots/*.png, report.html and\n"
+      "MANIFEST.sha256.");
+  std::string experiment_path;
+  silbench::experiments::SweepOptions sweep_options;
+  std::string shard;
+  sweep->add_option("EXPERIMENT", experiment_path, "Experiment file (YAML)")->required();
+  sweep
+      ->add_option("--out,-o", sweep_options.out_dir,
+                   "Output folder: new, empty, or one this experiment started (resumes it)")
+      ->required();
+  sweep->add_option("--jobs,-j", sweep_options.jobs,
+                    "Worker processes (1..256; default: one per core)");
+  sweep->add_flag("--quick", sweep_options.quick,
+                  "A first look: the experiment's quick_targets per cell instead of targets");
+  sweep->add_option("--shard", shard,
+                    "I/N: run only the cells with index % N == I (one task of an array job,\n"
+                    "e.g. Slurm's $SLURM_ARRAY_TASK_ID/N); the report is written by whichever\n"
+                    "run finds every cell finished");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -129,6 +160,46 @@ int main(int argc, char** argv) {
       }
       run_options.progress = tty;
       silbench::experiments::RunBenchJob(config, run_options, std::cout);
+    } else if (sweep->parsed()) {
+      if (!shard.empty()) {
+        const auto slash = shard.find('/');
+        try {
+          if (slash == std::string::npos) throw std::invalid_argument("no slash");
+          std::size_t a = 0, b = 0;
+          sweep_options.shard_index = std::stoi(shard.substr(0, slash), &a);
+          sweep_options.shard_count = std::stoi(shard.substr(slash + 1), &b);
+          if (a != slash || b != shard.size() - slash - 1) throw std::invalid_argument("junk");
+        } catch (const std::exception&) {
+          throw silbench::InputError("--shard", "--shard", 0,
+                                     "expected I/N, e.g. 0/4, got '" + shard + "'");
+        }
+      }
+      const silbench::experiments::Experiment experiment =
+          silbench::experiments::LoadExperiment(experiment_path);
+      sweep_options.progress = tty;
+      const silbench::experiments::SweepOutcome outcome =
+          silbench::experiments::RunSweep(experiment, sweep_options, std::cerr);
+      const auto& tm = outcome.timing;
+      const double busy = tm.physics_s + tm.render_s + tm.perception_s;
+      if (outcome.ran > 0 && busy > 0.0) {
+        std::fprintf(stderr,
+                     "ran %d cells in %.1f s: %lld frames, %.0f frames/s; worker time: physics "
+                     "%.0f%%, render %.0f%%, perception %.0f%% (of %.1f s)\n",
+                     outcome.ran, outcome.wall_s, static_cast<long long>(outcome.frames),
+                     outcome.frames / std::max(outcome.wall_s, 1e-9), 100 * tm.physics_s / busy,
+                     100 * tm.render_s / busy, 100 * tm.perception_s / busy, busy);
+      }
+      if (outcome.failed > 0) {
+        std::cerr << "failed: " << outcome.failed
+                  << " cell(s); run the same command again to retry them\n";
+        return kExitFailure;
+      }
+      if (outcome.report_written) {
+        std::cout << "report: " << sweep_options.out_dir << "/report.html (results.csv, "
+                  << "regression.json, plots/)\n";
+      } else {
+        std::cout << "shard done; the report is written once every cell has finished\n";
+      }
     }
   } catch (const silbench::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -117,6 +117,22 @@ std::string SummaryJson(const BenchRunResult& r, const sim::SceneConfig& c) {
   return j.dump(2) + "\n";
 }
 
+std::string TargetsCsv(const BenchRunResult& r) {
+  std::ostringstream targets;
+  targets << std::setprecision(9)
+          << "id,diameter_m,passed,triggered,track_id,id_switches,laser_rise_ns,laser_fall_ns,pta_"
+             "rise_ns,"
+             "pta_fall_ns,trigger_ns,v_mps,l1_m,l2_m,err_m,t_s,centre_offset_m\n";
+  for (const TargetRecord& t : r.targets) {
+    targets << t.id << ',' << t.diameter_m << ',' << t.passed << ',' << t.triggered << ','
+            << t.track_id << ',' << t.id_switches << ',' << t.laser_rise << ',' << t.laser_fall
+            << ',' << t.pta_rise << ',' << t.pta_fall << ',' << t.trigger_time << ',' << t.v_mps
+            << ',' << t.l1_m << ',' << t.l2_m << ',' << t.err_m << ',' << t.t_s << ','
+            << t.centre_offset_m << '\n';
+  }
+  return targets.str();
+}
+
 ImageRgb8 PlotTrace(const BenchRunResult& r, int width, int height) {
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const int margin = 40;
@@ -188,19 +204,7 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
   const BenchRunResult r = RunBench(config, run);
 
   out.WriteText("summary.json", SummaryJson(r, config));
-  std::ostringstream targets;
-  targets << std::setprecision(9)
-          << "id,diameter_m,passed,triggered,track_id,id_switches,laser_rise_ns,laser_fall_ns,pta_"
-             "rise_ns,"
-             "pta_fall_ns,trigger_ns,v_mps,l1_m,l2_m,err_m,t_s,centre_offset_m\n";
-  for (const TargetRecord& t : r.targets) {
-    targets << t.id << ',' << t.diameter_m << ',' << t.passed << ',' << t.triggered << ','
-            << t.track_id << ',' << t.id_switches << ',' << t.laser_rise << ',' << t.laser_fall
-            << ',' << t.pta_rise << ',' << t.pta_fall << ',' << t.trigger_time << ',' << t.v_mps
-            << ',' << t.l1_m << ',' << t.l2_m << ',' << t.err_m << ',' << t.t_s << ','
-            << t.centre_offset_m << '\n';
-  }
-  out.WriteText("targets.csv", targets.str());
+  out.WriteText("targets.csv", TargetsCsv(r));
 
   // The oscilloscope: both signals and the encoder on one time base.
   std::ostringstream trace;

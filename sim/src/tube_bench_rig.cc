@@ -1,6 +1,7 @@
 #include "silbench/sim/tube_bench_rig.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <filesystem>
@@ -81,6 +82,7 @@ struct TubeBenchRig::Impl {
       6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
       config.camera.rgb_noise_std};
   std::int64_t next_frame = 0;
+  RigTiming timing;
 
   static render::Asset Load(const SceneConfig& c, const std::string& name) {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
@@ -316,7 +318,10 @@ struct TubeBenchRig::Impl {
     const SimTime exposure = static_cast<SimTime>(std::llround(cc.exposure_ms * 1e6));
     const bool blur = cc.motion_blur && cc.blur_subframes > 1 && exposure > 0;
     const SimTime t0 = t_c - exposure / 2;
+    const auto wall0 = std::chrono::steady_clock::now();
     SimulateTo(t_c + (exposure - exposure / 2), blur ? t0 : t_c);
+    const auto wall1 = std::chrono::steady_clock::now();
+    timing.physics_s += std::chrono::duration<double>(wall1 - wall0).count();
 
     RigFrame frame;
     frame.sensor.index = index;
@@ -360,6 +365,8 @@ struct TubeBenchRig::Impl {
     frame.sensor.rgb = std::move(out.rgb);
     frame.sensor.depth = std::move(out.depth);
     frame.truth = Truth(at_c, std::move(out.ids));
+    timing.render_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall1).count();
     return frame;
   }
 };
@@ -374,6 +381,7 @@ const BenchWorld& TubeBenchRig::world() const { return impl_->world; }
 BenchWorld& TubeBenchRig::world() { return impl_->world; }
 std::string TubeBenchRig::RendererDescription() const { return impl_->renderer.Description(); }
 std::size_t TubeBenchRig::SceneTriangleCount() const { return impl_->last_triangles; }
+const RigTiming& TubeBenchRig::timing() const { return impl_->timing; }
 int TubeBenchRig::BlurSubframes() const {
   const CameraConfig& cc = impl_->config.camera;
   return cc.motion_blur && cc.exposure_ms > 0.0 ? impl_->SubframeCount() : 1;

@@ -23,8 +23,11 @@ class SceneReader {
       : file_(std::move(file)), overrides_(std::move(overrides)) {}
 
   [[noreturn]] void Fail(const std::string& key, int line, const std::string& msg) const {
-    auto it = overrides_.find(key);
-    if (it != overrides_.end()) throw InputError("--set " + key + "=" + it->second, key, 0, msg);
+    // A key an override gave, or a section an override created on the way to its key.
+    for (const auto& [k, v] : overrides_) {
+      if (k == key || k.rfind(key + ".", 0) == 0)
+        throw InputError("--set " + k + "=" + v, key, 0, msg);
+    }
     throw InputError(file_, key, line, msg);
   }
 
@@ -234,7 +237,8 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     const std::string p = "belt";
     r.ExpectMap(n, p,
                 {"length", "width", "thickness", "top_z", "speed", "ramp_time", "ripple_amplitude",
-                 "ripple_frequency", "friction", "restitution", "color", "frame_color", "asset", "texture_tile"});
+                 "ripple_frequency", "friction", "restitution", "color", "frame_color", "asset",
+                 "texture_tile"});
     BeltConfig& b = c->belt;
     r.Number(n, p, "length", &b.length);
     r.Number(n, p, "width", &b.width);

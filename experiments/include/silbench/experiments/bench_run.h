@@ -85,6 +85,13 @@ struct FrameView {
 };
 using FrameCallback = std::function<void(const FrameView&)>;
 
+// Wall time by stage (calibration passes included), for benchmarks and progress only.
+struct RunTiming {
+  double physics_s = 0.0;
+  double render_s = 0.0;
+  double perception_s = 0.0;  // detector, tracker, PTA
+};
+
 struct BenchRunResult {
   std::vector<TargetRecord> targets;
   RunSummary summary;
@@ -97,11 +104,14 @@ struct BenchRunResult {
   std::vector<std::pair<SimTime, double>> encoder;  // (frame time, encoder speed)
   SimTime start = 0;                                // first frame's capture time
   SimTime end = 0;                                  // simulated until
+  RunTiming timing;
+  std::string renderer;  // the GL renderer that drew the frames
 };
 
 struct BenchRunOptions {
   FrameCallback on_frame;  // called for every frame of the measured run (not calibration)
-  bool progress = false;   // progress line on stderr
+  std::function<void()> on_any_frame;  // called for every frame, calibration included
+  bool progress = false;               // progress line on stderr
 };
 
 // Runs calibration passes (perception.calibration) and then the measured run of `config`.

@@ -30,4 +30,19 @@ class StagedOutputDir {
 // Checks that `target` could be used as an output folder, without creating anything.
 void CheckOutputDirUsable(const std::string& target);
 
+// Durable files. WriteFileSynced writes and fsyncs `path`; WriteFileAtomic writes a temporary
+// file beside `path`, fsyncs it, renames it over `path` and fsyncs the folder, so readers see the
+// old file or the new one, never a part. Both throw std::runtime_error naming the file.
+void WriteFileSynced(const std::string& path, const std::string& bytes);
+void WriteFileAtomic(const std::string& path, const std::string& bytes);
+void FsyncDir(const std::string& dir);
+void FsyncFile(const std::string& path);
+// The whole file; throws std::runtime_error naming it when it cannot be read.
+std::string ReadFile(const std::string& path);
+// "<host>-<pid>": names temporary files so that processes on several machines sharing a folder
+// never collide.
+std::string TempSuffix();
+// SHA-256 of `bytes` as 64 lower-case hex digits.
+std::string Sha256Hex(const std::string& bytes);
+
 }  // namespace silbench::experiments

@@ -26,6 +26,9 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
 // summary.json's text (keys in a fixed order; the same run gives the same bytes).
 std::string SummaryJson(const BenchRunResult& result, const sim::SceneConfig& config);
 
+// targets.csv's text: one row per target (ids, pulses in ns, L1, L2, Err, T, centre offset).
+std::string TargetsCsv(const BenchRunResult& result);
+
 // Draws the laser and PTA signals on one time axis: the whole run above, the first measured
 // target enlarged below (with L1 and L2). RGB image, width x height.
 ImageRgb8 PlotTrace(const BenchRunResult& result, int width = 1200, int height = 560);

@@ -37,6 +37,12 @@ struct FrameTruth {
   double belt_speed = 0.0;           // m/s, true
 };
 
+// Wall time spent so far, for benchmarks and progress only (never feeds a result).
+struct RigTiming {
+  double physics_s = 0.0;  // stepping the world up to each frame's exposure
+  double render_s = 0.0;   // drawing (all blur sub-frames), sensor noise, ground truth
+};
+
 struct RigFrame {
   SensorFrame sensor;
   FrameTruth truth;
@@ -60,6 +66,7 @@ class TubeBenchRig {
   BenchWorld& world();
   std::string RendererDescription() const;
   std::size_t SceneTriangleCount() const;
+  const RigTiming& timing() const;
   int BlurSubframes() const;  // sub-frames per exposure (1 without motion blur)  // triangles drawn
                               // in the last frame's t_capture render
 

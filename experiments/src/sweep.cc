@@ -1,0 +1,372 @@
+#include "silbench/experiments/sweep.h"
+
+#include <sched.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <ostream>
+#include <thread>
+
+#include "silbench/core/errors.h"
+#include "silbench/experiments/build_info.h"
+#include "silbench/experiments/output_dir.h"
+#include "silbench/experiments/png_io.h"
+#include "silbench/experiments/run_job.h"
+
+namespace silbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+// Counters the worker processes share with the parent (an anonymous shared mapping).
+struct SharedCounters {
+  std::atomic<std::int64_t> frames{0};
+  std::atomic<std::int64_t> physics_ns{0};
+  std::atomic<std::int64_t> render_ns{0};
+  std::atomic<std::int64_t> perception_ns{0};
+};
+static_assert(std::atomic<std::int64_t>::is_always_lock_free, "shared counters need lock-free");
+
+// What sweep.json records: a resumed sweep must be the same experiment, scene, size and build.
+std::string Fingerprint(const Experiment& e, bool quick) {
+  json j;
+  j["format"] = "silbench-sweep-1";
+  j["experiment"] = e.name;
+  j["experiment_sha256"] = Sha256Hex(e.text);
+  j["scene_sha256"] = Sha256Hex(ReadFile(e.scene_path));
+  j["quick"] = quick;
+  j["targets_per_cell"] = quick ? e.quick_targets : e.targets;
+  j["cells"] = e.cells.size();
+  j["build"] = BuildGitCommit();
+  return j.dump(2) + "\n";
+}
+
+// Frames a cell will take, roughly (for the time-left estimate only).
+double ExpectedFrames(const sim::SceneConfig& c) {
+  auto pass = [&](int n, double v) {
+    v = std::max(v, 0.02);
+    return ((std::abs(c.targets.first_x) + (n - 1) * c.targets.spacing) / v + 1.5) * c.camera.fps;
+  };
+  double frames = pass(c.targets.count, c.belt.speed);
+  if (c.perception.calibration.passes > 0) {
+    frames += pass(c.perception.calibration.passes, c.perception.calibration.speed);
+  }
+  return frames;
+}
+
+std::string Duration(double s) {
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof(buf), "%dh%02dm", static_cast<int>(s / 3600),
+                  static_cast<int>(std::fmod(s, 3600) / 60));
+  } else if (s >= 60) {
+    std::snprintf(buf, sizeof(buf), "%dm%02ds", static_cast<int>(s / 60),
+                  static_cast<int>(std::fmod(s, 60)));
+  } else {
+    std::snprintf(buf, sizeof(buf), "%ds", static_cast<int>(s));
+  }
+  return buf;
+}
+
+json CellJson(const Experiment& e, const ExperimentCell& cell, const sim::SceneConfig& c,
+              const BenchRunResult& r, bool quick) {
+  json j;
+  j["experiment"] = e.name;
+  j["cell"] = cell.index;
+  j["key"] = cell.key;
+  json params = json::object();
+  for (const ExperimentParam& p : cell.params) params[p.key] = p.value;
+  j["params"] = params;
+  j["repeat"] = cell.repeat;
+  j["seed"] = cell.seed;
+  j["quick"] = quick;
+  j["d_m"] = c.targets.tube.diameter;
+  j["v_mps"] = c.belt.speed;
+  const RunSummary& s = r.summary;
+  j["summary"] = {{"triggered", s.triggered},
+                  {"total", s.total},
+                  {"ptrig", s.ptrig},
+                  {"err_mean_m", s.err_mean_m},
+                  {"err_std_m", s.err_std_m},
+                  {"t_mean_s", s.t_mean_s},
+                  {"t_std_s", s.t_std_s},
+                  {"centre_offset_mean_m", s.centre_offset_mean_m},
+                  {"centre_offset_std_m", s.centre_offset_std_m},
+                  {"measured", s.measured},
+                  {"calibration_latency_s", s.calibration_latency_s},
+                  {"calibration_targets", s.calibration_targets},
+                  {"false_triggers", s.false_triggers},
+                  {"id_switches", s.id_switches},
+                  {"frames", s.frames},
+                  {"frames_dropped", s.frames_dropped}};
+  json targets = json::array();
+  for (const TargetRecord& t : r.targets) {
+    if (!t.passed) continue;
+    targets.push_back({{"id", t.id},
+                       {"d_m", t.diameter_m},
+                       {"v_mps", t.v_mps},
+                       {"triggered", t.triggered},
+                       {"measured", t.measured},
+                       {"l1_m", t.l1_m},
+                       {"l2_m", t.l2_m},
+                       {"err_m", t.err_m},
+                       {"t_s", t.t_s}});
+  }
+  j["targets"] = targets;
+  j["renderer"] = r.renderer;
+  return j;
+}
+
+// One cell, in a worker process: run, write into a temporary folder, rename into place.
+void RunCell(const Experiment& e, const ExperimentCell& cell, bool quick, const fs::path& cells_dir,
+             SharedCounters* counters) {
+  const sim::SceneConfig config = ConfigForCell(e, cell, quick);
+  BenchRunOptions options;
+  options.on_any_frame = [counters] { counters->frames.fetch_add(1); };
+  const BenchRunResult r = RunBench(config, options);
+
+  const fs::path tmp = cells_dir / (".tmp-" + cell.slug + "-" + TempSuffix());
+  fs::remove_all(tmp);
+  fs::create_directory(tmp);
+  WriteFileSynced((tmp / "cell.json").string(), CellJson(e, cell, config, r, quick).dump(2) + "\n");
+  WriteFileSynced((tmp / "targets.csv").string(), TargetsCsv(r));
+  WritePngRgb8((tmp / "trace.png").string(), PlotTrace(r));
+  FsyncFile((tmp / "trace.png").string());
+  FsyncDir(tmp.string());
+  const fs::path final_dir = cells_dir / cell.slug;
+  if (::rename(tmp.c_str(), final_dir.c_str()) != 0) {
+    // Another process finished the same cell first (same bytes): keep its copy.
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    if (!fs::exists(final_dir / "cell.json")) {
+      throw std::runtime_error("cannot rename " + tmp.string() + " to " + final_dir.string());
+    }
+  }
+  FsyncDir(cells_dir.string());
+  counters->physics_ns.fetch_add(static_cast<std::int64_t>(r.timing.physics_s * 1e9));
+  counters->render_ns.fetch_add(static_cast<std::int64_t>(r.timing.render_s * 1e9));
+  counters->perception_ns.fetch_add(static_cast<std::int64_t>(r.timing.perception_s * 1e9));
+}
+
+// Whether `pid` is a live process of this machine (a zombie is not).
+bool ProcessAlive(pid_t pid) {
+  if (::kill(pid, 0) != 0) return errno != ESRCH;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const std::size_t paren = text.rfind(')');
+  return paren == std::string::npos || paren + 2 >= text.size() || text[paren + 2] != 'Z';
+}
+
+void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::string& fingerprint) {
+  const fs::path out(o.out_dir);
+  std::error_code ec;
+  if (o.out_dir.empty()) throw InputError("--out", "--out", 0, "the output folder must be given");
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec)) {
+      throw InputError("--out", "--out", 0, "'" + o.out_dir + "' exists and is not a folder");
+    }
+    const fs::path marker = out / "sweep.json";
+    if (fs::exists(marker, ec)) {
+      if (ReadFile(marker.string()) != fingerprint) {
+        throw InputError("--out", "--out", 0,
+                         "'" + o.out_dir +
+                             "' holds a sweep of another experiment, scene, size "
+                             "(--quick) or build (see its sweep.json); choose a new folder");
+      }
+    } else if (!fs::is_empty(out, ec)) {
+      throw InputError("--out", "--out", 0,
+                       "'" + o.out_dir +
+                           "' exists, is not empty and holds no sweep; choose a "
+                           "new folder");
+    }
+  } else {
+    const fs::path parent = fs::absolute(out, ec).parent_path();
+    if (!fs::is_directory(parent, ec)) {
+      throw InputError("--out", "--out", 0,
+                       "parent folder '" + parent.string() + "' does not exist");
+    }
+  }
+  (void)e;
+  fs::create_directories(out / "cells");
+  if (!fs::exists(out / "sweep.json")) WriteFileAtomic((out / "sweep.json").string(), fingerprint);
+  // Cells that were in flight when a previous sweep on this machine was killed (a process on
+  // another machine sharing the folder may still be writing its own).
+  const std::string mine = TempSuffix();
+  const std::string host = mine.substr(0, mine.rfind('-') + 1);
+  for (const auto& entry : fs::directory_iterator(out / "cells")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(".tmp-", 0) != 0) continue;
+    const std::size_t dash = name.rfind('-');
+    const std::string owner = name.substr(0, dash + 1);
+    if (owner.size() < host.size() ||
+        owner.compare(owner.size() - host.size(), host.size(), host) != 0) {
+      continue;
+    }
+    const long pid = std::strtol(name.c_str() + dash + 1, nullptr, 10);
+    if (pid > 0 && !ProcessAlive(static_cast<pid_t>(pid))) fs::remove_all(entry.path(), ec);
+  }
+}
+
+}  // namespace
+
+int AvailableCores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& log) {
+  if (o.jobs < 0 || o.jobs > 256) {
+    throw InputError("--jobs", "--jobs", 0,
+                     "must be in [1, 256] (0: one per core), got " + std::to_string(o.jobs));
+  }
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
+    throw InputError("--shard", "--shard", 0,
+                     "expected I/N with 0 <= I < N, got " + std::to_string(o.shard_index) + "/" +
+                         std::to_string(o.shard_count));
+  }
+  const int jobs = o.jobs == 0 ? AvailableCores() : o.jobs;
+  const std::string fingerprint = Fingerprint(e, o.quick);
+  PrepareOutputDir(e, o, fingerprint);
+  const fs::path cells_dir = fs::path(o.out_dir) / "cells";
+
+  SweepOutcome outcome;
+  std::vector<const ExperimentCell*> pending;
+  double pending_frames = 0.0;
+  for (const ExperimentCell& cell : e.cells) {
+    if (cell.index % o.shard_count != o.shard_index) continue;
+    ++outcome.cells;
+    if (fs::exists(cells_dir / cell.slug / "cell.json")) {
+      ++outcome.skipped;
+      continue;
+    }
+    pending.push_back(&cell);
+    pending_frames += ExpectedFrames(ConfigForCell(e, cell, o.quick));
+  }
+  log << "sweep " << e.name << ": " << outcome.cells << " cells"
+      << (o.shard_count > 1
+              ? " in shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)
+              : std::string())
+      << ", " << outcome.skipped << " already done, " << pending.size() << " to run on "
+      << std::min<std::size_t>(static_cast<std::size_t>(jobs),
+                               std::max<std::size_t>(1, pending.size()))
+      << " worker(s), " << (o.quick ? e.quick_targets : e.targets) << " targets per cell"
+      << (o.quick ? " (--quick)" : "") << "\n";
+  log.flush();
+
+  // Software rendering, one thread per worker: llvmpipe's own threads only contend for the
+  // cores the other workers use. The user's setting wins.
+  ::setenv("LP_NUM_THREADS", "0", 0);
+
+  void* mem = ::mmap(nullptr, sizeof(SharedCounters), PROT_READ | PROT_WRITE,
+                     MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (mem == MAP_FAILED) throw std::runtime_error("mmap of the shared counters failed");
+  auto* counters = new (mem) SharedCounters();
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::map<pid_t, const ExperimentCell*> running;
+  std::size_t next = 0;
+  const pid_t parent = ::getpid();
+  auto last_progress = wall0 - std::chrono::seconds(10);
+  double done_frames = 0.0;  // expected frames of the cells finished
+  while (next < pending.size() || !running.empty()) {
+    while (next < pending.size() && static_cast<int>(running.size()) < jobs) {
+      const ExperimentCell* cell = pending[next++];
+      std::fflush(nullptr);
+      log.flush();
+      const pid_t pid = ::fork();
+      if (pid < 0) throw std::runtime_error("fork failed");
+      if (pid == 0) {
+        // Worker: die with the sweep (a kill -9 of the sweep stops its workers too).
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() != parent) ::_exit(3);
+        cv::setNumThreads(1);
+        int rc = 0;
+        try {
+          RunCell(e, *cell, o.quick, cells_dir, counters);
+        } catch (const std::exception& ex) {
+          std::fprintf(stderr, "\ncell %s failed: %s\n", cell->key.c_str(), ex.what());
+          rc = 1;
+        }
+        ::_exit(rc);  // no static destructors, no atexit handlers in the worker
+      }
+      running[pid] = cell;
+    }
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      auto it = running.find(pid);
+      if (it == running.end()) continue;
+      const ExperimentCell* cell = it->second;
+      running.erase(it);
+      const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 &&
+                      fs::exists(cells_dir / cell->slug / "cell.json");
+      done_frames += ExpectedFrames(ConfigForCell(e, *cell, o.quick));
+      if (ok) {
+        ++outcome.ran;
+      } else {
+        ++outcome.failed;
+        if (o.progress) std::fprintf(stderr, "\n");
+        log << "cell " << cell->key << " failed ("
+            << (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
+                                    : "exit " + std::to_string(WEXITSTATUS(status)))
+            << ")\n";
+      }
+      continue;
+    }
+    if (pid < 0 && errno != EINTR) throw std::runtime_error("waitpid failed");
+    const auto now = std::chrono::steady_clock::now();
+    if (o.progress && now - last_progress >= std::chrono::seconds(1)) {
+      last_progress = now;
+      const double wall = std::chrono::duration<double>(now - wall0).count();
+      const double frames = static_cast<double>(counters->frames.load());
+      const double fps = frames / std::max(wall, 1e-9);
+      const double left = std::max(0.0, pending_frames - std::max(frames, done_frames));
+      std::fprintf(stderr, "\rsweep: %d/%d cells done, %zu running, %.0f frames, %.0f frames/s",
+                   outcome.skipped + outcome.ran + outcome.failed, outcome.cells, running.size(),
+                   frames, fps);
+      if (fps > 0.0 && frames > 0.0) {
+        std::fprintf(stderr, ", about %s left   ", Duration(left / fps).c_str());
+      }
+      std::fflush(stderr);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (o.progress && !pending.empty()) std::fprintf(stderr, "\n");
+  outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  outcome.frames = counters->frames.load();
+  outcome.timing.physics_s = static_cast<double>(counters->physics_ns.load()) * 1e-9;
+  outcome.timing.render_s = static_cast<double>(counters->render_ns.load()) * 1e-9;
+  outcome.timing.perception_s = static_cast<double>(counters->perception_ns.load()) * 1e-9;
+  counters->~SharedCounters();
+  ::munmap(mem, sizeof(SharedCounters));
+
+  // The report needs every cell of the experiment, whichever shard ran it.
+  bool all = outcome.failed == 0;
+  for (const ExperimentCell& cell : e.cells) all &= fs::exists(cells_dir / cell.slug / "cell.json");
+  if (all) {
+    WriteSweepReport(e, o.out_dir, o.quick);
+    outcome.report_written = true;
+  }
+  return outcome;
+}
+
+}  // namespace silbench::experiments

@@ -1,0 +1,5 @@
+scene: ../../../scenes/tube_bench.yaml
+targets: 2
+cells:
+  - {belt.speed: 0.3}
+  - {targets.tube.diameter: 0.04}

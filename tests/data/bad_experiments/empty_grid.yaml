@@ -1,0 +1,3 @@
+scene: ../../../scenes/tube_bench.yaml
+targets: 2
+grid: {}

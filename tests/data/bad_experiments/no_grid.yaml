@@ -1,0 +1,2 @@
+scene: ../../../scenes/tube_bench.yaml
+targets: 2

@@ -1,0 +1,6 @@
+scene: ../../../scenes/tube_bench.yaml
+targets: 2
+grid:
+  belt.speed:
+    - 0.3
+    - .nan
