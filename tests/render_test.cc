@@ -243,5 +243,65 @@ TEST(RendererTest, CachedStaticLayerIsExact) {
   }
 }
 
+// A blur sub-frame drawn only in the rows of the moving items gives exactly the pixels of a
+// whole render there, and the moving items never reach outside those rows.
+TEST(RendererTest, RowBandRenderMatchesTheWholeFrame) {
+  const Asset box = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/box.gltf");
+  const Asset belt = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/belt.gltf");
+  CameraModel cam;
+  cam.intrinsics = IntrinsicsFromHfov(320, 240, 80.0);
+  cam.X_WC =
+      LookAt(Eigen::Vector3d(0.3, -2, 0.6), Eigen::Vector3d(0, 0, 0.3), Eigen::Vector3d::UnitZ());
+  Renderer r(320, 240);
+  const int box_a = r.AddAsset(box), belt_a = r.AddAsset(belt);
+  Lighting light;
+  auto items_at = [&](int frame) {
+    std::vector<DrawItem> items(3);
+    items[0].asset = belt_a;  // moving belt
+    items[0].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(4, 0.5, 0.05).asDiagonal();
+    items[0].uv_offset = Eigen::Vector2f(0.07f * frame, 0);
+    items[0].instance_id = 1;
+    items[1].asset = box_a;  // moving box on it
+    items[1].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(0.1, 0.1, 0.3).asDiagonal();
+    items[1].X_WA.block<3, 1>(0, 3) = Eigen::Vector3d(-0.3 + 0.05 * frame, 0, 0.18);
+    items[1].instance_id = 2;
+    items[2].asset = box_a;  // wall, static
+    items[2].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(6, 0.1, 3).asDiagonal();
+    items[2].X_WA(1, 3) = 1.0;
+    items[2].color = Eigen::Vector3f(0.6f, 0.6f, 0.7f);
+    items[2].is_static = true;
+    return items;
+  };
+  RenderOutput whole0;
+  r.Render(cam, 0.05, 20, items_at(0), light, {}, &whole0);
+  for (int frame = 1; frame < 4; ++frame) {
+    const std::vector<DrawItem> items = items_at(frame);
+    const RowBand band = r.DynamicRows(cam, 0.05, items);
+    ASSERT_GT(band.end - band.begin, 10);
+    ASSERT_LT(band.end - band.begin, 200);
+    RenderOutput whole;
+    r.Render(cam, 0.05, 20, items, light, {}, &whole);
+    // Moving items (ids 1, 2) only inside the band.
+    int outside = 0;
+    for (int y = 0; y < 240; ++y) {
+      if (y >= band.begin && y < band.end) continue;
+      for (int x = 0; x < 320; ++x) outside += whole.ids.at(x, y) != 0;
+    }
+    EXPECT_EQ(outside, 0) << "frame " << frame;
+    RenderOutput part;
+    part.rgb = whole0.rgb;  // rows outside the band keep what they held
+    RenderRequest req{true, false, false, band};
+    r.Render(cam, 0.05, 20, items, light, req, &part);
+    const std::size_t row = 320 * 3;
+    for (int y = 0; y < 240; ++y) {
+      const ImageRgb8& expect = (y >= band.begin && y < band.end) ? whole.rgb : whole0.rgb;
+      EXPECT_TRUE(std::equal(part.rgb.data.begin() + static_cast<long>(y * row),
+                             part.rgb.data.begin() + static_cast<long>((y + 1) * row),
+                             expect.data.begin() + static_cast<long>(y * row)))
+          << "frame " << frame << " row " << y;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace silbench::sim::render

@@ -83,6 +83,8 @@ struct TubeBenchRig::Impl {
       config.camera.rgb_noise_std};
   std::int64_t next_frame = 0;
   RigTiming timing;
+  render::RenderOutput blur_scratch;  // reused across frames
+  std::vector<std::uint16_t> blur_acc;
 
   static render::Asset Load(const SceneConfig& c, const std::string& name) {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
@@ -331,24 +333,59 @@ struct TubeBenchRig::Impl {
 
     const BenchSnapshot at_c = At(t_c);
     render::RenderOutput out;
+    // Motion blur: sub-frames across the exposure, averaged. With an odd count the middle one
+    // is at the capture time itself, so the capture render gives it.
+    const int n = blur ? SubframeCount() : 1;
+    const int mid = n % 2 == 1 ? n / 2 : -1;
     render::RenderRequest req;
-    req.rgb = !blur;
-    renderer.Render(camera, cc.near, cc.far, Items(at_c, &last_triangles), lighting, req, &out);
+    req.rgb = !blur || mid >= 0;
+    std::vector<render::DrawItem> items_c = Items(at_c, &last_triangles);
+    renderer.Render(camera, cc.near, cc.far, items_c, lighting, req, &out);
     if (blur) {
-      const int n = SubframeCount();
-      std::vector<std::uint32_t> acc(static_cast<std::size_t>(cc.width) * cc.height * 3, 0);
-      render::RenderOutput sub;
-      render::RenderRequest rgb_only{true, false, false};
+      // Only the belt and the tubes move, and they stay inside a band of rows: one sub-frame is
+      // drawn whole, the others only there (rows outside the band are the same in every
+      // sub-frame, so their average is exact).
+      std::vector<std::vector<render::DrawItem>> sub_items;
+      render::RowBand band{cc.height, 0};
       for (int i = 0; i < n; ++i) {
         const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
         std::size_t tris = 0;
-        renderer.Render(camera, cc.near, cc.far, Items(At(t), &tris), lighting, rgb_only, &sub);
-        for (std::size_t j = 0; j < acc.size(); ++j) acc[j] += sub.rgb.data[j];
+        sub_items.push_back(i == mid ? std::move(items_c) : Items(At(t), &tris));
+        const render::RowBand r = renderer.DynamicRows(camera, cc.near, sub_items.back());
+        if (r.end > r.begin) {
+          band.begin = std::min(band.begin, r.begin);
+          band.end = std::max(band.end, r.end);
+        }
       }
-      out.rgb = ImageRgb8(cc.width, cc.height, 3);
+      if (band.end <= band.begin) band = {0, 0};
+      const std::size_t row_bytes = static_cast<std::size_t>(cc.width) * 3;
+      const std::size_t first = static_cast<std::size_t>(band.begin) * row_bytes;
+      const std::size_t count = static_cast<std::size_t>(band.end - band.begin) * row_bytes;
+      render::RenderOutput& sub = blur_scratch;
+      if (sub.rgb.width != cc.width || sub.rgb.height != cc.height) {
+        sub.rgb = ImageRgb8(cc.width, cc.height, 3);
+      }
+      render::RenderRequest rgb_only{true, false, false, {}};
+      std::vector<std::uint16_t>& acc = blur_acc;  // up to 64 sub-frames of 8 bits fit
+      acc.assign(count, 0);
+      for (int i = 0; i < n; ++i) {
+        const ImageRgb8* image = &out.rgb;
+        if (i != mid) {
+          // Without a middle sub-frame the first is drawn whole.
+          rgb_only.rows = mid < 0 && i == 0 ? render::RowBand{} : band;
+          renderer.Render(camera, cc.near, cc.far, sub_items[static_cast<std::size_t>(i)], lighting,
+                          rgb_only, &sub);
+          image = &sub.rgb;
+        }
+        const std::uint8_t* src = image->data.data() + first;
+        for (std::size_t j = 0; j < count; ++j)
+          acc[j] = static_cast<std::uint16_t>(acc[j] + src[j]);
+      }
+      if (mid < 0) out.rgb = sub.rgb;  // rows outside the band: any sub-frame's
       const float inv_n = 1.0f / static_cast<float>(n);
-      for (std::size_t j = 0; j < acc.size(); ++j) {
-        out.rgb.data[j] = static_cast<std::uint8_t>(static_cast<float>(acc[j]) * inv_n + 0.5f);
+      std::uint8_t* dst = out.rgb.data.data() + first;
+      for (std::size_t j = 0; j < count; ++j) {
+        dst[j] = static_cast<std::uint8_t>(static_cast<float>(acc[j]) * inv_n + 0.5f);
       }
     }
     const auto stream = [&](RandomStream s) {

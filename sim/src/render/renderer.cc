@@ -1,7 +1,10 @@
 #include "silbench/sim/render/renderer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <limits>
 #include <stdexcept>
 
 #include "gl.h"
@@ -85,6 +88,7 @@ struct GpuPrimitive {
 
 struct GpuAsset {
   std::vector<GpuPrimitive> primitives;
+  Eigen::Vector3d lo{0.0, 0.0, 0.0}, hi{0.0, 0.0, 0.0};  // bounds of the vertices, asset frame
 };
 
 }  // namespace
@@ -108,6 +112,7 @@ struct Renderer::Impl {
   GLuint static_fbo = 0;
   GLuint static_rbs[3] = {0, 0, 0};
   bool static_valid = false;
+  bool has_copy_image = false;  // glCopyImageSubData (GL 4.3 / ARB_copy_image)
   Eigen::Matrix4d static_vp = Eigen::Matrix4d::Zero();
   Lighting static_lighting;
   std::vector<DrawItem> static_items;
@@ -149,6 +154,17 @@ struct Renderer::Impl {
     glDisable(GL_CULL_FACE);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    has_copy_image = major > 4 || (major == 4 && minor >= 3);
+    GLint extensions = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &extensions);
+    for (GLint i = 0; i < extensions && !has_copy_image; ++i) {
+      const auto* name =
+          reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, static_cast<GLuint>(i)));
+      has_copy_image = name && std::string(name) == "GL_ARB_copy_image";
+    }
   }
 
   // Colour (RGBA8), instance id (R16UI) and float depth, rendered to together.
@@ -206,6 +222,15 @@ struct Renderer::Impl {
       textures.push_back(tex);
     }
     GpuAsset gpu;
+    gpu.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    gpu.hi = -gpu.lo;
+    for (const MeshPrimitive& p : asset.primitives) {
+      for (std::size_t i = 0; i + 2 < p.positions.size(); i += 3) {
+        const Eigen::Vector3d v(p.positions[i], p.positions[i + 1], p.positions[i + 2]);
+        gpu.lo = gpu.lo.cwiseMin(v);
+        gpu.hi = gpu.hi.cwiseMax(v);
+      }
+    }
     for (const MeshPrimitive& p : asset.primitives) {
       const std::size_t nv = p.positions.size() / 3;
       std::vector<float> interleaved(nv * 8);
@@ -291,25 +316,38 @@ struct Renderer::Impl {
            a.ambient == b.ambient;
   }
 
-  // Copies colour, ids and depth of the static layer into the main framebuffer (exact copies:
-  // same formats, nearest filtering), leaving it bound for drawing.
-  // Copies colour and depth (and ids when wanted) of the static layer into the main framebuffer
-  // (exact copies: same formats, nearest filtering), leaving it bound for drawing. Without ids
-  // the id attachment is left out of the following draws too (RGB-only blur sub-frames).
-  void CopyStaticLayer(bool with_ids) {
+  // Copies colour and depth (and ids when wanted) of the static layer into the main framebuffer,
+  // rows [band.begin, band.end) or all of them, exactly, leaving it bound for drawing. Without
+  // ids the id attachment is left out of the following draws too (RGB-only blur sub-frames).
+  void CopyStaticLayer(bool with_ids, const RowBand& band) {
+    const int y0 = band.end >= 0 ? band.begin : 0;
+    const int rows = band.end >= 0 ? band.end - band.begin : height;
+    const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
+    const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    if (has_copy_image) {
+      // A plain memory copy (a blit is a textured draw in llvmpipe, ~1 ms even for a few rows).
+      const GLuint dst[3] = {color_rb, id_rb, depth_rb};
+      for (int i = 0; i < 3; ++i) {
+        if (i == 1 && !with_ids) continue;
+        glCopyImageSubData(static_rbs[i], GL_RENDERBUFFER, 0, 0, y0, 0, dst[i], GL_RENDERBUFFER, 0,
+                           0, y0, 0, width, rows, 1);
+      }
+      glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+      glDrawBuffers(2, with_ids ? both : only0);
+      return;
+    }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, static_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
-    const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
     const GLenum only1[] = {GL_NONE, GL_COLOR_ATTACHMENT1};
-    const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glDrawBuffers(2, only0);
-    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height,
+    glBlitFramebuffer(0, y0, width, y0 + rows, 0, y0, width, y0 + rows,
                       GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
     if (with_ids) {
       glReadBuffer(GL_COLOR_ATTACHMENT1);
       glDrawBuffers(2, only1);
-      glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      glBlitFramebuffer(0, y0, width, y0 + rows, 0, y0, width, y0 + rows, GL_COLOR_BUFFER_BIT,
+                        GL_NEAREST);
       glDrawBuffers(2, both);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
@@ -349,11 +387,48 @@ struct Renderer::Impl {
     glBindVertexArray(0);
   }
 
+  RowBand DynamicRows(const CameraModel& camera, double n, const std::vector<DrawItem>& items) {
+    const Eigen::Matrix4d X_CW = camera.X_WC.inverse().matrix();
+    const CameraIntrinsics& k = camera.intrinsics;
+    double v_lo = std::numeric_limits<double>::infinity(), v_hi = -v_lo;
+    for (const DrawItem& item : items) {
+      if (item.is_static) continue;
+      const GpuAsset& a = assets.at(static_cast<std::size_t>(item.asset));
+      if (!(a.lo.x() <= a.hi.x())) continue;  // no vertices
+      const Eigen::Matrix4d X_CA = X_CW * item.X_WA;
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector4d corner((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
+                                     (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
+        const Eigen::Vector4d pc = X_CA * corner;
+        if (pc.z() <= n) return {0, height};  // reaches the near plane: anywhere
+        const double v = k.fy * pc.y() / pc.z() + k.cy;
+        v_lo = std::min(v_lo, v);
+        v_hi = std::max(v_hi, v);
+      }
+    }
+    if (!(v_lo <= v_hi)) return {0, 0};
+    // A box's projection bounds the projection of what is inside it; two rows of margin.
+    const int b = static_cast<int>(std::floor(std::max(v_lo, -1.0e6))) - 2;
+    const int e = static_cast<int>(std::ceil(std::min(v_hi, 1.0e6))) + 3;
+    return {std::clamp(b, 0, height), std::clamp(e, 0, height)};
+  }
+
   void Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
               const Lighting& light, const RenderRequest& req, RenderOutput* out) {
     SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
                           "camera size differs from the renderer's");
+    const bool band = req.rows.end >= 0;
+    SILBENCH_THROW_UNLESS(!band || (req.rgb && !req.depth && !req.ids && out->rgb.width == width &&
+                                    out->rgb.height == height && req.rows.begin >= 0 &&
+                                    req.rows.begin <= req.rows.end && req.rows.end <= height),
+                          "a row band renders RGB only, into a full-size image");
+    if (band && req.rows.begin == req.rows.end) return;
     context->MakeCurrent();
+    if (band) {
+      // Image row r is framebuffer row r (the projection flips the image).
+      glEnable(GL_SCISSOR_TEST);
+      glScissor(0, req.rows.begin, width, req.rows.end - req.rows.begin);
+    }
     // GL eye frame (x right, y up, z back) from the OpenCV camera frame.
     Eigen::Matrix4d eye_from_camera = Eigen::Matrix4d::Identity();
     eye_from_camera(1, 1) = -1.0;
@@ -370,22 +445,31 @@ struct Renderer::Impl {
     } else {
       if (!static_valid || vp != static_vp || !SameItems(statics, static_items) ||
           !SameLighting(light, static_lighting)) {
+        glDisable(GL_SCISSOR_TEST);  // the cached layer is always whole
         glBindFramebuffer(GL_FRAMEBUFFER, static_fbo);
         Clear();
         Draw(vp, statics, light);
+        if (band) glEnable(GL_SCISSOR_TEST);
         static_valid = true;
         static_vp = vp;
         static_items = statics;
         static_lighting = light;
       }
-      CopyStaticLayer(req.ids);
+      CopyStaticLayer(req.ids, req.rows);
     }
     Draw(vp, dynamics, light);
     const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, both);
 
-    if (req.rgb) {
-      out->rgb = ImageRgb8(width, height, 3);
+    if (band) {
+      glDisable(GL_SCISSOR_TEST);
+      glReadBuffer(GL_COLOR_ATTACHMENT0);
+      glReadPixels(0, req.rows.begin, width, req.rows.end - req.rows.begin, GL_RGB,
+                   GL_UNSIGNED_BYTE, &out->rgb.data[out->rgb.Index(0, req.rows.begin)]);
+    } else if (req.rgb) {
+      if (out->rgb.width != width || out->rgb.height != height || out->rgb.channels != 3) {
+        out->rgb = ImageRgb8(width, height, 3);
+      }
       glReadBuffer(GL_COLOR_ATTACHMENT0);
       glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data.data());
     }
@@ -423,6 +507,10 @@ void Renderer::Render(const CameraModel& camera, double near, double far,
                       const std::vector<DrawItem>& items, const Lighting& lighting,
                       const RenderRequest& request, RenderOutput* out) {
   impl_->Render(camera, near, far, items, lighting, request, out);
+}
+RowBand Renderer::DynamicRows(const CameraModel& camera, double near,
+                              const std::vector<DrawItem>& items) const {
+  return impl_->DynamicRows(camera, near, items);
 }
 std::string Renderer::Description() const { return impl_->context->Description(); }
 int Renderer::width() const { return impl_->width; }

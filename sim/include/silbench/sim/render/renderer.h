@@ -36,10 +36,19 @@ struct Lighting {
   Eigen::Vector3f ambient{0.3f, 0.3f, 0.3f};
 };
 
+// Image rows [begin, end).
+struct RowBand {
+  int begin = 0;
+  int end = -1;  // -1: the whole image
+};
+
 struct RenderRequest {
   bool rgb = true;
   bool depth = true;
   bool ids = true;
+  // With a band (RGB only): only these rows are drawn and read into the full-size out->rgb; its
+  // other rows keep what they held. For blur sub-frames, whose moving items stay in a band.
+  RowBand rows;
 };
 
 struct RenderOutput {
@@ -62,6 +71,11 @@ class Renderer {
   void Render(const CameraModel& camera, double near, double far,
               const std::vector<DrawItem>& items, const Lighting& lighting,
               const RenderRequest& request, RenderOutput* out);
+
+  // The image rows that the non-static items may cover (conservative: their bounding boxes'
+  // projections, plus a margin); {0, 0} when there is none.
+  RowBand DynamicRows(const CameraModel& camera, double near,
+                      const std::vector<DrawItem>& items) const;
 
   std::string Description() const;
   int width() const;
