@@ -200,15 +200,23 @@ TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
 namespace silbench::sim::render {
 namespace {
 
+Asset ProjectAsset(const char* name) {
+  return LoadGltfAsset(silbench::testing::SourceDir() + "/assets/" + name);
+}
+
+// A 320x240 camera, 80 degrees wide, at `eye` looking at `target`.
+CameraModel SmallCamera(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  CameraModel cam;
+  cam.intrinsics = IntrinsicsFromHfov(320, 240, 80.0);
+  cam.X_WC = LookAt(eye, target, Eigen::Vector3d::UnitZ());
+  return cam;
+}
+
 // Drawing static scenery once and copying it must give exactly the pixels of drawing it every
 // time, including after the static items change.
 TEST(RendererTest, CachedStaticLayerIsExact) {
-  const Asset box = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/box.gltf");
-  const Asset belt = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/belt.gltf");
-  CameraModel cam;
-  cam.intrinsics = IntrinsicsFromHfov(320, 240, 80.0);
-  cam.X_WC =
-      LookAt(Eigen::Vector3d(0.3, -2, 1), Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d::UnitZ());
+  const Asset box = ProjectAsset("box.gltf"), belt = ProjectAsset("belt.gltf");
+  const CameraModel cam = SmallCamera({0.3, -2, 1}, {0, 0, 0.5});
   Renderer cached(320, 240);
   Renderer fresh(320, 240);
   const int box_c = cached.AddAsset(box), belt_c = cached.AddAsset(belt);
@@ -246,12 +254,8 @@ TEST(RendererTest, CachedStaticLayerIsExact) {
 // A blur sub-frame drawn only in the rows of the moving items gives exactly the pixels of a
 // whole render there, and the moving items never reach outside those rows.
 TEST(RendererTest, RowBandRenderMatchesTheWholeFrame) {
-  const Asset box = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/box.gltf");
-  const Asset belt = LoadGltfAsset(silbench::testing::SourceDir() + "/assets/belt.gltf");
-  CameraModel cam;
-  cam.intrinsics = IntrinsicsFromHfov(320, 240, 80.0);
-  cam.X_WC =
-      LookAt(Eigen::Vector3d(0.3, -2, 0.6), Eigen::Vector3d(0, 0, 0.3), Eigen::Vector3d::UnitZ());
+  const Asset box = ProjectAsset("box.gltf"), belt = ProjectAsset("belt.gltf");
+  const CameraModel cam = SmallCamera({0.3, -2, 0.6}, {0, 0, 0.3});
   Renderer r(320, 240);
   const int box_a = r.AddAsset(box), belt_a = r.AddAsset(belt);
   Lighting light;
