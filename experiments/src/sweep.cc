@@ -345,6 +345,8 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
                    frames, fps);
       if (fps > 0.0 && frames > 0.0) {
         std::fprintf(stderr, ", about %s left   ", Duration(left / fps).c_str());
+      } else {
+        std::fprintf(stderr, "%20s", "");
       }
       std::fflush(stderr);
     }
