@@ -2,6 +2,7 @@ add_library(silbench_sim
   src/scene/scene_config.cc
   src/scene/scene_loader.cc
   src/physics/bench_world.cc
+  src/physics/litchi_cluster.cc
   src/render/osmesa_context.cc
   src/render/gltf_asset.cc
   src/render/renderer.cc

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "silbench/core/random.h"
+#include "silbench/sim/scene/litchi_config.h"
 
 namespace silbench::sim {
 namespace {
@@ -35,6 +36,16 @@ void CheckColor(const std::string& key, const Eigen::Vector3d& c) {
 
 void CheckVector(const std::string& key, const Eigen::Vector3d& v, double bound) {
   for (int i = 0; i < 3; ++i) CheckRange(key + "[" + std::to_string(i) + "]", v[i], -bound, bound);
+}
+
+void CheckDepthNoise(const std::string& p, const DepthNoiseConfig& d) {
+  CheckPositive(p + ".baseline", d.baseline, 1.0);
+  CheckRange(p + ".hfov_deg", d.hfov_deg, 10.0, 150.0);
+  CheckRange(p + ".subpixel", d.subpixel, 0.0, 2.0);
+  CheckRange(p + ".quantization", d.quantization, 0.0, 0.1);
+  CheckRange(p + ".min_range", d.min_range, 0.0, 100.0);
+  CheckRange(p + ".max_range", d.max_range, d.min_range, 65.0);
+  CheckRange(p + ".edge_jump", d.edge_jump, 0.0, 10.0);
 }
 
 void CheckTube(const std::string& key, const TargetSpec& t, const BeltConfig& belt, bool check_x) {
@@ -137,14 +148,7 @@ void SceneConfig::Validate() const {
   if (1e-3 * camera.exposure_ms * 0.5 > camera.first_frame_time) {
     throw ConfigError{"camera.first_frame_time", "must be at least half the exposure time"};
   }
-  const DepthNoiseConfig& d = camera.depth;
-  CheckPositive("camera.depth.baseline", d.baseline, 1.0);
-  CheckRange("camera.depth.hfov_deg", d.hfov_deg, 10.0, 150.0);
-  CheckRange("camera.depth.subpixel", d.subpixel, 0.0, 2.0);
-  CheckRange("camera.depth.quantization", d.quantization, 0.0, 0.1);
-  CheckRange("camera.depth.min_range", d.min_range, 0.0, 100.0);
-  CheckRange("camera.depth.max_range", d.max_range, d.min_range, 65.0);
-  CheckRange("camera.depth.edge_jump", d.edge_jump, 0.0, 10.0);
+  CheckDepthNoise("camera.depth", camera.depth);
 
   CheckVector("lighting.sun_direction", lighting.sun_direction, 1e3);
   if (lighting.sun_direction.norm() < 1e-9) {
@@ -226,6 +230,79 @@ std::vector<TargetSpec> ResolveTargets(const SceneConfig& config) {
     out.push_back(s);
   }
   return out;
+}
+
+namespace {
+
+void CheckRangeOf(const std::string& key, const Range& r, double lo, double hi) {
+  CheckRange(key + ".min", r.min, lo, hi);
+  CheckRange(key + ".max", r.max, r.min, hi);
+}
+
+void CheckIntRange(const std::string& key, int lo_value, int hi_value, int lo, int hi) {
+  CheckRange(key + "_min", lo_value, lo, hi);
+  CheckRange(key + "_max", hi_value, lo_value, hi);
+}
+
+}  // namespace
+
+void LitchiSceneConfig::Validate() const {
+  CheckRange("physics.rate_hz", physics.rate_hz, 240.0, 10000.0);
+  CheckRange("physics.gravity", physics.gravity, 0.0, 100.0);
+  const ClusterConfig& c = cluster;
+  CheckVector("cluster.anchor", c.anchor, 100.0);
+  CheckIntRange("cluster.fruits", c.fruits_min, c.fruits_max, 1, 40);
+  CheckRangeOf("cluster.fruit_diameter", c.fruit_diameter, 0.005, 0.2);
+  CheckRangeOf("cluster.fruit_mass", c.fruit_mass, 0.001, 1.0);
+  CheckRange("cluster.fruit_irregularity", c.fruit_irregularity, 0.0, 0.3);
+  CheckRangeOf("cluster.main_stem_length", c.main_stem_length, 0.01, 1.0);
+  CheckRange("cluster.main_stem_diameter", c.main_stem_diameter, 0.0005, 0.05);
+  CheckRange("cluster.main_stem_segments", c.main_stem_segments, 1, 20);
+  CheckRangeOf("cluster.main_stem_tilt_deg", c.main_stem_tilt_deg, 0.0, 85.0);
+  CheckRangeOf("cluster.azimuth_deg", c.azimuth_deg, -360.0, 360.0);
+  CheckIntRange("cluster.primary_stalks", c.primary_stalks_min, c.primary_stalks_max, 1, 8);
+  if (c.fruits_max < c.primary_stalks_min) {
+    throw ConfigError{"cluster.fruits_max", "must be at least cluster.primary_stalks_min"};
+  }
+  CheckRangeOf("cluster.stalk_length", c.stalk_length, 0.005, 0.5);
+  CheckRange("cluster.stalk_diameter", c.stalk_diameter, 0.0003, c.main_stem_diameter);
+  CheckRange("cluster.stalk_segments", c.stalk_segments, 1, 10);
+  CheckRangeOf("cluster.stalk_spread_deg", c.stalk_spread_deg, 0.0, 85.0);
+  CheckRangeOf("cluster.pedicel_length", c.pedicel_length, 0.002, 0.1);
+  CheckRange("cluster.pedicel_diameter", c.pedicel_diameter, 0.0002, c.stalk_diameter);
+  CheckPositive("cluster.joint_stiffness", c.joint_stiffness, 1e3);
+  CheckRange("cluster.joint_damping", c.joint_damping, 0.0, 10.0);
+  CheckRange("cluster.wood_density", c.wood_density, 100.0, 3000.0);
+  CheckRange("cluster.picking_offset", c.picking_offset, 0.0, c.main_stem_length.min);
+  CheckIntRange("cluster.leaves", c.leaves_min, c.leaves_max, 0, 20);
+  CheckRangeOf("cluster.leaf_length", c.leaf_length, 0.01, 0.5);
+  CheckColor("cluster.fruit_color", c.fruit_color);
+  CheckColor("cluster.stem_color", c.stem_color);
+  CheckColor("cluster.leaf_color", c.leaf_color);
+  CheckColor("cluster.branch_color", c.branch_color);
+  CheckRange("cluster.color_variation", c.color_variation, 0.0, 0.5);
+  CheckPositive("settle.max_time", settle.max_time, 600.0);
+  CheckPositive("settle.kinetic_energy", settle.kinetic_energy, 1.0);
+  CheckRange("settle.hold_time", settle.hold_time, 0.0, settle.max_time);
+  CheckRange("settle.wind_force", settle.wind_force, 0.0, 10.0);
+  CheckPositive("settle.wind_time", settle.wind_time, 100.0);
+  CheckRange("settle.wind_until", settle.wind_until, 0.0, settle.max_time);
+  CheckVector("stereo.position", stereo.position, 100.0);
+  CheckRange("stereo.width", stereo.width, 16, 8192);
+  CheckRange("stereo.height", stereo.height, 16, 8192);
+  CheckPositive("stereo.fx", stereo.fx, 1e5);
+  CheckPositive("stereo.fy", stereo.fy, 1e5);
+  CheckPositive("stereo.baseline", stereo.baseline, 5.0);
+  CheckRange("stereo.error_rotation_deg", stereo.error_rotation_deg, 0.0, 10.0);
+  CheckRange("stereo.error_translation", stereo.error_translation, 0.0, 0.1);
+  CheckRange("stereo.rgb_noise_std", stereo.rgb_noise_std, 0.0, 50.0);
+  CheckVector("rgbd.position", rgbd.position, 100.0);
+  CheckRange("rgbd.width", rgbd.width, 16, 8192);
+  CheckRange("rgbd.height", rgbd.height, 16, 8192);
+  CheckRange("rgbd.hfov_deg", rgbd.hfov_deg, 10.0, 150.0);
+  CheckRange("rgbd.rgb_noise_std", rgbd.rgb_noise_std, 0.0, 50.0);
+  CheckDepthNoise("rgbd.depth", rgbd.depth);
+  CheckColor("background_color", background_color);
 }
 
 }  // namespace silbench::sim

@@ -1,0 +1,108 @@
+// The litchi picking bench: a fruit cluster hanging from a branch in front of a stereo rig and an
+// RGB-D camera (papers 000-003 of shared/papers, rig facts in shared/reference/sensors.md). Plain
+// aggregates with defaults, SI units unless the name says otherwise; ranges are sampled per
+// cluster from its seed (see litchi_cluster.h).
+//
+// World frame: z up; the cameras look along +y at the cluster hanging at the origin's x.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+#include "silbench/sim/scene/scene_config.h"
+
+namespace silbench::sim {
+
+struct Range {
+  double min = 0.0, max = 0.0;
+};
+
+struct ClusterConfig {
+  // Where the fruit-bearing branch holds the main stem (the stem's top, fixed).
+  Eigen::Vector3d anchor{0.0, 0.0, 1.40};
+  int fruits_min = 3, fruits_max = 15;
+  Range fruit_diameter{0.030, 0.040};  // m
+  Range fruit_mass{0.0214, 0.0318};    // kg
+  double fruit_irregularity = 0.06;    // relative spread of a fruit's three axes (ellipsoid)
+  // Main stem: from the anchor to the topmost fork, grown at an angle from hanging straight down
+  // (gravity bends it further down once released).
+  Range main_stem_length{0.08, 0.14};  // m
+  double main_stem_diameter = 0.004;   // m
+  int main_stem_segments = 5;
+  Range main_stem_tilt_deg{20.0, 55.0};  // from straight down, towards a random azimuth
+  Range azimuth_deg{-180.0, 180.0};      // of the tilt, about z (0 = +x)
+  // Stalks: from the topmost fork, 2..4 primary stalks, each ending in a few fruits on short
+  // pedicels.
+  int primary_stalks_min = 2, primary_stalks_max = 4;
+  Range stalk_length{0.03, 0.07};  // m
+  double stalk_diameter = 0.0025;  // m
+  int stalk_segments = 2;
+  Range stalk_spread_deg{20.0, 50.0};  // from the main stem's direction
+  Range pedicel_length{0.010, 0.025};  // m
+  double pedicel_diameter = 0.0015;    // m
+  // Wood: angular stiffness (N m / rad) and damping of the joints between segments, scaled by
+  // (diameter / main_stem_diameter)^4 (bending stiffness of a rod).
+  double joint_stiffness = 0.5;
+  double joint_damping = 0.05;
+  double wood_density = 900.0;  // kg/m^3
+  // The true picking point P': on the main stem, this far above the topmost fork (along it).
+  double picking_offset = 0.02;  // m
+  int leaves_min = 1, leaves_max = 3;
+  Range leaf_length{0.06, 0.11};                  // m
+  Eigen::Vector3d fruit_color{0.72, 0.16, 0.16};  // ripe litchi red
+  Eigen::Vector3d stem_color{0.42, 0.36, 0.22};
+  Eigen::Vector3d leaf_color{0.20, 0.42, 0.16};
+  Eigen::Vector3d branch_color{0.36, 0.30, 0.22};
+  double color_variation = 0.08;  // relative, per fruit / leaf
+};
+
+struct SettleConfig {
+  double max_time = 12.0;        // s; a cluster not settled by then is reported as not settled
+  double kinetic_energy = 5e-6;  // J; settled when the total stays below this (0.3 kg at 6 mm/s)
+  double hold_time = 0.2;        // s, for this long
+  double wind_force = 0.0;       // N, std of a random horizontal force on each fruit; 0 = off
+  double wind_time = 1.0;        // s, correlation time of the wind
+  double wind_until = 2.0;       // s; the wind stops then so that the cluster can settle
+};
+
+// A parallel, rectified stereo pair (papers 002/003): the left camera at `position`, the right
+// one `baseline` to its right; both look along +y.
+struct StereoRigConfig {
+  Eigen::Vector3d position{-0.055, -1.0, 1.30};  // m, left camera centre
+  int width = 1600, height = 1200;               // px
+  double fx = 3636.0, fy = 3636.0;               // px (16 mm lens, 4.4 um pixels)
+  double baseline = 0.110;                       // m
+  // Calibration error of the right camera, applied to the rendered image but not to the
+  // rectified calibration that matching and triangulation use.
+  double error_rotation_deg = 0.0;
+  double error_translation = 0.0;  // m
+  double rgb_noise_std = 2.0;      // DN
+};
+
+// The D435-like RGB-D camera of papers 000/001 (intrinsics and depth noise in sensors.md).
+struct LitchiRgbdConfig {
+  Eigen::Vector3d position{0.0, -0.6, 1.30};
+  int width = 1280, height = 720;
+  double hfov_deg = 69.0;
+  double rgb_noise_std = 2.0;
+  DepthNoiseConfig depth{true, 0.050, 87.0, 0.08, 0.001, 0.28, 10.0, 0.05};
+};
+
+struct LitchiSceneConfig {
+  std::uint64_t seed = 1;
+  std::string source_file;
+  std::string assets_dir;
+  PhysicsConfig physics;
+  ClusterConfig cluster;
+  SettleConfig settle;
+  StereoRigConfig stereo;
+  LitchiRgbdConfig rgbd;
+  LightingConfig lighting;
+  Eigen::Vector3d background_color{0.78, 0.80, 0.82};  // a backdrop behind the cluster
+
+  // Throws ConfigError naming the first invalid field.
+  void Validate() const;
+};
+
+}  // namespace silbench::sim

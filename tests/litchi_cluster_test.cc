@@ -1,0 +1,117 @@
+// The litchi cluster: generated within its ranges, released under gravity it droops and settles,
+// heavier fruit droops further, and the picking-point ground truth lies on the main stem.
+#include "silbench/sim/physics/litchi_cluster.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace silbench::sim {
+namespace {
+
+LitchiSceneConfig Default() {
+  LitchiSceneConfig c;
+  c.Validate();
+  return c;
+}
+
+double DistanceToPolyline(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line) {
+  double best = 1e9;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector3d ab = line[i + 1] - line[i];
+    const double t = std::clamp((p - line[i]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (line[i] + t * ab - p).norm());
+  }
+  return best;
+}
+
+TEST(LitchiClusterTest, GeneratedWithinTheConfiguredRanges) {
+  const LitchiSceneConfig c = Default();
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const ClusterSpec s = GenerateCluster(c.cluster, seed);
+    EXPECT_GE(s.fruits.size(), 3u);
+    EXPECT_LE(s.fruits.size(), 15u);
+    EXPECT_EQ(s.main_segments, c.cluster.main_stem_segments);
+    for (const FruitSpec& f : s.fruits) {
+      EXPECT_GE(f.diameter, 0.030);
+      EXPECT_LE(f.diameter, 0.040);
+      EXPECT_GE(f.mass, 0.0214);
+      EXPECT_LE(f.mass, 0.0318);
+    }
+    for (std::size_t a = 0; a < s.fruits.size(); ++a)
+      for (std::size_t b = a + 1; b < s.fruits.size(); ++b)
+        EXPECT_GT((s.fruits[a].centre_W - s.fruits[b].centre_W).norm(),
+                  0.5 * (s.fruits[a].diameter + s.fruits[b].diameter))
+            << "seed " << seed << " fruits " << a << ", " << b;
+  }
+  // Pure: the same seed gives the same cluster.
+  EXPECT_EQ(GenerateCluster(c.cluster, 7).fruits[0].centre_W,
+            GenerateCluster(c.cluster, 7).fruits[0].centre_W);
+}
+
+TEST(LitchiClusterTest, SettlesHangingBelowTheBranchAndDroops) {
+  const LitchiSceneConfig c = Default();
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const ClusterSpec spec = GenerateCluster(c.cluster, seed);
+    ClusterWorld world(c, spec);
+    const ClusterTruth before = world.Truth();
+    const SettleResult r = world.Settle();
+    EXPECT_TRUE(r.settled) << "seed " << seed << " KE " << r.kinetic_energy;
+    const ClusterTruth after = world.Truth();
+    // Joints hold: the stem stays attached at the anchor.
+    EXPECT_LT((after.main_stem.front() - spec.anchor_W).norm(), 2e-3) << "seed " << seed;
+    for (std::size_t i = 0; i < after.fruit_centres.size(); ++i) {
+      EXPECT_LT(after.fruit_centres[i].z(), spec.anchor_W.z()) << "seed " << seed;
+    }
+    // Gravity bent it down: the fork is lower than in the grown shape.
+    EXPECT_LT(after.fork_W.z(), before.fork_W.z() - 2e-3) << "seed " << seed;
+    std::printf("seed %llu: settled at %.2f s, fork dropped %.1f mm\n",
+                static_cast<unsigned long long>(seed), SimTimeToSeconds(r.time),
+                1e3 * (before.fork_W.z() - after.fork_W.z()));
+  }
+}
+
+TEST(LitchiClusterTest, HeavierFruitDroopsFurther) {
+  LitchiSceneConfig light = Default();
+  light.cluster.fruit_mass = {0.0214, 0.0214};
+  LitchiSceneConfig heavy = light;
+  heavy.cluster.fruit_mass = {0.0318, 0.0318};
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    // The same grown shape (masses do not change the geometry), different fruit mass.
+    ClusterSpec spec_light = GenerateCluster(light.cluster, seed);
+    ClusterSpec spec_heavy = GenerateCluster(heavy.cluster, seed);
+    ASSERT_EQ(spec_light.fruits[0].centre_W, spec_heavy.fruits[0].centre_W);
+    ClusterWorld a(light, spec_light), b(heavy, spec_heavy);
+    ASSERT_TRUE(a.Settle().settled);
+    ASSERT_TRUE(b.Settle().settled);
+    EXPECT_LT(b.Truth().fork_W.z(), a.Truth().fork_W.z() - 1e-3) << "seed " << seed;
+  }
+}
+
+TEST(LitchiClusterTest, PickingPointLiesOnTheMainStem) {
+  const LitchiSceneConfig c = Default();
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    ClusterWorld world(c, GenerateCluster(c.cluster, seed));
+    world.Settle();
+    const ClusterTruth t = world.Truth();
+    EXPECT_LT(DistanceToPolyline(t.picking_point_W, t.main_stem), 1e-9);
+    // picking_offset along the stem from the fork (the stem is nearly straight near the fork).
+    EXPECT_NEAR((t.picking_point_W - t.fork_W).norm(), c.cluster.picking_offset, 1e-3);
+    EXPECT_GT(t.picking_point_W.z(), t.fork_W.z());
+  }
+  EXPECT_EQ(PointAboveFork({{0, 0, 1}, {0, 0, 0.5}, {0, 0, 0}}, 0.7), Eigen::Vector3d(0, 0, 0.7));
+}
+
+TEST(LitchiClusterTest, SameSeedSettlesIdentically) {
+  const LitchiSceneConfig c = Default();
+  ClusterWorld a(c, GenerateCluster(c.cluster, 5)), b(c, GenerateCluster(c.cluster, 5));
+  a.Settle();
+  b.Settle();
+  EXPECT_EQ(a.time(), b.time());
+  const ClusterSnapshot sa = a.Snapshot(), sb = b.Snapshot();
+  for (std::size_t i = 0; i < sa.fruits.size(); ++i)
+    EXPECT_TRUE(sa.fruits[i].matrix() == sb.fruits[i].matrix());
+}
+
+}  // namespace
+}  // namespace silbench::sim
