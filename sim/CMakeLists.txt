@@ -7,7 +7,8 @@ add_library(silbench_sim
   src/render/gltf_asset.cc
   src/render/renderer.cc
   src/render/sensor_noise.cc
-  src/tube_bench_rig.cc)
+  src/tube_bench_rig.cc
+  src/litchi_rig.cc)
 target_include_directories(silbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Bullet, GL/OSMesa, GLM, tinygltf and yaml-cpp are private: no public header names them.
 target_link_libraries(silbench_sim

@@ -115,3 +115,56 @@ TEST(LitchiClusterTest, SameSeedSettlesIdentically) {
 
 }  // namespace
 }  // namespace silbench::sim
+
+#include "silbench/experiments/png_io.h"
+#include "silbench/sim/litchi_rig.h"
+#include "test_util.h"
+
+namespace silbench::sim {
+namespace {
+
+LitchiSceneConfig WithAssets() {
+  LitchiSceneConfig c;
+  c.assets_dir = silbench::testing::SourceDir() + "/assets";
+  return c;
+}
+
+TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
+  const LitchiSceneConfig c = WithAssets();
+  const ClusterSpec spec = GenerateCluster(c.cluster, 3);
+  ClusterWorld world(c, spec);
+  ASSERT_TRUE(world.Settle().settled);
+  LitchiRig rig(c);
+  const StereoFrame s = rig.RenderStereo(spec, world.Snapshot(), world.Truth(), 1);
+  const ClusterViewTruth& t = s.left_truth;
+  ASSERT_TRUE(t.cluster_visible);
+  ASSERT_TRUE(t.picking_in_image);
+  // P' hangs above the fruits: above the box's lower half, and the box holds every fruit centre.
+  EXPECT_LT(t.picking_px.y(), 0.5 * (t.box_px[1] + t.box_px[3]));
+  for (const FruitView& f : t.fruits) {
+    if (f.visible_fraction < 0.2) continue;
+    EXPECT_GE(f.centre_px.x(), t.box_px[0]);
+    EXPECT_LE(f.centre_px.x(), t.box_px[2]);
+  }
+  // Ground-truth disparity is f B / Z of the true depth, about 400 px at 1 m.
+  const int cx = static_cast<int>(t.picking_px.x()), cy = static_cast<int>(t.picking_px.y());
+  const float z = t.depth.at(cx, cy);
+  ASSERT_GT(z, 0.5f);
+  EXPECT_NEAR(s.disparity.at(cx, cy), c.stereo.fx * c.stereo.baseline / z, 1e-3);
+  EXPECT_NEAR(z, t.picking_depth, 0.01);  // the stem is drawn at P'
+  // The right view sees the cluster shifted left by the disparity.
+  EXPECT_FALSE(s.left.data == s.right.data);
+
+  const RgbdFrame d = rig.RenderRgbd(spec, world.Snapshot(), world.Truth(), 1);
+  ASSERT_TRUE(d.truth.cluster_visible);
+  int valid = 0;
+  for (float v : d.depth.data) valid += v > 0.0f;
+  EXPECT_GT(valid, d.depth.data.size() / 2);
+  const std::string out = silbench::testing::ScratchDir("litchi_rig");
+  experiments::WritePngRgb8(out + "/left.png", s.left);
+  experiments::WritePngRgb8(out + "/right.png", s.right);
+  experiments::WritePngRgb8(out + "/rgbd.png", d.rgb);
+}
+
+}  // namespace
+}  // namespace silbench::sim

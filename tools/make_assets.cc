@@ -3,6 +3,9 @@
 //              with the cardboard texture tube_texture.png (grain and a spiral winding seam)
 //   box.gltf   unit cube (centred), 12 triangles, UVs per face
 //   belt.gltf  the unit cube with the rubber belt texture belt_texture.png
+//   fruit.gltf unit sphere (diameter 1), 16 x 10, 288 triangles, litchi skin fruit_texture.png
+//   stem.gltf  unit cylinder, 8 sides, 32 triangles, bark grain stem_texture.png
+//   leaf.gltf  a leaf blade in the xy plane from (0, 0) to (1, 0), width 1, leaf_texture.png
 // Usage: silbench_make_assets OUT_DIR. Output is byte-for-byte deterministic.
 #include <cmath>
 #include <cstdint>
@@ -96,6 +99,53 @@ Mesh Box() {
       }
       m.idx.insert(m.idx.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
     }
+  }
+  return m;
+}
+
+// Latitude-longitude sphere of diameter 1; u around z, v from the north pole.
+Mesh Sphere(int slices, int stacks) {
+  Mesh m;
+  for (int j = 0; j <= stacks; ++j) {
+    const double th = kPi * j / stacks;
+    for (int i = 0; i <= slices; ++i) {
+      const double ph = 2.0 * kPi * (i % slices) / slices;
+      const auto x = static_cast<float>(std::sin(th) * std::cos(ph));
+      const auto y = static_cast<float>(std::sin(th) * std::sin(ph));
+      const auto z = static_cast<float>(std::cos(th));
+      m.Add(0.5f * x, 0.5f * y, 0.5f * z, x, y, z, static_cast<float>(i) / slices,
+            static_cast<float>(j) / stacks);
+    }
+  }
+  const int row = slices + 1;
+  for (int j = 0; j < stacks; ++j) {
+    for (int i = 0; i < slices; ++i) {
+      const auto a = static_cast<std::uint16_t>(j * row + i);
+      const auto b = static_cast<std::uint16_t>(a + 1);
+      const auto c = static_cast<std::uint16_t>(a + row);
+      const auto d = static_cast<std::uint16_t>(c + 1);
+      if (j > 0) m.idx.insert(m.idx.end(), {a, c, b});
+      if (j < stacks - 1) m.idx.insert(m.idx.end(), {b, c, d});
+    }
+  }
+  return m;
+}
+
+// A leaf blade: pointed ellipse along x in [0, 1], half-width 0.5 sin(pi x), normal +z (drawn
+// from both sides).
+Mesh Leaf(int pieces) {
+  Mesh m;
+  for (int i = 0; i <= pieces; ++i) {
+    const double x = static_cast<double>(i) / pieces;
+    const auto w = static_cast<float>(0.5 * std::sin(kPi * x));
+    const auto fx = static_cast<float>(x);
+    m.Add(fx, -w, 0, 0, 0, 1, fx, 0.5f - w);
+    m.Add(fx, w, 0, 0, 0, 1, fx, 0.5f + w);
+  }
+  for (int i = 0; i < pieces; ++i) {
+    const auto a = static_cast<std::uint16_t>(2 * i), b = static_cast<std::uint16_t>(2 * i + 1);
+    const auto c = static_cast<std::uint16_t>(2 * i + 2), d = static_cast<std::uint16_t>(2 * i + 3);
+    m.idx.insert(m.idx.end(), {a, c, d, a, d, b});
   }
   return m;
 }
@@ -204,13 +254,36 @@ silbench::ImageRgb8 BeltTexture() {
   return GreyTexture(12345, 0.78, 0.22, [](int x, int) { return x <= 1 ? 0.55 : 1.0; });
 }
 
+// Litchi skin: a lattice of small tubercles (bright centres, dark rims) with grain.
+silbench::ImageRgb8 FruitTexture() {
+  return GreyTexture(4242, 0.80, 0.20, [](int x, int y) {
+    const int cx = x % 8, cy = (y + 4 * ((x / 8) % 2)) % 8;
+    const double r2 = (cx - 3.5) * (cx - 3.5) + (cy - 3.5) * (cy - 3.5);
+    return r2 < 4.0 ? 1.0 : r2 < 9.0 ? 0.85 : 0.7;
+  });
+}
+
+// Bark: coarse grain with lengthwise streaks.
+silbench::ImageRgb8 StemTexture() {
+  return GreyTexture(99, 0.75, 0.25, [](int x, int) { return x % 16 < 2 ? 0.8 : 1.0; });
+}
+
+// A leaf: a darker midrib along u and side veins.
+silbench::ImageRgb8 LeafTexture() {
+  return GreyTexture(31337, 0.88, 0.12, [](int x, int y) {
+    const int from_mid = std::abs(y - 32);
+    if (from_mid <= 1) return 0.75;
+    return (x + from_mid) % 12 == 0 ? 0.85 : 1.0;
+  });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 2 || std::string(argv[1]) == "--help") {
     std::cerr
         << "usage: silbench_make_assets OUT_DIR\n"
-           "Writes tube.gltf, box.gltf, belt.gltf (+ .bin), belt_texture.png, tube_texture.png.\n";
+           "Writes tube, box, belt, fruit, stem and leaf .gltf (+ .bin) and their textures.\n";
     return argc == 2 ? 0 : 2;
   }
   const std::filesystem::path dir(argv[1]);
@@ -220,6 +293,12 @@ int main(int argc, char** argv) {
   WriteGltf(dir, "belt", Box(), "belt_texture.png");
   silbench::experiments::WritePngRgb8((dir / "belt_texture.png").string(), BeltTexture());
   silbench::experiments::WritePngRgb8((dir / "tube_texture.png").string(), TubeTexture());
+  WriteGltf(dir, "fruit", Sphere(16, 10), "fruit_texture.png");
+  WriteGltf(dir, "stem", Cylinder(8), "stem_texture.png");
+  WriteGltf(dir, "leaf", Leaf(8), "leaf_texture.png");
+  silbench::experiments::WritePngRgb8((dir / "fruit_texture.png").string(), FruitTexture());
+  silbench::experiments::WritePngRgb8((dir / "stem_texture.png").string(), StemTexture());
+  silbench::experiments::WritePngRgb8((dir / "leaf_texture.png").string(), LeafTexture());
   std::cout << "wrote assets to " << dir.string() << "\n";
   return 0;
 }

@@ -1,0 +1,86 @@
+// The cameras of the litchi picking bench looking at a hanging cluster: the parallel stereo rig of
+// papers 002/003 (rectified pair, optional calibration error of the right camera, ground-truth
+// disparity) and the D435-like RGB-D camera (depth noise model of sensors.md). Renders a
+// ClusterSnapshot; the ground truth of each view (cluster box, projected picking point, per-fruit
+// visible fraction) comes with it and is meant for metrics and dataset writers only.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "silbench/core/camera_model.h"
+#include "silbench/core/image.h"
+#include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/scene/litchi_config.h"
+
+namespace silbench::sim {
+
+// Instance ids in the id images: fruit i is 1 + i; the rest share these.
+constexpr std::uint16_t kStemInstanceId = 1000;
+constexpr std::uint16_t kLeafInstanceId = 2000;
+constexpr std::uint16_t kBranchInstanceId = 3000;
+
+struct FruitView {
+  int fruit = 0;                  // index into the cluster's fruits
+  double visible_fraction = 0.0;  // visible pixels / projected ellipse area, 0..1
+  int visible_pixels = 0;
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // projected centre
+};
+
+// Ground truth of one view.
+struct ClusterViewTruth {
+  bool cluster_visible = false;
+  double box_px[4] = {0, 0, 0, 0};  // x0, y0, x1, y1 of the fruits' pixels (edges)
+  Eigen::Vector2d picking_px = Eigen::Vector2d::Zero();  // P' projected
+  double picking_depth = 0.0;                            // m, along the optical axis
+  bool picking_in_image = false;
+  std::vector<FruitView> fruits;
+  IdImage ids;
+  DepthImage depth;  // true depth along the optical axis, 0 where nothing was drawn
+};
+
+struct StereoFrame {
+  ImageRgb8 left, right;  // rectified images (the right one drawn with the calibration error)
+  CameraModel left_camera, right_camera;  // the rectified calibration matching must use
+  double baseline = 0.0;                  // m
+  Image<float> disparity;                 // ground truth, left image, px (0: nothing drawn)
+  ClusterViewTruth left_truth;
+};
+
+struct RgbdFrame {
+  ImageRgb8 rgb;
+  DepthImage depth;  // with the sensor's noise model, 0 = invalid
+  CameraModel camera;
+  ClusterViewTruth truth;
+};
+
+class LitchiRig {
+ public:
+  // Loads the assets (fruit, stem, leaf, box .gltf in config.assets_dir; InputError naming the
+  // file on failure) and creates the renderers.
+  explicit LitchiRig(const LitchiSceneConfig& config);
+  ~LitchiRig();
+  LitchiRig(const LitchiRig&) = delete;
+  LitchiRig& operator=(const LitchiRig&) = delete;
+
+  // `view_seed` draws the image noise (and the calibration error's direction).
+  StereoFrame RenderStereo(const ClusterSpec& spec, const ClusterSnapshot& pose,
+                           const ClusterTruth& truth, std::uint64_t view_seed);
+  RgbdFrame RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& pose,
+                       const ClusterTruth& truth, std::uint64_t view_seed);
+
+  // The rectified stereo calibration (left camera; the right one is `baseline` to its right).
+  CameraModel LeftCamera() const;
+  CameraModel RightCamera() const;
+  CameraModel RgbdCamera() const;
+  std::size_t LastTriangleCount() const;
+  std::string RendererDescription() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace silbench::sim

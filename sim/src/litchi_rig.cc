@@ -1,0 +1,287 @@
+#include "silbench/sim/litchi_rig.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "silbench/core/random.h"
+#include "silbench/sim/render/gltf_asset.h"
+#include "silbench/sim/render/renderer.h"
+#include "silbench/sim/render/sensor_noise.h"
+
+namespace silbench::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint64_t kStereoErrorStream = 0x63616c65;  // "cale"
+
+// Unit-cylinder (z from -0.5 to 0.5, diameter 1) placed from a to b with diameter d.
+Eigen::Matrix4d CylinderBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double d) {
+  const Eigen::Vector3d axis = b - a;
+  const double len = std::max(axis.norm(), 1e-6);
+  Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis / len).toRotationMatrix();
+  X.block<3, 3>(0, 0) = R * Eigen::Vector3d(d, d, len).asDiagonal();
+  X.block<3, 1>(0, 3) = 0.5 * (a + b);
+  return X;
+}
+
+// A camera at `p` looking along +y (x right, y down in the image: OpenCV axes).
+Eigen::Isometry3d LookingAlongY(const Eigen::Vector3d& p) {
+  return LookAt(p, p + Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ());
+}
+
+}  // namespace
+
+struct LitchiRig::Impl {
+  LitchiSceneConfig config;
+  render::Renderer stereo_renderer;
+  render::Renderer rgbd_renderer;
+  render::Lighting lighting;
+  int fruit_asset[2] = {0, 0}, stem_asset[2] = {0, 0}, leaf_asset[2] = {0, 0},
+      box_asset[2] = {0, 0};
+  CameraModel left, right, rgbd;
+  render::NoiseBank stereo_noise, rgbd_noise;
+  std::size_t last_triangles = 0;
+  std::size_t fruit_tris = 0, stem_tris = 0, leaf_tris = 0, box_tris = 0;
+
+  static render::Asset Load(const LitchiSceneConfig& c, const char* name) {
+    return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
+  }
+
+  explicit Impl(const LitchiSceneConfig& c)
+      : config(c),
+        stereo_renderer(c.stereo.width, c.stereo.height),
+        rgbd_renderer(c.rgbd.width, c.rgbd.height),
+        stereo_noise(c.seed, 6u * static_cast<std::size_t>(c.stereo.width) * c.stereo.height,
+                     c.stereo.rgb_noise_std),
+        rgbd_noise(StreamSeed(c.seed, 1),
+                   6u * static_cast<std::size_t>(c.rgbd.width) * c.rgbd.height,
+                   c.rgbd.rgb_noise_std) {
+    lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
+    lighting.sun_color = c.lighting.sun_color.cast<float>();
+    lighting.ambient = c.lighting.ambient.cast<float>();
+    const render::Asset fruit = Load(c, "fruit.gltf"), stem = Load(c, "stem.gltf"),
+                        leaf = Load(c, "leaf.gltf"), box = Load(c, "box.gltf");
+    render::Renderer* rs[2] = {&stereo_renderer, &rgbd_renderer};
+    for (int i = 0; i < 2; ++i) {
+      fruit_asset[i] = rs[i]->AddAsset(fruit);
+      stem_asset[i] = rs[i]->AddAsset(stem);
+      leaf_asset[i] = rs[i]->AddAsset(leaf);
+      box_asset[i] = rs[i]->AddAsset(box);
+    }
+    fruit_tris = fruit.TriangleCount();
+    stem_tris = stem.TriangleCount();
+    leaf_tris = leaf.TriangleCount();
+    box_tris = box.TriangleCount();
+    const StereoRigConfig& s = c.stereo;
+    left.intrinsics = {s.width, s.height, s.fx, s.fy, 0.5 * (s.width - 1), 0.5 * (s.height - 1),
+                       {}};
+    left.X_WC = LookingAlongY(s.position);
+    right = left;
+    right.X_WC = LookingAlongY(s.position + Eigen::Vector3d(s.baseline, 0, 0));
+    rgbd.intrinsics = IntrinsicsFromHfov(c.rgbd.width, c.rgbd.height, c.rgbd.hfov_deg);
+    rgbd.X_WC = LookingAlongY(c.rgbd.position);
+  }
+
+  std::vector<render::DrawItem> Items(const ClusterSpec& spec, const ClusterSnapshot& pose, int r) {
+    std::vector<render::DrawItem> items;
+    std::size_t tris = 0;
+    const ClusterConfig& cc = config.cluster;
+    for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
+      const FruitSpec& f = spec.fruits[i];
+      render::DrawItem it;
+      it.asset = fruit_asset[r];
+      it.X_WA = Eigen::Matrix4d::Identity();
+      it.X_WA.block<3, 3>(0, 0) = pose.fruits[i].linear() * (f.diameter * f.axes).asDiagonal();
+      it.X_WA.block<3, 1>(0, 3) = pose.fruits[i].translation();
+      it.color = f.color.cast<float>();
+      it.instance_id = static_cast<std::uint16_t>(1 + i);
+      items.push_back(it);
+      tris += fruit_tris;
+      render::DrawItem ped;
+      ped.asset = stem_asset[r];
+      ped.X_WA =
+          CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(), cc.pedicel_diameter);
+      ped.color = cc.stem_color.cast<float>();
+      ped.instance_id = kStemInstanceId;
+      items.push_back(ped);
+      tris += stem_tris;
+    }
+    for (std::size_t i = 0; i < pose.segments.size(); ++i) {
+      render::DrawItem it;
+      it.asset = stem_asset[r];
+      // Overlap the joints a little so that the stem reads as one piece.
+      const Eigen::Vector3d a = pose.segments[i].first, b = pose.segments[i].second;
+      const Eigen::Vector3d ext = (b - a).normalized() * 0.5 * spec.segments[i].diameter;
+      it.X_WA = CylinderBetween(a - ext, b + ext, spec.segments[i].diameter);
+      it.color = cc.stem_color.cast<float>();
+      it.instance_id = kStemInstanceId;
+      items.push_back(it);
+      tris += stem_tris;
+    }
+    // Static: the branch, the leaves, the backdrop.
+    render::DrawItem branch;
+    branch.asset = stem_asset[r];
+    branch.X_WA =
+        CylinderBetween(spec.anchor_W - 0.25 * spec.branch_direction_W,
+                        spec.anchor_W + 0.25 * spec.branch_direction_W, spec.branch_diameter);
+    branch.color = cc.branch_color.cast<float>();
+    branch.instance_id = kBranchInstanceId;
+    branch.is_static = true;
+    items.push_back(branch);
+    tris += stem_tris;
+    for (std::size_t i = 0; i < spec.leaves.size(); ++i) {
+      const LeafSpec& l = spec.leaves[i];
+      render::DrawItem it;
+      it.asset = leaf_asset[r];
+      it.X_WA = Eigen::Matrix4d::Identity();
+      const Eigen::Vector3d side = l.normal_W.cross(l.direction_W).normalized();
+      it.X_WA.block<3, 1>(0, 0) = l.direction_W * l.length;
+      it.X_WA.block<3, 1>(0, 1) = side * l.width;
+      it.X_WA.block<3, 1>(0, 2) = l.normal_W;
+      it.X_WA.block<3, 1>(0, 3) = l.base_W;
+      it.color = l.color.cast<float>();
+      it.instance_id = static_cast<std::uint16_t>(kLeafInstanceId + i);
+      it.is_static = true;
+      items.push_back(it);
+      tris += leaf_tris;
+    }
+    render::DrawItem back;
+    back.asset = box_asset[r];
+    back.X_WA = Eigen::Matrix4d::Identity();
+    back.X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(6.0, 0.05, 4.0).asDiagonal();
+    back.X_WA.block<3, 1>(0, 3) =
+        Eigen::Vector3d(spec.anchor_W.x(), spec.anchor_W.y() + 1.0, spec.anchor_W.z() - 0.5);
+    back.color = config.background_color.cast<float>();
+    back.is_static = true;
+    items.push_back(back);
+    tris += box_tris;
+    last_triangles = tris;
+    return items;
+  }
+
+  ClusterViewTruth Truth(const CameraModel& cam, const ClusterSpec& spec,
+                         const ClusterSnapshot& pose, const ClusterTruth& truth, IdImage ids,
+                         DepthImage depth) const {
+    ClusterViewTruth v;
+    const CameraIntrinsics& k = cam.intrinsics;
+    const Eigen::Isometry3d X_CW = cam.X_WC.inverse();
+    int x0 = k.width, y0 = k.height, x1 = -1, y1 = -1;
+    std::vector<int> count(pose.fruits.size(), 0);
+    for (int y = 0; y < k.height; ++y) {
+      for (int x = 0; x < k.width; ++x) {
+        const std::uint16_t id = ids.at(x, y);
+        if (id == 0 || id > pose.fruits.size()) continue;
+        ++count[id - 1u];
+        x0 = std::min(x0, x);
+        y0 = std::min(y0, y);
+        x1 = std::max(x1, x);
+        y1 = std::max(y1, y);
+      }
+    }
+    v.cluster_visible = x1 >= 0;
+    if (v.cluster_visible) {
+      v.box_px[0] = x0;
+      v.box_px[1] = y0;
+      v.box_px[2] = x1 + 1;
+      v.box_px[3] = y1 + 1;
+    }
+    const Eigen::Vector3d pc = X_CW * truth.picking_point_W;
+    v.picking_depth = pc.z();
+    if (pc.z() > 0.0) {
+      v.picking_px = Eigen::Vector2d(k.fx * pc.x() / pc.z() + k.cx, k.fy * pc.y() / pc.z() + k.cy);
+      v.picking_in_image = v.picking_px.x() >= 0 && v.picking_px.y() >= 0 &&
+                           v.picking_px.x() < k.width && v.picking_px.y() < k.height;
+    }
+    for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
+      FruitView f;
+      f.fruit = static_cast<int>(i);
+      const Eigen::Vector3d c = X_CW * pose.fruits[i].translation();
+      f.centre_px = Eigen::Vector2d(k.fx * c.x() / c.z() + k.cx, k.fy * c.y() / c.z() + k.cy);
+      const double r_px = k.fx * 0.5 * spec.fruits[i].diameter / c.z();
+      f.visible_pixels = count[i];
+      f.visible_fraction = std::min(1.0, count[i] / (kPi * r_px * r_px));
+      v.fruits.push_back(f);
+    }
+    v.ids = std::move(ids);
+    v.depth = std::move(depth);
+    return v;
+  }
+};
+
+LitchiRig::LitchiRig(const LitchiSceneConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+LitchiRig::~LitchiRig() = default;
+
+StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapshot& pose,
+                                    const ClusterTruth& truth, std::uint64_t view_seed) {
+  Impl& m = *impl_;
+  const StereoRigConfig& s = m.config.stereo;
+  StereoFrame f;
+  f.left_camera = m.left;
+  f.right_camera = m.right;
+  f.baseline = s.baseline;
+  const std::vector<render::DrawItem> items = m.Items(spec, pose, 0);
+  render::RenderOutput out_l, out_r;
+  m.stereo_renderer.Render(m.left, 0.05, 50.0, items, m.lighting, {}, &out_l);
+  // The right camera as built: its calibration error perturbs the pose it renders from, not the
+  // rectified calibration that matching and triangulation use.
+  CameraModel right_true = m.right;
+  if (s.error_rotation_deg > 0.0 || s.error_translation > 0.0) {
+    std::mt19937_64 rng(StreamSeed(view_seed, kStereoErrorStream));
+    std::normal_distribution<double> n01(0.0, 1.0);
+    Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
+    Eigen::Vector3d shift(n01(rng), n01(rng), n01(rng));
+    const Eigen::AngleAxisd err(s.error_rotation_deg * kPi / 180.0, axis.normalized());
+    right_true.X_WC.linear() = right_true.X_WC.linear() * err.toRotationMatrix();
+    right_true.X_WC.translation() += shift.normalized() * s.error_translation;
+  }
+  render::RenderRequest rgb_only{true, false, false, {}};
+  m.stereo_renderer.Render(right_true, 0.05, 50.0, items, m.lighting, rgb_only, &out_r);
+  const std::size_t n = out_l.rgb.data.size();
+  if (s.rgb_noise_std > 0.0) {
+    render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 11), n), &out_l.rgb);
+    render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 12), n), &out_r.rgb);
+  }
+  f.disparity = Image<float>(s.width, s.height, 1);
+  for (std::size_t i = 0; i < out_l.depth.data.size(); ++i) {
+    const float z = out_l.depth.data[i];
+    f.disparity.data[i] = z > 0.0f ? static_cast<float>(s.fx * s.baseline / z) : 0.0f;
+  }
+  f.left = std::move(out_l.rgb);
+  f.right = std::move(out_r.rgb);
+  f.left_truth = m.Truth(m.left, spec, pose, truth, std::move(out_l.ids), std::move(out_l.depth));
+  return f;
+}
+
+RgbdFrame LitchiRig::RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& pose,
+                                const ClusterTruth& truth, std::uint64_t view_seed) {
+  Impl& m = *impl_;
+  RgbdFrame f;
+  f.camera = m.rgbd;
+  const std::vector<render::DrawItem> items = m.Items(spec, pose, 1);
+  render::RenderOutput out;
+  m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, m.lighting, {}, &out);
+  DepthImage true_depth = out.depth;
+  const std::size_t n = out.rgb.data.size();
+  if (m.config.rgbd.rgb_noise_std > 0.0) {
+    render::ApplyRgbNoise(m.rgbd_noise.RgbDn(StreamSeed(view_seed, 21), n), &out.rgb);
+  }
+  render::ApplyDepthNoise(m.config.rgbd.depth,
+                          m.rgbd_noise.Gaussian(StreamSeed(view_seed, 22), out.depth.data.size()),
+                          &out.depth);
+  f.rgb = std::move(out.rgb);
+  f.depth = std::move(out.depth);
+  f.truth = m.Truth(m.rgbd, spec, pose, truth, std::move(out.ids), std::move(true_depth));
+  return f;
+}
+
+CameraModel LitchiRig::LeftCamera() const { return impl_->left; }
+CameraModel LitchiRig::RightCamera() const { return impl_->right; }
+CameraModel LitchiRig::RgbdCamera() const { return impl_->rgbd; }
+std::size_t LitchiRig::LastTriangleCount() const { return impl_->last_triangles; }
+std::string LitchiRig::RendererDescription() const { return impl_->stereo_renderer.Description(); }
+
+}  // namespace silbench::sim
