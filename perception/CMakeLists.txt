@@ -3,10 +3,11 @@ add_library(silbench_perception
   src/kalman_box_filter.cc
   src/byte_tracker.cc
   src/pta_trigger.cc
-  src/classical_detector.cc)
+  src/classical_detector.cc
+  src/stereo/sgbm_matcher.cc)
 target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # perception sees pixels, intrinsics and time (core) only; OpenCV stays private.
 target_link_libraries(silbench_perception
   PUBLIC silbench_core
-  PRIVATE silbench_warnings opencv_core opencv_imgproc)
+  PRIVATE silbench_warnings opencv_core opencv_imgproc opencv_calib3d)
 target_include_directories(silbench_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,125 @@
+#include "silbench/perception/stereo/sgbm_matcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <vector>
+
+namespace silbench::perception {
+namespace {
+
+void Require(bool ok, const char* field, const std::string& why) {
+  if (!ok) throw std::invalid_argument(std::string("stereo.") + field + ": " + why);
+}
+
+cv::Mat Wrap(const ImageRgb8& im) {
+  return cv::Mat(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
+}
+
+}  // namespace
+
+void SgbmConfig::Validate() const {
+  Require(min_disparity >= 0 && min_disparity <= 4096, "min_disparity", "must be in [0, 4096]");
+  Require(num_disparities >= 16 && num_disparities <= 2048 && num_disparities % 16 == 0,
+          "num_disparities", "must be a multiple of 16 in [16, 2048]");
+  Require(block_size >= 1 && block_size <= 31 && block_size % 2 == 1, "block_size",
+          "must be odd, in [1, 31]");
+  Require(p1 >= 0 && p2 > p1, "p2", "must be greater than p1 (and p1 >= 0)");
+  Require(disp12_max_diff >= -1, "disp12_max_diff", "must be >= -1 (-1: no check)");
+  Require(uniqueness_ratio >= 0 && uniqueness_ratio <= 100, "uniqueness_ratio",
+          "must be in [0, 100]");
+  Require(speckle_window >= 0 && speckle_range >= 0, "speckle_window", "must be >= 0");
+  Require(pre_filter_cap >= 1 && pre_filter_cap <= 63, "pre_filter_cap", "must be in [1, 63]");
+  Require(mode == "sgbm_3way" || mode == "sgbm" || mode == "hh", "mode",
+          "must be sgbm_3way, sgbm or hh");
+}
+
+float DisparityMap::At(int x, int y) const {
+  const int u = x - x0, v = y - y0;
+  if (u < 0 || v < 0 || u >= disparity.width || v >= disparity.height) return -1.0f;
+  return disparity.at(u, v);
+}
+
+SgbmMatcher::SgbmMatcher(const SgbmConfig& config) : config_(config) { config_.Validate(); }
+
+DisparityMap SgbmMatcher::Match(const ImageRgb8& left, const ImageRgb8& right, int x0, int y0,
+                                int x1, int y1) const {
+  if (left.width != right.width || left.height != right.height) {
+    throw std::invalid_argument("stereo pair: images differ in size");
+  }
+  const SgbmConfig& c = config_;
+  if (x1 < 0) x1 = left.width;
+  if (y1 < 0) y1 = left.height;
+  x0 = std::clamp(x0, 0, left.width);
+  x1 = std::clamp(x1, x0, left.width);
+  y0 = std::clamp(y0, 0, left.height);
+  y1 = std::clamp(y1, y0, left.height);
+  // OpenCV finds disparities for columns >= min + num - 1 of its input only: start the window
+  // that far left of x0 (or at 0).
+  const int reach = c.min_disparity + c.num_disparities;
+  const int wx0 = std::max(0, x0 - reach);
+  const cv::Rect roi(wx0, y0, x1 - wx0, y1 - y0);
+  DisparityMap out;
+  out.x0 = x0;
+  out.y0 = y0;
+  out.disparity = Image<float>(x1 - x0, y1 - y0, 1);
+  std::fill(out.disparity.data.begin(), out.disparity.data.end(), -1.0f);
+  if (roi.width <= 0 || roi.height <= 0) return out;
+  cv::Mat gl, gr;
+  cv::cvtColor(Wrap(left)(roi), gl, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(Wrap(right)(roi), gr, cv::COLOR_RGB2GRAY);
+  const int area = c.block_size * c.block_size;
+  const int mode = c.mode == "sgbm" ? cv::StereoSGBM::MODE_SGBM
+                   : c.mode == "hh" ? cv::StereoSGBM::MODE_HH
+                                    : cv::StereoSGBM::MODE_SGBM_3WAY;
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
+      c.min_disparity, c.num_disparities, c.block_size, c.p1 * area, c.p2 * area, c.disp12_max_diff,
+      c.pre_filter_cap, c.uniqueness_ratio, c.speckle_window, c.speckle_range, mode);
+  cv::Mat disp16;
+  sgbm->compute(gl, gr, disp16);
+  const int invalid = (c.min_disparity - 1) * 16;
+  for (int y = 0; y < out.disparity.height; ++y) {
+    const auto* row = disp16.ptr<std::int16_t>(y);
+    for (int x = 0; x < out.disparity.width; ++x) {
+      const int v = row[x + (x0 - wx0)];
+      out.disparity.at(x, y) = v <= invalid ? -1.0f : static_cast<float>(v) / 16.0f;
+    }
+  }
+  return out;
+}
+
+DisparitySample DisparityAt(const DisparityMap& map, const Eigen::Vector2d& px, int radius,
+                            double min_fraction, double max_spread) {
+  DisparitySample s;
+  const int cx = static_cast<int>(std::lround(px.x())), cy = static_cast<int>(std::lround(px.y()));
+  std::vector<double> values;
+  for (int y = cy - radius; y <= cy + radius; ++y)
+    for (int x = cx - radius; x <= cx + radius; ++x) {
+      const float d = map.At(x, y);
+      if (d > 0.0f) values.push_back(d);
+    }
+  s.support = static_cast<int>(values.size());
+  const int window = (2 * radius + 1) * (2 * radius + 1);
+  if (values.empty() || s.support < min_fraction * window) return s;
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  s.disparity = median(values);
+  std::vector<double> dev;
+  for (double v : values) dev.push_back(std::abs(v - s.disparity));
+  s.valid = median(dev) <= max_spread;
+  return s;
+}
+
+Eigen::Vector3d Triangulate(const CameraModel& left, double baseline, const Eigen::Vector2d& px,
+                            double d) {
+  const CameraIntrinsics& k = left.intrinsics;
+  const double z = k.fx * baseline / d;
+  const Eigen::Vector3d p_C((px.x() - k.cx) * z / k.fx, (px.y() - k.cy) * z / k.fy, z);
+  return left.X_WC * p_C;
+}
+
+}  // namespace silbench::perception
