@@ -14,6 +14,7 @@ add_library(silbench_experiments
   src/sweep.cc
   src/sweep_report.cc
   src/plot.cc
+  src/picking_draw.cc
   src/png_io.cc
   src/output_dir.cc
   src/render_job.cc

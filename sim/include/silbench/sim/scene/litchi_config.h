@@ -35,11 +35,11 @@ struct ClusterConfig {
   // Stalks: from the topmost fork, 2..4 primary stalks, each ending in a few fruits on short
   // pedicels.
   int primary_stalks_min = 2, primary_stalks_max = 4;
-  Range stalk_length{0.03, 0.07};  // m
-  double stalk_diameter = 0.0025;  // m
+  Range stalk_length{0.015, 0.035};  // m
+  double stalk_diameter = 0.0025;    // m
   int stalk_segments = 2;
   Range stalk_spread_deg{20.0, 50.0};  // from the main stem's direction
-  Range pedicel_length{0.010, 0.025};  // m
+  Range pedicel_length{0.005, 0.015};  // m
   double pedicel_diameter = 0.0015;    // m
   // Wood: angular stiffness (N m / rad) and damping of the joints between segments, scaled by
   // (diameter / main_stem_diameter)^4 (bending stiffness of a rod).
@@ -47,13 +47,13 @@ struct ClusterConfig {
   double joint_damping = 0.05;
   double wood_density = 900.0;  // kg/m^3
   // The true picking point P': on the main stem, this far above the topmost fork (along it).
-  double picking_offset = 0.02;  // m
+  double picking_offset = 0.015;  // m
   int leaves_min = 1, leaves_max = 3;
   Range leaf_length{0.06, 0.11};                  // m
   Eigen::Vector3d fruit_color{0.72, 0.16, 0.16};  // ripe litchi red
-  Eigen::Vector3d stem_color{0.42, 0.36, 0.22};
+  Eigen::Vector3d stem_color{0.45, 0.41, 0.33};   // grey-brown, little saturation
   Eigen::Vector3d leaf_color{0.20, 0.42, 0.16};
-  Eigen::Vector3d branch_color{0.36, 0.30, 0.22};
+  Eigen::Vector3d branch_color{0.40, 0.36, 0.30};
   double color_variation = 0.08;  // relative, per fruit / leaf
 };
 

@@ -1,0 +1,100 @@
+// Picking-point methods for litchi clusters on one (left) image.
+//
+// KmeansHarrisPicker follows shared/papers/litchi_picking_point_kmeans_harris_sgbm.txt step by
+// step: (1) the S channel of HSV; (2) K-means with two clusters initialised at the two highest
+// peaks of the S histogram; (3) small regions removed by an area threshold and holes filled;
+// (4) the largest connected region (the cluster) and its centroid; (5) its minimum bounding
+// rectangle (w, h) and the stem ROI, 0.4 w wide and 0.3 h high, above the rectangle and centred
+// on the centroid; (6) Harris corners in the ROI; (7) the circle-distance function C_i = number
+// of stem pixels within R of corner i, and the corner a maximising it; (8) probabilistic Hough
+// lines in the ROI above a (a line running past a counts with its part above it), the longest one's
+// slope K; (9) the line through a with slope K; (10) Canny edges of the binarised stem, and the
+// intersection with the smallest image y as the picking point. The paper gives no values for the
+// constants; every one is configurable and the defaults are ours (README).
+//
+// MidlinePicker is the simple rule the gravity effect is measured against: P on the vertical
+// mid-line of the cluster box, `height_fraction` x H above its top (paper 001 puts P between
+// H/2 and H from the box's top edge).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "silbench/core/image.h"
+
+namespace silbench::perception {
+
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+struct KmeansHarrisConfig {
+  int histogram_smoothing = 5;  // bins, moving average before finding the two peaks
+  int peak_separation = 40;     // bins (of 256) between the two peaks at least
+  int kmeans_iterations = 20;
+  double kmeans_epsilon = 0.25;  // S levels
+  double min_region_area = 400;  // px; smaller fruit-class regions are removed
+  double roi_width = 0.4;        // x w
+  double roi_height = 0.3;       // x h
+  int harris_block = 3;
+  int harris_aperture = 3;
+  double harris_k = 0.04;
+  double harris_quality = 0.01;  // corners above this fraction of the strongest response
+  int max_corners = 200;
+  double min_corner_distance = 3.0;  // px
+  double circle_radius = 12.0;       // px, R of the circle-distance function
+  int stem_threshold = -1;           // grey level that binarises the stem; -1: Otsu in the ROI
+  double hough_rho = 1.0;            // px
+  double hough_theta_deg = 1.0;
+  int hough_threshold = 15;
+  double hough_min_length = 12.0;  // px
+  double hough_max_gap = 3.0;      // px
+  double canny_low = 50.0, canny_high = 150.0;
+};
+
+struct PickingResult {
+  bool found = false;
+  std::string failure;                              // the step that found nothing, when !found
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();  // px, left image
+  // What the steps found (for the per-cluster drawings).
+  bool has_cluster = false;
+  PixelRect cluster_box;  // minimum bounding rectangle of the largest region
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  PixelRect roi;
+  std::vector<Eigen::Vector2d> corners;
+  Eigen::Vector2d corner = Eigen::Vector2d::Zero();      // the chosen one (a)
+  Eigen::Vector4d hough_line = Eigen::Vector4d::Zero();  // x0, y0, x1, y1 of the longest line
+  double slope = 0.0;                                    // dy/dx of it (inf for vertical)
+};
+
+// The cluster segmentation shared by both methods (steps 1-5).
+struct ClusterSegmentation {
+  bool found = false;
+  Image<std::uint8_t> mask;  // 255: the largest fruit region (holes filled)
+  PixelRect box;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+};
+
+ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfig& config);
+
+class KmeansHarrisPicker {
+ public:
+  explicit KmeansHarrisPicker(const KmeansHarrisConfig& config);
+  PickingResult Find(const ImageRgb8& rgb) const;
+
+ private:
+  KmeansHarrisConfig config_;
+};
+
+class MidlinePicker {
+ public:
+  MidlinePicker(const KmeansHarrisConfig& segmentation, double height_fraction = 0.75);
+  PickingResult Find(const ImageRgb8& rgb) const;
+
+ private:
+  KmeansHarrisConfig segmentation_;
+  double height_fraction_;
+};
+
+}  // namespace silbench::perception

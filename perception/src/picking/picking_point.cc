@@ -1,0 +1,243 @@
+#include "silbench/perception/picking/picking_point.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace silbench::perception {
+namespace {
+
+cv::Mat Wrap(const ImageRgb8& im) {
+  return cv::Mat(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
+}
+
+// Two centres on the S histogram: its highest peak and the highest bin at least `separation`
+// bins from it (after smoothing), in ascending order.
+std::pair<double, double> TwoPeaks(const cv::Mat& s, int smoothing, int separation) {
+  std::vector<double> hist(256, 0.0);
+  for (int y = 0; y < s.rows; ++y) {
+    const std::uint8_t* row = s.ptr<std::uint8_t>(y);
+    for (int x = 0; x < s.cols; ++x) hist[row[x]] += 1.0;
+  }
+  std::vector<double> smooth(256, 0.0);
+  const int h = std::max(0, smoothing / 2);
+  for (int i = 0; i < 256; ++i) {
+    for (int j = std::max(0, i - h); j <= std::min(255, i + h); ++j) smooth[i] += hist[j];
+  }
+  const int p1 = static_cast<int>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
+  int p2 = -1;
+  for (int i = 0; i < 256; ++i) {
+    if (std::abs(i - p1) < separation) continue;
+    if (p2 < 0 || smooth[i] > smooth[p2]) p2 = i;
+  }
+  if (p2 < 0) p2 = p1 < 128 ? 255 : 0;
+  return {std::min(p1, p2), std::max(p1, p2)};
+}
+
+// Copies the segmentation's box and centroid into the result; false (with the failure) when
+// there is no cluster.
+bool StartFrom(const ClusterSegmentation& seg, PickingResult* r) {
+  if (!seg.found) {
+    r->failure = "no fruit region";
+    return false;
+  }
+  r->has_cluster = true;
+  r->cluster_box = seg.box;
+  r->centroid = seg.centroid;
+  return true;
+}
+
+}  // namespace
+
+ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfig& c) {
+  ClusterSegmentation seg;
+  cv::Mat hsv;
+  cv::cvtColor(Wrap(rgb), hsv, cv::COLOR_RGB2HSV);
+  cv::Mat s;
+  cv::extractChannel(hsv, s, 1);
+  // K-means, two clusters on S, started at the two histogram peaks (fewer iterations, §2).
+  auto [c0, c1] = TwoPeaks(s, c.histogram_smoothing, c.peak_separation);
+  for (int it = 0; it < c.kmeans_iterations; ++it) {
+    const double t = 0.5 * (c0 + c1);
+    double sum0 = 0, sum1 = 0, n0 = 0, n1 = 0;
+    for (int y = 0; y < s.rows; ++y) {
+      const std::uint8_t* row = s.ptr<std::uint8_t>(y);
+      for (int x = 0; x < s.cols; ++x) {
+        if (row[x] < t) {
+          sum0 += row[x];
+          ++n0;
+        } else {
+          sum1 += row[x];
+          ++n1;
+        }
+      }
+    }
+    const double m0 = n0 > 0 ? sum0 / n0 : c0, m1 = n1 > 0 ? sum1 / n1 : c1;
+    const bool done = std::abs(m0 - c0) < c.kmeans_epsilon && std::abs(m1 - c1) < c.kmeans_epsilon;
+    c0 = m0;
+    c1 = m1;
+    if (done) break;
+  }
+  cv::Mat fruit;
+  cv::threshold(s, fruit, 0.5 * (c0 + c1), 255, cv::THRESH_BINARY);  // the saturated class
+  // Area threshold: drop small regions.
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(fruit, labels, stats, centroids, 8, CV_32S);
+  int best = -1;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < c.min_region_area) continue;
+    if (best < 0 || area > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+  }
+  if (best < 0) return seg;
+  cv::Mat region = labels == best;
+  // Fill holes: what the border cannot reach through the background is inside the region.
+  cv::Mat outside = region.clone();
+  cv::copyMakeBorder(outside, outside, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::floodFill(outside, cv::Point(0, 0), 128);
+  cv::Mat inner = outside(cv::Rect(1, 1, region.cols, region.rows)) != 128;
+  region = region | inner;
+  const cv::Rect box = cv::boundingRect(region);
+  const cv::Moments m = cv::moments(region, true);
+  seg.found = m.m00 > 0;
+  seg.box = {box.x, box.y, box.width, box.height};
+  seg.centroid = Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
+  seg.mask = Image<std::uint8_t>(region.cols, region.rows, 1);
+  for (int y = 0; y < region.rows; ++y)
+    std::memcpy(&seg.mask.data[static_cast<std::size_t>(y) * region.cols], region.ptr(y),
+                static_cast<std::size_t>(region.cols));
+  return seg;
+}
+
+KmeansHarrisPicker::KmeansHarrisPicker(const KmeansHarrisConfig& config) : config_(config) {}
+
+PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb) const {
+  const KmeansHarrisConfig& c = config_;
+  PickingResult r;
+  const ClusterSegmentation seg = SegmentCluster(rgb, c);
+  if (!StartFrom(seg, &r)) return r;
+  // The stem ROI above the rectangle, centred on the centroid.
+  const int rw = std::max(1, static_cast<int>(std::lround(c.roi_width * seg.box.width)));
+  const int rh = std::max(1, static_cast<int>(std::lround(c.roi_height * seg.box.height)));
+  cv::Rect roi(static_cast<int>(std::lround(seg.centroid.x() - 0.5 * rw)), seg.box.y - rh, rw, rh);
+  roi &= cv::Rect(0, 0, rgb.width, rgb.height);
+  r.roi = {roi.x, roi.y, roi.width, roi.height};
+  if (roi.width < 3 || roi.height < 3) {
+    r.failure = "stem ROI outside the image";
+    return r;
+  }
+  cv::Mat grey;
+  cv::cvtColor(Wrap(rgb)(roi), grey, cv::COLOR_RGB2GRAY);
+  // The stem is darker than what is behind it.
+  cv::Mat stem;
+  if (c.stem_threshold < 0) {
+    cv::threshold(grey, stem, 0, 255, cv::THRESH_BINARY_INV | cv::THRESH_OTSU);
+  } else {
+    cv::threshold(grey, stem, c.stem_threshold, 255, cv::THRESH_BINARY_INV);
+  }
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack(grey, corners, c.max_corners, c.harris_quality, c.min_corner_distance,
+                          cv::noArray(), c.harris_block, true, c.harris_k);
+  if (corners.empty()) {
+    r.failure = "no Harris corner in the stem ROI";
+    return r;
+  }
+  // Circle-distance function: stem pixels within R of each corner.
+  const int rad = static_cast<int>(std::ceil(c.circle_radius));
+  int best = -1, best_count = -1;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const cv::Point2f& p = corners[i];
+    r.corners.emplace_back(p.x + roi.x, p.y + roi.y);
+    int count = 0;
+    for (int y = std::max(0, static_cast<int>(p.y) - rad);
+         y <= std::min(stem.rows - 1, static_cast<int>(p.y) + rad); ++y) {
+      const std::uint8_t* row = stem.ptr<std::uint8_t>(y);
+      for (int x = std::max(0, static_cast<int>(p.x) - rad);
+           x <= std::min(stem.cols - 1, static_cast<int>(p.x) + rad); ++x) {
+        const double dx = x - p.x, dy = y - p.y;
+        if (row[x] && dx * dx + dy * dy <= c.circle_radius * c.circle_radius) ++count;
+      }
+    }
+    if (count > best_count) {
+      best_count = count;
+      best = static_cast<int>(i);
+    }
+  }
+  const cv::Point2f a = corners[static_cast<std::size_t>(best)];
+  r.corner = Eigen::Vector2d(a.x + roi.x, a.y + roi.y);
+  // Hough lines of the stem's edges, above the corner; the longest gives the slope.
+  cv::Mat edges;
+  cv::Canny(stem, edges, c.canny_low, c.canny_high);
+  std::vector<cv::Vec4i> lines;
+  cv::HoughLinesP(edges, lines, c.hough_rho, c.hough_theta_deg * CV_PI / 180.0, c.hough_threshold,
+                  c.hough_min_length, c.hough_max_gap);
+  double longest = -1.0;
+  cv::Vec4i line;
+  for (cv::Vec4i l : lines) {
+    // The part of the line above the corner (a line that runs past it is cut there).
+    if (l[1] >= a.y && l[3] >= a.y) continue;
+    if (l[1] >= a.y || l[3] >= a.y) {
+      if (l[1] >= a.y) l = cv::Vec4i(l[2], l[3], l[0], l[1]);  // (x0, y0) above
+      const double cut = std::floor(a.y) - 1.0;
+      const double t = (cut - l[1]) / static_cast<double>(l[3] - l[1]);
+      l[2] = static_cast<int>(std::lround(l[0] + t * (l[2] - l[0])));
+      l[3] = static_cast<int>(cut);
+    }
+    const double len = std::hypot(l[2] - l[0], l[3] - l[1]);
+    if (len >= c.hough_min_length && len > longest) {
+      longest = len;
+      line = l;
+    }
+  }
+  if (longest < 0) {
+    r.failure = "no Hough line above the corner";
+    return r;
+  }
+  r.hough_line =
+      Eigen::Vector4d(line[0] + roi.x, line[1] + roi.y, line[2] + roi.x, line[3] + roi.y);
+  Eigen::Vector2d dir(line[2] - line[0], line[3] - line[1]);
+  dir.normalize();
+  r.slope = std::abs(dir.x()) > 1e-12 ? dir.y() / dir.x() : INFINITY;
+  if (dir.y() > 0) dir = -dir;  // walk upwards from the corner
+  // Intersections of the line through a with the stem's edges; the one with the smallest y.
+  bool hit = false;
+  Eigen::Vector2d top(0, 0);
+  const Eigen::Vector2d start(a.x, a.y);
+  for (double t = 0.0;; t += 0.5) {
+    const Eigen::Vector2d p = start + t * dir;
+    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+    if (x < 0 || y < 0 || x >= edges.cols || y >= edges.rows) break;
+    if (edges.at<std::uint8_t>(y, x) && (!hit || p.y() < top.y())) {
+      top = p;
+      hit = true;
+    }
+  }
+  if (!hit) {
+    r.failure = "the line through the corner meets no stem edge";
+    return r;
+  }
+  r.found = true;
+  r.point = Eigen::Vector2d(top.x() + roi.x, top.y() + roi.y);
+  return r;
+}
+
+MidlinePicker::MidlinePicker(const KmeansHarrisConfig& segmentation, double height_fraction)
+    : segmentation_(segmentation), height_fraction_(height_fraction) {
+  if (!(height_fraction >= 0.0 && height_fraction <= 3.0)) {
+    throw std::invalid_argument("midline height fraction must be in [0, 3]");
+  }
+}
+
+PickingResult MidlinePicker::Find(const ImageRgb8& rgb) const {
+  PickingResult r;
+  const ClusterSegmentation seg = SegmentCluster(rgb, segmentation_);
+  if (!StartFrom(seg, &r)) return r;
+  r.found = true;
+  r.point = Eigen::Vector2d(seg.box.x + 0.5 * seg.box.width,
+                            seg.box.y - height_fraction_ * seg.box.height);
+  return r;
+}
+
+}  // namespace silbench::perception
