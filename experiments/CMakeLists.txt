@@ -15,6 +15,7 @@ add_library(silbench_experiments
   src/sweep_report.cc
   src/plot.cc
   src/picking_draw.cc
+  src/picking_job.cc
   src/png_io.cc
   src/output_dir.cc
   src/render_job.cc

@@ -10,6 +10,8 @@
 #include "silbench/core/errors.h"
 #include "silbench/experiments/build_info.h"
 #include "silbench/experiments/experiment.h"
+#include "silbench/experiments/output_dir.h"
+#include "silbench/experiments/picking_job.h"
 #include "silbench/experiments/render_job.h"
 #include "silbench/experiments/run_job.h"
 #include "silbench/experiments/sweep.h"
@@ -125,6 +127,28 @@ int main(int argc, char** argv) {
                     "e.g. Slurm's $SLURM_ARRAY_TASK_ID/N); the report is written by whichever\n"
                     "run finds every cell finished");
 
+  CLI::App* picking = app.add_subcommand(
+      "picking",
+      "The litchi picking bench: N seeded clusters settle under gravity, the stereo rig and the\n"
+      "RGB-D camera see them, and the picking-point methods are scored against the true picking\n"
+      "point P'. Writes clusters.csv (one row per cluster and method), summary.json (success\n"
+      "within R1 and R2, stereo matching rate, 2D and 3D errors per method) and, with --images,\n"
+      "images/cluster_NNN.png.");
+  SceneArgs picking_args;
+  picking_args.AddTo(picking);
+  silbench::experiments::PickingJobOptions picking_options;
+  picking->add_option("--clusters,-n", picking_options.clusters, "Clusters (1..100000)")
+      ->default_val(10);
+  picking
+      ->add_option("--out,-o", picking_options.out_dir,
+                   "Output folder (must not exist or be empty; written atomically)")
+      ->required();
+  picking->add_option("--method", picking_options.method, "kmeans_harris, midline or both")
+      ->default_val("both");
+  picking->add_flag("--images", picking_options.images,
+                    "Also write images/cluster_NNN.png: the left image with the ROI, corners,\n"
+                    "the Hough line, P (method and mid-line) and the true P'");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -160,6 +184,20 @@ int main(int argc, char** argv) {
       }
       run_options.progress = tty;
       silbench::experiments::RunBenchJob(config, run_options, std::cout);
+    } else if (picking->parsed()) {
+      silbench::sim::SceneLoadOptions load;
+      load.overrides = picking_args.overrides;
+      if (picking_args.seed) {
+        if (*picking_args.seed < 0)
+          throw silbench::InputError("--seed", "--seed", 0, "must be >= 0");
+        load.seed = static_cast<std::uint64_t>(*picking_args.seed);
+      }
+      const silbench::sim::LitchiSceneConfig config =
+          silbench::sim::LoadLitchiScene(picking_args.scene, load);
+      silbench::experiments::CheckOutputDirUsable(picking_options.out_dir);
+      picking_options.progress = tty;
+      const auto rows = silbench::experiments::RunPickingJob(config, picking_options, std::cout);
+      std::cout << silbench::experiments::PickingSummaryJson(config, rows);
     } else if (sweep->parsed()) {
       if (!shard.empty()) {
         const auto slash = shard.find('/');

@@ -303,6 +303,52 @@ void LitchiSceneConfig::Validate() const {
   CheckRange("rgbd.rgb_noise_std", rgbd.rgb_noise_std, 0.0, 50.0);
   CheckDepthNoise("rgbd.depth", rgbd.depth);
   CheckColor("background_color", background_color);
+  const PickingSettings& k = picking;
+  CheckRange("picking.histogram_smoothing", k.histogram_smoothing, 1, 64);
+  CheckRange("picking.peak_separation", k.peak_separation, 1, 200);
+  CheckRange("picking.kmeans_iterations", k.kmeans_iterations, 1, 1000);
+  CheckPositive("picking.kmeans_epsilon", k.kmeans_epsilon, 100.0);
+  CheckRange("picking.min_region_area", k.min_region_area, 0.0, 1e8);
+  CheckPositive("picking.roi_width", k.roi_width, 5.0);
+  CheckPositive("picking.roi_height", k.roi_height, 5.0);
+  CheckRange("picking.harris_block", k.harris_block, 2, 31);
+  if (k.harris_aperture != 1 && k.harris_aperture != 3 && k.harris_aperture != 5 &&
+      k.harris_aperture != 7) {
+    throw ConfigError{"picking.harris_aperture", "must be 1, 3, 5 or 7"};
+  }
+  CheckRange("picking.harris_k", k.harris_k, 0.0, 0.25);
+  CheckPositive("picking.harris_quality", k.harris_quality, 1.0);
+  CheckRange("picking.max_corners", k.max_corners, 1, 10000);
+  CheckRange("picking.min_corner_distance", k.min_corner_distance, 0.0, 1000.0);
+  CheckPositive("picking.circle_radius", k.circle_radius, 1000.0);
+  CheckRange("picking.stem_threshold", k.stem_threshold, -1, 255);
+  CheckPositive("picking.hough_rho", k.hough_rho, 100.0);
+  CheckPositive("picking.hough_theta_deg", k.hough_theta_deg, 90.0);
+  CheckRange("picking.hough_threshold", k.hough_threshold, 1, 100000);
+  CheckRange("picking.hough_min_length", k.hough_min_length, 0.0, 10000.0);
+  CheckRange("picking.hough_max_gap", k.hough_max_gap, 0.0, 10000.0);
+  CheckRange("picking.canny_low", k.canny_low, 0.0, 1000.0);
+  CheckRange("picking.canny_high", k.canny_high, k.canny_low, 1000.0);
+  CheckRange("picking.midline_height", k.midline_height, 0.0, 3.0);
+  CheckRange("picking.sgbm_min_disparity", k.sgbm_min_disparity, 0, 4096);
+  CheckRange("picking.sgbm_num_disparities", k.sgbm_num_disparities, 16, 2048);
+  if (k.sgbm_num_disparities % 16 != 0) {
+    throw ConfigError{"picking.sgbm_num_disparities", "must be a multiple of 16"};
+  }
+  CheckRange("picking.sgbm_block_size", k.sgbm_block_size, 1, 31);
+  if (k.sgbm_block_size % 2 == 0) throw ConfigError{"picking.sgbm_block_size", "must be odd"};
+  CheckRange("picking.sgbm_uniqueness_ratio", k.sgbm_uniqueness_ratio, 0, 100);
+  if (k.sgbm_mode != "sgbm_3way" && k.sgbm_mode != "sgbm" && k.sgbm_mode != "hh") {
+    throw ConfigError{"picking.sgbm_mode",
+                      "must be sgbm_3way, sgbm or hh, got '" + k.sgbm_mode + "'"};
+  }
+  CheckRange("picking.disparity_window", k.disparity_window, 0, 50);
+  CheckRange("picking.disparity_min_fraction", k.disparity_min_fraction, 0.0, 1.0);
+  CheckRange("picking.disparity_max_spread", k.disparity_max_spread, 0.0, 100.0);
+  CheckPositive("picking.r1", k.r1, 1.0);
+  CheckRange("picking.r2", k.r2, k.r1, 1.0);
+  CheckRange("picking.type_b_offset", k.type_b_offset, 0.0, 1.0);
+  CheckRange("picking.fruit_radius_offset", k.fruit_radius_offset, 0.0, 0.1);
 }
 
 }  // namespace silbench::sim

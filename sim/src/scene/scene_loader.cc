@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -9,6 +10,7 @@
 #include <sstream>
 
 #include "silbench/core/errors.h"
+#include "silbench/sim/scene/litchi_config.h"
 
 namespace silbench::sim {
 namespace {
@@ -47,6 +49,35 @@ class SceneReader {
         Fail(full, LineOf(kv.first), "unknown key; allowed here: " + list);
       }
       lines_[full] = LineOf(kv.first);
+    }
+  }
+
+  void ExpectMapKeys(const YAML::Node& map, const std::string& path,
+                     const std::vector<std::string>& allowed) {
+    if (!map.IsMap()) Fail(path, LineOf(map), "expected a map of keys");
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string full = path.empty() ? key : path + "." + key;
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Fail(full, LineOf(kv.first), "unknown key; allowed here: " + list);
+      }
+      lines_[full] = LineOf(kv.first);
+    }
+  }
+
+  // A [min, max] pair.
+  void RangeOf(const YAML::Node& map, const std::string& path, const char* key, Range* out) {
+    const YAML::Node n = map[key];
+    if (!n) return;
+    const std::string full = Join(path, key);
+    if (!n.IsSequence() || n.size() != 2) Fail(full, LineOf(n), "expected [min, max]");
+    try {
+      out->min = n[0].as<double>();
+      out->max = n[1].as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(full, LineOf(n), "expected [min, max], two numbers");
     }
   }
 
@@ -381,11 +412,10 @@ void ApplyOverride(YAML::Node root, const std::string& key, const std::string& v
   chain.back()[parts.back()] = parsed;
 }
 
-SceneConfig Build(YAML::Node root, const std::string& display_name, const std::string& base_dir,
-                  const SceneLoadOptions& options) {
+// Applies the --set overrides to `root` (both benches); returns them by key.
+std::map<std::string, std::string> ApplyOverrides(YAML::Node root,
+                                                  const SceneLoadOptions& options) {
   std::map<std::string, std::string> overrides;
-  if (!root || root.IsNull()) throw InputError(display_name, "", 0, "the scene file is empty");
-  if (!root.IsMap()) throw InputError(display_name, "", 1, "a scene file must be a map of keys");
   for (const std::string& kv : options.overrides) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -396,6 +426,14 @@ SceneConfig Build(YAML::Node root, const std::string& display_name, const std::s
     ApplyOverride(root, key, value);
     overrides[key] = value;
   }
+  return overrides;
+}
+
+SceneConfig Build(YAML::Node root, const std::string& display_name, const std::string& base_dir,
+                  const SceneLoadOptions& options) {
+  if (!root || root.IsNull()) throw InputError(display_name, "", 0, "the scene file is empty");
+  if (!root.IsMap()) throw InputError(display_name, "", 1, "a scene file must be a map of keys");
+  const std::map<std::string, std::string> overrides = ApplyOverrides(root, options);
   SceneReader reader(display_name, overrides);
   SceneConfig config;
   std::string assets_dir = "../assets";
@@ -431,6 +469,183 @@ SceneConfig Build(YAML::Node root, const std::string& display_name, const std::s
   return config;
 }
 
+// One key of a section, read by kind.
+struct Field {
+  const char* name;
+  double* number = nullptr;
+  int* integer = nullptr;
+  bool* boolean = nullptr;
+  std::string* text = nullptr;
+  Eigen::Vector3d* vector = nullptr;
+  Range* range = nullptr;
+};
+Field Num(const char* n, double* v) { return {n, v}; }
+Field Int(const char* n, int* v) { return {n, nullptr, v}; }
+Field Flag(const char* n, bool* v) { return {n, nullptr, nullptr, v}; }
+Field Text(const char* n, std::string* v) { return {n, nullptr, nullptr, nullptr, v}; }
+Field Vec(const char* n, Eigen::Vector3d* v) { return {n, nullptr, nullptr, nullptr, nullptr, v}; }
+Field Span(const char* n, Range* v) { return {n, nullptr, nullptr, nullptr, nullptr, nullptr, v}; }
+
+void ReadFields(SceneReader& r, const YAML::Node& n, const std::string& path,
+                const std::vector<Field>& fields, std::vector<std::string> sections = {}) {
+  std::vector<std::string> names = sections;
+  for (const Field& f : fields) names.push_back(f.name);
+  r.ExpectMapKeys(n, path, names);
+  for (const Field& f : fields) {
+    if (f.number) r.Number(n, path, f.name, f.number);
+    if (f.integer) r.Integer(n, path, f.name, f.integer);
+    if (f.boolean) r.Bool(n, path, f.name, f.boolean);
+    if (f.text) r.String(n, path, f.name, f.text);
+    if (f.vector) r.Vector3(n, path, f.name, f.vector);
+    if (f.range) r.RangeOf(n, path, f.name, f.range);
+  }
+}
+
+void ReadLitchiScene(SceneReader& r, const YAML::Node& root, LitchiSceneConfig* c,
+                     std::string* assets_dir) {
+  r.ExpectMap(root, "",
+              {"bench", "seed", "assets_dir", "physics", "cluster", "settle", "stereo", "rgbd",
+               "lighting", "background_color", "picking"});
+  if (root["seed"]) {
+    long long seed = 0;
+    r.Scalar(root, "", "seed", &seed, "a non-negative integer");
+    if (seed < 0) r.Fail("seed", SceneReader::LineOf(root["seed"]), "must be >= 0");
+    c->seed = static_cast<std::uint64_t>(seed);
+  }
+  r.String(root, "", "assets_dir", assets_dir);
+  r.Vector3(root, "", "background_color", &c->background_color);
+  if (const YAML::Node n = root["physics"]) {
+    ReadFields(r, n, "physics",
+               {Num("rate_hz", &c->physics.rate_hz), Num("gravity", &c->physics.gravity)});
+  }
+  if (const YAML::Node n = root["cluster"]) {
+    ClusterConfig& k = c->cluster;
+    ReadFields(r, n, "cluster",
+               {Vec("anchor", &k.anchor),
+                Int("fruits_min", &k.fruits_min),
+                Int("fruits_max", &k.fruits_max),
+                Span("fruit_diameter", &k.fruit_diameter),
+                Span("fruit_mass", &k.fruit_mass),
+                Num("fruit_irregularity", &k.fruit_irregularity),
+                Span("main_stem_length", &k.main_stem_length),
+                Num("main_stem_diameter", &k.main_stem_diameter),
+                Int("main_stem_segments", &k.main_stem_segments),
+                Span("main_stem_tilt_deg", &k.main_stem_tilt_deg),
+                Span("azimuth_deg", &k.azimuth_deg),
+                Int("primary_stalks_min", &k.primary_stalks_min),
+                Int("primary_stalks_max", &k.primary_stalks_max),
+                Span("stalk_length", &k.stalk_length),
+                Num("stalk_diameter", &k.stalk_diameter),
+                Int("stalk_segments", &k.stalk_segments),
+                Span("stalk_spread_deg", &k.stalk_spread_deg),
+                Span("pedicel_length", &k.pedicel_length),
+                Num("pedicel_diameter", &k.pedicel_diameter),
+                Num("joint_stiffness", &k.joint_stiffness),
+                Num("joint_damping", &k.joint_damping),
+                Num("wood_density", &k.wood_density),
+                Num("picking_offset", &k.picking_offset),
+                Int("leaves_min", &k.leaves_min),
+                Int("leaves_max", &k.leaves_max),
+                Span("leaf_length", &k.leaf_length),
+                Vec("fruit_color", &k.fruit_color),
+                Vec("stem_color", &k.stem_color),
+                Vec("leaf_color", &k.leaf_color),
+                Vec("branch_color", &k.branch_color),
+                Num("color_variation", &k.color_variation)});
+  }
+  if (const YAML::Node n = root["settle"]) {
+    SettleConfig& k = c->settle;
+    ReadFields(r, n, "settle",
+               {Num("max_time", &k.max_time), Num("kinetic_energy", &k.kinetic_energy),
+                Num("hold_time", &k.hold_time), Num("wind_force", &k.wind_force),
+                Num("wind_time", &k.wind_time), Num("wind_until", &k.wind_until)});
+  }
+  if (const YAML::Node n = root["stereo"]) {
+    StereoRigConfig& k = c->stereo;
+    ReadFields(
+        r, n, "stereo",
+        {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
+         Num("fx", &k.fx), Num("fy", &k.fy), Num("baseline", &k.baseline),
+         Num("error_rotation_deg", &k.error_rotation_deg),
+         Num("error_translation", &k.error_translation), Num("rgb_noise_std", &k.rgb_noise_std)});
+  }
+  if (const YAML::Node n = root["rgbd"]) {
+    LitchiRgbdConfig& k = c->rgbd;
+    ReadFields(r, n, "rgbd",
+               {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
+                Num("hfov_deg", &k.hfov_deg), Num("rgb_noise_std", &k.rgb_noise_std)},
+               {"depth"});
+    if (const YAML::Node d = n["depth"]) {
+      DepthNoiseConfig& z = k.depth;
+      ReadFields(r, d, "rgbd.depth",
+                 {Flag("noise", &z.enabled), Num("baseline", &z.baseline),
+                  Num("hfov_deg", &z.hfov_deg), Num("subpixel", &z.subpixel),
+                  Num("quantization", &z.quantization), Num("min_range", &z.min_range),
+                  Num("max_range", &z.max_range), Num("edge_jump", &z.edge_jump)});
+    }
+  }
+  if (const YAML::Node n = root["lighting"]) {
+    ReadFields(r, n, "lighting",
+               {Vec("sun_direction", &c->lighting.sun_direction),
+                Vec("sun_color", &c->lighting.sun_color), Vec("ambient", &c->lighting.ambient)});
+  }
+  if (const YAML::Node n = root["picking"]) {
+    PickingSettings& k = c->picking;
+    ReadFields(r, n, "picking",
+               {Int("histogram_smoothing", &k.histogram_smoothing),
+                Int("peak_separation", &k.peak_separation),
+                Int("kmeans_iterations", &k.kmeans_iterations),
+                Num("kmeans_epsilon", &k.kmeans_epsilon),
+                Num("min_region_area", &k.min_region_area),
+                Num("roi_width", &k.roi_width),
+                Num("roi_height", &k.roi_height),
+                Int("harris_block", &k.harris_block),
+                Int("harris_aperture", &k.harris_aperture),
+                Num("harris_k", &k.harris_k),
+                Num("harris_quality", &k.harris_quality),
+                Int("max_corners", &k.max_corners),
+                Num("min_corner_distance", &k.min_corner_distance),
+                Num("circle_radius", &k.circle_radius),
+                Int("stem_threshold", &k.stem_threshold),
+                Num("hough_rho", &k.hough_rho),
+                Num("hough_theta_deg", &k.hough_theta_deg),
+                Int("hough_threshold", &k.hough_threshold),
+                Num("hough_min_length", &k.hough_min_length),
+                Num("hough_max_gap", &k.hough_max_gap),
+                Num("canny_low", &k.canny_low),
+                Num("canny_high", &k.canny_high),
+                Num("midline_height", &k.midline_height),
+                Int("sgbm_min_disparity", &k.sgbm_min_disparity),
+                Int("sgbm_num_disparities", &k.sgbm_num_disparities),
+                Int("sgbm_block_size", &k.sgbm_block_size),
+                Int("sgbm_uniqueness_ratio", &k.sgbm_uniqueness_ratio),
+                Text("sgbm_mode", &k.sgbm_mode),
+                Int("disparity_window", &k.disparity_window),
+                Num("disparity_min_fraction", &k.disparity_min_fraction),
+                Num("disparity_max_spread", &k.disparity_max_spread),
+                Num("r1", &k.r1),
+                Num("r2", &k.r2),
+                Num("type_b_offset", &k.type_b_offset),
+                Num("fruit_radius_offset", &k.fruit_radius_offset)});
+  }
+}
+
+YAML::Node ParseFile(const std::string& path, std::string* base_dir) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  if (!in || fs::is_directory(path, ec))
+    throw InputError(path, "", 0, "cannot open the scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const fs::path base = fs::path(path).parent_path();
+  *base_dir = base.empty() ? "." : base.string();
+  try {
+    return YAML::Load(ss.str());
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, "invalid YAML: " + e.msg);
+  }
+}
+
 }  // namespace
 
 SceneConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
@@ -455,6 +670,57 @@ SceneConfig LoadScene(const std::string& path, const SceneLoadOptions& options) 
   ss << in.rdbuf();
   const fs::path base = fs::path(path).parent_path();
   return LoadSceneFromString(ss.str(), path, base.empty() ? "." : base.string(), options);
+}
+
+std::string SceneBench(const std::string& path) {
+  std::string base;
+  const YAML::Node root = ParseFile(path, &base);
+  if (root && root.IsMap() && root["bench"]) {
+    try {
+      return root["bench"].as<std::string>();
+    } catch (const YAML::Exception&) {
+      throw InputError(path, "bench", SceneReader::LineOf(root["bench"]), "expected a word");
+    }
+  }
+  return "tube";
+}
+
+LitchiSceneConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options) {
+  std::string base_dir;
+  YAML::Node root = ParseFile(path, &base_dir);
+  if (!root || root.IsNull()) throw InputError(path, "", 0, "the scene file is empty");
+  if (!root.IsMap()) throw InputError(path, "", 1, "a scene file must be a map of keys");
+  const std::map<std::string, std::string> overrides = ApplyOverrides(root, options);
+  SceneReader reader(path, overrides);
+  std::string bench;
+  reader.String(root, "", "bench", &bench);
+  if (bench != "litchi") {
+    reader.Fail("bench", root["bench"] ? SceneReader::LineOf(root["bench"]) : 0,
+                bench.empty() ? "missing: a litchi scene says bench: litchi"
+                              : "expected litchi, got '" + bench + "'");
+  }
+  LitchiSceneConfig config;
+  std::string assets_dir = "../assets";
+  ReadLitchiScene(reader, root, &config, &assets_dir);
+  if (options.seed) config.seed = *options.seed;
+  config.source_file = path;
+  const fs::path dir =
+      options.assets_dir.empty() ? fs::path(base_dir) / assets_dir : fs::path(options.assets_dir);
+  config.assets_dir = dir.lexically_normal().string();
+  try {
+    config.Validate();
+  } catch (const ConfigError& e) {
+    reader.Fail(e.key, reader.LineFor(e.key), e.message);
+  }
+  for (const char* asset : {"fruit.gltf", "stem.gltf", "leaf.gltf", "box.gltf"}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(fs::path(config.assets_dir) / asset, ec)) {
+      reader.Fail(
+          "assets_dir", reader.LineFor("assets_dir"),
+          std::string("asset not found: ") + (fs::path(config.assets_dir) / asset).string());
+    }
+  }
+  return config;
 }
 
 }  // namespace silbench::sim

@@ -89,6 +89,49 @@ struct LitchiRgbdConfig {
   DepthNoiseConfig depth{true, 0.050, 87.0, 0.08, 0.001, 0.28, 10.0, 0.05};
 };
 
+// Settings of the picking-point methods, the stereo matching and the scoring, as plain numbers
+// (sim/ does not depend on perception/; experiments/ maps them; defaults match perception's).
+struct PickingSettings {
+  // The K-means / Harris / Hough method (perception/picking/picking_point.h).
+  int histogram_smoothing = 5;
+  int peak_separation = 40;
+  int kmeans_iterations = 20;
+  double kmeans_epsilon = 0.25;
+  double min_region_area = 400.0;  // px
+  double roi_width = 0.4;          // x w (paper)
+  double roi_height = 0.3;         // x h (paper)
+  int harris_block = 3;
+  int harris_aperture = 3;
+  double harris_k = 0.04;
+  double harris_quality = 0.01;
+  int max_corners = 200;
+  double min_corner_distance = 3.0;  // px
+  double circle_radius = 12.0;       // px, R
+  int stem_threshold = -1;           // -1: Otsu
+  double hough_rho = 1.0;
+  double hough_theta_deg = 1.0;
+  int hough_threshold = 15;
+  double hough_min_length = 12.0;
+  double hough_max_gap = 3.0;
+  double canny_low = 50.0;
+  double canny_high = 150.0;
+  double midline_height = 0.75;  // the mid-line rule: P this many box heights above the box
+  // Stereo matching (StereoSGBM) and the disparity at the point.
+  int sgbm_min_disparity = 256;  // px; 256..512 is 0.78..1.56 m for the rig
+  int sgbm_num_disparities = 256;
+  int sgbm_block_size = 5;
+  int sgbm_uniqueness_ratio = 10;
+  std::string sgbm_mode = "sgbm_3way";
+  int disparity_window = 3;  // px, half-size of the window read at the point
+  double disparity_min_fraction = 0.5;
+  double disparity_max_spread = 2.0;  // px
+  // Scoring: fault-tolerance radii around P' (paper 001 gives no values; ours).
+  double r1 = 0.010;            // m, ideal ("preferred picking")
+  double r2 = 0.020;            // m, maximum ("alternative picking")
+  double type_b_offset = 0.10;  // type B when P' is this fraction of the box width off its mid-line
+  double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
+};
+
 struct LitchiSceneConfig {
   std::uint64_t seed = 1;
   std::string source_file;
@@ -100,6 +143,7 @@ struct LitchiSceneConfig {
   LitchiRgbdConfig rgbd;
   LightingConfig lighting;
   Eigen::Vector3d background_color{0.78, 0.80, 0.82};  // a backdrop behind the cluster
+  PickingSettings picking;
 
   // Throws ConfigError naming the first invalid field.
   void Validate() const;

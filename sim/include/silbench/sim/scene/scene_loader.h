@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "silbench/sim/scene/litchi_config.h"
 #include "silbench/sim/scene/scene_config.h"
 
 namespace silbench::sim {
@@ -26,5 +27,11 @@ SceneConfig LoadScene(const std::string& path, const SceneLoadOptions& options =
 // Parses YAML text as if it were the file `display_name` (for tests and embedded scenes).
 SceneConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
                                 const std::string& base_dir, const SceneLoadOptions& options = {});
+
+// Which bench a scene file describes: its `bench` key ("litchi"), "tube" without one.
+std::string SceneBench(const std::string& path);
+
+// A litchi picking-bench scene (bench: litchi), with the same error reporting and overrides.
+LitchiSceneConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options = {});
 
 }  // namespace silbench::sim

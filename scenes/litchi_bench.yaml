@@ -1,0 +1,107 @@
+# The litchi picking bench (papers 000-003 in shared/papers, rig facts in shared/reference/sensors.md):
+# a fruit cluster hanging from a branch, released to settle under gravity, in front of a parallel
+# stereo rig and a D435-like RGB-D camera. Every key is optional; the values below are the defaults.
+# World frame: z up; the cameras look along +y at the cluster. SI units unless the name says so.
+#
+#   silbench picking scenes/litchi_bench.yaml --clusters 20 --out out/picking --images
+bench: litchi
+seed: 1
+assets_dir: ../assets          # relative to this file
+
+physics:
+  rate_hz: 1000                # fixed step
+  gravity: 9.81
+
+cluster:                       # ranges [min, max] are sampled per cluster from its seed
+  anchor: [0.0, 0.0, 1.40]     # where the branch holds the main stem
+  fruits_min: 3                # 3 to 15 fruits (paper 001)
+  fruits_max: 15
+  fruit_diameter: [0.030, 0.040]   # m (3-4 cm)
+  fruit_mass: [0.0214, 0.0318]     # kg (21.4-31.8 g)
+  fruit_irregularity: 0.06     # relative spread of each fruit's three axes
+  main_stem_length: [0.08, 0.14]   # anchor to the topmost fork
+  main_stem_diameter: 0.004
+  main_stem_segments: 5
+  main_stem_tilt_deg: [20, 55] # grown at this angle from hanging straight down
+  azimuth_deg: [-180, 180]     # of that tilt, about z
+  primary_stalks_min: 2
+  primary_stalks_max: 4
+  stalk_length: [0.015, 0.035]
+  stalk_diameter: 0.0025
+  stalk_segments: 2
+  stalk_spread_deg: [20, 50]
+  pedicel_length: [0.005, 0.015]
+  pedicel_diameter: 0.0015
+  joint_stiffness: 0.5         # N m / rad at the main stem's diameter; scales with d^4
+  joint_damping: 0.05          # N m s / rad, same scaling
+  wood_density: 900            # kg/m^3
+  picking_offset: 0.015        # P' is this far above the topmost fork, along the main stem
+  leaves_min: 1
+  leaves_max: 3
+  leaf_length: [0.06, 0.11]
+  fruit_color: [0.72, 0.16, 0.16]
+  stem_color: [0.45, 0.41, 0.33]
+  leaf_color: [0.20, 0.42, 0.16]
+  branch_color: [0.40, 0.36, 0.30]
+  color_variation: 0.08
+
+settle:
+  max_time: 12                 # s
+  kinetic_energy: 5.0e-6       # J; settled when below this for hold_time
+  hold_time: 0.2
+  wind_force: 0.0              # N, std of a random horizontal force per fruit; 0 = off
+  wind_time: 1.0               # s, gust correlation time
+  wind_until: 2.0              # s, the wind stops then
+
+stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (papers 002/003)
+  position: [-0.055, -1.0, 1.30]   # left camera; the right one is `baseline` to its right
+  width: 1600
+  height: 1200
+  fx: 3636                     # px (16 mm / 4.4 um)
+  fy: 3636
+  baseline: 0.110
+  error_rotation_deg: 0.0      # calibration error of the right camera (rendered, not known)
+  error_translation: 0.0       # m
+  rgb_noise_std: 2.0           # DN
+
+rgbd:                          # D435-like (sensors.md)
+  position: [0.0, -0.6, 1.30]
+  width: 1280
+  height: 720
+  hfov_deg: 69
+  rgb_noise_std: 2.0
+  depth:
+    noise: true
+    baseline: 0.050
+    hfov_deg: 87
+    subpixel: 0.08             # px, RMS_z = z^2 s / (f B)
+    quantization: 0.001
+    min_range: 0.28
+    max_range: 10.0
+    edge_jump: 0.05
+
+lighting:
+  sun_direction: [0.3, 0.7, -1.0]
+  sun_color: [0.85, 0.82, 0.78]
+  ambient: [0.35, 0.36, 0.38]
+background_color: [0.78, 0.80, 0.82]
+
+picking:                       # the paper gives no constants; these are ours
+  roi_width: 0.4               # stem ROI: 0.4 w x 0.3 h above the cluster box (paper 002)
+  roi_height: 0.3
+  circle_radius: 12            # px, R of the circle-distance function
+  hough_threshold: 15
+  hough_min_length: 12         # px
+  hough_max_gap: 3
+  canny_low: 50
+  canny_high: 150
+  midline_height: 0.75         # the mid-line rule: P 0.75 H above the box (paper 001: H/2..H)
+  sgbm_min_disparity: 256      # px; 256..512 px is 0.78..1.56 m for this rig
+  sgbm_num_disparities: 256
+  sgbm_block_size: 5
+  sgbm_mode: sgbm_3way
+  disparity_window: 3          # px, half-size of the window read at the point
+  r1: 0.010                    # m, ideal fault-tolerance radius around P'
+  r2: 0.020                    # m, maximum
+  type_b_offset: 0.10          # type B when P' is > 0.1 w off the box's mid-line
+  fruit_radius_offset: 0.0175  # m, added to RGB-D depth on fruit (paper 001)

@@ -1,0 +1,3 @@
+bench: litchi
+picking:
+  sgbm_num_disparities: 100

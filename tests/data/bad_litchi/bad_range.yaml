@@ -1,0 +1,3 @@
+bench: litchi
+cluster:
+  fruit_mass: [0.03, 0.02]

@@ -1,0 +1,3 @@
+seed: 3
+cluster:
+  fruits_min: 3

@@ -1,0 +1,3 @@
+bench: litchi
+cluster:
+  fruits_mn: 3

@@ -1,0 +1,112 @@
+// `silbench picking` end to end: bad scenes and options exit 2 and write nothing; the same seed
+// gives the same bytes; over a fixed set of seeded clusters the method's success within R2 and
+// its mean 3D error stay within the bounds stated here.
+#include "silbench/experiments/picking_job.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "silbench/sim/scene/scene_loader.h"
+#include "test_util.h"
+
+namespace silbench {
+namespace {
+
+namespace fs = std::filesystem;
+using silbench::testing::RunCapturing;
+using silbench::testing::ScratchDir;
+using silbench::testing::SourceDir;
+
+const std::string kScene = SourceDir() + "/scenes/litchi_bench.yaml";
+
+int Picking(const std::string& args, std::string* out = nullptr) {
+  return RunCapturing(std::string(SILBENCH_CLI) + " picking " + args, "picking_last.log", out);
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(PickingJobTest, BadInputExitsTwoAndWritesNothing) {
+  const std::string dir = ScratchDir("picking_bad");
+  const std::string bad = SourceDir() + "/tests/data/bad_litchi/";
+  const std::pair<const char*, const char*> cases[] = {
+      {"unknown_key.yaml", ":3: key 'cluster.fruits_mn': unknown key"},
+      {"bad_range.yaml", ":3: key 'cluster.fruit_mass.max': must be in [0.03, 1]"},
+      {"bad_disparities.yaml", ":3: key 'picking.sgbm_num_disparities': must be a multiple of 16"},
+      {"no_bench.yaml", "key 'bench': missing"}};
+  for (const auto& [file, message] : cases) {
+    std::string log;
+    EXPECT_EQ(Picking(bad + file + " --out " + dir + "/out", &log), 2) << file;
+    EXPECT_NE(log.find(message), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir + "/out"));
+  }
+  std::string log;
+  EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --clusters 0", &log), 2) << log;
+  EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --method best", &log), 2) << log;
+  EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --set cluster.fruits_max=99", &log), 2) << log;
+  EXPECT_NE(log.find("--set cluster.fruits_max=99"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+TEST(PickingJobTest, SameSeedGivesIdenticalFiles) {
+  const std::string dir = ScratchDir("picking_repeat");
+  std::string log;
+  ASSERT_EQ(Picking(kScene + " --clusters 2 --images --out " + dir + "/a", &log), 0) << log;
+  ASSERT_EQ(Picking(kScene + " --clusters 2 --images --out " + dir + "/b", &log), 0) << log;
+  for (const char* f :
+       {"clusters.csv", "summary.json", "images/cluster_000.png", "images/cluster_001.png"}) {
+    const std::string a = Read(dir + "/a/" + f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == Read(dir + "/b/" + f)) << f;
+  }
+  const std::string csv = Read(dir + "/a/clusters.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // header + 2 clusters x 2 methods
+}
+
+// Six seeded clusters of the default scene (seed 1). Measured on this machine (Mesa 22.3.6
+// llvmpipe, OpenCV 4.6): K-means/Harris found a point in 5/6, within R2 (20 mm) 3/6, mean 3D
+// error of the matched points 20.9 mm; mid-line within R2 2/6. The bounds leave room for one
+// cluster to change its outcome (and 9 mm on the mean).
+TEST(PickingJobTest, RegressionOverSixSeededClusters) {
+  const sim::LitchiSceneConfig config = sim::LoadLitchiScene(kScene);
+  experiments::PickingJobOptions o;
+  o.clusters = 6;
+  std::ostringstream log;
+  const auto rows = experiments::RunPickingJob(config, o, log);
+  ASSERT_EQ(rows.size(), 12u);
+  int kh_found = 0, kh_r2 = 0, mid_r2 = 0, kh_matched = 0;
+  double kh_err = 0.0;
+  for (const auto& r : rows) {
+    EXPECT_TRUE(r.settled) << "cluster " << r.cluster;
+    if (r.method == "kmeans_harris") {
+      kh_found += r.found;
+      kh_r2 += r.within_r2;
+      if (r.stereo_matched) {
+        ++kh_matched;
+        kh_err += r.err_m;
+      }
+    } else {
+      mid_r2 += r.within_r2;
+    }
+  }
+  std::printf("kmeans_harris: found %d/6, within R2 %d/6, mean 3D error %.4f m; midline R2 %d/6\n",
+              kh_found, kh_r2, kh_matched ? kh_err / kh_matched : 0.0, mid_r2);
+  EXPECT_GE(kh_found, 4);
+  EXPECT_GE(kh_r2, 2);
+  ASSERT_GT(kh_matched, 0);
+  EXPECT_LT(kh_err / kh_matched, 0.030);
+  // The same clusters again: byte-identical records.
+  std::ostringstream log2;
+  EXPECT_EQ(experiments::PickingSummaryJson(config, rows),
+            experiments::PickingSummaryJson(config, experiments::RunPickingJob(config, o, log2)));
+}
+
+}  // namespace
+}  // namespace silbench
