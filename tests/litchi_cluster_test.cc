@@ -152,8 +152,18 @@ TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
   ASSERT_GT(z, 0.5f);
   EXPECT_NEAR(s.disparity.at(cx, cy), c.stereo.fx * c.stereo.baseline / z, 1e-3);
   EXPECT_NEAR(z, t.picking_depth, 0.01);  // the stem is drawn at P'
-  // The right view sees the cluster shifted left by the disparity.
+  // The right view sees the cluster shifted left by about the disparity (f B / Z ~ 400 px).
   EXPECT_FALSE(s.left.data == s.right.data);
+  ASSERT_TRUE(s.right_truth.cluster_visible);
+  EXPECT_NEAR(t.box_px[0] - s.right_truth.box_px[0], c.stereo.fx * c.stereo.baseline / z, 40.0);
+  EXPECT_NEAR(t.box_px[1], s.right_truth.box_px[1], 1.0);  // rectified: same rows
+  // The mid-line point is above the box on its mid-line; the type follows P''s offset from it.
+  EXPECT_NEAR(t.midline_px.x(), 0.5 * (t.box_px[0] + t.box_px[2]), 1e-9);
+  EXPECT_LT(t.midline_px.y(), t.box_px[1]);
+  EXPECT_EQ(t.type, std::abs(t.picking_px.x() - t.midline_px.x()) >
+                            c.picking.type_b_offset * (t.box_px[2] - t.box_px[0])
+                        ? 'B'
+                        : 'A');
 
   const RgbdFrame d = rig.RenderRgbd(spec, world.Snapshot(), world.Truth(), 1);
   ASSERT_TRUE(d.truth.cluster_visible);

@@ -25,7 +25,7 @@ namespace silbench::experiments {
 namespace {
 
 constexpr std::uint64_t kPickingStream = 0x7069636b;  // "pick"
-constexpr double kPi = 3.14159265358979323846;
+
 
 perception::KmeansHarrisConfig MethodConfig(const sim::PickingSettings& p) {
   perception::KmeansHarrisConfig c;
@@ -225,14 +225,8 @@ std::vector<PickingRecord> RunPickingJob(const sim::LitchiSceneConfig& config,
     base.true_x = truth.picking_point_W.x();
     base.true_y = truth.picking_point_W.y();
     base.true_z = truth.picking_point_W.z();
-    // Type A / B (paper 001): how far P' is off the cluster box's vertical mid-line.
-    const double bw = gt.box_px[2] - gt.box_px[0], bh = gt.box_px[3] - gt.box_px[1];
-    const Eigen::Vector2d p_mid(0.5 * (gt.box_px[0] + gt.box_px[2]),
-                                gt.box_px[1] - ps.midline_height * bh);
-    base.type = std::abs(gt.picking_px.x() - p_mid.x()) > ps.type_b_offset * bw ? 'B' : 'A';
-    // Deviation angle beta: of the line from P to P' against the image x axis (y up).
-    base.deviation_deg =
-        std::atan2(p_mid.y() - gt.picking_px.y(), gt.picking_px.x() - p_mid.x()) * 180.0 / kPi;
+    base.type = gt.type;
+    base.deviation_deg = gt.deviation_deg;
 
     perception::PickingResult kh_left, mid_left;
     for (const std::string& m : methods) {

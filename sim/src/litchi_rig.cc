@@ -196,6 +196,14 @@ struct LitchiRig::Impl {
       v.picking_in_image = v.picking_px.x() >= 0 && v.picking_px.y() >= 0 &&
                            v.picking_px.x() < k.width && v.picking_px.y() < k.height;
     }
+    const PickingSettings& ps = config.picking;
+    const double bw = v.box_px[2] - v.box_px[0], bh = v.box_px[3] - v.box_px[1];
+    v.midline_px = Eigen::Vector2d(0.5 * (v.box_px[0] + v.box_px[2]),
+                                   v.box_px[1] - ps.midline_height * bh);
+    v.deviation_deg = std::atan2(v.midline_px.y() - v.picking_px.y(),
+                                 v.picking_px.x() - v.midline_px.x()) *
+                      180.0 / kPi;
+    v.type = std::abs(v.picking_px.x() - v.midline_px.x()) > ps.type_b_offset * bw ? 'B' : 'A';
     for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
       FruitView f;
       f.fruit = static_cast<int>(i);
@@ -238,8 +246,7 @@ StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapsh
     right_true.X_WC.linear() = right_true.X_WC.linear() * err.toRotationMatrix();
     right_true.X_WC.translation() += shift.normalized() * s.error_translation;
   }
-  render::RenderRequest rgb_only{true, false, false, {}};
-  m.stereo_renderer.Render(right_true, 0.05, 50.0, items, m.lighting, rgb_only, &out_r);
+  m.stereo_renderer.Render(right_true, 0.05, 50.0, items, m.lighting, {}, &out_r);
   const std::size_t n = out_l.rgb.data.size();
   if (s.rgb_noise_std > 0.0) {
     render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 11), n), &out_l.rgb);
@@ -253,6 +260,8 @@ StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapsh
   f.left = std::move(out_l.rgb);
   f.right = std::move(out_r.rgb);
   f.left_truth = m.Truth(m.left, spec, pose, truth, std::move(out_l.ids), std::move(out_l.depth));
+  f.right_truth =
+      m.Truth(right_true, spec, pose, truth, std::move(out_r.ids), std::move(out_r.depth));
   return f;
 }
 

@@ -36,6 +36,13 @@ struct ClusterViewTruth {
   Eigen::Vector2d picking_px = Eigen::Vector2d::Zero();  // P' projected
   double picking_depth = 0.0;                            // m, along the optical axis
   bool picking_in_image = false;
+  // The mid-line point P the simple rule predicts from this box (picking.midline_height box
+  // heights above it, on its vertical mid-line), the deviation angle beta of the line from P to
+  // P' against the image x axis (degrees, image y up), and the scene type of paper 001: B when
+  // P' lies more than picking.type_b_offset box widths off the mid-line, else A.
+  Eigen::Vector2d midline_px = Eigen::Vector2d::Zero();
+  double deviation_deg = 0.0;
+  char type = 'A';
   std::vector<FruitView> fruits;
   IdImage ids;
   DepthImage depth;  // true depth along the optical axis, 0 where nothing was drawn
@@ -47,6 +54,7 @@ struct StereoFrame {
   double baseline = 0.0;                  // m
   Image<float> disparity;                 // ground truth, left image, px (0: nothing drawn)
   ClusterViewTruth left_truth;
+  ClusterViewTruth right_truth;  // as the right camera really saw it (calibration error included)
 };
 
 struct RgbdFrame {
