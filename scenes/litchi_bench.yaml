@@ -87,6 +87,20 @@ lighting:
 background_color: [0.78, 0.80, 0.82]
 
 picking:                       # the paper gives no constants; these are ours
+  histogram_smoothing: 5       # bins; K-means starts at the two highest S-histogram peaks,
+  peak_separation: 40          #   at least this many bins apart
+  kmeans_iterations: 20
+  kmeans_epsilon: 0.25
+  min_region_area: 400         # px, the area threshold
+  harris_block: 3
+  harris_aperture: 3
+  harris_k: 0.04
+  harris_quality: 0.01         # corners above this fraction of the strongest
+  max_corners: 200
+  min_corner_distance: 3       # px
+  stem_threshold: -1           # grey level binarising the stem; -1 = Otsu in the ROI
+  hough_rho: 1                 # px
+  hough_theta_deg: 1
   roi_width: 0.4               # stem ROI: 0.4 w x 0.3 h above the cluster box (paper 002)
   roi_height: 0.3
   circle_radius: 12            # px, R of the circle-distance function
@@ -99,7 +113,16 @@ picking:                       # the paper gives no constants; these are ours
   sgbm_min_disparity: 256      # px; 256..512 px is 0.78..1.56 m for this rig
   sgbm_num_disparities: 256
   sgbm_block_size: 5
-  sgbm_mode: sgbm_3way
+  sgbm_uniqueness_ratio: 10    # %
+  sgbm_p1: 8                   # smoothness penalties: P1 = 8 * 3 * block^2,
+  sgbm_p2: 32                  #   P2 = 32 * 3 * block^2
+  sgbm_disp12_max_diff: 1      # px, left-right check (paper 002)
+  sgbm_speckle_window: 100
+  sgbm_speckle_range: 2
+  sgbm_pre_filter_cap: 63
+  sgbm_mode: sgbm_3way         # sgbm_3way (both cores), sgbm, hh
+  disparity_min_fraction: 0.5  # the window at the point must be half matched
+  disparity_max_spread: 2.0    # px, and agree (median absolute deviation)
   disparity_window: 3          # px, half-size of the window read at the point
   r1: 0.010                    # m, ideal fault-tolerance radius around P'
   r2: 0.020                    # m, maximum

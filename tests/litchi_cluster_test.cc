@@ -178,3 +178,57 @@ TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
 
 }  // namespace
 }  // namespace silbench::sim
+
+#include "silbench/sim/scene/scene_loader.h"
+
+namespace silbench::sim {
+namespace {
+
+// scenes/litchi_bench.yaml says its values are the defaults: it must load to the default config.
+TEST(LitchiSceneTest, SceneFileHoldsTheDefaults) {
+  const LitchiSceneConfig f =
+      LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml");
+  const LitchiSceneConfig d;
+  EXPECT_EQ(f.cluster.anchor, d.cluster.anchor);
+  EXPECT_EQ(f.cluster.fruit_mass.min, d.cluster.fruit_mass.min);
+  EXPECT_EQ(f.cluster.stalk_length.max, d.cluster.stalk_length.max);
+  EXPECT_EQ(f.cluster.joint_stiffness, d.cluster.joint_stiffness);
+  EXPECT_EQ(f.cluster.picking_offset, d.cluster.picking_offset);
+  EXPECT_EQ(f.cluster.stem_color, d.cluster.stem_color);
+  EXPECT_EQ(f.settle.kinetic_energy, d.settle.kinetic_energy);
+  EXPECT_EQ(f.stereo.position, d.stereo.position);
+  EXPECT_EQ(f.stereo.fx, d.stereo.fx);
+  EXPECT_EQ(f.rgbd.depth.min_range, d.rgbd.depth.min_range);
+  EXPECT_EQ(f.picking.roi_height, d.picking.roi_height);
+  EXPECT_EQ(f.picking.circle_radius, d.picking.circle_radius);
+  EXPECT_EQ(f.picking.sgbm_p2, d.picking.sgbm_p2);
+  EXPECT_EQ(f.picking.r2, d.picking.r2);
+  // Overrides reach the config, and a tube scene is told apart.
+  SceneLoadOptions o;
+  o.overrides = {"picking.r2=0.03", "cluster.fruits_max=9"};
+  const LitchiSceneConfig g =
+      LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml", o);
+  EXPECT_EQ(g.picking.r2, 0.03);
+  EXPECT_EQ(g.cluster.fruits_max, 9);
+  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml"), "litchi");
+  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/tube_bench.yaml"), "tube");
+}
+
+// Wind gusts move the cluster; once they stop it still settles.
+TEST(LitchiClusterTest, WindSwingsItAndItSettlesAfter) {
+  LitchiSceneConfig calm;
+  LitchiSceneConfig windy = calm;
+  windy.settle.wind_force = 0.02;  // N per fruit
+  windy.settle.wind_until = 1.5;
+  const ClusterSpec spec = GenerateCluster(calm.cluster, 2);
+  ClusterWorld a(calm, spec), b(windy, spec);
+  a.StepTo(SecondsToSimTime(1.4));
+  b.StepTo(SecondsToSimTime(1.4));
+  EXPECT_GT((b.Truth().fruit_centres[0] - a.Truth().fruit_centres[0]).norm(), 2e-3);
+  const SettleResult r = b.Settle();
+  EXPECT_TRUE(r.settled);
+  EXPECT_GT(SimTimeToSeconds(r.time), 1.5);
+}
+
+}  // namespace
+}  // namespace silbench::sim

@@ -28,11 +28,14 @@ struct SceneArgs {
   std::vector<std::string> overrides;
   std::optional<long long> seed;
 
-  void AddTo(CLI::App* cmd) {
-    cmd->add_option("SCENE", scene, "Scene file (YAML), e.g. scenes/tube_bench.yaml")->required();
+  void AddTo(
+      CLI::App* cmd, const std::string& example = "scenes/tube_bench.yaml",
+      const std::string& set_example = "--set belt.speed=0.7 --set targets.tube.diameter=0.04") {
+    cmd->add_option("SCENE", scene, "Scene file (YAML), e.g. " + example)->required();
     cmd->add_option("--set", overrides,
                     "Override a scene value, key=value in YAML syntax (repeatable),\n"
-                    "e.g. --set belt.speed=0.7 --set targets.tube.diameter=0.04");
+                    "e.g. " +
+                        set_example);
     cmd->add_option("--seed", seed, "Run seed (replaces the scene's seed; >= 0)");
   }
 
@@ -135,7 +138,8 @@ int main(int argc, char** argv) {
       "within R1 and R2, stereo matching rate, 2D and 3D errors per method) and, with --images,\n"
       "images/cluster_NNN.png.");
   SceneArgs picking_args;
-  picking_args.AddTo(picking);
+  picking_args.AddTo(picking, "scenes/litchi_bench.yaml",
+                     "--set picking.roi_height=0.6 --set cluster.fruits_max=8");
   silbench::experiments::PickingJobOptions picking_options;
   picking->add_option("--clusters,-n", picking_options.clusters, "Clusters (1..100000)")
       ->default_val(10);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace silbench::experiments {
 namespace {
@@ -46,10 +47,16 @@ ImageRgb8 DrawPicking(const ImageRgb8& left, const perception::PickingResult& m,
   if (crop && truth.cluster_visible) {
     int x0 = static_cast<int>(truth.box_px[0]), y0 = static_cast<int>(truth.box_px[1]);
     int x1 = static_cast<int>(truth.box_px[2]), y1 = static_cast<int>(truth.box_px[3]);
-    if (truth.picking_in_image) {
-      x0 = std::min(x0, static_cast<int>(truth.picking_px.x()));
-      y0 = std::min(y0, static_cast<int>(truth.picking_px.y()));
-      x1 = std::max(x1, static_cast<int>(truth.picking_px.x()));
+    // Keep P', and both methods' points, in the picture.
+    std::vector<Eigen::Vector2d> keep;
+    if (truth.picking_in_image) keep.push_back(truth.picking_px);
+    if (m.found) keep.push_back(m.point);
+    if (mid.found) keep.push_back(mid.point);
+    for (const Eigen::Vector2d& p : keep) {
+      x0 = std::min(x0, static_cast<int>(p.x()));
+      y0 = std::min(y0, static_cast<int>(p.y()));
+      x1 = std::max(x1, static_cast<int>(p.x()));
+      y1 = std::max(y1, static_cast<int>(p.y()));
     }
     area = cv::Rect(x0 - margin, y0 - margin, x1 - x0 + 2 * margin, y1 - y0 + 2 * margin) &
            cv::Rect(0, 0, img.cols, img.rows);

@@ -26,7 +26,6 @@ namespace {
 
 constexpr std::uint64_t kPickingStream = 0x7069636b;  // "pick"
 
-
 perception::KmeansHarrisConfig MethodConfig(const sim::PickingSettings& p) {
   perception::KmeansHarrisConfig c;
   c.histogram_smoothing = p.histogram_smoothing;
@@ -60,6 +59,12 @@ perception::SgbmConfig StereoConfig(const sim::PickingSettings& p) {
   c.num_disparities = p.sgbm_num_disparities;
   c.block_size = p.sgbm_block_size;
   c.uniqueness_ratio = p.sgbm_uniqueness_ratio;
+  c.p1 = p.sgbm_p1;
+  c.p2 = p.sgbm_p2;
+  c.disp12_max_diff = p.sgbm_disp12_max_diff;
+  c.speckle_window = p.sgbm_speckle_window;
+  c.speckle_range = p.sgbm_speckle_range;
+  c.pre_filter_cap = p.sgbm_pre_filter_cap;
   c.mode = p.sgbm_mode;
   return c;
 }

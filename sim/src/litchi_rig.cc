@@ -198,11 +198,11 @@ struct LitchiRig::Impl {
     }
     const PickingSettings& ps = config.picking;
     const double bw = v.box_px[2] - v.box_px[0], bh = v.box_px[3] - v.box_px[1];
-    v.midline_px = Eigen::Vector2d(0.5 * (v.box_px[0] + v.box_px[2]),
-                                   v.box_px[1] - ps.midline_height * bh);
-    v.deviation_deg = std::atan2(v.midline_px.y() - v.picking_px.y(),
-                                 v.picking_px.x() - v.midline_px.x()) *
-                      180.0 / kPi;
+    v.midline_px =
+        Eigen::Vector2d(0.5 * (v.box_px[0] + v.box_px[2]), v.box_px[1] - ps.midline_height * bh);
+    v.deviation_deg =
+        std::atan2(v.midline_px.y() - v.picking_px.y(), v.picking_px.x() - v.midline_px.x()) *
+        180.0 / kPi;
     v.type = std::abs(v.picking_px.x() - v.midline_px.x()) > ps.type_b_offset * bw ? 'B' : 'A';
     for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
       FruitView f;

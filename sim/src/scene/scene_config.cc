@@ -338,6 +338,12 @@ void LitchiSceneConfig::Validate() const {
   CheckRange("picking.sgbm_block_size", k.sgbm_block_size, 1, 31);
   if (k.sgbm_block_size % 2 == 0) throw ConfigError{"picking.sgbm_block_size", "must be odd"};
   CheckRange("picking.sgbm_uniqueness_ratio", k.sgbm_uniqueness_ratio, 0, 100);
+  CheckRange("picking.sgbm_p1", k.sgbm_p1, 0, 10000);
+  CheckRange("picking.sgbm_p2", k.sgbm_p2, k.sgbm_p1 + 1, 100000);
+  CheckRange("picking.sgbm_disp12_max_diff", k.sgbm_disp12_max_diff, -1, 4096);
+  CheckRange("picking.sgbm_speckle_window", k.sgbm_speckle_window, 0, 100000);
+  CheckRange("picking.sgbm_speckle_range", k.sgbm_speckle_range, 0, 1000);
+  CheckRange("picking.sgbm_pre_filter_cap", k.sgbm_pre_filter_cap, 1, 63);
   if (k.sgbm_mode != "sgbm_3way" && k.sgbm_mode != "sgbm" && k.sgbm_mode != "hh") {
     throw ConfigError{"picking.sgbm_mode",
                       "must be sgbm_3way, sgbm or hh, got '" + k.sgbm_mode + "'"};

@@ -121,6 +121,12 @@ struct PickingSettings {
   int sgbm_num_disparities = 256;
   int sgbm_block_size = 5;
   int sgbm_uniqueness_ratio = 10;
+  int sgbm_p1 = 8;   // P1 = p1 * 3 * block^2
+  int sgbm_p2 = 32;  // P2 = p2 * 3 * block^2
+  int sgbm_disp12_max_diff = 1;
+  int sgbm_speckle_window = 100;
+  int sgbm_speckle_range = 2;
+  int sgbm_pre_filter_cap = 63;
   std::string sgbm_mode = "sgbm_3way";
   int disparity_window = 3;  // px, half-size of the window read at the point
   double disparity_min_fraction = 0.5;
