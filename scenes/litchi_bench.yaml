@@ -114,13 +114,13 @@ picking:                       # the paper gives no constants; these are ours
   sgbm_num_disparities: 256
   sgbm_block_size: 5
   sgbm_uniqueness_ratio: 10    # %
-  sgbm_p1: 8                   # smoothness penalties: P1 = 8 * 3 * block^2,
-  sgbm_p2: 32                  #   P2 = 32 * 3 * block^2
+  sgbm_p1: 8                   # smoothness penalties on the grey images: P1 = 8 * block^2,
+  sgbm_p2: 32                  #   P2 = 32 * block^2 (at most 32767)
   sgbm_disp12_max_diff: 1      # px, left-right check (paper 002)
   sgbm_speckle_window: 100
   sgbm_speckle_range: 2
   sgbm_pre_filter_cap: 63
-  sgbm_mode: sgbm_3way         # sgbm_3way (both cores), sgbm, hh
+  sgbm_mode: sgbm_3way         # sgbm_3way (4 stripes in parallel), sgbm, hh
   disparity_min_fraction: 0.5  # the window at the point must be half matched
   disparity_max_spread: 2.0    # px, and agree (median absolute deviation)
   disparity_window: 3          # px, half-size of the window read at the point

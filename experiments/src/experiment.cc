@@ -236,7 +236,7 @@ Experiment LoadExperiment(const std::string& path) {
   e.quick_targets = std::min(e.quick_targets, e.targets);
   if (root["quick_targets"]) {
     e.quick_targets =
-        static_cast<int>(r.Integer(root["quick_targets"], "quick_targets", 1, 100000));
+        static_cast<int>(r.Integer(root["quick_targets"], "quick_targets", 1, e.targets));
   }
   if (root["repeats"]) e.repeats = static_cast<int>(r.Integer(root["repeats"], "repeats", 1, 1000));
   if (root["reference"]) {

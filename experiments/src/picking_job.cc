@@ -242,10 +242,14 @@ std::vector<PickingRecord> RunPickingJob(const sim::LitchiSceneConfig& config,
       (m == "midline" ? mid_left : kh_left) = res;
       r.found = res.found;
       r.failure = res.failure;
+      const bool in_image = res.found && res.point.x() >= 0 && res.point.y() >= 0 &&
+                            res.point.x() < stereo.left.width && res.point.y() < stereo.left.height;
       if (res.found) {
         r.pred_u = res.point.x();
         r.pred_v = res.point.y();
         r.err_px = (res.point - gt.picking_px).norm();
+      }
+      if (in_image) {
         // Stereo: SGBM around the point, the disparity there, triangulation.
         const int win = 48;
         const perception::DisparityMap map = matcher.Match(

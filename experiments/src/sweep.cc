@@ -165,6 +165,18 @@ void RunCell(const Experiment& e, const ExperimentCell& cell, bool quick, const 
   counters->perception_ns.fetch_add(static_cast<std::int64_t>(r.timing.perception_s * 1e9));
 }
 
+// True when `dir` holds nothing but what a sweep creating it writes first (a temporary
+// sweep.json), i.e. another process is starting this sweep.
+bool OnlyBeingCreated(const fs::path& dir) {
+  std::error_code ec;
+  bool any = false;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    any = true;
+    if (entry.path().filename().string().rfind(".sweep.json.tmp-", 0) != 0) return false;
+  }
+  return any;
+}
+
 // Whether `pid` is a live process of this machine (a zombie is not).
 bool ProcessAlive(pid_t pid) {
   if (::kill(pid, 0) != 0) return errno != ESRCH;
@@ -183,6 +195,11 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
       throw InputError("--out", "--out", 0, "'" + o.out_dir + "' exists and is not a folder");
     }
     const fs::path marker = out / "sweep.json";
+    // Another task of an array job may be creating this folder right now: give it a moment to
+    // put its sweep.json in place before calling the folder foreign.
+    for (int wait = 0; wait < 50 && !fs::exists(marker, ec) && OnlyBeingCreated(out); ++wait) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
     if (fs::exists(marker, ec)) {
       if (ReadFile(marker.string()) != fingerprint) {
         throw InputError("--out", "--out", 0,
@@ -204,8 +221,10 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
     }
   }
   (void)e;
-  fs::create_directories(out / "cells");
+  // sweep.json first, then cells/: a folder holding anything else always has its sweep.json.
+  fs::create_directories(out);
   if (!fs::exists(out / "sweep.json")) WriteFileAtomic((out / "sweep.json").string(), fingerprint);
+  fs::create_directories(out / "cells");
   // Cells that were in flight when a previous sweep on this machine was killed (a process on
   // another machine sharing the folder may still be writing its own).
   const std::string mine = TempSuffix();
@@ -213,12 +232,12 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
   for (const auto& entry : fs::directory_iterator(out / "cells")) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(".tmp-", 0) != 0) continue;
+    // ".tmp-<slug>-<host>-<pid>": host names hold no '-' (TempSuffix), so the host is the
+    // field between the last two dashes.
     const std::size_t dash = name.rfind('-');
-    const std::string owner = name.substr(0, dash + 1);
-    if (owner.size() < host.size() ||
-        owner.compare(owner.size() - host.size(), host.size(), host) != 0) {
-      continue;
-    }
+    const std::size_t before =
+        dash == std::string::npos || dash == 0 ? std::string::npos : name.rfind('-', dash - 1);
+    if (before == std::string::npos || name.substr(before + 1, dash - before) != host) continue;
     const long pid = std::strtol(name.c_str() + dash + 1, nullptr, 10);
     if (pid > 0 && !ProcessAlive(static_cast<pid_t>(pid))) fs::remove_all(entry.path(), ec);
   }

@@ -55,9 +55,10 @@ struct LitchiRig::Impl {
       : config(c),
         stereo_renderer(c.stereo.width, c.stereo.height),
         rgbd_renderer(c.rgbd.width, c.rgbd.height),
-        stereo_noise(c.seed, 6u * static_cast<std::size_t>(c.stereo.width) * c.stereo.height,
+        stereo_noise(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
+                     6u * static_cast<std::size_t>(c.stereo.width) * c.stereo.height,
                      c.stereo.rgb_noise_std),
-        rgbd_noise(StreamSeed(c.seed, 1),
+        rgbd_noise(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank), 1),
                    6u * static_cast<std::size_t>(c.rgbd.width) * c.rgbd.height,
                    c.rgbd.rgb_noise_std) {
     lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
@@ -122,7 +123,8 @@ struct LitchiRig::Impl {
       items.push_back(it);
       tris += stem_tris;
     }
-    // Static: the branch, the leaves, the backdrop.
+    // The branch, the leaves, the backdrop (not drawn as a cached static layer: the rig never
+    // renders the same view twice in a row, so the cache would only cost a copy).
     render::DrawItem branch;
     branch.asset = stem_asset[r];
     branch.X_WA =
@@ -130,7 +132,6 @@ struct LitchiRig::Impl {
                         spec.anchor_W + 0.25 * spec.branch_direction_W, spec.branch_diameter);
     branch.color = cc.branch_color.cast<float>();
     branch.instance_id = kBranchInstanceId;
-    branch.is_static = true;
     items.push_back(branch);
     tris += stem_tris;
     for (std::size_t i = 0; i < spec.leaves.size(); ++i) {
@@ -145,7 +146,6 @@ struct LitchiRig::Impl {
       it.X_WA.block<3, 1>(0, 3) = l.base_W;
       it.color = l.color.cast<float>();
       it.instance_id = static_cast<std::uint16_t>(kLeafInstanceId + i);
-      it.is_static = true;
       items.push_back(it);
       tris += leaf_tris;
     }
@@ -156,7 +156,6 @@ struct LitchiRig::Impl {
     back.X_WA.block<3, 1>(0, 3) =
         Eigen::Vector3d(spec.anchor_W.x(), spec.anchor_W.y() + 1.0, spec.anchor_W.z() - 0.5);
     back.color = config.background_color.cast<float>();
-    back.is_static = true;
     items.push_back(back);
     tris += box_tris;
     last_triangles = tris;

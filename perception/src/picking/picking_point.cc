@@ -139,7 +139,7 @@ PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb) const {
   }
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(grey, corners, c.max_corners, c.harris_quality, c.min_corner_distance,
-                          cv::noArray(), c.harris_block, true, c.harris_k);
+                          cv::noArray(), c.harris_block, c.harris_aperture, true, c.harris_k);
   if (corners.empty()) {
     r.failure = "no Harris corner in the stem ROI";
     return r;

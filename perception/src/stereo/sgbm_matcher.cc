@@ -27,6 +27,8 @@ void SgbmConfig::Validate() const {
   Require(block_size >= 1 && block_size <= 31 && block_size % 2 == 1, "block_size",
           "must be odd, in [1, 31]");
   Require(p1 >= 0 && p2 > p1, "p2", "must be greater than p1 (and p1 >= 0)");
+  Require(static_cast<long>(p2) * block_size * block_size <= 32767, "p2",
+          "p2 * block_size^2 must be <= 32767 (OpenCV keeps path costs in 16 bits)");
   Require(disp12_max_diff >= -1, "disp12_max_diff", "must be >= -1 (-1: no check)");
   Require(uniqueness_ratio >= 0 && uniqueness_ratio <= 100, "uniqueness_ratio",
           "must be in [0, 100]");
@@ -50,8 +52,8 @@ DisparityMap SgbmMatcher::Match(const ImageRgb8& left, const ImageRgb8& right, i
     throw std::invalid_argument("stereo pair: images differ in size");
   }
   const SgbmConfig& c = config_;
-  if (x1 < 0) x1 = left.width;
-  if (y1 < 0) y1 = left.height;
+  if (x1 == -1) x1 = left.width;
+  if (y1 == -1) y1 = left.height;
   x0 = std::clamp(x0, 0, left.width);
   x1 = std::clamp(x1, x0, left.width);
   y0 = std::clamp(y0, 0, left.height);
@@ -66,7 +68,9 @@ DisparityMap SgbmMatcher::Match(const ImageRgb8& left, const ImageRgb8& right, i
   out.y0 = y0;
   out.disparity = Image<float>(x1 - x0, y1 - y0, 1);
   std::fill(out.disparity.data.begin(), out.disparity.data.end(), -1.0f);
-  if (roi.width <= 0 || roi.height <= 0) return out;
+  // Nothing to match when no column of the window can see the whole disparity range (OpenCV
+  // also misbehaves on windows narrower than the range).
+  if (roi.height <= 0 || x1 <= x0 || roi.width <= reach + c.block_size / 2) return out;
   cv::Mat gl, gr;
   cv::cvtColor(Wrap(left)(roi), gl, cv::COLOR_RGB2GRAY);
   cv::cvtColor(Wrap(right)(roi), gr, cv::COLOR_RGB2GRAY);

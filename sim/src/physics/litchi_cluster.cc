@@ -236,6 +236,20 @@ struct ClusterWorld::Impl {
       : config(c), spec(s), wind_rng(StreamSeed(c.seed, kWindStream)) {
     Check(std::isfinite(c.physics.rate_hz) && c.physics.rate_hz >= 240.0, "physics.rate_hz");
     dt = 1.0 / c.physics.rate_hz;
+    // Everything is checked before the first body enters the world (a throw after that would
+    // tear the world down in the wrong order).
+    for (std::size_t i = 0; i < s.segments.size(); ++i) {
+      const StemSegment& seg = s.segments[i];
+      const double len = (seg.p1_W - seg.p0_W).norm();
+      Check(std::isfinite(len) && len > 1e-4 && seg.diameter > 0.0, "segment " + std::to_string(i));
+      Check(seg.parent < static_cast<int>(i), "segment " + std::to_string(i) + " parent");
+    }
+    for (std::size_t i = 0; i < s.fruits.size(); ++i) {
+      const FruitSpec& f = s.fruits[i];
+      Check(f.diameter > 0.0 && f.mass > 0.0 && std::isfinite(f.mass) && f.stalk_segment >= 0 &&
+                f.stalk_segment < static_cast<int>(s.segments.size()),
+            "fruit " + std::to_string(i));
+    }
     collision_config = std::make_unique<btDefaultCollisionConfiguration>();
     dispatcher = std::make_unique<btCollisionDispatcher>(collision_config.get());
     broadphase = std::make_unique<btDbvtBroadphase>();
@@ -256,7 +270,6 @@ struct ClusterWorld::Impl {
       const StemSegment& seg = s.segments[i];
       const Eigen::Vector3d axis = seg.p1_W - seg.p0_W;
       const double len = axis.norm();
-      Check(len > 1e-4 && seg.diameter > 0.0 && std::isfinite(len), "segment " + std::to_string(i));
       const double r = 0.5 * seg.diameter;
       shapes.push_back(std::make_unique<btCylinderShapeZ>(btVector3(r, r, 0.5 * len)));
       const double mass = density * kPi * r * r * len;
@@ -271,8 +284,6 @@ struct ClusterWorld::Impl {
     }
     for (std::size_t i = 0; i < s.fruits.size(); ++i) {
       const FruitSpec& f = s.fruits[i];
-      Check(f.diameter > 0.0 && f.mass > 0.0 && std::isfinite(f.mass),
-            "fruit " + std::to_string(i));
       shapes.push_back(std::make_unique<btSphereShape>(0.5 * f.diameter));
       btRigidBody* b = AddBody(shapes.back().get(), f.mass,
                                btTransform(btQuaternion::getIdentity(), Bt(f.centre_W)), 2, 2);

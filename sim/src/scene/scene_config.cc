@@ -339,7 +339,8 @@ void LitchiSceneConfig::Validate() const {
   if (k.sgbm_block_size % 2 == 0) throw ConfigError{"picking.sgbm_block_size", "must be odd"};
   CheckRange("picking.sgbm_uniqueness_ratio", k.sgbm_uniqueness_ratio, 0, 100);
   CheckRange("picking.sgbm_p1", k.sgbm_p1, 0, 10000);
-  CheckRange("picking.sgbm_p2", k.sgbm_p2, k.sgbm_p1 + 1, 100000);
+  CheckRange("picking.sgbm_p2", k.sgbm_p2, k.sgbm_p1 + 1,
+             32767.0 / (k.sgbm_block_size * k.sgbm_block_size));
   CheckRange("picking.sgbm_disp12_max_diff", k.sgbm_disp12_max_diff, -1, 4096);
   CheckRange("picking.sgbm_speckle_window", k.sgbm_speckle_window, 0, 100000);
   CheckRange("picking.sgbm_speckle_range", k.sgbm_speckle_range, 0, 1000);
@@ -349,6 +350,10 @@ void LitchiSceneConfig::Validate() const {
                       "must be sgbm_3way, sgbm or hh, got '" + k.sgbm_mode + "'"};
   }
   CheckRange("picking.disparity_window", k.disparity_window, 0, 50);
+  if (stereo.width <= k.sgbm_min_disparity + k.sgbm_num_disparities + 100) {
+    throw ConfigError{"picking.sgbm_num_disparities",
+                      "sgbm_min_disparity + sgbm_num_disparities must leave room in stereo.width"};
+  }
   CheckRange("picking.disparity_min_fraction", k.disparity_min_fraction, 0.0, 1.0);
   CheckRange("picking.disparity_max_spread", k.disparity_max_spread, 0.0, 100.0);
   CheckPositive("picking.r1", k.r1, 1.0);

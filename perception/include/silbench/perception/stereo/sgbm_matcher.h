@@ -17,14 +17,14 @@ struct SgbmConfig {
   int min_disparity = 256;    // px; with num_disparities: the depth range searched
   int num_disparities = 256;  // px, a multiple of 16 (256..512 px is 0.78..1.56 m for the rig)
   int block_size = 5;         // px, odd
-  int p1 = 8;                 // smoothness penalties, per channel and block pixel:
-  int p2 = 32;                //   P1 = p1 * 3 * block^2, P2 = p2 * 3 * block^2
+  int p1 = 8;                 // smoothness penalties per block pixel (grey input):
+  int p2 = 32;                //   P1 = p1 * block^2, P2 = p2 * block^2 (<= 32767)
   int disp12_max_diff = 1;    // px, left-right check
   int uniqueness_ratio = 10;  // %
   int speckle_window = 100;   // px
   int speckle_range = 2;      // px (x16 internally)
   int pre_filter_cap = 63;
-  std::string mode = "sgbm_3way";  // sgbm_3way (uses all cores), sgbm, hh
+  std::string mode = "sgbm_3way";  // sgbm_3way (4 stripes in parallel), sgbm, hh
 
   // Throws std::invalid_argument naming the field.
   void Validate() const;
@@ -41,7 +41,8 @@ class SgbmMatcher {
  public:
   explicit SgbmMatcher(const SgbmConfig& config);
   // Matches rows [y0, y1) of the pair, for left-image columns [x0, x1) (the right image is read
-  // from x0 - max disparity). Empty ranges mean the whole image.
+  // from x0 - max disparity); x1 = -1 or y1 = -1 means to the image's end. Columns too close to
+  // the left edge for the disparity range come back unmatched.
   DisparityMap Match(const ImageRgb8& left, const ImageRgb8& right, int x0 = 0, int y0 = 0,
                      int x1 = -1, int y1 = -1) const;
   const SgbmConfig& config() const { return config_; }

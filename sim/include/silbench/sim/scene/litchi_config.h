@@ -121,8 +121,8 @@ struct PickingSettings {
   int sgbm_num_disparities = 256;
   int sgbm_block_size = 5;
   int sgbm_uniqueness_ratio = 10;
-  int sgbm_p1 = 8;   // P1 = p1 * 3 * block^2
-  int sgbm_p2 = 32;  // P2 = p2 * 3 * block^2
+  int sgbm_p1 = 8;   // P1 = p1 * block^2 (grey images)
+  int sgbm_p2 = 32;  // P2 = p2 * block^2, at most 32767
   int sgbm_disp12_max_diff = 1;
   int sgbm_speckle_window = 100;
   int sgbm_speckle_range = 2;
