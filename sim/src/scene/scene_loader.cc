@@ -159,8 +159,14 @@ void ReadTube(SceneReader& r, const YAML::Node& n, const std::string& path, Targ
   r.Vector3(n, path, "color", &t->color);
 }
 
-void ReadDepth(SceneReader& r, const YAML::Node& n, DepthNoiseConfig* d) {
-  const std::string p = "camera.depth";
+void ReadLighting(SceneReader& r, const YAML::Node& n, LightingConfig* l) {
+  r.ExpectMap(n, "lighting", {"sun_direction", "sun_color", "ambient"});
+  r.Vector3(n, "lighting", "sun_direction", &l->sun_direction);
+  r.Vector3(n, "lighting", "sun_color", &l->sun_color);
+  r.Vector3(n, "lighting", "ambient", &l->ambient);
+}
+
+void ReadDepth(SceneReader& r, const YAML::Node& n, const std::string& p, DepthNoiseConfig* d) {
   r.ExpectMap(n, p,
               {"noise", "baseline", "hfov_deg", "subpixel", "quantization", "min_range",
                "max_range", "edge_jump"});
@@ -362,14 +368,9 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     r.Number(n, p, "rgb_noise_std", &k.rgb_noise_std);
     r.Number(n, p, "near", &k.near);
     r.Number(n, p, "far", &k.far);
-    if (const YAML::Node d = n["depth"]) ReadDepth(r, d, &k.depth);
+    if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k.depth);
   }
-  if (const YAML::Node n = root["lighting"]) {
-    r.ExpectMap(n, "lighting", {"sun_direction", "sun_color", "ambient"});
-    r.Vector3(n, "lighting", "sun_direction", &c->lighting.sun_direction);
-    r.Vector3(n, "lighting", "sun_color", &c->lighting.sun_color);
-    r.Vector3(n, "lighting", "ambient", &c->lighting.ambient);
-  }
+  if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->lighting);
   if (const YAML::Node n = root["perception"]) ReadPerception(r, n, &c->perception);
   if (const YAML::Node n = root["scenery"]) {
     const std::string p = "scenery";
@@ -474,17 +475,15 @@ struct Field {
   const char* name;
   double* number = nullptr;
   int* integer = nullptr;
-  bool* boolean = nullptr;
   std::string* text = nullptr;
   Eigen::Vector3d* vector = nullptr;
   Range* range = nullptr;
 };
 Field Num(const char* n, double* v) { return {n, v}; }
 Field Int(const char* n, int* v) { return {n, nullptr, v}; }
-Field Flag(const char* n, bool* v) { return {n, nullptr, nullptr, v}; }
-Field Text(const char* n, std::string* v) { return {n, nullptr, nullptr, nullptr, v}; }
-Field Vec(const char* n, Eigen::Vector3d* v) { return {n, nullptr, nullptr, nullptr, nullptr, v}; }
-Field Span(const char* n, Range* v) { return {n, nullptr, nullptr, nullptr, nullptr, nullptr, v}; }
+Field Text(const char* n, std::string* v) { return {n, nullptr, nullptr, v}; }
+Field Vec(const char* n, Eigen::Vector3d* v) { return {n, nullptr, nullptr, nullptr, v}; }
+Field Span(const char* n, Range* v) { return {n, nullptr, nullptr, nullptr, nullptr, v}; }
 
 void ReadFields(SceneReader& r, const YAML::Node& n, const std::string& path,
                 const std::vector<Field>& fields, std::vector<std::string> sections = {}) {
@@ -494,7 +493,6 @@ void ReadFields(SceneReader& r, const YAML::Node& n, const std::string& path,
   for (const Field& f : fields) {
     if (f.number) r.Number(n, path, f.name, f.number);
     if (f.integer) r.Integer(n, path, f.name, f.integer);
-    if (f.boolean) r.Bool(n, path, f.name, f.boolean);
     if (f.text) r.String(n, path, f.name, f.text);
     if (f.vector) r.Vector3(n, path, f.name, f.vector);
     if (f.range) r.RangeOf(n, path, f.name, f.range);
@@ -575,20 +573,9 @@ void ReadLitchiScene(SceneReader& r, const YAML::Node& root, LitchiSceneConfig* 
                {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
                 Num("hfov_deg", &k.hfov_deg), Num("rgb_noise_std", &k.rgb_noise_std)},
                {"depth"});
-    if (const YAML::Node d = n["depth"]) {
-      DepthNoiseConfig& z = k.depth;
-      ReadFields(r, d, "rgbd.depth",
-                 {Flag("noise", &z.enabled), Num("baseline", &z.baseline),
-                  Num("hfov_deg", &z.hfov_deg), Num("subpixel", &z.subpixel),
-                  Num("quantization", &z.quantization), Num("min_range", &z.min_range),
-                  Num("max_range", &z.max_range), Num("edge_jump", &z.edge_jump)});
-    }
+    if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "rgbd.depth", &k.depth);
   }
-  if (const YAML::Node n = root["lighting"]) {
-    ReadFields(r, n, "lighting",
-               {Vec("sun_direction", &c->lighting.sun_direction),
-                Vec("sun_color", &c->lighting.sun_color), Vec("ambient", &c->lighting.ambient)});
-  }
+  if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->lighting);
   if (const YAML::Node n = root["picking"]) {
     PickingSettings& k = c->picking;
     ReadFields(r, n, "picking",
