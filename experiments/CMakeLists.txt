@@ -10,6 +10,8 @@ add_custom_target(silbench_build_info
 add_library(silbench_experiments
   ${SILBENCH_BUILD_INFO_CC}
   src/build_info.cc
+  src/dataset.cc
+  src/dataset_labels.cc
   src/experiment.cc
   src/sweep.cc
   src/sweep_report.cc

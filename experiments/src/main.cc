@@ -9,6 +9,7 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/experiments/build_info.h"
+#include "silbench/experiments/dataset.h"
 #include "silbench/experiments/experiment.h"
 #include "silbench/experiments/output_dir.h"
 #include "silbench/experiments/picking_job.h"
@@ -153,6 +154,41 @@ int main(int argc, char** argv) {
                     "Also write images/cluster_NNN.png: the left image with the ROI, corners,\n"
                     "the Hough line, P (method and mid-line) and the true P'");
 
+  CLI::App* dataset = app.add_subcommand(
+      "dataset",
+      "Generate labelled synthetic training images from either bench (tube: class tube;\n"
+      "litchi: fruit and cluster, optionally stem), with domain randomisation and the trunk\n"
+      "paper's augmentations (the scene's dataset: section; see README \"Datasets\").\n"
+      "Writes the YOLO/Ultralytics layout (images/, labels/, data.yaml), masks/ (uint16\n"
+      "instance ids), depth/ (uint16 mm), annotations/instances_SPLIT.json (COCO, RLE masks),\n"
+      "meta/NAME.json (intrinsics, X_WC, visibility, randomisation used), MOTChallenge\n"
+      "sequences under mot/ (tube bench) and manifest.json (SHA-256 of every file).");
+  SceneArgs dataset_args;
+  dataset_args.AddTo(dataset, "scenes/tube_bench.yaml",
+                     "--set dataset.augment.mode=expand --set dataset.randomize.occluders.max=0");
+  silbench::experiments::DatasetOptions dataset_options;
+  std::string split_text = "0.8,0.1,0.1";
+  dataset->add_option("--images,-n", dataset_options.images, "Images to write (1..1000000)")
+      ->default_val(100);
+  dataset
+      ->add_option("--out,-o", dataset_options.out_dir,
+                   "Output folder (must not exist or be empty; written atomically)")
+      ->required();
+  dataset
+      ->add_option("--split", split_text,
+                   "train,val,test fractions, assigned per sequence / cluster")
+      ->default_val("0.8,0.1,0.1");
+  dataset->add_option("--jobs,-j", dataset_options.jobs,
+                      "Worker processes (1..256; default: one per core); the files do not\n"
+                      "depend on it");
+
+  CLI::App* verify = app.add_subcommand(
+      "verify",
+      "Check a dataset folder against its manifest.json: every file's SHA-256, nothing\n"
+      "missing, nothing added. Exit 0 when all match, 1 when any does not.");
+  std::string verify_dir;
+  verify->add_option("DIR", verify_dir, "Dataset folder written by silbench dataset")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -202,6 +238,29 @@ int main(int argc, char** argv) {
       picking_options.progress = tty;
       const auto rows = silbench::experiments::RunPickingJob(config, picking_options, std::cout);
       std::cout << silbench::experiments::PickingSummaryJson(config, rows);
+    } else if (dataset->parsed()) {
+      std::optional<std::uint64_t> seed;
+      if (dataset_args.seed) {
+        if (*dataset_args.seed < 0)
+          throw silbench::InputError("--seed", "--seed", 0, "must be >= 0");
+        seed = static_cast<std::uint64_t>(*dataset_args.seed);
+      }
+      dataset_options.split = silbench::experiments::ParseSplit(split_text);
+      const silbench::experiments::DatasetScene scene =
+          silbench::experiments::LoadDatasetScene(dataset_args.scene, dataset_args.overrides, seed);
+      dataset_options.progress = tty;
+      const auto outcome = silbench::experiments::RunDataset(scene, dataset_options, std::cerr);
+      std::printf("wrote %d images (%d labels) in %d %s to %s: %.1f s, %.1f images/s\n",
+                  outcome.images, outcome.labels, outcome.units,
+                  scene.litchi ? "clusters" : "sequences", dataset_options.out_dir.c_str(),
+                  outcome.wall_s, outcome.images / std::max(outcome.wall_s, 1e-9));
+    } else if (verify->parsed()) {
+      const int bad = silbench::experiments::VerifyDataset(verify_dir, std::cout);
+      if (bad > 0) {
+        std::cout << bad << " file(s) do not match " << verify_dir << "/manifest.json\n";
+        return kExitFailure;
+      }
+      std::cout << "all files match " << verify_dir << "/manifest.json\n";
     } else if (sweep->parsed()) {
       if (!shard.empty()) {
         const auto slash = shard.find('/');

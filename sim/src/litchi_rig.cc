@@ -149,6 +149,17 @@ struct LitchiRig::Impl {
       items.push_back(it);
       tris += leaf_tris;
     }
+    for (std::size_t i = 0; i < config.props.size(); ++i) {
+      const PropConfig& pc = config.props[i];
+      const bool leaf = pc.asset == "leaf.gltf";
+      render::DrawItem it;
+      it.asset = leaf ? leaf_asset[r] : box_asset[r];
+      it.X_WA = PropMatrix(pc);
+      it.color = pc.color.cast<float>();
+      it.instance_id = static_cast<std::uint16_t>(kPropInstanceId + static_cast<int>(i));
+      items.push_back(it);
+      tris += leaf ? leaf_tris : box_tris;
+    }
     render::DrawItem back;
     back.asset = box_asset[r];
     back.X_WA = Eigen::Matrix4d::Identity();
@@ -210,7 +221,8 @@ struct LitchiRig::Impl {
       f.centre_px = Eigen::Vector2d(k.fx * c.x() / c.z() + k.cx, k.fy * c.y() / c.z() + k.cy);
       const double r_px = k.fx * 0.5 * spec.fruits[i].diameter / c.z();
       f.visible_pixels = count[i];
-      f.visible_fraction = std::min(1.0, count[i] / (kPi * r_px * r_px));
+      f.projected_area_px = kPi * r_px * r_px;
+      f.visible_fraction = std::min(1.0, count[i] / f.projected_area_px);
       v.fruits.push_back(f);
     }
     v.ids = std::move(ids);

@@ -241,6 +241,16 @@ struct TubeBenchRig::Impl {
       items.push_back(floor);
       *triangles += box_triangles;
     }
+    for (std::size_t i = 0; i < config.scenery.props.size(); ++i) {
+      DrawItem prop;
+      prop.asset = box_asset;
+      prop.X_WA = PropMatrix(config.scenery.props[i]);
+      prop.color = config.scenery.props[i].color.cast<float>();
+      prop.instance_id = static_cast<std::uint16_t>(kPropInstanceId + static_cast<int>(i));
+      prop.is_static = true;
+      items.push_back(prop);
+      *triangles += box_triangles;
+    }
     if (config.scenery.wall) {
       DrawItem wall;
       wall.asset = box_asset;
@@ -306,6 +316,7 @@ struct TubeBenchRig::Impl {
         for (int x = bx0; x < bx1; ++x) visible += row[x] == p.id;
       }
       o.visible_pixels = visible;
+      o.silhouette_area_px = area;
       o.visible_fraction = area > 0 ? std::min(1.0, visible / area) : 0.0;
       truth.objects.push_back(o);
     }

@@ -63,6 +63,17 @@ void CheckTube(const std::string& key, const TargetSpec& t, const BeltConfig& be
 
 }  // namespace
 
+Eigen::Matrix4d PropMatrix(const PropConfig& prop) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(prop.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(prop.pitch_deg * kDeg, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+  X.block<3, 3>(0, 0) = R * prop.size.asDiagonal();
+  X.block<3, 1>(0, 3) = prop.position;
+  return X;
+}
+
 static void ValidatePerception(const PerceptionSettings& perception);
 
 void SceneConfig::Validate() const {
@@ -164,6 +175,11 @@ void SceneConfig::Validate() const {
   if (scenery.box_asset.empty()) throw ConfigError{"scenery.box_asset", "must name a glTF file"};
 
   ValidatePerception(perception);
+  dataset.Validate(false);
+  if (camera.fps / dataset.frame_stride < 1.0) {
+    throw ConfigError{"dataset.frame_stride", "must be at most camera.fps (" + Num(camera.fps) +
+                                                  "): dataset frames come at fps / stride >= 1 Hz"};
+  }
 }
 
 static void ValidatePerception(const PerceptionSettings& perception) {
@@ -360,6 +376,79 @@ void LitchiSceneConfig::Validate() const {
   CheckRange("picking.r2", k.r2, k.r1, 1.0);
   CheckRange("picking.type_b_offset", k.type_b_offset, 0.0, 1.0);
   CheckRange("picking.fruit_radius_offset", k.fruit_radius_offset, 0.0, 0.1);
+  dataset.Validate(true);
+}
+
+namespace {
+
+void CheckOneOf(const std::string& key, const std::string& v,
+                std::initializer_list<const char*> allowed) {
+  std::string list;
+  for (const char* a : allowed) {
+    if (v == a) return;
+    list += std::string(list.empty() ? "" : ", ") + a;
+  }
+  throw ConfigError{key, "must be one of " + list + ", got '" + v + "'"};
+}
+
+}  // namespace
+
+void DatasetConfig::Validate(bool litchi) const {
+  const std::string d = "dataset";
+  if (litchi) {
+    CheckOneOf(d + ".camera", camera, {"rgbd", "left", "right"});
+  } else {
+    CheckOneOf(d + ".camera", camera, {"rgbd"});
+  }
+  if (class_name.empty() || class_name.find_first_of(" \t\n:\"'") != std::string::npos) {
+    throw ConfigError{d + ".class_name", "must be a non-empty word (no spaces, quotes or ':')"};
+  }
+  CheckRange(d + ".frames_per_sequence", frames_per_sequence, 1, 10000);
+  CheckRange(d + ".frame_stride", frame_stride, 1, 1000);
+  CheckRange(d + ".views_per_cluster", views_per_cluster, 1, 1000);
+  CheckRange(d + ".min_visible_fraction", min_visible_fraction, 0.0, 1.0);
+  CheckRange(d + ".min_visible_pixels", min_visible_pixels, 1, 1 << 24);
+  CheckOneOf(d + ".low_visibility", low_visibility, {"drop", "flag"});
+  const std::string r = d + ".randomize";
+  const DatasetRandomization& z = randomize;
+  if (z.lighting.modes.empty()) {
+    throw ConfigError{r + ".lighting.modes", "must list at least one of sunny, cloudy, backlit"};
+  }
+  for (const std::string& m : z.lighting.modes) {
+    CheckOneOf(r + ".lighting.modes", m, {"sunny", "cloudy", "backlit"});
+  }
+  CheckRangeOf(r + ".lighting.intensity", z.lighting.intensity, 0.0, 4.0);
+  CheckRangeOf(r + ".lighting.warmth", z.lighting.warmth, -0.5, 0.5);
+  CheckRange(r + ".colors.target_jitter", z.colors.target_jitter, 0.0, 1.0);
+  CheckRangeOf(r + ".colors.background_value", z.colors.background_value, 0.0, 1.0);
+  CheckRangeOf(r + ".textures.scale", z.textures.scale, 0.05, 20.0);
+  CheckRangeOf(r + ".belt_speed.speed", z.belt_speed.speed, 0.0, 1.0);
+  CheckRangeOf(r + ".targets.diameter", z.targets.diameter, 0.005, 0.3);
+  CheckRangeOf(r + ".targets.spacing", z.targets.spacing, 0.0, 5.0);
+  CheckRange(r + ".targets.lateral", z.targets.lateral, 0.0, 2.0);
+  CheckRange(r + ".camera_pose.position", z.camera_pose.position, 0.0, 1.0);
+  CheckRange(r + ".camera_pose.look_at", z.camera_pose.look_at, 0.0, 1.0);
+  CheckRange(r + ".distractors.min", z.distractors.min, 0, 50);
+  CheckRange(r + ".distractors.max", z.distractors.max, z.distractors.min, 50);
+  CheckRange(r + ".occluders.min", z.occluders.min, 0, 20);
+  CheckRange(r + ".occluders.max", z.occluders.max, z.occluders.min, 20);
+  CheckRangeOf(r + ".sensor_noise.rgb_std", z.sensor_noise.rgb_std, 0.0, 50.0);
+  CheckRangeOf(r + ".sensor_noise.depth_subpixel", z.sensor_noise.depth_subpixel, 0.0, 2.0);
+  CheckRangeOf(r + ".sensor_noise.exposure_ms", z.sensor_noise.exposure_ms, 0.1, 100.0);
+  const std::string a = d + ".augment";
+  const DatasetAugmentation& g = augment;
+  CheckOneOf(a + ".mode", g.mode, {"random", "expand"});
+  CheckRange(a + ".motion_blur.probability", g.motion_blur.probability, 0.0, 1.0);
+  CheckRangeOf(a + ".motion_blur.length_px", g.motion_blur.length_px, 1.0, 101.0);
+  CheckRangeOf(a + ".motion_blur.angle_deg", g.motion_blur.angle_deg, -180.0, 180.0);
+  CheckRange(a + ".copy_cut.probability", g.copy_cut.probability, 0.0, 1.0);
+  CheckRange(a + ".copy_cut.count", g.copy_cut.count, 1, 20);
+  CheckRangeOf(a + ".copy_cut.size", g.copy_cut.size, 0.01, 1.0);
+  CheckRangeOf(a + ".copy_cut.grey", g.copy_cut.grey, 0.0, 255.0);
+  CheckRange(a + ".brightness.probability", g.brightness.probability, 0.0, 1.0);
+  CheckRangeOf(a + ".brightness.factor", g.brightness.factor, 0.0, 4.0);
+  CheckRange(a + ".sharpen.probability", g.sharpen.probability, 0.0, 1.0);
+  CheckRangeOf(a + ".sharpen.strength", g.sharpen.strength, 0.0, 5.0);
 }
 
 }  // namespace silbench::sim

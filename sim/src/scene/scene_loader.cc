@@ -253,10 +253,154 @@ void ReadPerception(SceneReader& r, const YAML::Node& n, PerceptionSettings* p) 
   }
 }
 
+// One key of a section, read by kind.
+struct Field {
+  const char* name;
+  double* number = nullptr;
+  int* integer = nullptr;
+  std::string* text = nullptr;
+  Eigen::Vector3d* vector = nullptr;
+  Range* range = nullptr;
+  bool* flag = nullptr;
+};
+Field Num(const char* n, double* v) { return {n, v}; }
+Field Int(const char* n, int* v) { return {n, nullptr, v}; }
+Field Text(const char* n, std::string* v) { return {n, nullptr, nullptr, v}; }
+Field Vec(const char* n, Eigen::Vector3d* v) { return {n, nullptr, nullptr, nullptr, v}; }
+Field Span(const char* n, Range* v) { return {n, nullptr, nullptr, nullptr, nullptr, v}; }
+Field Flag(const char* n, bool* v) { return {n, nullptr, nullptr, nullptr, nullptr, nullptr, v}; }
+
+void ReadFields(SceneReader& r, const YAML::Node& n, const std::string& path,
+                const std::vector<Field>& fields, std::vector<std::string> sections = {}) {
+  std::vector<std::string> names = sections;
+  for (const Field& f : fields) names.push_back(f.name);
+  r.ExpectMapKeys(n, path, names);
+  for (const Field& f : fields) {
+    if (f.number) r.Number(n, path, f.name, f.number);
+    if (f.integer) r.Integer(n, path, f.name, f.integer);
+    if (f.text) r.String(n, path, f.name, f.text);
+    if (f.vector) r.Vector3(n, path, f.name, f.vector);
+    if (f.range) r.RangeOf(n, path, f.name, f.range);
+    if (f.flag) r.Bool(n, path, f.name, f.flag);
+  }
+}
+
+// The dataset section: what `silbench dataset` renders, randomises and augments.
+void ReadDataset(SceneReader& r, const YAML::Node& n, DatasetConfig* d) {
+  const std::string p = "dataset";
+  ReadFields(
+      r, n, p,
+      {Text("camera", &d->camera), Text("class_name", &d->class_name),
+       Flag("stem_class", &d->stem_class), Int("frames_per_sequence", &d->frames_per_sequence),
+       Int("frame_stride", &d->frame_stride), Int("views_per_cluster", &d->views_per_cluster),
+       Num("min_visible_fraction", &d->min_visible_fraction),
+       Int("min_visible_pixels", &d->min_visible_pixels),
+       Text("low_visibility", &d->low_visibility)},
+      {"randomize", "augment"});
+  if (const YAML::Node z = n["randomize"]) {
+    const std::string q = p + ".randomize";
+    DatasetRandomization& x = d->randomize;
+    ReadFields(r, z, q, {},
+               {"lighting", "colors", "textures", "belt_speed", "targets", "camera_pose",
+                "distractors", "occluders", "sensor_noise"});
+    if (const YAML::Node m = z["lighting"]) {
+      const std::string k = q + ".lighting";
+      ReadFields(r, m, k,
+                 {Flag("enabled", &x.lighting.enabled), Span("intensity", &x.lighting.intensity),
+                  Span("warmth", &x.lighting.warmth)},
+                 {"modes"});
+      if (const YAML::Node modes = m["modes"]) {
+        if (!modes.IsSequence()) {
+          r.Fail(k + ".modes", SceneReader::LineOf(modes),
+                 "expected a list, e.g. [sunny, cloudy, backlit]");
+        }
+        x.lighting.modes.clear();
+        for (std::size_t i = 0; i < modes.size(); ++i) {
+          if (!modes[i].IsScalar()) {
+            r.Fail(k + ".modes", SceneReader::LineOf(modes[i]),
+                   "expected sunny, cloudy or backlit");
+          }
+          x.lighting.modes.push_back(modes[i].Scalar());
+        }
+      }
+    }
+    if (const YAML::Node m = z["colors"]) {
+      ReadFields(r, m, q + ".colors",
+                 {Flag("enabled", &x.colors.enabled), Num("target_jitter", &x.colors.target_jitter),
+                  Flag("background", &x.colors.background),
+                  Span("background_value", &x.colors.background_value)});
+    }
+    if (const YAML::Node m = z["textures"]) {
+      ReadFields(r, m, q + ".textures",
+                 {Flag("enabled", &x.textures.enabled), Span("scale", &x.textures.scale)});
+    }
+    if (const YAML::Node m = z["belt_speed"]) {
+      ReadFields(r, m, q + ".belt_speed",
+                 {Flag("enabled", &x.belt_speed.enabled), Span("speed", &x.belt_speed.speed)});
+    }
+    if (const YAML::Node m = z["targets"]) {
+      ReadFields(r, m, q + ".targets",
+                 {Flag("enabled", &x.targets.enabled), Span("diameter", &x.targets.diameter),
+                  Span("spacing", &x.targets.spacing), Num("lateral", &x.targets.lateral)});
+    }
+    if (const YAML::Node m = z["camera_pose"]) {
+      ReadFields(r, m, q + ".camera_pose",
+                 {Flag("enabled", &x.camera_pose.enabled), Num("position", &x.camera_pose.position),
+                  Num("look_at", &x.camera_pose.look_at)});
+    }
+    for (auto [key, count] :
+         {std::pair<const char*, CountRandomization*>{"distractors", &x.distractors},
+          {"occluders", &x.occluders}}) {
+      if (const YAML::Node m = z[key]) {
+        ReadFields(
+            r, m, q + "." + key,
+            {Flag("enabled", &count->enabled), Int("min", &count->min), Int("max", &count->max)});
+      }
+    }
+    if (const YAML::Node m = z["sensor_noise"]) {
+      ReadFields(
+          r, m, q + ".sensor_noise",
+          {Flag("enabled", &x.sensor_noise.enabled), Span("rgb_std", &x.sensor_noise.rgb_std),
+           Span("depth_subpixel", &x.sensor_noise.depth_subpixel),
+           Span("exposure_ms", &x.sensor_noise.exposure_ms)});
+    }
+  }
+  if (const YAML::Node g = n["augment"]) {
+    const std::string q = p + ".augment";
+    DatasetAugmentation& a = d->augment;
+    ReadFields(r, g, q, {Text("mode", &a.mode)},
+               {"motion_blur", "copy_cut", "brightness", "sharpen"});
+    if (const YAML::Node m = g["motion_blur"]) {
+      ReadFields(
+          r, m, q + ".motion_blur",
+          {Flag("enabled", &a.motion_blur.enabled), Num("probability", &a.motion_blur.probability),
+           Span("length_px", &a.motion_blur.length_px),
+           Span("angle_deg", &a.motion_blur.angle_deg)});
+    }
+    if (const YAML::Node m = g["copy_cut"]) {
+      ReadFields(r, m, q + ".copy_cut",
+                 {Flag("enabled", &a.copy_cut.enabled), Num("probability", &a.copy_cut.probability),
+                  Int("count", &a.copy_cut.count), Span("size", &a.copy_cut.size),
+                  Span("grey", &a.copy_cut.grey)});
+    }
+    if (const YAML::Node m = g["brightness"]) {
+      ReadFields(
+          r, m, q + ".brightness",
+          {Flag("enabled", &a.brightness.enabled), Num("probability", &a.brightness.probability),
+           Span("factor", &a.brightness.factor)});
+    }
+    if (const YAML::Node m = g["sharpen"]) {
+      ReadFields(r, m, q + ".sharpen",
+                 {Flag("enabled", &a.sharpen.enabled), Num("probability", &a.sharpen.probability),
+                  Span("strength", &a.sharpen.strength)});
+    }
+  }
+}
+
 void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::string* assets_dir) {
   r.ExpectMap(root, "",
               {"seed", "assets_dir", "physics", "belt", "encoder", "targets", "beam_sensor",
-               "camera", "lighting", "scenery", "perception"});
+               "camera", "lighting", "scenery", "perception", "dataset"});
   if (root["seed"]) {
     long long seed = 0;
     r.Scalar(root, "", "seed", &seed, "a non-negative integer");
@@ -371,6 +515,7 @@ void ReadScene(SceneReader& r, const YAML::Node& root, SceneConfig* c, std::stri
     if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k.depth);
   }
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->lighting);
+  if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
   if (const YAML::Node n = root["perception"]) ReadPerception(r, n, &c->perception);
   if (const YAML::Node n = root["scenery"]) {
     const std::string p = "scenery";
@@ -470,40 +615,11 @@ SceneConfig Build(YAML::Node root, const std::string& display_name, const std::s
   return config;
 }
 
-// One key of a section, read by kind.
-struct Field {
-  const char* name;
-  double* number = nullptr;
-  int* integer = nullptr;
-  std::string* text = nullptr;
-  Eigen::Vector3d* vector = nullptr;
-  Range* range = nullptr;
-};
-Field Num(const char* n, double* v) { return {n, v}; }
-Field Int(const char* n, int* v) { return {n, nullptr, v}; }
-Field Text(const char* n, std::string* v) { return {n, nullptr, nullptr, v}; }
-Field Vec(const char* n, Eigen::Vector3d* v) { return {n, nullptr, nullptr, nullptr, v}; }
-Field Span(const char* n, Range* v) { return {n, nullptr, nullptr, nullptr, nullptr, v}; }
-
-void ReadFields(SceneReader& r, const YAML::Node& n, const std::string& path,
-                const std::vector<Field>& fields, std::vector<std::string> sections = {}) {
-  std::vector<std::string> names = sections;
-  for (const Field& f : fields) names.push_back(f.name);
-  r.ExpectMapKeys(n, path, names);
-  for (const Field& f : fields) {
-    if (f.number) r.Number(n, path, f.name, f.number);
-    if (f.integer) r.Integer(n, path, f.name, f.integer);
-    if (f.text) r.String(n, path, f.name, f.text);
-    if (f.vector) r.Vector3(n, path, f.name, f.vector);
-    if (f.range) r.RangeOf(n, path, f.name, f.range);
-  }
-}
-
 void ReadLitchiScene(SceneReader& r, const YAML::Node& root, LitchiSceneConfig* c,
                      std::string* assets_dir) {
   r.ExpectMap(root, "",
               {"bench", "seed", "assets_dir", "physics", "cluster", "settle", "stereo", "rgbd",
-               "lighting", "background_color", "picking"});
+               "lighting", "background_color", "picking", "dataset"});
   if (root["seed"]) {
     long long seed = 0;
     r.Scalar(root, "", "seed", &seed, "a non-negative integer");
@@ -576,6 +692,7 @@ void ReadLitchiScene(SceneReader& r, const YAML::Node& root, LitchiSceneConfig* 
     if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "rgbd.depth", &k.depth);
   }
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->lighting);
+  if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
   if (const YAML::Node n = root["picking"]) {
     PickingSettings& k = c->picking;
     ReadFields(r, n, "picking",

@@ -26,6 +26,7 @@ struct FruitView {
   int fruit = 0;                  // index into the cluster's fruits
   double visible_fraction = 0.0;  // visible pixels / projected ellipse area, 0..1
   int visible_pixels = 0;
+  double projected_area_px = 0.0;  // the whole fruit's projected disc, inside the image or not
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // projected centre
 };
 

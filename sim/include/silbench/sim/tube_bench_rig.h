@@ -26,6 +26,7 @@ struct ObjectTruth {
   std::array<double, 4> bbox_px{};  // x0, y0, x1, y1 of the projected silhouette, clipped
   double visible_fraction = 0.0;    // visible pixels / full projected silhouette area
   int visible_pixels = 0;
+  double silhouette_area_px = 0.0;  // the whole projected silhouette, inside the image or not
   Eigen::Vector3d center_W = Eigen::Vector3d::Zero();
 };
 

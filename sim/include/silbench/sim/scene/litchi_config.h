@@ -9,14 +9,11 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "silbench/sim/scene/scene_config.h"
 
 namespace silbench::sim {
-
-struct Range {
-  double min = 0.0, max = 0.0;
-};
 
 struct ClusterConfig {
   // Where the fruit-bearing branch holds the main stem (the stem's top, fixed).
@@ -150,6 +147,8 @@ struct LitchiSceneConfig {
   LightingConfig lighting;
   Eigen::Vector3d background_color{0.78, 0.80, 0.82};  // a backdrop behind the cluster
   PickingSettings picking;
+  std::vector<PropConfig> props;  // static extras (the dataset randomiser's distractors, leaves)
+  DatasetConfig dataset;
 
   // Throws ConfigError naming the first invalid field.
   void Validate() const;

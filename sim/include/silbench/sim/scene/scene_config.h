@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "silbench/sim/scene/dataset_config.h"
+
 namespace silbench::sim {
 
 // Thrown by Validate(): names the offending key (dotted path, e.g. "belt.speed") and why.
@@ -124,6 +126,21 @@ struct LightingConfig {
   Eigen::Vector3d ambient{0.35, 0.36, 0.38};
 };
 
+// A static prop: a box or a leaf (litchi bench only) at a fixed pose, drawn but never labelled
+// (instance ids kPropInstanceId + index). The dataset randomiser places distractors and
+// occluders this way; no scene-file key yet.
+struct PropConfig {
+  std::string asset = "box.gltf";  // box.gltf or leaf.gltf, in the assets folder
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, the asset origin in the world
+  Eigen::Vector3d size{0.1, 0.1, 0.1};                 // m, scales the unit asset
+  double yaw_deg = 0.0;                                // about z
+  double pitch_deg = 0.0;                              // about the rotated x
+  Eigen::Vector3d color{0.5, 0.5, 0.5};
+};
+constexpr int kPropInstanceId = 4000;
+// Asset frame -> world of a prop: translate(position) * Rz(yaw) * Rx(pitch) * scale(size).
+Eigen::Matrix4d PropMatrix(const PropConfig& prop);
+
 struct SceneryConfig {
   bool floor = true;
   Eigen::Vector3d floor_color{0.45, 0.44, 0.42};
@@ -131,6 +148,7 @@ struct SceneryConfig {
   double wall_y = 1.6;  // m, a lab wall behind the belt
   Eigen::Vector3d wall_color{0.72, 0.74, 0.76};
   std::string box_asset = "box.gltf";
+  std::vector<PropConfig> props;  // boxes only on the tube bench
 };
 
 // Settings of the perception stack and the edge device that runs it, as plain numbers: sim/ does
@@ -199,6 +217,7 @@ struct SceneConfig {
   LightingConfig lighting;
   SceneryConfig scenery;
   PerceptionSettings perception;
+  DatasetConfig dataset;
 
   // Throws ConfigError naming the first invalid field.
   void Validate() const;

@@ -1,0 +1,417 @@
+// silbench dataset / verify: labels equal their masks, the formats agree, visibility rules,
+// augmentations keep labels consistent, determinism across workers, and verify catches changes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "silbench/experiments/dataset_labels.h"
+#include "silbench/experiments/output_dir.h"
+#include "silbench/experiments/png_io.h"
+#include "test_util.h"
+
+namespace silbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using silbench::testing::RunCapturing;
+using silbench::testing::ScratchDir;
+using silbench::testing::SourceDir;
+
+int Dataset(const std::string& args, std::string* out = nullptr) {
+  return RunCapturing(std::string(SILBENCH_CLI) + " dataset " + args, "dataset_last.log", out);
+}
+
+// A small tube dataset: 3 sequences of 4 frames, random augmentations at high probability.
+std::string TubeArgs(const std::string& out, int jobs) {
+  return SourceDir() + "/scenes/tube_bench.yaml --images 12 --seed 7 --jobs " +
+         std::to_string(jobs) + " --out " + out +
+         " --set dataset.frames_per_sequence=4 --set dataset.augment.copy_cut.probability=0.6"
+         " --set dataset.augment.motion_blur.probability=0.5 --split 0.6,0.2,0.2";
+}
+
+struct Box {
+  int x0, y0, x1, y1;
+};
+
+// The tight box of the mask pixels whose id is in `ids`; x1/y1 are edges.
+Box MaskBox(const Image<std::uint16_t>& mask, const std::set<int>& ids, int* pixels) {
+  Box b{mask.width, mask.height, -1, -1};
+  *pixels = 0;
+  for (int y = 0; y < mask.height; ++y) {
+    for (int x = 0; x < mask.width; ++x) {
+      if (!ids.count(mask.at(x, y))) continue;
+      ++*pixels;
+      b.x0 = std::min(b.x0, x);
+      b.y0 = std::min(b.y0, y);
+      b.x1 = std::max(b.x1, x + 1);
+      b.y1 = std::max(b.y1, y + 1);
+    }
+  }
+  return b;
+}
+
+// Checks every image of a dataset: YOLO lines valid and equal to the masks' tight boxes, COCO
+// agreeing with YOLO (box, category, RLE pixel count), tube boxes inside the projected truth box.
+void CheckLabels(const std::string& dir, int classes, int* checked) {
+  std::map<std::string, json> coco_by_file;
+  std::map<int, std::vector<json>> anns;
+  for (const char* split : {"train", "val", "test"}) {
+    const std::string path = dir + "/annotations/instances_" + split + ".json";
+    if (!fs::exists(path)) continue;
+    const json coco = json::parse(ReadFile(path));
+    ASSERT_EQ(coco["categories"].size(), static_cast<std::size_t>(classes));
+    for (const json& im : coco["images"])
+      coco_by_file[std::string(split) + "/" + im["file_name"].get<std::string>()] = im;
+    for (const json& a : coco["annotations"]) anns[a["image_id"].get<int>()].push_back(a);
+  }
+  for (const auto& e : fs::directory_iterator(dir + "/meta")) {
+    const json meta = json::parse(ReadFile(e.path().string()));
+    const std::string name = e.path().stem().string();
+    const std::string split = meta["split"];
+    const auto mask = ReadPngGray16(dir + "/" + meta["mask"].get<std::string>());
+    const int w = meta["width"], h = meta["height"];
+    ASSERT_EQ(mask.width, w);
+    std::ifstream in(dir + "/labels/" + split + "/" + name + ".txt");
+    std::vector<std::vector<double>> lines;
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::vector<double> v;
+      double x;
+      while (ls >> x) v.push_back(x);
+      ASSERT_EQ(v.size(), 5u) << name << ": " << line;
+      ASSERT_EQ(v[0], std::floor(v[0]));
+      ASSERT_GE(v[0], 0);
+      ASSERT_LT(v[0], classes);
+      for (int i = 1; i < 5; ++i) {
+        ASSERT_GE(v[i], 0.0) << name;
+        ASSERT_LE(v[i], 1.0) << name;
+      }
+      lines.push_back(v);
+    }
+    const json& image = coco_by_file.at(split + "/" + name + ".png");
+    const std::vector<json>& image_anns = anns[image["id"].get<int>()];
+    std::size_t k = 0;
+    for (const json& o : meta["objects"]) {
+      const std::string status = o["status"];
+      if (status != "kept" && status != "flagged") {
+        EXPECT_FALSE(o.contains("rle"));
+        continue;
+      }
+      ASSERT_LT(k, lines.size()) << name << ": fewer label lines than written objects";
+      std::set<int> ids;
+      for (int id : o["instance_ids"]) ids.insert(id);
+      int pixels = 0;
+      const Box b = MaskBox(mask, ids, &pixels);
+      ASSERT_GT(pixels, 0) << name;
+      EXPECT_EQ(pixels, o["visible_pixels"].get<int>());
+      const std::vector<double>& v = lines[k];
+      EXPECT_EQ(static_cast<int>(v[0]), o["class_id"].get<int>());
+      EXPECT_NEAR((v[1] - 0.5 * v[3]) * w, b.x0, 1.0) << name;
+      EXPECT_NEAR((v[1] + 0.5 * v[3]) * w, b.x1, 1.0) << name;
+      EXPECT_NEAR((v[2] - 0.5 * v[4]) * h, b.y0, 1.0) << name;
+      EXPECT_NEAR((v[2] + 0.5 * v[4]) * h, b.y1, 1.0) << name;
+      if (o.contains("projected_box")) {  // tubes: the mask lies inside the projected silhouette
+        const json& p = o["projected_box"];
+        EXPECT_GE(b.x0, p[0].get<double>() - 1.0);
+        EXPECT_GE(b.y0, p[1].get<double>() - 1.0);
+        EXPECT_LE(b.x1, p[2].get<double>() + 1.0);
+        EXPECT_LE(b.y1, p[3].get<double>() + 1.0);
+      }
+      ASSERT_LT(k, image_anns.size()) << name;
+      const json& a = image_anns[k];
+      EXPECT_EQ(a["category_id"].get<int>(), o["class_id"].get<int>() + 1);
+      EXPECT_EQ(a["bbox"][0].get<int>(), b.x0);
+      EXPECT_EQ(a["bbox"][1].get<int>(), b.y0);
+      EXPECT_EQ(a["bbox"][2].get<int>(), b.x1 - b.x0);
+      EXPECT_EQ(a["bbox"][3].get<int>(), b.y1 - b.y0);
+      EXPECT_EQ(a["area"].get<int>(), pixels);
+      const auto runs = DecompressRle(a["segmentation"]["counts"].get<std::string>());
+      std::uint64_t total = 0, on = 0;
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        total += runs[i];
+        if (i % 2 == 1) on += runs[i];
+      }
+      EXPECT_EQ(total, static_cast<std::uint64_t>(w) * h);
+      EXPECT_EQ(on, static_cast<std::uint64_t>(pixels));
+      ++k;
+      ++*checked;
+    }
+    EXPECT_EQ(k, lines.size()) << name << ": label lines without an object";
+    EXPECT_EQ(k, image_anns.size()) << name;
+  }
+}
+
+TEST(DatasetTest, TubeLabelsEqualMasksAndFormatsAgree) {
+  const std::string dir = ScratchDir("dataset_tube") + "/out";
+  std::string log;
+  ASSERT_EQ(Dataset(TubeArgs(dir, 2), &log), 0) << log;
+  int checked = 0;
+  CheckLabels(dir, 1, &checked);
+  EXPECT_GT(checked, 20);
+  // data.yaml, split layout, MOTChallenge sequences.
+  const std::string yaml = ReadFile(dir + "/data.yaml");
+  EXPECT_NE(yaml.find("train: images/train"), std::string::npos);
+  EXPECT_NE(yaml.find("nc: 1"), std::string::npos);
+  EXPECT_NE(yaml.find("0: tube"), std::string::npos);
+  int sequences = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir + "/mot")) {
+    if (e.path().filename() != "seqinfo.ini") continue;
+    ++sequences;
+    const std::string ini = ReadFile(e.path().string());
+    EXPECT_NE(ini.find("seqLength=4"), std::string::npos) << ini;
+    EXPECT_NE(ini.find("frameRate=10"), std::string::npos) << ini;
+    const std::string gt = ReadFile((e.path().parent_path() / "gt/gt.txt").string());
+    std::istringstream gs(gt);
+    std::string row;
+    int rows = 0;
+    while (std::getline(gs, row)) {
+      int frame, id, x, y, bw, bh, conf, cls;
+      double vis;
+      ASSERT_EQ(std::sscanf(row.c_str(), "%d,%d,%d,%d,%d,%d,%d,%d,%lf", &frame, &id, &x, &y, &bw,
+                            &bh, &conf, &cls, &vis),
+                9)
+          << row;
+      EXPECT_GE(frame, 1);
+      EXPECT_LE(frame, 4);
+      EXPECT_EQ(cls, 1);
+      EXPECT_GE(x, 1);
+      EXPECT_GT(bw, 0);
+      ++rows;
+    }
+    EXPECT_GT(rows, 4);
+    EXPECT_TRUE(fs::exists(e.path().parent_path() / "img1/000004.png"));
+  }
+  EXPECT_EQ(sequences, 3);
+  EXPECT_TRUE(fs::exists(dir + "/mot/seqmaps/SILBENCH-train.txt"));
+}
+
+TEST(DatasetTest, LitchiLabelsEqualMasks) {
+  const std::string dir = ScratchDir("dataset_litchi") + "/out";
+  std::string log;
+  ASSERT_EQ(Dataset(SourceDir() + "/scenes/litchi_bench.yaml --images 2 --jobs 1 --out " + dir +
+                        " --set dataset.stem_class=true --set dataset.camera=left"
+                        " --set dataset.randomize.occluders.max=0 --split 1,0,0",
+                    &log),
+            0)
+      << log;
+  int checked = 0;
+  CheckLabels(dir, 3, &checked);
+  EXPECT_GE(checked, 6);  // fruits, the cluster and the stem in two views
+  EXPECT_NE(ReadFile(dir + "/data.yaml").find("1: cluster"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/images/val"));
+}
+
+// Same seed: byte-identical with 1 or 2 workers; another seed: different images.
+TEST(DatasetTest, SameSeedSameBytesWithAnyWorkerCount) {
+  const std::string base = ScratchDir("dataset_determinism");
+  std::string log;
+  ASSERT_EQ(Dataset(TubeArgs(base + "/a", 1), &log), 0) << log;
+  ASSERT_EQ(Dataset(TubeArgs(base + "/b", 2), &log), 0) << log;
+  const std::string ma = ReadFile(base + "/a/manifest.json");
+  EXPECT_EQ(ma, ReadFile(base + "/b/manifest.json"));
+  const json files = json::parse(ma)["files"];
+  EXPECT_GT(files.size(), 60u);
+  for (const auto& [rel, sha] : files.items()) {
+    ASSERT_EQ(ReadFile(base + "/a/" + rel), ReadFile(base + "/b/" + rel)) << rel;
+  }
+  std::string other = TubeArgs(base + "/c", 2);
+  other.replace(other.find("--seed 7"), 8, "--seed 8");
+  ASSERT_EQ(Dataset(other, &log), 0) << log;
+  EXPECT_NE(json::parse(ReadFile(base + "/c/manifest.json"))["files"], files);
+}
+
+TEST(DatasetTest, VerifyCatchesModifiedMissingAndExtraFiles) {
+  const std::string dir = ScratchDir("dataset_verify") + "/out";
+  std::string log;
+  ASSERT_EQ(Dataset(TubeArgs(dir, 2), &log), 0) << log;
+  const std::string verify = std::string(SILBENCH_CLI) + " verify " + dir;
+  ASSERT_EQ(RunCapturing(verify, "verify.log", &log), 0) << log;
+  const json files = json::parse(ReadFile(dir + "/manifest.json"))["files"];
+  std::string label;
+  for (const auto& [rel, sha] : files.items()) {
+    if (rel.rfind("labels/train/", 0) == 0) label = rel;
+  }
+  ASSERT_FALSE(label.empty());
+  {
+    std::ofstream f(dir + "/" + label, std::ios::app);
+    f << "0 0.5 0.5 0.1 0.1\n";
+  }
+  EXPECT_EQ(RunCapturing(verify, "verify.log", &log), 1);
+  EXPECT_NE(log.find("modified: " + label), std::string::npos) << log;
+  fs::remove(dir + "/data.yaml");
+  { std::ofstream(dir + "/images/train/extra.png") << "x"; }
+  EXPECT_EQ(RunCapturing(verify, "verify.log", &log), 1);
+  EXPECT_NE(log.find("missing: data.yaml"), std::string::npos) << log;
+  EXPECT_NE(log.find("unexpected: images/train/extra.png"), std::string::npos) << log;
+  EXPECT_EQ(
+      RunCapturing(std::string(SILBENCH_CLI) + " verify " + dir + "/nope", "verify.log", &log), 2);
+}
+
+TEST(DatasetTest, BadInputExitsTwoAndWritesNothing) {
+  const std::string base = ScratchDir("dataset_bad");
+  const std::string scene = SourceDir() + "/scenes/tube_bench.yaml";
+  std::string log;
+  EXPECT_EQ(Dataset(scene + " --images 4 --out " + base + "/a --split 0.5,0.5", &log), 2);
+  EXPECT_NE(log.find("--split"), std::string::npos) << log;
+  EXPECT_EQ(Dataset(scene + " --images 0 --out " + base + "/b", &log), 2);
+  EXPECT_NE(log.find("--images"), std::string::npos) << log;
+  EXPECT_EQ(
+      Dataset(scene + " --images 4 --out " + base + "/c --set dataset.low_visibility=hide", &log),
+      2);
+  EXPECT_NE(log.find("dataset.low_visibility"), std::string::npos) << log;
+  EXPECT_EQ(Dataset(scene + " --images 4 --out " + base + "/d --set dataset.camera=left", &log), 2);
+  EXPECT_NE(log.find("dataset.camera"), std::string::npos) << log;
+  EXPECT_EQ(Dataset(scene + " --images 4 --out " + base +
+                        "/e --set dataset.randomize.lighting.modes=[sunny,foggy]",
+                    &log),
+            2);
+  EXPECT_NE(log.find("foggy"), std::string::npos) << log;
+  for (const char* d : {"a", "b", "c", "d", "e"}) EXPECT_FALSE(fs::exists(base + "/" + d)) << d;
+  EXPECT_EQ(std::distance(fs::directory_iterator(base), fs::directory_iterator{}), 0);
+}
+
+// Visibility rules on a drawn mask: cut by the border, fully occluded, below the threshold,
+// flagged instead of dropped, a union of ids.
+TEST(DatasetLabelsTest, BorderOcclusionAndThresholds) {
+  IdImage mask(40, 30, 1);
+  for (int y = 5; y < 15; ++y)
+    for (int x = 0; x < 8; ++x) mask.at(x, y) = 1;  // touches the left border
+  for (int y = 20; y < 22; ++y)
+    for (int x = 20; x < 22; ++x) mask.at(x, y) = 2;  // 4 px of a large object
+  for (int y = 10; y < 20; ++y)
+    for (int x = 30; x < 35; ++x) mask.at(x, y) = 4;
+  std::vector<LabelObject> objects(5);
+  objects[0].ids = {1};
+  objects[0].full_area_px = 160;  // half of it is outside the image
+  objects[1].ids = {2};
+  objects[1].full_area_px = 400;
+  objects[2].ids = {3};  // not drawn: hidden
+  objects[2].full_area_px = 50;
+  objects[3].ids = {4};
+  objects[3].full_area_px = 0;  // unknown area
+  objects[4].class_id = 1;
+  objects[4].ids = {1, 4};  // a union
+  LabelPolicy policy;
+  policy.min_visible_fraction = 0.1;
+  policy.min_visible_pixels = 16;
+  std::vector<Label> l = MakeLabels(mask, objects, policy);
+  EXPECT_EQ(l[0].status, LabelStatus::kKept);
+  EXPECT_TRUE(l[0].cut_by_border);
+  EXPECT_DOUBLE_EQ(l[0].visible_fraction, 0.5);
+  EXPECT_EQ(l[0].x0, 0);
+  EXPECT_EQ(l[0].x1, 8);
+  EXPECT_EQ(l[0].y0, 5);
+  EXPECT_EQ(l[0].y1, 15);
+  EXPECT_EQ(l[1].status, LabelStatus::kLowVisibility);
+  EXPECT_EQ(l[2].status, LabelStatus::kOccluded);
+  EXPECT_EQ(l[3].status, LabelStatus::kKept);
+  EXPECT_DOUBLE_EQ(l[3].visible_fraction, 1.0);
+  EXPECT_FALSE(l[3].cut_by_border);
+  EXPECT_EQ(l[4].pixels, 80 + 50);
+  EXPECT_EQ(l[4].x1, 35);
+  policy.flag_low_visibility = true;
+  l = MakeLabels(mask, objects, policy);
+  EXPECT_EQ(l[1].status, LabelStatus::kFlagged);
+  EXPECT_TRUE(l[1].Written());
+  EXPECT_EQ(l[2].status, LabelStatus::kOccluded);  // nothing to flag
+  EXPECT_FALSE(l[2].Written());
+}
+
+// Copy-cut paints grey and hides what it covers: labels made afterwards shrink or disappear.
+TEST(DatasetLabelsTest, CopyCutDropsWhatItHides) {
+  IdImage mask(40, 30, 1);
+  ImageRgb8 rgb(40, 30, 3);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 20; ++x) mask.at(x, y) = x < 10 ? 1 : 2;
+  std::vector<LabelObject> objects(2);
+  objects[0].ids = {1};
+  objects[0].full_area_px = 300;
+  objects[1].ids = {2};
+  objects[1].full_area_px = 300;
+  CopyCut(&rgb, &mask, {{0, 0, 10, 30, 128}, {10, 0, 20, 28, 90}});
+  EXPECT_EQ(rgb.at(5, 5, 1), 128);
+  EXPECT_EQ(rgb.at(15, 5, 0), 90);
+  LabelPolicy policy;
+  policy.min_visible_fraction = 0.1;
+  policy.min_visible_pixels = 5;
+  const std::vector<Label> l = MakeLabels(mask, objects, policy);
+  EXPECT_EQ(l[0].status, LabelStatus::kOccluded);
+  EXPECT_EQ(l[1].pixels, 20);
+  EXPECT_EQ(l[1].status, LabelStatus::kLowVisibility);  // 20 / 300 < 0.1
+  EXPECT_EQ(l[1].y0, 28);
+}
+
+// In an expanded dataset the copy-cut variant's labels never see more than the original's, and
+// the grey rectangles in its meta are empty in its mask.
+TEST(DatasetTest, CopyCutVariantLabelsFollowTheRectangles) {
+  const std::string dir = ScratchDir("dataset_expand") + "/out";
+  std::string log;
+  ASSERT_EQ(Dataset(SourceDir() + "/scenes/tube_bench.yaml --images 10 --jobs 2 --out " + dir +
+                        " --set dataset.frames_per_sequence=2 --set dataset.augment.mode=expand"
+                        " --set dataset.augment.copy_cut.size=[0.2,0.4] --split 1,0,0",
+                    &log),
+            0)
+      << log;
+  int cuts = 0, shrunk = 0;
+  for (const auto& e : fs::directory_iterator(dir + "/meta")) {
+    const std::string name = e.path().stem().string();
+    if (name.size() < 4 || name.substr(name.size() - 4) != "_cut") continue;
+    ++cuts;
+    const json cut = json::parse(ReadFile(e.path().string()));
+    const json orig =
+        json::parse(ReadFile(dir + "/meta/" + name.substr(0, name.size() - 4) + ".json"));
+    ASSERT_EQ(cut["augmentations"][0]["kind"], "copy_cut");
+    const auto mask = ReadPngGray16(dir + "/" + cut["mask"].get<std::string>());
+    const auto rgb = ReadPngRgb8(dir + "/" + cut["image"].get<std::string>());
+    for (const json& r : cut["augmentations"][0]["rects"]) {
+      const int x = r["x"].get<int>() + r["w"].get<int>() / 2;
+      const int y = r["y"].get<int>() + r["h"].get<int>() / 2;
+      EXPECT_EQ(mask.at(x, y), 0);
+      EXPECT_EQ(rgb.at(x, y, 0), r["grey"].get<int>());
+    }
+    ASSERT_EQ(cut["objects"].size(), orig["objects"].size());
+    for (std::size_t i = 0; i < cut["objects"].size(); ++i) {
+      const int a = orig["objects"][i]["visible_pixels"], b = cut["objects"][i]["visible_pixels"];
+      EXPECT_LE(b, a);
+      if (b < a) ++shrunk;
+      if (cut["objects"][i]["status"] == "dropped_low_visibility") {
+        EXPECT_LT(cut["objects"][i]["visible_fraction"].get<double>(), 0.1 + 1e-9);
+      }
+    }
+  }
+  EXPECT_EQ(cuts, 2);
+  EXPECT_GT(shrunk, 0);
+  int checked = 0;
+  CheckLabels(dir, 1, &checked);
+}
+
+// COCO's compressed RLE: hand-worked strings and round trips.
+TEST(DatasetLabelsTest, CocoRleStrings) {
+  EXPECT_EQ(CompressRle({3, 2}), "32");
+  EXPECT_EQ(CompressRle({5, 1, 40, 2}), "51X11");  // 40 needs two groups; the 4th is 2 - 1
+  const std::vector<std::uint32_t> runs{0, 17, 400000, 3, 2, 999, 1};
+  EXPECT_EQ(DecompressRle(CompressRle(runs)), runs);
+  IdImage mask(7, 5, 1);
+  mask.at(2, 1) = mask.at(2, 2) = mask.at(3, 2) = 9;
+  Label l;
+  l.object.ids = {9};
+  l.pixels = 3;
+  l.x0 = 2;
+  l.x1 = 4;
+  l.y0 = 1;
+  l.y1 = 3;
+  // Column-major: columns 0-1 and row 0 of column 2 (11 zeros), rows 1-2 (on), rows 3-4 and
+  // rows 0-1 of column 3 (4 zeros), row 2 (on), the rest (17 zeros).
+  EXPECT_EQ(MaskRuns(mask, l), (std::vector<std::uint32_t>{11, 2, 4, 1, 17}));
+  EXPECT_THROW(DecompressRle("5\x7f"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace silbench::experiments
