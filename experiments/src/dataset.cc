@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -421,8 +422,13 @@ class UnitFiles {
  public:
   explicit UnitFiles(fs::path root) : root_(std::move(root)) {}
   std::string Full(const std::string& rel) const { return (root_ / rel).string(); }
+  // Plain writes: the dataset appears by one rename of its staging folder once complete, so a
+  // crash leaves no half dataset; an fsync per small file would cost more than the image.
   void Text(const std::string& rel, const std::string& text) {
-    WriteFileSynced(Full(rel), text);
+    std::ofstream out(Full(rel), std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw std::runtime_error("cannot write " + Full(rel));
     files_[rel] = Sha256Hex(text);
   }
   void Written(const std::string& rel) { files_[rel] = Sha256Hex(ReadFile(Full(rel))); }
@@ -539,13 +545,13 @@ void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int rende
     const std::vector<Label> labels = MakeLabels(mask, view.objects, policy);
 
     const std::string image_rel = "images/" + split + "/" + name + ".png";
-    WritePngRgb8(files->Full(image_rel), rgb);
+    WritePngRgb8(files->Full(image_rel), rgb, PngSpeed::kFast);
     files->Written(image_rel);
     const std::string mask_rel = "masks/" + split + "/" + name + ".png";
-    WritePngGray16(files->Full(mask_rel), mask);
+    WritePngGray16(files->Full(mask_rel), mask, PngSpeed::kFast);
     files->Written(mask_rel);
     const std::string depth_rel = "depth/" + split + "/" + name + ".png";
-    WritePngGray16(files->Full(depth_rel), depth_mm);
+    WritePngGray16(files->Full(depth_rel), depth_mm, PngSpeed::kFast);
     files->Written(depth_rel);
     std::string yolo;
     json objects = json::array();

@@ -1,6 +1,7 @@
 #include "silbench/experiments/png_io.h"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +21,7 @@ struct FileCloser {
 };
 
 void Write(const std::string& path, int width, int height, int color_type, int bit_depth,
-           const std::vector<png_bytep>& rows) {
+           const std::vector<png_bytep>& rows, PngSpeed speed) {
   std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "wb"));
   if (!f) throw std::runtime_error("cannot write " + path);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
@@ -31,6 +32,7 @@ void Write(const std::string& path, int width, int height, int color_type, int b
   }
   png_init_io(png, f.get());
   png_set_compression_level(png, 1);  // noisy frames hardly compress; favour speed
+  if (speed == PngSpeed::kFast) png_set_compression_strategy(png, Z_RLE);
   png_set_filter(png, 0, PNG_FILTER_SUB);
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
                bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
@@ -81,23 +83,23 @@ Decoded Read(const std::string& path) {
 
 }  // namespace
 
-void WritePngRgb8(const std::string& path, const ImageRgb8& image) {
+void WritePngRgb8(const std::string& path, const ImageRgb8& image, PngSpeed speed) {
   if (image.channels != 3) throw std::logic_error("WritePngRgb8 needs 3 channels");
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
   for (int y = 0; y < image.height; ++y) {
     rows[static_cast<std::size_t>(y)] = const_cast<png_bytep>(&image.data[image.Index(0, y)]);
   }
-  Write(path, image.width, image.height, PNG_COLOR_TYPE_RGB, 8, rows);
+  Write(path, image.width, image.height, PNG_COLOR_TYPE_RGB, 8, rows, speed);
 }
 
-void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image) {
+void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image, PngSpeed speed) {
   if (image.channels != 1) throw std::logic_error("WritePngGray16 needs 1 channel");
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
   for (int y = 0; y < image.height; ++y) {
     rows[static_cast<std::size_t>(y)] =
         reinterpret_cast<png_bytep>(const_cast<std::uint16_t*>(&image.data[image.Index(0, y)]));
   }
-  Write(path, image.width, image.height, PNG_COLOR_TYPE_GRAY, 16, rows);
+  Write(path, image.width, image.height, PNG_COLOR_TYPE_GRAY, 16, rows, speed);
 }
 
 ImageRgb8 ReadPngRgb8(const std::string& path) {

@@ -9,8 +9,14 @@
 
 namespace silbench::experiments {
 
-void WritePngRgb8(const std::string& path, const ImageRgb8& image);
-void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image);
+// kSmall: zlib level 1 with the SUB filter. kFast: run-length zlib (about 3x faster to write,
+// files a little larger; for bulk output such as datasets).
+enum class PngSpeed { kSmall, kFast };
+
+void WritePngRgb8(const std::string& path, const ImageRgb8& image,
+                  PngSpeed speed = PngSpeed::kSmall);
+void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image,
+                    PngSpeed speed = PngSpeed::kSmall);
 
 // Readers for tests and tools; throw std::runtime_error naming the file.
 ImageRgb8 ReadPngRgb8(const std::string& path);
