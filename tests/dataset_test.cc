@@ -113,10 +113,11 @@ void CheckLabels(const std::string& dir, int classes, int* checked) {
       EXPECT_EQ(pixels, o["visible_pixels"].get<int>());
       const std::vector<double>& v = lines[k];
       EXPECT_EQ(static_cast<int>(v[0]), o["class_id"].get<int>());
-      EXPECT_NEAR((v[1] - 0.5 * v[3]) * w, b.x0, 1.0) << name;
-      EXPECT_NEAR((v[1] + 0.5 * v[3]) * w, b.x1, 1.0) << name;
-      EXPECT_NEAR((v[2] - 0.5 * v[4]) * h, b.y0, 1.0) << name;
-      EXPECT_NEAR((v[2] + 0.5 * v[4]) * h, b.y1, 1.0) << name;
+      // Six decimals of a normalised coordinate: well within a hundredth of a pixel.
+      EXPECT_NEAR((v[1] - 0.5 * v[3]) * w, b.x0, 0.01) << name;
+      EXPECT_NEAR((v[1] + 0.5 * v[3]) * w, b.x1, 0.01) << name;
+      EXPECT_NEAR((v[2] - 0.5 * v[4]) * h, b.y0, 0.01) << name;
+      EXPECT_NEAR((v[2] + 0.5 * v[4]) * h, b.y1, 0.01) << name;
       if (o.contains("projected_box")) {  // tubes: the mask lies inside the projected silhouette
         const json& p = o["projected_box"];
         EXPECT_GE(b.x0, p[0].get<double>() - 1.0);
@@ -132,14 +133,20 @@ void CheckLabels(const std::string& dir, int classes, int* checked) {
       EXPECT_EQ(a["bbox"][2].get<int>(), b.x1 - b.x0);
       EXPECT_EQ(a["bbox"][3].get<int>(), b.y1 - b.y0);
       EXPECT_EQ(a["area"].get<int>(), pixels);
+      EXPECT_EQ(a["iscrowd"].get<int>(), status == "flagged" ? 1 : 0);
+      // The RLE decodes (column-major, background first) to exactly the object's mask pixels.
       const auto runs = DecompressRle(a["segmentation"]["counts"].get<std::string>());
-      std::uint64_t total = 0, on = 0;
+      EXPECT_EQ(a["segmentation"]["size"][0].get<int>(), h);
+      std::uint64_t at = 0, wrong = 0;
       for (std::size_t i = 0; i < runs.size(); ++i) {
-        total += runs[i];
-        if (i % 2 == 1) on += runs[i];
+        for (std::uint32_t j = 0; j < runs[i]; ++j, ++at) {
+          const int x = static_cast<int>(at / h), y = static_cast<int>(at % h);
+          if (x >= w) break;
+          wrong += (ids.count(mask.at(x, y)) > 0) != (i % 2 == 1);
+        }
       }
-      EXPECT_EQ(total, static_cast<std::uint64_t>(w) * h);
-      EXPECT_EQ(on, static_cast<std::uint64_t>(pixels));
+      EXPECT_EQ(at, static_cast<std::uint64_t>(w) * h) << name;
+      EXPECT_EQ(wrong, 0u) << name;
       ++k;
       ++*checked;
     }
@@ -159,7 +166,8 @@ TEST(DatasetTest, TubeLabelsEqualMasksAndFormatsAgree) {
   const std::string yaml = ReadFile(dir + "/data.yaml");
   EXPECT_NE(yaml.find("train: images/train"), std::string::npos);
   EXPECT_NE(yaml.find("nc: 1"), std::string::npos);
-  EXPECT_NE(yaml.find("0: tube"), std::string::npos);
+  EXPECT_NE(yaml.find("0: \"tube\""), std::string::npos);
+  EXPECT_NE(yaml.find("val: images/val"), std::string::npos);
   int sequences = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir + "/mot")) {
     if (e.path().filename() != "seqinfo.ini") continue;
@@ -186,6 +194,28 @@ TEST(DatasetTest, TubeLabelsEqualMasksAndFormatsAgree) {
       ++rows;
     }
     EXPECT_GT(rows, 4);
+    // Each class-1 row is a labelled tube of that frame, its box the label's (1-based).
+    const int unit = std::stoi(e.path().parent_path().filename().string().substr(3));
+    std::istringstream again(gt);
+    while (std::getline(again, row)) {
+      int frame, id, x, y, bw, bh, conf, cls;
+      double vis;
+      std::sscanf(row.c_str(), "%d,%d,%d,%d,%d,%d,%d,%d,%lf", &frame, &id, &x, &y, &bw, &bh, &conf,
+                  &cls, &vis);
+      char name[32];
+      std::snprintf(name, sizeof name, "%05d_%03d", unit, frame - 1);
+      const json meta = json::parse(ReadFile(dir + "/meta/" + name + ".json"));
+      bool found = false;
+      for (const json& o : meta["objects"]) {
+        if (o["tube_id"] != id || !o.contains("bbox")) continue;
+        found = true;
+        EXPECT_EQ(o["bbox"][0].get<int>() + 1, x);
+        EXPECT_EQ(o["bbox"][1].get<int>() + 1, y);
+        EXPECT_EQ(o["bbox"][2].get<int>(), bw);
+        EXPECT_EQ(cls, o["status"] == "kept" ? 1 : 8) << row;
+      }
+      EXPECT_TRUE(found) << row;
+    }
     EXPECT_TRUE(fs::exists(e.path().parent_path() / "img1/000004.png"));
   }
   EXPECT_EQ(sequences, 3);
@@ -204,7 +234,9 @@ TEST(DatasetTest, LitchiLabelsEqualMasks) {
   int checked = 0;
   CheckLabels(dir, 3, &checked);
   EXPECT_GE(checked, 6);  // fruits, the cluster and the stem in two views
-  EXPECT_NE(ReadFile(dir + "/data.yaml").find("1: cluster"), std::string::npos);
+  const std::string yaml = ReadFile(dir + "/data.yaml");
+  EXPECT_NE(yaml.find("1: \"cluster\""), std::string::npos);
+  EXPECT_NE(yaml.find("val: images/train"), std::string::npos);  // Ultralytics needs a val
   EXPECT_FALSE(fs::exists(dir + "/images/val"));
 }
 
@@ -224,7 +256,15 @@ TEST(DatasetTest, SameSeedSameBytesWithAnyWorkerCount) {
   std::string other = TubeArgs(base + "/c", 2);
   other.replace(other.find("--seed 7"), 8, "--seed 8");
   ASSERT_EQ(Dataset(other, &log), 0) << log;
-  EXPECT_NE(json::parse(ReadFile(base + "/c/manifest.json"))["files"], files);
+  const auto first = [&](const std::string& d) {  // unit 0's first image, in whichever split
+    for (const char* split : {"train", "val", "test"}) {
+      const std::string p = d + "/images/" + split + "/00000_000.png";
+      if (fs::exists(p)) return ReadFile(p);
+    }
+    return std::string();
+  };
+  ASSERT_FALSE(first(base + "/a").empty());
+  EXPECT_NE(first(base + "/a"), first(base + "/c"));
 }
 
 TEST(DatasetTest, VerifyCatchesModifiedMissingAndExtraFiles) {
@@ -355,7 +395,8 @@ TEST(DatasetTest, CopyCutVariantLabelsFollowTheRectangles) {
   std::string log;
   ASSERT_EQ(Dataset(SourceDir() + "/scenes/tube_bench.yaml --images 10 --jobs 2 --out " + dir +
                         " --set dataset.frames_per_sequence=2 --set dataset.augment.mode=expand"
-                        " --set dataset.augment.copy_cut.size=[0.2,0.4] --split 1,0,0",
+                        " --set dataset.augment.copy_cut.size=[0.3,0.5] --split 1,0,0"
+                        " --set dataset.low_visibility=flag",
                     &log),
             0)
       << log;
@@ -370,19 +411,26 @@ TEST(DatasetTest, CopyCutVariantLabelsFollowTheRectangles) {
     ASSERT_EQ(cut["augmentations"][0]["kind"], "copy_cut");
     const auto mask = ReadPngGray16(dir + "/" + cut["mask"].get<std::string>());
     const auto rgb = ReadPngRgb8(dir + "/" + cut["image"].get<std::string>());
+    const auto orig_mask = ReadPngGray16(dir + "/" + orig["mask"].get<std::string>());
+    int hidden = 0;
     for (const json& r : cut["augmentations"][0]["rects"]) {
-      const int x = r["x"].get<int>() + r["w"].get<int>() / 2;
-      const int y = r["y"].get<int>() + r["h"].get<int>() / 2;
-      EXPECT_EQ(mask.at(x, y), 0);
-      EXPECT_EQ(rgb.at(x, y, 0), r["grey"].get<int>());
+      const int x0 = r["x"], y0 = r["y"], x1 = x0 + r["w"].get<int>(), y1 = y0 + r["h"].get<int>();
+      for (int y = y0; y < y1; ++y) {
+        for (int x = x0; x < x1; ++x) {
+          ASSERT_EQ(mask.at(x, y), 0) << name;
+          ASSERT_EQ(rgb.at(x, y, 0), r["grey"].get<int>()) << name;
+          hidden += orig_mask.at(x, y) != 0;
+        }
+      }
     }
+    EXPECT_GT(hidden, 0) << name << ": the rectangles hid nothing; the test proves little";
     ASSERT_EQ(cut["objects"].size(), orig["objects"].size());
     for (std::size_t i = 0; i < cut["objects"].size(); ++i) {
       const int a = orig["objects"][i]["visible_pixels"], b = cut["objects"][i]["visible_pixels"];
       EXPECT_LE(b, a);
       if (b < a) ++shrunk;
-      if (cut["objects"][i]["status"] == "dropped_low_visibility") {
-        EXPECT_LT(cut["objects"][i]["visible_fraction"].get<double>(), 0.1 + 1e-9);
+      if (cut["objects"][i]["status"] == "flagged") {
+        EXPECT_TRUE(cut["objects"][i]["visible_fraction"].get<double>() < 0.1 || b < 16);
       }
     }
   }

@@ -1,5 +1,6 @@
 #include "silbench/experiments/dataset.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
@@ -97,9 +98,10 @@ sim::LightingConfig DrawLighting(const sim::LightRandomization& z,
   sim::LightingConfig l;
   l.sun_direction = dir.normalized();
   const Eigen::Vector3d tint(1.0 + w, 1.0, 1.0 - w);
-  l.sun_color = (sun * k) * tint;
+  l.sun_color = ((sun * k) * tint).cwiseMin(4.0);  // the scene's limit
   l.ambient = Eigen::Vector3d::Constant(ambient * k)
-                  .cwiseProduct(Eigen::Vector3d(1.0 + 0.3 * w, 1.0, 1.0 - 0.3 * w));
+                  .cwiseProduct(Eigen::Vector3d(1.0 + 0.3 * w, 1.0, 1.0 - 0.3 * w))
+                  .cwiseMin(4.0);
   *used = {{"mode", mode},
            {"intensity", k},
            {"warmth", w},
@@ -129,14 +131,16 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
   const sim::DatasetConfig& d = base.dataset;
   const sim::DatasetRandomization& z = d.randomize;
   Rng rng(StreamSeed(unit_seed, kRandomizeStream));
-  c.camera.fps = base.camera.fps / d.frame_stride;
+  c.camera.fps = base.camera.fps / d.frame_stride;  // the unit's camera runs at the dataset rate
+  c.dataset.frame_stride = 1;
   json& u = *used;
   if (z.belt_speed.enabled) c.belt.speed = rng.U(z.belt_speed.speed);
   u["belt_speed"] = c.belt.speed;
   if (z.sensor_noise.enabled) {
     c.camera.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
     c.camera.depth.subpixel = rng.U(z.sensor_noise.depth_subpixel);
-    c.camera.exposure_ms = std::min(rng.U(z.sensor_noise.exposure_ms), 1000.0 / c.camera.fps);
+    c.camera.exposure_ms = std::min({rng.U(z.sensor_noise.exposure_ms), 1000.0 / c.camera.fps,
+                                     2000.0 * c.camera.first_frame_time});
   }
   u["sensor"] = {{"rgb_noise_std", c.camera.rgb_noise_std},
                  {"depth_subpixel", c.camera.depth.subpixel},
@@ -161,7 +165,8 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
                    {"floor", Vec(c.scenery.floor_color)},
                    {"wall", Vec(c.scenery.wall_color)}};
   }
-  if (z.textures.enabled) c.belt.texture_tile *= rng.U(z.textures.scale);
+  if (z.textures.enabled)
+    c.belt.texture_tile = std::min(100.0, c.belt.texture_tile * rng.U(z.textures.scale));
   u["belt_texture_tile"] = c.belt.texture_tile;
 
   if (z.targets.enabled) {
@@ -180,7 +185,7 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
     double prev_d = 0.0;
     while (x <= hi && c.targets.list.size() < 60) {
       sim::TargetSpec t = base.targets.tube;
-      t.diameter = rng.U(z.targets.diameter);
+      t.diameter = std::min(rng.U(z.targets.diameter), c.belt.width - 0.02);
       x += 0.5 * (prev_d + t.diameter);
       if (x > hi) break;
       t.x = x;
@@ -202,6 +207,10 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
       tubes.push_back({{"x", t.x}, {"y", t.y}, {"diameter", t.diameter}, {"color", Vec(t.color)}});
     }
     u["targets"] = tubes;
+  } else if (z.colors.enabled) {
+    c.targets.tube.color = Jitter(c.targets.tube.color, z.colors.target_jitter, rng);
+    for (sim::TargetSpec& t : c.targets.list)
+      t.color = Jitter(t.color, z.colors.target_jitter, rng);
   }
   json props = json::array();
   if (z.distractors.enabled) {
@@ -236,6 +245,13 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
     }
   }
   u["props"] = props;
+  try {
+    c.Validate();
+  } catch (const sim::ConfigError& e) {
+    throw std::runtime_error("the randomised scene of unit seed " + std::to_string(unit_seed) +
+                             " is invalid at " + e.key + ": " + e.message +
+                             " (narrow the dataset.randomize ranges)");
+  }
   return c;
 }
 
@@ -311,6 +327,13 @@ sim::LitchiSceneConfig RandomizeLitchi(const sim::LitchiSceneConfig& base, std::
     }
   }
   u["props"] = props;
+  try {
+    c.Validate();
+  } catch (const sim::ConfigError& e) {
+    throw std::runtime_error("the randomised scene of view seed " + std::to_string(view_seed) +
+                             " is invalid at " + e.key + ": " + e.message +
+                             " (narrow the dataset.randomize ranges)");
+  }
   return c;
 }
 
@@ -400,6 +423,11 @@ Plan MakePlan(const DatasetScene& scene, const DatasetOptions& o) {
       --count[0];
     }
   }
+  if (count[0] == 0) {  // train always gets a unit
+    const int s = count[1] >= count[2] ? 1 : 2;
+    --count[s];
+    ++count[0];
+  }
   std::vector<int> order(static_cast<std::size_t>(p.units));
   for (int i = 0; i < p.units; ++i) order[static_cast<std::size_t>(i)] = i;
   std::uint64_t state = StreamSeed(scene.seed(), kSplitStream);
@@ -422,8 +450,8 @@ class UnitFiles {
  public:
   explicit UnitFiles(fs::path root) : root_(std::move(root)) {}
   std::string Full(const std::string& rel) const { return (root_ / rel).string(); }
-  // Plain writes: the dataset appears by one rename of its staging folder once complete, so a
-  // crash leaves no half dataset; an fsync per small file would cost more than the image.
+  // Plain writes: the dataset appears by one rename of its staging folder once complete, after
+  // one syncfs of the whole tree (an fsync per small file would cost more than the image).
   void Text(const std::string& rel, const std::string& text) {
     std::ofstream out(Full(rel), std::ios::binary);
     out << text;
@@ -583,7 +611,9 @@ void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int rende
                  {"bench", plan.litchi ? "litchi" : "tube"},
                  {"unit", unit},
                  {"render", render},
-                 {"variant", variant.empty() ? "original" : variant},
+                 {"variant", !variant.empty()        ? variant
+                             : augmentations.empty() ? "original"
+                                                     : "augmented"},
                  {"width", w},
                  {"height", h},
                  {"camera", CameraJson(view.camera)},
@@ -598,7 +628,7 @@ void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int rende
     (*unit_meta)["images"].push_back({{"name", name}, {"split", split}});
     if (variant.empty() && mot) {
       for (const Label& l : labels) {
-        if (l.Written() && l.object.track_id > 0) mot->push_back({render + 1, l});
+        if (l.pixels > 0 && l.object.track_id > 0) mot->push_back({render + 1, l});
       }
     }
   }
@@ -615,8 +645,9 @@ void WriteMotSequence(const Plan& plan, int unit, int frames, double fps, int w,
   ini << "[Sequence]\nname=" << seq << "\nimDir=img1\nframeRate=" << fps << "\nseqLength=" << frames
       << "\nimWidth=" << w << "\nimHeight=" << h << "\nimExt=.png\n";
   files->Text(dir + "/seqinfo.ini", ini.str());
-  // frame, id, bb_left, bb_top, bb_width, bb_height (1-based pixels, MOTChallenge), conf (1:
-  // evaluate, 0: ignore = flagged low visibility), class 1, visibility.
+  // frame, id, bb_left, bb_top, bb_width, bb_height (1-based pixels, MOTChallenge), conf 1,
+  // class (1: a labelled tube; 8, MOT's "distractor": visible but below the visibility
+  // threshold, so evaluation neither rewards nor punishes tracking it), visibility.
   std::vector<MotRow> sorted = rows;
   std::stable_sort(sorted.begin(), sorted.end(), [](const MotRow& a, const MotRow& b) {
     return a.label.object.track_id != b.label.object.track_id
@@ -627,9 +658,9 @@ void WriteMotSequence(const Plan& plan, int unit, int frames, double fps, int w,
   char buf[160];
   for (const MotRow& r : sorted) {
     const Label& l = r.label;
-    std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%d,%d,1,%.4f\n", r.frame, l.object.track_id,
+    std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%d,1,%d,%.4f\n", r.frame, l.object.track_id,
                   l.x0 + 1, l.y0 + 1, l.x1 - l.x0, l.y1 - l.y0,
-                  l.status == LabelStatus::kKept ? 1 : 0, l.visible_fraction);
+                  l.status == LabelStatus::kKept ? 1 : 8, l.visible_fraction);
     gt += buf;
   }
   files->Text(dir + "/gt/gt.txt", gt);
@@ -820,13 +851,23 @@ json Coco(const Plan& plan, const fs::path& root, int split, const std::vector<j
                                        {"bbox", b},
                                        {"area", o["visible_pixels"]},
                                        {"segmentation", o["rle"]},
-                                       {"iscrowd", 0},
+                                       {"iscrowd", o["status"] == "flagged" ? 1 : 0},
                                        {"visible_fraction", o["visible_fraction"]},
                                        {"flagged", o["status"] == "flagged"}});
       }
     }
   }
   return coco;
+}
+
+// Flushes the file system holding `dir` (one syncfs instead of an fsync per file).
+void SyncTree(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0 || ::syncfs(fd) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("cannot sync " + dir.string());
+  }
+  ::close(fd);
 }
 
 std::string SplitText(const std::vector<double>& split) {
@@ -1002,13 +1043,17 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   std::ostringstream yaml;
   yaml << "# Ultralytics YOLO dataset written by silbench " << SilbenchVersion()
        << ". Paths are relative to this file's folder (no 'path' key).\n";
-  for (int s = 0; s < 3; ++s) {
-    if (o.split[static_cast<std::size_t>(s)] > 0.0)
-      yaml << kSplits[s] << ": images/" << kSplits[s] << "\n";
+  yaml << "train: images/train\n";
+  // Ultralytics needs a val set: without val images it validates on train (said here).
+  if (counts[1] > 0) {
+    yaml << "val: images/val\n";
+  } else {
+    yaml << "val: images/train  # this dataset has no val images (--split)\n";
   }
+  if (counts[2] > 0) yaml << "test: images/test\n";
   yaml << "nc: " << plan.class_names.size() << "\nnames:\n";
   for (std::size_t i = 0; i < plan.class_names.size(); ++i)
-    yaml << "  " << i << ": " << plan.class_names[i] << "\n";
+    yaml << "  " << i << ": " << json(plan.class_names[i]).dump() << "\n";
   top.Text("data.yaml", yaml.str());
   if (!plan.litchi) {
     fs::create_directories(root / "mot" / "seqmaps");
@@ -1046,7 +1091,13 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
         {"renderer", renderer}}},
       {"files", files}};
   out.WriteText("manifest.json", manifest.dump(1) + "\n");
+  const auto sync0 = std::chrono::steady_clock::now();
+  SyncTree(root);  // every file on disk before the folder appears
+  log << "dataset: flushed to disk in "
+      << std::chrono::duration<double>(std::chrono::steady_clock::now() - sync0).count()
+      << " s\n";
   out.Commit();
+  FsyncDir(fs::absolute(fs::path(o.out_dir)).lexically_normal().parent_path().string());
 
   DatasetOutcome outcome;
   outcome.images = counts[0] + counts[1] + counts[2];

@@ -176,6 +176,12 @@ void SceneConfig::Validate() const {
 
   ValidatePerception(perception);
   dataset.Validate(false);
+  if (std::abs(camera.fps / dataset.frame_stride - std::round(camera.fps / dataset.frame_stride)) >
+      1e-9) {
+    throw ConfigError{"dataset.frame_stride",
+                      "must divide camera.fps (" + Num(camera.fps) +
+                          ") so that sequences have a whole frame rate (MOTChallenge)"};
+  }
   if (camera.fps / dataset.frame_stride < 1.0) {
     throw ConfigError{"dataset.frame_stride", "must be at most camera.fps (" + Num(camera.fps) +
                                                   "): dataset frames come at fps / stride >= 1 Hz"};

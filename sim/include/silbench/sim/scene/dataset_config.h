@@ -30,7 +30,7 @@ struct ColorRandomization {
 };
 struct TextureRandomization {
   bool enabled = true;
-  Range scale{0.5, 2.0};  // texture repeat scale of the belt and targets; offsets are random
+  Range scale{0.5, 2.0};  // tube bench: the belt texture's repeat scale (no texture variants yet)
 };
 struct SpeedRandomization {  // tube bench: belt speed, so motion blur varies
   bool enabled = true;
