@@ -7,6 +7,7 @@ add_library(silbench_sim
   src/render/gltf_asset.cc
   src/render/renderer.cc
   src/render/sensor_noise.cc
+  src/render/procedural_texture.cc
   src/tube_bench_rig.cc
   src/litchi_rig.cc)
 target_include_directories(silbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

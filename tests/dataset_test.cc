@@ -12,6 +12,7 @@
 #include "silbench/experiments/dataset_labels.h"
 #include "silbench/experiments/output_dir.h"
 #include "silbench/experiments/png_io.h"
+#include "silbench/sim/render/procedural_texture.h"
 #include "test_util.h"
 
 namespace silbench::experiments {
@@ -459,6 +460,36 @@ TEST(DatasetLabelsTest, CocoRleStrings) {
   // rows 0-1 of column 3 (4 zeros), row 2 (on), the rest (17 zeros).
   EXPECT_EQ(MaskRuns(mask, l), (std::vector<std::uint32_t>{11, 2, 4, 1, 17}));
   EXPECT_THROW(DecompressRle("5\x7f"), std::runtime_error);
+}
+
+// Procedural textures: the same variant gives the same bytes, variants differ, the values stay
+// light enough that the item colour keeps its hue, and every pattern kind occurs.
+TEST(DatasetLabelsTest, TextureVariantsAreSeeded) {
+  const sim::render::TextureImage a = sim::render::ProceduralTexture(12345);
+  EXPECT_EQ(a.rgba, sim::render::ProceduralTexture(12345).rgba);
+  EXPECT_NE(a.rgba, sim::render::ProceduralTexture(12346).rgba);
+  std::set<std::vector<std::uint8_t>> distinct;
+  for (std::uint64_t v = 1; v <= 16; ++v) {
+    const sim::render::TextureImage t = sim::render::ProceduralTexture(v, 32);
+    ASSERT_EQ(t.rgba.size(), 32u * 32u * 4u);
+    int lo = 255, hi = 0;
+    for (std::size_t i = 0; i < t.rgba.size(); ++i) {
+      if (i % 4 == 3) continue;
+      lo = std::min<int>(lo, t.rgba[i]);
+      hi = std::max<int>(hi, t.rgba[i]);
+    }
+    EXPECT_GE(lo, 115);
+    EXPECT_GT(hi - lo, 10) << "variant " << v << " is flat";
+    distinct.insert(t.rgba);
+  }
+  EXPECT_EQ(distinct.size(), 16u);
+  sim::render::Asset box;
+  box.primitives.resize(2);
+  sim::render::ApplyTextureVariant(0, &box);
+  EXPECT_TRUE(box.textures.empty());
+  sim::render::ApplyTextureVariant(7, &box);
+  ASSERT_EQ(box.textures.size(), 1u);
+  EXPECT_EQ(box.primitives[1].texture, 0);
 }
 
 }  // namespace

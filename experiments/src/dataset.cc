@@ -111,6 +111,13 @@ sim::LightingConfig DrawLighting(const sim::LightRandomization& z,
   return l;
 }
 
+// A non-zero procedural texture variant with probability p, else 0 (the asset's texture).
+std::uint64_t TextureVariant(Rng& rng, double p) {
+  const bool use = rng.P(p);
+  const std::uint64_t v = rng.g() | 1u;
+  return use ? v : 0;
+}
+
 json PropJson(const sim::PropConfig& p) {
   return {{"asset", p.asset},     {"position", Vec(p.position)}, {"size", Vec(p.size)},
           {"yaw_deg", p.yaw_deg}, {"pitch_deg", p.pitch_deg},    {"color", Vec(p.color)}};
@@ -165,9 +172,17 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
                    {"floor", Vec(c.scenery.floor_color)},
                    {"wall", Vec(c.scenery.wall_color)}};
   }
-  if (z.textures.enabled)
+  if (z.textures.enabled) {
     c.belt.texture_tile = std::min(100.0, c.belt.texture_tile * rng.U(z.textures.scale));
-  u["belt_texture_tile"] = c.belt.texture_tile;
+    // A procedural texture (or, a quarter of the time, the asset's own) per surface kind.
+    c.belt.texture_variant = TextureVariant(rng, 0.75);
+    c.targets.texture_variant = TextureVariant(rng, 0.75);
+    c.scenery.texture_variant = TextureVariant(rng, 0.75);
+  }
+  u["textures"] = {{"belt_texture_tile", c.belt.texture_tile},
+                   {"belt_variant", c.belt.texture_variant},
+                   {"tube_variant", c.targets.texture_variant},
+                   {"box_variant", c.scenery.texture_variant}};
 
   if (z.targets.enabled) {
     // Tubes that pass through the view while the sequence is recorded.
@@ -287,6 +302,12 @@ sim::LitchiSceneConfig RandomizeLitchi(const sim::LitchiSceneConfig& base, std::
   if (z.lighting.enabled) {
     c.lighting = DrawLighting(z.lighting, (cam - cluster_centre).normalized(), rng, &u["lighting"]);
   }
+  if (z.textures.enabled) {
+    c.fruit_texture_variant = TextureVariant(rng, 0.5);
+    c.background_texture_variant = TextureVariant(rng, 0.75);
+  }
+  u["textures"] = {{"fruit_variant", c.fruit_texture_variant},
+                   {"background_variant", c.background_texture_variant}};
   if (z.colors.enabled) {
     for (sim::FruitSpec& f : spec->fruits) f.color = Jitter(f.color, z.colors.target_jitter, rng);
     if (z.colors.background) c.background_color = RandomColor(rng, z.colors.background_value);
@@ -1094,8 +1115,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   const auto sync0 = std::chrono::steady_clock::now();
   SyncTree(root);  // every file on disk before the folder appears
   log << "dataset: flushed to disk in "
-      << std::chrono::duration<double>(std::chrono::steady_clock::now() - sync0).count()
-      << " s\n";
+      << std::chrono::duration<double>(std::chrono::steady_clock::now() - sync0).count() << " s\n";
   out.Commit();
   FsyncDir(fs::absolute(fs::path(o.out_dir)).lexically_normal().parent_path().string());
 

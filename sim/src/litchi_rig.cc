@@ -7,6 +7,7 @@
 
 #include "silbench/core/random.h"
 #include "silbench/sim/render/gltf_asset.h"
+#include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
 
@@ -64,8 +65,10 @@ struct LitchiRig::Impl {
     lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
     lighting.sun_color = c.lighting.sun_color.cast<float>();
     lighting.ambient = c.lighting.ambient.cast<float>();
-    const render::Asset fruit = Load(c, "fruit.gltf"), stem = Load(c, "stem.gltf"),
-                        leaf = Load(c, "leaf.gltf"), box = Load(c, "box.gltf");
+    render::Asset fruit = Load(c, "fruit.gltf"), stem = Load(c, "stem.gltf"),
+                  leaf = Load(c, "leaf.gltf"), box = Load(c, "box.gltf");
+    render::ApplyTextureVariant(c.fruit_texture_variant, &fruit);
+    render::ApplyTextureVariant(c.background_texture_variant, &box);
     render::Renderer* rs[2] = {&stereo_renderer, &rgbd_renderer};
     for (int i = 0; i < 2; ++i) {
       fruit_asset[i] = rs[i]->AddAsset(fruit);
@@ -167,6 +170,7 @@ struct LitchiRig::Impl {
     back.X_WA.block<3, 1>(0, 3) =
         Eigen::Vector3d(spec.anchor_W.x(), spec.anchor_W.y() + 1.0, spec.anchor_W.z() - 0.5);
     back.color = config.background_color.cast<float>();
+    if (config.background_texture_variant != 0) back.uv_scale = Eigen::Vector2f(12.0f, 8.0f);
     items.push_back(back);
     tris += box_tris;
     last_triangles = tris;

@@ -9,6 +9,7 @@
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/sim/render/gltf_asset.h"
+#include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
 
@@ -97,9 +98,12 @@ struct TubeBenchRig::Impl {
     lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
     lighting.sun_color = c.lighting.sun_color.cast<float>();
     lighting.ambient = c.lighting.ambient.cast<float>();
-    const render::Asset belt = Load(c, c.belt.asset);
-    const render::Asset tube = Load(c, c.targets.asset);
-    const render::Asset box = Load(c, c.scenery.box_asset);
+    render::Asset belt = Load(c, c.belt.asset);
+    render::Asset tube = Load(c, c.targets.asset);
+    render::Asset box = Load(c, c.scenery.box_asset);
+    render::ApplyTextureVariant(c.belt.texture_variant, &belt);
+    render::ApplyTextureVariant(c.targets.texture_variant, &tube);
+    render::ApplyTextureVariant(c.scenery.texture_variant, &box);
     belt_asset = renderer.AddAsset(belt);
     tube_asset = renderer.AddAsset(tube);
     box_asset = renderer.AddAsset(box);
@@ -237,6 +241,7 @@ struct TubeBenchRig::Impl {
       floor.asset = box_asset;
       floor.X_WA = BoxAt(Eigen::Vector3d(0, 0, -0.05), Eigen::Vector3d(30, 30, 0.1));
       floor.color = config.scenery.floor_color.cast<float>();
+      if (config.scenery.texture_variant != 0) floor.uv_scale = Eigen::Vector2f(60.0f, 60.0f);
       floor.is_static = true;
       items.push_back(floor);
       *triangles += box_triangles;
@@ -257,6 +262,7 @@ struct TubeBenchRig::Impl {
       wall.X_WA = BoxAt(Eigen::Vector3d(0, config.scenery.wall_y + 0.05, 2.0),
                         Eigen::Vector3d(30, 0.1, 4.0));
       wall.color = config.scenery.wall_color.cast<float>();
+      if (config.scenery.texture_variant != 0) wall.uv_scale = Eigen::Vector2f(60.0f, 8.0f);
       wall.is_static = true;
       items.push_back(wall);
       *triangles += box_triangles;

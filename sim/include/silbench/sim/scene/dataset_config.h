@@ -30,7 +30,10 @@ struct ColorRandomization {
 };
 struct TextureRandomization {
   bool enabled = true;
-  Range scale{0.5, 2.0};  // tube bench: the belt texture's repeat scale (no texture variants yet)
+  // Seeded procedural textures (noise, stripes, blocks, speckle) on the targets, belt and boxes
+  // (tube bench: 3 in 4 units each; litchi: fruits 1 in 2, backdrop 3 in 4), and the belt
+  // texture's repeat scale.
+  Range scale{0.5, 2.0};
 };
 struct SpeedRandomization {  // tube bench: belt speed, so motion blur varies
   bool enabled = true;

@@ -148,6 +148,10 @@ struct LitchiSceneConfig {
   Eigen::Vector3d background_color{0.78, 0.80, 0.82};  // a backdrop behind the cluster
   PickingSettings picking;
   std::vector<PropConfig> props;  // static extras (the dataset randomiser's distractors, leaves)
+  // Non-zero: seeded procedural textures (render/procedural_texture.h) for the fruits and for the
+  // boxes (backdrop, props); set by the dataset randomiser, no scene-file key.
+  std::uint64_t fruit_texture_variant = 0;
+  std::uint64_t background_texture_variant = 0;
   DatasetConfig dataset;
 
   // Throws ConfigError naming the first invalid field.

@@ -42,6 +42,9 @@ struct BeltConfig {
   Eigen::Vector3d frame_color{0.55, 0.57, 0.60};  // the conveyor's static frame (aluminium)
   std::string asset = "belt.gltf";
   double texture_tile = 0.25;  // m of belt per texture repeat
+  // Non-zero: a seeded procedural texture instead of the asset's (render/procedural_texture.h);
+  // set by the dataset randomiser, no scene-file key.
+  std::uint64_t texture_variant = 0;
 };
 
 struct EncoderConfig {
@@ -70,6 +73,7 @@ struct TargetsConfig {
   std::vector<TargetSpec> list;  // explicit tubes; when non-empty, replaces count/spacing
   double friction = 0.8;
   std::string asset = "tube.gltf";
+  std::uint64_t texture_variant = 0;  // as BeltConfig::texture_variant, for every tube
 };
 
 struct BeamConfig {
@@ -149,6 +153,8 @@ struct SceneryConfig {
   Eigen::Vector3d wall_color{0.72, 0.74, 0.76};
   std::string box_asset = "box.gltf";
   std::vector<PropConfig> props;  // boxes only on the tube bench
+  // Non-zero: a procedural texture on the boxes (floor, wall, belt frame, props), 0.5 m a repeat.
+  std::uint64_t texture_variant = 0;
 };
 
 // Settings of the perception stack and the edge device that runs it, as plain numbers: sim/ does
