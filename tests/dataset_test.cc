@@ -13,6 +13,8 @@
 #include "silbench/experiments/output_dir.h"
 #include "silbench/experiments/png_io.h"
 #include "silbench/sim/render/procedural_texture.h"
+#include "silbench/sim/render/renderer.h"
+#include "silbench/sim/tube_bench_rig.h"
 #include "test_util.h"
 
 namespace silbench::experiments {
@@ -460,6 +462,27 @@ TEST(DatasetLabelsTest, CocoRleStrings) {
   // rows 0-1 of column 3 (4 zeros), row 2 (on), the rest (17 zeros).
   EXPECT_EQ(MaskRuns(mask, l), (std::vector<std::uint32_t>{11, 2, 4, 1, 17}));
   EXPECT_THROW(DecompressRle("5\x7f"), std::runtime_error);
+}
+
+// A renderer reused for a new rig (as dataset workers do) draws exactly what a fresh one draws.
+TEST(DatasetTest, ReusedRendererDrawsLikeANewOne) {
+  sim::SceneConfig a = silbench::testing::LoadBench({"belt.speed=0.3"});
+  sim::SceneConfig b = silbench::testing::LoadBench({"belt.speed=0.7", "scenery.wall_y=1.2"});
+  b.scenery.texture_variant = 99;
+  b.targets.texture_variant = 5;
+  sim::render::Renderer shared(a.camera.width, a.camera.height);
+  {
+    sim::TubeBenchRig first(a, &shared);
+    first.NextFrame();
+  }
+  sim::TubeBenchRig reused(b, &shared);
+  sim::TubeBenchRig fresh(b);
+  for (int i = 0; i < 3; ++i) {
+    const sim::RigFrame x = reused.NextFrame(), y = fresh.NextFrame();
+    ASSERT_EQ(x.sensor.rgb.data, y.sensor.rgb.data) << "frame " << i;
+    ASSERT_EQ(x.sensor.depth.data, y.sensor.depth.data);
+    ASSERT_EQ(x.truth.ids.data, y.truth.ids.data);
+  }
 }
 
 // Procedural textures: the same variant gives the same bytes, variants differ, the values stay

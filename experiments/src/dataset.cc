@@ -32,6 +32,7 @@
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/physics/bench_world.h"
 #include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/render/renderer.h"
 #include "silbench/sim/scene/scene_loader.h"
 #include "silbench/sim/tube_bench_rig.h"
 
@@ -566,6 +567,11 @@ json Augment(const sim::DatasetAugmentation& a, const std::string& variant, std:
   return done;
 }
 
+// Wall time of a worker's phases, for the log only.
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 struct MotRow {
   int frame = 0;
   Label label;
@@ -692,11 +698,21 @@ void WriteMotSequence(const Plan& plan, int unit, int frames, double fps, int w,
   }
 }
 
+// A worker's renderers, kept from unit to unit.
+struct WorkerRenderers {
+  std::unique_ptr<sim::render::Renderer> tube, stereo, rgbd;
+};
+
 void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uint64_t unit_seed,
-                 UnitFiles* files, json* unit_meta) {
+                 UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
+  auto t0 = std::chrono::steady_clock::now();
   json used;
   const sim::SceneConfig c = RandomizeTube(scene.tube, unit_seed, &used);
-  sim::TubeBenchRig rig(c);
+  if (!renderers->tube) {
+    renderers->tube = std::make_unique<sim::render::Renderer>(c.camera.width, c.camera.height);
+  }
+  sim::TubeBenchRig rig(c, renderers->tube.get());
+  double setup_s = Since(t0), render_s = 0.0, write_s = 0.0;
   (*unit_meta)["renderer"] = rig.RendererDescription();
   const int images = plan.ImagesIn(unit);
   const int per_render = static_cast<int>(plan.variants.size());
@@ -704,7 +720,9 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
   std::vector<MotRow> mot;
   int w = 0, h = 0;
   for (int r = 0; r < renders; ++r) {
+    t0 = std::chrono::steady_clock::now();
     sim::RigFrame f = rig.NextFrame();
+    render_s += Since(t0);
     View v;
     v.rgb = std::move(f.sensor.rgb);
     v.depth = std::move(f.sensor.depth);
@@ -730,13 +748,20 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
               {"randomization", used}};
     w = v.rgb.width;
     h = v.rgb.height;
+    t0 = std::chrono::steady_clock::now();
     EmitRender(scene, plan, unit, r, v, images - r * per_render, files, &mot, unit_meta);
+    write_s += Since(t0);
   }
+  t0 = std::chrono::steady_clock::now();
   WriteMotSequence(plan, unit, renders, c.camera.fps, w, h, mot, files);
+  write_s += Since(t0);
+  (*unit_meta)["timing"] = {{"setup_s", setup_s}, {"render_s", render_s}, {"write_s", write_s}};
 }
 
 void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uint64_t unit_seed,
-                   UnitFiles* files, json* unit_meta) {
+                   UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
+  auto t0 = std::chrono::steady_clock::now();
+  double setup_s = 0.0, render_s = 0.0, write_s = 0.0;
   sim::LitchiSceneConfig base = scene.litchi_config;
   base.seed = unit_seed;
   const sim::ClusterSpec spec = sim::GenerateCluster(base.cluster, unit_seed);
@@ -751,14 +776,20 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
   const int images = plan.ImagesIn(unit);
   const int per_render = static_cast<int>(plan.variants.size());
   const int renders = (images + per_render - 1) / per_render;
+  setup_s += Since(t0);  // generating and settling the cluster
   for (int r = 0; r < renders; ++r) {
+    t0 = std::chrono::steady_clock::now();
     const std::uint64_t view_seed =
         StreamSeed(unit_seed, kRandomizeStream, static_cast<std::uint64_t>(r));
     json used;
     sim::ClusterSpec look = spec;
     sim::LitchiSceneConfig c = RandomizeLitchi(base, view_seed, centre, &look, &used);
     c.seed = view_seed;
-    sim::LitchiRig rig(c);
+    if (!renderers->stereo) {
+      renderers->stereo = std::make_unique<sim::render::Renderer>(c.stereo.width, c.stereo.height);
+      renderers->rgbd = std::make_unique<sim::render::Renderer>(c.rgbd.width, c.rgbd.height);
+    }
+    sim::LitchiRig rig(c, renderers->stereo.get(), renderers->rgbd.get());
     (*unit_meta)["renderer"] = rig.RendererDescription();
     View v;
     sim::ClusterViewTruth vt;
@@ -804,6 +835,8 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
       v.objects.push_back(stem);
       v.truth.push_back(json::object());
     }
+    render_s += Since(t0);  // the rig's set-up included
+    t0 = std::chrono::steady_clock::now();
     v.info = {{"cluster", unit},
               {"view", r},
               {"camera_name", d.camera},
@@ -811,11 +844,15 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
               {"settle_time_s", SimTimeToSeconds(settle.time)},
               {"randomization", used}};
     EmitRender(scene, plan, unit, r, v, images - r * per_render, files, nullptr, unit_meta);
+    write_s += Since(t0);
   }
+  (*unit_meta)["timing"] = {{"setup_s", setup_s}, {"render_s", render_s}, {"write_s", write_s}};
 }
 
 struct SharedCounters {
   std::atomic<std::int64_t> images{0};
+  std::atomic<int> next_unit{0};
+  std::atomic<int> stop{0};
 };
 
 std::string WorkFile(int unit) {
@@ -825,15 +862,15 @@ std::string WorkFile(int unit) {
 }
 
 void RunUnit(const DatasetScene& scene, const Plan& plan, int unit, const fs::path& root,
-             SharedCounters* counters) {
+             SharedCounters* counters, WorkerRenderers* renderers) {
   const std::uint64_t unit_seed =
       StreamSeed(scene.seed(), kUnitStream, static_cast<std::uint64_t>(unit));
   UnitFiles files(root);
   json meta = {{"unit", unit}, {"images", json::array()}};
   if (plan.litchi) {
-    RunLitchiUnit(scene, plan, unit, unit_seed, &files, &meta);
+    RunLitchiUnit(scene, plan, unit, unit_seed, &files, &meta, renderers);
   } else {
-    RunTubeUnit(scene, plan, unit, unit_seed, &files, &meta);
+    RunTubeUnit(scene, plan, unit, unit_seed, &files, &meta, renderers);
   }
   meta["files"] = files.files();
   counters->images += static_cast<std::int64_t>(meta["images"].size());
@@ -977,43 +1014,53 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   if (mem == MAP_FAILED) throw std::runtime_error("mmap of the shared counters failed");
   auto* counters = new (mem) SharedCounters();
   const auto wall0 = std::chrono::steady_clock::now();
-  std::map<pid_t, int> running;
-  int next = 0, failed = 0;
+  // `jobs` long-lived workers take units in turn from a shared counter; each keeps its GL
+  // contexts from unit to unit (a unit's bytes depend only on its seed, so which worker took it
+  // does not matter).
+  std::map<pid_t, int> running;  // worker pid -> worker number
   const pid_t parent = ::getpid();
   auto last = wall0;
   std::string failure;
-  while ((next < plan.units && failed == 0) || !running.empty()) {
-    while (next < plan.units && failed == 0 && static_cast<int>(running.size()) < jobs) {
-      const int unit = next++;
-      std::fflush(nullptr);
-      log.flush();
-      const pid_t pid = ::fork();
-      if (pid < 0) throw std::runtime_error("fork failed");
-      if (pid == 0) {
-        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (::getppid() != parent) ::_exit(3);
-        cv::setNumThreads(1);
-        int rc = 0;
+  for (int w = 0; w < jobs; ++w) {
+    std::fflush(nullptr);
+    log.flush();
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      counters->stop = 1;  // the workers already started finish their unit and stop
+      failure = "fork failed";
+      break;
+    }
+    if (pid == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(3);
+      cv::setNumThreads(1);
+      WorkerRenderers renderers;
+      int rc = 0;
+      while (counters->stop.load() == 0) {
+        const int unit = counters->next_unit.fetch_add(1);
+        if (unit >= plan.units) break;
         try {
-          RunUnit(scene, plan, unit, root, counters);
+          RunUnit(scene, plan, unit, root, counters, &renderers);
         } catch (const std::exception& e) {
           std::fprintf(stderr, "\nunit %d failed: %s\n", unit, e.what());
+          counters->stop = 1;
           rc = 1;
         }
-        ::_exit(rc);
       }
-      running[pid] = unit;
+      ::_exit(rc);
     }
+    running[pid] = w;
+  }
+  while (!running.empty()) {
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid > 0) {
       auto it = running.find(pid);
       if (it == running.end()) continue;
-      const int unit = it->second;
       running.erase(it);
-      if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(root / WorkFile(unit)))) {
-        ++failed;
-        failure = "unit " + std::to_string(unit) + " failed (" +
+      if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && failure.empty()) {
+        counters->stop = 1;
+        failure = "a worker failed (" +
                   (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
                                        : "exit " + std::to_string(WEXITSTATUS(status))) +
                   ")";
@@ -1036,18 +1083,36 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   if (o.progress) std::fprintf(stderr, "\n");
   counters->~SharedCounters();
   ::munmap(mem, sizeof(SharedCounters));
-  if (failed > 0) throw std::runtime_error(failure + "; nothing was written to " + o.out_dir);
+  for (int u = 0; u < plan.units && failure.empty(); ++u) {
+    if (!fs::exists(root / WorkFile(u))) failure = "unit " + std::to_string(u) + " is missing";
+  }
+  const bool failed = !failure.empty();
+  if (failed) throw std::runtime_error(failure + "; nothing was written to " + o.out_dir);
 
   // Gather the units in order: file hashes, image lists.
   std::vector<json> units;
   std::map<std::string, std::string> files;
   std::string renderer;
+  double phase[3] = {0.0, 0.0, 0.0};
   for (int u = 0; u < plan.units; ++u) {
     units.push_back(json::parse(ReadFile((root / WorkFile(u)).string())));
+    const json& t = units.back()["timing"];
+    phase[0] += t.value("setup_s", 0.0);
+    phase[1] += t.value("render_s", 0.0);
+    phase[2] += t.value("write_s", 0.0);
     for (const auto& [k, v] : units.back()["files"].items()) files[k] = v.get<std::string>();
     if (renderer.empty()) renderer = units.back().value("renderer", "");
   }
   fs::remove_all(root / ".work");
+  const double busy = std::max(1e-9, phase[0] + phase[1] + phase[2]);
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "dataset: worker time %.1f s: scene set-up %.0f%% (%s), simulate + render %.0f%%, "
+                "labels + files %.0f%%\n",
+                busy, 100 * phase[0] / busy,
+                plan.litchi ? "cluster generation and settling" : "rig, GL context, belt start-up",
+                100 * phase[1] / busy, 100 * phase[2] / busy);
+  log << line;
   UnitFiles top(root);
   int image_id = 0, annotation_id = 0;
   int counts[3] = {0, 0, 0};

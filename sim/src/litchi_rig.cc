@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <stdexcept>
 
 #include "silbench/core/random.h"
 #include "silbench/sim/render/gltf_asset.h"
@@ -38,8 +39,9 @@ Eigen::Isometry3d LookingAlongY(const Eigen::Vector3d& p) {
 
 struct LitchiRig::Impl {
   LitchiSceneConfig config;
-  render::Renderer stereo_renderer;
-  render::Renderer rgbd_renderer;
+  std::unique_ptr<render::Renderer> own_stereo, own_rgbd;
+  render::Renderer& stereo_renderer;
+  render::Renderer& rgbd_renderer;
   render::Lighting lighting;
   int fruit_asset[2] = {0, 0}, stem_asset[2] = {0, 0}, leaf_asset[2] = {0, 0},
       box_asset[2] = {0, 0};
@@ -52,16 +54,27 @@ struct LitchiRig::Impl {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
   }
 
-  explicit Impl(const LitchiSceneConfig& c)
+  Impl(const LitchiSceneConfig& c, render::Renderer* shared_stereo, render::Renderer* shared_rgbd)
       : config(c),
-        stereo_renderer(c.stereo.width, c.stereo.height),
-        rgbd_renderer(c.rgbd.width, c.rgbd.height),
+        own_stereo(shared_stereo
+                       ? nullptr
+                       : std::make_unique<render::Renderer>(c.stereo.width, c.stereo.height)),
+        own_rgbd(shared_rgbd ? nullptr
+                             : std::make_unique<render::Renderer>(c.rgbd.width, c.rgbd.height)),
+        stereo_renderer(shared_stereo ? *shared_stereo : *own_stereo),
+        rgbd_renderer(shared_rgbd ? *shared_rgbd : *own_rgbd),
         stereo_noise(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
                      6u * static_cast<std::size_t>(c.stereo.width) * c.stereo.height,
                      c.stereo.rgb_noise_std),
         rgbd_noise(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank), 1),
                    6u * static_cast<std::size_t>(c.rgbd.width) * c.rgbd.height,
                    c.rgbd.rgb_noise_std) {
+    if (stereo_renderer.width() != c.stereo.width || stereo_renderer.height() != c.stereo.height ||
+        rgbd_renderer.width() != c.rgbd.width || rgbd_renderer.height() != c.rgbd.height) {
+      throw std::logic_error("LitchiRig: a shared renderer's size is not its camera's");
+    }
+    if (shared_stereo) stereo_renderer.ClearAssets();
+    if (shared_rgbd) rgbd_renderer.ClearAssets();
     lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
     lighting.sun_color = c.lighting.sun_color.cast<float>();
     lighting.ambient = c.lighting.ambient.cast<float>();
@@ -235,7 +248,11 @@ struct LitchiRig::Impl {
   }
 };
 
-LitchiRig::LitchiRig(const LitchiSceneConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+LitchiRig::LitchiRig(const LitchiSceneConfig& config)
+    : impl_(std::make_unique<Impl>(config, nullptr, nullptr)) {}
+LitchiRig::LitchiRig(const LitchiSceneConfig& config, render::Renderer* stereo,
+                     render::Renderer* rgbd)
+    : impl_(std::make_unique<Impl>(config, stereo, rgbd)) {}
 LitchiRig::~LitchiRig() = default;
 
 StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapshot& pose,

@@ -65,7 +65,8 @@ struct TubeBenchRig::Impl {
   const SceneConfig config;
   BenchWorld world;
   CameraModel camera;
-  render::Renderer renderer;
+  std::unique_ptr<render::Renderer> own_renderer;
+  render::Renderer& renderer;
   render::Lighting lighting;
   int belt_asset = 0;
   int tube_asset = 0;
@@ -91,8 +92,16 @@ struct TubeBenchRig::Impl {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
   }
 
-  explicit Impl(const SceneConfig& c)
-      : config(c), world(c), renderer(c.camera.width, c.camera.height) {
+  Impl(const SceneConfig& c, render::Renderer* shared)
+      : config(c),
+        world(c),
+        own_renderer(shared ? nullptr
+                            : std::make_unique<render::Renderer>(c.camera.width, c.camera.height)),
+        renderer(shared ? *shared : *own_renderer) {
+    if (renderer.width() != c.camera.width || renderer.height() != c.camera.height) {
+      throw std::logic_error("TubeBenchRig: the shared renderer's size is not the camera's");
+    }
+    if (shared) renderer.ClearAssets();
     camera.intrinsics = IntrinsicsFromHfov(c.camera.width, c.camera.height, c.camera.hfov_deg);
     camera.X_WC = LookAt(c.camera.position, c.camera.look_at, c.camera.up);
     lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
@@ -425,7 +434,10 @@ struct TubeBenchRig::Impl {
   }
 };
 
-TubeBenchRig::TubeBenchRig(const SceneConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+TubeBenchRig::TubeBenchRig(const SceneConfig& config)
+    : impl_(std::make_unique<Impl>(config, nullptr)) {}
+TubeBenchRig::TubeBenchRig(const SceneConfig& config, render::Renderer* shared)
+    : impl_(std::make_unique<Impl>(config, shared)) {}
 TubeBenchRig::~TubeBenchRig() = default;
 RigFrame TubeBenchRig::NextFrame() { return impl_->Next(); }
 SimTime TubeBenchRig::FrameTime(std::int64_t index) const { return impl_->FrameTime(index); }

@@ -205,6 +205,22 @@ struct Renderer::Impl {
     glDeleteProgram(program);
   }
 
+  void ClearAssets() {
+    context->MakeCurrent();
+    for (GpuAsset& a : assets) {
+      for (GpuPrimitive& p : a.primitives) {
+        glDeleteVertexArrays(1, &p.vao);
+        glDeleteBuffers(1, &p.vbo);
+        glDeleteBuffers(1, &p.ebo);
+      }
+    }
+    if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
+    assets.clear();
+    textures.clear();
+    static_valid = false;
+    static_items.clear();
+  }
+
   int AddAsset(const Asset& asset) {
     context->MakeCurrent();
     const int tex_base = static_cast<int>(textures.size());
@@ -503,6 +519,7 @@ struct Renderer::Impl {
 Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>(width, height)) {}
 Renderer::~Renderer() = default;
 int Renderer::AddAsset(const Asset& asset) { return impl_->AddAsset(asset); }
+void Renderer::ClearAssets() { impl_->ClearAssets(); }
 void Renderer::Render(const CameraModel& camera, double near, double far,
                       const std::vector<DrawItem>& items, const Lighting& lighting,
                       const RenderRequest& request, RenderOutput* out) {

@@ -17,6 +17,10 @@
 
 namespace silbench::sim {
 
+namespace render {
+class Renderer;
+}
+
 // Instance ids in the id images: fruit i is 1 + i; the rest share these.
 constexpr std::uint16_t kStemInstanceId = 1000;
 constexpr std::uint16_t kLeafInstanceId = 2000;
@@ -70,6 +74,9 @@ class LitchiRig {
   // Loads the assets (fruit, stem, leaf, box .gltf in config.assets_dir; InputError naming the
   // file on failure) and creates the renderers.
   explicit LitchiRig(const LitchiSceneConfig& config);
+  // Draws with shared renderers (sizes of the stereo and RGB-D cameras), clearing their assets
+  // first; they must outlive the rig.
+  LitchiRig(const LitchiSceneConfig& config, render::Renderer* stereo, render::Renderer* rgbd);
   ~LitchiRig();
   LitchiRig(const LitchiRig&) = delete;
   LitchiRig& operator=(const LitchiRig&) = delete;

@@ -19,6 +19,10 @@
 
 namespace silbench::sim {
 
+namespace render {
+class Renderer;
+}
+
 struct ObjectTruth {
   int id = 0;
   std::string class_name = "tube";
@@ -53,6 +57,9 @@ class TubeBenchRig {
  public:
   // Loads the scene's assets (InputError naming the asset on failure) and creates the renderer.
   explicit TubeBenchRig(const SceneConfig& config);
+  // Draws with `shared` (its size must be the camera's), clearing its assets first; it must
+  // outlive the rig. Saves a GL context and shader compilation per rig.
+  TubeBenchRig(const SceneConfig& config, render::Renderer* shared);
   ~TubeBenchRig();
   TubeBenchRig(const TubeBenchRig&) = delete;
   TubeBenchRig& operator=(const TubeBenchRig&) = delete;

@@ -66,6 +66,9 @@ class Renderer {
 
   // Uploads an asset's meshes and textures; returns its handle.
   int AddAsset(const Asset& asset);
+  // Forgets every asset (their GPU memory is freed) and the cached static layer, keeping the GL
+  // context and its compiled shaders: a renderer reused for a new scene draws as a new one.
+  void ClearAssets();
 
   // Draws `items` seen by `camera` (its intrinsics must match the renderer's size).
   void Render(const CameraModel& camera, double near, double far,
