@@ -187,15 +187,7 @@ struct Renderer::Impl {
   }
 
   ~Impl() {
-    context->MakeCurrent();
-    for (GpuAsset& a : assets) {
-      for (GpuPrimitive& p : a.primitives) {
-        glDeleteVertexArrays(1, &p.vao);
-        glDeleteBuffers(1, &p.vbo);
-        glDeleteBuffers(1, &p.ebo);
-      }
-    }
-    if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
+    ClearAssets();  // makes the context current
     glDeleteRenderbuffers(1, &color_rb);
     glDeleteRenderbuffers(1, &id_rb);
     glDeleteRenderbuffers(1, &depth_rb);
