@@ -31,7 +31,7 @@ target_include_directories(silbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(silbench_experiments
   PUBLIC silbench_core silbench_sim silbench_perception
   PRIVATE silbench_warnings PNG::PNG nlohmann_json::nlohmann_json opencv_core opencv_imgproc
-          yaml-cpp PkgConfig::LIBCRYPTO)
+          yaml-cpp PkgConfig::LIBCRYPTO PkgConfig::LIBDEFLATE)
 target_include_directories(silbench_experiments SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(silbench src/main.cc)

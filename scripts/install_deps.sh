@@ -12,6 +12,7 @@ packages=(
   libyaml-cpp-dev        # scene files
   libcli11-dev nlohmann-json3-dev libpng-dev
   libssl-dev             # SHA-256 of the outputs (manifests)
+  libdeflate-dev         # fast PNG compression for datasets
   libopencv-dev          # perception (imgproc)
   libgtest-dev libbenchmark-dev
 )

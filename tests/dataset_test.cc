@@ -443,6 +443,25 @@ TEST(DatasetTest, CopyCutVariantLabelsFollowTheRectangles) {
   CheckLabels(dir, 1, &checked);
 }
 
+// The libdeflate PNG writer: libpng reads its files back sample for sample (16-bit samples
+// big-endian, as PNG wants them).
+TEST(DatasetLabelsTest, FastPngsReadBack) {
+  const std::string dir = ScratchDir("dataset_png");
+  ImageRgb8 rgb(37, 11, 3);
+  Image<std::uint16_t> grey(37, 11, 1);
+  for (std::size_t i = 0; i < rgb.data.size(); ++i)
+    rgb.data[i] = static_cast<std::uint8_t>(i * 7 % 251);
+  for (std::size_t i = 0; i < grey.data.size(); ++i)
+    grey.data[i] = static_cast<std::uint16_t>(i * 977 % 65536);
+  {
+    std::ofstream(dir + "/a.png", std::ios::binary) << EncodePngRgb8(rgb);
+    std::ofstream(dir + "/b.png", std::ios::binary) << EncodePngGray16(grey);
+  }
+  EXPECT_EQ(ReadPngRgb8(dir + "/a.png").data, rgb.data);
+  EXPECT_EQ(ReadPngGray16(dir + "/b.png").data, grey.data);
+  EXPECT_EQ(EncodePngRgb8(rgb), EncodePngRgb8(rgb));
+}
+
 // COCO's compressed RLE: hand-worked strings and round trips.
 TEST(DatasetLabelsTest, CocoRleStrings) {
   EXPECT_EQ(CompressRle({3, 2}), "32");

@@ -474,14 +474,13 @@ class UnitFiles {
   std::string Full(const std::string& rel) const { return (root_ / rel).string(); }
   // Plain writes: the dataset appears by one rename of its staging folder once complete, after
   // one syncfs of the whole tree (an fsync per small file would cost more than the image).
-  void Text(const std::string& rel, const std::string& text) {
+  void Bytes(const std::string& rel, const std::string& text) {
     std::ofstream out(Full(rel), std::ios::binary);
     out << text;
     out.close();
     if (!out) throw std::runtime_error("cannot write " + Full(rel));
     files_[rel] = Sha256Hex(text);
   }
-  void Written(const std::string& rel) { files_[rel] = Sha256Hex(ReadFile(Full(rel))); }
   // A second name for a file already written (MOTChallenge's img1/): a hard link when the file
   // system allows it, else a copy.
   void Link(const std::string& existing, const std::string& rel) {
@@ -600,14 +599,11 @@ void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int rende
     const std::vector<Label> labels = MakeLabels(mask, view.objects, policy);
 
     const std::string image_rel = "images/" + split + "/" + name + ".png";
-    WritePngRgb8(files->Full(image_rel), rgb, PngSpeed::kFast);
-    files->Written(image_rel);
+    files->Bytes(image_rel, EncodePngRgb8(rgb));
     const std::string mask_rel = "masks/" + split + "/" + name + ".png";
-    WritePngGray16(files->Full(mask_rel), mask, PngSpeed::kFast);
-    files->Written(mask_rel);
+    files->Bytes(mask_rel, EncodePngGray16(mask));
     const std::string depth_rel = "depth/" + split + "/" + name + ".png";
-    WritePngGray16(files->Full(depth_rel), depth_mm, PngSpeed::kFast);
-    files->Written(depth_rel);
+    files->Bytes(depth_rel, EncodePngGray16(depth_mm));
     std::string yolo;
     json objects = json::array();
     for (std::size_t i = 0; i < labels.size(); ++i) {
@@ -630,7 +626,7 @@ void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int rende
       }
       objects.push_back(o);
     }
-    files->Text("labels/" + split + "/" + name + ".txt", yolo);
+    files->Bytes("labels/" + split + "/" + name + ".txt", yolo);
     json meta = {{"image", image_rel},
                  {"mask", mask_rel},
                  {"depth", depth_rel},
@@ -651,7 +647,7 @@ void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int rende
                  {"augmentations", augmentations},
                  {"objects", objects}};
     for (const auto& [k, val] : view.info.items()) meta[k] = val;
-    files->Text("meta/" + name + ".json", meta.dump(1) + "\n");
+    files->Bytes("meta/" + name + ".json", meta.dump(1) + "\n");
     (*unit_meta)["images"].push_back({{"name", name}, {"split", split}});
     if (variant.empty() && mot) {
       for (const Label& l : labels) {
@@ -671,7 +667,7 @@ void WriteMotSequence(const Plan& plan, int unit, int frames, double fps, int w,
   std::ostringstream ini;
   ini << "[Sequence]\nname=" << seq << "\nimDir=img1\nframeRate=" << fps << "\nseqLength=" << frames
       << "\nimWidth=" << w << "\nimHeight=" << h << "\nimExt=.png\n";
-  files->Text(dir + "/seqinfo.ini", ini.str());
+  files->Bytes(dir + "/seqinfo.ini", ini.str());
   // frame, id, bb_left, bb_top, bb_width, bb_height (1-based pixels, MOTChallenge), conf 1,
   // class (1: a labelled tube; 8, MOT's "distractor": visible but below the visibility
   // threshold, so evaluation neither rewards nor punishes tracking it), visibility.
@@ -690,7 +686,7 @@ void WriteMotSequence(const Plan& plan, int unit, int frames, double fps, int w,
                   l.status == LabelStatus::kKept ? 1 : 8, l.visible_fraction);
     gt += buf;
   }
-  files->Text(dir + "/gt/gt.txt", gt);
+  files->Bytes(dir + "/gt/gt.txt", gt);
   for (int f = 0; f < frames; ++f) {
     char img[32];
     std::snprintf(img, sizeof img, "/img1/%06d.png", f + 1);
@@ -1124,7 +1120,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   for (int s = 0; s < 3; ++s) {
     if (o.split[static_cast<std::size_t>(s)] <= 0.0) continue;
     const json coco = Coco(plan, root, s, units, &image_id, &annotation_id);
-    top.Text(std::string("annotations/instances_") + kSplits[s] + ".json", coco.dump() + "\n");
+    top.Bytes(std::string("annotations/instances_") + kSplits[s] + ".json", coco.dump() + "\n");
   }
   std::ostringstream yaml;
   yaml << "# Ultralytics YOLO dataset written by silbench " << SilbenchVersion()
@@ -1140,7 +1136,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   yaml << "nc: " << plan.class_names.size() << "\nnames:\n";
   for (std::size_t i = 0; i < plan.class_names.size(); ++i)
     yaml << "  " << i << ": " << json(plan.class_names[i]).dump() << "\n";
-  top.Text("data.yaml", yaml.str());
+  top.Bytes("data.yaml", yaml.str());
   if (!plan.litchi) {
     fs::create_directories(root / "mot" / "seqmaps");
     for (int s = 0; s < 3; ++s) {
@@ -1149,7 +1145,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
         if (plan.unit_split[static_cast<std::size_t>(u)] == s) map += SequenceName(u) + "\n";
       }
       if (map == "name\n") continue;
-      top.Text(std::string("mot/seqmaps/") + kMotBenchmark + "-" + kSplits[s] + ".txt", map);
+      top.Bytes(std::string("mot/seqmaps/") + kMotBenchmark + "-" + kSplits[s] + ".txt", map);
     }
   }
   for (const auto& [k, v] : top.files()) files[k] = v;

@@ -9,14 +9,13 @@
 
 namespace silbench::experiments {
 
-// kSmall: zlib level 1 with the SUB filter. kFast: run-length zlib (about 3x faster to write,
-// files a little larger; for bulk output such as datasets).
-enum class PngSpeed { kSmall, kFast };
+void WritePngRgb8(const std::string& path, const ImageRgb8& image);
+void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image);
 
-void WritePngRgb8(const std::string& path, const ImageRgb8& image,
-                  PngSpeed speed = PngSpeed::kSmall);
-void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image,
-                    PngSpeed speed = PngSpeed::kSmall);
+// The same PNGs as bytes in memory, compressed with libdeflate (level 1, SUB filter) instead of
+// libpng + zlib: several times faster, files about as small; for bulk output (datasets).
+std::string EncodePngRgb8(const ImageRgb8& image);
+std::string EncodePngGray16(const Image<std::uint16_t>& image);
 
 // Readers for tests and tools; throw std::runtime_error naming the file.
 ImageRgb8 ReadPngRgb8(const std::string& path);
