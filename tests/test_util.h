@@ -3,6 +3,7 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -39,7 +40,8 @@ inline int RunCapturing(const std::string& command, const std::string& log_name,
                         std::string* output) {
   const std::filesystem::path dir = std::filesystem::path(BuildDir()) / "test_scratch";
   std::filesystem::create_directories(dir);
-  const std::string log = (dir / log_name).string();
+  // One log per test process: ctest -j runs the tests of one suite side by side.
+  const std::string log = (dir / (log_name + "." + std::to_string(::getpid()))).string();
   const int status = std::system((command + " > " + log + " 2>&1").c_str());
   if (output) {
     std::ifstream in(log);
