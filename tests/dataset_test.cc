@@ -316,7 +316,15 @@ TEST(DatasetTest, BadInputExitsTwoAndWritesNothing) {
                     &log),
             2);
   EXPECT_NE(log.find("foggy"), std::string::npos) << log;
-  for (const char* d : {"a", "b", "c", "d", "e"}) EXPECT_FALSE(fs::exists(base + "/" + d)) << d;
+  // An invalid range given on the command line is reported at its --set argument.
+  EXPECT_EQ(Dataset(scene + " --images 4 --out " + base +
+                        "/f --set dataset.randomize.targets.diameter=[0.1,0.05]",
+                    &log),
+            2);
+  EXPECT_NE(log.find("--set dataset.randomize.targets.diameter=[0.1,0.05]"), std::string::npos)
+      << log;
+  for (const char* d : {"a", "b", "c", "d", "e", "f"})
+    EXPECT_FALSE(fs::exists(base + "/" + d)) << d;
   EXPECT_EQ(std::distance(fs::directory_iterator(base), fs::directory_iterator{}), 0);
 }
 

@@ -999,9 +999,10 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
     }
   }
   log << "dataset: " << o.images << " images of the " << (plan.litchi ? "litchi" : "tube")
-      << " bench in " << plan.units << (plan.litchi ? " clusters" : " sequences") << " of up to "
-      << plan.images_per_unit << " (" << plan.variants.size() << " per render), split "
-      << SplitText(o.split) << ", " << jobs << " worker(s)\n";
+      << " bench in " << plan.units << (plan.litchi ? " cluster" : " sequence")
+      << (plan.units == 1 ? "" : "s") << " of up to " << plan.images_per_unit << " ("
+      << plan.variants.size() << " per render), split " << SplitText(o.split) << ", " << jobs
+      << " worker(s)\n";
   log.flush();
 
   ::setenv("LP_NUM_THREADS", "0", 0);

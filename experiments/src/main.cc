@@ -62,7 +62,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "SILBench: a simulation-in-the-loop test bench for agricultural-robot vision.\n"
       "Simulates the conveyor trigger bench (Bullet), renders its RGB-D camera (OSMesa) and\n"
-      "scores the perception stack (detector -> ByteTrack -> PTA) against the laser beams."};
+      "scores the perception stack (detector -> ByteTrack -> PTA) against the laser beams;\n"
+      "sweeps experiments, runs the litchi picking bench and writes labelled training data."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "silbench " + silbench::experiments::SilbenchVersion() + " (" +
                                         silbench::experiments::BuildGitCommit() + ")");
@@ -252,8 +253,10 @@ int main(int argc, char** argv) {
       const auto outcome = silbench::experiments::RunDataset(scene, dataset_options, std::cerr);
       std::printf("wrote %d images (%d labels) in %d %s to %s: %.1f s, %.1f images/s\n",
                   outcome.images, outcome.labels, outcome.units,
-                  scene.litchi ? "clusters" : "sequences", dataset_options.out_dir.c_str(),
-                  outcome.wall_s, outcome.images / std::max(outcome.wall_s, 1e-9));
+                  scene.litchi ? (outcome.units == 1 ? "cluster" : "clusters")
+                               : (outcome.units == 1 ? "sequence" : "sequences"),
+                  dataset_options.out_dir.c_str(), outcome.wall_s,
+                  outcome.images / std::max(outcome.wall_s, 1e-9));
     } else if (verify->parsed()) {
       const int bad = silbench::experiments::VerifyDataset(verify_dir, std::cout);
       if (bad > 0) {

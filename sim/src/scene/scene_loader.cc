@@ -25,9 +25,11 @@ class SceneReader {
       : file_(std::move(file)), overrides_(std::move(overrides)) {}
 
   [[noreturn]] void Fail(const std::string& key, int line, const std::string& msg) const {
-    // A key an override gave, or a section an override created on the way to its key.
+    // A key an override gave, a section an override created on the way to its key, or a part
+    // of an override's value ("a.range.min" of --set a.range=[1, 0]).
     for (const auto& [k, v] : overrides_) {
-      if (k == key || k.rfind(key + ".", 0) == 0)
+      if (k == key || k.rfind(key + ".", 0) == 0 || key.rfind(k + ".", 0) == 0 ||
+          key.rfind(k + "[", 0) == 0)
         throw InputError("--set " + k + "=" + v, key, 0, msg);
     }
     throw InputError(file_, key, line, msg);
