@@ -15,6 +15,7 @@ add_library(silbench_experiments
   src/experiment.cc
   src/sweep.cc
   src/sweep_report.cc
+  src/track_job.cc
   src/plot.cc
   src/picking_draw.cc
   src/picking_job.cc

@@ -111,6 +111,7 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
     std::vector<perception::Track> tracks;
     if (dropped) {
       ++r.summary.frames_dropped;
+      r.frames.push_back({f.sensor.index, t, false, -1});
     } else {
       const auto perception0 = std::chrono::steady_clock::now();
       dets = detector.Detect(f.sensor);
@@ -120,6 +121,7 @@ BenchRunResult Simulate(const sim::SceneConfig& config, const FrameCallback& on_
         boxes.push_back({tr.id, kalman_box ? tr.kalman_box : tr.detection_box});
       }
       const SimTime t_event = t + static_cast<SimTime>(std::llround(processing_ms * 1e6));
+      r.frames.push_back({f.sensor.index, t, true, t_event});
       const perception::PtaOutput out = pta.Update(boxes, t_event);
       r.triggers.insert(r.triggers.end(), out.triggers.begin(), out.triggers.end());
       r.pta_track_edges.insert(r.pta_track_edges.end(), out.edges.begin(), out.edges.end());

@@ -16,6 +16,7 @@
 #include "silbench/experiments/render_job.h"
 #include "silbench/experiments/run_job.h"
 #include "silbench/experiments/sweep.h"
+#include "silbench/experiments/track_job.h"
 #include "silbench/sim/scene/scene_loader.h"
 
 namespace {
@@ -92,7 +93,8 @@ int main(int argc, char** argv) {
       "edge device, scored against the laser beams (calibration passes first).\n"
       "Writes summary.json (ptrig, triggered, total, err_mean_m, err_std_m, t_mean_s, ...),\n"
       "targets.csv (one row per target), trace.csv (time_ns, laser, pta, belt speed),\n"
-      "trace.png (the two signals, Fig. 11 style), tracks.csv, detections.csv, events.csv.");
+      "trace.png (the two signals, Fig. 11 style), tracks.csv, detections.csv, frames.csv,\n"
+      "events.csv (replay detections.csv with `silbench track`).");
   SceneArgs run_args;
   run_args.AddTo(run);
   silbench::experiments::RunJobOptions run_options;
@@ -183,6 +185,29 @@ int main(int argc, char** argv) {
                       "Worker processes (1..256; default: one per core); the files do not\n"
                       "depend on it");
 
+  CLI::App* track = app.add_subcommand(
+      "track",
+      "Replay recorded detections through ByteTrack and the PTA trigger (the tracker on its\n"
+      "own): MOTChallenge det.txt (frame, -1, left, top, w, h, score, ...) or the\n"
+      "detections.csv of `silbench run` (with its frames.csv beside it, the replay is exact).\n"
+      "Tracker settings, trigger line, frame rate and image size come from the scene.\n"
+      "Writes tracks.csv, events.csv and mot/track.txt (MOTChallenge tracker output).");
+  silbench::experiments::TrackJobOptions track_options;
+  std::string track_scene;
+  std::vector<std::string> track_overrides;
+  track->add_option("DETECTIONS", track_options.detections, "det.txt or detections.csv")
+      ->required();
+  track
+      ->add_option("--out,-o", track_options.out_dir,
+                   "Output folder (must not exist or be empty; written atomically)")
+      ->required();
+  track->add_option("--scene,--config", track_scene,
+                    "Scene file with the perception.* and camera.* settings (default: the\n"
+                    "built-in defaults, those of scenes/tube_bench.yaml)");
+  track->add_option("--set", track_overrides, "Override a scene value (needs --scene)");
+  track->add_option("--frames", track_options.frames,
+                    "frames.csv of the run (default: the one beside detections.csv, if any)");
+
   CLI::App* verify = app.add_subcommand(
       "verify",
       "Check a dataset folder against its manifest.json: every file's SHA-256, nothing\n"
@@ -257,6 +282,16 @@ int main(int argc, char** argv) {
                                : (outcome.units == 1 ? "sequence" : "sequences"),
                   dataset_options.out_dir.c_str(), outcome.wall_s,
                   outcome.images / std::max(outcome.wall_s, 1e-9));
+    } else if (track->parsed()) {
+      silbench::sim::SceneConfig config;
+      if (!track_scene.empty()) {
+        silbench::sim::SceneLoadOptions load;
+        load.overrides = track_overrides;
+        config = silbench::sim::LoadScene(track_scene, load);
+      } else if (!track_overrides.empty()) {
+        throw silbench::InputError("--set", "--set", 0, "needs --scene (the file it changes)");
+      }
+      silbench::experiments::RunTrackJob(config, track_options, std::cout);
     } else if (verify->parsed()) {
       const int bad = silbench::experiments::VerifyDataset(verify_dir, std::cout);
       if (bad > 0) {

@@ -1,6 +1,7 @@
 #include "silbench/experiments/run_job.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -184,6 +185,62 @@ ImageRgb8 AnnotateFrame(const FrameView& v) {
   return FromMat(img);
 }
 
+std::string ExactNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string TracksCsv(const std::vector<TrackRow>& rows) {
+  std::string s =
+      "frame,time_ns,track_id,det_x0,det_y0,det_x1,det_y1,kf_x0,kf_y0,kf_x1,kf_y1,score,matched\n";
+  for (const TrackRow& row : rows) {
+    const perception::Box& d = row.track.detection_box;
+    const perception::Box& k = row.track.kalman_box;
+    s += std::to_string(row.frame) + ',' + std::to_string(row.t) + ',' +
+         std::to_string(row.track.id);
+    for (double v : {d.x0, d.y0, d.x1, d.y1, k.x0, k.y0, k.x1, k.y1, row.track.score}) {
+      s += ',' + ExactNumber(v);
+    }
+    s += row.track.matched_this_frame ? ",1\n" : ",0\n";
+  }
+  return s;
+}
+
+std::string DetectionsCsv(const std::vector<DetectionRow>& rows) {
+  std::string s = "frame,time_ns,x0,y0,x1,y1,score,class\n";
+  for (const DetectionRow& row : rows) {
+    const perception::Box& b = row.detection.box;
+    s += std::to_string(row.frame) + ',' + std::to_string(row.t);
+    for (double v : {b.x0, b.y0, b.x1, b.y1, row.detection.score}) s += ',' + ExactNumber(v);
+    s += ',' + std::to_string(row.detection.class_id) + '\n';
+  }
+  return s;
+}
+
+std::string FramesCsv(const std::vector<DeviceFrameRow>& rows) {
+  std::string s = "frame,time_ns,processed,event_time_ns\n";
+  for (const DeviceFrameRow& row : rows) {
+    s += std::to_string(row.frame) + ',' + std::to_string(row.t) + ',' +
+         (row.processed ? "1," + std::to_string(row.t_event) : std::string("0,")) + '\n';
+  }
+  return s;
+}
+
+std::string EventsCsv(const std::vector<perception::TriggerEvent>& triggers,
+                      const std::vector<perception::SignalEdge>& edges) {
+  std::string s = "time_ns,event,track_id,x_px,y_px\n";
+  for (const perception::TriggerEvent& e : triggers) {
+    s += std::to_string(e.t) + ",trigger," + std::to_string(e.track_id) + ',' +
+         ExactNumber(e.crossing_px.x()) + ',' + ExactNumber(e.crossing_px.y()) + '\n';
+  }
+  for (const perception::SignalEdge& e : edges) {
+    s += std::to_string(e.t) + (e.track_high ? ",rise," : ",fall,") + std::to_string(e.track_id) +
+         ",,\n";
+  }
+  return s;
+}
+
 BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& options,
                            std::ostream& log) {
   CheckOutputDirUsable(options.out_dir);
@@ -222,36 +279,10 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
   }
   out.WriteText("trace.csv", trace.str());
 
-  std::ostringstream tracks;
-  tracks << std::setprecision(9)
-         << "frame,time_ns,track_id,det_x0,det_y0,det_x1,det_y1,kf_x0,kf_y0,kf_x1,kf_y1,score,"
-            "matched\n";
-  for (const TrackRow& row : r.tracks) {
-    const perception::Box& d = row.track.detection_box;
-    const perception::Box& k = row.track.kalman_box;
-    tracks << row.frame << ',' << row.t << ',' << row.track.id << ',' << d.x0 << ',' << d.y0 << ','
-           << d.x1 << ',' << d.y1 << ',' << k.x0 << ',' << k.y0 << ',' << k.x1 << ',' << k.y1 << ','
-           << row.track.score << ',' << row.track.matched_this_frame << '\n';
-  }
-  out.WriteText("tracks.csv", tracks.str());
-  std::ostringstream dets;
-  dets << std::setprecision(9) << "frame,time_ns,x0,y0,x1,y1,score,class\n";
-  for (const DetectionRow& row : r.detections) {
-    const perception::Box& b = row.detection.box;
-    dets << row.frame << ',' << row.t << ',' << b.x0 << ',' << b.y0 << ',' << b.x1 << ',' << b.y1
-         << ',' << row.detection.score << ',' << row.detection.class_id << '\n';
-  }
-  out.WriteText("detections.csv", dets.str());
-  std::ostringstream events;
-  events << std::setprecision(9) << "time_ns,event,track_id,x_px,y_px\n";
-  for (const perception::TriggerEvent& e : r.triggers) {
-    events << e.t << ",trigger," << e.track_id << ',' << e.crossing_px.x() << ','
-           << e.crossing_px.y() << '\n';
-  }
-  for (const perception::SignalEdge& e : r.pta_track_edges) {
-    events << e.t << ',' << (e.track_high ? "rise" : "fall") << ',' << e.track_id << ",,\n";
-  }
-  out.WriteText("events.csv", events.str());
+  out.WriteText("tracks.csv", TracksCsv(r.tracks));
+  out.WriteText("detections.csv", DetectionsCsv(r.detections));
+  out.WriteText("frames.csv", FramesCsv(r.frames));
+  out.WriteText("events.csv", EventsCsv(r.triggers, r.pta_track_edges));
   WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
   out.Commit();
   const RunSummary& s = r.summary;
@@ -260,7 +291,8 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
       << " ms, false triggers " << s.false_triggers << ", id switches " << s.id_switches
       << ", frames " << s.frames << " (dropped " << s.frames_dropped << ")\n";
   log << "wrote " << options.out_dir
-      << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv\n";
+      << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv, detections.csv, "
+         "frames.csv, events.csv\n";
   return r;
 }
 

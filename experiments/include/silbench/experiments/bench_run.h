@@ -74,6 +74,15 @@ struct DetectionRow {
   perception::Detection detection;
 };
 
+// What the emulated device did with each frame: its capture time, whether it was processed
+// (else dropped over budget) and when its results were out (capture + processing time).
+struct DeviceFrameRow {
+  std::int64_t frame = 0;
+  SimTime t = 0;
+  bool processed = false;
+  SimTime t_event = -1;  // -1 for a dropped frame
+};
+
 // One processed (or dropped) frame, for writers that draw it.
 struct FrameView {
   const sim::RigFrame* frame = nullptr;
@@ -101,6 +110,7 @@ struct BenchRunResult {
   std::vector<perception::SignalEdge> pta_track_edges;
   std::vector<TrackRow> tracks;
   std::vector<DetectionRow> detections;
+  std::vector<DeviceFrameRow> frames;
   std::vector<std::pair<SimTime, double>> encoder;  // (frame time, encoder speed)
   SimTime start = 0;                                // first frame's capture time
   SimTime end = 0;                                  // simulated until

@@ -29,6 +29,17 @@ std::string SummaryJson(const BenchRunResult& result, const sim::SceneConfig& co
 // targets.csv's text: one row per target (ids, pulses in ns, L1, L2, Err, T, centre offset).
 std::string TargetsCsv(const BenchRunResult& result);
 
+// The perception logs of a run, numbers written exactly (shortest round-trip form), so that
+// `silbench track` can replay detections.csv + frames.csv bit for bit:
+// tracks.csv (frame, time_ns, track_id, detection box, Kalman box, score, matched),
+// detections.csv (frame, time_ns, x0, y0, x1, y1, score, class), frames.csv (frame, time_ns,
+// processed, event_time_ns) and events.csv (PTA triggers and per-track signal edges).
+std::string TracksCsv(const std::vector<TrackRow>& rows);
+std::string DetectionsCsv(const std::vector<DetectionRow>& rows);
+std::string FramesCsv(const std::vector<DeviceFrameRow>& rows);
+std::string EventsCsv(const std::vector<perception::TriggerEvent>& triggers,
+                      const std::vector<perception::SignalEdge>& edges);
+
 // Draws the laser and PTA signals on one time axis: the whole run above, the first measured
 // target enlarged below (with L1 and L2). RGB image, width x height.
 ImageRgb8 PlotTrace(const BenchRunResult& result, int width = 1200, int height = 560);
