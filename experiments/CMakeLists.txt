@@ -10,6 +10,7 @@ add_custom_target(silbench_build_info
 add_library(silbench_experiments
   ${SILBENCH_BUILD_INFO_CC}
   src/build_info.cc
+  src/check_job.cc
   src/dataset.cc
   src/dataset_labels.cc
   src/experiment.cc

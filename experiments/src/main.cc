@@ -9,6 +9,7 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/experiments/build_info.h"
+#include "silbench/experiments/check_job.h"
 #include "silbench/experiments/dataset.h"
 #include "silbench/experiments/experiment.h"
 #include "silbench/experiments/output_dir.h"
@@ -208,6 +209,27 @@ int main(int argc, char** argv) {
   track->add_option("--frames", track_options.frames,
                     "frames.csv of the run (default: the one beside detections.csv, if any)");
 
+  CLI::App* check = app.add_subcommand(
+      "check",
+      "A regression gate: run an experiment (sweep), a tube scene (run) or a litchi scene\n"
+      "(picking), compare its metrics with an expectations file (bounds, or a baseline with\n"
+      "tolerances; per cell or overall) and print a table. Writes DIR/check.json and, with\n"
+      "--junit, JUnit XML. Exit 0: every expectation holds; 1: one fails; 2: bad input.\n"
+      "The project's own: experiments/expectations/ (README, \"silbench check\").");
+  silbench::experiments::CheckOptions check_options;
+  check->add_option("TARGET", check_options.target, "Experiment or scene file")->required();
+  check->add_option("--expect,-e", check_options.expect, "Expectations file (YAML)")->required();
+  check
+      ->add_option("--out,-o", check_options.out_dir,
+                   "Output folder (must not exist or be empty): the run and check.json")
+      ->required();
+  check->add_option("--junit", check_options.junit,
+                    "Also write JUnit XML here (one test case per metric and cell)");
+  check->add_flag("--update-baseline", check_options.update_baseline,
+                  "Write the current results as the expectations' baseline file (explicitly\n"
+                  "replacing it), then check");
+  check->add_option("--jobs,-j", check_options.jobs, "Sweep workers (default: one per core)");
+
   CLI::App* verify = app.add_subcommand(
       "verify",
       "Check a dataset folder against its manifest.json: every file's SHA-256, nothing\n"
@@ -282,6 +304,9 @@ int main(int argc, char** argv) {
                                : (outcome.units == 1 ? "sequence" : "sequences"),
                   dataset_options.out_dir.c_str(), outcome.wall_s,
                   outcome.images / std::max(outcome.wall_s, 1e-9));
+    } else if (check->parsed()) {
+      check_options.progress = tty;
+      return silbench::experiments::RunCheck(check_options, std::cout);
     } else if (track->parsed()) {
       silbench::sim::SceneConfig config;
       if (!track_scene.empty()) {

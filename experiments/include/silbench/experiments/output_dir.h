@@ -42,6 +42,8 @@ std::string ReadFile(const std::string& path);
 // "<host>-<pid>": names temporary files so that processes on several machines sharing a folder
 // never collide.
 std::string TempSuffix();
+// `s` with <, >, & and " escaped, for HTML and XML text and attributes.
+std::string XmlEscape(const std::string& s);
 // SHA-256 of `bytes` as 64 lower-case hex digits.
 std::string Sha256Hex(const std::string& bytes);
 
