@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "silbench/experiments/output_dir.h"
 #include "test_util.h"
@@ -50,7 +51,8 @@ TEST(CheckTest, HoldingExpectationsPassAndAViolatedBoundFails) {
   EXPECT_EQ(report["checks"].size(), 3u);
   const std::string xml = ReadFile(base + "/a.xml");
   EXPECT_NE(xml.find("tests=\"3\" failures=\"0\""), std::string::npos) << xml;
-  EXPECT_NE(xml.find("<testcase classname=\"run\" name=\"ptrig\">"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<testcase classname=\"run\" name=\"ptrig &gt;= 1\">"), std::string::npos)
+      << xml;
 
   // One bound moved below what the run gives: exit 1, the table names metric and cell.
   Write(base + "/bad.yaml", std::string(kHeader) +
@@ -61,8 +63,13 @@ TEST(CheckTest, HoldingExpectationsPassAndAViolatedBoundFails) {
                   &log),
             1)
       << log;
-  EXPECT_NE(log.find("err_mean_m"), std::string::npos);
-  EXPECT_NE(log.find("FAIL"), std::string::npos);
+  bool fail_row = false;  // the table's row: metric, cell, ..., FAIL
+  std::istringstream rows(log);
+  for (std::string row; std::getline(rows, row);) {
+    fail_row |= row.rfind("err_mean_m ", 0) == 0 && row.find(" run ") != std::string::npos &&
+                row.find("FAIL") != std::string::npos;
+  }
+  EXPECT_TRUE(fail_row) << log;
   EXPECT_NE(log.find("check FAILED: 1/2"), std::string::npos) << log;
   const json bad = json::parse(ReadFile(base + "/b/check.json"));
   EXPECT_FALSE(bad["passed"].get<bool>());
@@ -93,7 +100,8 @@ TEST(CheckTest, BaselinesAreWrittenExplicitlyAndCompared) {
   b["cells"]["run"]["t_mean_s"] = b["cells"]["run"]["t_mean_s"].get<double>() * 1.5;
   Write(base + "/base.json", b.dump());
   EXPECT_EQ(Check(kScene + " --expect " + base + "/e.yaml --out " + base + "/d", &log), 1) << log;
-  EXPECT_NE(log.find("t_mean_s"), std::string::npos);
+  EXPECT_FALSE(json::parse(ReadFile(base + "/d/check.json"))["checks"][0]["passed"].get<bool>());
+  EXPECT_TRUE(json::parse(ReadFile(base + "/d/check.json"))["checks"][1]["passed"].get<bool>());
 }
 
 TEST(CheckTest, MalformedExpectationsExitTwoNamingKeyAndLine) {
@@ -109,10 +117,33 @@ TEST(CheckTest, MalformedExpectationsExitTwoNamingKeyAndLine) {
   Write(base + "/c.yaml", "targets: many\nchecks:\n  - {metric: ptrig, min: 1}\n");
   EXPECT_EQ(Check(kScene + " --expect " + base + "/c.yaml --out " + base + "/o", &log), 2);
   EXPECT_NE(log.find("c.yaml:1"), std::string::npos) << log;
+  Write(base + "/e.yaml", "checks:\n  - {metric: ptrig, cell: belt, min: 1}\n");
+  EXPECT_EQ(Check(kScene + " --expect " + base + "/e.yaml --out " + base + "/o", &log), 2);
+  EXPECT_NE(log.find("checks[0].cell"), std::string::npos) << log;  // before anything ran
+  Write(base + "/f.yaml", "quick: true\nchecks:\n  - {metric: ptrig, min: 1}\n");
+  EXPECT_EQ(Check(kScene + " --expect " + base + "/f.yaml --out " + base + "/o", &log), 2);
+  EXPECT_NE(log.find("f.yaml:1: key 'quick'"), std::string::npos) << log;
   Write(base + "/d.yaml", "checks:\n  - {metric: ptrig}\n");
   EXPECT_EQ(Check(kScene + " --expect " + base + "/d.yaml --out " + base + "/o", &log), 2);
   EXPECT_NE(log.find("min, max or baseline"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(base + "/o"));
+}
+
+// A mean over no samples is not 0: a max bound on it fails (here nothing is detected at all).
+TEST(CheckTest, MetricsWithoutSamplesFail) {
+  const std::string base = ScratchDir("check_nan");
+  Write(base + "/e.yaml",
+        "targets: 1\n"
+        "set: [perception.calibration.passes=0, perception.detector.sat_min=250, "
+        "perception.detector.sat_max=255]\n"
+        "checks:\n"
+        "  - {metric: err_mean_m, max: 0.02}\n"
+        "  - {metric: triggered, max: 0}\n");
+  std::string log;
+  ASSERT_EQ(Check(kScene + " --expect " + base + "/e.yaml --out " + base + "/o", &log), 1) << log;
+  const json r = json::parse(ReadFile(base + "/o/check.json"));
+  EXPECT_FALSE(r["checks"][0]["passed"].get<bool>());
+  EXPECT_TRUE(r["checks"][1]["passed"].get<bool>());
 }
 
 // A sweep: bounds per cell ("each", a named cell) and over all cells.

@@ -117,6 +117,14 @@ Expectations LoadExpectations(const std::string& path, Kind kind) {
       throw InputError(path, "clusters", LineOf(root["clusters"]), "must be in [1, 100000]");
   }
   if (root["quick"]) x.quick = Scalar<bool>(path, root["quick"], "quick", "true or false");
+  const auto only_for = [&](const char* key, bool ok, const char* what) {
+    if (root[key] && !ok)
+      throw InputError(path, key, LineOf(root[key]), std::string("applies only to ") + what);
+  };
+  only_for("targets", kind == Kind::kTube, "a tube scene (an experiment sets its own)");
+  only_for("clusters", kind == Kind::kLitchi, "a litchi scene");
+  only_for("quick", kind == Kind::kExperiment, "an experiment");
+  only_for("set", kind != Kind::kExperiment, "scenes (an experiment has its own set:)");
   if (const YAML::Node s = root["set"]) {
     if (!s.IsSequence()) throw InputError(path, "set", LineOf(s), "expected a list of key=value");
     for (const YAML::Node& v : s) x.set.push_back(Scalar<std::string>(path, v, "set", "key=value"));
@@ -175,6 +183,9 @@ Expectations LoadExpectations(const std::string& path, Kind kind) {
       ch.relative = Scalar<double>(path, c["relative"], k + ".relative", "a number");
     if (c["absolute"])
       ch.absolute = Scalar<double>(path, c["absolute"], k + ".absolute", "a number");
+    for (double v : {ch.min, ch.max, ch.relative, ch.absolute}) {
+      if (!std::isfinite(v)) throw InputError(path, k, ch.line, "numbers must be finite");
+    }
     if (!ch.has_min && !ch.has_max && !ch.baseline) {
       throw InputError(path, k, ch.line, "a check needs min, max or baseline: true");
     }
@@ -212,6 +223,20 @@ void Numbers(const json& j, const std::vector<std::string>& names,
   }
 }
 
+// Means over no samples are not zero: they are NaN, and a check on them fails.
+void NoSamples(std::map<std::string, double>* m, const char* count,
+               std::initializer_list<const char*> means) {
+  if (m->count(count) && (*m)[count] == 0.0) {
+    for (const char* k : means) (*m)[k] = NAN;
+  }
+}
+
+void NoRunSamples(std::map<std::string, double>* m) {
+  NoSamples(m, "measured",
+            {"err_mean_m", "err_std_m", "t_mean_s", "t_std_s", "centre_offset_mean_m",
+             "centre_offset_std_m"});
+}
+
 Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   Metrics m;
@@ -226,6 +251,7 @@ Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
     RunBenchJob(config, ro, log);
     const json s = json::parse(ReadFile((dir / "run" / "summary.json").string()));
     Numbers(s, kRunMetrics, &m["run"]);
+    NoRunSamples(&m["run"]);
   } else if (kind == Kind::kLitchi) {
     const sim::LitchiSceneConfig config = sim::LoadLitchiScene(target, load);
     PickingJobOptions po;
@@ -234,8 +260,13 @@ Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
     po.progress = o.progress;
     const auto rows = RunPickingJob(config, po, log);
     const json s = json::parse(PickingSummaryJson(config, rows));
-    for (const auto& [method, values] : s["methods"].items())
-      Numbers(values, kPickingMetrics, &m[method]);
+    for (const auto& [method, values] : s["methods"].items()) {
+      std::map<std::string, double>& c = m[method];
+      Numbers(values, kPickingMetrics, &c);
+      NoSamples(&c, "found_rate", {"err_px_mean", "err_px_max"});
+      NoSamples(&c, "stereo_matched_rate", {"err_m_mean", "err_m_max"});
+      NoSamples(&c, "rgbd_found_rate", {"rgbd_err_m_mean"});
+    }
     Numbers(s, kPickingOverall, &m["overall"]);
   } else {
     const Experiment e = LoadExperiment(target);
@@ -246,15 +277,21 @@ Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
     so.progress = o.progress;
     const SweepOutcome outcome = RunSweep(e, so, log);
     if (outcome.failed > 0) throw std::runtime_error("the sweep had failed cells");
-    std::map<std::string, double> sums;
+    std::map<std::string, double> sums, counts;
     for (const ExperimentCell& cell : e.cells) {
       const json c =
           json::parse(ReadFile((dir / "sweep" / "cells" / cell.slug / "cell.json").string()));
       Numbers(c.at("summary"), kRunMetrics, &m[cell.slug]);
-      for (const auto& [k, v] : m[cell.slug]) sums[k] += v;
+      NoRunSamples(&m[cell.slug]);
+      for (const auto& [k, v] : m[cell.slug]) {
+        if (!std::isfinite(v)) continue;  // a cell without samples does not pull a mean down
+        sums[k] += v;
+        counts[k] += 1.0;
+      }
     }
-    const double n = static_cast<double>(e.cells.size());
-    for (const auto& [k, v] : sums) m["overall"][k] = kSummed.count(k) ? v : v / n;
+    for (const std::string& k : kRunMetrics) {
+      m["overall"][k] = counts[k] == 0.0 ? NAN : kSummed.count(k) ? sums[k] : sums[k] / counts[k];
+    }
     if (sums["total"] > 0) m["overall"]["ptrig"] = sums["triggered"] / sums["total"];
   }
   return m;
@@ -266,14 +303,77 @@ std::string Num(double v) {
   return buf;
 }
 
-
 }  // namespace
+
+// The cells a target will have, known before it runs: the cell name -> the metrics it carries.
+std::map<std::string, std::vector<std::string>> CellsOf(
+    Kind kind, const std::string& target, const CheckOptions& o,
+    std::map<std::string, std::string>* by_key) {
+  std::map<std::string, std::vector<std::string>> cells;
+  if (kind == Kind::kTube) {
+    cells["run"] = kRunMetrics;
+  } else if (kind == Kind::kLitchi) {
+    cells["kmeans_harris"] = kPickingMetrics;
+    cells["midline"] = kPickingMetrics;
+    cells["overall"] = kPickingOverall;
+  } else {
+    const Experiment e = LoadExperiment(target);
+    for (const ExperimentCell& cell : e.cells) {
+      cells[cell.slug] = kRunMetrics;
+      (*by_key)[cell.key] = cell.slug;
+    }
+    cells["overall"] = kRunMetrics;
+  }
+  (void)o;
+  return cells;
+}
+
+struct Planned {
+  const Check* check;
+  std::string cell;
+};
 
 int RunCheck(const CheckOptions& o, std::ostream& out) {
   const Kind kind = KindOf(o.target);
   const Expectations x = LoadExpectations(o.expect, kind);
   if (o.update_baseline && x.baseline.empty()) {
     throw InputError(o.expect, "baseline", 0, "--update-baseline needs the file's baseline: key");
+  }
+  // Every check's cells, resolved before anything runs.
+  std::map<std::string, std::string> by_key;
+  const auto cells_of = CellsOf(kind, o.target, o, &by_key);
+  const std::string default_cell = kind == Kind::kTube ? "run" : "each";
+  std::vector<Planned> plan;
+  for (std::size_t i = 0; i < x.checks.size(); ++i) {
+    const Check& c = x.checks[i];
+    const std::string key = "checks[" + std::to_string(i) + "].cell";
+    std::string want = c.cell.empty() ? default_cell : c.cell;
+    if (kind == Kind::kTube && want == "overall") want = "run";
+    if (by_key.count(want)) want = by_key[want];
+    const auto carries = [&](const std::string& cell) {
+      const auto& m = cells_of.at(cell);
+      return std::find(m.begin(), m.end(), c.metric) != m.end();
+    };
+    std::vector<std::string> cells;
+    if (want == "each") {
+      for (const auto& [name, metrics] : cells_of) {
+        if (name != "overall" && carries(name)) cells.push_back(name);
+      }
+      if (cells.empty() && cells_of.count("overall") && carries("overall")) cells = {"overall"};
+    } else {
+      if (!cells_of.count(want)) {
+        std::string list;
+        for (const auto& [name, metrics] : cells_of) list += (list.empty() ? "" : ", ") + name;
+        throw InputError(o.expect, key, c.line,
+                         "no cell '" + want + "' in this target; cells: " + list + ", each");
+      }
+      if (carries(want)) cells.push_back(want);
+    }
+    if (cells.empty()) {
+      throw InputError(o.expect, key, c.line,
+                       "no cell '" + want + "' carries the metric " + c.metric);
+    }
+    for (const std::string& cell : cells) plan.push_back({&c, cell});
   }
   json baseline;
   const bool needs_baseline =
@@ -285,6 +385,19 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
       throw InputError(
           x.baseline, "baseline", 0,
           std::string("cannot read the baseline (write one with --update-baseline): ") + e.what());
+    }
+    for (const Planned& p : plan) {
+      if (!p.check->baseline) continue;
+      const json* v = nullptr;
+      if (baseline.is_object() && baseline.contains("cells") && baseline["cells"].is_object() &&
+          baseline["cells"].contains(p.cell) && baseline["cells"][p.cell].is_object() &&
+          baseline["cells"][p.cell].contains(p.check->metric)) {
+        v = &baseline["cells"][p.cell][p.check->metric];
+      }
+      if (!v || !v->is_number()) {
+        throw InputError(x.baseline, p.cell + "." + p.check->metric, 0,
+                         "not a number in the baseline (write one with --update-baseline)");
+      }
     }
   }
   if (!o.junit.empty()) {
@@ -305,8 +418,6 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
     out << "baseline written: " << x.baseline << "\n";
   }
 
-  // Expand every check over its cells.
-  const std::string default_cell = kind == Kind::kTube ? "run" : "each";
   json results = json::array();
   int failed = 0;
   std::string table;
@@ -314,42 +425,16 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
   std::snprintf(row, sizeof row, "%-22s %-40s %-26s %-12s %s\n", "metric", "cell", "expected",
                 "got", "verdict");
   table += row;
-  for (const Check& c : x.checks) {
-    std::string want = c.cell.empty() ? default_cell : c.cell;
-    if (kind == Kind::kTube && want == "overall") want = "run";
-    std::vector<std::string> cells;
-    const bool overall_metric =
-        std::count(kPickingOverall.begin(), kPickingOverall.end(), c.metric);
-    if (want == "each") {
-      for (const auto& [name, values] : metrics) {
-        if (name == "overall" && !overall_metric) continue;
-        if (values.count(c.metric)) cells.push_back(name);
+  for (const Planned& p : plan) {
+    const Check& c = *p.check;
+    {
+      const std::string& cell = p.cell;
+      // A metric without samples (nothing measured, nothing matched) is NaN: it fails.
+      double got = NAN;
+      if (metrics.count(cell)) {
+        const auto it = metrics.at(cell).find(c.metric);
+        if (it != metrics.at(cell).end()) got = it->second;
       }
-    } else {
-      std::string found;
-      for (const auto& [name, values] : metrics) {
-        if (name == want) found = name;
-      }
-      if (kind == Kind::kExperiment && found.empty()) {
-        const Experiment e = LoadExperiment(o.target);
-        for (const ExperimentCell& cell : e.cells) {
-          if (cell.key == want) found = cell.slug;
-        }
-      }
-      if (found.empty()) {
-        std::string list;
-        for (const auto& [name, values] : metrics) list += (list.empty() ? "" : ", ") + name;
-        throw InputError(o.expect, "cell", c.line,
-                         "no cell '" + want + "'; cells: " + list + ", each");
-      }
-      cells.push_back(found);
-    }
-    for (const std::string& cell : cells) {
-      const auto it = metrics.at(cell).find(c.metric);
-      if (it == metrics.at(cell).end()) {
-        throw InputError(o.expect, "metric", c.line, "cell '" + cell + "' has no " + c.metric);
-      }
-      const double got = it->second;
       bool ok = std::isfinite(got);
       std::string expected;
       if (c.has_min) {
@@ -362,11 +447,8 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
       }
       double base = NAN;
       if (c.baseline) {
-        const json& bc = baseline["cells"];
-        if (!bc.contains(cell) || !bc[cell].contains(c.metric)) {
-          throw InputError(x.baseline, cell + "." + c.metric, 0, "not in the baseline");
-        }
-        base = bc[cell][c.metric].get<double>();
+        const json& v = baseline["cells"][cell][c.metric];  // checked before the run
+        if (v.is_number()) base = v.get<double>();
         const double tol = c.absolute + c.relative * std::abs(base);
         ok = ok && std::abs(got - base) <= tol;
         expected += std::string(expected.empty() ? "" : ", ") + Num(base) + " +- " + Num(tol);
@@ -395,15 +477,18 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
   WriteFileAtomic((dir / "check.json").string(), report.dump(2) + "\n");
   if (!o.junit.empty()) {
     std::ostringstream xml;
-    xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n<testsuite name=\"silbench "
-           "check\" tests=\""
-        << total << "\" failures=\"" << failed << "\">\n";
+    xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n<testsuite name=\""
+        << XmlEscape("silbench check " + o.target) << "\" tests=\"" << total << "\" failures=\""
+        << failed << "\" errors=\"0\" skipped=\"0\">\n";
     for (const json& r : results) {
+      // The expectation in the name keeps two checks of one metric and cell apart.
       xml << "  <testcase classname=\"" << XmlEscape(r["cell"]) << "\" name=\""
-          << XmlEscape(r["metric"]) << "\">";
+          << XmlEscape(r["metric"].get<std::string>() + " " + r["expected"].get<std::string>())
+          << "\">";
       if (!r["passed"].get<bool>()) {
         xml << "<failure message=\""
-            << XmlEscape(r["metric"].get<std::string>() + " = " + Num(r["got"].get<double>()) +
+            << XmlEscape(r["metric"].get<std::string>() + " = " +
+                         (r["got"].is_number() ? Num(r["got"].get<double>()) : "no value") +
                          ", expected " + r["expected"].get<std::string>())
             << "\"/>";
       }

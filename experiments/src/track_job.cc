@@ -158,6 +158,8 @@ TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOption
   } else {
     // Every frame from the first to the last with detections, at the camera rate.
     const std::int64_t f0 = input.by_frame.begin()->first, f1 = input.by_frame.rbegin()->first;
+    // MOTChallenge: frame f is captured at (f - 1) / fps; silbench: the listed capture times.
+    const std::int64_t base = input.mot ? 1 : f0;
     const SimTime t0 = input.mot ? 0 : input.time_of_frame.at(f0);
     for (std::int64_t f = f0; f <= f1; ++f) {
       DeviceFrameRow r;
@@ -165,10 +167,28 @@ TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOption
       auto it = input.time_of_frame.find(f);
       r.t = it != input.time_of_frame.end()
                 ? it->second
-                : t0 + static_cast<SimTime>(std::llround((f - f0) * 1e9 / fps));
+                : t0 + static_cast<SimTime>(std::llround((f - base) * 1e9 / fps));
       r.processed = true;
       r.t_event = r.t + latency;
       frames.push_back(r);
+    }
+  }
+  // Every detection must belong to a frame the device processed, at the same time.
+  {
+    std::map<std::int64_t, const DeviceFrameRow*> rows;
+    for (const DeviceFrameRow& f : frames) rows[f.frame] = &f;
+    for (const auto& [frame, dets] : input.by_frame) {
+      auto it = rows.find(frame);
+      if (it == rows.end() || !it->second->processed) {
+        throw InputError(frames_path.empty() ? o.detections : frames_path, "frame", 0,
+                         "frame " + std::to_string(frame) +
+                             " has detections but is not a processed frame there");
+      }
+      auto t = input.time_of_frame.find(frame);
+      if (t != input.time_of_frame.end() && t->second != it->second->t) {
+        throw InputError(frames_path, "time_ns", 0,
+                         "frame " + std::to_string(frame) + " has another time in " + o.detections);
+      }
     }
   }
   CheckOutputDirUsable(o.out_dir);
