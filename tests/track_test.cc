@@ -2,6 +2,7 @@
 // MOTChallenge det.txt input; malformed input names file and line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -51,6 +52,14 @@ TEST(TrackTest, ReplayingARunsDetectionsReproducesItsTracksAndEvents) {
             0)
       << log;
   EXPECT_NE(ReadFile(base + "/replay2/tracks.csv"), ReadFile(base + "/run/tracks.csv"));
+  // A run that detected nothing replays to no tracks (its frames.csv says what was processed).
+  fs::create_directories(base + "/empty");
+  { std::ofstream(base + "/empty/detections.csv") << "frame,time_ns,x0,y0,x1,y1,score,class\n"; }
+  fs::copy_file(base + "/run/frames.csv", base + "/empty/frames.csv");
+  ASSERT_EQ(Cli("track " + base + "/empty/detections.csv --out " + base + "/replay3", &log), 0)
+      << log;
+  const std::string none = ReadFile(base + "/replay3/tracks.csv");
+  EXPECT_EQ(std::count(none.begin(), none.end(), '\n'), 1) << none;
 }
 
 // The same detections as MOTChallenge det.txt (1-based frames and pixels) give the same tracks.

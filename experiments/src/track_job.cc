@@ -103,7 +103,6 @@ Input ReadDetections(const std::string& path) {
     d.by_frame[frame].push_back(det);
     ++d.detections;
   }
-  if (d.detections == 0) throw InputError(path, "", 0, "no detections in the file");
   return d;
 }
 
@@ -148,6 +147,10 @@ TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOption
   if (frames_path.empty() && !input.mot) {
     const fs::path beside = fs::path(o.detections).parent_path() / "frames.csv";
     if (fs::exists(beside)) frames_path = beside.string();
+  }
+  if (input.detections == 0 && frames_path.empty()) {
+    // Without frames.csv there is no frame to process (a run that detected nothing has one).
+    throw InputError(o.detections, "", 0, "no detections in the file, and no frames.csv");
   }
   std::vector<DeviceFrameRow> frames;
   const double fps = config.camera.fps;
