@@ -1057,10 +1057,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
       running.erase(it);
       if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && failure.empty()) {
         counters->stop = 1;
-        failure = "a worker failed (" +
-                  (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
-                                       : "exit " + std::to_string(WEXITSTATUS(status))) +
-                  ")";
+        failure = "a worker failed (" + DescribeExit(status) + ")";
       }
       continue;
     }

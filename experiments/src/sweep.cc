@@ -245,6 +245,11 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
 
 }  // namespace
 
+std::string DescribeExit(int status) {
+  return WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
+                             : "exit " + std::to_string(WEXITSTATUS(status));
+}
+
 int AvailableCores() {
   cpu_set_t set;
   CPU_ZERO(&set);
@@ -344,10 +349,7 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
       } else {
         ++outcome.failed;
         if (o.progress) std::fprintf(stderr, "\n");
-        log << "cell " << cell->key << " failed ("
-            << (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
-                                    : "exit " + std::to_string(WEXITSTATUS(status)))
-            << ")\n";
+        log << "cell " << cell->key << " failed (" << DescribeExit(status) << ")\n";
       }
       continue;
     }

@@ -54,4 +54,7 @@ void WriteSweepReport(const Experiment& experiment, const std::string& out_dir, 
 // The number of cores this process may use.
 int AvailableCores();
 
+// "exit N" or "signal N" for a waitpid() status (worker failure messages).
+std::string DescribeExit(int status);
+
 }  // namespace silbench::experiments
