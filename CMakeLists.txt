@@ -41,6 +41,7 @@ find_package(Threads REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
 
 add_subdirectory(core)
+add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(perception)
 add_subdirectory(experiments)

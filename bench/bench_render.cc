@@ -1,7 +1,7 @@
 // Benchmark: physics + render of the tube bench per camera frame (RGB + depth + instance ids,
 // noise on), with motion blur off and on; with --perception also the stack of `silbench run`
-// (classical detector -> ByteTrack -> PTA) on every frame. Prints per-frame wall-time
-// percentiles.
+// (the scene's perception::TriggerPipeline: detector -> ByteTrack -> PTA) on every frame. Prints
+// per-frame wall-time percentiles.
 //
 // Usage: silbench_bench_render [--frames N] [--blur off|on|both] [--perception] [--scene FILE]
 //                              [--set k=v ...]
@@ -16,11 +16,8 @@
 #include <vector>
 
 #include "silbench/core/errors.h"
-#include "silbench/experiments/bench_run.h"
-#include "silbench/perception/byte_tracker.h"
-#include "silbench/perception/classical_detector.h"
-#include "silbench/perception/pta_trigger.h"
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/perception/trigger_pipeline.h"
 #include "silbench/sim/tube_bench_rig.h"
 
 namespace {
@@ -88,26 +85,21 @@ int main(int argc, char** argv) {
     for (const char* blur : {"false", "true"}) {
       if (blur_modes != "both" && (blur_modes == "on") != (std::strcmp(blur, "true") == 0))
         continue;
-      silbench::sim::SceneLoadOptions o;
+      silbench::experiments::SceneLoadOptions o;
       o.overrides = sets;
       o.overrides.push_back(std::string("camera.motion_blur=") + blur);
-      const silbench::sim::SceneConfig config = silbench::sim::LoadScene(scene, o);
-      silbench::sim::TubeBenchRig rig(config);
-      const silbench::perception::ClassicalDetector detector;
-      silbench::perception::ByteTracker tracker(silbench::experiments::TrackerConfigFor(config));
-      silbench::perception::PtaTrigger pta(silbench::experiments::TriggerLineFor(config));
+      const silbench::experiments::TubeBenchConfig config =
+          silbench::experiments::LoadScene(scene, o);
+      silbench::sim::TubeBenchRig rig(config.rig, config.seed);
+      silbench::perception::TriggerPipeline pipeline(
+          config.pipeline, silbench::experiments::PipelineCameraOf(config.rig.camera));
       rig.NextFrame();  // warm-up: shaders, first physics span up to the first frame
       std::vector<double> ms;
       const auto start = std::chrono::steady_clock::now();
       for (int i = 0; i < frames; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         const silbench::sim::RigFrame f = rig.NextFrame();
-        if (with_perception) {
-          const auto tracks = tracker.Update(detector.Detect(f.sensor), f.sensor.t_capture);
-          std::vector<silbench::perception::TrackBox> boxes;
-          for (const auto& t : tracks) boxes.push_back({t.id, t.kalman_box});
-          pta.Update(boxes, f.sensor.t_capture);
-        }
+        if (with_perception) pipeline.Process(f.sensor, f.sensor.t_capture);
         const auto t1 = std::chrono::steady_clock::now();
         ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         if (f.sensor.rgb.empty()) return 1;

@@ -7,6 +7,19 @@ add_custom_target(silbench_build_info
   BYPRODUCTS ${SILBENCH_BUILD_INFO_CC}
   COMMENT "Recording the git commit")
 
+# The scene schema: scene files -> the bench configs composed of each module's own config.
+add_library(silbench_scene
+  src/scene/yaml_reader.cc
+  src/scene/scene_loader.cc
+  src/scene/bench_config.cc
+  src/loop/edge_device.cc
+  src/dataset/dataset_config.cc)
+target_include_directories(silbench_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(silbench_scene
+  PUBLIC silbench_core silbench_sim silbench_perception
+  PRIVATE silbench_warnings yaml-cpp)
+
 add_library(silbench_experiments
   ${SILBENCH_BUILD_INFO_CC}
   src/build_info.cc
@@ -20,20 +33,21 @@ add_library(silbench_experiments
   src/plot.cc
   src/picking_draw.cc
   src/picking_job.cc
-  src/png_io.cc
-  src/output_dir.cc
   src/render_job.cc
-  src/bench_run.cc
+  src/loop/bench_run.cc
+  src/loop/picking_truth.cc
+  src/loop/trigger_scoring.cc
+  src/loop/truth_association.cc
   src/run_job.cc
   src/regression.cc)
 add_dependencies(silbench_experiments silbench_build_info)
 set_source_files_properties(src/build_info.cc PROPERTIES
   COMPILE_DEFINITIONS SILBENCH_VERSION="${PROJECT_VERSION}")
-target_include_directories(silbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(silbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(silbench_experiments
-  PUBLIC silbench_core silbench_sim silbench_perception
-  PRIVATE silbench_warnings PNG::PNG nlohmann_json::nlohmann_json opencv_core opencv_imgproc
-          yaml-cpp PkgConfig::LIBCRYPTO PkgConfig::LIBDEFLATE)
+  PUBLIC silbench_core silbench_io silbench_scene silbench_sim silbench_perception
+  PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc yaml-cpp)
 target_include_directories(silbench_experiments SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(silbench src/main.cc)

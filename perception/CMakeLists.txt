@@ -4,8 +4,10 @@ add_library(silbench_perception
   src/byte_tracker.cc
   src/pta_trigger.cc
   src/classical_detector.cc
+  src/trigger_pipeline.cc
   src/stereo/sgbm_matcher.cc
-  src/picking/picking_point.cc)
+  src/picking/picking_point.cc
+  src/picking/picking_config.cc)
 target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # perception sees pixels, intrinsics and time (core) only; OpenCV stays private.
 target_link_libraries(silbench_perception

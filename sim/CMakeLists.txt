@@ -1,18 +1,22 @@
 add_library(silbench_sim
-  src/scene/scene_config.cc
-  src/scene/scene_loader.cc
+  src/physics/bench_world_config.cc
   src/physics/bench_world.cc
+  src/physics/cluster_config.cc
   src/physics/litchi_cluster.cc
   src/render/osmesa_context.cc
   src/render/gltf_asset.cc
   src/render/renderer.cc
   src/render/sensor_noise.cc
   src/render/procedural_texture.cc
+  src/stage_config.cc
+  src/tube_bench_rig_config.cc
   src/tube_bench_rig.cc
+  src/litchi_rig_config.cc
   src/litchi_rig.cc)
 target_include_directories(silbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Bullet, GL/OSMesa, GLM, tinygltf and yaml-cpp are private: no public header names them.
+# Bullet, GL/OSMesa, GLM and tinygltf are private: no public header names them. The scene files
+# are read in experiments/ (scene/), which fills each module's own config.
 target_link_libraries(silbench_sim
   PUBLIC silbench_core
   PRIVATE silbench_warnings PkgConfig::BULLET PkgConfig::OSMESA glm::glm TinyGLTF::TinyGLTF
-          yaml-cpp nlohmann_json::nlohmann_json)
+          nlohmann_json::nlohmann_json)

@@ -28,7 +28,7 @@ target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim s
 add_dependencies(silbench_tests silbench silbench_make_assets)
 gtest_discover_tests(silbench_tests DISCOVERY_TIMEOUT 60)
 
-# perception/ and sim/ never include each other; only experiments/ sees both.
+# The module layering of ARCHITECTURE.md (tests/check_layering.cmake says which rule is which).
 add_test(NAME ModuleLayering
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
 # assets/ is exactly what tools/make_assets.cc writes.

@@ -2,9 +2,10 @@
 // v = 0.5 m/s triggers every tube without false triggers, with a small Err, deterministically.
 #include <gtest/gtest.h>
 
-#include "silbench/experiments/bench_run.h"
+#include "silbench/experiments/loop/bench_run.h"
 #include "silbench/experiments/run_job.h"
 #include "silbench/perception/classical_detector.h"
+#include "silbench/perception/trigger_pipeline.h"
 #include "test_util.h"
 
 namespace silbench::experiments {
@@ -12,7 +13,7 @@ namespace {
 
 using silbench::testing::LoadBench;
 
-sim::SceneConfig Cell() {
+TubeBenchConfig Cell() {
   // Tubes closer than on the bench (0.8 m instead of 1.5 m) to keep the test short.
   return LoadBench({"targets.tube.diameter=0.07", "belt.speed=0.5", "targets.count=5",
                     "targets.spacing=0.8", "perception.calibration.passes=2",
@@ -20,10 +21,10 @@ sim::SceneConfig Cell() {
 }
 
 TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
-  const sim::SceneConfig c = Cell();
-  ASSERT_TRUE(c.camera.motion_blur);
-  ASSERT_TRUE(c.camera.depth.enabled);
-  ASSERT_GT(c.camera.rgb_noise_std, 0.0);
+  const TubeBenchConfig c = Cell();
+  ASSERT_TRUE(c.rig.camera.motion_blur);
+  ASSERT_TRUE(c.rig.camera.depth.enabled);
+  ASSERT_GT(c.rig.camera.rgb_noise_std, 0.0);
   const BenchRunResult r = RunBench(c);
   const RunSummary& s = r.summary;
   EXPECT_EQ(s.total, 5);
@@ -59,9 +60,9 @@ TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
 }
 
 TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
-  sim::SceneConfig c = Cell();
-  c.targets.count = 2;
-  c.perception.calibration.passes = 0;
+  TubeBenchConfig c = Cell();
+  c.rig.world.targets.count = 2;
+  c.calibration.passes = 0;
   const BenchRunResult a = RunBench(c);
   const BenchRunResult b = RunBench(c);
   EXPECT_EQ(SummaryJson(a, c), SummaryJson(b, c)) << "summary.json must be byte-identical";
@@ -74,35 +75,38 @@ TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
     EXPECT_EQ(a.tracks[i].track.kalman_box.x0, b.tracks[i].track.kalman_box.x0);
   }
   // Processing time 33.3 +- 2 ms against a 33.3 ms budget: about half the frames are dropped.
-  c.perception.device.latency_ms = 33.3;
-  c.perception.device.jitter_ms = 4.0;
+  c.device.latency_ms = 33.3;
+  c.device.jitter_ms = 4.0;
   const BenchRunResult d = RunBench(c);
   EXPECT_GT(d.summary.frames_dropped, d.summary.frames / 4);
   EXPECT_LT(d.summary.frames_dropped, 3 * d.summary.frames / 4);
 }
 
-// sim/ keeps the perception settings as plain numbers; their defaults must be perception's.
+// The scene's perception stack is perception's own config (no copy in between): a scene that
+// says nothing gets perception's defaults, the tracker runs at the camera's rate and the default
+// trigger line is the vertical through the image centre.
 TEST(BenchLoopTest, SceneDefaultsAgreeWithPerceptionDefaults) {
-  const sim::SceneConfig c;
+  const TubeBenchConfig c;
   const perception::ClassicalDetectorConfig d;
-  EXPECT_EQ(c.perception.detector.hue_min, d.hue_min);
-  EXPECT_EQ(c.perception.detector.hue_max, d.hue_max);
-  EXPECT_EQ(c.perception.detector.sat_min, d.sat_min);
-  EXPECT_EQ(c.perception.detector.sat_max, d.sat_max);
-  EXPECT_EQ(c.perception.detector.val_min, d.val_min);
-  EXPECT_EQ(c.perception.detector.open_px, d.open_px);
-  EXPECT_EQ(c.perception.detector.close_px, d.close_px);
-  EXPECT_EQ(c.perception.detector.min_area_px, d.min_area_px);
-  EXPECT_EQ(c.perception.detector.min_score, d.min_score);
+  EXPECT_EQ(c.pipeline.detector.hue_min, d.hue_min);
+  EXPECT_EQ(c.pipeline.detector.hue_max, d.hue_max);
+  EXPECT_EQ(c.pipeline.detector.sat_min, d.sat_min);
+  EXPECT_EQ(c.pipeline.detector.sat_max, d.sat_max);
+  EXPECT_EQ(c.pipeline.detector.val_min, d.val_min);
+  EXPECT_EQ(c.pipeline.detector.open_px, d.open_px);
+  EXPECT_EQ(c.pipeline.detector.close_px, d.close_px);
+  EXPECT_EQ(c.pipeline.detector.min_area_px, d.min_area_px);
+  EXPECT_EQ(c.pipeline.detector.min_score, d.min_score);
   const perception::ByteTrackConfig t;
-  const perception::ByteTrackConfig mapped = TrackerConfigFor(c);
+  const perception::ByteTrackConfig& mapped = c.pipeline.tracker;
   EXPECT_EQ(mapped.track_thresh, t.track_thresh);
   EXPECT_EQ(mapped.low_thresh, t.low_thresh);
   EXPECT_EQ(mapped.new_track_thresh, t.new_track_thresh);
   EXPECT_EQ(mapped.match_thresh, t.match_thresh);
   EXPECT_EQ(mapped.second_match_thresh, t.second_match_thresh);
   EXPECT_EQ(mapped.track_buffer, t.track_buffer);
-  const perception::TriggerLine line = TriggerLineFor(c);
+  const perception::TriggerPipeline pipeline(c.pipeline, PipelineCameraOf(c.rig.camera));
+  const perception::TriggerLine& line = pipeline.line();
   EXPECT_EQ(line.a.x(), 424.0);
   EXPECT_EQ(line.b.y(), 480.0);
 }

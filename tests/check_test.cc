@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "silbench/experiments/output_dir.h"
+#include "silbench/io/output_dir.h"
 #include "test_util.h"
 
 namespace silbench::experiments {
@@ -46,10 +46,10 @@ TEST(CheckTest, HoldingExpectationsPassAndAViolatedBoundFails) {
             0)
       << log;
   EXPECT_NE(log.find("check passed: 3/3"), std::string::npos) << log;
-  const json report = json::parse(ReadFile(base + "/a/check.json"));
+  const json report = json::parse(io::ReadFile(base + "/a/check.json"));
   EXPECT_TRUE(report["passed"].get<bool>());
   EXPECT_EQ(report["checks"].size(), 3u);
-  const std::string xml = ReadFile(base + "/a.xml");
+  const std::string xml = io::ReadFile(base + "/a.xml");
   EXPECT_NE(xml.find("tests=\"3\" failures=\"0\""), std::string::npos) << xml;
   EXPECT_NE(xml.find("<testcase classname=\"run\" name=\"ptrig &gt;= 1\">"), std::string::npos)
       << xml;
@@ -71,11 +71,11 @@ TEST(CheckTest, HoldingExpectationsPassAndAViolatedBoundFails) {
   }
   EXPECT_TRUE(fail_row) << log;
   EXPECT_NE(log.find("check FAILED: 1/2"), std::string::npos) << log;
-  const json bad = json::parse(ReadFile(base + "/b/check.json"));
+  const json bad = json::parse(io::ReadFile(base + "/b/check.json"));
   EXPECT_FALSE(bad["passed"].get<bool>());
   EXPECT_EQ(bad["checks"][1]["cell"], "run");
   EXPECT_FALSE(bad["checks"][1]["passed"].get<bool>());
-  EXPECT_NE(ReadFile(base + "/b.xml").find("<failure message=\"err_mean_m = "), std::string::npos);
+  EXPECT_NE(io::ReadFile(base + "/b.xml").find("<failure message=\"err_mean_m = "), std::string::npos);
 }
 
 TEST(CheckTest, BaselinesAreWrittenExplicitlyAndCompared) {
@@ -96,12 +96,12 @@ TEST(CheckTest, BaselinesAreWrittenExplicitlyAndCompared) {
   // Same seed, same results: the baseline holds exactly.
   ASSERT_EQ(Check(kScene + " --expect " + base + "/e.yaml --out " + base + "/c", &log), 0) << log;
   // A baseline that says otherwise fails.
-  json b = json::parse(ReadFile(base + "/base.json"));
+  json b = json::parse(io::ReadFile(base + "/base.json"));
   b["cells"]["run"]["t_mean_s"] = b["cells"]["run"]["t_mean_s"].get<double>() * 1.5;
   Write(base + "/base.json", b.dump());
   EXPECT_EQ(Check(kScene + " --expect " + base + "/e.yaml --out " + base + "/d", &log), 1) << log;
-  EXPECT_FALSE(json::parse(ReadFile(base + "/d/check.json"))["checks"][0]["passed"].get<bool>());
-  EXPECT_TRUE(json::parse(ReadFile(base + "/d/check.json"))["checks"][1]["passed"].get<bool>());
+  EXPECT_FALSE(json::parse(io::ReadFile(base + "/d/check.json"))["checks"][0]["passed"].get<bool>());
+  EXPECT_TRUE(json::parse(io::ReadFile(base + "/d/check.json"))["checks"][1]["passed"].get<bool>());
 }
 
 TEST(CheckTest, MalformedExpectationsExitTwoNamingKeyAndLine) {
@@ -141,7 +141,7 @@ TEST(CheckTest, MetricsWithoutSamplesFail) {
         "  - {metric: triggered, max: 0}\n");
   std::string log;
   ASSERT_EQ(Check(kScene + " --expect " + base + "/e.yaml --out " + base + "/o", &log), 1) << log;
-  const json r = json::parse(ReadFile(base + "/o/check.json"));
+  const json r = json::parse(io::ReadFile(base + "/o/check.json"));
   EXPECT_FALSE(r["checks"][0]["passed"].get<bool>());
   EXPECT_TRUE(r["checks"][1]["passed"].get<bool>());
 }
@@ -163,7 +163,7 @@ TEST(CheckTest, SweepCellsAndOverall) {
   ASSERT_EQ(
       Check(base + "/exp.yaml --expect " + base + "/e.yaml --out " + base + "/o --jobs 2", &log), 1)
       << log;
-  const json r = json::parse(ReadFile(base + "/o/check.json"));
+  const json r = json::parse(io::ReadFile(base + "/o/check.json"));
   ASSERT_EQ(r["checks"].size(), 5u) << log;  // ptrig for both cells, 2 overall, 1 named
   for (int i = 0; i < 4; ++i) EXPECT_TRUE(r["checks"][i]["passed"].get<bool>()) << i;
   EXPECT_FALSE(r["checks"][4]["passed"].get<bool>());

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/png_io.h"
 #include "test_util.h"
 
 namespace silbench {
@@ -107,7 +107,7 @@ TEST(CliTest, RenderWritesFramesGroundTruthAndIsReproducible) {
   for (const char* k : {"id", "class", "diameter_m", "bbox_px", "visible_fraction", "center_W"}) {
     EXPECT_TRUE(o.contains(k)) << k;
   }
-  const auto depth = experiments::ReadPngGray16(base + "/a/frame_000000_depth.png");
+  const auto depth = io::ReadPngGray16(base + "/a/frame_000000_depth.png");
   EXPECT_EQ(depth.width, 848);
   EXPECT_EQ(depth.height, 480);
   // The wall behind the belt is 2.5 m from the camera: depth in millimetres.

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "silbench/experiments/dataset_labels.h"
-#include "silbench/experiments/output_dir.h"
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
 #include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/tube_bench_rig.h"
@@ -67,17 +67,17 @@ void CheckLabels(const std::string& dir, int classes, int* checked) {
   for (const char* split : {"train", "val", "test"}) {
     const std::string path = dir + "/annotations/instances_" + split + ".json";
     if (!fs::exists(path)) continue;
-    const json coco = json::parse(ReadFile(path));
+    const json coco = json::parse(io::ReadFile(path));
     ASSERT_EQ(coco["categories"].size(), static_cast<std::size_t>(classes));
     for (const json& im : coco["images"])
       coco_by_file[std::string(split) + "/" + im["file_name"].get<std::string>()] = im;
     for (const json& a : coco["annotations"]) anns[a["image_id"].get<int>()].push_back(a);
   }
   for (const auto& e : fs::directory_iterator(dir + "/meta")) {
-    const json meta = json::parse(ReadFile(e.path().string()));
+    const json meta = json::parse(io::ReadFile(e.path().string()));
     const std::string name = e.path().stem().string();
     const std::string split = meta["split"];
-    const auto mask = ReadPngGray16(dir + "/" + meta["mask"].get<std::string>());
+    const auto mask = io::ReadPngGray16(dir + "/" + meta["mask"].get<std::string>());
     const int w = meta["width"], h = meta["height"];
     ASSERT_EQ(mask.width, w);
     std::ifstream in(dir + "/labels/" + split + "/" + name + ".txt");
@@ -166,7 +166,7 @@ TEST(DatasetTest, TubeLabelsEqualMasksAndFormatsAgree) {
   CheckLabels(dir, 1, &checked);
   EXPECT_GT(checked, 20);
   // data.yaml, split layout, MOTChallenge sequences.
-  const std::string yaml = ReadFile(dir + "/data.yaml");
+  const std::string yaml = io::ReadFile(dir + "/data.yaml");
   EXPECT_NE(yaml.find("train: images/train"), std::string::npos);
   EXPECT_NE(yaml.find("nc: 1"), std::string::npos);
   EXPECT_NE(yaml.find("0: \"tube\""), std::string::npos);
@@ -175,10 +175,10 @@ TEST(DatasetTest, TubeLabelsEqualMasksAndFormatsAgree) {
   for (const auto& e : fs::recursive_directory_iterator(dir + "/mot")) {
     if (e.path().filename() != "seqinfo.ini") continue;
     ++sequences;
-    const std::string ini = ReadFile(e.path().string());
+    const std::string ini = io::ReadFile(e.path().string());
     EXPECT_NE(ini.find("seqLength=4"), std::string::npos) << ini;
     EXPECT_NE(ini.find("frameRate=10"), std::string::npos) << ini;
-    const std::string gt = ReadFile((e.path().parent_path() / "gt/gt.txt").string());
+    const std::string gt = io::ReadFile((e.path().parent_path() / "gt/gt.txt").string());
     std::istringstream gs(gt);
     std::string row;
     int rows = 0;
@@ -207,7 +207,7 @@ TEST(DatasetTest, TubeLabelsEqualMasksAndFormatsAgree) {
                   &cls, &vis);
       char name[32];
       std::snprintf(name, sizeof name, "%05d_%03d", unit, frame - 1);
-      const json meta = json::parse(ReadFile(dir + "/meta/" + name + ".json"));
+      const json meta = json::parse(io::ReadFile(dir + "/meta/" + name + ".json"));
       bool found = false;
       for (const json& o : meta["objects"]) {
         if (o["tube_id"] != id || !o.contains("bbox")) continue;
@@ -237,7 +237,7 @@ TEST(DatasetTest, LitchiLabelsEqualMasks) {
   int checked = 0;
   CheckLabels(dir, 3, &checked);
   EXPECT_GE(checked, 6);  // fruits, the cluster and the stem in two views
-  const std::string yaml = ReadFile(dir + "/data.yaml");
+  const std::string yaml = io::ReadFile(dir + "/data.yaml");
   EXPECT_NE(yaml.find("1: \"cluster\""), std::string::npos);
   EXPECT_NE(yaml.find("val: images/train"), std::string::npos);  // Ultralytics needs a val
   EXPECT_FALSE(fs::exists(dir + "/images/val"));
@@ -249,12 +249,12 @@ TEST(DatasetTest, SameSeedSameBytesWithAnyWorkerCount) {
   std::string log;
   ASSERT_EQ(Dataset(TubeArgs(base + "/a", 1), &log), 0) << log;
   ASSERT_EQ(Dataset(TubeArgs(base + "/b", 2), &log), 0) << log;
-  const std::string ma = ReadFile(base + "/a/manifest.json");
-  EXPECT_EQ(ma, ReadFile(base + "/b/manifest.json"));
+  const std::string ma = io::ReadFile(base + "/a/manifest.json");
+  EXPECT_EQ(ma, io::ReadFile(base + "/b/manifest.json"));
   const json files = json::parse(ma)["files"];
   EXPECT_GT(files.size(), 60u);
   for (const auto& [rel, sha] : files.items()) {
-    ASSERT_EQ(ReadFile(base + "/a/" + rel), ReadFile(base + "/b/" + rel)) << rel;
+    ASSERT_EQ(io::ReadFile(base + "/a/" + rel), io::ReadFile(base + "/b/" + rel)) << rel;
   }
   std::string other = TubeArgs(base + "/c", 2);
   other.replace(other.find("--seed 7"), 8, "--seed 8");
@@ -262,7 +262,7 @@ TEST(DatasetTest, SameSeedSameBytesWithAnyWorkerCount) {
   const auto first = [&](const std::string& d) {  // unit 0's first image, in whichever split
     for (const char* split : {"train", "val", "test"}) {
       const std::string p = d + "/images/" + split + "/00000_000.png";
-      if (fs::exists(p)) return ReadFile(p);
+      if (fs::exists(p)) return io::ReadFile(p);
     }
     return std::string();
   };
@@ -276,7 +276,7 @@ TEST(DatasetTest, VerifyCatchesModifiedMissingAndExtraFiles) {
   ASSERT_EQ(Dataset(TubeArgs(dir, 2), &log), 0) << log;
   const std::string verify = std::string(SILBENCH_CLI) + " verify " + dir;
   ASSERT_EQ(RunCapturing(verify, "verify.log", &log), 0) << log;
-  const json files = json::parse(ReadFile(dir + "/manifest.json"))["files"];
+  const json files = json::parse(io::ReadFile(dir + "/manifest.json"))["files"];
   std::string label;
   for (const auto& [rel, sha] : files.items()) {
     if (rel.rfind("labels/train/", 0) == 0) label = rel;
@@ -416,13 +416,13 @@ TEST(DatasetTest, CopyCutVariantLabelsFollowTheRectangles) {
     const std::string name = e.path().stem().string();
     if (name.size() < 4 || name.substr(name.size() - 4) != "_cut") continue;
     ++cuts;
-    const json cut = json::parse(ReadFile(e.path().string()));
+    const json cut = json::parse(io::ReadFile(e.path().string()));
     const json orig =
-        json::parse(ReadFile(dir + "/meta/" + name.substr(0, name.size() - 4) + ".json"));
+        json::parse(io::ReadFile(dir + "/meta/" + name.substr(0, name.size() - 4) + ".json"));
     ASSERT_EQ(cut["augmentations"][0]["kind"], "copy_cut");
-    const auto mask = ReadPngGray16(dir + "/" + cut["mask"].get<std::string>());
-    const auto rgb = ReadPngRgb8(dir + "/" + cut["image"].get<std::string>());
-    const auto orig_mask = ReadPngGray16(dir + "/" + orig["mask"].get<std::string>());
+    const auto mask = io::ReadPngGray16(dir + "/" + cut["mask"].get<std::string>());
+    const auto rgb = io::ReadPngRgb8(dir + "/" + cut["image"].get<std::string>());
+    const auto orig_mask = io::ReadPngGray16(dir + "/" + orig["mask"].get<std::string>());
     int hidden = 0;
     for (const json& r : cut["augmentations"][0]["rects"]) {
       const int x0 = r["x"], y0 = r["y"], x1 = x0 + r["w"].get<int>(), y1 = y0 + r["h"].get<int>();
@@ -462,12 +462,12 @@ TEST(DatasetLabelsTest, FastPngsReadBack) {
   for (std::size_t i = 0; i < grey.data.size(); ++i)
     grey.data[i] = static_cast<std::uint16_t>(i * 977 % 65536);
   {
-    std::ofstream(dir + "/a.png", std::ios::binary) << EncodePngRgb8(rgb);
-    std::ofstream(dir + "/b.png", std::ios::binary) << EncodePngGray16(grey);
+    std::ofstream(dir + "/a.png", std::ios::binary) << io::EncodePngRgb8(rgb);
+    std::ofstream(dir + "/b.png", std::ios::binary) << io::EncodePngGray16(grey);
   }
-  EXPECT_EQ(ReadPngRgb8(dir + "/a.png").data, rgb.data);
-  EXPECT_EQ(ReadPngGray16(dir + "/b.png").data, grey.data);
-  EXPECT_EQ(EncodePngRgb8(rgb), EncodePngRgb8(rgb));
+  EXPECT_EQ(io::ReadPngRgb8(dir + "/a.png").data, rgb.data);
+  EXPECT_EQ(io::ReadPngGray16(dir + "/b.png").data, grey.data);
+  EXPECT_EQ(io::EncodePngRgb8(rgb), io::EncodePngRgb8(rgb));
 }
 
 // COCO's compressed RLE: hand-worked strings and round trips.
@@ -493,17 +493,17 @@ TEST(DatasetLabelsTest, CocoRleStrings) {
 
 // A renderer reused for a new rig (as dataset workers do) draws exactly what a fresh one draws.
 TEST(DatasetTest, ReusedRendererDrawsLikeANewOne) {
-  sim::SceneConfig a = silbench::testing::LoadBench({"belt.speed=0.3"});
-  sim::SceneConfig b = silbench::testing::LoadBench({"belt.speed=0.7", "scenery.wall_y=1.2"});
-  b.scenery.texture_variant = 99;
-  b.targets.texture_variant = 5;
-  sim::render::Renderer shared(a.camera.width, a.camera.height);
+  TubeBenchConfig a = silbench::testing::LoadBench({"belt.speed=0.3"});
+  TubeBenchConfig b = silbench::testing::LoadBench({"belt.speed=0.7", "scenery.wall_y=1.2"});
+  b.rig.scenery.texture_variant = 99;
+  b.rig.world.targets.texture_variant = 5;
+  sim::render::Renderer shared(a.rig.camera.width, a.rig.camera.height);
   {
-    sim::TubeBenchRig first(a, &shared);
+    sim::TubeBenchRig first(a.rig, a.seed, &shared);
     first.NextFrame();
   }
-  sim::TubeBenchRig reused(b, &shared);
-  sim::TubeBenchRig fresh(b);
+  sim::TubeBenchRig reused(b.rig, b.seed, &shared);
+  sim::TubeBenchRig fresh(b.rig, b.seed);
   for (int i = 0; i < 3; ++i) {
     const sim::RigFrame x = reused.NextFrame(), y = fresh.NextFrame();
     ASSERT_EQ(x.sensor.rgb.data, y.sensor.rgb.data) << "frame " << i;

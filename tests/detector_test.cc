@@ -17,9 +17,9 @@ Box Gt(const sim::ObjectTruth& o) {
 
 TEST(ClassicalDetectorTest, FindsEachTubeOnRenderedFrames) {
   for (const char* d : {"0.04", "0.07", "0.10"}) {
-    const sim::SceneConfig c = LoadBench(
+    const experiments::TubeBenchConfig c = LoadBench(
         {std::string("targets.tube.diameter=") + d, "belt.speed=0.7", "targets.first_x=-1.3"});
-    sim::TubeBenchRig rig(c);
+    sim::TubeBenchRig rig(c.rig, c.seed);
     const ClassicalDetector detector;
     int checked = 0;
     for (int i = 0; i < 40; ++i) {
@@ -56,7 +56,8 @@ TEST(ClassicalDetectorTest, ConfidenceDropsWithMotionBlur) {
     std::vector<std::string> all = {"targets.first_x=-1.4", "camera.first_frame_time=3.0",
                                     "targets.count=1"};
     all.insert(all.end(), o.begin(), o.end());
-    sim::TubeBenchRig rig(LoadBench(all));
+    const experiments::TubeBenchConfig c = LoadBench(all);
+    sim::TubeBenchRig rig(c.rig, c.seed);
     const auto dets = ClassicalDetector().Detect(rig.NextFrame().sensor);
     EXPECT_EQ(dets.size(), 1u);
     return dets.empty() ? 0.0 : dets[0].score;
@@ -68,7 +69,8 @@ TEST(ClassicalDetectorTest, ConfidenceDropsWithMotionBlur) {
 }
 
 TEST(ClassicalDetectorTest, EmptyBeltGivesNothingAndBadConfigIsRejected) {
-  sim::TubeBenchRig rig(LoadBench({"targets.count=0"}));
+  const experiments::TubeBenchConfig c = LoadBench({"targets.count=0"});
+  sim::TubeBenchRig rig(c.rig, c.seed);
   EXPECT_TRUE(ClassicalDetector().Detect(rig.NextFrame().sensor).empty());
   ClassicalDetectorConfig bad;
   bad.sat_min = 300;

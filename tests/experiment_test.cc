@@ -8,7 +8,7 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
-#include "silbench/experiments/output_dir.h"
+#include "silbench/io/output_dir.h"
 #include "silbench/experiments/plot.h"
 #include "test_util.h"
 
@@ -33,13 +33,14 @@ TEST(ExperimentTest, Table5IsThePapersGrid) {
   ASSERT_EQ(e.reference.size(), 9u);
   EXPECT_DOUBLE_EQ(e.reference[8].err_cm, 2.37);
 
-  const sim::SceneConfig c = experiments::ConfigForCell(e, e.cells[5], false);
-  EXPECT_DOUBLE_EQ(c.targets.tube.diameter, 0.07);
-  EXPECT_DOUBLE_EQ(c.belt.speed, 0.7);
-  EXPECT_DOUBLE_EQ(c.targets.spacing, 1.5);
-  EXPECT_EQ(c.targets.count, 50);
+  const experiments::TubeBenchConfig c = experiments::ConfigForCell(e, e.cells[5], false);
+  EXPECT_DOUBLE_EQ(c.rig.world.targets.tube.diameter, 0.07);
+  EXPECT_DOUBLE_EQ(c.rig.world.belt.speed, 0.7);
+  EXPECT_DOUBLE_EQ(c.rig.world.targets.spacing, 1.5);
+  EXPECT_EQ(c.rig.world.targets.count, 50);
   EXPECT_EQ(c.seed, e.cells[5].seed);
-  EXPECT_EQ(experiments::ConfigForCell(e, e.cells[5], true).targets.count, e.quick_targets);
+  EXPECT_EQ(experiments::ConfigForCell(e, e.cells[5], true).rig.world.targets.count,
+            e.quick_targets);
 }
 
 TEST(ExperimentTest, CellSeedsDependOnlyOnTheKey) {
@@ -54,9 +55,9 @@ TEST(ExperimentTest, CellSeedsDependOnlyOnTheKey) {
 }
 
 TEST(ExperimentTest, Sha256MatchesTheStandardVectors) {
-  EXPECT_EQ(experiments::Sha256Hex("abc"),
+  EXPECT_EQ(io::Sha256Hex("abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(experiments::Sha256Hex(""),
+  EXPECT_EQ(io::Sha256Hex(""),
             "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
 }
 

@@ -9,11 +9,13 @@
 namespace silbench::sim {
 namespace {
 
-LitchiSceneConfig Default() {
-  LitchiSceneConfig c;
+ClusterWorldConfig Default() {
+  ClusterWorldConfig c;
   c.Validate();
   return c;
 }
+
+constexpr std::uint64_t kWindSeed = 1;  // the scene's default seed
 
 double DistanceToPolyline(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line) {
   double best = 1e9;
@@ -26,7 +28,7 @@ double DistanceToPolyline(const Eigen::Vector3d& p, const std::vector<Eigen::Vec
 }
 
 TEST(LitchiClusterTest, GeneratedWithinTheConfiguredRanges) {
-  const LitchiSceneConfig c = Default();
+  const ClusterWorldConfig c = Default();
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const ClusterSpec s = GenerateCluster(c.cluster, seed);
     EXPECT_GE(s.fruits.size(), 3u);
@@ -50,10 +52,10 @@ TEST(LitchiClusterTest, GeneratedWithinTheConfiguredRanges) {
 }
 
 TEST(LitchiClusterTest, SettlesHangingBelowTheBranchAndDroops) {
-  const LitchiSceneConfig c = Default();
+  const ClusterWorldConfig c = Default();
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const ClusterSpec spec = GenerateCluster(c.cluster, seed);
-    ClusterWorld world(c, spec);
+    ClusterWorld world(c, spec, kWindSeed);
     const ClusterTruth before = world.Truth();
     const SettleResult r = world.Settle();
     EXPECT_TRUE(r.settled) << "seed " << seed << " KE " << r.kinetic_energy;
@@ -72,16 +74,16 @@ TEST(LitchiClusterTest, SettlesHangingBelowTheBranchAndDroops) {
 }
 
 TEST(LitchiClusterTest, HeavierFruitDroopsFurther) {
-  LitchiSceneConfig light = Default();
+  ClusterWorldConfig light = Default();
   light.cluster.fruit_mass = {0.0214, 0.0214};
-  LitchiSceneConfig heavy = light;
+  ClusterWorldConfig heavy = light;
   heavy.cluster.fruit_mass = {0.0318, 0.0318};
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     // The same grown shape (masses do not change the geometry), different fruit mass.
     ClusterSpec spec_light = GenerateCluster(light.cluster, seed);
     ClusterSpec spec_heavy = GenerateCluster(heavy.cluster, seed);
     ASSERT_EQ(spec_light.fruits[0].centre_W, spec_heavy.fruits[0].centre_W);
-    ClusterWorld a(light, spec_light), b(heavy, spec_heavy);
+    ClusterWorld a(light, spec_light, kWindSeed), b(heavy, spec_heavy, kWindSeed);
     ASSERT_TRUE(a.Settle().settled);
     ASSERT_TRUE(b.Settle().settled);
     EXPECT_LT(b.Truth().fork_W.z(), a.Truth().fork_W.z() - 1e-3) << "seed " << seed;
@@ -89,9 +91,9 @@ TEST(LitchiClusterTest, HeavierFruitDroopsFurther) {
 }
 
 TEST(LitchiClusterTest, PickingPointLiesOnTheMainStem) {
-  const LitchiSceneConfig c = Default();
+  const ClusterWorldConfig c = Default();
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    ClusterWorld world(c, GenerateCluster(c.cluster, seed));
+    ClusterWorld world(c, GenerateCluster(c.cluster, seed), kWindSeed);
     world.Settle();
     const ClusterTruth t = world.Truth();
     EXPECT_LT(DistanceToPolyline(t.picking_point_W, t.main_stem), 1e-9);
@@ -103,8 +105,9 @@ TEST(LitchiClusterTest, PickingPointLiesOnTheMainStem) {
 }
 
 TEST(LitchiClusterTest, SameSeedSettlesIdentically) {
-  const LitchiSceneConfig c = Default();
-  ClusterWorld a(c, GenerateCluster(c.cluster, 5)), b(c, GenerateCluster(c.cluster, 5));
+  const ClusterWorldConfig c = Default();
+  ClusterWorld a(c, GenerateCluster(c.cluster, 5), kWindSeed),
+      b(c, GenerateCluster(c.cluster, 5), kWindSeed);
   a.Settle();
   b.Settle();
   EXPECT_EQ(a.time(), b.time());
@@ -116,25 +119,26 @@ TEST(LitchiClusterTest, SameSeedSettlesIdentically) {
 }  // namespace
 }  // namespace silbench::sim
 
-#include "silbench/experiments/png_io.h"
+#include "silbench/experiments/loop/picking_truth.h"
+#include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
 #include "test_util.h"
 
 namespace silbench::sim {
 namespace {
 
-LitchiSceneConfig WithAssets() {
-  LitchiSceneConfig c;
-  c.assets_dir = silbench::testing::SourceDir() + "/assets";
+experiments::LitchiBenchConfig WithAssets() {
+  experiments::LitchiBenchConfig c;
+  c.rig.assets_dir = silbench::testing::SourceDir() + "/assets";
   return c;
 }
 
 TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
-  const LitchiSceneConfig c = WithAssets();
-  const ClusterSpec spec = GenerateCluster(c.cluster, 3);
-  ClusterWorld world(c, spec);
+  const experiments::LitchiBenchConfig c = WithAssets();
+  const ClusterSpec spec = GenerateCluster(c.world.cluster, 3);
+  ClusterWorld world(c.world, spec, c.seed);
   ASSERT_TRUE(world.Settle().settled);
-  LitchiRig rig(c);
+  LitchiRig rig(c.rig, c.seed);
   const StereoFrame s = rig.RenderStereo(spec, world.Snapshot(), world.Truth(), 1);
   const ClusterViewTruth& t = s.left_truth;
   ASSERT_TRUE(t.cluster_visible);
@@ -150,18 +154,19 @@ TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
   const int cx = static_cast<int>(t.picking_px.x()), cy = static_cast<int>(t.picking_px.y());
   const float z = t.depth.at(cx, cy);
   ASSERT_GT(z, 0.5f);
-  EXPECT_NEAR(s.disparity.at(cx, cy), c.stereo.fx * c.stereo.baseline / z, 1e-3);
+  EXPECT_NEAR(s.disparity.at(cx, cy), c.rig.stereo.fx * c.rig.stereo.baseline / z, 1e-3);
   EXPECT_NEAR(z, t.picking_depth, 0.01);  // the stem is drawn at P'
   // The right view sees the cluster shifted left by about the disparity (f B / Z ~ 400 px).
   EXPECT_FALSE(s.left.data == s.right.data);
   ASSERT_TRUE(s.right_truth.cluster_visible);
-  EXPECT_NEAR(t.box_px[0] - s.right_truth.box_px[0], c.stereo.fx * c.stereo.baseline / z, 40.0);
+  EXPECT_NEAR(t.box_px[0] - s.right_truth.box_px[0], c.rig.stereo.fx * c.rig.stereo.baseline / z, 40.0);
   EXPECT_NEAR(t.box_px[1], s.right_truth.box_px[1], 1.0);  // rectified: same rows
   // The mid-line point is above the box on its mid-line; the type follows P''s offset from it.
-  EXPECT_NEAR(t.midline_px.x(), 0.5 * (t.box_px[0] + t.box_px[2]), 1e-9);
-  EXPECT_LT(t.midline_px.y(), t.box_px[1]);
-  EXPECT_EQ(t.type, std::abs(t.picking_px.x() - t.midline_px.x()) >
-                            c.picking.type_b_offset * (t.box_px[2] - t.box_px[0])
+  const experiments::MidlineTruth m = experiments::MidlineTruthOf(t, c);
+  EXPECT_NEAR(m.midline_px.x(), 0.5 * (t.box_px[0] + t.box_px[2]), 1e-9);
+  EXPECT_LT(m.midline_px.y(), t.box_px[1]);
+  EXPECT_EQ(m.type, std::abs(t.picking_px.x() - m.midline_px.x()) >
+                            c.scoring.type_b_offset * (t.box_px[2] - t.box_px[0])
                         ? 'B'
                         : 'A');
 
@@ -171,57 +176,63 @@ TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
   for (float v : d.depth.data) valid += v > 0.0f;
   EXPECT_GT(valid, d.depth.data.size() / 2);
   const std::string out = silbench::testing::ScratchDir("litchi_rig");
-  experiments::WritePngRgb8(out + "/left.png", s.left);
-  experiments::WritePngRgb8(out + "/right.png", s.right);
-  experiments::WritePngRgb8(out + "/rgbd.png", d.rgb);
+  io::WritePngRgb8(out + "/left.png", s.left);
+  io::WritePngRgb8(out + "/right.png", s.right);
+  io::WritePngRgb8(out + "/rgbd.png", d.rgb);
 }
 
 }  // namespace
 }  // namespace silbench::sim
 
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
 
-namespace silbench::sim {
+namespace silbench::experiments {
 namespace {
+
+using sim::ClusterSpec;
+using sim::ClusterWorld;
+using sim::GenerateCluster;
+using sim::SettleResult;
 
 // scenes/litchi_bench.yaml says its values are the defaults: it must load to the default config.
 TEST(LitchiSceneTest, SceneFileHoldsTheDefaults) {
-  const LitchiSceneConfig f =
+  const LitchiBenchConfig f =
       LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml");
-  const LitchiSceneConfig d;
-  EXPECT_EQ(f.cluster.anchor, d.cluster.anchor);
-  EXPECT_EQ(f.cluster.fruit_mass.min, d.cluster.fruit_mass.min);
-  EXPECT_EQ(f.cluster.stalk_length.max, d.cluster.stalk_length.max);
-  EXPECT_EQ(f.cluster.joint_stiffness, d.cluster.joint_stiffness);
-  EXPECT_EQ(f.cluster.picking_offset, d.cluster.picking_offset);
-  EXPECT_EQ(f.cluster.stem_color, d.cluster.stem_color);
-  EXPECT_EQ(f.settle.kinetic_energy, d.settle.kinetic_energy);
-  EXPECT_EQ(f.stereo.position, d.stereo.position);
-  EXPECT_EQ(f.stereo.fx, d.stereo.fx);
-  EXPECT_EQ(f.rgbd.depth.min_range, d.rgbd.depth.min_range);
-  EXPECT_EQ(f.picking.roi_height, d.picking.roi_height);
-  EXPECT_EQ(f.picking.circle_radius, d.picking.circle_radius);
-  EXPECT_EQ(f.picking.sgbm_p2, d.picking.sgbm_p2);
-  EXPECT_EQ(f.picking.r2, d.picking.r2);
+  const LitchiBenchConfig d;
+  EXPECT_EQ(f.world.cluster.anchor, d.world.cluster.anchor);
+  EXPECT_EQ(f.world.cluster.fruit_mass.min, d.world.cluster.fruit_mass.min);
+  EXPECT_EQ(f.world.cluster.stalk_length.max, d.world.cluster.stalk_length.max);
+  EXPECT_EQ(f.world.cluster.joint_stiffness, d.world.cluster.joint_stiffness);
+  EXPECT_EQ(f.world.cluster.picking_offset, d.world.cluster.picking_offset);
+  EXPECT_EQ(f.world.cluster.stem_color, d.world.cluster.stem_color);
+  EXPECT_EQ(f.world.settle.kinetic_energy, d.world.settle.kinetic_energy);
+  EXPECT_EQ(f.rig.stereo.position, d.rig.stereo.position);
+  EXPECT_EQ(f.rig.stereo.fx, d.rig.stereo.fx);
+  EXPECT_EQ(f.rig.rgbd.depth.min_range, d.rig.rgbd.depth.min_range);
+  EXPECT_EQ(f.picking.method.roi_height, d.picking.method.roi_height);
+  EXPECT_EQ(f.picking.method.circle_radius, d.picking.method.circle_radius);
+  EXPECT_EQ(f.picking.sgbm.p2, d.picking.sgbm.p2);
+  EXPECT_EQ(f.scoring.r2, d.scoring.r2);
   // Overrides reach the config, and a tube scene is told apart.
   SceneLoadOptions o;
   o.overrides = {"picking.r2=0.03", "cluster.fruits_max=9"};
-  const LitchiSceneConfig g =
+  const LitchiBenchConfig g =
       LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml", o);
-  EXPECT_EQ(g.picking.r2, 0.03);
-  EXPECT_EQ(g.cluster.fruits_max, 9);
-  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml"), "litchi");
-  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/tube_bench.yaml"), "tube");
+  EXPECT_EQ(g.scoring.r2, 0.03);
+  EXPECT_EQ(g.world.cluster.fruits_max, 9);
+  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml"),
+            Bench::kLitchi);
+  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/tube_bench.yaml"), Bench::kTube);
 }
 
 // Wind gusts move the cluster; once they stop it still settles.
 TEST(LitchiClusterTest, WindSwingsItAndItSettlesAfter) {
-  LitchiSceneConfig calm;
-  LitchiSceneConfig windy = calm;
-  windy.settle.wind_force = 0.02;  // N per fruit
-  windy.settle.wind_until = 1.5;
-  const ClusterSpec spec = GenerateCluster(calm.cluster, 2);
-  ClusterWorld a(calm, spec), b(windy, spec);
+  LitchiBenchConfig calm;
+  LitchiBenchConfig windy = calm;
+  windy.world.settle.wind_force = 0.02;  // N per fruit
+  windy.world.settle.wind_until = 1.5;
+  const ClusterSpec spec = GenerateCluster(calm.world.cluster, 2);
+  ClusterWorld a(calm.world, spec, calm.seed), b(windy.world, spec, windy.seed);
   a.StepTo(SecondsToSimTime(1.4));
   b.StepTo(SecondsToSimTime(1.4));
   EXPECT_GT((b.Truth().fruit_centres[0] - a.Truth().fruit_centres[0]).norm(), 2e-3);
@@ -231,4 +242,4 @@ TEST(LitchiClusterTest, WindSwingsItAndItSettlesAfter) {
 }
 
 }  // namespace
-}  // namespace silbench::sim
+}  // namespace silbench::experiments

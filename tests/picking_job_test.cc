@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
 #include "test_util.h"
 
 namespace silbench {
@@ -75,7 +75,7 @@ TEST(PickingJobTest, SameSeedGivesIdenticalFiles) {
 // error of the matched points 20.9 mm; mid-line within R2 2/6. The bounds leave room for one
 // cluster to change its outcome (and 9 mm on the mean).
 TEST(PickingJobTest, RegressionOverSixSeededClusters) {
-  const sim::LitchiSceneConfig config = sim::LoadLitchiScene(kScene);
+  const experiments::LitchiBenchConfig config = experiments::LoadLitchiScene(kScene);
   experiments::PickingJobOptions o;
   o.clusters = 6;
   std::ostringstream log;
@@ -85,7 +85,7 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   double kh_err = 0.0;
   for (const auto& r : rows) {
     EXPECT_TRUE(r.settled) << "cluster " << r.cluster;
-    if (r.method == "kmeans_harris") {
+    if (r.method == perception::PickingMethod::kKmeansHarris) {
       kh_found += r.found;
       kh_r2 += r.within_r2;
       if (r.stereo_matched) {

@@ -16,7 +16,7 @@ namespace {
 using silbench::testing::LoadBench;
 
 // A scene with one tube in view at the first frame and no noise or blur.
-SceneConfig CleanScene(std::vector<std::string> extra = {}) {
+experiments::TubeBenchConfig CleanScene(std::vector<std::string> extra = {}) {
   std::vector<std::string> o = {"camera.depth.noise=false", "camera.rgb_noise_std=0",
                                 "camera.motion_blur=false", "targets.first_x=-1.4",
                                 "belt.speed=0.5",           "camera.first_frame_time=3.0"};
@@ -45,8 +45,8 @@ std::optional<double> RayCylinderZ(const CameraModel& cam, double u, double v,
 
 TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
   for (const char* d : {"0.04", "0.10"}) {
-    const SceneConfig c = CleanScene({std::string("targets.tube.diameter=") + d});
-    TubeBenchRig rig(c);
+    const experiments::TubeBenchConfig c = CleanScene({std::string("targets.tube.diameter=") + d});
+    TubeBenchRig rig(c.rig, c.seed);
     const RigFrame f = rig.NextFrame();
     ASSERT_FALSE(f.truth.objects.empty());
     const ObjectTruth& o = f.truth.objects.front();
@@ -55,7 +55,8 @@ TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
     const int u = static_cast<int>(std::lround(uv->x()));
     const int v = static_cast<int>(std::lround(uv->y()));
     const auto z_true =
-        RayCylinderZ(rig.camera(), u, v, o.center_W, 0.5 * o.diameter, c.targets.tube.height);
+        RayCylinderZ(rig.camera(), u, v, o.center_W, 0.5 * o.diameter,
+                     c.rig.world.targets.tube.height);
     ASSERT_TRUE(z_true.has_value());
     EXPECT_EQ(f.truth.ids.at(u, v), o.id);
     EXPECT_NEAR(f.sensor.depth.at(u, v), *z_true, 0.002) << "diameter " << d;
@@ -63,8 +64,8 @@ TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
 }
 
 TEST(RgbdCameraTest, GroundTruthBoxMatchesRenderedSilhouette) {
-  const SceneConfig c = CleanScene();
-  TubeBenchRig rig(c);
+  const experiments::TubeBenchConfig c = CleanScene();
+  TubeBenchRig rig(c.rig, c.seed);
   int checked = 0;
   for (int i = 0; i < 20; ++i) {
     const RigFrame f = rig.NextFrame();
@@ -96,13 +97,13 @@ TEST(RgbdCameraTest, GroundTruthBoxMatchesRenderedSilhouette) {
 }
 
 TEST(RgbdCameraTest, VisibleFractionIsOneForAnUnoccludedTubeInsideTheImage) {
-  const SceneConfig c = CleanScene();
-  TubeBenchRig rig(c);
+  const experiments::TubeBenchConfig c = CleanScene();
+  TubeBenchRig rig(c.rig, c.seed);
   const RigFrame f = rig.NextFrame();
   ASSERT_FALSE(f.truth.objects.empty());
   const ObjectTruth& o = f.truth.objects.front();
   ASSERT_GT(o.bbox_px[0], 0.0);
-  ASSERT_LT(o.bbox_px[2], c.camera.width);
+  ASSERT_LT(o.bbox_px[2], c.rig.camera.width);
   EXPECT_NEAR(o.visible_fraction, 1.0, 0.03);
 }
 
@@ -122,13 +123,13 @@ TEST(RgbdCameraTest, MotionBlurSmearsTheMovingEdge) {
     }
     return mixed;
   };
-  const SceneConfig sharp =
+  const experiments::TubeBenchConfig sharp =
       CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1"});
-  const SceneConfig blurred =
+  const experiments::TubeBenchConfig blurred =
       CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1",
                   "camera.motion_blur=true", "camera.blur_subframes=16"});
-  TubeBenchRig a(sharp);
-  TubeBenchRig b(blurred);
+  TubeBenchRig a(sharp.rig, sharp.seed);
+  TubeBenchRig b(blurred.rig, blurred.seed);
   const RigFrame fa = a.NextFrame();
   const RigFrame fb = b.NextFrame();
   ASSERT_FALSE(fa.truth.objects.empty());
@@ -147,9 +148,9 @@ TEST(RgbdCameraTest, MotionBlurSmearsTheMovingEdge) {
 
 TEST(RgbdCameraTest, DepthNoiseFollowsTheRmsModel) {
   // A flat wall straight ahead: the spread of depth over a patch matches z^2 s / (f B).
-  const SceneConfig c =
+  const experiments::TubeBenchConfig c =
       LoadBench({"targets.count=0", "camera.look_at=[0, 0, 0.92]", "camera.depth.quantization=0"});
-  TubeBenchRig rig(c);
+  TubeBenchRig rig(c.rig, c.seed);
   const RigFrame f = rig.NextFrame();
   double sum = 0, sum2 = 0;
   int n = 0;
@@ -163,8 +164,9 @@ TEST(RgbdCameraTest, DepthNoiseFollowsTheRmsModel) {
     }
   const double mean = sum / n;
   const double std = std::sqrt(sum2 / n - mean * mean);
-  const double f_px = 0.5 * c.camera.width / std::tan(0.5 * c.camera.depth.hfov_deg * M_PI / 180.0);
-  const double rms = mean * mean * c.camera.depth.subpixel / (f_px * c.camera.depth.baseline);
+  const sim::render::DepthNoiseConfig& dn = c.rig.camera.depth;
+  const double f_px = 0.5 * c.rig.camera.width / std::tan(0.5 * dn.hfov_deg * M_PI / 180.0);
+  const double rms = mean * mean * dn.subpixel / (f_px * dn.baseline);
   // The wall is not exactly fronto-parallel over the patch; allow 15 %.
   EXPECT_NEAR(std, rms, 0.15 * rms);
 }
@@ -177,11 +179,12 @@ bool SameFrame(const RigFrame& a, const RigFrame& b) {
 TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
   // Tube 1 in view from the first frame; no placement jitter, so only the noise depends on the
   // seed.
-  SceneConfig c = LoadBench({"belt.speed=0.7", "targets.first_x=-0.9", "targets.spacing_jitter=0"});
-  TubeBenchRig a(c);
-  TubeBenchRig b(c);
+  experiments::TubeBenchConfig c =
+      LoadBench({"belt.speed=0.7", "targets.first_x=-0.9", "targets.spacing_jitter=0"});
+  TubeBenchRig a(c.rig, c.seed);
+  TubeBenchRig b(c.rig, c.seed);
   c.seed = 99;
-  TubeBenchRig other(c);
+  TubeBenchRig other(c.rig, c.seed);
   for (int i = 0; i < 4; ++i) {
     const RigFrame fa = a.NextFrame();
     const RigFrame fb = b.NextFrame();

@@ -1,6 +1,6 @@
 // Scene files: the shipped scene loads; every malformed file of the corpus in
 // tests/data/bad_scenes is rejected with an InputError naming the file, the key and the line.
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
 
 #include <gtest/gtest.h>
 
@@ -9,32 +9,32 @@
 #include "silbench/core/errors.h"
 #include "test_util.h"
 
-namespace silbench::sim {
+namespace silbench::experiments {
 namespace {
 
 using silbench::testing::SourceDir;
 
 TEST(SceneLoaderTest, ShippedBenchSceneLoadsWithPaperDefaults) {
-  const SceneConfig c = silbench::testing::LoadBench();
-  EXPECT_EQ(c.targets.spacing, 1.5);
-  EXPECT_EQ(c.camera.width, 848);
-  EXPECT_EQ(c.camera.height, 480);
-  EXPECT_EQ(c.camera.fps, 30.0);
-  ASSERT_EQ(c.beam_sensor.beams.size(), 2u);
-  EXPECT_NEAR(c.beam_sensor.beams[1].z - c.beam_sensor.beams[0].z, 0.020, 1e-12);
-  EXPECT_LT(c.beam_sensor.response_delay_ms, 10.0);
-  EXPECT_GE(c.physics.rate_hz, 240.0);
+  const TubeBenchConfig c = silbench::testing::LoadBench();
+  EXPECT_EQ(c.rig.world.targets.spacing, 1.5);
+  EXPECT_EQ(c.rig.camera.width, 848);
+  EXPECT_EQ(c.rig.camera.height, 480);
+  EXPECT_EQ(c.rig.camera.fps, 30.0);
+  ASSERT_EQ(c.rig.world.beam_sensor.beams.size(), 2u);
+  EXPECT_NEAR(c.rig.world.beam_sensor.beams[1].z - c.rig.world.beam_sensor.beams[0].z, 0.020, 1e-12);
+  EXPECT_LT(c.rig.world.beam_sensor.response_delay_ms, 10.0);
+  EXPECT_GE(c.rig.world.physics.rate_hz, 240.0);
 }
 
 TEST(SceneLoaderTest, SetOverridesAnyKey) {
-  const SceneConfig c = silbench::testing::LoadBench(
+  const TubeBenchConfig c = silbench::testing::LoadBench(
       {"belt.speed=0.7", "targets.tube.diameter=0.04", "camera.position=[0, -1.2, 1.0]",
        "beam_sensor.beams=[{z: 0.05}]"});
-  EXPECT_EQ(c.belt.speed, 0.7);
-  EXPECT_EQ(c.targets.tube.diameter, 0.04);
-  EXPECT_EQ(c.camera.position.y(), -1.2);
-  ASSERT_EQ(c.beam_sensor.beams.size(), 1u);
-  EXPECT_EQ(c.beam_sensor.beams[0].z, 0.05);
+  EXPECT_EQ(c.rig.world.belt.speed, 0.7);
+  EXPECT_EQ(c.rig.world.targets.tube.diameter, 0.04);
+  EXPECT_EQ(c.rig.camera.position.y(), -1.2);
+  ASSERT_EQ(c.rig.world.beam_sensor.beams.size(), 1u);
+  EXPECT_EQ(c.rig.world.beam_sensor.beams[0].z, 0.05);
 }
 
 TEST(SceneLoaderTest, BadSetIsNamed) {
@@ -123,4 +123,4 @@ TEST(BadSceneCorpusTest, EveryFileIsListed) {
 }
 
 }  // namespace
-}  // namespace silbench::sim
+}  // namespace silbench::experiments

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::testing {
 
@@ -20,10 +20,10 @@ inline std::string SourceDir() { return SILBENCH_SOURCE_DIR; }
 inline std::string BuildDir() { return SILBENCH_BINARY_DIR; }
 inline std::string BenchScene() { return SourceDir() + "/scenes/tube_bench.yaml"; }
 
-inline sim::SceneConfig LoadBench(const std::vector<std::string>& overrides = {}) {
-  sim::SceneLoadOptions o;
+inline experiments::TubeBenchConfig LoadBench(const std::vector<std::string>& overrides = {}) {
+  experiments::SceneLoadOptions o;
   o.overrides = overrides;
-  return sim::LoadScene(BenchScene(), o);
+  return experiments::LoadScene(BenchScene(), o);
 }
 
 // A fresh, empty folder under the build tree for one test.

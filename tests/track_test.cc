@@ -8,7 +8,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "silbench/experiments/output_dir.h"
+#include "silbench/io/output_dir.h"
 #include "test_util.h"
 
 namespace silbench::experiments {
@@ -33,16 +33,16 @@ TEST(TrackTest, ReplayingARunsDetectionsReproducesItsTracksAndEvents) {
       " --set perception.calibration.passes=0";
   std::string log;
   ASSERT_EQ(Cli("run " + kScene + " --targets 3 --out " + base + "/run" + sets, &log), 0) << log;
-  const std::string frames = ReadFile(base + "/run/frames.csv");
+  const std::string frames = io::ReadFile(base + "/run/frames.csv");
   EXPECT_NE(frames.find(",0,\n"), std::string::npos) << "no dropped frame: the test proves less";
   ASSERT_EQ(Cli("track " + base + "/run/detections.csv --scene " + kScene + " --out " + base +
                     "/replay" + sets,
                 &log),
             0)
       << log;
-  EXPECT_EQ(ReadFile(base + "/replay/tracks.csv"), ReadFile(base + "/run/tracks.csv"));
-  EXPECT_EQ(ReadFile(base + "/replay/events.csv"), ReadFile(base + "/run/events.csv"));
-  const std::string events = ReadFile(base + "/replay/events.csv");
+  EXPECT_EQ(io::ReadFile(base + "/replay/tracks.csv"), io::ReadFile(base + "/run/tracks.csv"));
+  EXPECT_EQ(io::ReadFile(base + "/replay/events.csv"), io::ReadFile(base + "/run/events.csv"));
+  const std::string events = io::ReadFile(base + "/replay/events.csv");
   EXPECT_NE(events.find(",trigger,"), std::string::npos);
   // Without frames.csv every frame is processed: the drops are gone, so the tracks differ.
   fs::copy_file(base + "/run/detections.csv", base + "/dets_only.csv");
@@ -51,14 +51,14 @@ TEST(TrackTest, ReplayingARunsDetectionsReproducesItsTracksAndEvents) {
                 &log),
             0)
       << log;
-  EXPECT_NE(ReadFile(base + "/replay2/tracks.csv"), ReadFile(base + "/run/tracks.csv"));
+  EXPECT_NE(io::ReadFile(base + "/replay2/tracks.csv"), io::ReadFile(base + "/run/tracks.csv"));
   // A run that detected nothing replays to no tracks (its frames.csv says what was processed).
   fs::create_directories(base + "/empty");
   { std::ofstream(base + "/empty/detections.csv") << "frame,time_ns,x0,y0,x1,y1,score,class\n"; }
   fs::copy_file(base + "/run/frames.csv", base + "/empty/frames.csv");
   ASSERT_EQ(Cli("track " + base + "/empty/detections.csv --out " + base + "/replay3", &log), 0)
       << log;
-  const std::string none = ReadFile(base + "/replay3/tracks.csv");
+  const std::string none = io::ReadFile(base + "/replay3/tracks.csv");
   EXPECT_EQ(std::count(none.begin(), none.end(), '\n'), 1) << none;
 }
 
@@ -90,8 +90,8 @@ TEST(TrackTest, MotChallengeDetectionsGiveTheSameTracks) {
       Cli("track " + base + "/det.txt --scene " + kScene + " --out " + base + "/replay", &log), 0)
       << log;
   // Columns 3.. (track id, boxes, score, matched) agree row by row.
-  std::istringstream a(ReadFile(base + "/run/tracks.csv")),
-      b(ReadFile(base + "/replay/tracks.csv"));
+  std::istringstream a(io::ReadFile(base + "/run/tracks.csv")),
+      b(io::ReadFile(base + "/replay/tracks.csv"));
   std::string la, lb;
   int rows = 0;
   while (std::getline(a, la)) {

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "silbench/core/random.h"
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/png_io.h"
 
 namespace {
 
@@ -291,14 +291,14 @@ int main(int argc, char** argv) {
   WriteGltf(dir, "tube", Cylinder(32), "tube_texture.png");
   WriteGltf(dir, "box", Box(), "");
   WriteGltf(dir, "belt", Box(), "belt_texture.png");
-  silbench::experiments::WritePngRgb8((dir / "belt_texture.png").string(), BeltTexture());
-  silbench::experiments::WritePngRgb8((dir / "tube_texture.png").string(), TubeTexture());
+  silbench::io::WritePngRgb8((dir / "belt_texture.png").string(), BeltTexture());
+  silbench::io::WritePngRgb8((dir / "tube_texture.png").string(), TubeTexture());
   WriteGltf(dir, "fruit", Sphere(16, 10), "fruit_texture.png");
   WriteGltf(dir, "stem", Cylinder(8), "stem_texture.png");
   WriteGltf(dir, "leaf", Leaf(8), "leaf_texture.png");
-  silbench::experiments::WritePngRgb8((dir / "fruit_texture.png").string(), FruitTexture());
-  silbench::experiments::WritePngRgb8((dir / "stem_texture.png").string(), StemTexture());
-  silbench::experiments::WritePngRgb8((dir / "leaf_texture.png").string(), LeafTexture());
+  silbench::io::WritePngRgb8((dir / "fruit_texture.png").string(), FruitTexture());
+  silbench::io::WritePngRgb8((dir / "stem_texture.png").string(), StemTexture());
+  silbench::io::WritePngRgb8((dir / "leaf_texture.png").string(), LeafTexture());
   std::cout << "wrote assets to " << dir.string() << "\n";
   return 0;
 }

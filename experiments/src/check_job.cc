@@ -13,11 +13,11 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/experiments/experiment.h"
-#include "silbench/experiments/output_dir.h"
+#include "silbench/io/output_dir.h"
 #include "silbench/experiments/picking_job.h"
 #include "silbench/experiments/run_job.h"
 #include "silbench/experiments/sweep.h"
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::experiments {
 namespace {
@@ -211,7 +211,7 @@ Kind KindOf(const std::string& target) {
     throw InputError(target, "", e.mark.line + 1, "not valid YAML: " + e.msg);
   }
   if (root.IsMap() && (root["grid"] || root["cells"])) return Kind::kExperiment;
-  return sim::SceneBench(target) == "litchi" ? Kind::kLitchi : Kind::kTube;
+  return SceneBench(target) == Bench::kLitchi ? Kind::kLitchi : Kind::kTube;
 }
 
 using Metrics = std::map<std::string, std::map<std::string, double>>;  // cell -> metric -> value
@@ -240,20 +240,20 @@ void NoRunSamples(std::map<std::string, double>* m) {
 Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   Metrics m;
-  sim::SceneLoadOptions load;
+  SceneLoadOptions load;
   load.overrides = x.set;
   if (kind == Kind::kTube) {
     if (x.targets > 0) load.overrides.push_back("targets.count=" + std::to_string(x.targets));
-    const sim::SceneConfig config = sim::LoadScene(target, load);
+    const TubeBenchConfig config = LoadScene(target, load);
     RunJobOptions ro;
     ro.out_dir = (dir / "run").string();
     ro.progress = o.progress;
     RunBenchJob(config, ro, log);
-    const json s = json::parse(ReadFile((dir / "run" / "summary.json").string()));
+    const json s = json::parse(io::ReadFile((dir / "run" / "summary.json").string()));
     Numbers(s, kRunMetrics, &m["run"]);
     NoRunSamples(&m["run"]);
   } else if (kind == Kind::kLitchi) {
-    const sim::LitchiSceneConfig config = sim::LoadLitchiScene(target, load);
+    const LitchiBenchConfig config = LoadLitchiScene(target, load);
     PickingJobOptions po;
     po.out_dir = (dir / "run").string();
     po.clusters = x.clusters > 0 ? x.clusters : 10;
@@ -280,7 +280,7 @@ Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
     std::map<std::string, double> sums, counts;
     for (const ExperimentCell& cell : e.cells) {
       const json c =
-          json::parse(ReadFile((dir / "sweep" / "cells" / cell.slug / "cell.json").string()));
+          json::parse(io::ReadFile((dir / "sweep" / "cells" / cell.slug / "cell.json").string()));
       Numbers(c.at("summary"), kRunMetrics, &m[cell.slug]);
       NoRunSamples(&m[cell.slug]);
       for (const auto& [k, v] : m[cell.slug]) {
@@ -380,7 +380,7 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
       std::any_of(x.checks.begin(), x.checks.end(), [](const Check& c) { return c.baseline; });
   if (needs_baseline && !o.update_baseline) {
     try {
-      baseline = json::parse(ReadFile(x.baseline));
+      baseline = json::parse(io::ReadFile(x.baseline));
     } catch (const std::exception& e) {
       throw InputError(
           x.baseline, "baseline", 0,
@@ -405,7 +405,7 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
     if (!fs::is_directory(parent))
       throw InputError("--junit", "--junit", 0, "no such folder: " + parent.string());
   }
-  CheckOutputDirUsable(o.out_dir);
+  io::CheckOutputDirUsable(o.out_dir);
   const fs::path dir(o.out_dir);
   fs::create_directories(dir);
   const Metrics metrics = RunTarget(kind, o.target, x, o, dir, out);
@@ -413,7 +413,7 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
   if (o.update_baseline) {
     json b = {{"target", o.target}, {"cells", metrics}};
     fs::create_directories(fs::absolute(x.baseline).parent_path());
-    WriteFileAtomic(x.baseline, b.dump(2) + "\n");
+    io::WriteFileAtomic(x.baseline, b.dump(2) + "\n");
     baseline = b;
     out << "baseline written: " << x.baseline << "\n";
   }
@@ -474,20 +474,20 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
                        {"passed", failed == 0},
                        {"checks", results},
                        {"metrics", metrics}};
-  WriteFileAtomic((dir / "check.json").string(), report.dump(2) + "\n");
+  io::WriteFileAtomic((dir / "check.json").string(), report.dump(2) + "\n");
   if (!o.junit.empty()) {
     std::ostringstream xml;
     xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n<testsuite name=\""
-        << XmlEscape("silbench check " + o.target) << "\" tests=\"" << total << "\" failures=\""
+        << io::XmlEscape("silbench check " + o.target) << "\" tests=\"" << total << "\" failures=\""
         << failed << "\" errors=\"0\" skipped=\"0\">\n";
     for (const json& r : results) {
       // The expectation in the name keeps two checks of one metric and cell apart.
-      xml << "  <testcase classname=\"" << XmlEscape(r["cell"]) << "\" name=\""
-          << XmlEscape(r["metric"].get<std::string>() + " " + r["expected"].get<std::string>())
+      xml << "  <testcase classname=\"" << io::XmlEscape(r["cell"]) << "\" name=\""
+          << io::XmlEscape(r["metric"].get<std::string>() + " " + r["expected"].get<std::string>())
           << "\">";
       if (!r["passed"].get<bool>()) {
         xml << "<failure message=\""
-            << XmlEscape(r["metric"].get<std::string>() + " = " +
+            << io::XmlEscape(r["metric"].get<std::string>() + " = " +
                          (r["got"].is_number() ? Num(r["got"].get<double>()) : "no value") +
                          ", expected " + r["expected"].get<std::string>())
             << "\"/>";
@@ -495,7 +495,7 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
       xml << "</testcase>\n";
     }
     xml << "</testsuite>\n</testsuites>\n";
-    WriteFileAtomic(o.junit, xml.str());
+    io::WriteFileAtomic(o.junit, xml.str());
   }
   return failed == 0 ? 0 : 1;
 }

@@ -26,14 +26,15 @@
 #include "silbench/core/sim_time.h"
 #include "silbench/experiments/build_info.h"
 #include "silbench/experiments/dataset_labels.h"
-#include "silbench/experiments/output_dir.h"
-#include "silbench/experiments/png_io.h"
+#include "silbench/experiments/loop/picking_truth.h"
+#include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
 #include "silbench/experiments/sweep.h"
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/physics/bench_world.h"
 #include "silbench/sim/physics/litchi_cluster.h"
 #include "silbench/sim/render/renderer.h"
-#include "silbench/sim/scene/scene_loader.h"
 #include "silbench/sim/tube_bench_rig.h"
 
 namespace silbench::experiments {
@@ -53,7 +54,7 @@ const char* const kMotBenchmark = "SILBENCH";
 struct Rng {
   explicit Rng(std::uint64_t seed) : g(seed) {}
   double U(double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); }
-  double U(const sim::Range& r) { return r.max > r.min ? U(r.min, r.max) : r.min; }
+  double U(const Range& r) { return r.max > r.min ? U(r.min, r.max) : r.min; }
   int I(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(g); }
   bool P(double p) { return U(0.0, 1.0) < p; }
   std::mt19937_64 g;
@@ -61,7 +62,7 @@ struct Rng {
 
 json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-Eigen::Vector3d RandomColor(Rng& rng, const sim::Range& value) {
+Eigen::Vector3d RandomColor(Rng& rng, const Range& value) {
   return Eigen::Vector3d(rng.U(value), rng.U(value), rng.U(value));
 }
 
@@ -72,21 +73,21 @@ Eigen::Vector3d Jitter(const Eigen::Vector3d& c, double j, Rng& rng) {
 }
 
 // Sunny, cloudy or back-lit; `towards_camera` is the direction from the targets to the camera.
-sim::LightingConfig DrawLighting(const sim::LightRandomization& z,
+sim::LightingConfig DrawLighting(const LightRandomization& z,
                                  const Eigen::Vector3d& towards_camera, Rng& rng, json* used) {
-  const std::string mode = z.modes[static_cast<std::size_t>(rng.I(0, int(z.modes.size()) - 1))];
+  const LightMode mode = z.modes[static_cast<std::size_t>(rng.I(0, int(z.modes.size()) - 1))];
   const double k = rng.U(z.intensity), w = rng.U(z.warmth);
   Eigen::Vector3d dir;
   double sun = 0.0, ambient = 0.0;
   const Eigen::Vector3d away = Eigen::Vector3d(-towards_camera.x(), -towards_camera.y(), 0.0)
                                    .normalized();  // horizontal, from the camera's side
   const Eigen::Vector3d side = away.cross(Eigen::Vector3d::UnitZ());
-  if (mode == "sunny") {
+  if (mode == LightMode::kSunny) {
     dir = away * rng.U(0.2, 1.0) + side * rng.U(-1.0, 1.0) -
           Eigen::Vector3d::UnitZ() * rng.U(0.4, 1.5);
     sun = 0.95;
     ambient = 0.28;
-  } else if (mode == "cloudy") {
+  } else if (mode == LightMode::kCloudy) {
     dir = away * rng.U(-0.3, 0.3) + side * rng.U(-0.3, 0.3) - Eigen::Vector3d::UnitZ();
     sun = 0.35;
     ambient = 0.62;
@@ -103,7 +104,7 @@ sim::LightingConfig DrawLighting(const sim::LightRandomization& z,
   l.ambient = Eigen::Vector3d::Constant(ambient * k)
                   .cwiseProduct(Eigen::Vector3d(1.0 + 0.3 * w, 1.0, 1.0 - 0.3 * w))
                   .cwiseMin(4.0);
-  *used = {{"mode", mode},
+  *used = {{"mode", LightModeName(mode)},
            {"intensity", k},
            {"warmth", w},
            {"sun_direction", Vec(l.sun_direction)},
@@ -133,99 +134,99 @@ double Travel(double t, double v, double T) {
 }
 
 // One unit's scene on the tube bench: the randomisation of the sequence.
-sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_seed, json* used) {
-  sim::SceneConfig c = base;
+TubeBenchConfig RandomizeTube(const TubeBenchConfig& base, std::uint64_t unit_seed, json* used) {
+  TubeBenchConfig c = base;
   c.seed = unit_seed;
-  const sim::DatasetConfig& d = base.dataset;
-  const sim::DatasetRandomization& z = d.randomize;
+  const DatasetConfig& d = base.dataset;
+  const DatasetRandomization& z = d.randomize;
   Rng rng(StreamSeed(unit_seed, kRandomizeStream));
-  c.camera.fps = base.camera.fps / d.frame_stride;  // the unit's camera runs at the dataset rate
+  c.rig.camera.fps = base.rig.camera.fps / d.frame_stride;  // the unit's camera runs at the dataset rate
   c.dataset.frame_stride = 1;
   json& u = *used;
-  if (z.belt_speed.enabled) c.belt.speed = rng.U(z.belt_speed.speed);
-  u["belt_speed"] = c.belt.speed;
+  if (z.belt_speed.enabled) c.rig.world.belt.speed = rng.U(z.belt_speed.speed);
+  u["belt_speed"] = c.rig.world.belt.speed;
   if (z.sensor_noise.enabled) {
-    c.camera.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
-    c.camera.depth.subpixel = rng.U(z.sensor_noise.depth_subpixel);
-    c.camera.exposure_ms = std::min({rng.U(z.sensor_noise.exposure_ms), 1000.0 / c.camera.fps,
-                                     2000.0 * c.camera.first_frame_time});
+    c.rig.camera.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
+    c.rig.camera.depth.subpixel = rng.U(z.sensor_noise.depth_subpixel);
+    c.rig.camera.exposure_ms = std::min({rng.U(z.sensor_noise.exposure_ms), 1000.0 / c.rig.camera.fps,
+                                     2000.0 * c.rig.camera.first_frame_time});
   }
-  u["sensor"] = {{"rgb_noise_std", c.camera.rgb_noise_std},
-                 {"depth_subpixel", c.camera.depth.subpixel},
-                 {"exposure_ms", c.camera.exposure_ms}};
+  u["sensor"] = {{"rgb_noise_std", c.rig.camera.rgb_noise_std},
+                 {"depth_subpixel", c.rig.camera.depth.subpixel},
+                 {"exposure_ms", c.rig.camera.exposure_ms}};
   if (z.camera_pose.enabled) {
     const double p = z.camera_pose.position, l = z.camera_pose.look_at;
-    c.camera.position += Eigen::Vector3d(rng.U(-p, p), rng.U(-p, p), rng.U(-p, p));
-    c.camera.look_at += Eigen::Vector3d(rng.U(-l, l), rng.U(-l, l), rng.U(-l, l));
+    c.rig.camera.position += Eigen::Vector3d(rng.U(-p, p), rng.U(-p, p), rng.U(-p, p));
+    c.rig.camera.look_at += Eigen::Vector3d(rng.U(-l, l), rng.U(-l, l), rng.U(-l, l));
   }
-  u["camera"] = {{"position", Vec(c.camera.position)}, {"look_at", Vec(c.camera.look_at)}};
+  u["camera"] = {{"position", Vec(c.rig.camera.position)}, {"look_at", Vec(c.rig.camera.look_at)}};
   if (z.lighting.enabled) {
-    c.lighting = DrawLighting(z.lighting, (c.camera.position - c.camera.look_at).normalized(), rng,
+    c.rig.lighting = DrawLighting(z.lighting, (c.rig.camera.position - c.rig.camera.look_at).normalized(), rng,
                               &u["lighting"]);
   }
   if (z.colors.enabled && z.colors.background) {
-    c.belt.color = RandomColor(rng, z.colors.background_value);
-    c.belt.frame_color = RandomColor(rng, z.colors.background_value);
-    c.scenery.floor_color = RandomColor(rng, z.colors.background_value);
-    c.scenery.wall_color = RandomColor(rng, z.colors.background_value);
-    u["colors"] = {{"belt", Vec(c.belt.color)},
-                   {"frame", Vec(c.belt.frame_color)},
-                   {"floor", Vec(c.scenery.floor_color)},
-                   {"wall", Vec(c.scenery.wall_color)}};
+    c.rig.world.belt.color = RandomColor(rng, z.colors.background_value);
+    c.rig.world.belt.frame_color = RandomColor(rng, z.colors.background_value);
+    c.rig.scenery.floor_color = RandomColor(rng, z.colors.background_value);
+    c.rig.scenery.wall_color = RandomColor(rng, z.colors.background_value);
+    u["colors"] = {{"belt", Vec(c.rig.world.belt.color)},
+                   {"frame", Vec(c.rig.world.belt.frame_color)},
+                   {"floor", Vec(c.rig.scenery.floor_color)},
+                   {"wall", Vec(c.rig.scenery.wall_color)}};
   }
   if (z.textures.enabled) {
-    c.belt.texture_tile = std::min(100.0, c.belt.texture_tile * rng.U(z.textures.scale));
+    c.rig.world.belt.texture_tile = std::min(100.0, c.rig.world.belt.texture_tile * rng.U(z.textures.scale));
     // A procedural texture (or, a quarter of the time, the asset's own) per surface kind.
-    c.belt.texture_variant = TextureVariant(rng, 0.75);
-    c.targets.texture_variant = TextureVariant(rng, 0.75);
-    c.scenery.texture_variant = TextureVariant(rng, 0.75);
+    c.rig.world.belt.texture_variant = TextureVariant(rng, 0.75);
+    c.rig.world.targets.texture_variant = TextureVariant(rng, 0.75);
+    c.rig.scenery.texture_variant = TextureVariant(rng, 0.75);
   }
-  u["textures"] = {{"belt_texture_tile", c.belt.texture_tile},
-                   {"belt_variant", c.belt.texture_variant},
-                   {"tube_variant", c.targets.texture_variant},
-                   {"box_variant", c.scenery.texture_variant}};
+  u["textures"] = {{"belt_texture_tile", c.rig.world.belt.texture_tile},
+                   {"belt_variant", c.rig.world.belt.texture_variant},
+                   {"tube_variant", c.rig.world.targets.texture_variant},
+                   {"box_variant", c.rig.scenery.texture_variant}};
 
   if (z.targets.enabled) {
     // Tubes that pass through the view while the sequence is recorded.
-    const double fps = c.camera.fps;
-    const double t0 = c.camera.first_frame_time;
+    const double fps = c.rig.camera.fps;
+    const double t0 = c.rig.camera.first_frame_time;
     const double t1 = t0 + (d.frames_per_sequence - 1) / fps;
-    const double s0 = Travel(t0, c.belt.speed, c.belt.ramp_time);
-    const double s1 = Travel(t1, c.belt.speed, c.belt.ramp_time);
-    const double dist = std::max(0.2, std::abs(c.camera.position.y()));
-    const double half = dist * std::tan(0.5 * c.camera.hfov_deg * kPi / 180.0) + 0.2;
-    const double lo = std::max(-half - s1, -0.5 * c.belt.length + 0.2);
-    const double hi = std::min(half - s0, 0.5 * c.belt.length - 0.2);
-    c.targets.list.clear();
+    const double s0 = Travel(t0, c.rig.world.belt.speed, c.rig.world.belt.ramp_time);
+    const double s1 = Travel(t1, c.rig.world.belt.speed, c.rig.world.belt.ramp_time);
+    const double dist = std::max(0.2, std::abs(c.rig.camera.position.y()));
+    const double half = dist * std::tan(0.5 * c.rig.camera.hfov_deg * kPi / 180.0) + 0.2;
+    const double lo = std::max(-half - s1, -0.5 * c.rig.world.belt.length + 0.2);
+    const double hi = std::min(half - s0, 0.5 * c.rig.world.belt.length - 0.2);
+    c.rig.world.targets.list.clear();
     double x = lo + rng.U(0.0, z.targets.spacing.max);
     double prev_d = 0.0;
-    while (x <= hi && c.targets.list.size() < 60) {
-      sim::TargetSpec t = base.targets.tube;
-      t.diameter = std::min(rng.U(z.targets.diameter), c.belt.width - 0.02);
+    while (x <= hi && c.rig.world.targets.list.size() < 60) {
+      sim::TargetSpec t = base.rig.world.targets.tube;
+      t.diameter = std::min(rng.U(z.targets.diameter), c.rig.world.belt.width - 0.02);
       x += 0.5 * (prev_d + t.diameter);
       if (x > hi) break;
       t.x = x;
-      const double room = std::max(0.0, 0.5 * c.belt.width - 0.5 * t.diameter - 0.01);
+      const double room = std::max(0.0, 0.5 * c.rig.world.belt.width - 0.5 * t.diameter - 0.01);
       const double lat = std::min(z.targets.lateral, room);
       t.y = rng.U(-lat, lat);
       if (z.colors.enabled) t.color = Jitter(t.color, z.colors.target_jitter, rng);
-      c.targets.list.push_back(t);
+      c.rig.world.targets.list.push_back(t);
       prev_d = t.diameter;
       x += rng.U(z.targets.spacing);
     }
-    if (c.targets.list.empty()) {
-      sim::TargetSpec t = base.targets.tube;
+    if (c.rig.world.targets.list.empty()) {
+      sim::TargetSpec t = base.rig.world.targets.tube;
       t.x = 0.5 * (lo + hi);
-      c.targets.list.push_back(t);
+      c.rig.world.targets.list.push_back(t);
     }
     json tubes = json::array();
-    for (const sim::TargetSpec& t : c.targets.list) {
+    for (const sim::TargetSpec& t : c.rig.world.targets.list) {
       tubes.push_back({{"x", t.x}, {"y", t.y}, {"diameter", t.diameter}, {"color", Vec(t.color)}});
     }
     u["targets"] = tubes;
   } else if (z.colors.enabled) {
-    c.targets.tube.color = Jitter(c.targets.tube.color, z.colors.target_jitter, rng);
-    for (sim::TargetSpec& t : c.targets.list)
+    c.rig.world.targets.tube.color = Jitter(c.rig.world.targets.tube.color, z.colors.target_jitter, rng);
+    for (sim::TargetSpec& t : c.rig.world.targets.list)
       t.color = Jitter(t.color, z.colors.target_jitter, rng);
   }
   json props = json::array();
@@ -234,12 +235,12 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
     for (int i = 0; i < n; ++i) {
       sim::PropConfig p;
       p.size = Eigen::Vector3d(rng.U(0.1, 0.5), rng.U(0.1, 0.4), rng.U(0.1, 0.7));
-      const double y_lo = 0.5 * c.belt.width + 0.1 + 0.5 * p.size.y();
-      const double y_hi = std::max(y_lo, c.scenery.wall_y - 0.05 - 0.5 * p.size.y());
+      const double y_lo = 0.5 * c.rig.world.belt.width + 0.1 + 0.5 * p.size.y();
+      const double y_hi = std::max(y_lo, c.rig.scenery.wall_y - 0.05 - 0.5 * p.size.y());
       p.position = Eigen::Vector3d(rng.U(-1.5, 1.5), rng.U(y_lo, y_hi), 0.5 * p.size.z());
       p.yaw_deg = rng.U(0.0, 90.0);
       p.color = RandomColor(rng, z.colors.background_value);
-      c.scenery.props.push_back(p);
+      c.rig.scenery.props.push_back(p);
       props.push_back(PropJson(p));
     }
   }
@@ -251,70 +252,70 @@ sim::SceneConfig RandomizeTube(const sim::SceneConfig& base, std::uint64_t unit_
       const double w = rng.U(0.02, 0.07);
       p.size = Eigen::Vector3d(w, w, 2.0);
       const double f = rng.U(0.3, 0.7);
-      const Eigen::Vector3d along = c.camera.position + f * (c.camera.look_at - c.camera.position);
+      const Eigen::Vector3d along = c.rig.camera.position + f * (c.rig.camera.look_at - c.rig.camera.position);
       const double half =
-          f * std::abs(c.camera.position.y()) * std::tan(0.5 * c.camera.hfov_deg * kPi / 180.0);
+          f * std::abs(c.rig.camera.position.y()) * std::tan(0.5 * c.rig.camera.hfov_deg * kPi / 180.0);
       p.position = Eigen::Vector3d(along.x() + rng.U(-half, half), along.y(), 1.0);
-      p.color = RandomColor(rng, sim::Range{0.15, 0.55});
-      c.scenery.props.push_back(p);
+      p.color = RandomColor(rng, Range{0.15, 0.55});
+      c.rig.scenery.props.push_back(p);
       props.push_back(PropJson(p));
     }
   }
   u["props"] = props;
   try {
     c.Validate();
-  } catch (const sim::ConfigError& e) {
+  } catch (const ConfigError& e) {
     throw std::runtime_error("the randomised scene of unit seed " + std::to_string(unit_seed) +
-                             " is invalid at " + e.key + ": " + e.message +
+                             " is invalid at " + e.key() + ": " + e.message() +
                              " (narrow the dataset.randomize ranges)");
   }
   return c;
 }
 
 // One view of a litchi cluster: lighting, backdrop, camera positions, noise, colours, props.
-sim::LitchiSceneConfig RandomizeLitchi(const sim::LitchiSceneConfig& base, std::uint64_t view_seed,
+LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t view_seed,
                                        const Eigen::Vector3d& cluster_centre,
                                        sim::ClusterSpec* spec, json* used) {
-  sim::LitchiSceneConfig c = base;
-  const sim::DatasetConfig& d = base.dataset;
-  const sim::DatasetRandomization& z = d.randomize;
+  LitchiBenchConfig c = base;
+  const DatasetConfig& d = base.dataset;
+  const DatasetRandomization& z = d.randomize;
   Rng rng(StreamSeed(view_seed, kRandomizeStream));
   json& u = *used;
   if (z.sensor_noise.enabled) {
-    c.stereo.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
-    c.rgbd.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
-    c.rgbd.depth.subpixel = rng.U(z.sensor_noise.depth_subpixel);
+    c.rig.stereo.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
+    c.rig.rgbd.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
+    c.rig.rgbd.depth.subpixel = rng.U(z.sensor_noise.depth_subpixel);
   }
-  u["sensor"] = {{"stereo_rgb_noise_std", c.stereo.rgb_noise_std},
-                 {"rgbd_rgb_noise_std", c.rgbd.rgb_noise_std},
-                 {"rgbd_depth_subpixel", c.rgbd.depth.subpixel}};
+  u["sensor"] = {{"stereo_rgb_noise_std", c.rig.stereo.rgb_noise_std},
+                 {"rgbd_rgb_noise_std", c.rig.rgbd.rgb_noise_std},
+                 {"rgbd_depth_subpixel", c.rig.rgbd.depth.subpixel}};
   if (z.camera_pose.enabled) {
     const double p = z.camera_pose.position;
     const Eigen::Vector3d shift(rng.U(-p, p), rng.U(-p, p), rng.U(-p, p));
-    c.stereo.position += shift;
-    c.rgbd.position += shift;
+    c.rig.stereo.position += shift;
+    c.rig.rgbd.position += shift;
   }
-  u["camera"] = {{"stereo_position", Vec(c.stereo.position)},
-                 {"rgbd_position", Vec(c.rgbd.position)}};
-  const Eigen::Vector3d cam = d.camera == "rgbd" ? c.rgbd.position
-                              : d.camera == "right"
-                                  ? c.stereo.position + Eigen::Vector3d(c.stereo.baseline, 0, 0)
-                                  : c.stereo.position;
+  u["camera"] = {{"stereo_position", Vec(c.rig.stereo.position)},
+                 {"rgbd_position", Vec(c.rig.rgbd.position)}};
+  const Eigen::Vector3d cam = d.camera == DatasetCamera::kRgbd ? c.rig.rgbd.position
+                              : d.camera == DatasetCamera::kRight
+                                  ? c.rig.stereo.position + Eigen::Vector3d(c.rig.stereo.baseline, 0, 0)
+                                  : c.rig.stereo.position;
   if (z.lighting.enabled) {
-    c.lighting = DrawLighting(z.lighting, (cam - cluster_centre).normalized(), rng, &u["lighting"]);
+    c.rig.lighting = DrawLighting(z.lighting, (cam - cluster_centre).normalized(), rng, &u["lighting"]);
   }
   if (z.textures.enabled) {
-    c.fruit_texture_variant = TextureVariant(rng, 0.5);
-    c.background_texture_variant = TextureVariant(rng, 0.75);
+    c.rig.fruit_texture_variant = TextureVariant(rng, 0.5);
+    c.rig.background_texture_variant = TextureVariant(rng, 0.75);
   }
-  u["textures"] = {{"fruit_variant", c.fruit_texture_variant},
-                   {"background_variant", c.background_texture_variant}};
+  u["textures"] = {{"fruit_variant", c.rig.fruit_texture_variant},
+                   {"background_variant", c.rig.background_texture_variant}};
   if (z.colors.enabled) {
     for (sim::FruitSpec& f : spec->fruits) f.color = Jitter(f.color, z.colors.target_jitter, rng);
-    if (z.colors.background) c.background_color = RandomColor(rng, z.colors.background_value);
+    if (z.colors.background) c.rig.background_color = RandomColor(rng, z.colors.background_value);
     json fruits = json::array();
     for (const sim::FruitSpec& f : spec->fruits) fruits.push_back(Vec(f.color));
-    u["colors"] = {{"fruits", fruits}, {"background", Vec(c.background_color)}};
+    u["colors"] = {{"fruits", fruits}, {"background", Vec(c.rig.background_color)}};
   }
   json props = json::array();
   if (z.distractors.enabled) {
@@ -326,7 +327,7 @@ sim::LitchiSceneConfig RandomizeLitchi(const sim::LitchiSceneConfig& base, std::
           cluster_centre + Eigen::Vector3d(rng.U(-0.6, 0.6), rng.U(0.25, 0.85), rng.U(-0.6, 0.3));
       p.yaw_deg = rng.U(0.0, 90.0);
       p.color = RandomColor(rng, z.colors.background_value);
-      c.props.push_back(p);
+      c.rig.props.push_back(p);
       props.push_back(PropJson(p));
     }
   }
@@ -343,17 +344,17 @@ sim::LitchiSceneConfig RandomizeLitchi(const sim::LitchiSceneConfig& base, std::
                    Eigen::Vector3d(rng.U(-0.07, 0.07) - 0.5 * len, 0.0, rng.U(-0.07, 0.07));
       p.yaw_deg = rng.U(-30.0, 30.0);
       p.pitch_deg = rng.U(60.0, 120.0);
-      p.color = Jitter(base.cluster.leaf_color, 0.2, rng);
-      c.props.push_back(p);
+      p.color = Jitter(base.world.cluster.leaf_color, 0.2, rng);
+      c.rig.props.push_back(p);
       props.push_back(PropJson(p));
     }
   }
   u["props"] = props;
   try {
     c.Validate();
-  } catch (const sim::ConfigError& e) {
+  } catch (const ConfigError& e) {
     throw std::runtime_error("the randomised scene of view seed " + std::to_string(view_seed) +
-                             " is invalid at " + e.key + ": " + e.message +
+                             " is invalid at " + e.key() + ": " + e.message() +
                              " (narrow the dataset.randomize ranges)");
   }
   return c;
@@ -371,9 +372,9 @@ struct View {
 };
 
 // The augmentation variants of one render: "" is the original.
-std::vector<std::string> Variants(const sim::DatasetAugmentation& a) {
+std::vector<std::string> Variants(const DatasetAugmentation& a) {
   std::vector<std::string> v{""};
-  if (a.mode != "expand") return v;
+  if (a.mode != AugmentMode::kExpand) return v;
   if (a.motion_blur.enabled) v.push_back("blur");
   if (a.copy_cut.enabled) v.push_back("cut");
   if (a.brightness.enabled) v.push_back("bright");
@@ -409,7 +410,7 @@ std::string SequenceName(int unit) {
 }
 
 Plan MakePlan(const DatasetScene& scene, const DatasetOptions& o) {
-  const sim::DatasetConfig& d = scene.dataset();
+  const DatasetConfig& d = scene.dataset();
   Plan p;
   p.litchi = scene.litchi;
   p.images = o.images;
@@ -479,7 +480,7 @@ class UnitFiles {
     out << text;
     out.close();
     if (!out) throw std::runtime_error("cannot write " + Full(rel));
-    files_[rel] = Sha256Hex(text);
+    files_[rel] = io::Sha256Hex(text);
   }
   // A second name for a file already written (MOTChallenge's img1/): a hard link when the file
   // system allows it, else a copy.
@@ -516,10 +517,10 @@ json CameraJson(const CameraModel& cam) {
 }
 
 // Applies the augmentations chosen for this variant; returns what was done.
-json Augment(const sim::DatasetAugmentation& a, const std::string& variant, std::uint64_t seed,
+json Augment(const DatasetAugmentation& a, const std::string& variant, std::uint64_t seed,
              ImageRgb8* rgb, IdImage* mask) {
   Rng rng(seed);
-  const bool expand = a.mode == "expand";
+  const bool expand = a.mode == AugmentMode::kExpand;
   auto chosen = [&](const char* name, bool enabled, double p) {
     // Every draw happens whether or not it is used, so one choice never shifts the others.
     const bool hit = rng.P(p);
@@ -579,13 +580,13 @@ struct MotRow {
 // Writes one render's images (one per variant) and returns the MOT rows of its original.
 void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int render, View& view,
                 int images_left, UnitFiles* files, std::vector<MotRow>* mot, json* unit_meta) {
-  const sim::DatasetConfig& d = scene.dataset();
+  const DatasetConfig& d = scene.dataset();
   const std::string split = kSplits[plan.unit_split[static_cast<std::size_t>(unit)]];
-  const Image<std::uint16_t> depth_mm = DepthToMillimetres(view.depth);
+  const Image<std::uint16_t> depth_mm = io::DepthToMillimetres(view.depth);
   LabelPolicy policy;
   policy.min_visible_fraction = d.min_visible_fraction;
   policy.min_visible_pixels = d.min_visible_pixels;
-  policy.flag_low_visibility = d.low_visibility == "flag";
+  policy.flag_low_visibility = d.low_visibility == LowVisibility::kFlag;
   const int w = view.rgb.width, h = view.rgb.height;
   for (std::size_t v = 0; v < plan.variants.size() && static_cast<int>(v) < images_left; ++v) {
     const std::string& variant = plan.variants[v];
@@ -599,11 +600,11 @@ void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int rende
     const std::vector<Label> labels = MakeLabels(mask, view.objects, policy);
 
     const std::string image_rel = "images/" + split + "/" + name + ".png";
-    files->Bytes(image_rel, EncodePngRgb8(rgb));
+    files->Bytes(image_rel, io::EncodePngRgb8(rgb));
     const std::string mask_rel = "masks/" + split + "/" + name + ".png";
-    files->Bytes(mask_rel, EncodePngGray16(mask));
+    files->Bytes(mask_rel, io::EncodePngGray16(mask));
     const std::string depth_rel = "depth/" + split + "/" + name + ".png";
-    files->Bytes(depth_rel, EncodePngGray16(depth_mm));
+    files->Bytes(depth_rel, io::EncodePngGray16(depth_mm));
     std::string yolo;
     json objects = json::array();
     for (std::size_t i = 0; i < labels.size(); ++i) {
@@ -703,11 +704,11 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
                  UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
   auto t0 = std::chrono::steady_clock::now();
   json used;
-  const sim::SceneConfig c = RandomizeTube(scene.tube, unit_seed, &used);
+  const TubeBenchConfig c = RandomizeTube(scene.tube, unit_seed, &used);
   if (!renderers->tube) {
-    renderers->tube = std::make_unique<sim::render::Renderer>(c.camera.width, c.camera.height);
+    renderers->tube = std::make_unique<sim::render::Renderer>(c.rig.camera.width, c.rig.camera.height);
   }
-  sim::TubeBenchRig rig(c, renderers->tube.get());
+  sim::TubeBenchRig rig(c.rig, c.seed, renderers->tube.get());
   double setup_s = Since(t0), render_s = 0.0, write_s = 0.0;
   (*unit_meta)["renderer"] = rig.RendererDescription();
   const int images = plan.ImagesIn(unit);
@@ -749,7 +750,7 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
     write_s += Since(t0);
   }
   t0 = std::chrono::steady_clock::now();
-  WriteMotSequence(plan, unit, renders, c.camera.fps, w, h, mot, files);
+  WriteMotSequence(plan, unit, renders, c.rig.camera.fps, w, h, mot, files);
   write_s += Since(t0);
   (*unit_meta)["timing"] = {{"setup_s", setup_s}, {"render_s", render_s}, {"write_s", write_s}};
 }
@@ -758,17 +759,17 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
                    UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
   auto t0 = std::chrono::steady_clock::now();
   double setup_s = 0.0, render_s = 0.0, write_s = 0.0;
-  sim::LitchiSceneConfig base = scene.litchi_config;
+  LitchiBenchConfig base = scene.litchi_config;
   base.seed = unit_seed;
-  const sim::ClusterSpec spec = sim::GenerateCluster(base.cluster, unit_seed);
-  sim::ClusterWorld world(base, spec);
+  const sim::ClusterSpec spec = sim::GenerateCluster(base.world.cluster, unit_seed);
+  sim::ClusterWorld world(base.world, spec, unit_seed);
   const sim::SettleResult settle = world.Settle();
   const sim::ClusterSnapshot pose = world.Snapshot();
   const sim::ClusterTruth truth = world.Truth();
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : truth.fruit_centres) centre += p;
   centre /= std::max<std::size_t>(1, truth.fruit_centres.size());
-  const sim::DatasetConfig& d = base.dataset;
+  const DatasetConfig& d = base.dataset;
   const int images = plan.ImagesIn(unit);
   const int per_render = static_cast<int>(plan.variants.size());
   const int renders = (images + per_render - 1) / per_render;
@@ -779,17 +780,17 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
         StreamSeed(unit_seed, kRandomizeStream, static_cast<std::uint64_t>(r));
     json used;
     sim::ClusterSpec look = spec;
-    sim::LitchiSceneConfig c = RandomizeLitchi(base, view_seed, centre, &look, &used);
+    LitchiBenchConfig c = RandomizeLitchi(base, view_seed, centre, &look, &used);
     c.seed = view_seed;
     if (!renderers->stereo) {
-      renderers->stereo = std::make_unique<sim::render::Renderer>(c.stereo.width, c.stereo.height);
-      renderers->rgbd = std::make_unique<sim::render::Renderer>(c.rgbd.width, c.rgbd.height);
+      renderers->stereo = std::make_unique<sim::render::Renderer>(c.rig.stereo.width, c.rig.stereo.height);
+      renderers->rgbd = std::make_unique<sim::render::Renderer>(c.rig.rgbd.width, c.rig.rgbd.height);
     }
-    sim::LitchiRig rig(c, renderers->stereo.get(), renderers->rgbd.get());
+    sim::LitchiRig rig(c.rig, c.seed, renderers->stereo.get(), renderers->rgbd.get());
     (*unit_meta)["renderer"] = rig.RendererDescription();
     View v;
     sim::ClusterViewTruth vt;
-    if (d.camera == "rgbd") {
+    if (d.camera == DatasetCamera::kRgbd) {
       sim::RgbdFrame f = rig.RenderRgbd(look, pose, truth, view_seed);
       v.rgb = std::move(f.rgb);
       v.depth = std::move(f.depth);
@@ -797,7 +798,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
       vt = std::move(f.truth);
     } else {
       sim::StereoFrame f = rig.RenderStereo(look, pose, truth, view_seed);
-      const bool left = d.camera == "left";
+      const bool left = d.camera == DatasetCamera::kLeft;
       v.rgb = std::move(left ? f.left : f.right);
       v.camera = left ? f.left_camera : f.right_camera;
       vt = std::move(left ? f.left_truth : f.right_truth);
@@ -823,7 +824,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     v.truth.push_back({{"picking_point_W", Vec(truth.picking_point_W)},
                        {"picking_px", {vt.picking_px.x(), vt.picking_px.y()}},
                        {"picking_in_image", vt.picking_in_image},
-                       {"scene_type", std::string(1, vt.type)}});
+                       {"scene_type", std::string(1, MidlineTruthOf(vt, c).type)}});
     if (d.stem_class) {
       LabelObject stem;
       stem.class_id = 2;
@@ -835,7 +836,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     t0 = std::chrono::steady_clock::now();
     v.info = {{"cluster", unit},
               {"view", r},
-              {"camera_name", d.camera},
+              {"camera_name", DatasetCameraName(d.camera)},
               {"settled", settle.settled},
               {"settle_time_s", SimTimeToSeconds(settle.time)},
               {"randomization", used}};
@@ -870,7 +871,7 @@ void RunUnit(const DatasetScene& scene, const Plan& plan, int unit, const fs::pa
   }
   meta["files"] = files.files();
   counters->images += static_cast<std::int64_t>(meta["images"].size());
-  WriteFileAtomic((root / WorkFile(unit)).string(), meta.dump());
+  io::WriteFileAtomic((root / WorkFile(unit)).string(), meta.dump());
 }
 
 // COCO for one split, from the meta files its units wrote.
@@ -890,7 +891,7 @@ json Coco(const Plan& plan, const fs::path& root, int split, const std::vector<j
     for (const json& im : u["images"]) {
       if (im["split"] != kSplits[split]) continue;
       const json meta = json::parse(
-          ReadFile((root / "meta" / (im["name"].get<std::string>() + ".json")).string()));
+          io::ReadFile((root / "meta" / (im["name"].get<std::string>() + ".json")).string()));
       const int id = ++*image_id;
       coco["images"].push_back({{"id", id},
                                 {"file_name", im["name"].get<std::string>() + ".png"},
@@ -937,14 +938,14 @@ DatasetScene LoadDatasetScene(const std::string& path, const std::vector<std::st
   DatasetScene s;
   s.path = path;
   s.overrides = overrides;
-  sim::SceneLoadOptions load;
+  SceneLoadOptions load;
   load.overrides = overrides;
   load.seed = seed;
-  s.litchi = sim::SceneBench(path) == "litchi";
+  s.litchi = SceneBench(path) == Bench::kLitchi;
   if (s.litchi) {
-    s.litchi_config = sim::LoadLitchiScene(path, load);
+    s.litchi_config = LoadLitchiScene(path, load);
   } else {
-    s.tube = sim::LoadScene(path, load);
+    s.tube = LoadScene(path, load);
   }
   return s;
 }
@@ -987,7 +988,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   if (o.split.size() != 3) throw InputError("--split", "--split", 0, "expected three fractions");
   const Plan plan = MakePlan(scene, o);
   const int jobs = std::min(o.jobs == 0 ? AvailableCores() : o.jobs, plan.units);
-  StagedOutputDir out(o.out_dir);
+  io::StagedOutputDir out(o.out_dir);
   const fs::path root = out.Path("");
   fs::create_directories(root / ".work");
   fs::create_directories(root / "meta");
@@ -1089,7 +1090,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   std::string renderer;
   double phase[3] = {0.0, 0.0, 0.0};
   for (int u = 0; u < plan.units; ++u) {
-    units.push_back(json::parse(ReadFile((root / WorkFile(u)).string())));
+    units.push_back(json::parse(io::ReadFile((root / WorkFile(u)).string())));
     const json& t = units.back()["timing"];
     phase[0] += t.value("setup_s", 0.0);
     phase[1] += t.value("render_s", 0.0);
@@ -1156,7 +1157,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   json manifest = {
       {"command", cmd.str()},
       {"scene", scene.path},
-      {"scene_sha256", Sha256Hex(ReadFile(scene.path))},
+      {"scene_sha256", io::Sha256Hex(io::ReadFile(scene.path))},
       {"bench", plan.litchi ? "litchi" : "tube"},
       {"seed", scene.seed()},
       {"images", o.images},
@@ -1176,7 +1177,7 @@ DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& o, st
   log << "dataset: flushed to disk in "
       << std::chrono::duration<double>(std::chrono::steady_clock::now() - sync0).count() << " s\n";
   out.Commit();
-  FsyncDir(fs::absolute(fs::path(o.out_dir)).lexically_normal().parent_path().string());
+  io::FsyncDir(fs::absolute(fs::path(o.out_dir)).lexically_normal().parent_path().string());
 
   DatasetOutcome outcome;
   outcome.images = counts[0] + counts[1] + counts[2];
@@ -1190,7 +1191,7 @@ int VerifyDataset(const std::string& dir, std::ostream& out) {
   const fs::path root(dir);
   json manifest;
   try {
-    manifest = json::parse(ReadFile((root / "manifest.json").string()));
+    manifest = json::parse(io::ReadFile((root / "manifest.json").string()));
   } catch (const std::exception& e) {
     throw InputError(dir, "manifest.json", 0, std::string("no readable manifest: ") + e.what());
   }
@@ -1208,7 +1209,7 @@ int VerifyDataset(const std::string& dir, std::ostream& out) {
       ++bad;
       continue;
     }
-    if (Sha256Hex(ReadFile(p.string())) != sha.get<std::string>()) {
+    if (io::Sha256Hex(io::ReadFile(p.string())) != sha.get<std::string>()) {
       out << "modified: " << rel << "\n";
       ++bad;
     }

@@ -11,7 +11,7 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::experiments {
 namespace {
@@ -362,17 +362,17 @@ Experiment LoadExperiment(const std::string& path) {
   return e;
 }
 
-sim::SceneConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, bool quick) {
-  sim::SceneLoadOptions load;
+TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, bool quick) {
+  SceneLoadOptions load;
   std::vector<const ExperimentParam*> given;
   for (const ExperimentParam& p : e.fixed) given.push_back(&p);
   for (const ExperimentParam& p : cell.params) given.push_back(&p);
   for (const ExperimentParam* p : given) load.overrides.push_back(p->key + "=" + p->value);
   load.overrides.push_back("targets.count=" + std::to_string(quick ? e.quick_targets : e.targets));
   load.seed = cell.seed;
-  sim::SceneConfig config;
+  TubeBenchConfig config;
   try {
-    config = sim::LoadScene(e.scene_path, load);
+    config = LoadScene(e.scene_path, load);
   } catch (const InputError& ex) {
     if (ex.file().rfind("--set ", 0) != 0) throw;  // an error in the scene file itself
     // Report it where the experiment gave the value.
@@ -387,7 +387,7 @@ sim::SceneConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, 
     throw InputError(e.path, source->key, source->line,
                      ex.message() + " (scene " + e.scene_path + ", cell " + cell.key + ")");
   }
-  if (!config.targets.list.empty()) {
+  if (!config.rig.world.targets.list.empty()) {
     throw InputError(e.path, "scene", 0,
                      "the scene lists its targets (targets.list); a sweep needs a counted scene");
   }

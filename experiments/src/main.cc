@@ -12,13 +12,13 @@
 #include "silbench/experiments/check_job.h"
 #include "silbench/experiments/dataset.h"
 #include "silbench/experiments/experiment.h"
-#include "silbench/experiments/output_dir.h"
+#include "silbench/io/output_dir.h"
 #include "silbench/experiments/picking_job.h"
 #include "silbench/experiments/render_job.h"
 #include "silbench/experiments/run_job.h"
 #include "silbench/experiments/sweep.h"
 #include "silbench/experiments/track_job.h"
-#include "silbench/sim/scene/scene_loader.h"
+#include "silbench/experiments/scene/scene_loader.h"
 
 namespace {
 
@@ -42,15 +42,15 @@ struct SceneArgs {
     cmd->add_option("--seed", seed, "Run seed (replaces the scene's seed; >= 0)");
   }
 
-  silbench::sim::SceneConfig Load(std::vector<std::string> extra = {}) const {
-    silbench::sim::SceneLoadOptions load;
+  silbench::experiments::TubeBenchConfig Load(std::vector<std::string> extra = {}) const {
+    silbench::experiments::SceneLoadOptions load;
     load.overrides = overrides;
     load.overrides.insert(load.overrides.end(), extra.begin(), extra.end());
     if (seed) {
       if (*seed < 0) throw silbench::InputError("--seed", "--seed", 0, "must be >= 0");
       load.seed = static_cast<std::uint64_t>(*seed);
     }
-    return silbench::sim::LoadScene(scene, load);
+    return silbench::experiments::LoadScene(scene, load);
   }
 };
 
@@ -264,8 +264,8 @@ int main(int argc, char** argv) {
         }
         extra.push_back("targets.count=" + std::to_string(targets));
       }
-      const silbench::sim::SceneConfig config = run_args.Load(extra);
-      if (run->count("--targets") > 0 && !config.targets.list.empty()) {
+      const silbench::experiments::TubeBenchConfig config = run_args.Load(extra);
+      if (run->count("--targets") > 0 && !config.rig.world.targets.list.empty()) {
         throw silbench::InputError(
             "--targets", "--targets", 0,
             "the scene lists its targets (targets.list); --targets needs a counted scene");
@@ -273,16 +273,16 @@ int main(int argc, char** argv) {
       run_options.progress = tty;
       silbench::experiments::RunBenchJob(config, run_options, std::cout);
     } else if (picking->parsed()) {
-      silbench::sim::SceneLoadOptions load;
+      silbench::experiments::SceneLoadOptions load;
       load.overrides = picking_args.overrides;
       if (picking_args.seed) {
         if (*picking_args.seed < 0)
           throw silbench::InputError("--seed", "--seed", 0, "must be >= 0");
         load.seed = static_cast<std::uint64_t>(*picking_args.seed);
       }
-      const silbench::sim::LitchiSceneConfig config =
-          silbench::sim::LoadLitchiScene(picking_args.scene, load);
-      silbench::experiments::CheckOutputDirUsable(picking_options.out_dir);
+      const silbench::experiments::LitchiBenchConfig config =
+          silbench::experiments::LoadLitchiScene(picking_args.scene, load);
+      silbench::io::CheckOutputDirUsable(picking_options.out_dir);
       picking_options.progress = tty;
       const auto rows = silbench::experiments::RunPickingJob(config, picking_options, std::cout);
       std::cout << silbench::experiments::PickingSummaryJson(config, rows);
@@ -308,11 +308,11 @@ int main(int argc, char** argv) {
       check_options.progress = tty;
       return silbench::experiments::RunCheck(check_options, std::cout);
     } else if (track->parsed()) {
-      silbench::sim::SceneConfig config;
+      silbench::experiments::TubeBenchConfig config;
       if (!track_scene.empty()) {
-        silbench::sim::SceneLoadOptions load;
+        silbench::experiments::SceneLoadOptions load;
         load.overrides = track_overrides;
-        config = silbench::sim::LoadScene(track_scene, load);
+        config = silbench::experiments::LoadScene(track_scene, load);
       } else if (!track_overrides.empty()) {
         throw silbench::InputError("--set", "--set", 0, "needs --scene (the file it changes)");
       }

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "silbench/core/errors.h"
-#include "silbench/experiments/output_dir.h"
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
 #include "silbench/sim/tube_bench_rig.h"
 
 namespace silbench::experiments {
@@ -61,25 +61,25 @@ nlohmann::json FrameJson(const sim::RigFrame& f) {
 
 }  // namespace
 
-void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& options,
+void RunRenderJob(const TubeBenchConfig& config, const RenderJobOptions& options,
                   std::ostream& log) {
   if (options.frames < 1 || options.frames > 1000000) {
     throw InputError("--frames", "--frames", 0,
                      "must be in [1, 1000000], got " + std::to_string(options.frames));
   }
-  CheckOutputDirUsable(options.out_dir);
-  sim::TubeBenchRig rig(config);  // loads assets: InputError before anything is written
-  StagedOutputDir out(options.out_dir);
+  io::CheckOutputDirUsable(options.out_dir);
+  sim::TubeBenchRig rig(config.rig, config.seed);  // loads assets: InputError before anything is written
+  io::StagedOutputDir out(options.out_dir);
 
   std::ostringstream trajectory;
   trajectory << "time_ns,id,x_m,y_m,z_m\n" << std::setprecision(9);
   const auto wall_start = std::chrono::steady_clock::now();
   for (int i = 0; i < options.frames; ++i) {
     const sim::RigFrame f = rig.NextFrame();
-    WritePngRgb8(out.Path(FrameName(f.sensor.index, "_rgb.png")), f.sensor.rgb);
-    WritePngGray16(out.Path(FrameName(f.sensor.index, "_depth.png")),
-                   DepthToMillimetres(f.sensor.depth));
-    WritePngGray16(out.Path(FrameName(f.sensor.index, "_ids.png")), f.truth.ids);
+    io::WritePngRgb8(out.Path(FrameName(f.sensor.index, "_rgb.png")), f.sensor.rgb);
+    io::WritePngGray16(out.Path(FrameName(f.sensor.index, "_depth.png")),
+                   io::DepthToMillimetres(f.sensor.depth));
+    io::WritePngGray16(out.Path(FrameName(f.sensor.index, "_ids.png")), f.truth.ids);
     out.WriteText(FrameName(f.sensor.index, ".json"), FrameJson(f).dump(2) + "\n");
     for (const sim::TargetPose& p : f.truth.targets) {
       const Eigen::Vector3d c = p.X_WT.translation();
@@ -120,7 +120,7 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
   for (const sim::TargetTruth& t : world.targets()) {
     targets << t.id << ',' << t.diameter << ',' << t.height << ',' << t.spawn_time << ','
             << t.lead_cross_time << ',' << t.trail_cross_time << ',' << t.retire_time << ','
-            << t.fate << '\n';
+            << sim::TargetFateName(t.fate) << '\n';
   }
   out.WriteText("targets.csv", targets.str());
   out.WriteText("trajectory.csv", trajectory.str());
@@ -131,7 +131,7 @@ void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& option
   run["frames"] = options.frames;
   run["first_frame_time_ns"] = rig.FrameTime(0);
   run["simulated_until_ns"] = world.time();
-  run["physics_rate_hz"] = config.physics.rate_hz;
+  run["physics_rate_hz"] = config.rig.world.physics.rate_hz;
   run["renderer"] = rig.RendererDescription();
   out.WriteText("run.json", run.dump(2) + "\n");
   out.Commit();

@@ -13,8 +13,8 @@
 #include <sstream>
 
 #include "silbench/core/errors.h"
-#include "silbench/experiments/output_dir.h"
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
 
 namespace silbench::experiments {
 namespace {
@@ -89,13 +89,13 @@ void DrawPanel(cv::Mat& img, const cv::Rect& area, const BenchRunResult& r, SimT
 
 }  // namespace
 
-std::string SummaryJson(const BenchRunResult& r, const sim::SceneConfig& c) {
+std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
   const RunSummary& s = r.summary;
   nlohmann::ordered_json j;
   j["scene"] = c.source_file;
   j["seed"] = s.seed;
-  j["diameter_m"] = c.targets.list.empty() ? c.targets.tube.diameter : 0.0;
-  j["belt_speed_mps"] = c.belt.speed;
+  j["diameter_m"] = c.rig.world.targets.list.empty() ? c.rig.world.targets.tube.diameter : 0.0;
+  j["belt_speed_mps"] = c.rig.world.belt.speed;
   j["ptrig"] = s.ptrig;
   j["triggered"] = s.triggered;
   j["total"] = s.total;
@@ -112,8 +112,8 @@ std::string SummaryJson(const BenchRunResult& r, const sim::SceneConfig& c) {
   j["id_switches"] = s.id_switches;
   j["frames"] = s.frames;
   j["frames_dropped"] = s.frames_dropped;
-  j["device_latency_ms"] = c.perception.device.latency_ms;
-  j["device_budget_ms"] = c.perception.device.budget_ms;
+  j["device_latency_ms"] = c.device.latency_ms;
+  j["device_budget_ms"] = c.device.budget_ms;
   j["detector"] = "classical_hsv";
   return j.dump(2) + "\n";
 }
@@ -241,11 +241,11 @@ std::string EventsCsv(const std::vector<perception::TriggerEvent>& triggers,
   return s;
 }
 
-BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& options,
+BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& options,
                            std::ostream& log) {
-  CheckOutputDirUsable(options.out_dir);
-  { sim::TubeBenchRig probe(config); }  // loads the assets: InputError before anything is written
-  StagedOutputDir out(options.out_dir);
+  io::CheckOutputDirUsable(options.out_dir);
+  { sim::TubeBenchRig probe(config.rig, config.seed); }  // loads the assets: InputError before anything is written
+  io::StagedOutputDir out(options.out_dir);
   if (options.video) std::filesystem::create_directories(out.Path("video"));
 
   BenchRunOptions run;
@@ -255,7 +255,7 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
       char name[64];
       std::snprintf(name, sizeof(name), "video/frame_%06lld.png",
                     static_cast<long long>(v.frame->sensor.index));
-      WritePngRgb8(out.Path(name), AnnotateFrame(v));
+      io::WritePngRgb8(out.Path(name), AnnotateFrame(v));
     };
   }
   const BenchRunResult r = RunBench(config, run);
@@ -283,7 +283,7 @@ BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& 
   out.WriteText("detections.csv", DetectionsCsv(r.detections));
   out.WriteText("frames.csv", FramesCsv(r.frames));
   out.WriteText("events.csv", EventsCsv(r.triggers, r.pta_track_edges));
-  WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
+  io::WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
   out.Commit();
   const RunSummary& s = r.summary;
   log << "Ptrig " << s.triggered << "/" << s.total << " = " << s.ptrig << ", Err mean "

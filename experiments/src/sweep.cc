@@ -25,8 +25,8 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/experiments/build_info.h"
-#include "silbench/experiments/output_dir.h"
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
 #include "silbench/experiments/run_job.h"
 
 namespace silbench::experiments {
@@ -49,8 +49,8 @@ std::string Fingerprint(const Experiment& e, bool quick) {
   json j;
   j["format"] = "silbench-sweep-1";
   j["experiment"] = e.name;
-  j["experiment_sha256"] = Sha256Hex(e.text);
-  j["scene_sha256"] = Sha256Hex(ReadFile(e.scene_path));
+  j["experiment_sha256"] = io::Sha256Hex(e.text);
+  j["scene_sha256"] = io::Sha256Hex(io::ReadFile(e.scene_path));
   j["quick"] = quick;
   j["targets_per_cell"] = quick ? e.quick_targets : e.targets;
   j["cells"] = e.cells.size();
@@ -59,14 +59,15 @@ std::string Fingerprint(const Experiment& e, bool quick) {
 }
 
 // Frames a cell will take, roughly (for the time-left estimate only).
-double ExpectedFrames(const sim::SceneConfig& c) {
+double ExpectedFrames(const TubeBenchConfig& c) {
   auto pass = [&](int n, double v) {
     v = std::max(v, 0.02);
-    return ((std::abs(c.targets.first_x) + (n - 1) * c.targets.spacing) / v + 1.5) * c.camera.fps;
+    const sim::TargetsConfig& t = c.rig.world.targets;
+    return ((std::abs(t.first_x) + (n - 1) * t.spacing) / v + 1.5) * c.rig.camera.fps;
   };
-  double frames = pass(c.targets.count, c.belt.speed);
-  if (c.perception.calibration.passes > 0) {
-    frames += pass(c.perception.calibration.passes, c.perception.calibration.speed);
+  double frames = pass(c.rig.world.targets.count, c.rig.world.belt.speed);
+  if (c.calibration.passes > 0) {
+    frames += pass(c.calibration.passes, c.calibration.speed);
   }
   return frames;
 }
@@ -85,7 +86,7 @@ std::string Duration(double s) {
   return buf;
 }
 
-json CellJson(const Experiment& e, const ExperimentCell& cell, const sim::SceneConfig& c,
+json CellJson(const Experiment& e, const ExperimentCell& cell, const TubeBenchConfig& c,
               const BenchRunResult& r, bool quick) {
   json j;
   j["experiment"] = e.name;
@@ -97,8 +98,8 @@ json CellJson(const Experiment& e, const ExperimentCell& cell, const sim::SceneC
   j["repeat"] = cell.repeat;
   j["seed"] = cell.seed;
   j["quick"] = quick;
-  j["d_m"] = c.targets.tube.diameter;
-  j["v_mps"] = c.belt.speed;
+  j["d_m"] = c.rig.world.targets.tube.diameter;
+  j["v_mps"] = c.rig.world.belt.speed;
   const RunSummary& s = r.summary;
   j["summary"] = {{"triggered", s.triggered},
                   {"total", s.total},
@@ -137,19 +138,19 @@ json CellJson(const Experiment& e, const ExperimentCell& cell, const sim::SceneC
 // One cell, in a worker process: run, write into a temporary folder, rename into place.
 void RunCell(const Experiment& e, const ExperimentCell& cell, bool quick, const fs::path& cells_dir,
              SharedCounters* counters) {
-  const sim::SceneConfig config = ConfigForCell(e, cell, quick);
+  const TubeBenchConfig config = ConfigForCell(e, cell, quick);
   BenchRunOptions options;
   options.on_any_frame = [counters] { counters->frames.fetch_add(1); };
   const BenchRunResult r = RunBench(config, options);
 
-  const fs::path tmp = cells_dir / (".tmp-" + cell.slug + "-" + TempSuffix());
+  const fs::path tmp = cells_dir / (".tmp-" + cell.slug + "-" + io::TempSuffix());
   fs::remove_all(tmp);
   fs::create_directory(tmp);
-  WriteFileSynced((tmp / "cell.json").string(), CellJson(e, cell, config, r, quick).dump(2) + "\n");
-  WriteFileSynced((tmp / "targets.csv").string(), TargetsCsv(r));
-  WritePngRgb8((tmp / "trace.png").string(), PlotTrace(r));
-  FsyncFile((tmp / "trace.png").string());
-  FsyncDir(tmp.string());
+  io::WriteFileSynced((tmp / "cell.json").string(), CellJson(e, cell, config, r, quick).dump(2) + "\n");
+  io::WriteFileSynced((tmp / "targets.csv").string(), TargetsCsv(r));
+  io::WritePngRgb8((tmp / "trace.png").string(), PlotTrace(r));
+  io::FsyncFile((tmp / "trace.png").string());
+  io::FsyncDir(tmp.string());
   const fs::path final_dir = cells_dir / cell.slug;
   if (::rename(tmp.c_str(), final_dir.c_str()) != 0) {
     // Another process finished the same cell first (same bytes): keep its copy.
@@ -159,7 +160,7 @@ void RunCell(const Experiment& e, const ExperimentCell& cell, bool quick, const 
       throw std::runtime_error("cannot rename " + tmp.string() + " to " + final_dir.string());
     }
   }
-  FsyncDir(cells_dir.string());
+  io::FsyncDir(cells_dir.string());
   counters->physics_ns.fetch_add(static_cast<std::int64_t>(r.timing.physics_s * 1e9));
   counters->render_ns.fetch_add(static_cast<std::int64_t>(r.timing.render_s * 1e9));
   counters->perception_ns.fetch_add(static_cast<std::int64_t>(r.timing.perception_s * 1e9));
@@ -201,7 +202,7 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     if (fs::exists(marker, ec)) {
-      if (ReadFile(marker.string()) != fingerprint) {
+      if (io::ReadFile(marker.string()) != fingerprint) {
         throw InputError("--out", "--out", 0,
                          "'" + o.out_dir +
                              "' holds a sweep of another experiment, scene, size "
@@ -223,11 +224,11 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
   (void)e;
   // sweep.json first, then cells/: a folder holding anything else always has its sweep.json.
   fs::create_directories(out);
-  if (!fs::exists(out / "sweep.json")) WriteFileAtomic((out / "sweep.json").string(), fingerprint);
+  if (!fs::exists(out / "sweep.json")) io::WriteFileAtomic((out / "sweep.json").string(), fingerprint);
   fs::create_directories(out / "cells");
   // Cells that were in flight when a previous sweep on this machine was killed (a process on
   // another machine sharing the folder may still be writing its own).
-  const std::string mine = TempSuffix();
+  const std::string mine = io::TempSuffix();
   const std::string host = mine.substr(0, mine.rfind('-') + 1);
   for (const auto& entry : fs::directory_iterator(out / "cells")) {
     const std::string name = entry.path().filename().string();

@@ -12,9 +12,9 @@
 #include <stdexcept>
 
 #include "silbench/experiments/build_info.h"
-#include "silbench/experiments/output_dir.h"
+#include "silbench/io/output_dir.h"
 #include "silbench/experiments/plot.h"
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/png_io.h"
 #include "silbench/experiments/regression.h"
 #include "silbench/experiments/sweep.h"
 #include "silbench/sim/physics/bench_world.h"
@@ -41,7 +41,7 @@ std::string F(const char* fmt, double v) {
   return buf;
 }
 
-std::string Html(const std::string& s) { return XmlEscape(s); }
+std::string Html(const std::string& s) { return io::XmlEscape(s); }
 
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -53,11 +53,11 @@ std::string CsvField(const std::string& s) {
 void WritePngAtomic(const std::string& path, const ImageRgb8& image) {
   const fs::path p(path);
   const std::string tmp =
-      (p.parent_path() / ("." + p.filename().string() + ".tmp-" + TempSuffix())).string();
-  WritePngRgb8(tmp, image);
-  FsyncFile(tmp);
+      (p.parent_path() / ("." + p.filename().string() + ".tmp-" + io::TempSuffix())).string();
+  io::WritePngRgb8(tmp, image);
+  io::FsyncFile(tmp);
   fs::rename(tmp, path);
-  FsyncDir(p.parent_path().string());
+  io::FsyncDir(p.parent_path().string());
 }
 
 std::vector<CellData> LoadCells(const Experiment& e, const fs::path& out, bool quick) {
@@ -67,7 +67,7 @@ std::vector<CellData> LoadCells(const Experiment& e, const fs::path& out, bool q
     CellData c;
     c.cell = &cell;
     try {
-      c.j = json::parse(ReadFile(file.string()));
+      c.j = json::parse(io::ReadFile(file.string()));
     } catch (const json::exception& ex) {
       throw std::runtime_error(file.string() + ": not valid JSON: " + ex.what());
     }
@@ -304,7 +304,7 @@ void WriteSweepReport(const Experiment& e, const std::string& out_dir, bool quic
   fs::create_directories(out / "plots");
 
   // results.csv
-  WriteFileAtomic((out / "results.csv").string(), ResultsCsv(e, cells));
+  io::WriteFileAtomic((out / "results.csv").string(), ResultsCsv(e, cells));
 
   // regression.json: per cell (as the paper: one mean T per cell) and per target.
   std::vector<DelaySample> per_cell, per_target, paper;
@@ -343,7 +343,7 @@ void WriteSweepReport(const Experiment& e, const std::string& out_dir, bool quic
     jp["over"] = "the reference table (" + fs::path(e.reference_path).filename().string() + ")";
     reg["reference"] = jp;
   }
-  WriteFileAtomic((out / "regression.json").string(), reg.dump(2) + "\n");
+  io::WriteFileAtomic((out / "regression.json").string(), reg.dump(2) + "\n");
 
   // Plots.
   const ChartData g = Group(e, cells);
@@ -402,14 +402,14 @@ void WriteSweepReport(const Experiment& e, const std::string& out_dir, bool quic
   const CellData& trace_cell = cells[cells.size() / 2];
   {
     const std::string bytes =
-        ReadFile((out / "cells" / trace_cell.cell->slug / "trace.png").string());
-    WriteFileAtomic((out / "plots/trace.png").string(), bytes);
+        io::ReadFile((out / "cells" / trace_cell.cell->slug / "trace.png").string());
+    io::WriteFileAtomic((out / "plots/trace.png").string(), bytes);
     plots.emplace_back("plots/trace.png",
                        "Oscilloscope trace of cell " + trace_cell.cell->key +
                            ": laser (ground truth, L1) and PTA (vision, L2) signals.");
   }
 
-  WriteFileAtomic((out / "experiment.yaml").string(), e.text);
+  io::WriteFileAtomic((out / "experiment.yaml").string(), e.text);
 
   // report.html
   const std::string renderer = cells.front().j.value("renderer", std::string("?"));
@@ -511,7 +511,7 @@ void WriteSweepReport(const Experiment& e, const std::string& out_dir, bool quic
     << Html(e.text) << "</pre>\n";
   h << "<p>Every output with its SHA-256: <a href=\"MANIFEST.sha256\">MANIFEST.sha256</a> "
        "(check with <code>sha256sum -c MANIFEST.sha256</code>).</p>\n</body></html>\n";
-  WriteFileAtomic((out / "report.html").string(), h.str());
+  io::WriteFileAtomic((out / "report.html").string(), h.str());
 
   // MANIFEST.sha256, in sha256sum's format, of every file but itself.
   std::vector<std::string> files;
@@ -524,8 +524,8 @@ void WriteSweepReport(const Experiment& e, const std::string& out_dir, bool quic
   std::sort(files.begin(), files.end());
   std::ostringstream m;
   for (const std::string& f : files)
-    m << Sha256Hex(ReadFile((out / f).string())) << "  " << f << '\n';
-  WriteFileAtomic((out / "MANIFEST.sha256").string(), m.str());
+    m << io::Sha256Hex(io::ReadFile((out / f).string())) << "  " << f << '\n';
+  io::WriteFileAtomic((out / "MANIFEST.sha256").string(), m.str());
 }
 
 }  // namespace silbench::experiments

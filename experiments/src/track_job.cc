@@ -9,9 +9,10 @@
 #include <vector>
 
 #include "silbench/core/errors.h"
-#include "silbench/experiments/bench_run.h"
-#include "silbench/experiments/output_dir.h"
+#include "silbench/experiments/loop/bench_run.h"
+#include "silbench/io/output_dir.h"
 #include "silbench/experiments/run_job.h"
+#include "silbench/perception/trigger_pipeline.h"
 
 namespace silbench::experiments {
 namespace {
@@ -140,7 +141,7 @@ std::vector<DeviceFrameRow> ReadFrames(const std::string& path) {
 
 }  // namespace
 
-TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOptions& o,
+TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions& o,
                             std::ostream& log) {
   const Input input = ReadDetections(o.detections);
   std::string frames_path = o.frames;
@@ -153,9 +154,8 @@ TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOption
     throw InputError(o.detections, "", 0, "no detections in the file, and no frames.csv");
   }
   std::vector<DeviceFrameRow> frames;
-  const double fps = config.camera.fps;
-  const SimTime latency =
-      static_cast<SimTime>(std::llround(config.perception.device.latency_ms * 1e6));
+  const double fps = config.rig.camera.fps;
+  const SimTime latency = static_cast<SimTime>(std::llround(config.device.latency_ms * 1e6));
   if (!frames_path.empty()) {
     frames = ReadFrames(frames_path);
   } else {
@@ -194,11 +194,9 @@ TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOption
       }
     }
   }
-  CheckOutputDirUsable(o.out_dir);
+  io::CheckOutputDirUsable(o.out_dir);
 
-  perception::ByteTracker tracker(TrackerConfigFor(config));
-  perception::PtaTrigger pta(TriggerLineFor(config));
-  const bool kalman_box = config.perception.trigger.box == "kalman";
+  perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera));
   std::vector<TrackRow> track_rows;
   std::vector<perception::TriggerEvent> triggers;
   std::vector<perception::SignalEdge> edges;
@@ -210,11 +208,9 @@ TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOption
     if (!f.processed) continue;
     ++outcome.frames;
     auto it = input.by_frame.find(f.frame);
-    const std::vector<perception::Detection>& dets = it != input.by_frame.end() ? it->second : none;
-    const std::vector<perception::Track> tracks = tracker.Update(dets, f.t);
-    std::vector<perception::TrackBox> boxes;
-    for (const perception::Track& tr : tracks) {
-      boxes.push_back({tr.id, kalman_box ? tr.kalman_box : tr.detection_box});
+    const perception::PipelineOutput out =
+        pipeline.Track(it != input.by_frame.end() ? it->second : none, f.t, f.t_event);
+    for (const perception::Track& tr : out.tracks) {
       track_rows.push_back({f.frame, f.t, tr});
       ids.insert(tr.id);
       const perception::Box& k = tr.kalman_box;
@@ -224,11 +220,10 @@ TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOption
                     k.y0 + 1.0, k.width(), k.height(), tr.score);
       mot += buf;
     }
-    const perception::PtaOutput out = pta.Update(boxes, f.t_event);
-    triggers.insert(triggers.end(), out.triggers.begin(), out.triggers.end());
-    edges.insert(edges.end(), out.edges.begin(), out.edges.end());
+    triggers.insert(triggers.end(), out.pta.triggers.begin(), out.pta.triggers.end());
+    edges.insert(edges.end(), out.pta.edges.begin(), out.pta.edges.end());
   }
-  StagedOutputDir out(o.out_dir);
+  io::StagedOutputDir out(o.out_dir);
   out.WriteText("tracks.csv", TracksCsv(track_rows));
   out.WriteText("events.csv", EventsCsv(triggers, edges));
   fs::create_directories(out.Path("mot"));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "silbench/core/config_error.h"
 #include "silbench/perception/linear_assignment.h"
 
 namespace silbench::perception {
@@ -45,26 +46,19 @@ Eigen::Vector4d MeasurementFromBox(const Box& b) {
   return Eigen::Vector4d(b.cx(), b.cy(), b.width() / std::max(b.height(), 1e-9), b.height());
 }
 
-std::string ByteTrackConfig::Validate() const {
-  auto in01 = [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; };
-  if (!in01(track_thresh)) return "track_thresh: must be in [0, 1]";
-  if (!in01(low_thresh) || low_thresh > track_thresh)
-    return "low_thresh: must be in [0, track_thresh]";
-  if (!in01(new_track_thresh)) return "new_track_thresh: must be in [0, 1]";
-  if (!in01(match_thresh)) return "match_thresh: must be in [0, 1]";
-  if (!in01(second_match_thresh)) return "second_match_thresh: must be in [0, 1]";
-  if (!in01(unconfirmed_match_thresh)) return "unconfirmed_match_thresh: must be in [0, 1]";
-  if (track_buffer < 1 || track_buffer > 100000) return "track_buffer: must be in [1, 100000]";
-  if (!std::isfinite(frame_rate) || frame_rate <= 0.0 || frame_rate > 10000.0) {
-    return "frame_rate: must be in (0, 10000]";
-  }
-  return "";
+void ByteTrackConfig::Validate() const {
+  using check::InRange;
+  InRange("track_thresh", track_thresh, 0.0, 1.0);
+  InRange("low_thresh", low_thresh, 0.0, track_thresh);
+  InRange("new_track_thresh", new_track_thresh, 0.0, 1.0);
+  InRange("match_thresh", match_thresh, 0.0, 1.0);
+  InRange("second_match_thresh", second_match_thresh, 0.0, 1.0);
+  InRange("unconfirmed_match_thresh", unconfirmed_match_thresh, 0.0, 1.0);
+  InRange("track_buffer", track_buffer, 1, 100000);
+  check::Positive("frame_rate", frame_rate, 10000.0);
 }
 
-ByteTracker::ByteTracker(const ByteTrackConfig& config) : config_(config) {
-  const std::string err = config_.Validate();
-  if (!err.empty()) throw std::invalid_argument("ByteTrackConfig." + err);
-}
+ByteTracker::ByteTracker(const ByteTrackConfig& config) : config_(config) { config_.Validate(); }
 
 void ByteTracker::Predict(std::vector<Track*>& tracks, double dt) {
   for (Track* t : tracks) {

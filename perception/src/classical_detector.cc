@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "silbench/core/config_error.h"
+
 namespace silbench::perception {
 namespace {
 
@@ -19,37 +21,27 @@ double Membership(double v, double lo, double hi) {
 
 }  // namespace
 
-std::string ClassicalDetectorConfig::Validate() const {
-  auto finite = [](double v) { return std::isfinite(v); };
-  if (!finite(hue_min) || !finite(hue_max) || hue_min < 0 || hue_max > 180 || hue_min > 180 ||
-      hue_max < 0) {
-    return "hue_min/hue_max: must be in [0, 180]";
-  }
-  if (!finite(sat_min) || !finite(sat_max) || sat_min < 0 || sat_max > 255 || sat_min > sat_max) {
-    return "sat_min/sat_max: must satisfy 0 <= sat_min <= sat_max <= 255";
-  }
-  if (!finite(val_min) || !finite(val_max) || val_min < 0 || val_max > 255 || val_min > val_max) {
-    return "val_min/val_max: must satisfy 0 <= val_min <= val_max <= 255";
-  }
-  if (open_px < 0 || open_px > 51) return "open_px: must be in [0, 51]";
-  if (close_px < 0 || close_px > 51) return "close_px: must be in [0, 51]";
-  if (!finite(min_area_px) || min_area_px < 1) return "min_area_px: must be >= 1";
-  if (!finite(max_area_fraction) || max_area_fraction <= 0 || max_area_fraction > 1) {
-    return "max_area_fraction: must be in (0, 1]";
-  }
-  if (!finite(min_aspect) || !finite(max_aspect) || min_aspect <= 0 || min_aspect > max_aspect) {
-    return "min_aspect/max_aspect: must satisfy 0 < min_aspect <= max_aspect";
-  }
-  if (!finite(min_score) || min_score < 0 || min_score > 1) return "min_score: must be in [0, 1]";
-  if (!finite(min_depth) || !finite(max_depth) || min_depth < 0 || min_depth > max_depth) {
-    return "min_depth/max_depth: must satisfy 0 <= min_depth <= max_depth";
-  }
-  return "";
+void ClassicalDetectorConfig::Validate() const {
+  using check::InRange;
+  InRange("hue_min", hue_min, 0.0, 180.0);
+  InRange("hue_max", hue_max, 0.0, 180.0);
+  InRange("sat_min", sat_min, 0.0, 255.0);
+  InRange("sat_max", sat_max, sat_min, 255.0);
+  InRange("val_min", val_min, 0.0, 255.0);
+  InRange("val_max", val_max, val_min, 255.0);
+  InRange("open_px", open_px, 0, 51);
+  InRange("close_px", close_px, 0, 51);
+  InRange("min_area_px", min_area_px, 1.0, 1e7);
+  check::Positive("max_area_fraction", max_area_fraction, 1.0);
+  check::Positive("min_aspect", min_aspect, 100.0);
+  InRange("max_aspect", max_aspect, min_aspect, 100.0);
+  InRange("min_score", min_score, 0.0, 1.0);
+  InRange("min_depth", min_depth, 0.0, 100.0);
+  InRange("max_depth", max_depth, min_depth, 100.0);
 }
 
 ClassicalDetector::ClassicalDetector(const ClassicalDetectorConfig& config) : config_(config) {
-  const std::string err = config_.Validate();
-  if (!err.empty()) throw std::invalid_argument("ClassicalDetectorConfig." + err);
+  config_.Validate();
 }
 
 std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const {

@@ -6,6 +6,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "silbench/core/config_error.h"
+#include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/sim/render/gltf_asset.h"
 #include "silbench/sim/render/procedural_texture.h"
@@ -37,8 +39,9 @@ Eigen::Isometry3d LookingAlongY(const Eigen::Vector3d& p) {
 
 }  // namespace
 
+
 struct LitchiRig::Impl {
-  LitchiSceneConfig config;
+  LitchiRigConfig config;
   std::unique_ptr<render::Renderer> own_stereo, own_rgbd;
   render::Renderer& stereo_renderer;
   render::Renderer& rgbd_renderer;
@@ -50,11 +53,12 @@ struct LitchiRig::Impl {
   std::size_t last_triangles = 0;
   std::size_t fruit_tris = 0, stem_tris = 0, leaf_tris = 0, box_tris = 0;
 
-  static render::Asset Load(const LitchiSceneConfig& c, const char* name) {
+  static render::Asset Load(const LitchiRigConfig& c, const char* name) {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
   }
 
-  Impl(const LitchiSceneConfig& c, render::Renderer* shared_stereo, render::Renderer* shared_rgbd)
+  Impl(const LitchiRigConfig& c, std::uint64_t seed, render::Renderer* shared_stereo,
+       render::Renderer* shared_rgbd)
       : config(c),
         own_stereo(shared_stereo
                        ? nullptr
@@ -63,10 +67,10 @@ struct LitchiRig::Impl {
                              : std::make_unique<render::Renderer>(c.rgbd.width, c.rgbd.height)),
         stereo_renderer(shared_stereo ? *shared_stereo : *own_stereo),
         rgbd_renderer(shared_rgbd ? *shared_rgbd : *own_rgbd),
-        stereo_noise(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
+        stereo_noise(StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
                      6u * static_cast<std::size_t>(c.stereo.width) * c.stereo.height,
                      c.stereo.rgb_noise_std),
-        rgbd_noise(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank), 1),
+        rgbd_noise(StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank), 1),
                    6u * static_cast<std::size_t>(c.rgbd.width) * c.rgbd.height,
                    c.rgbd.rgb_noise_std) {
     if (stereo_renderer.width() != c.stereo.width || stereo_renderer.height() != c.stereo.height ||
@@ -106,7 +110,6 @@ struct LitchiRig::Impl {
   std::vector<render::DrawItem> Items(const ClusterSpec& spec, const ClusterSnapshot& pose, int r) {
     std::vector<render::DrawItem> items;
     std::size_t tris = 0;
-    const ClusterConfig& cc = config.cluster;
     for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
       const FruitSpec& f = spec.fruits[i];
       render::DrawItem it;
@@ -121,8 +124,8 @@ struct LitchiRig::Impl {
       render::DrawItem ped;
       ped.asset = stem_asset[r];
       ped.X_WA =
-          CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(), cc.pedicel_diameter);
-      ped.color = cc.stem_color.cast<float>();
+          CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(), spec.pedicel_diameter);
+      ped.color = spec.stem_color.cast<float>();
       ped.instance_id = kStemInstanceId;
       items.push_back(ped);
       tris += stem_tris;
@@ -134,7 +137,7 @@ struct LitchiRig::Impl {
       const Eigen::Vector3d a = pose.segments[i].first, b = pose.segments[i].second;
       const Eigen::Vector3d ext = (b - a).normalized() * 0.5 * spec.segments[i].diameter;
       it.X_WA = CylinderBetween(a - ext, b + ext, spec.segments[i].diameter);
-      it.color = cc.stem_color.cast<float>();
+      it.color = spec.stem_color.cast<float>();
       it.instance_id = kStemInstanceId;
       items.push_back(it);
       tris += stem_tris;
@@ -146,7 +149,7 @@ struct LitchiRig::Impl {
     branch.X_WA =
         CylinderBetween(spec.anchor_W - 0.25 * spec.branch_direction_W,
                         spec.anchor_W + 0.25 * spec.branch_direction_W, spec.branch_diameter);
-    branch.color = cc.branch_color.cast<float>();
+    branch.color = spec.branch_color.cast<float>();
     branch.instance_id = kBranchInstanceId;
     items.push_back(branch);
     tris += stem_tris;
@@ -223,14 +226,6 @@ struct LitchiRig::Impl {
       v.picking_in_image = v.picking_px.x() >= 0 && v.picking_px.y() >= 0 &&
                            v.picking_px.x() < k.width && v.picking_px.y() < k.height;
     }
-    const PickingSettings& ps = config.picking;
-    const double bw = v.box_px[2] - v.box_px[0], bh = v.box_px[3] - v.box_px[1];
-    v.midline_px =
-        Eigen::Vector2d(0.5 * (v.box_px[0] + v.box_px[2]), v.box_px[1] - ps.midline_height * bh);
-    v.deviation_deg =
-        std::atan2(v.midline_px.y() - v.picking_px.y(), v.picking_px.x() - v.midline_px.x()) *
-        180.0 / kPi;
-    v.type = std::abs(v.picking_px.x() - v.midline_px.x()) > ps.type_b_offset * bw ? 'B' : 'A';
     for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
       FruitView f;
       f.fruit = static_cast<int>(i);
@@ -248,11 +243,9 @@ struct LitchiRig::Impl {
   }
 };
 
-LitchiRig::LitchiRig(const LitchiSceneConfig& config)
-    : impl_(std::make_unique<Impl>(config, nullptr, nullptr)) {}
-LitchiRig::LitchiRig(const LitchiSceneConfig& config, render::Renderer* stereo,
+LitchiRig::LitchiRig(const LitchiRigConfig& config, std::uint64_t seed, render::Renderer* stereo,
                      render::Renderer* rgbd)
-    : impl_(std::make_unique<Impl>(config, stereo, rgbd)) {}
+    : impl_(std::make_unique<Impl>(RequireValid(config, "LitchiRigConfig"), seed, stereo, rgbd)) {}
 LitchiRig::~LitchiRig() = default;
 
 StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapshot& pose,

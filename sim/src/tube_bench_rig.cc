@@ -6,6 +6,7 @@
 #include <deque>
 #include <filesystem>
 
+#include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/sim/render/gltf_asset.h"
@@ -62,7 +63,8 @@ double HullArea(std::vector<Eigen::Vector2d> p) {
 }  // namespace
 
 struct TubeBenchRig::Impl {
-  const SceneConfig config;
+  const TubeBenchRigConfig config;
+  const std::uint64_t seed;
   BenchWorld world;
   CameraModel camera;
   std::unique_ptr<render::Renderer> own_renderer;
@@ -80,7 +82,7 @@ struct TubeBenchRig::Impl {
   std::deque<BenchSnapshot> history;
   // Noise for every frame: twice the largest per-frame need (RGB: three samples a pixel).
   render::NoiseBank noise{
-      StreamSeed(config.seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
+      StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
       6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
       config.camera.rgb_noise_std};
   std::int64_t next_frame = 0;
@@ -88,13 +90,14 @@ struct TubeBenchRig::Impl {
   render::RenderOutput blur_scratch;  // reused across frames
   std::vector<std::uint16_t> blur_acc;
 
-  static render::Asset Load(const SceneConfig& c, const std::string& name) {
+  static render::Asset Load(const TubeBenchRigConfig& c, const std::string& name) {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
   }
 
-  Impl(const SceneConfig& c, render::Renderer* shared)
+  Impl(const TubeBenchRigConfig& c, std::uint64_t run_seed, render::Renderer* shared)
       : config(c),
-        world(c),
+        seed(run_seed),
+        world(c.world, run_seed),
         own_renderer(shared ? nullptr
                             : std::make_unique<render::Renderer>(c.camera.width, c.camera.height)),
         renderer(shared ? *shared : *own_renderer) {
@@ -107,11 +110,11 @@ struct TubeBenchRig::Impl {
     lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
     lighting.sun_color = c.lighting.sun_color.cast<float>();
     lighting.ambient = c.lighting.ambient.cast<float>();
-    render::Asset belt = Load(c, c.belt.asset);
-    render::Asset tube = Load(c, c.targets.asset);
+    render::Asset belt = Load(c, c.world.belt.asset);
+    render::Asset tube = Load(c, c.world.targets.asset);
     render::Asset box = Load(c, c.scenery.box_asset);
-    render::ApplyTextureVariant(c.belt.texture_variant, &belt);
-    render::ApplyTextureVariant(c.targets.texture_variant, &tube);
+    render::ApplyTextureVariant(c.world.belt.texture_variant, &belt);
+    render::ApplyTextureVariant(c.world.targets.texture_variant, &tube);
     render::ApplyTextureVariant(c.scenery.texture_variant, &box);
     belt_asset = renderer.AddAsset(belt);
     tube_asset = renderer.AddAsset(tube);
@@ -132,7 +135,7 @@ struct TubeBenchRig::Impl {
   // between two of them (its image speed bounds that of everything it carries).
   int SubframeCount() const {
     const CameraConfig& cc = config.camera;
-    const BeltConfig& b = config.belt;
+    const BeltConfig& b = config.world.belt;
     double z_min = 1e9;
     for (int i = 0; i < 8; ++i) {
       const Eigen::Vector3d corner((i & 1 ? 0.5 : -0.5) * b.length, (i & 2 ? 0.5 : -0.5) * b.width,
@@ -193,7 +196,7 @@ struct TubeBenchRig::Impl {
   }
 
   const TargetSpec& Spec(int id) const { return schedule[static_cast<std::size_t>(id - 1)]; }
-  std::vector<TargetSpec> schedule = ResolveTargets(config);
+  std::vector<TargetSpec> schedule = ResolveTargets(config.world, seed);
 
   bool InView(const Eigen::Matrix4d& M, double radius) const {
     const Eigen::Vector3d c_W = M.block<3, 1>(0, 3);
@@ -223,7 +226,7 @@ struct TubeBenchRig::Impl {
       items.push_back(tube);
       *triangles += tube_triangles;
     }
-    const BeltConfig& b = config.belt;
+    const BeltConfig& b = config.world.belt;
     // The moving belt is a thin textured slab on top of the conveyor's static frame: only the
     // belt surface moves (its texture scrolls with the belt), the frame's sides stand still.
     constexpr double kBeltSkin = 0.004;  // m
@@ -415,7 +418,7 @@ struct TubeBenchRig::Impl {
       }
     }
     const auto stream = [&](RandomStream s) {
-      return StreamSeed(config.seed, static_cast<std::uint64_t>(s),
+      return StreamSeed(seed, static_cast<std::uint64_t>(s),
                         static_cast<std::uint64_t>(index));
     };
     if (cc.rgb_noise_std > 0.0) {
@@ -434,10 +437,9 @@ struct TubeBenchRig::Impl {
   }
 };
 
-TubeBenchRig::TubeBenchRig(const SceneConfig& config)
-    : impl_(std::make_unique<Impl>(config, nullptr)) {}
-TubeBenchRig::TubeBenchRig(const SceneConfig& config, render::Renderer* shared)
-    : impl_(std::make_unique<Impl>(config, shared)) {}
+TubeBenchRig::TubeBenchRig(const TubeBenchRigConfig& config, std::uint64_t seed,
+                           render::Renderer* shared)
+    : impl_(std::make_unique<Impl>(RequireValid(config, "TubeBenchRigConfig"), seed, shared)) {}
 TubeBenchRig::~TubeBenchRig() = default;
 RigFrame TubeBenchRig::NextFrame() { return impl_->Next(); }
 SimTime TubeBenchRig::FrameTime(std::int64_t index) const { return impl_->FrameTime(index); }

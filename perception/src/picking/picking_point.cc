@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "silbench/core/config_error.h"
+
 namespace silbench::perception {
 namespace {
 
@@ -109,6 +111,36 @@ ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfi
     std::memcpy(&seg.mask.data[static_cast<std::size_t>(y) * region.cols], region.ptr(y),
                 static_cast<std::size_t>(region.cols));
   return seg;
+}
+
+void KmeansHarrisConfig::Validate() const {
+  using check::InRange;
+  using check::Positive;
+  InRange("histogram_smoothing", histogram_smoothing, 1, 64);
+  InRange("peak_separation", peak_separation, 1, 200);
+  InRange("kmeans_iterations", kmeans_iterations, 1, 1000);
+  Positive("kmeans_epsilon", kmeans_epsilon, 100.0);
+  InRange("min_region_area", min_region_area, 0.0, 1e8);
+  Positive("roi_width", roi_width, 5.0);
+  Positive("roi_height", roi_height, 5.0);
+  InRange("harris_block", harris_block, 2, 31);
+  if (harris_aperture != 1 && harris_aperture != 3 && harris_aperture != 5 &&
+      harris_aperture != 7) {
+    throw ConfigError("harris_aperture", "must be 1, 3, 5 or 7");
+  }
+  InRange("harris_k", harris_k, 0.0, 0.25);
+  Positive("harris_quality", harris_quality, 1.0);
+  InRange("max_corners", max_corners, 1, 10000);
+  InRange("min_corner_distance", min_corner_distance, 0.0, 1000.0);
+  Positive("circle_radius", circle_radius, 1000.0);
+  InRange("stem_threshold", stem_threshold, -1, 255);
+  Positive("hough_rho", hough_rho, 100.0);
+  Positive("hough_theta_deg", hough_theta_deg, 90.0);
+  InRange("hough_threshold", hough_threshold, 1, 100000);
+  InRange("hough_min_length", hough_min_length, 0.0, 10000.0);
+  InRange("hough_max_gap", hough_max_gap, 0.0, 10000.0);
+  InRange("canny_low", canny_low, 0.0, 1000.0);
+  InRange("canny_high", canny_high, canny_low, 1000.0);
 }
 
 KmeansHarrisPicker::KmeansHarrisPicker(const KmeansHarrisConfig& config) : config_(config) {}

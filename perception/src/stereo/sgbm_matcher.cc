@@ -7,12 +7,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "silbench/core/config_error.h"
+
 namespace silbench::perception {
 namespace {
-
-void Require(bool ok, const char* field, const std::string& why) {
-  if (!ok) throw std::invalid_argument(std::string("stereo.") + field + ": " + why);
-}
 
 cv::Mat Wrap(const ImageRgb8& im) {
   return cv::Mat(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
@@ -20,22 +18,36 @@ cv::Mat Wrap(const ImageRgb8& im) {
 
 }  // namespace
 
+const char* SgbmModeName(SgbmMode mode) {
+  switch (mode) {
+    case SgbmMode::kSgbm3Way: return "sgbm_3way";
+    case SgbmMode::kSgbm: return "sgbm";
+    case SgbmMode::kHh: return "hh";
+  }
+  return "?";
+}
+
 void SgbmConfig::Validate() const {
-  Require(min_disparity >= 0 && min_disparity <= 4096, "min_disparity", "must be in [0, 4096]");
-  Require(num_disparities >= 16 && num_disparities <= 2048 && num_disparities % 16 == 0,
-          "num_disparities", "must be a multiple of 16 in [16, 2048]");
-  Require(block_size >= 1 && block_size <= 31 && block_size % 2 == 1, "block_size",
-          "must be odd, in [1, 31]");
-  Require(p1 >= 0 && p2 > p1, "p2", "must be greater than p1 (and p1 >= 0)");
-  Require(static_cast<long>(p2) * block_size * block_size <= 32767, "p2",
-          "p2 * block_size^2 must be <= 32767 (OpenCV keeps path costs in 16 bits)");
-  Require(disp12_max_diff >= -1, "disp12_max_diff", "must be >= -1 (-1: no check)");
-  Require(uniqueness_ratio >= 0 && uniqueness_ratio <= 100, "uniqueness_ratio",
-          "must be in [0, 100]");
-  Require(speckle_window >= 0 && speckle_range >= 0, "speckle_window", "must be >= 0");
-  Require(pre_filter_cap >= 1 && pre_filter_cap <= 63, "pre_filter_cap", "must be in [1, 63]");
-  Require(mode == "sgbm_3way" || mode == "sgbm" || mode == "hh", "mode",
-          "must be sgbm_3way, sgbm or hh");
+  using check::InRange;
+  InRange("min_disparity", min_disparity, 0, 4096);
+  InRange("num_disparities", num_disparities, 16, 2048);
+  if (num_disparities % 16 != 0) throw ConfigError("num_disparities", "must be a multiple of 16");
+  InRange("block_size", block_size, 1, 31);
+  if (block_size % 2 == 0) throw ConfigError("block_size", "must be odd");
+  InRange("uniqueness_ratio", uniqueness_ratio, 0, 100);
+  InRange("p1", p1, 0, 10000);
+  // OpenCV keeps path costs in 16 bits: P2 = p2 * block^2 <= 32767.
+  InRange("p2", p2, p1 + 1, 32767.0 / (block_size * block_size));
+  InRange("disp12_max_diff", disp12_max_diff, -1, 4096);
+  InRange("speckle_window", speckle_window, 0, 100000);
+  InRange("speckle_range", speckle_range, 0, 1000);
+  InRange("pre_filter_cap", pre_filter_cap, 1, 63);
+}
+
+void DisparitySamplingConfig::Validate() const {
+  check::InRange("window", window, 0, 50);
+  check::InRange("min_fraction", min_fraction, 0.0, 1.0);
+  check::InRange("max_spread", max_spread, 0.0, 100.0);
 }
 
 float DisparityMap::At(int x, int y) const {
@@ -75,8 +87,8 @@ DisparityMap SgbmMatcher::Match(const ImageRgb8& left, const ImageRgb8& right, i
   cv::cvtColor(Wrap(left)(roi), gl, cv::COLOR_RGB2GRAY);
   cv::cvtColor(Wrap(right)(roi), gr, cv::COLOR_RGB2GRAY);
   const int area = c.block_size * c.block_size;
-  const int mode = c.mode == "sgbm" ? cv::StereoSGBM::MODE_SGBM
-                   : c.mode == "hh" ? cv::StereoSGBM::MODE_HH
+  const int mode = c.mode == SgbmMode::kSgbm ? cv::StereoSGBM::MODE_SGBM
+                   : c.mode == SgbmMode::kHh  ? cv::StereoSGBM::MODE_HH
                                     : cv::StereoSGBM::MODE_SGBM_3WAY;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
       c.min_disparity, c.num_disparities, c.block_size, c.p1 * area, c.p2 * area, c.disp12_max_diff,

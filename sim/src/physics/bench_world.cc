@@ -10,6 +10,7 @@
 #include <random>
 
 #include "segment_distance.h"
+#include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 
@@ -90,7 +91,7 @@ struct BeamChannel {
 }  // namespace
 
 struct BenchWorld::Impl {
-  const SceneConfig config;  // copied: the world owns an immutable copy
+  const BenchWorldConfig config;  // copied: the world owns an immutable copy
   std::vector<TargetSpec> schedule;
 
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
@@ -120,12 +121,12 @@ struct BenchWorld::Impl {
   double belt_speed = 0.0;
   std::deque<std::pair<SimTime, std::int64_t>> encoder_history;
 
-  explicit Impl(const SceneConfig& c)
+  Impl(const BenchWorldConfig& c, std::uint64_t seed)
       : config(c),
-        schedule(ResolveTargets(c)),
-        jitter_rng(StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kBeamJitter))) {
+        schedule(ResolveTargets(c, seed)),
+        jitter_rng(StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kBeamJitter))) {
     std::mt19937_64 ripple_rng(
-        StreamSeed(c.seed, static_cast<std::uint64_t>(RandomStream::kBeltRipple)));
+        StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kBeltRipple)));
     ripple_phase = std::uniform_real_distribution<double>(0.0, 2.0 * kPi)(ripple_rng);
     InstallContactCallback();
     collision_config = std::make_unique<btDefaultCollisionConfiguration>();
@@ -216,7 +217,7 @@ struct BenchWorld::Impl {
       ++next_spawn;
       gt.spawn_time = now;
       if (x > ExitX(s)) {  // already past the modelled section
-        gt.fate = "exited";
+        gt.fate = TargetFate::kExited;
         gt.retire_time = now;
         continue;
       }
@@ -240,7 +241,7 @@ struct BenchWorld::Impl {
       t.body->setLinearVelocity(btVector3(static_cast<btScalar>(belt_speed), 0, 0));
       world->addRigidBody(t.body.get(), kGroupTarget, kGroupStatic | kGroupTarget);
       t.prev_x = x;
-      gt.fate = "on_belt";
+      gt.fate = TargetFate::kOnBelt;
       active.push_back(std::move(t));
     }
   }
@@ -348,15 +349,15 @@ struct BenchWorld::Impl {
       const double z = X.getOrigin().z();
       const double tilt = std::acos(std::clamp<double>(X.getBasis().getColumn(2).z(), -1.0, 1.0));
       TargetTruth& gt = truth[static_cast<std::size_t>(it->id - 1)];
-      std::string fate;
+      TargetFate fate = TargetFate::kOnBelt;
       const double y = X.getOrigin().y();
       if (z < top || std::abs(y) > 0.5 * config.belt.width)
-        fate = "fell";
+        fate = TargetFate::kFell;
       else if (tilt > 0.25 * kPi)
-        fate = "tipped";
+        fate = TargetFate::kTipped;
       else if (x > ExitX(it->spec))
-        fate = "exited";
-      if (fate.empty()) {
+        fate = TargetFate::kExited;
+      if (fate == TargetFate::kOnBelt) {
         ++it;
         continue;
       }
@@ -415,13 +416,18 @@ struct BenchWorld::Impl {
   }
 };
 
-BenchWorld::BenchWorld(const SceneConfig& config) {
-  try {
-    config.Validate();
-  } catch (const ConfigError& e) {
-    SILBENCH_THROW_UNLESS(false, "invalid SceneConfig: " + e.key + ": " + e.message);
+BenchWorld::BenchWorld(const BenchWorldConfig& config, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>(RequireValid(config, "BenchWorldConfig"), seed)) {}
+
+const char* TargetFateName(TargetFate fate) {
+  switch (fate) {
+    case TargetFate::kPending: return "pending";
+    case TargetFate::kOnBelt: return "on_belt";
+    case TargetFate::kExited: return "exited";
+    case TargetFate::kFell: return "fell";
+    case TargetFate::kTipped: return "tipped";
   }
-  impl_ = std::make_unique<Impl>(config);
+  return "?";
 }
 BenchWorld::~BenchWorld() = default;
 

@@ -80,6 +80,9 @@ ClusterSpec GenerateCluster(const ClusterConfig& c, std::uint64_t seed) {
   Sampler s(StreamSeed(seed, kClusterStream));
   ClusterSpec spec;
   spec.anchor_W = c.anchor;
+  spec.pedicel_diameter = c.pedicel_diameter;
+  spec.stem_color = c.stem_color;
+  spec.branch_color = c.branch_color;
   const double azimuth = Deg(s.U(c.azimuth_deg));
   const double tilt = Deg(s.U(c.main_stem_tilt_deg));
   const Eigen::Vector3d down(0, 0, -1);
@@ -212,7 +215,7 @@ void Check(bool ok, const std::string& what) {
 }  // namespace
 
 struct ClusterWorld::Impl {
-  LitchiSceneConfig config;
+  ClusterWorldConfig config;
   ClusterSpec spec;
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
@@ -232,8 +235,8 @@ struct ClusterWorld::Impl {
   std::int64_t steps = 0;
   double dt = 0.001;
 
-  Impl(const LitchiSceneConfig& c, const ClusterSpec& s)
-      : config(c), spec(s), wind_rng(StreamSeed(c.seed, kWindStream)) {
+  Impl(const ClusterWorldConfig& c, const ClusterSpec& s, std::uint64_t seed)
+      : config(c), spec(s), wind_rng(StreamSeed(seed, kWindStream)) {
     Check(std::isfinite(c.physics.rate_hz) && c.physics.rate_hz >= 240.0, "physics.rate_hz");
     dt = 1.0 / c.physics.rate_hz;
     // Everything is checked before the first body enters the world (a throw after that would
@@ -390,8 +393,9 @@ struct ClusterWorld::Impl {
   SimTime Time() const { return SecondsToSimTime(steps * dt); }
 };
 
-ClusterWorld::ClusterWorld(const LitchiSceneConfig& config, const ClusterSpec& spec)
-    : impl_(std::make_unique<Impl>(config, spec)) {}
+ClusterWorld::ClusterWorld(const ClusterWorldConfig& config, const ClusterSpec& spec,
+                           std::uint64_t seed)
+    : impl_(std::make_unique<Impl>(config, spec, seed)) {}
 ClusterWorld::~ClusterWorld() {
   if (!impl_) return;
   for (auto& j : impl_->joints) impl_->world->removeConstraint(j.get());

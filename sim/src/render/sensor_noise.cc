@@ -5,9 +5,21 @@
 #include <stdexcept>
 #include <vector>
 
+#include "silbench/core/config_error.h"
 #include "silbench/core/random.h"
 
 namespace silbench::sim::render {
+
+void DepthNoiseConfig::Validate() const {
+  check::Positive("baseline", baseline, 1.0);
+  check::InRange("hfov_deg", hfov_deg, 10.0, 150.0);
+  check::InRange("subpixel", subpixel, 0.0, 2.0);
+  check::InRange("quantization", quantization, 0.0, 0.1);
+  check::InRange("min_range", min_range, 0.0, 100.0);
+  check::InRange("max_range", max_range, min_range, 65.0);
+  check::InRange("edge_jump", edge_jump, 0.0, 10.0);
+}
+
 namespace {
 
 // 4096 quantiles (16 KiB, cache-resident); finer than the 1 mm and 1 DN quantisation applied

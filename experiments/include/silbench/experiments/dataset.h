@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "silbench/sim/scene/litchi_config.h"
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/experiments/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -25,10 +25,10 @@ struct DatasetScene {
   std::string path;                    // the scene file as given on the command line
   std::vector<std::string> overrides;  // --set key=value, in order
   bool litchi = false;
-  sim::SceneConfig tube;
-  sim::LitchiSceneConfig litchi_config;
+  TubeBenchConfig tube;
+  LitchiBenchConfig litchi_config;
   std::uint64_t seed() const { return litchi ? litchi_config.seed : tube.seed; }
-  const sim::DatasetConfig& dataset() const {
+  const DatasetConfig& dataset() const {
     return litchi ? litchi_config.dataset : tube.dataset;
   }
 };

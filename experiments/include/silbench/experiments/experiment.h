@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/experiments/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -66,7 +66,7 @@ Experiment LoadExperiment(const std::string& path);
 
 // The scene config of one cell: the scene file with the fixed and the cell's overrides,
 // targets.count = targets (or quick_targets) and the cell's seed. Throws InputError.
-sim::SceneConfig ConfigForCell(const Experiment& experiment, const ExperimentCell& cell,
+TubeBenchConfig ConfigForCell(const Experiment& experiment, const ExperimentCell& cell,
                                bool quick);
 
 // FNV-1a, 64 bit: the hash that turns a cell key into its seed stream (fixed forever).

@@ -9,14 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "silbench/sim/scene/litchi_config.h"
+#include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/perception/picking/picking_config.h"
 
 namespace silbench::experiments {
 
 struct PickingJobOptions {
   std::string out_dir;
   int clusters = 10;
-  std::string method = "both";  // kmeans_harris, midline or both
+  std::string method = "both";  // kmeans_harris, midline or both (ParsePickingMethods)
   bool images = false;
   bool progress = false;
 };
@@ -29,7 +30,7 @@ struct PickingRecord {
   double settle_time_s = 0.0;
   char type = 'A';
   double deviation_deg = 0.0;
-  std::string method;
+  perception::PickingMethod method = perception::PickingMethod::kKmeansHarris;
   bool found = false;
   std::string failure;
   double pred_u = 0, pred_v = 0, true_u = 0, true_v = 0, err_px = -1;
@@ -42,11 +43,14 @@ struct PickingRecord {
 
 // Runs the clusters and returns their records; writes the outputs when out_dir is set. Throws
 // InputError for bad options before anything is written.
-std::vector<PickingRecord> RunPickingJob(const sim::LitchiSceneConfig& config,
+std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
                                          const PickingJobOptions& options, std::ostream& log);
 
+// "kmeans_harris", "midline" or "both"; InputError (key --method) for anything else.
+std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);
+
 // summary.json's text for the records.
-std::string PickingSummaryJson(const sim::LitchiSceneConfig& config,
+std::string PickingSummaryJson(const LitchiBenchConfig& config,
                                const std::vector<PickingRecord>& records);
 
 }  // namespace silbench::experiments

@@ -5,7 +5,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/experiments/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -16,7 +16,7 @@ struct RenderJobOptions {
 };
 
 // Throws InputError for bad input before anything is written.
-void RunRenderJob(const sim::SceneConfig& config, const RenderJobOptions& options,
+void RunRenderJob(const TubeBenchConfig& config, const RenderJobOptions& options,
                   std::ostream& log);
 
 }  // namespace silbench::experiments

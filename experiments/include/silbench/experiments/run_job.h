@@ -7,8 +7,8 @@
 #include <iosfwd>
 #include <string>
 
-#include "silbench/experiments/bench_run.h"
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/experiments/loop/bench_run.h"
+#include "silbench/experiments/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -20,11 +20,11 @@ struct RunJobOptions {
 };
 
 // Throws InputError for bad input before anything is written.
-BenchRunResult RunBenchJob(const sim::SceneConfig& config, const RunJobOptions& options,
+BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& options,
                            std::ostream& log);
 
 // summary.json's text (keys in a fixed order; the same run gives the same bytes).
-std::string SummaryJson(const BenchRunResult& result, const sim::SceneConfig& config);
+std::string SummaryJson(const BenchRunResult& result, const TubeBenchConfig& config);
 
 // targets.csv's text: one row per target (ids, pulses in ns, L1, L2, Err, T, centre offset).
 std::string TargetsCsv(const BenchRunResult& result);

@@ -17,7 +17,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "silbench/experiments/bench_run.h"
+#include "silbench/experiments/loop/bench_run.h"
 #include "silbench/experiments/experiment.h"
 
 namespace silbench::experiments {

@@ -11,7 +11,7 @@
 #include <ostream>
 #include <string>
 
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/experiments/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -31,7 +31,7 @@ struct TrackJobOutcome {
 // Writes DIR/tracks.csv, DIR/events.csv (the formats of `silbench run`) and DIR/mot/track.txt
 // (MOTChallenge tracker output: frame, id, left, top, w, h, score, -1, -1, -1 with 1-based frames
 // and pixels, Kalman boxes). InputError naming file and line for malformed input.
-TrackJobOutcome RunTrackJob(const sim::SceneConfig& config, const TrackJobOptions& options,
+TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions& options,
                             std::ostream& log);
 
 }  // namespace silbench::experiments

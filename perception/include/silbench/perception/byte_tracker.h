@@ -27,8 +27,7 @@ struct ByteTrackConfig {
   double frame_rate = 30.0;               // Hz: sets the Kalman step and scales the buffer
   bool fuse_score = false;  // multiply IoU by the detection score in the first association
 
-  // Returns an empty string when valid, else "field: reason".
-  std::string Validate() const;
+  void Validate() const;  // ConfigError (core/config_error.h) naming the field
 };
 
 enum class TrackState { kTentative, kTracked, kLost, kRemoved };

@@ -32,7 +32,7 @@ struct ClassicalDetectorConfig {
   double min_depth = 0.3, max_depth = 3.0;
   int class_id = 0;
 
-  std::string Validate() const;  // "" when valid, else "field: reason"
+  void Validate() const;  // ConfigError (core/config_error.h) naming the field
 };
 
 class ClassicalDetector final : public Detector {

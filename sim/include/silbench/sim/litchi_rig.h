@@ -13,7 +13,7 @@
 #include "silbench/core/camera_model.h"
 #include "silbench/core/image.h"
 #include "silbench/sim/physics/litchi_cluster.h"
-#include "silbench/sim/scene/litchi_config.h"
+#include "silbench/sim/litchi_rig_config.h"
 
 namespace silbench::sim {
 
@@ -41,13 +41,6 @@ struct ClusterViewTruth {
   Eigen::Vector2d picking_px = Eigen::Vector2d::Zero();  // P' projected
   double picking_depth = 0.0;                            // m, along the optical axis
   bool picking_in_image = false;
-  // The mid-line point P the simple rule predicts from this box (picking.midline_height box
-  // heights above it, on its vertical mid-line), the deviation angle beta of the line from P to
-  // P' against the image x axis (degrees, image y up), and the scene type of paper 001: B when
-  // P' lies more than picking.type_b_offset box widths off the mid-line, else A.
-  Eigen::Vector2d midline_px = Eigen::Vector2d::Zero();
-  double deviation_deg = 0.0;
-  char type = 'A';
   std::vector<FruitView> fruits;
   IdImage ids;
   DepthImage depth;  // true depth along the optical axis, 0 where nothing was drawn
@@ -72,11 +65,11 @@ struct RgbdFrame {
 class LitchiRig {
  public:
   // Loads the assets (fruit, stem, leaf, box .gltf in config.assets_dir; InputError naming the
-  // file on failure) and creates the renderers.
-  explicit LitchiRig(const LitchiSceneConfig& config);
-  // Draws with shared renderers (sizes of the stereo and RGB-D cameras), clearing their assets
+  // file on failure) and creates the renderers; `seed` draws the noise banks. With shared
+  // renderers (sizes of the stereo and RGB-D cameras) it draws with them, clearing their assets
   // first; they must outlive the rig.
-  LitchiRig(const LitchiSceneConfig& config, render::Renderer* stereo, render::Renderer* rgbd);
+  LitchiRig(const LitchiRigConfig& config, std::uint64_t seed,
+            render::Renderer* stereo = nullptr, render::Renderer* rgbd = nullptr);
   ~LitchiRig();
   LitchiRig(const LitchiRig&) = delete;
   LitchiRig& operator=(const LitchiRig&) = delete;

@@ -15,7 +15,7 @@
 
 #include "silbench/core/sensor_frame.h"
 #include "silbench/sim/physics/bench_world.h"
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/sim/tube_bench_rig_config.h"
 
 namespace silbench::sim {
 
@@ -55,11 +55,12 @@ struct RigFrame {
 
 class TubeBenchRig {
  public:
-  // Loads the scene's assets (InputError naming the asset on failure) and creates the renderer.
-  explicit TubeBenchRig(const SceneConfig& config);
-  // Draws with `shared` (its size must be the camera's), clearing its assets first; it must
-  // outlive the rig. Saves a GL context and shader compilation per rig.
-  TubeBenchRig(const SceneConfig& config, render::Renderer* shared);
+  // Loads the assets (InputError naming the asset on failure) and creates the renderer; `seed`
+  // is the run's (physics streams, sensor noise). With `shared` (its size must be the camera's)
+  // it draws with that renderer, clearing its assets first; it must outlive the rig. Saves a GL
+  // context and shader compilation per rig.
+  TubeBenchRig(const TubeBenchRigConfig& config, std::uint64_t seed,
+               render::Renderer* shared = nullptr);
   ~TubeBenchRig();
   TubeBenchRig(const TubeBenchRig&) = delete;
   TubeBenchRig& operator=(const TubeBenchRig&) = delete;
@@ -73,10 +74,9 @@ class TubeBenchRig {
   const BenchWorld& world() const;
   BenchWorld& world();
   std::string RendererDescription() const;
-  std::size_t SceneTriangleCount() const;
+  std::size_t SceneTriangleCount() const;  // triangles drawn in the last frame's t_capture render
   const RigTiming& timing() const;
-  int BlurSubframes() const;  // sub-frames per exposure (1 without motion blur)  // triangles drawn
-                              // in the last frame's t_capture render
+  int BlurSubframes() const;  // sub-frames per exposure (1 without motion blur)
 
  private:
   struct Impl;

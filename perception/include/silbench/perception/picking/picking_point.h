@@ -51,6 +51,8 @@ struct KmeansHarrisConfig {
   double hough_min_length = 12.0;  // px
   double hough_max_gap = 3.0;      // px
   double canny_low = 50.0, canny_high = 150.0;
+
+  void Validate() const;  // ConfigError (core/config_error.h) naming the field
 };
 
 struct PickingResult {

@@ -13,6 +13,12 @@
 
 namespace silbench::perception {
 
+// OpenCV's StereoSGBM modes: 3-way (4 stripes in parallel, the default), 5-direction, and the
+// full 8-direction Hirschmuller variant.
+enum class SgbmMode { kSgbm3Way, kSgbm, kHh };
+const char* SgbmModeName(SgbmMode mode);  // sgbm_3way, sgbm, hh
+
+// Field names are those of the litchi scene's `picking.sgbm_*` keys.
 struct SgbmConfig {
   int min_disparity = 256;    // px; with num_disparities: the depth range searched
   int num_disparities = 256;  // px, a multiple of 16 (256..512 px is 0.78..1.56 m for the rig)
@@ -24,10 +30,9 @@ struct SgbmConfig {
   int speckle_window = 100;   // px
   int speckle_range = 2;      // px (x16 internally)
   int pre_filter_cap = 63;
-  std::string mode = "sgbm_3way";  // sgbm_3way (4 stripes in parallel), sgbm, hh
+  SgbmMode mode = SgbmMode::kSgbm3Way;
 
-  // Throws std::invalid_argument naming the field.
-  void Validate() const;
+  void Validate() const;  // ConfigError (core/config_error.h) naming the field
 };
 
 // Disparity in px (left image), with a negative value where there is no valid match.
@@ -49,6 +54,16 @@ class SgbmMatcher {
 
  private:
   SgbmConfig config_;
+};
+
+// How the disparity at a point is read from the map (DisparityAt); field names are those of the
+// litchi scene's `picking.disparity_*` keys.
+struct DisparitySamplingConfig {
+  int window = 3;             // px, half-size of the window read at the point
+  double min_fraction = 0.5;  // of the window's pixels that must have matched
+  double max_spread = 2.0;    // px, median absolute deviation allowed
+
+  void Validate() const;
 };
 
 struct DisparitySample {

@@ -2,8 +2,8 @@
 // belt that carries tube targets by friction (contact surface velocity), an encoder on the belt,
 // and laser through-beam sensors sampled every physics step by ray tests.
 //
-// This object is the per-run state; the SceneConfig it is built from is not modified. A fresh
-// world per run and a fixed step make a run deterministic for a given config and seed.
+// This object is the per-run state; the BenchWorldConfig it is built from is not modified. A
+// fresh world per run and a fixed step make a run deterministic for a given config and seed.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "silbench/core/sim_time.h"
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/sim/physics/bench_world_config.h"
 
 namespace silbench::sim {
 
@@ -43,6 +43,11 @@ struct LaserEdge {
   bool high = false;
 };
 
+// What became of a tube: waiting upstream, carried, or retired (left the belt at its end, fell
+// off its side, tipped over).
+enum class TargetFate { kPending, kOnBelt, kExited, kFell, kTipped };
+const char* TargetFateName(TargetFate fate);  // pending, on_belt, exited, fell, tipped
+
 // Ground truth of one tube.
 struct TargetTruth {
   int id = 0;
@@ -50,7 +55,7 @@ struct TargetTruth {
   double height = 0.0;
   SimTime spawn_time = -1;
   SimTime retire_time = -1;      // -1 while on the belt
-  std::string fate = "pending";  // pending, on_belt, exited, fell, tipped
+  TargetFate fate = TargetFate::kPending;
   // Times the leading (x + r) and trailing (x - r) surfaces crossed the beam plane; -1 if not yet.
   SimTime lead_cross_time = -1;
   SimTime trail_cross_time = -1;
@@ -58,7 +63,9 @@ struct TargetTruth {
 
 class BenchWorld {
  public:
-  explicit BenchWorld(const SceneConfig& config);
+  // `config` must be valid (a broken invariant otherwise); `seed` draws the beam jitter, the belt
+  // ripple's phase and the counted tubes' spacing jitter.
+  BenchWorld(const BenchWorldConfig& config, std::uint64_t seed);
   ~BenchWorld();
   BenchWorld(const BenchWorld&) = delete;
   BenchWorld& operator=(const BenchWorld&) = delete;

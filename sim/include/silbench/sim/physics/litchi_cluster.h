@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "silbench/core/sim_time.h"
-#include "silbench/sim/scene/litchi_config.h"
+#include "silbench/sim/physics/cluster_config.h"
 
 namespace silbench::sim {
 
@@ -57,6 +57,9 @@ struct ClusterSpec {
   Eigen::Vector3d anchor_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d branch_direction_W = Eigen::Vector3d::UnitX();  // the branch's axis (unit)
   double branch_diameter = 0.012;
+  double pedicel_diameter = 0.0;  // m
+  Eigen::Vector3d stem_color = Eigen::Vector3d::Ones();  // main stem, stalks and pedicels
+  Eigen::Vector3d branch_color = Eigen::Vector3d::Ones();
 };
 
 // The cluster a seed gives (pure: the same config and seed give the same spec). Fruits do not
@@ -88,8 +91,9 @@ struct SettleResult {
 
 class ClusterWorld {
  public:
-  // Throws std::invalid_argument for non-physical values (checked before they reach Bullet).
-  ClusterWorld(const LitchiSceneConfig& config, const ClusterSpec& spec);
+  // Throws std::invalid_argument for non-physical values (checked before they reach Bullet);
+  // `seed` draws the wind.
+  ClusterWorld(const ClusterWorldConfig& config, const ClusterSpec& spec, std::uint64_t seed);
   ~ClusterWorld();
   ClusterWorld(const ClusterWorld&) = delete;
   ClusterWorld& operator=(const ClusterWorld&) = delete;

@@ -12,9 +12,23 @@
 #include <vector>
 
 #include "silbench/core/image.h"
-#include "silbench/sim/scene/scene_config.h"
 
 namespace silbench::sim::render {
+
+// The depth imager's error model (a RealSense stereo depth camera). Keys: those of the scene's
+// `depth:` section ("noise" is `enabled`).
+struct DepthNoiseConfig {
+  bool enabled = true;
+  double baseline = 0.095;      // m, D455 stereo baseline
+  double hfov_deg = 87.0;       // depth imager FOV, sets f_px of the RMS model
+  double subpixel = 0.08;       // px, matching error s of RMS_z = z^2 s / (f_px B)
+  double quantization = 0.001;  // m (1 mm units)
+  double min_range = 0.4;       // m; closer is invalid (0)
+  double max_range = 6.0;       // m; farther is invalid (0)
+  double edge_jump = 0.05;      // m; a pixel next to a jump larger than this is invalid; 0 = off
+
+  void Validate() const;  // ConfigError: baseline, hfov_deg, ...
+};
 
 // Standard normal quantiles at (k + 0.5) / 4096.
 const float* GaussianTable();

@@ -7,7 +7,7 @@
 
 #include "silbench/core/image.h"
 
-namespace silbench::experiments {
+namespace silbench::io {
 
 void WritePngRgb8(const std::string& path, const ImageRgb8& image);
 void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image);
@@ -24,4 +24,4 @@ Image<std::uint16_t> ReadPngGray16(const std::string& path);
 // Depth in metres → uint16 millimetres (0 stays 0; clamps at 65535).
 Image<std::uint16_t> DepthToMillimetres(const DepthImage& depth);
 
-}  // namespace silbench::experiments
+}  // namespace silbench::io

@@ -1,4 +1,4 @@
-// Scene files (YAML) → validated SceneConfig.
+// Scene files (YAML) → validated bench configs (tube_bench_config.h, litchi_bench_config.h).
 //
 // Every error is an InputError that names the file, the dotted key and the 1-based line: unknown
 // keys, wrong types, out-of-range or non-finite values, missing assets. Values given with
@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "silbench/sim/scene/litchi_config.h"
-#include "silbench/sim/scene/scene_config.h"
+#include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/experiments/scene/tube_bench_config.h"
 
-namespace silbench::sim {
+namespace silbench::experiments {
 
 struct SceneLoadOptions {
   std::vector<std::string> overrides;  // "key=value", value in YAML syntax ("0.5", "[0, 1, 2]")
@@ -22,16 +22,19 @@ struct SceneLoadOptions {
   std::string assets_dir;
 };
 
-SceneConfig LoadScene(const std::string& path, const SceneLoadOptions& options = {});
+// A tube trigger-bench scene.
+TubeBenchConfig LoadScene(const std::string& path, const SceneLoadOptions& options = {});
 
 // Parses YAML text as if it were the file `display_name` (for tests and embedded scenes).
-SceneConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
-                                const std::string& base_dir, const SceneLoadOptions& options = {});
+TubeBenchConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
+                                    const std::string& base_dir,
+                                    const SceneLoadOptions& options = {});
 
-// Which bench a scene file describes: its `bench` key ("litchi"), "tube" without one.
-std::string SceneBench(const std::string& path);
+enum class Bench { kTube, kLitchi };
+// Which bench a scene file describes: its `bench` key (litchi), the tube bench without one.
+Bench SceneBench(const std::string& path);
 
 // A litchi picking-bench scene (bench: litchi), with the same error reporting and overrides.
-LitchiSceneConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options = {});
+LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options = {});
 
-}  // namespace silbench::sim
+}  // namespace silbench::experiments

@@ -6,11 +6,26 @@
 #include <string>
 #include <vector>
 
-namespace silbench::sim {
+#include "silbench/core/config_error.h"
 
-struct Range {
-  double min = 0.0, max = 0.0;
-};
+namespace silbench::experiments {
+
+enum class LightMode { kSunny, kCloudy, kBacklit };
+const char* LightModeName(LightMode mode);  // sunny, cloudy, backlit
+
+// Which camera's images a dataset holds (the tube bench has only its RGB-D camera).
+enum class DatasetCamera { kRgbd, kLeft, kRight };
+const char* DatasetCameraName(DatasetCamera camera);  // rgbd, left, right
+
+// What happens to an object below the visibility limits: dropped, or kept and flagged.
+enum class LowVisibility { kDrop, kFlag };
+const char* LowVisibilityName(LowVisibility policy);  // drop, flag
+
+// random: each augmentation applies to an image with its probability (independently).
+// expand: the paper's way; every render gives the original plus one image per enabled
+// augmentation (5 images with all four).
+enum class AugmentMode { kRandom, kExpand };
+const char* AugmentModeName(AugmentMode mode);  // random, expand
 
 // Domain randomisation, drawn once per sequence (tube bench: one simulated belt run; litchi
 // bench: one rendered view of a settled cluster) from the sequence's seed.
@@ -18,7 +33,7 @@ struct LightRandomization {
   bool enabled = true;
   // Each sequence picks one: sunny (strong sun, low ambient), cloudy (weak sun, high ambient),
   // backlit (the sun shines from behind the targets towards the camera).
-  std::vector<std::string> modes{"sunny", "cloudy", "backlit"};
+  std::vector<LightMode> modes{LightMode::kSunny, LightMode::kCloudy, LightMode::kBacklit};
   Range intensity{0.7, 1.3};  // multiplies the mode's sun and ambient
   Range warmth{-0.08, 0.08};  // colour temperature: + red, - blue
 };
@@ -98,10 +113,7 @@ struct SharpenAugmentation {
   Range strength{0.5, 1.5};  // kernel centre 1 + 4 s, 4-neighbours -s
 };
 struct DatasetAugmentation {
-  // random: each augmentation applies to an image with its probability (independently).
-  // expand: the paper's way; every render gives the original plus one image per enabled
-  // augmentation (5 images with all four).
-  std::string mode = "random";
+  AugmentMode mode = AugmentMode::kRandom;
   BlurAugmentation motion_blur;
   CopyCutAugmentation copy_cut;
   BrightnessAugmentation brightness;
@@ -109,7 +121,7 @@ struct DatasetAugmentation {
 };
 
 struct DatasetConfig {
-  std::string camera = "rgbd";      // tube: rgbd; litchi: rgbd, left or right (the stereo rig)
+  DatasetCamera camera = DatasetCamera::kRgbd;  // tube: rgbd; litchi: also the stereo rig's
   std::string class_name = "tube";  // tube bench: the label's class name (e.g. trunk)
   bool stem_class = false;          // litchi: also label the main stem and stalks as "stem"
   int frames_per_sequence = 16;     // tube: dataset frames per simulated run (one MOT sequence)
@@ -119,12 +131,11 @@ struct DatasetConfig {
   // the image counting as hidden) is below this are dropped, or kept and flagged.
   double min_visible_fraction = 0.1;
   int min_visible_pixels = 16;
-  std::string low_visibility = "drop";  // drop or flag
+  LowVisibility low_visibility = LowVisibility::kDrop;
   DatasetRandomization randomize;
   DatasetAugmentation augment;
 
-  // Throws ConfigError naming the first invalid "dataset." key. `litchi`: the bench.
-  void Validate(bool litchi) const;
+  void Validate() const;  // ConfigError naming the first invalid key (relative to dataset:)
 };
 
-}  // namespace silbench::sim
+}  // namespace silbench::experiments

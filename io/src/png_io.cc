@@ -1,4 +1,4 @@
-#include "silbench/experiments/png_io.h"
+#include "silbench/io/png_io.h"
 
 #include <libdeflate.h>
 #include <png.h>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace silbench::experiments {
+namespace silbench::io {
 namespace {
 
 struct FileCloser {
@@ -194,4 +194,4 @@ Image<std::uint16_t> DepthToMillimetres(const DepthImage& depth) {
   return mm;
 }
 
-}  // namespace silbench::experiments
+}  // namespace silbench::io

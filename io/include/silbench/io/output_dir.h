@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace silbench::experiments {
+namespace silbench::io {
 
 class StagedOutputDir {
  public:
@@ -47,4 +47,4 @@ std::string XmlEscape(const std::string& s);
 // SHA-256 of `bytes` as 64 lower-case hex digits.
 std::string Sha256Hex(const std::string& bytes);
 
-}  // namespace silbench::experiments
+}  // namespace silbench::io

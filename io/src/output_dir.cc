@@ -1,4 +1,4 @@
-#include "silbench/experiments/output_dir.h"
+#include "silbench/io/output_dir.h"
 
 #include <fcntl.h>
 #include <openssl/evp.h>
@@ -14,7 +14,7 @@
 
 #include "silbench/core/errors.h"
 
-namespace silbench::experiments {
+namespace silbench::io {
 namespace fs = std::filesystem;
 
 void CheckOutputDirUsable(const std::string& target) {
@@ -186,4 +186,4 @@ std::string XmlEscape(const std::string& s) {
   return o;
 }
 
-}  // namespace silbench::experiments
+}  // namespace silbench::io

@@ -1,0 +1,92 @@
+// The closed loop of the trunk trigger bench (paper 004 §2.3), wired from named parts:
+//   the rig (sim::TubeBenchRig: physics, camera, ground truth) renders frames at the camera rate;
+//   the edge device (EdgeDevice) decides per frame whether it is processed and when its results
+//   are out; the perception stack under test (perception::TriggerPipeline: detector -> ByteTrack
+//   -> PTA) runs on the processed frames; the ground-truth associator (TrackTruthAssociator)
+//   matches its tracks to the targets in view; and the scorer (trigger_scoring.h) measures the
+//   PTA signal against the laser through-beams on one time base, as the bench's oscilloscope
+//   does. Calibration passes at a known speed come first (the fixed latency of §2.3).
+// Ground truth reaches only the associator and the scorer, never the perception stack.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "silbench/core/sim_time.h"
+#include "silbench/experiments/loop/trigger_scoring.h"
+#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/perception/byte_tracker.h"
+#include "silbench/perception/detection.h"
+#include "silbench/perception/pta_trigger.h"
+#include "silbench/sim/tube_bench_rig.h"
+
+namespace silbench::experiments {
+
+struct TrackRow {
+  std::int64_t frame = 0;
+  SimTime t = 0;
+  perception::Track track;
+};
+
+struct DetectionRow {
+  std::int64_t frame = 0;
+  SimTime t = 0;
+  perception::Detection detection;
+};
+
+// What the emulated device did with each frame: its capture time, whether it was processed
+// (else dropped over budget) and when its results were out (capture + processing time).
+struct DeviceFrameRow {
+  std::int64_t frame = 0;
+  SimTime t = 0;
+  bool processed = false;
+  SimTime t_event = -1;  // -1 for a dropped frame
+};
+
+// One processed (or dropped) frame, for writers that draw it.
+struct FrameView {
+  const sim::RigFrame* frame = nullptr;
+  bool dropped = false;
+  const std::vector<perception::Detection>* detections = nullptr;
+  const std::vector<perception::Track>* tracks = nullptr;
+  const perception::TriggerLine* line = nullptr;
+  bool pta_high = false;
+};
+using FrameCallback = std::function<void(const FrameView&)>;
+
+// Wall time by stage (calibration passes included), for benchmarks and progress only.
+struct RunTiming {
+  double physics_s = 0.0;
+  double render_s = 0.0;
+  double perception_s = 0.0;  // detector, tracker, PTA
+};
+
+struct BenchRunResult {
+  std::vector<TargetRecord> targets;
+  RunSummary summary;
+  std::vector<SignalEdgeRow> laser;  // sensor output edges
+  std::vector<SignalEdgeRow> pta;    // PTA digital output edges (event time = capture + latency)
+  std::vector<perception::TriggerEvent> triggers;
+  std::vector<perception::SignalEdge> pta_track_edges;
+  std::vector<TrackRow> tracks;
+  std::vector<DetectionRow> detections;
+  std::vector<DeviceFrameRow> frames;
+  std::vector<std::pair<SimTime, double>> encoder;  // (frame time, encoder speed)
+  SimTime start = 0;                                // first frame's capture time
+  SimTime end = 0;                                  // simulated until
+  RunTiming timing;
+  std::string renderer;  // the GL renderer that drew the frames
+};
+
+struct BenchRunOptions {
+  FrameCallback on_frame;  // called for every frame of the measured run (not calibration)
+  std::function<void()> on_any_frame;  // called for every frame, calibration included
+  bool progress = false;               // progress line on stderr
+};
+
+// Runs calibration passes (config.calibration) and then the measured run of `config`.
+BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& options = {});
+
+}  // namespace silbench::experiments

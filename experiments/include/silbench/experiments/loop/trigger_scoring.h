@@ -1,0 +1,87 @@
+// The scorer of the trunk trigger bench (paper 004 §2.3), as the bench's oscilloscope measures:
+// per target, its laser pulse (found in a time window around the target's true beam crossing)
+// and the PTA pulse of the track associated with it; L1 = v * laser pulse duration, L2 = v * PTA
+// pulse duration, Err = |L1 - L2| / 2, T = Err / v, v the encoder speed at the laser's rising
+// edge. Per run: Ptrig = triggered / passed, the Err and T statistics over the measured targets,
+// the centre offset after the fixed-latency calibration, false triggers and id switches.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "silbench/core/sim_time.h"
+#include "silbench/perception/pta_trigger.h"
+#include "silbench/sim/physics/bench_world.h"
+
+namespace silbench::experiments {
+
+class TrackTruthAssociator;
+
+struct TargetRecord {
+  int id = 0;
+  double diameter_m = 0.0;
+  bool passed = false;     // crossed the beam plane: counts in the total
+  bool triggered = false;  // a PTA trigger of its track fired
+  int track_id = -1;       // the track associated with it most often (-1: none)
+  int id_switches = 0;
+  SimTime laser_rise = -1, laser_fall = -1;
+  SimTime pta_rise = -1, pta_fall = -1;
+  SimTime trigger_time = -1;
+  double v_mps = 0.0;  // encoder speed at the laser's rising edge
+  double l1_m = 0.0, l2_m = 0.0, err_m = 0.0, t_s = 0.0;
+  double centre_offset_m = 0.0;  // v * ((PTA centre - calibrated latency) - laser centre)
+  bool measured = false;         // both pulses found, so L1, L2, Err, T are valid
+};
+
+struct RunSummary {
+  int triggered = 0;
+  int total = 0;
+  double ptrig = 0.0;
+  double err_mean_m = 0.0, err_std_m = 0.0;
+  double t_mean_s = 0.0, t_std_s = 0.0;
+  double centre_offset_mean_m = 0.0, centre_offset_std_m = 0.0;
+  int measured = 0;  // targets with both pulses (the Err statistics are over these)
+  double calibration_latency_s = 0.0;  // fixed latency from the calibration passes
+  int calibration_targets = 0;
+  int false_triggers = 0;  // PTA triggers of tracks that belong to no target
+  int id_switches = 0;
+  std::int64_t frames = 0;
+  std::int64_t frames_dropped = 0;
+  std::uint64_t seed = 0;
+};
+
+struct SignalEdgeRow {
+  SimTime t = 0;
+  bool high = false;
+};
+
+// What the oscilloscope and the device log of one pass recorded.
+struct PassSignals {
+  std::vector<SignalEdgeRow> laser;  // the laser sensor's output edges
+  std::vector<perception::TriggerEvent> triggers;
+  std::vector<perception::SignalEdge> pta_track_edges;
+  std::vector<std::pair<SimTime, double>> encoder;  // (frame time, encoder speed)
+  SimTime end = 0;                                  // simulated until
+};
+
+// Pulses [rise, fall] of a sequence of edges; an open pulse closes at `end`.
+std::vector<std::pair<SimTime, SimTime>> Pulses(const std::vector<SignalEdgeRow>& edges,
+                                                SimTime end);
+
+// One record per target of the world (ground truth: when each crossed the beam plane), and the
+// number of PTA triggers of tracks that belong to no target.
+std::vector<TargetRecord> ScoreTargets(const std::vector<sim::TargetTruth>& truth,
+                                       const PassSignals& signals,
+                                       const TrackTruthAssociator& association,
+                                       int* false_triggers);
+
+// The run's statistics over its records (passed targets count; Err and T over the measured
+// ones), and each record's centre offset after removing the calibrated latency.
+void Summarise(double calibration_latency_s, std::vector<TargetRecord>* targets,
+               RunSummary* summary);
+
+// The mean PTA-minus-laser rising-edge offset (s) of the measured targets, and their number.
+std::pair<double, int> CalibratedLatency(const std::vector<TargetRecord>& targets);
+
+}  // namespace silbench::experiments

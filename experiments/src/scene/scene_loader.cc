@@ -1,0 +1,578 @@
+// The scene file schema: which key of a scene file fills which field of which module's config.
+#include "silbench/experiments/scene/scene_loader.h"
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "silbench/core/errors.h"
+#include "yaml_reader.h"
+
+namespace silbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+void ReadTube(YamlReader& r, const YAML::Node& n, const std::string& path, sim::TargetSpec* t,
+              bool with_x) {
+  std::vector<Field> fields{Num("y", &t->y), Num("diameter", &t->diameter),
+                            Num("height", &t->height), Num("mass", &t->mass),
+                            Vec("color", &t->color)};
+  if (with_x) fields.insert(fields.begin(), Num("x", &t->x));
+  ReadFields(r, n, path, fields);
+}
+
+// A list of maps, each read by `read(node, "path[i]")`.
+template <typename Read>
+void ReadList(YamlReader& r, const YAML::Node& list, const std::string& path, const char* expected,
+              Read read) {
+  if (!list.IsSequence()) r.Fail(path, YamlReader::LineOf(list), expected);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string k = path + "[" + std::to_string(i) + "]";
+    r.NoteLine(k, YamlReader::LineOf(list[i]));
+    read(list[i], k);
+  }
+}
+
+void ReadLighting(YamlReader& r, const YAML::Node& n, sim::LightingConfig* l) {
+  ReadFields(r, n, "lighting",
+             {Vec("sun_direction", &l->sun_direction), Vec("sun_color", &l->sun_color),
+              Vec("ambient", &l->ambient)});
+}
+
+void ReadDepth(YamlReader& r, const YAML::Node& n, const std::string& p,
+               sim::render::DepthNoiseConfig* d) {
+  ReadFields(r, n, p,
+             {Flag("noise", &d->enabled), Num("baseline", &d->baseline),
+              Num("hfov_deg", &d->hfov_deg), Num("subpixel", &d->subpixel),
+              Num("quantization", &d->quantization), Num("min_range", &d->min_range),
+              Num("max_range", &d->max_range), Num("edge_jump", &d->edge_jump)});
+}
+
+void ReadSeed(YamlReader& r, const YAML::Node& root, std::uint64_t* seed) {
+  if (!root["seed"]) return;
+  long long v = 0;
+  r.Scalar(root, "", "seed", &v, "a non-negative integer");
+  if (v < 0) r.Fail("seed", YamlReader::LineOf(root["seed"]), "must be >= 0");
+  *seed = static_cast<std::uint64_t>(v);
+}
+
+void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) {
+  if (const YAML::Node n = root["physics"]) {
+    ReadFields(r, n, "physics",
+               {Num("rate_hz", &w->physics.rate_hz), Num("gravity", &w->physics.gravity)});
+  }
+  if (const YAML::Node n = root["belt"]) {
+    sim::BeltConfig& b = w->belt;
+    ReadFields(r, n, "belt",
+               {Num("length", &b.length), Num("width", &b.width), Num("thickness", &b.thickness),
+                Num("top_z", &b.top_z), Num("speed", &b.speed), Num("ramp_time", &b.ramp_time),
+                Num("ripple_amplitude", &b.ripple_amplitude),
+                Num("ripple_frequency", &b.ripple_frequency), Num("friction", &b.friction),
+                Num("restitution", &b.restitution), Vec("color", &b.color),
+                Vec("frame_color", &b.frame_color), Text("asset", &b.asset),
+                Num("texture_tile", &b.texture_tile)});
+  }
+  if (const YAML::Node n = root["encoder"]) {
+    ReadFields(r, n, "encoder",
+               {Num("pulses_per_metre", &w->encoder.pulses_per_metre),
+                Num("window", &w->encoder.window)});
+  }
+  if (const YAML::Node n = root["targets"]) {
+    sim::TargetsConfig& t = w->targets;
+    ReadFields(r, n, "targets",
+               {Int("count", &t.count), Num("spacing", &t.spacing), Num("first_x", &t.first_x),
+                Num("spacing_jitter", &t.spacing_jitter), Num("friction", &t.friction),
+                Text("asset", &t.asset)},
+               {"tube", "list"});
+    if (const YAML::Node tube = n["tube"]) ReadTube(r, tube, "targets.tube", &t.tube, false);
+    if (const YAML::Node list = n["list"]) {
+      ReadList(r, list, "targets.list", "expected a list",
+               [&](const YAML::Node& item, const std::string& k) {
+                 sim::TargetSpec spec = t.tube;
+                 ReadTube(r, item, k, &spec, true);
+                 t.list.push_back(spec);
+               });
+    }
+  }
+  if (const YAML::Node n = root["beam_sensor"]) {
+    sim::BeamSensorConfig& s = w->beam_sensor;
+    ReadFields(r, n, "beam_sensor",
+               {Num("x", &s.x), Num("response_delay_ms", &s.response_delay_ms),
+                Num("jitter_ms", &s.jitter_ms), Num("debounce_ms", &s.debounce_ms),
+                Num("overhang", &s.overhang)},
+               {"beams"});
+    if (const YAML::Node beams = n["beams"]) {
+      s.beams.clear();
+      ReadList(r, beams, "beam_sensor.beams", "expected a list of beams",
+               [&](const YAML::Node& item, const std::string& k) {
+                 sim::BeamConfig b;
+                 ReadFields(r, item, k, {Num("z", &b.z), Num("dx", &b.dx)});
+                 s.beams.push_back(b);
+               });
+    }
+  }
+}
+
+void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
+  ReadFields(r, n, "camera",
+             {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
+              Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
+              Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
+              Num("exposure_ms", &k->exposure_ms), Flag("motion_blur", &k->motion_blur),
+              Int("blur_subframes", &k->blur_subframes),
+              Num("blur_max_step_px", &k->blur_max_step_px),
+              Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
+             {"depth"});
+  if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k->depth);
+}
+
+void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& key,
+                     std::vector<double>* out) {
+  const int at = YamlReader::LineOf(line);
+  if (!line.IsSequence()) r.Fail(key, at, "expected [ax, ay, bx, by] in pixels");
+  out->clear();
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    try {
+      out->push_back(line[i].as<double>());
+    } catch (const YAML::Exception&) {
+      r.Fail(key, at, "expected [ax, ay, bx, by] in pixels");
+    }
+  }
+}
+
+void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
+  ReadFields(r, n, "perception", {}, {"detector", "tracker", "trigger", "device", "calibration"});
+  if (const YAML::Node d = n["detector"]) {
+    perception::ClassicalDetectorConfig& s = c->pipeline.detector;
+    ReadFields(r, d, "perception.detector",
+               {Num("hue_min", &s.hue_min), Num("hue_max", &s.hue_max),
+                Num("sat_min", &s.sat_min), Num("sat_max", &s.sat_max),
+                Num("val_min", &s.val_min), Num("val_max", &s.val_max),
+                Int("open_px", &s.open_px), Int("close_px", &s.close_px),
+                Num("min_area_px", &s.min_area_px), Num("max_area_fraction", &s.max_area_fraction),
+                Num("min_aspect", &s.min_aspect), Num("max_aspect", &s.max_aspect),
+                Num("min_score", &s.min_score), Flag("depth_gating", &s.depth_gating),
+                Num("min_depth", &s.min_depth), Num("max_depth", &s.max_depth)});
+  }
+  if (const YAML::Node t = n["tracker"]) {
+    perception::ByteTrackConfig& s = c->pipeline.tracker;
+    ReadFields(r, t, "perception.tracker",
+               {Num("track_thresh", &s.track_thresh), Num("low_thresh", &s.low_thresh),
+                Num("new_track_thresh", &s.new_track_thresh),
+                Num("match_thresh", &s.match_thresh),
+                Num("second_match_thresh", &s.second_match_thresh),
+                Num("unconfirmed_match_thresh", &s.unconfirmed_match_thresh),
+                Int("track_buffer", &s.track_buffer), Flag("fuse_score", &s.fuse_score)});
+  }
+  if (const YAML::Node g = n["trigger"]) {
+    perception::TriggerConfig& s = c->pipeline.trigger;
+    ReadFields(r, g, "perception.trigger",
+               {Pick("box", &s.box,
+                     {{"kalman", perception::TrackBoxSource::kKalman},
+                      {"detection", perception::TrackBoxSource::kDetection}})},
+               {"line"});
+    if (const YAML::Node line = g["line"]) {
+      ReadTriggerLine(r, line, "perception.trigger.line", &s.line);
+    }
+  }
+  if (const YAML::Node d = n["device"]) {
+    ReadFields(r, d, "perception.device",
+               {Num("latency_ms", &c->device.latency_ms), Num("jitter_ms", &c->device.jitter_ms),
+                Num("budget_ms", &c->device.budget_ms)});
+  }
+  if (const YAML::Node k = n["calibration"]) {
+    ReadFields(r, k, "perception.calibration",
+               {Int("passes", &c->calibration.passes), Num("speed", &c->calibration.speed)});
+  }
+}
+
+void ReadDatasetRandomization(YamlReader& r, const YAML::Node& z, const std::string& q,
+                              DatasetRandomization* x) {
+  ReadFields(r, z, q, {},
+             {"lighting", "colors", "textures", "belt_speed", "targets", "camera_pose",
+              "distractors", "occluders", "sensor_noise"});
+  if (const YAML::Node m = z["lighting"]) {
+    const std::string k = q + ".lighting";
+    ReadFields(r, m, k,
+               {Flag("enabled", &x->lighting.enabled), Span("intensity", &x->lighting.intensity),
+                Span("warmth", &x->lighting.warmth)},
+               {"modes"});
+    if (const YAML::Node modes = m["modes"]) {
+      if (!modes.IsSequence()) {
+        r.Fail(k + ".modes", YamlReader::LineOf(modes),
+               "expected a list, e.g. [sunny, cloudy, backlit]");
+      }
+      x->lighting.modes.clear();
+      for (std::size_t i = 0; i < modes.size(); ++i) {
+        LightMode mode = LightMode::kSunny;
+        r.Choice(modes[i], k + ".modes",
+                 {{"sunny", LightMode::kSunny},
+                  {"cloudy", LightMode::kCloudy},
+                  {"backlit", LightMode::kBacklit}},
+                 &mode);
+        x->lighting.modes.push_back(mode);
+      }
+    }
+  }
+  const std::vector<std::pair<const char*, std::vector<Field>>> sections{
+      {"colors",
+       {Flag("enabled", &x->colors.enabled), Num("target_jitter", &x->colors.target_jitter),
+        Flag("background", &x->colors.background),
+        Span("background_value", &x->colors.background_value)}},
+      {"textures", {Flag("enabled", &x->textures.enabled), Span("scale", &x->textures.scale)}},
+      {"belt_speed",
+       {Flag("enabled", &x->belt_speed.enabled), Span("speed", &x->belt_speed.speed)}},
+      {"targets",
+       {Flag("enabled", &x->targets.enabled), Span("diameter", &x->targets.diameter),
+        Span("spacing", &x->targets.spacing), Num("lateral", &x->targets.lateral)}},
+      {"camera_pose",
+       {Flag("enabled", &x->camera_pose.enabled), Num("position", &x->camera_pose.position),
+        Num("look_at", &x->camera_pose.look_at)}},
+      {"distractors",
+       {Flag("enabled", &x->distractors.enabled), Int("min", &x->distractors.min),
+        Int("max", &x->distractors.max)}},
+      {"occluders",
+       {Flag("enabled", &x->occluders.enabled), Int("min", &x->occluders.min),
+        Int("max", &x->occluders.max)}},
+      {"sensor_noise",
+       {Flag("enabled", &x->sensor_noise.enabled), Span("rgb_std", &x->sensor_noise.rgb_std),
+        Span("depth_subpixel", &x->sensor_noise.depth_subpixel),
+        Span("exposure_ms", &x->sensor_noise.exposure_ms)}}};
+  for (const auto& [name, fields] : sections) {
+    if (const YAML::Node m = z[name]) ReadFields(r, m, q + "." + name, fields);
+  }
+}
+
+void ReadDatasetAugmentation(YamlReader& r, const YAML::Node& g, const std::string& q,
+                             DatasetAugmentation* a) {
+  ReadFields(r, g, q,
+             {Pick("mode", &a->mode,
+                   {{"random", AugmentMode::kRandom}, {"expand", AugmentMode::kExpand}})},
+             {"motion_blur", "copy_cut", "brightness", "sharpen"});
+  const std::vector<std::pair<const char*, std::vector<Field>>> sections{
+      {"motion_blur",
+       {Flag("enabled", &a->motion_blur.enabled), Num("probability", &a->motion_blur.probability),
+        Span("length_px", &a->motion_blur.length_px),
+        Span("angle_deg", &a->motion_blur.angle_deg)}},
+      {"copy_cut",
+       {Flag("enabled", &a->copy_cut.enabled), Num("probability", &a->copy_cut.probability),
+        Int("count", &a->copy_cut.count), Span("size", &a->copy_cut.size),
+        Span("grey", &a->copy_cut.grey)}},
+      {"brightness",
+       {Flag("enabled", &a->brightness.enabled), Num("probability", &a->brightness.probability),
+        Span("factor", &a->brightness.factor)}},
+      {"sharpen",
+       {Flag("enabled", &a->sharpen.enabled), Num("probability", &a->sharpen.probability),
+        Span("strength", &a->sharpen.strength)}}};
+  for (const auto& [name, fields] : sections) {
+    if (const YAML::Node m = g[name]) ReadFields(r, m, q + "." + name, fields);
+  }
+}
+
+// The dataset section: what `silbench dataset` renders, randomises and augments.
+void ReadDataset(YamlReader& r, const YAML::Node& n, DatasetConfig* d) {
+  ReadFields(r, n, "dataset",
+             {Pick("camera", &d->camera,
+                   {{"rgbd", DatasetCamera::kRgbd},
+                    {"left", DatasetCamera::kLeft},
+                    {"right", DatasetCamera::kRight}}),
+              Text("class_name", &d->class_name), Flag("stem_class", &d->stem_class),
+              Int("frames_per_sequence", &d->frames_per_sequence),
+              Int("frame_stride", &d->frame_stride),
+              Int("views_per_cluster", &d->views_per_cluster),
+              Num("min_visible_fraction", &d->min_visible_fraction),
+              Int("min_visible_pixels", &d->min_visible_pixels),
+              Pick("low_visibility", &d->low_visibility,
+                   {{"drop", LowVisibility::kDrop}, {"flag", LowVisibility::kFlag}})},
+             {"randomize", "augment"});
+  if (const YAML::Node z = n["randomize"]) {
+    ReadDatasetRandomization(r, z, "dataset.randomize", &d->randomize);
+  }
+  if (const YAML::Node g = n["augment"]) {
+    ReadDatasetAugmentation(r, g, "dataset.augment", &d->augment);
+  }
+}
+
+void ReadTubeScene(YamlReader& r, const YAML::Node& root, TubeBenchConfig* c,
+                   std::string* assets_dir) {
+  r.ExpectMap(root, "",
+              {"seed", "assets_dir", "physics", "belt", "encoder", "targets", "beam_sensor",
+               "camera", "lighting", "scenery", "perception", "dataset"});
+  ReadSeed(r, root, &c->seed);
+  r.String(root, "", "assets_dir", assets_dir);
+  ReadWorld(r, root, &c->rig.world);
+  if (const YAML::Node n = root["camera"]) ReadCamera(r, n, &c->rig.camera);
+  if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);
+  if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
+  if (const YAML::Node n = root["perception"]) ReadPerception(r, n, c);
+  if (const YAML::Node n = root["scenery"]) {
+    sim::SceneryConfig& s = c->rig.scenery;
+    ReadFields(r, n, "scenery",
+               {Flag("floor", &s.floor), Vec("floor_color", &s.floor_color),
+                Flag("wall", &s.wall), Num("wall_y", &s.wall_y),
+                Vec("wall_color", &s.wall_color), Text("box_asset", &s.box_asset)});
+  }
+}
+
+void ReadPicking(YamlReader& r, const YAML::Node& n, perception::PickingConfig* k,
+                 PickingScoringConfig* s) {
+  perception::KmeansHarrisConfig& m = k->method;
+  perception::SgbmConfig& g = k->sgbm;
+  ReadFields(
+      r, n, "picking",
+      {Int("histogram_smoothing", &m.histogram_smoothing),
+       Int("peak_separation", &m.peak_separation), Int("kmeans_iterations", &m.kmeans_iterations),
+       Num("kmeans_epsilon", &m.kmeans_epsilon), Num("min_region_area", &m.min_region_area),
+       Num("roi_width", &m.roi_width), Num("roi_height", &m.roi_height),
+       Int("harris_block", &m.harris_block), Int("harris_aperture", &m.harris_aperture),
+       Num("harris_k", &m.harris_k), Num("harris_quality", &m.harris_quality),
+       Int("max_corners", &m.max_corners), Num("min_corner_distance", &m.min_corner_distance),
+       Num("circle_radius", &m.circle_radius), Int("stem_threshold", &m.stem_threshold),
+       Num("hough_rho", &m.hough_rho), Num("hough_theta_deg", &m.hough_theta_deg),
+       Int("hough_threshold", &m.hough_threshold), Num("hough_min_length", &m.hough_min_length),
+       Num("hough_max_gap", &m.hough_max_gap), Num("canny_low", &m.canny_low),
+       Num("canny_high", &m.canny_high), Num("midline_height", &k->midline_height),
+       Int("sgbm_min_disparity", &g.min_disparity),
+       Int("sgbm_num_disparities", &g.num_disparities), Int("sgbm_block_size", &g.block_size),
+       Int("sgbm_uniqueness_ratio", &g.uniqueness_ratio), Int("sgbm_p1", &g.p1),
+       Int("sgbm_p2", &g.p2), Int("sgbm_disp12_max_diff", &g.disp12_max_diff),
+       Int("sgbm_speckle_window", &g.speckle_window), Int("sgbm_speckle_range", &g.speckle_range),
+       Int("sgbm_pre_filter_cap", &g.pre_filter_cap),
+       Pick("sgbm_mode", &g.mode,
+            {{"sgbm_3way", perception::SgbmMode::kSgbm3Way},
+             {"sgbm", perception::SgbmMode::kSgbm},
+             {"hh", perception::SgbmMode::kHh}}),
+       Int("disparity_window", &k->disparity.window),
+       Num("disparity_min_fraction", &k->disparity.min_fraction),
+       Num("disparity_max_spread", &k->disparity.max_spread), Num("r1", &s->r1),
+       Num("r2", &s->r2), Num("type_b_offset", &s->type_b_offset),
+       Num("fruit_radius_offset", &k->fruit_radius_offset)});
+}
+
+void ReadCluster(YamlReader& r, const YAML::Node& n, sim::ClusterConfig* k) {
+  ReadFields(
+      r, n, "cluster",
+      {Vec("anchor", &k->anchor), Int("fruits_min", &k->fruits_min),
+       Int("fruits_max", &k->fruits_max), Span("fruit_diameter", &k->fruit_diameter),
+       Span("fruit_mass", &k->fruit_mass), Num("fruit_irregularity", &k->fruit_irregularity),
+       Span("main_stem_length", &k->main_stem_length),
+       Num("main_stem_diameter", &k->main_stem_diameter),
+       Int("main_stem_segments", &k->main_stem_segments),
+       Span("main_stem_tilt_deg", &k->main_stem_tilt_deg), Span("azimuth_deg", &k->azimuth_deg),
+       Int("primary_stalks_min", &k->primary_stalks_min),
+       Int("primary_stalks_max", &k->primary_stalks_max),
+       Span("stalk_length", &k->stalk_length), Num("stalk_diameter", &k->stalk_diameter),
+       Int("stalk_segments", &k->stalk_segments), Span("stalk_spread_deg", &k->stalk_spread_deg),
+       Span("pedicel_length", &k->pedicel_length), Num("pedicel_diameter", &k->pedicel_diameter),
+       Num("joint_stiffness", &k->joint_stiffness), Num("joint_damping", &k->joint_damping),
+       Num("wood_density", &k->wood_density), Num("picking_offset", &k->picking_offset),
+       Int("leaves_min", &k->leaves_min), Int("leaves_max", &k->leaves_max),
+       Span("leaf_length", &k->leaf_length), Vec("fruit_color", &k->fruit_color),
+       Vec("stem_color", &k->stem_color), Vec("leaf_color", &k->leaf_color),
+       Vec("branch_color", &k->branch_color), Num("color_variation", &k->color_variation)});
+}
+
+void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c,
+                     std::string* assets_dir) {
+  r.ExpectMap(root, "",
+              {"bench", "seed", "assets_dir", "physics", "cluster", "settle", "stereo", "rgbd",
+               "lighting", "background_color", "picking", "dataset"});
+  ReadSeed(r, root, &c->seed);
+  r.String(root, "", "assets_dir", assets_dir);
+  r.Vector3(root, "", "background_color", &c->rig.background_color);
+  if (const YAML::Node n = root["physics"]) {
+    sim::PhysicsConfig& p = c->world.physics;
+    ReadFields(r, n, "physics", {Num("rate_hz", &p.rate_hz), Num("gravity", &p.gravity)});
+  }
+  if (const YAML::Node n = root["cluster"]) ReadCluster(r, n, &c->world.cluster);
+  if (const YAML::Node n = root["settle"]) {
+    sim::SettleConfig& k = c->world.settle;
+    ReadFields(r, n, "settle",
+               {Num("max_time", &k.max_time), Num("kinetic_energy", &k.kinetic_energy),
+                Num("hold_time", &k.hold_time), Num("wind_force", &k.wind_force),
+                Num("wind_time", &k.wind_time), Num("wind_until", &k.wind_until)});
+  }
+  if (const YAML::Node n = root["stereo"]) {
+    sim::StereoRigConfig& k = c->rig.stereo;
+    ReadFields(
+        r, n, "stereo",
+        {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
+         Num("fx", &k.fx), Num("fy", &k.fy), Num("baseline", &k.baseline),
+         Num("error_rotation_deg", &k.error_rotation_deg),
+         Num("error_translation", &k.error_translation), Num("rgb_noise_std", &k.rgb_noise_std)});
+  }
+  if (const YAML::Node n = root["rgbd"]) {
+    sim::LitchiRgbdConfig& k = c->rig.rgbd;
+    ReadFields(r, n, "rgbd",
+               {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
+                Num("hfov_deg", &k.hfov_deg), Num("rgb_noise_std", &k.rgb_noise_std)},
+               {"depth"});
+    if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "rgbd.depth", &k.depth);
+  }
+  if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);
+  if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
+  if (const YAML::Node n = root["picking"]) ReadPicking(r, n, &c->picking, &c->scoring);
+}
+
+// Applies "a.b.c=value" to the YAML tree, creating maps on the way.
+void ApplyOverride(YAML::Node root, const std::string& key, const std::string& value) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) {
+    if (part.empty()) throw InputError("--set " + key + "=" + value, key, 0, "empty key segment");
+    parts.push_back(part);
+  }
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw InputError("--set " + key + "=" + value, key, 0, "value is not valid YAML: " + e.msg);
+  }
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = chain.back()[parts[i]];
+    if (next && !next.IsMap()) {
+      throw InputError("--set " + key + "=" + value, key, 0,
+                       "'" + parts[i] + "' is not a section of keys");
+    }
+    if (!next) next = YAML::Node(YAML::NodeType::Map);
+    chain.back()[parts[i]] = next;
+    chain.push_back(chain.back()[parts[i]]);
+  }
+  chain.back()[parts.back()] = parsed;
+}
+
+// Applies the --set overrides to `root` (both benches); returns them by key.
+std::map<std::string, std::string> ApplyOverrides(YAML::Node root,
+                                                  const SceneLoadOptions& options) {
+  std::map<std::string, std::string> overrides;
+  for (const std::string& kv : options.overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw InputError("--set " + kv, "", 0, "expected key=value, for example belt.speed=0.5");
+    }
+    const std::string key = kv.substr(0, eq);
+    const std::string value = kv.substr(eq + 1);
+    ApplyOverride(root, key, value);
+    overrides[key] = value;
+  }
+  return overrides;
+}
+
+void CheckIsMap(const YAML::Node& root, const std::string& display_name) {
+  if (!root || root.IsNull()) throw InputError(display_name, "", 0, "the scene file is empty");
+  if (!root.IsMap()) throw InputError(display_name, "", 1, "a scene file must be a map of keys");
+}
+
+std::string AssetsDir(const SceneLoadOptions& options, const std::string& base_dir,
+                      const std::string& from_file) {
+  const fs::path dir =
+      options.assets_dir.empty() ? fs::path(base_dir) / from_file : fs::path(options.assets_dir);
+  return dir.lexically_normal().string();
+}
+
+// Assets must exist before anything is written.
+void CheckTubeAssets(const YamlReader& reader, const sim::TubeBenchRigConfig& rig) {
+  const std::pair<const char*, std::string> assets[] = {
+      {"belt.asset", rig.world.belt.asset},
+      {"targets.asset", rig.world.targets.asset},
+      {"scenery.box_asset", rig.scenery.box_asset}};
+  for (const auto& [key, name] : assets) {
+    const fs::path p(name);
+    if (p.is_absolute() || name.find("..") != std::string::npos) {
+      reader.Fail(key, reader.LineFor(key),
+                  "asset names are relative to the assets folder and may not contain '..'");
+    }
+    const fs::path full = fs::path(rig.assets_dir) / p;
+    std::error_code ec;
+    if (!fs::is_regular_file(full, ec)) {
+      reader.Fail(key, reader.LineFor(key), "asset not found: " + full.string());
+    }
+  }
+}
+
+TubeBenchConfig Build(YAML::Node root, const std::string& display_name,
+                      const std::string& base_dir, const SceneLoadOptions& options) {
+  CheckIsMap(root, display_name);
+  YamlReader reader(display_name, ApplyOverrides(root, options));
+  TubeBenchConfig config;
+  std::string assets_dir = "../assets";
+  ReadTubeScene(reader, root, &config, &assets_dir);
+  if (options.seed) config.seed = *options.seed;
+  config.source_file = display_name;
+  config.rig.assets_dir = AssetsDir(options, base_dir, assets_dir);
+  try {
+    config.Validate();
+  } catch (const ConfigError& e) {
+    reader.Fail(e);
+  }
+  CheckTubeAssets(reader, config.rig);
+  return config;
+}
+
+std::string BaseDirOf(const std::string& path) {
+  const fs::path base = fs::path(path).parent_path();
+  return base.empty() ? "." : base.string();
+}
+
+}  // namespace
+
+TubeBenchConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
+                                    const std::string& base_dir,
+                                    const SceneLoadOptions& options) {
+  return Build(ParseYamlText(yaml_text, display_name), display_name, base_dir, options);
+}
+
+TubeBenchConfig LoadScene(const std::string& path, const SceneLoadOptions& options) {
+  return Build(ParseYamlFile(path, "scene file"), path, BaseDirOf(path), options);
+}
+
+Bench SceneBench(const std::string& path) {
+  const YAML::Node root = ParseYamlFile(path, "scene file");
+  if (root && root.IsMap() && root["bench"]) {
+    try {
+      return root["bench"].as<std::string>() == "litchi" ? Bench::kLitchi : Bench::kTube;
+    } catch (const YAML::Exception&) {
+      throw InputError(path, "bench", YamlReader::LineOf(root["bench"]), "expected a word");
+    }
+  }
+  return Bench::kTube;
+}
+
+LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options) {
+  YAML::Node root = ParseYamlFile(path, "scene file");
+  CheckIsMap(root, path);
+  YamlReader reader(path, ApplyOverrides(root, options));
+  std::string bench;
+  reader.String(root, "", "bench", &bench);
+  if (bench != "litchi") {
+    reader.Fail("bench", root["bench"] ? YamlReader::LineOf(root["bench"]) : 0,
+                bench.empty() ? "missing: a litchi scene says bench: litchi"
+                              : "expected litchi, got '" + bench + "'");
+  }
+  LitchiBenchConfig config;
+  std::string assets_dir = "../assets";
+  ReadLitchiScene(reader, root, &config, &assets_dir);
+  if (options.seed) config.seed = *options.seed;
+  config.source_file = path;
+  config.rig.assets_dir = AssetsDir(options, BaseDirOf(path), assets_dir);
+  try {
+    config.Validate();
+  } catch (const ConfigError& e) {
+    reader.Fail(e);
+  }
+  for (const char* asset : {"fruit.gltf", "stem.gltf", "leaf.gltf", "box.gltf"}) {
+    const fs::path full = fs::path(config.rig.assets_dir) / asset;
+    std::error_code ec;
+    if (!fs::is_regular_file(full, ec)) {
+      reader.Fail("assets_dir", reader.LineFor("assets_dir"),
+                  "asset not found: " + full.string());
+    }
+  }
+  return config;
+}
+
+}  // namespace silbench::experiments

@@ -1,0 +1,163 @@
+#include "yaml_reader.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace silbench::experiments {
+
+YamlReader::YamlReader(std::string file, std::map<std::string, std::string> overrides)
+    : file_(std::move(file)), overrides_(std::move(overrides)) {}
+
+void YamlReader::Fail(const std::string& key, int line, const std::string& message) const {
+  // A key an override gave, a section an override created on the way to its key, or a part of
+  // an override's value ("a.range.min" of --set a.range=[1, 0]).
+  for (const auto& [k, v] : overrides_) {
+    if (k == key || k.rfind(key + ".", 0) == 0 || key.rfind(k + ".", 0) == 0 ||
+        key.rfind(k + "[", 0) == 0)
+      throw InputError("--set " + k + "=" + v, key, 0, message);
+  }
+  throw InputError(file_, key, line, message);
+}
+
+void YamlReader::Fail(const ConfigError& error) const {
+  Fail(error.key(), LineFor(error.key()), error.message());
+}
+
+int YamlReader::LineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+std::string YamlReader::Join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+void YamlReader::ExpectMap(const YAML::Node& map, const std::string& path,
+                           const std::vector<std::string>& allowed) {
+  if (!map.IsMap()) Fail(path, LineOf(map), "expected a map of keys");
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    const std::string full = Join(path, key);
+    bool ok = false;
+    for (const std::string& a : allowed) ok |= a == key;
+    if (!ok) {
+      std::string list;
+      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      Fail(full, LineOf(kv.first), "unknown key; allowed here: " + list);
+    }
+    lines_[full] = LineOf(kv.first);
+  }
+}
+
+void YamlReader::Number(const YAML::Node& m, const std::string& p, const char* k, double* out) {
+  Scalar(m, p, k, out, "a number");
+}
+void YamlReader::Integer(const YAML::Node& m, const std::string& p, const char* k, int* out) {
+  Scalar(m, p, k, out, "an integer");
+}
+void YamlReader::Bool(const YAML::Node& m, const std::string& p, const char* k, bool* out) {
+  Scalar(m, p, k, out, "true or false");
+}
+void YamlReader::String(const YAML::Node& m, const std::string& p, const char* k,
+                        std::string* out) {
+  Scalar(m, p, k, out, "a string");
+}
+
+void YamlReader::Vector3(const YAML::Node& map, const std::string& path, const char* key,
+                         Eigen::Vector3d* out) {
+  const YAML::Node n = map[key];
+  if (!n) return;
+  const std::string full = Join(path, key);
+  if (!n.IsSequence() || n.size() != 3) Fail(full, LineOf(n), "expected a list of 3 numbers");
+  for (int i = 0; i < 3; ++i) {
+    try {
+      (*out)[i] = n[i].as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(full, LineOf(n[i]), "expected a list of 3 numbers");
+    }
+  }
+}
+
+void YamlReader::RangeOf(const YAML::Node& map, const std::string& path, const char* key,
+                         Range* out) {
+  const YAML::Node n = map[key];
+  if (!n) return;
+  const std::string full = Join(path, key);
+  if (!n.IsSequence() || n.size() != 2) Fail(full, LineOf(n), "expected [min, max]");
+  try {
+    out->min = n[0].as<double>();
+    out->max = n[1].as<double>();
+  } catch (const YAML::Exception&) {
+    Fail(full, LineOf(n), "expected [min, max], two numbers");
+  }
+}
+
+int YamlReader::LineFor(std::string key) const {
+  while (!key.empty()) {
+    auto it = lines_.find(key);
+    if (it != lines_.end()) return it->second;
+    const auto cut = key.find_last_of(".[");
+    if (cut == std::string::npos) break;
+    key = key.substr(0, cut);
+  }
+  return 0;
+}
+
+Field Num(const char* name, double* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            r.Number(m, p, name, out);
+          }};
+}
+Field Int(const char* name, int* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            r.Integer(m, p, name, out);
+          }};
+}
+Field Text(const char* name, std::string* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            r.String(m, p, name, out);
+          }};
+}
+Field Flag(const char* name, bool* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            r.Bool(m, p, name, out);
+          }};
+}
+Field Vec(const char* name, Eigen::Vector3d* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            r.Vector3(m, p, name, out);
+          }};
+}
+Field Span(const char* name, Range* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            r.RangeOf(m, p, name, out);
+          }};
+}
+
+void ReadFields(YamlReader& r, const YAML::Node& n, const std::string& path,
+                const std::vector<Field>& fields, const std::vector<std::string>& sections) {
+  std::vector<std::string> names = sections;
+  for (const Field& f : fields) names.push_back(f.name);
+  r.ExpectMap(n, path, names);
+  for (const Field& f : fields) f.read(r, n, path);
+}
+
+YAML::Node ParseYamlText(const std::string& text, const std::string& display_name) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(display_name, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                     "invalid YAML: " + e.msg);
+  }
+}
+
+YAML::Node ParseYamlFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  if (!in || std::filesystem::is_directory(path, ec)) {
+    throw InputError(path, "", 0, std::string("cannot open the ") + what);
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseYamlText(ss.str(), path);
+}
+
+}  // namespace silbench::experiments

@@ -1,0 +1,27 @@
+// The litchi picking stack as one config: the picking-point methods on the left image, stereo
+// matching and the disparity read at the point, and the RGB-D path. Field names follow the keys
+// of the litchi scene's `picking:` section (method fields as they are, sgbm_* and disparity_*
+// prefixed), so Validate() reports those keys.
+#pragma once
+
+#include "silbench/perception/picking/picking_point.h"
+#include "silbench/perception/stereo/sgbm_matcher.h"
+
+namespace silbench::perception {
+
+// Which picking-point method runs (paper 003's K-means / Harris / Hough pipeline, or the simple
+// mid-line rule it is measured against).
+enum class PickingMethod { kKmeansHarris, kMidline };
+const char* PickingMethodName(PickingMethod method);  // kmeans_harris, midline
+
+struct PickingConfig {
+  KmeansHarrisConfig method;     // picking.<field>
+  double midline_height = 0.75;  // the mid-line rule: P this many box heights above the box
+  SgbmConfig sgbm;               // picking.sgbm_<field>
+  DisparitySamplingConfig disparity;    // picking.disparity_<field>
+  double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
+
+  void Validate() const;
+};
+
+}  // namespace silbench::perception

@@ -1,0 +1,78 @@
+// The perception stack of the trunk trigger bench as it runs on the robot (paper 004 §2.1-2.3):
+// detector -> ByteTrack -> box choice -> PTA line-crossing trigger, one object per run. The
+// closed loop, `silbench track`'s replay and the benchmarks all drive this one class, so they
+// cannot disagree about how the stages are glued.
+//
+// Process(frame, t_event): the frame's pixels through the detector, its detections through the
+// tracker (time = the frame's capture time), the tracks' chosen boxes through the PTA, whose
+// edges are stamped t_event (when the device's results are out: capture + processing time).
+// Track(detections, t_capture, t_event) does the same from given detections (a replay, or a
+// detector that ran elsewhere).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "silbench/core/sensor_frame.h"
+#include "silbench/core/sim_time.h"
+#include "silbench/perception/byte_tracker.h"
+#include "silbench/perception/classical_detector.h"
+#include "silbench/perception/pta_trigger.h"
+
+namespace silbench::perception {
+
+// Which box of a track the PTA sees: the Kalman filter's (smooth, predicted through misses) or
+// the matched detection's (raw).
+enum class TrackBoxSource { kKalman, kDetection };
+const char* TrackBoxSourceName(TrackBoxSource source);  // kalman, detection
+
+struct TriggerConfig {
+  // Virtual line AB in pixels [ax, ay, bx, by]; empty = vertical through the image centre.
+  std::vector<double> line;
+  TrackBoxSource box = TrackBoxSource::kKalman;
+
+  void Validate() const;  // ConfigError: line, line[i]
+  TriggerLine LineFor(int width, int height) const;
+};
+
+struct TriggerPipelineConfig {
+  ClassicalDetectorConfig detector;
+  ByteTrackConfig tracker;  // frame_rate: set by the pipeline from the camera's
+  TriggerConfig trigger;
+
+  void Validate() const;  // detector.*, tracker.*, trigger.*
+};
+
+// The camera the pipeline will see frames of: its rate (the tracker's Kalman step) and image
+// size (the default trigger line).
+struct PipelineCamera {
+  double fps = 30.0;
+  int width = 0, height = 0;
+};
+
+struct PipelineOutput {
+  std::vector<Detection> detections;
+  std::vector<Track> tracks;
+  PtaOutput pta;
+};
+
+class TriggerPipeline {
+ public:
+  // `config` must be valid (the constructors of the stages throw ConfigError otherwise).
+  TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera);
+
+  PipelineOutput Process(const SensorFrame& frame, SimTime t_event);
+  PipelineOutput Track(std::vector<Detection> detections, SimTime t_capture, SimTime t_event);
+
+  const TriggerLine& line() const { return pta_.line(); }
+  bool signal() const { return pta_.signal(); }  // the PTA's digital output now
+  const Detector& detector() const { return *detector_; }
+
+ private:
+  std::unique_ptr<Detector> detector_;
+  ByteTracker tracker_;
+  PtaTrigger pta_;
+  TrackBoxSource box_;
+};
+
+}  // namespace silbench::perception

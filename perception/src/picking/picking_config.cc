@@ -1,0 +1,19 @@
+#include "silbench/perception/picking/picking_config.h"
+
+#include "silbench/core/config_error.h"
+
+namespace silbench::perception {
+
+const char* PickingMethodName(PickingMethod method) {
+  return method == PickingMethod::kMidline ? "midline" : "kmeans_harris";
+}
+
+void PickingConfig::Validate() const {
+  method.Validate();
+  check::InRange("midline_height", midline_height, 0.0, 3.0);
+  ValidatePrefixed("sgbm_", sgbm);
+  ValidatePrefixed("disparity_", disparity);
+  check::InRange("fruit_radius_offset", fruit_radius_offset, 0.0, 0.1);
+}
+
+}  // namespace silbench::perception

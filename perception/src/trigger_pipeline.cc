@@ -1,0 +1,65 @@
+#include "silbench/perception/trigger_pipeline.h"
+
+#include "silbench/core/config_error.h"
+
+namespace silbench::perception {
+namespace {
+
+ByteTrackConfig AtFrameRate(ByteTrackConfig tracker, double fps) {
+  tracker.frame_rate = fps;
+  return tracker;
+}
+
+}  // namespace
+
+const char* TrackBoxSourceName(TrackBoxSource source) {
+  return source == TrackBoxSource::kDetection ? "detection" : "kalman";
+}
+
+void TriggerConfig::Validate() const {
+  if (line.empty()) return;
+  if (line.size() != 4) throw ConfigError("line", "must be [ax, ay, bx, by] in pixels");
+  for (std::size_t i = 0; i < 4; ++i) {
+    check::InRange("line[" + std::to_string(i) + "]", line[i], -1e5, 1e5);
+  }
+  if (line[0] == line[2] && line[1] == line[3]) throw ConfigError("line", "A and B must differ");
+}
+
+TriggerLine TriggerConfig::LineFor(int width, int height) const {
+  if (line.size() == 4) {
+    return {Eigen::Vector2d(line[0], line[1]), Eigen::Vector2d(line[2], line[3])};
+  }
+  return CentreVerticalLine(width, height);
+}
+
+void TriggerPipelineConfig::Validate() const {
+  ValidateSection("detector", detector);
+  ValidateSection("tracker", tracker);
+  ValidateSection("trigger", trigger);
+}
+
+TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera)
+    : detector_(std::make_unique<ClassicalDetector>(config.detector)),
+      tracker_(AtFrameRate(config.tracker, camera.fps)),
+      pta_(config.trigger.LineFor(camera.width, camera.height)),
+      box_(config.trigger.box) {}
+
+PipelineOutput TriggerPipeline::Process(const SensorFrame& frame, SimTime t_event) {
+  return Track(detector_->Detect(frame), frame.t_capture, t_event);
+}
+
+PipelineOutput TriggerPipeline::Track(std::vector<Detection> detections, SimTime t_capture,
+                                      SimTime t_event) {
+  PipelineOutput out;
+  out.detections = std::move(detections);
+  out.tracks = tracker_.Update(out.detections, t_capture);
+  std::vector<TrackBox> boxes;
+  boxes.reserve(out.tracks.size());
+  for (const perception::Track& t : out.tracks) {
+    boxes.push_back({t.id, box_ == TrackBoxSource::kKalman ? t.kalman_box : t.detection_box});
+  }
+  out.pta = pta_.Update(boxes, t_event);
+  return out;
+}
+
+}  // namespace silbench::perception

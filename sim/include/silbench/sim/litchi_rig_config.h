@@ -1,0 +1,59 @@
+// The cameras of the litchi picking bench and what they see around the cluster: the parallel
+// stereo rig of papers 002/003, the D435-like RGB-D camera of papers 000/001 (facts in
+// shared/reference/sensors.md), the lighting, the backdrop and static props. Plain aggregates
+// with defaults, SI units unless the name says otherwise. Keys reported by Validate() are those
+// of the scene file ("stereo.fx", "rgbd.depth.baseline").
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "silbench/sim/render/sensor_noise.h"
+#include "silbench/sim/stage_config.h"
+
+namespace silbench::sim {
+
+// A parallel, rectified stereo pair: the left camera at `position`, the right one `baseline` to
+// its right; both look along +y.
+struct StereoRigConfig {
+  Eigen::Vector3d position{-0.055, -1.0, 1.30};  // m, left camera centre
+  int width = 1600, height = 1200;               // px
+  double fx = 3636.0, fy = 3636.0;               // px (16 mm lens, 4.4 um pixels)
+  double baseline = 0.110;                       // m
+  // Calibration error of the right camera, applied to the rendered image but not to the
+  // rectified calibration that matching and triangulation use.
+  double error_rotation_deg = 0.0;
+  double error_translation = 0.0;  // m
+  double rgb_noise_std = 2.0;      // DN
+
+  void Validate() const;
+};
+
+struct LitchiRgbdConfig {
+  Eigen::Vector3d position{0.0, -0.6, 1.30};
+  int width = 1280, height = 720;
+  double hfov_deg = 69.0;
+  double rgb_noise_std = 2.0;
+  render::DepthNoiseConfig depth{true, 0.050, 87.0, 0.08, 0.001, 0.28, 10.0, 0.05};
+
+  void Validate() const;
+};
+
+struct LitchiRigConfig {
+  std::string assets_dir;  // fruit, stem, leaf and box .gltf
+  StereoRigConfig stereo;
+  LitchiRgbdConfig rgbd;
+  LightingConfig lighting;
+  Eigen::Vector3d background_color{0.78, 0.80, 0.82};  // a backdrop behind the cluster
+  std::vector<PropConfig> props;  // static extras (the dataset randomiser's distractors, leaves)
+  // Non-zero: seeded procedural textures (render/procedural_texture.h) for the fruits and for the
+  // boxes (backdrop, props); set by the dataset randomiser, no scene-file key.
+  std::uint64_t fruit_texture_variant = 0;
+  std::uint64_t background_texture_variant = 0;
+
+  void Validate() const;  // stereo.*, rgbd.*, lighting.*, background_color
+};
+
+}  // namespace silbench::sim

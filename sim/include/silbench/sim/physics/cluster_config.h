@@ -1,0 +1,76 @@
+// A litchi cluster's physical description (papers 000-003 of shared/papers): the ranges a
+// cluster is generated from, the wood's stiffness, and how it is left to settle. Plain aggregates
+// with defaults, SI units unless the name says otherwise; ranges are sampled per cluster from its
+// seed (litchi_cluster.h). Keys reported by Validate() are those of the scene file.
+//
+// World frame: z up; the cameras look along +y at the cluster hanging at the origin's x.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "silbench/core/config_error.h"
+#include "silbench/sim/physics/physics_config.h"
+
+namespace silbench::sim {
+
+struct ClusterConfig {
+  // Where the fruit-bearing branch holds the main stem (the stem's top, fixed).
+  Eigen::Vector3d anchor{0.0, 0.0, 1.40};
+  int fruits_min = 3, fruits_max = 15;
+  Range fruit_diameter{0.030, 0.040};  // m
+  Range fruit_mass{0.0214, 0.0318};    // kg
+  double fruit_irregularity = 0.06;    // relative spread of a fruit's three axes (ellipsoid)
+  // Main stem: from the anchor to the topmost fork, grown at an angle from hanging straight down
+  // (gravity bends it further down once released).
+  Range main_stem_length{0.08, 0.14};  // m
+  double main_stem_diameter = 0.004;   // m
+  int main_stem_segments = 5;
+  Range main_stem_tilt_deg{20.0, 55.0};  // from straight down, towards a random azimuth
+  Range azimuth_deg{-180.0, 180.0};      // of the tilt, about z (0 = +x)
+  // Stalks: from the topmost fork, 2..4 primary stalks, each ending in a few fruits on short
+  // pedicels.
+  int primary_stalks_min = 2, primary_stalks_max = 4;
+  Range stalk_length{0.015, 0.035};  // m
+  double stalk_diameter = 0.0025;    // m
+  int stalk_segments = 2;
+  Range stalk_spread_deg{20.0, 50.0};  // from the main stem's direction
+  Range pedicel_length{0.005, 0.015};  // m
+  double pedicel_diameter = 0.0015;    // m
+  // Wood: angular stiffness (N m / rad) and damping of the joints between segments, scaled by
+  // (diameter / main_stem_diameter)^4 (bending stiffness of a rod).
+  double joint_stiffness = 0.5;
+  double joint_damping = 0.05;
+  double wood_density = 900.0;  // kg/m^3
+  // The true picking point P': on the main stem, this far above the topmost fork (along it).
+  double picking_offset = 0.015;  // m
+  int leaves_min = 1, leaves_max = 3;
+  Range leaf_length{0.06, 0.11};                  // m
+  Eigen::Vector3d fruit_color{0.72, 0.16, 0.16};  // ripe litchi red
+  Eigen::Vector3d stem_color{0.45, 0.41, 0.33};   // grey-brown, little saturation
+  Eigen::Vector3d leaf_color{0.20, 0.42, 0.16};
+  Eigen::Vector3d branch_color{0.40, 0.36, 0.30};
+  double color_variation = 0.08;  // relative, per fruit / leaf
+
+  void Validate() const;  // ConfigError: fruits_min, fruit_diameter.min, ...
+};
+
+struct SettleConfig {
+  double max_time = 12.0;        // s; a cluster not settled by then is reported as not settled
+  double kinetic_energy = 5e-6;  // J; settled when the total stays below this (0.3 kg at 6 mm/s)
+  double hold_time = 0.2;        // s, for this long
+  double wind_force = 0.0;       // N, std of a random horizontal force on each fruit; 0 = off
+  double wind_time = 1.0;        // s, correlation time of the wind
+  double wind_until = 2.0;       // s; the wind stops then so that the cluster can settle
+
+  void Validate() const;
+};
+
+struct ClusterWorldConfig {
+  PhysicsConfig physics;
+  ClusterConfig cluster;
+  SettleConfig settle;
+
+  void Validate() const;  // physics.*, cluster.*, settle.*
+};
+
+}  // namespace silbench::sim

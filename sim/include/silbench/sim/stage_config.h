@@ -1,0 +1,33 @@
+// What both rigs' scenes are lit by and dressed with: the lighting and static props (boxes,
+// leaves). Plain aggregates with defaults; the renderer draws them, nothing simulates them.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+namespace silbench::sim {
+
+struct LightingConfig {
+  Eigen::Vector3d sun_direction{0.3, 0.7, -1.0};  // direction the light travels (world)
+  Eigen::Vector3d sun_color{0.85, 0.82, 0.78};
+  Eigen::Vector3d ambient{0.35, 0.36, 0.38};
+
+  void Validate() const;  // ConfigError: sun_direction, sun_color[i], ambient[i]
+};
+
+// A static prop: a box or a leaf (litchi bench only) at a fixed pose, drawn but never labelled
+// (instance ids kPropInstanceId + index). The dataset randomiser places distractors and
+// occluders this way; no scene-file key yet.
+struct PropConfig {
+  std::string asset = "box.gltf";  // box.gltf or leaf.gltf, in the assets folder
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, the asset origin in the world
+  Eigen::Vector3d size{0.1, 0.1, 0.1};                 // m, scales the unit asset
+  double yaw_deg = 0.0;                                // about z
+  double pitch_deg = 0.0;                              // about the rotated x
+  Eigen::Vector3d color{0.5, 0.5, 0.5};
+};
+constexpr int kPropInstanceId = 4000;
+// Asset frame -> world of a prop: translate(position) * Rz(yaw) * Rx(pitch) * scale(size).
+Eigen::Matrix4d PropMatrix(const PropConfig& prop);
+
+}  // namespace silbench::sim

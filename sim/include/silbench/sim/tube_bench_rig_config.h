@@ -1,0 +1,64 @@
+// The tube trigger bench as the rig builds it: the physical world (bench_world_config.h), the
+// D455-like RGB-D camera that watches it, the lighting and the lab around the belt. Plain
+// aggregates with defaults (shared/papers/trunk_seek_test_bench_pta.txt §2.3 and
+// shared/reference/sensors.md), SI units unless the name says otherwise. Keys reported by
+// Validate() are those of the scene file ("camera.fps", "scenery.wall_y").
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "silbench/sim/physics/bench_world_config.h"
+#include "silbench/sim/render/sensor_noise.h"
+#include "silbench/sim/stage_config.h"
+
+namespace silbench::sim {
+
+struct CameraConfig {
+  Eigen::Vector3d position{0.0, -0.9, 0.92};  // m, world
+  Eigen::Vector3d look_at{0.0, 0.0, 0.88};
+  Eigen::Vector3d up{0.0, 0.0, 1.0};
+  int width = 848;         // px
+  int height = 480;        // px
+  double hfov_deg = 90.0;  // D455 RGB
+  double fps = 30.0;
+  double first_frame_time = 2.0;  // s, capture time of frame 0 (the end of the belt ramp)
+  double exposure_ms = 8.0;
+  bool motion_blur = true;
+  // Sub-frames averaged over the exposure window: enough that the nearest belt surface moves at
+  // most blur_max_step_px between two of them, at most blur_subframes.
+  int blur_subframes = 8;
+  double blur_max_step_px = 0.5;
+  double rgb_noise_std = 2.0;  // DN (0..255), per channel; 0 = off
+  double near = 0.05;          // m, GL clip planes
+  double far = 20.0;
+  render::DepthNoiseConfig depth;
+
+  void Validate() const;  // ConfigError: position, width, ..., depth.baseline
+};
+
+struct SceneryConfig {
+  bool floor = true;
+  Eigen::Vector3d floor_color{0.45, 0.44, 0.42};
+  bool wall = true;
+  double wall_y = 1.6;  // m, a lab wall behind the belt
+  Eigen::Vector3d wall_color{0.72, 0.74, 0.76};
+  std::string box_asset = "box.gltf";
+  std::vector<PropConfig> props;  // boxes only on the tube bench
+  // Non-zero: a procedural texture on the boxes (floor, wall, belt frame, props), 0.5 m a repeat.
+  std::uint64_t texture_variant = 0;
+};
+
+struct TubeBenchRigConfig {
+  std::string assets_dir;  // where the glTF assets are, absolute or relative to the working dir
+  BenchWorldConfig world;
+  CameraConfig camera;
+  LightingConfig lighting;
+  SceneryConfig scenery;
+
+  void Validate() const;  // the world's keys, camera.*, lighting.*, scenery.*
+};
+
+}  // namespace silbench::sim

@@ -1,0 +1,38 @@
+#include "silbench/sim/litchi_rig_config.h"
+
+#include "silbench/core/config_error.h"
+
+namespace silbench::sim {
+
+using check::InRange;
+using check::Positive;
+
+void StereoRigConfig::Validate() const {
+  check::Vector("position", position, 100.0);
+  InRange("width", width, 16, 8192);
+  InRange("height", height, 16, 8192);
+  Positive("fx", fx, 1e5);
+  Positive("fy", fy, 1e5);
+  Positive("baseline", baseline, 5.0);
+  InRange("error_rotation_deg", error_rotation_deg, 0.0, 10.0);
+  InRange("error_translation", error_translation, 0.0, 0.1);
+  InRange("rgb_noise_std", rgb_noise_std, 0.0, 50.0);
+}
+
+void LitchiRgbdConfig::Validate() const {
+  check::Vector("position", position, 100.0);
+  InRange("width", width, 16, 8192);
+  InRange("height", height, 16, 8192);
+  InRange("hfov_deg", hfov_deg, 10.0, 150.0);
+  InRange("rgb_noise_std", rgb_noise_std, 0.0, 50.0);
+  ValidateSection("depth", depth);
+}
+
+void LitchiRigConfig::Validate() const {
+  ValidateSection("stereo", stereo);
+  ValidateSection("rgbd", rgbd);
+  ValidateSection("lighting", lighting);
+  check::Color("background_color", background_color);
+}
+
+}  // namespace silbench::sim

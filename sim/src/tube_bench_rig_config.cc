@@ -1,0 +1,48 @@
+#include "silbench/sim/tube_bench_rig_config.h"
+
+#include <Eigen/Geometry>
+
+#include "silbench/core/config_error.h"
+
+namespace silbench::sim {
+
+using check::InRange;
+
+void CameraConfig::Validate() const {
+  check::Vector("position", position, 100.0);
+  check::Vector("look_at", look_at, 100.0);
+  check::Vector("up", up, 100.0);
+  if ((look_at - position).norm() < 1e-6) {
+    throw ConfigError("look_at", "must differ from camera.position");
+  }
+  if ((look_at - position).normalized().cross(up).norm() < 1e-6) {
+    throw ConfigError("up", "must not be parallel to the viewing direction");
+  }
+  InRange("width", width, 16, 4096);
+  InRange("height", height, 16, 4096);
+  InRange("hfov_deg", hfov_deg, 10.0, 150.0);
+  InRange("fps", fps, 1.0, 1000.0);
+  InRange("first_frame_time", first_frame_time, 0.0, 1e5);
+  InRange("exposure_ms", exposure_ms, 0.0, 1000.0 / fps);
+  InRange("blur_subframes", blur_subframes, 1, 64);
+  check::Positive("blur_max_step_px", blur_max_step_px, 100.0);
+  InRange("rgb_noise_std", rgb_noise_std, 0.0, 50.0);
+  InRange("near", near, 1e-3, 10.0);
+  InRange("far", far, near * 2.0, 1000.0);
+  if (1e-3 * exposure_ms * 0.5 > first_frame_time) {
+    throw ConfigError("first_frame_time", "must be at least half the exposure time");
+  }
+  ValidateSection("depth", depth);
+}
+
+void TubeBenchRigConfig::Validate() const {
+  world.Validate();
+  ValidateSection("camera", camera);
+  ValidateSection("lighting", lighting);
+  check::Color("scenery.floor_color", scenery.floor_color);
+  check::Color("scenery.wall_color", scenery.wall_color);
+  InRange("scenery.wall_y", scenery.wall_y, 0.5 * world.belt.width + 0.01, 100.0);
+  check::NonEmpty("scenery.box_asset", scenery.box_asset, "a glTF file");
+}
+
+}  // namespace silbench::sim
