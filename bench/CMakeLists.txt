@@ -1,4 +1,5 @@
 add_executable(silbench_bench_render bench_render.cc)
 target_compile_definitions(silbench_bench_render PRIVATE SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# The scene library and the modules only: a benchmark does not link the CLI's code.
-target_link_libraries(silbench_bench_render PRIVATE silbench_scene silbench_sim silbench_perception silbench_warnings)
+# The bench library and the modules only: a benchmark does not link the CLI's code.
+target_link_libraries(silbench_bench_render PRIVATE silbench_bench silbench_sim silbench_perception
+                      silbench_warnings)

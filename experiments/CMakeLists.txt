@@ -7,48 +7,72 @@ add_custom_target(silbench_build_info
   BYPRODUCTS ${SILBENCH_BUILD_INFO_CC}
   COMMENT "Recording the git commit")
 
-# The scene schema: scene files -> the bench configs composed of each module's own config.
-add_library(silbench_scene
+# The benches as a library without the CLI's code (bench/ links it): the scene schema (scene
+# files -> bench configs composed of each module's own config) and the closed loops with their
+# scoring.
+add_library(silbench_bench
   src/scene/yaml_reader.cc
   src/scene/scene_loader.cc
   src/scene/bench_config.cc
+  src/dataset/dataset_config.cc
+  src/loop/bench_run.cc
   src/loop/edge_device.cc
-  src/dataset/dataset_config.cc)
-target_include_directories(silbench_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  src/loop/picking_truth.cc
+  src/loop/trigger_scoring.cc
+  src/loop/truth_association.cc)
+target_include_directories(silbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(silbench_scene
+target_link_libraries(silbench_bench
   PUBLIC silbench_core silbench_sim silbench_perception
   PRIVATE silbench_warnings yaml-cpp)
 
 add_library(silbench_experiments
   ${SILBENCH_BUILD_INFO_CC}
   src/build_info.cc
-  src/check_job.cc
-  src/dataset.cc
-  src/dataset_labels.cc
-  src/experiment.cc
-  src/sweep.cc
-  src/sweep_report.cc
-  src/track_job.cc
-  src/plot.cc
-  src/picking_draw.cc
-  src/picking_job.cc
-  src/render_job.cc
-  src/loop/bench_run.cc
-  src/loop/picking_truth.cc
-  src/loop/trigger_scoring.cc
-  src/loop/truth_association.cc
-  src/run_job.cc
-  src/regression.cc)
+  src/check/check_job.cc
+  src/check/expectations.cc
+  src/dataset/dataset.cc
+  src/dataset/dataset_labels.cc
+  src/dataset/plan.cc
+  src/dataset/randomize.cc
+  src/dataset/units.cc
+  src/formats/run_formats.cc
+  src/formats/run_readers.cc
+  src/jobs/picking_job.cc
+  src/jobs/render_job.cc
+  src/jobs/run_job.cc
+  src/jobs/track_job.cc
+  src/report/picking_draw.cc
+  src/report/plot.cc
+  src/report/regression.cc
+  src/report/sweep_report.cc
+  src/report/trace_plot.cc
+  src/sweep/experiment.cc
+  src/sweep/sweep.cc
+  src/workers/worker_pool.cc)
 add_dependencies(silbench_experiments silbench_build_info)
 set_source_files_properties(src/build_info.cc PROPERTIES
   COMPILE_DEFINITIONS SILBENCH_VERSION="${PROJECT_VERSION}")
 target_include_directories(silbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(silbench_experiments
-  PUBLIC silbench_core silbench_io silbench_scene silbench_sim silbench_perception
+  PUBLIC silbench_core silbench_io silbench_bench silbench_sim silbench_perception
   PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc yaml-cpp)
 target_include_directories(silbench_experiments SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-add_executable(silbench src/main.cc)
+# The CLI: one file per subcommand, each registering itself (src/cli/command.h). Object files of
+# an executable are always linked, so the registrations run.
+add_executable(silbench
+  src/cli/main.cc
+  src/cli/command.cc
+  src/cli/scene_args.cc
+  src/cli/render_command.cc
+  src/cli/run_command.cc
+  src/cli/sweep_command.cc
+  src/cli/picking_command.cc
+  src/cli/dataset_command.cc
+  src/cli/track_command.cc
+  src/cli/check_command.cc
+  src/cli/verify_command.cc)
+target_include_directories(silbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(silbench PRIVATE silbench_experiments silbench_warnings CLI11::CLI11)

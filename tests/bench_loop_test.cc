@@ -2,8 +2,9 @@
 // v = 0.5 m/s triggers every tube without false triggers, with a small Err, deterministically.
 #include <gtest/gtest.h>
 
+#include "silbench/experiments/formats/run_formats.h"
 #include "silbench/experiments/loop/bench_run.h"
-#include "silbench/experiments/run_job.h"
+#include "silbench/experiments/report/trace_plot.h"
 #include "silbench/perception/classical_detector.h"
 #include "silbench/perception/trigger_pipeline.h"
 #include "test_util.h"

@@ -75,7 +75,8 @@ TEST(CheckTest, HoldingExpectationsPassAndAViolatedBoundFails) {
   EXPECT_FALSE(bad["passed"].get<bool>());
   EXPECT_EQ(bad["checks"][1]["cell"], "run");
   EXPECT_FALSE(bad["checks"][1]["passed"].get<bool>());
-  EXPECT_NE(io::ReadFile(base + "/b.xml").find("<failure message=\"err_mean_m = "), std::string::npos);
+  EXPECT_NE(io::ReadFile(base + "/b.xml").find("<failure message=\"err_mean_m = "),
+            std::string::npos);
 }
 
 TEST(CheckTest, BaselinesAreWrittenExplicitlyAndCompared) {
@@ -100,7 +101,8 @@ TEST(CheckTest, BaselinesAreWrittenExplicitlyAndCompared) {
   b["cells"]["run"]["t_mean_s"] = b["cells"]["run"]["t_mean_s"].get<double>() * 1.5;
   Write(base + "/base.json", b.dump());
   EXPECT_EQ(Check(kScene + " --expect " + base + "/e.yaml --out " + base + "/d", &log), 1) << log;
-  EXPECT_FALSE(json::parse(io::ReadFile(base + "/d/check.json"))["checks"][0]["passed"].get<bool>());
+  EXPECT_FALSE(
+      json::parse(io::ReadFile(base + "/d/check.json"))["checks"][0]["passed"].get<bool>());
   EXPECT_TRUE(json::parse(io::ReadFile(base + "/d/check.json"))["checks"][1]["passed"].get<bool>());
 }
 

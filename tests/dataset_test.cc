@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-#include "silbench/experiments/dataset_labels.h"
+#include "silbench/experiments/dataset/dataset_labels.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
 #include "silbench/sim/render/procedural_texture.h"

@@ -1,6 +1,6 @@
 // Experiment files: the table5 grid expands to its nine cells with stable keys and seeds; every
 // malformed file of the corpus is rejected naming the file, key and line.
-#include "silbench/experiments/experiment.h"
+#include "silbench/experiments/sweep/experiment.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
+#include "silbench/experiments/report/plot.h"
 #include "silbench/io/output_dir.h"
-#include "silbench/experiments/plot.h"
 #include "test_util.h"
 
 namespace silbench {
@@ -57,8 +57,7 @@ TEST(ExperimentTest, CellSeedsDependOnlyOnTheKey) {
 TEST(ExperimentTest, Sha256MatchesTheStandardVectors) {
   EXPECT_EQ(io::Sha256Hex("abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(io::Sha256Hex(""),
-            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(io::Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
 }
 
 struct BadExperiment {

@@ -159,7 +159,8 @@ TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
   // The right view sees the cluster shifted left by about the disparity (f B / Z ~ 400 px).
   EXPECT_FALSE(s.left.data == s.right.data);
   ASSERT_TRUE(s.right_truth.cluster_visible);
-  EXPECT_NEAR(t.box_px[0] - s.right_truth.box_px[0], c.rig.stereo.fx * c.rig.stereo.baseline / z, 40.0);
+  EXPECT_NEAR(t.box_px[0] - s.right_truth.box_px[0], c.rig.stereo.fx * c.rig.stereo.baseline / z,
+              40.0);
   EXPECT_NEAR(t.box_px[1], s.right_truth.box_px[1], 1.0);  // rectified: same rows
   // The mid-line point is above the box on its mid-line; the type follows P''s offset from it.
   const experiments::MidlineTruth m = experiments::MidlineTruthOf(t, c);

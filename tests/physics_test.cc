@@ -33,7 +33,8 @@ TEST(BeltTest, TubeSpeedEqualsBeltSpeedAfterRamp) {
     const double dx = CentreX(w, 1) - x0;
     const double db = w.Snapshot().belt_position - b0;
     EXPECT_NEAR(db, c.rig.world.belt.speed, 1e-9) << speed;
-    EXPECT_NEAR(dx / 1.0, c.rig.world.belt.speed, 0.01 * c.rig.world.belt.speed) << "speed " << speed;
+    EXPECT_NEAR(dx / 1.0, c.rig.world.belt.speed, 0.01 * c.rig.world.belt.speed)
+        << "speed " << speed;
   }
 }
 
@@ -60,11 +61,14 @@ TEST(BeamTest, PulseDurationTimesSpeedEqualsDiameter) {
       w.AdvanceTo(SecondsToSimTime(2.0 + 3.5 / c.rig.world.belt.speed + 1.0));
       const auto& edges = w.laser_edges();
       ASSERT_EQ(edges.size(), 4u) << "d=" << d << " v=" << v;
-      const double tol = (c.rig.world.beam_sensor.jitter_ms * 1e-3 + 1.0 / c.rig.world.physics.rate_hz) * c.rig.world.belt.speed;
+      const double tol =
+          (c.rig.world.beam_sensor.jitter_ms * 1e-3 + 1.0 / c.rig.world.physics.rate_hz) *
+          c.rig.world.belt.speed;
       for (int k = 0; k < 2; ++k) {
         ASSERT_TRUE(edges[2 * k].high);
         ASSERT_FALSE(edges[2 * k + 1].high);
-        const double length = SimTimeToSeconds(edges[2 * k + 1].t - edges[2 * k].t) * c.rig.world.belt.speed;
+        const double length =
+            SimTimeToSeconds(edges[2 * k + 1].t - edges[2 * k].t) * c.rig.world.belt.speed;
         EXPECT_NEAR(length, c.rig.world.targets.tube.diameter, tol) << "d=" << d << " v=" << v;
       }
       // The rising edge follows the geometric crossing by the response delay (± jitter/2).
@@ -80,14 +84,16 @@ TEST(EncoderTest, ReadsBeltSpeedWithinResolution) {
   const experiments::TubeBenchConfig c = LoadBench({"belt.speed=0.7"});
   BenchWorld w(c.rig.world, c.seed);
   w.AdvanceTo(SecondsToSimTime(3.0));
-  const double resolution = 1.0 / (c.rig.world.encoder.pulses_per_metre * c.rig.world.encoder.window);
+  const double resolution =
+      1.0 / (c.rig.world.encoder.pulses_per_metre * c.rig.world.encoder.window);
   EXPECT_NEAR(w.EncoderSpeed(), 0.7, resolution + 1e-9);
   EXPECT_EQ(w.EncoderCount(),
             static_cast<std::int64_t>(std::floor(w.Snapshot().belt_position * 10000)));
 }
 
 TEST(DeterminismTest, SameSeedSameBeamsAndPoses) {
-  const experiments::TubeBenchConfig c = LoadBench({"belt.speed=0.7", "belt.ripple_amplitude=0.01"});
+  const experiments::TubeBenchConfig c =
+      LoadBench({"belt.speed=0.7", "belt.ripple_amplitude=0.01"});
   BenchWorld a(c.rig.world, c.seed);
   BenchWorld b(c.rig.world, c.seed);
   a.AdvanceTo(SecondsToSimTime(6.0));

@@ -1,7 +1,7 @@
 // `silbench picking` end to end: bad scenes and options exit 2 and write nothing; the same seed
 // gives the same bytes; over a fixed set of seeded clusters the method's success within R2 and
 // its mean 3D error stay within the bounds stated here.
-#include "silbench/experiments/picking_job.h"
+#include "silbench/experiments/jobs/picking_job.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The T(d, v) delay model of paper 004 §3.3: exact recovery of known coefficients, R^2 and the
 // Pearson coefficients, and clear errors for designs that cannot be fitted.
-#include "silbench/experiments/regression.h"
+#include "silbench/experiments/report/regression.h"
 
 #include <gtest/gtest.h>
 

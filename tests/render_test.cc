@@ -54,9 +54,8 @@ TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
     ASSERT_TRUE(uv.has_value());
     const int u = static_cast<int>(std::lround(uv->x()));
     const int v = static_cast<int>(std::lround(uv->y()));
-    const auto z_true =
-        RayCylinderZ(rig.camera(), u, v, o.center_W, 0.5 * o.diameter,
-                     c.rig.world.targets.tube.height);
+    const auto z_true = RayCylinderZ(rig.camera(), u, v, o.center_W, 0.5 * o.diameter,
+                                     c.rig.world.targets.tube.height);
     ASSERT_TRUE(z_true.has_value());
     EXPECT_EQ(f.truth.ids.at(u, v), o.id);
     EXPECT_NEAR(f.sensor.depth.at(u, v), *z_true, 0.002) << "diameter " << d;

@@ -21,7 +21,8 @@ TEST(SceneLoaderTest, ShippedBenchSceneLoadsWithPaperDefaults) {
   EXPECT_EQ(c.rig.camera.height, 480);
   EXPECT_EQ(c.rig.camera.fps, 30.0);
   ASSERT_EQ(c.rig.world.beam_sensor.beams.size(), 2u);
-  EXPECT_NEAR(c.rig.world.beam_sensor.beams[1].z - c.rig.world.beam_sensor.beams[0].z, 0.020, 1e-12);
+  EXPECT_NEAR(c.rig.world.beam_sensor.beams[1].z - c.rig.world.beam_sensor.beams[0].z, 0.020,
+              1e-12);
   EXPECT_LT(c.rig.world.beam_sensor.response_delay_ms, 10.0);
   EXPECT_GE(c.rig.world.physics.rate_hz, 240.0);
 }

@@ -22,8 +22,7 @@ std::string Number(double v) {
 void InRange(const std::string& key, double v, double lo, double hi) {
   if (!std::isfinite(v)) throw ConfigError(key, "must be a finite number, got " + Number(v));
   if (v < lo || v > hi) {
-    throw ConfigError(key,
-                      "must be in [" + Number(lo) + ", " + Number(hi) + "], got " + Number(v));
+    throw ConfigError(key, "must be in [" + Number(lo) + ", " + Number(hi) + "], got " + Number(v));
   }
 }
 

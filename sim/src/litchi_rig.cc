@@ -39,7 +39,6 @@ Eigen::Isometry3d LookingAlongY(const Eigen::Vector3d& p) {
 
 }  // namespace
 
-
 struct LitchiRig::Impl {
   LitchiRigConfig config;
   std::unique_ptr<render::Renderer> own_stereo, own_rgbd;
@@ -123,8 +122,8 @@ struct LitchiRig::Impl {
       tris += fruit_tris;
       render::DrawItem ped;
       ped.asset = stem_asset[r];
-      ped.X_WA =
-          CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(), spec.pedicel_diameter);
+      ped.X_WA = CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(),
+                                 spec.pedicel_diameter);
       ped.color = spec.stem_color.cast<float>();
       ped.instance_id = kStemInstanceId;
       items.push_back(ped);

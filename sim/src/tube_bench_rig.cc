@@ -81,10 +81,9 @@ struct TubeBenchRig::Impl {
   std::size_t last_triangles = 0;
   std::deque<BenchSnapshot> history;
   // Noise for every frame: twice the largest per-frame need (RGB: three samples a pixel).
-  render::NoiseBank noise{
-      StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
-      6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
-      config.camera.rgb_noise_std};
+  render::NoiseBank noise{StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
+                          6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
+                          config.camera.rgb_noise_std};
   std::int64_t next_frame = 0;
   RigTiming timing;
   render::RenderOutput blur_scratch;  // reused across frames
@@ -418,8 +417,7 @@ struct TubeBenchRig::Impl {
       }
     }
     const auto stream = [&](RandomStream s) {
-      return StreamSeed(seed, static_cast<std::uint64_t>(s),
-                        static_cast<std::uint64_t>(index));
+      return StreamSeed(seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
     };
     if (cc.rgb_noise_std > 0.0) {
       render::ApplyRgbNoise(noise.RgbDn(stream(RandomStream::kRgbNoise), out.rgb.data.size()),

@@ -7,18 +7,24 @@ using check::RangeWithin;
 
 const char* LightModeName(LightMode mode) {
   switch (mode) {
-    case LightMode::kSunny: return "sunny";
-    case LightMode::kCloudy: return "cloudy";
-    case LightMode::kBacklit: return "backlit";
+    case LightMode::kSunny:
+      return "sunny";
+    case LightMode::kCloudy:
+      return "cloudy";
+    case LightMode::kBacklit:
+      return "backlit";
   }
   return "?";
 }
 
 const char* DatasetCameraName(DatasetCamera camera) {
   switch (camera) {
-    case DatasetCamera::kRgbd: return "rgbd";
-    case DatasetCamera::kLeft: return "left";
-    case DatasetCamera::kRight: return "right";
+    case DatasetCamera::kRgbd:
+      return "rgbd";
+    case DatasetCamera::kLeft:
+      return "left";
+    case DatasetCamera::kRight:
+      return "right";
   }
   return "?";
 }

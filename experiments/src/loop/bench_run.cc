@@ -83,8 +83,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_f
   EdgeDevice device(config.device, config.seed);
   perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera));
   TrackTruthAssociator association;
-  const std::vector<sim::TargetSpec> schedule =
-      sim::ResolveTargets(config.rig.world, config.seed);
+  const std::vector<sim::TargetSpec> schedule = sim::ResolveTargets(config.rig.world, config.seed);
   const PassEnd pass_end(config, schedule);
 
   bool pta_high = false;
@@ -109,8 +108,8 @@ BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_f
     }
     if (on_any_frame) on_any_frame();
     if (on_frame) {
-      on_frame(FrameView{&f, !slot.processed, &out.detections, &out.tracks, &pipeline.line(),
-                         pta_high});
+      on_frame(
+          FrameView{&f, !slot.processed, &out.detections, &out.tracks, &pipeline.line(), pta_high});
     }
     if (progress && r.summary.frames % 30 == 0) {
       PrintProgress(label, t, rig.world(), schedule.size(), r.summary.frames, Since(wall0));
@@ -126,8 +125,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_f
     if (e.t <= r.end) r.laser.push_back({e.t, e.high});
   }
   const PassSignals signals{r.laser, r.triggers, r.pta_track_edges, r.encoder, r.end};
-  r.targets =
-      ScoreTargets(rig.world().targets(), signals, association, &r.summary.false_triggers);
+  r.targets = ScoreTargets(rig.world().targets(), signals, association, &r.summary.false_triggers);
   return r;
 }
 

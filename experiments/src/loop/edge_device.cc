@@ -24,8 +24,7 @@ EdgeDevice::EdgeDevice(const EdgeDeviceConfig& config, std::uint64_t run_seed)
       jitter_(-0.5 * config.jitter_ms, 0.5 * config.jitter_ms) {}
 
 DeviceSlot EdgeDevice::Schedule(SimTime t_capture) {
-  const double processing_ms =
-      config_.latency_ms + (config_.jitter_ms > 0.0 ? jitter_(rng_) : 0.0);
+  const double processing_ms = config_.latency_ms + (config_.jitter_ms > 0.0 ? jitter_(rng_) : 0.0);
   if (processing_ms > config_.budget_ms) return {false, -1};
   return {true, t_capture + static_cast<SimTime>(std::llround(processing_ms * 1e6))};
 }

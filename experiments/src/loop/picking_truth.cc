@@ -11,11 +11,10 @@ MidlineTruth MidlineTruthOf(const sim::ClusterViewTruth& v, const LitchiBenchCon
   m.midline_px = Eigen::Vector2d(0.5 * (v.box_px[0] + v.box_px[2]),
                                  v.box_px[1] - config.picking.midline_height * bh);
   m.deviation_deg =
-      std::atan2(m.midline_px.y() - v.picking_px.y(), v.picking_px.x() - m.midline_px.x()) *
-      180.0 / kPi;
-  m.type = std::abs(v.picking_px.x() - m.midline_px.x()) > config.scoring.type_b_offset * bw
-               ? 'B'
-               : 'A';
+      std::atan2(m.midline_px.y() - v.picking_px.y(), v.picking_px.x() - m.midline_px.x()) * 180.0 /
+      kPi;
+  m.type =
+      std::abs(v.picking_px.x() - m.midline_px.x()) > config.scoring.type_b_offset * bw ? 'B' : 'A';
   return m;
 }
 

@@ -11,7 +11,8 @@ void TrackTruthAssociator::Observe(const sim::FrameTruth& truth,
   for (const sim::ObjectTruth& o : truth.objects) {
     const perception::Box g{o.bbox_px[0], o.bbox_px[1], o.bbox_px[2], o.bbox_px[3]};
     std::vector<double> row;
-    for (const perception::Track& tr : tracks) row.push_back(1.0 - perception::IoU(g, tr.kalman_box));
+    for (const perception::Track& tr : tracks)
+      row.push_back(1.0 - perception::IoU(g, tr.kalman_box));
     cost.push_back(row);
     target_ids.push_back(o.id);
   }

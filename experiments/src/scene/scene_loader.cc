@@ -65,19 +65,19 @@ void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) 
   }
   if (const YAML::Node n = root["belt"]) {
     sim::BeltConfig& b = w->belt;
-    ReadFields(r, n, "belt",
-               {Num("length", &b.length), Num("width", &b.width), Num("thickness", &b.thickness),
-                Num("top_z", &b.top_z), Num("speed", &b.speed), Num("ramp_time", &b.ramp_time),
-                Num("ripple_amplitude", &b.ripple_amplitude),
-                Num("ripple_frequency", &b.ripple_frequency), Num("friction", &b.friction),
-                Num("restitution", &b.restitution), Vec("color", &b.color),
-                Vec("frame_color", &b.frame_color), Text("asset", &b.asset),
-                Num("texture_tile", &b.texture_tile)});
+    ReadFields(
+        r, n, "belt",
+        {Num("length", &b.length), Num("width", &b.width), Num("thickness", &b.thickness),
+         Num("top_z", &b.top_z), Num("speed", &b.speed), Num("ramp_time", &b.ramp_time),
+         Num("ripple_amplitude", &b.ripple_amplitude), Num("ripple_frequency", &b.ripple_frequency),
+         Num("friction", &b.friction), Num("restitution", &b.restitution), Vec("color", &b.color),
+         Vec("frame_color", &b.frame_color), Text("asset", &b.asset),
+         Num("texture_tile", &b.texture_tile)});
   }
   if (const YAML::Node n = root["encoder"]) {
-    ReadFields(r, n, "encoder",
-               {Num("pulses_per_metre", &w->encoder.pulses_per_metre),
-                Num("window", &w->encoder.window)});
+    ReadFields(
+        r, n, "encoder",
+        {Num("pulses_per_metre", &w->encoder.pulses_per_metre), Num("window", &w->encoder.window)});
   }
   if (const YAML::Node n = root["targets"]) {
     sim::TargetsConfig& t = w->targets;
@@ -116,15 +116,15 @@ void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) 
 }
 
 void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
-  ReadFields(r, n, "camera",
-             {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
-              Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
-              Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
-              Num("exposure_ms", &k->exposure_ms), Flag("motion_blur", &k->motion_blur),
-              Int("blur_subframes", &k->blur_subframes),
-              Num("blur_max_step_px", &k->blur_max_step_px),
-              Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
-             {"depth"});
+  ReadFields(
+      r, n, "camera",
+      {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
+       Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
+       Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
+       Num("exposure_ms", &k->exposure_ms), Flag("motion_blur", &k->motion_blur),
+       Int("blur_subframes", &k->blur_subframes), Num("blur_max_step_px", &k->blur_max_step_px),
+       Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
+      {"depth"});
   if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k->depth);
 }
 
@@ -147,9 +147,8 @@ void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
   if (const YAML::Node d = n["detector"]) {
     perception::ClassicalDetectorConfig& s = c->pipeline.detector;
     ReadFields(r, d, "perception.detector",
-               {Num("hue_min", &s.hue_min), Num("hue_max", &s.hue_max),
-                Num("sat_min", &s.sat_min), Num("sat_max", &s.sat_max),
-                Num("val_min", &s.val_min), Num("val_max", &s.val_max),
+               {Num("hue_min", &s.hue_min), Num("hue_max", &s.hue_max), Num("sat_min", &s.sat_min),
+                Num("sat_max", &s.sat_max), Num("val_min", &s.val_min), Num("val_max", &s.val_max),
                 Int("open_px", &s.open_px), Int("close_px", &s.close_px),
                 Num("min_area_px", &s.min_area_px), Num("max_area_fraction", &s.max_area_fraction),
                 Num("min_aspect", &s.min_aspect), Num("max_aspect", &s.max_aspect),
@@ -160,8 +159,7 @@ void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
     perception::ByteTrackConfig& s = c->pipeline.tracker;
     ReadFields(r, t, "perception.tracker",
                {Num("track_thresh", &s.track_thresh), Num("low_thresh", &s.low_thresh),
-                Num("new_track_thresh", &s.new_track_thresh),
-                Num("match_thresh", &s.match_thresh),
+                Num("new_track_thresh", &s.new_track_thresh), Num("match_thresh", &s.match_thresh),
                 Num("second_match_thresh", &s.second_match_thresh),
                 Num("unconfirmed_match_thresh", &s.unconfirmed_match_thresh),
                 Int("track_buffer", &s.track_buffer), Flag("fuse_score", &s.fuse_score)});
@@ -273,20 +271,20 @@ void ReadDatasetAugmentation(YamlReader& r, const YAML::Node& g, const std::stri
 
 // The dataset section: what `silbench dataset` renders, randomises and augments.
 void ReadDataset(YamlReader& r, const YAML::Node& n, DatasetConfig* d) {
-  ReadFields(r, n, "dataset",
-             {Pick("camera", &d->camera,
-                   {{"rgbd", DatasetCamera::kRgbd},
-                    {"left", DatasetCamera::kLeft},
-                    {"right", DatasetCamera::kRight}}),
-              Text("class_name", &d->class_name), Flag("stem_class", &d->stem_class),
-              Int("frames_per_sequence", &d->frames_per_sequence),
-              Int("frame_stride", &d->frame_stride),
-              Int("views_per_cluster", &d->views_per_cluster),
-              Num("min_visible_fraction", &d->min_visible_fraction),
-              Int("min_visible_pixels", &d->min_visible_pixels),
-              Pick("low_visibility", &d->low_visibility,
-                   {{"drop", LowVisibility::kDrop}, {"flag", LowVisibility::kFlag}})},
-             {"randomize", "augment"});
+  ReadFields(
+      r, n, "dataset",
+      {Pick("camera", &d->camera,
+            {{"rgbd", DatasetCamera::kRgbd},
+             {"left", DatasetCamera::kLeft},
+             {"right", DatasetCamera::kRight}}),
+       Text("class_name", &d->class_name), Flag("stem_class", &d->stem_class),
+       Int("frames_per_sequence", &d->frames_per_sequence), Int("frame_stride", &d->frame_stride),
+       Int("views_per_cluster", &d->views_per_cluster),
+       Num("min_visible_fraction", &d->min_visible_fraction),
+       Int("min_visible_pixels", &d->min_visible_pixels),
+       Pick("low_visibility", &d->low_visibility,
+            {{"drop", LowVisibility::kDrop}, {"flag", LowVisibility::kFlag}})},
+      {"randomize", "augment"});
   if (const YAML::Node z = n["randomize"]) {
     ReadDatasetRandomization(r, z, "dataset.randomize", &d->randomize);
   }
@@ -310,9 +308,9 @@ void ReadTubeScene(YamlReader& r, const YAML::Node& root, TubeBenchConfig* c,
   if (const YAML::Node n = root["scenery"]) {
     sim::SceneryConfig& s = c->rig.scenery;
     ReadFields(r, n, "scenery",
-               {Flag("floor", &s.floor), Vec("floor_color", &s.floor_color),
-                Flag("wall", &s.wall), Num("wall_y", &s.wall_y),
-                Vec("wall_color", &s.wall_color), Text("box_asset", &s.box_asset)});
+               {Flag("floor", &s.floor), Vec("floor_color", &s.floor_color), Flag("wall", &s.wall),
+                Num("wall_y", &s.wall_y), Vec("wall_color", &s.wall_color),
+                Text("box_asset", &s.box_asset)});
   }
 }
 
@@ -320,58 +318,86 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, perception::PickingConfig* 
                  PickingScoringConfig* s) {
   perception::KmeansHarrisConfig& m = k->method;
   perception::SgbmConfig& g = k->sgbm;
-  ReadFields(
-      r, n, "picking",
-      {Int("histogram_smoothing", &m.histogram_smoothing),
-       Int("peak_separation", &m.peak_separation), Int("kmeans_iterations", &m.kmeans_iterations),
-       Num("kmeans_epsilon", &m.kmeans_epsilon), Num("min_region_area", &m.min_region_area),
-       Num("roi_width", &m.roi_width), Num("roi_height", &m.roi_height),
-       Int("harris_block", &m.harris_block), Int("harris_aperture", &m.harris_aperture),
-       Num("harris_k", &m.harris_k), Num("harris_quality", &m.harris_quality),
-       Int("max_corners", &m.max_corners), Num("min_corner_distance", &m.min_corner_distance),
-       Num("circle_radius", &m.circle_radius), Int("stem_threshold", &m.stem_threshold),
-       Num("hough_rho", &m.hough_rho), Num("hough_theta_deg", &m.hough_theta_deg),
-       Int("hough_threshold", &m.hough_threshold), Num("hough_min_length", &m.hough_min_length),
-       Num("hough_max_gap", &m.hough_max_gap), Num("canny_low", &m.canny_low),
-       Num("canny_high", &m.canny_high), Num("midline_height", &k->midline_height),
-       Int("sgbm_min_disparity", &g.min_disparity),
-       Int("sgbm_num_disparities", &g.num_disparities), Int("sgbm_block_size", &g.block_size),
-       Int("sgbm_uniqueness_ratio", &g.uniqueness_ratio), Int("sgbm_p1", &g.p1),
-       Int("sgbm_p2", &g.p2), Int("sgbm_disp12_max_diff", &g.disp12_max_diff),
-       Int("sgbm_speckle_window", &g.speckle_window), Int("sgbm_speckle_range", &g.speckle_range),
-       Int("sgbm_pre_filter_cap", &g.pre_filter_cap),
-       Pick("sgbm_mode", &g.mode,
-            {{"sgbm_3way", perception::SgbmMode::kSgbm3Way},
-             {"sgbm", perception::SgbmMode::kSgbm},
-             {"hh", perception::SgbmMode::kHh}}),
-       Int("disparity_window", &k->disparity.window),
-       Num("disparity_min_fraction", &k->disparity.min_fraction),
-       Num("disparity_max_spread", &k->disparity.max_spread), Num("r1", &s->r1),
-       Num("r2", &s->r2), Num("type_b_offset", &s->type_b_offset),
-       Num("fruit_radius_offset", &k->fruit_radius_offset)});
+  ReadFields(r, n, "picking",
+             {Int("histogram_smoothing", &m.histogram_smoothing),
+              Int("peak_separation", &m.peak_separation),
+              Int("kmeans_iterations", &m.kmeans_iterations),
+              Num("kmeans_epsilon", &m.kmeans_epsilon),
+              Num("min_region_area", &m.min_region_area),
+              Num("roi_width", &m.roi_width),
+              Num("roi_height", &m.roi_height),
+              Int("harris_block", &m.harris_block),
+              Int("harris_aperture", &m.harris_aperture),
+              Num("harris_k", &m.harris_k),
+              Num("harris_quality", &m.harris_quality),
+              Int("max_corners", &m.max_corners),
+              Num("min_corner_distance", &m.min_corner_distance),
+              Num("circle_radius", &m.circle_radius),
+              Int("stem_threshold", &m.stem_threshold),
+              Num("hough_rho", &m.hough_rho),
+              Num("hough_theta_deg", &m.hough_theta_deg),
+              Int("hough_threshold", &m.hough_threshold),
+              Num("hough_min_length", &m.hough_min_length),
+              Num("hough_max_gap", &m.hough_max_gap),
+              Num("canny_low", &m.canny_low),
+              Num("canny_high", &m.canny_high),
+              Num("midline_height", &k->midline_height),
+              Int("sgbm_min_disparity", &g.min_disparity),
+              Int("sgbm_num_disparities", &g.num_disparities),
+              Int("sgbm_block_size", &g.block_size),
+              Int("sgbm_uniqueness_ratio", &g.uniqueness_ratio),
+              Int("sgbm_p1", &g.p1),
+              Int("sgbm_p2", &g.p2),
+              Int("sgbm_disp12_max_diff", &g.disp12_max_diff),
+              Int("sgbm_speckle_window", &g.speckle_window),
+              Int("sgbm_speckle_range", &g.speckle_range),
+              Int("sgbm_pre_filter_cap", &g.pre_filter_cap),
+              Pick("sgbm_mode", &g.mode,
+                   {{"sgbm_3way", perception::SgbmMode::kSgbm3Way},
+                    {"sgbm", perception::SgbmMode::kSgbm},
+                    {"hh", perception::SgbmMode::kHh}}),
+              Int("disparity_window", &k->disparity.window),
+              Num("disparity_min_fraction", &k->disparity.min_fraction),
+              Num("disparity_max_spread", &k->disparity.max_spread),
+              Num("r1", &s->r1),
+              Num("r2", &s->r2),
+              Num("type_b_offset", &s->type_b_offset),
+              Num("fruit_radius_offset", &k->fruit_radius_offset)});
 }
 
 void ReadCluster(YamlReader& r, const YAML::Node& n, sim::ClusterConfig* k) {
-  ReadFields(
-      r, n, "cluster",
-      {Vec("anchor", &k->anchor), Int("fruits_min", &k->fruits_min),
-       Int("fruits_max", &k->fruits_max), Span("fruit_diameter", &k->fruit_diameter),
-       Span("fruit_mass", &k->fruit_mass), Num("fruit_irregularity", &k->fruit_irregularity),
-       Span("main_stem_length", &k->main_stem_length),
-       Num("main_stem_diameter", &k->main_stem_diameter),
-       Int("main_stem_segments", &k->main_stem_segments),
-       Span("main_stem_tilt_deg", &k->main_stem_tilt_deg), Span("azimuth_deg", &k->azimuth_deg),
-       Int("primary_stalks_min", &k->primary_stalks_min),
-       Int("primary_stalks_max", &k->primary_stalks_max),
-       Span("stalk_length", &k->stalk_length), Num("stalk_diameter", &k->stalk_diameter),
-       Int("stalk_segments", &k->stalk_segments), Span("stalk_spread_deg", &k->stalk_spread_deg),
-       Span("pedicel_length", &k->pedicel_length), Num("pedicel_diameter", &k->pedicel_diameter),
-       Num("joint_stiffness", &k->joint_stiffness), Num("joint_damping", &k->joint_damping),
-       Num("wood_density", &k->wood_density), Num("picking_offset", &k->picking_offset),
-       Int("leaves_min", &k->leaves_min), Int("leaves_max", &k->leaves_max),
-       Span("leaf_length", &k->leaf_length), Vec("fruit_color", &k->fruit_color),
-       Vec("stem_color", &k->stem_color), Vec("leaf_color", &k->leaf_color),
-       Vec("branch_color", &k->branch_color), Num("color_variation", &k->color_variation)});
+  ReadFields(r, n, "cluster",
+             {Vec("anchor", &k->anchor),
+              Int("fruits_min", &k->fruits_min),
+              Int("fruits_max", &k->fruits_max),
+              Span("fruit_diameter", &k->fruit_diameter),
+              Span("fruit_mass", &k->fruit_mass),
+              Num("fruit_irregularity", &k->fruit_irregularity),
+              Span("main_stem_length", &k->main_stem_length),
+              Num("main_stem_diameter", &k->main_stem_diameter),
+              Int("main_stem_segments", &k->main_stem_segments),
+              Span("main_stem_tilt_deg", &k->main_stem_tilt_deg),
+              Span("azimuth_deg", &k->azimuth_deg),
+              Int("primary_stalks_min", &k->primary_stalks_min),
+              Int("primary_stalks_max", &k->primary_stalks_max),
+              Span("stalk_length", &k->stalk_length),
+              Num("stalk_diameter", &k->stalk_diameter),
+              Int("stalk_segments", &k->stalk_segments),
+              Span("stalk_spread_deg", &k->stalk_spread_deg),
+              Span("pedicel_length", &k->pedicel_length),
+              Num("pedicel_diameter", &k->pedicel_diameter),
+              Num("joint_stiffness", &k->joint_stiffness),
+              Num("joint_damping", &k->joint_damping),
+              Num("wood_density", &k->wood_density),
+              Num("picking_offset", &k->picking_offset),
+              Int("leaves_min", &k->leaves_min),
+              Int("leaves_max", &k->leaves_max),
+              Span("leaf_length", &k->leaf_length),
+              Vec("fruit_color", &k->fruit_color),
+              Vec("stem_color", &k->stem_color),
+              Vec("leaf_color", &k->leaf_color),
+              Vec("branch_color", &k->branch_color),
+              Num("color_variation", &k->color_variation)});
 }
 
 void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c,
@@ -494,8 +520,8 @@ void CheckTubeAssets(const YamlReader& reader, const sim::TubeBenchRigConfig& ri
   }
 }
 
-TubeBenchConfig Build(YAML::Node root, const std::string& display_name,
-                      const std::string& base_dir, const SceneLoadOptions& options) {
+TubeBenchConfig Build(YAML::Node root, const std::string& display_name, const std::string& base_dir,
+                      const SceneLoadOptions& options) {
   CheckIsMap(root, display_name);
   YamlReader reader(display_name, ApplyOverrides(root, options));
   TubeBenchConfig config;
@@ -521,8 +547,7 @@ std::string BaseDirOf(const std::string& path) {
 }  // namespace
 
 TubeBenchConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
-                                    const std::string& base_dir,
-                                    const SceneLoadOptions& options) {
+                                    const std::string& base_dir, const SceneLoadOptions& options) {
   return Build(ParseYamlText(yaml_text, display_name), display_name, base_dir, options);
 }
 
@@ -568,8 +593,7 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
     const fs::path full = fs::path(config.rig.assets_dir) / asset;
     std::error_code ec;
     if (!fs::is_regular_file(full, ec)) {
-      reader.Fail("assets_dir", reader.LineFor("assets_dir"),
-                  "asset not found: " + full.string());
+      reader.Fail("assets_dir", reader.LineFor("assets_dir"), "asset not found: " + full.string());
     }
   }
   return config;

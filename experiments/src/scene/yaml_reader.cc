@@ -90,6 +90,17 @@ void YamlReader::RangeOf(const YAML::Node& map, const std::string& path, const c
   }
 }
 
+long long YamlReader::IntegerIn(const YAML::Node& n, const std::string& key, long long lo,
+                                long long hi) const {
+  const long long v = As<long long>(n, key, "an integer");
+  if (v < lo || v > hi) {
+    Fail(key, LineOf(n),
+         "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+             std::to_string(v));
+  }
+  return v;
+}
+
 int YamlReader::LineFor(std::string key) const {
   while (!key.empty()) {
     auto it = lines_.find(key);
@@ -145,11 +156,11 @@ YAML::Node ParseYamlText(const std::string& text, const std::string& display_nam
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(display_name, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
-                     "invalid YAML: " + e.msg);
+                     "invalid YAML (not valid YAML 1.2): " + e.msg);
   }
 }
 
-YAML::Node ParseYamlFile(const std::string& path, const char* what) {
+YAML::Node ParseYamlFile(const std::string& path, const char* what, std::string* text) {
   std::ifstream in(path, std::ios::binary);
   std::error_code ec;
   if (!in || std::filesystem::is_directory(path, ec)) {
@@ -157,6 +168,7 @@ YAML::Node ParseYamlFile(const std::string& path, const char* what) {
   }
   std::stringstream ss;
   ss << in.rdbuf();
+  if (text) *text = ss.str();
   return ParseYamlText(ss.str(), path);
 }
 

@@ -34,6 +34,7 @@ class YamlReader {
   static std::string Join(const std::string& path, const std::string& key);
 
   // Checks that `map` (at `path`) is a map whose keys are all in `allowed`; notes their lines.
+  // Unknown keys are reported with the list of allowed ones, in the order given.
   void ExpectMap(const YAML::Node& map, const std::string& path,
                  const std::vector<std::string>& allowed);
 
@@ -58,6 +59,20 @@ class YamlReader {
   void Vector3(const YAML::Node& map, const std::string& path, const char* key,
                Eigen::Vector3d* out);
   void RangeOf(const YAML::Node& map, const std::string& path, const char* key, Range* out);
+  // The scalar `node` itself as a T (for list items and values not looked up by key).
+  template <typename T>
+  T As(const YAML::Node& node, const std::string& key, const char* what) const {
+    if (!node.IsScalar()) Fail(key, LineOf(node), std::string("expected ") + what);
+    try {
+      return node.as<T>();
+    } catch (const YAML::Exception&) {
+      Fail(key, LineOf(node), std::string("expected ") + what + ", got '" + node.Scalar() + "'");
+    }
+  }
+  // An integer node in [lo, hi].
+  long long IntegerIn(const YAML::Node& node, const std::string& key, long long lo,
+                      long long hi) const;
+
   // A word out of a closed set, mapped to its enum value.
   template <typename E>
   void Choice(const YAML::Node& node, const std::string& key,
@@ -107,8 +122,9 @@ Field Pick(const char* name, E* out, std::vector<std::pair<const char*, E>> choi
 void ReadFields(YamlReader& reader, const YAML::Node& map, const std::string& path,
                 const std::vector<Field>& fields, const std::vector<std::string>& sections = {});
 
-// The file's YAML tree (InputError naming the file and line for unreadable or invalid YAML).
-YAML::Node ParseYamlFile(const std::string& path, const char* what);
+// The file's YAML tree (InputError naming the file and line for unreadable or invalid YAML);
+// `what` names the file in messages ("scene file"). With `text`, the file's bytes too.
+YAML::Node ParseYamlFile(const std::string& path, const char* what, std::string* text = nullptr);
 YAML::Node ParseYamlText(const std::string& text, const std::string& display_name);
 
 }  // namespace silbench::experiments

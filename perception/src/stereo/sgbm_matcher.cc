@@ -20,9 +20,12 @@ cv::Mat Wrap(const ImageRgb8& im) {
 
 const char* SgbmModeName(SgbmMode mode) {
   switch (mode) {
-    case SgbmMode::kSgbm3Way: return "sgbm_3way";
-    case SgbmMode::kSgbm: return "sgbm";
-    case SgbmMode::kHh: return "hh";
+    case SgbmMode::kSgbm3Way:
+      return "sgbm_3way";
+    case SgbmMode::kSgbm:
+      return "sgbm";
+    case SgbmMode::kHh:
+      return "hh";
   }
   return "?";
 }
@@ -88,8 +91,8 @@ DisparityMap SgbmMatcher::Match(const ImageRgb8& left, const ImageRgb8& right, i
   cv::cvtColor(Wrap(right)(roi), gr, cv::COLOR_RGB2GRAY);
   const int area = c.block_size * c.block_size;
   const int mode = c.mode == SgbmMode::kSgbm ? cv::StereoSGBM::MODE_SGBM
-                   : c.mode == SgbmMode::kHh  ? cv::StereoSGBM::MODE_HH
-                                    : cv::StereoSGBM::MODE_SGBM_3WAY;
+                   : c.mode == SgbmMode::kHh ? cv::StereoSGBM::MODE_HH
+                                             : cv::StereoSGBM::MODE_SGBM_3WAY;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
       c.min_disparity, c.num_disparities, c.block_size, c.p1 * area, c.p2 * area, c.disp12_max_diff,
       c.pre_filter_cap, c.uniqueness_ratio, c.speckle_window, c.speckle_range, mode);

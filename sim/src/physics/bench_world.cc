@@ -421,11 +421,16 @@ BenchWorld::BenchWorld(const BenchWorldConfig& config, std::uint64_t seed)
 
 const char* TargetFateName(TargetFate fate) {
   switch (fate) {
-    case TargetFate::kPending: return "pending";
-    case TargetFate::kOnBelt: return "on_belt";
-    case TargetFate::kExited: return "exited";
-    case TargetFate::kFell: return "fell";
-    case TargetFate::kTipped: return "tipped";
+    case TargetFate::kPending:
+      return "pending";
+    case TargetFate::kOnBelt:
+      return "on_belt";
+    case TargetFate::kExited:
+      return "exited";
+    case TargetFate::kFell:
+      return "fell";
+    case TargetFate::kTipped:
+      return "tipped";
   }
   return "?";
 }

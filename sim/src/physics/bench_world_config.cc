@@ -65,9 +65,9 @@ void CheckBeamSensor(const BeamSensorConfig& s, const BeltConfig& belt) {
   InRange("beam_sensor.x", s.x, -0.5 * belt.length, 0.5 * belt.length);
   if (!std::isfinite(s.response_delay_ms) || s.response_delay_ms < 0.0 ||
       s.response_delay_ms >= 10.0) {
-    throw ConfigError("beam_sensor.response_delay_ms",
-                      "must be in [0, 10) (A0620 response < 10 ms), got " +
-                          Number(s.response_delay_ms));
+    throw ConfigError(
+        "beam_sensor.response_delay_ms",
+        "must be in [0, 10) (A0620 response < 10 ms), got " + Number(s.response_delay_ms));
   }
   InRange("beam_sensor.jitter_ms", s.jitter_ms, 0.0, 2.0 * s.response_delay_ms);
   if (s.response_delay_ms + 0.5 * s.jitter_ms >= 10.0) {
@@ -104,8 +104,7 @@ std::vector<TargetSpec> ResolveTargets(const BenchWorldConfig& config, std::uint
   if (!t.list.empty()) return t.list;
   std::vector<TargetSpec> out;
   out.reserve(static_cast<std::size_t>(t.count));
-  std::mt19937_64 rng(
-      StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kTargetPlacement)));
+  std::mt19937_64 rng(StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kTargetPlacement)));
   std::uniform_real_distribution<double> jitter(-0.5 * t.spacing_jitter, 0.5 * t.spacing_jitter);
   for (int i = 0; i < t.count; ++i) {
     TargetSpec s = t.tube;

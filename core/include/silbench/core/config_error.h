@@ -73,11 +73,11 @@ struct Range {
 
 // The checks the Validate() functions are made of; each throws ConfigError(key, why).
 namespace check {
-std::string Number(double v);  // as messages print it
-void InRange(const std::string& key, double v, double lo, double hi);   // finite, [lo, hi]
+std::string Number(double v);                                          // as messages print it
+void InRange(const std::string& key, double v, double lo, double hi);  // finite, [lo, hi]
 void Positive(const std::string& key, double v, double hi);            // finite, (0, hi]
 void Color(const std::string& key, const Eigen::Vector3d& rgb);        // each in [0, 1]
-void Vector(const std::string& key, const Eigen::Vector3d& v, double bound);  // |v_i| <= bound
+void Vector(const std::string& key, const Eigen::Vector3d& v, double bound);     // |v_i| <= bound
 void RangeWithin(const std::string& key, const Range& r, double lo, double hi);  // lo<=min<=max<=hi
 void NonEmpty(const std::string& key, const std::string& v, const char* what);
 }  // namespace check

@@ -12,8 +12,8 @@
 
 #include "silbench/core/camera_model.h"
 #include "silbench/core/image.h"
-#include "silbench/sim/physics/litchi_cluster.h"
 #include "silbench/sim/litchi_rig_config.h"
+#include "silbench/sim/physics/litchi_cluster.h"
 
 namespace silbench::sim {
 
@@ -68,8 +68,8 @@ class LitchiRig {
   // file on failure) and creates the renderers; `seed` draws the noise banks. With shared
   // renderers (sizes of the stereo and RGB-D cameras) it draws with them, clearing their assets
   // first; they must outlive the rig.
-  LitchiRig(const LitchiRigConfig& config, std::uint64_t seed,
-            render::Renderer* stereo = nullptr, render::Renderer* rgbd = nullptr);
+  LitchiRig(const LitchiRigConfig& config, std::uint64_t seed, render::Renderer* stereo = nullptr,
+            render::Renderer* rgbd = nullptr);
   ~LitchiRig();
   LitchiRig(const LitchiRig&) = delete;
   LitchiRig& operator=(const LitchiRig&) = delete;

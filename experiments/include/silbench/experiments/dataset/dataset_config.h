@@ -122,11 +122,11 @@ struct DatasetAugmentation {
 
 struct DatasetConfig {
   DatasetCamera camera = DatasetCamera::kRgbd;  // tube: rgbd; litchi: also the stereo rig's
-  std::string class_name = "tube";  // tube bench: the label's class name (e.g. trunk)
-  bool stem_class = false;          // litchi: also label the main stem and stalks as "stem"
-  int frames_per_sequence = 16;     // tube: dataset frames per simulated run (one MOT sequence)
-  int frame_stride = 3;             // tube: camera frames from one dataset frame to the next
-  int views_per_cluster = 2;        // litchi: views rendered of each settled cluster
+  std::string class_name = "tube";              // tube bench: the label's class name (e.g. trunk)
+  bool stem_class = false;       // litchi: also label the main stem and stalks as "stem"
+  int frames_per_sequence = 16;  // tube: dataset frames per simulated run (one MOT sequence)
+  int frame_stride = 3;          // tube: camera frames from one dataset frame to the next
+  int views_per_cluster = 2;     // litchi: views rendered of each settled cluster
   // Objects whose visible part (visible pixels / full projected silhouette, the part outside
   // the image counting as hidden) is below this are dropped, or kept and flagged.
   double min_visible_fraction = 0.1;

@@ -15,9 +15,9 @@ enum class PickingMethod { kKmeansHarris, kMidline };
 const char* PickingMethodName(PickingMethod method);  // kmeans_harris, midline
 
 struct PickingConfig {
-  KmeansHarrisConfig method;     // picking.<field>
-  double midline_height = 0.75;  // the mid-line rule: P this many box heights above the box
-  SgbmConfig sgbm;               // picking.sgbm_<field>
+  KmeansHarrisConfig method;            // picking.<field>
+  double midline_height = 0.75;         // the mid-line rule: P this many box heights above the box
+  SgbmConfig sgbm;                      // picking.sgbm_<field>
   DisparitySamplingConfig disparity;    // picking.disparity_<field>
   double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
 

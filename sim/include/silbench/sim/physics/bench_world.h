@@ -54,7 +54,7 @@ struct TargetTruth {
   double diameter = 0.0;
   double height = 0.0;
   SimTime spawn_time = -1;
-  SimTime retire_time = -1;      // -1 while on the belt
+  SimTime retire_time = -1;  // -1 while on the belt
   TargetFate fate = TargetFate::kPending;
   // Times the leading (x + r) and trailing (x - r) surfaces crossed the beam plane; -1 if not yet.
   SimTime lead_cross_time = -1;

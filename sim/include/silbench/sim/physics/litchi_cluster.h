@@ -57,7 +57,7 @@ struct ClusterSpec {
   Eigen::Vector3d anchor_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d branch_direction_W = Eigen::Vector3d::UnitX();  // the branch's axis (unit)
   double branch_diameter = 0.012;
-  double pedicel_diameter = 0.0;  // m
+  double pedicel_diameter = 0.0;                         // m
   Eigen::Vector3d stem_color = Eigen::Vector3d::Ones();  // main stem, stalks and pedicels
   Eigen::Vector3d branch_color = Eigen::Vector3d::Ones();
 };

@@ -1,0 +1,76 @@
+// `silbench picking`: N seeded litchi clusters, each settled under gravity, seen by the stereo
+// rig and the RGB-D camera; the picking-point methods run on the images and are scored against
+// the true picking point P' (in pixels, and in metres after stereo matching and triangulation,
+// and through the RGB-D depth). Writes clusters.csv (one row per cluster and method),
+// summary.json and, with images, images/cluster_NNN.png.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/perception/picking/picking_config.h"
+
+namespace silbench::experiments {
+
+struct PickingJobOptions {
+  std::string out_dir;
+  int clusters = 10;
+  std::string method = "both";  // kmeans_harris, midline or both (ParsePickingMethods)
+  bool images = false;
+  bool progress = false;
+};
+
+struct PickingRecord {
+  int cluster = 0;
+  std::uint64_t seed = 0;
+  int fruits = 0;
+  bool settled = false;
+  double settle_time_s = 0.0;
+  char type = 'A';
+  double deviation_deg = 0.0;
+  perception::PickingMethod method = perception::PickingMethod::kKmeansHarris;
+  bool found = false;
+  std::string failure;
+  double pred_u = 0, pred_v = 0, true_u = 0, true_v = 0, err_px = -1;
+  bool stereo_matched = false;
+  double pred_x = 0, pred_y = 0, pred_z = 0, true_x = 0, true_y = 0, true_z = 0, err_m = -1;
+  bool within_r1 = false, within_r2 = false;
+  bool rgbd_found = false;
+  double rgbd_err_m = -1;
+};
+
+// Runs the clusters and returns their records; writes the outputs when out_dir is set. Throws
+// InputError for bad options before anything is written.
+std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
+                                         const PickingJobOptions& options, std::ostream& log);
+
+// "kmeans_harris", "midline" or "both"; InputError (key --method) for anything else.
+std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);
+
+// The per-method metrics of summary.json, in its order: found_rate, stereo_matched_rate,
+// success_r1, success_r2, err_px_mean, err_px_max, err_m_mean, err_m_max, rgbd_found_rate,
+// rgbd_err_m_mean (means over no samples are 0 here).
+std::vector<std::pair<std::string, double>> PickingMethodMetrics(
+    const std::vector<const PickingRecord*>& records);
+
+// The records by method name, methods in the order they first appear.
+std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> ByMethod(
+    const std::vector<PickingRecord>& records);
+
+// Over the clusters (the first method's rows): how many, the fraction that settled, the
+// fraction of type B scenes.
+struct PickingOverall {
+  int clusters = 0;
+  double settled = 0.0;
+  double type_b_fraction = 0.0;
+};
+PickingOverall SummariseClusters(const std::vector<PickingRecord>& records);
+
+// summary.json's text for the records.
+std::string PickingSummaryJson(const LitchiBenchConfig& config,
+                               const std::vector<PickingRecord>& records);
+
+}  // namespace silbench::experiments

@@ -1,0 +1,154 @@
+#include "check/expectations.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "scene/yaml_reader.h"
+#include "silbench/experiments/scene/scene_loader.h"
+
+namespace silbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One entry of checks:.
+Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckTarget kind,
+                const Expectations& x) {
+  r.ExpectMap(c, k, {"metric", "cell", "min", "max", "baseline", "relative", "absolute"});
+  Check ch;
+  ch.line = YamlReader::LineOf(c);
+  ch.relative = x.relative;
+  ch.absolute = x.absolute;
+  if (!c["metric"]) r.Fail(k + ".metric", ch.line, "every check names a metric");
+  ch.metric = r.As<std::string>(c["metric"], k + ".metric", "a metric name");
+  const std::vector<std::string>& metrics =
+      kind == CheckTarget::kLitchi ? kPickingMetrics : kRunMetrics;
+  const bool known = std::count(metrics.begin(), metrics.end(), ch.metric) > 0 ||
+                     (kind == CheckTarget::kLitchi &&
+                      std::count(kPickingOverall.begin(), kPickingOverall.end(), ch.metric));
+  if (!known) {
+    std::string list;
+    for (const std::string& m : metrics) list += (list.empty() ? "" : ", ") + m;
+    if (kind == CheckTarget::kLitchi) list += ", settled, type_b_fraction (cell overall)";
+    r.Fail(k + ".metric", YamlReader::LineOf(c["metric"]),
+           "unknown metric '" + ch.metric + "' for this target; known: " + list);
+  }
+  if (c["cell"]) ch.cell = r.As<std::string>(c["cell"], k + ".cell", "a cell name");
+  if (c["min"]) {
+    ch.has_min = true;
+    ch.min = r.As<double>(c["min"], k + ".min", "a number");
+  }
+  if (c["max"]) {
+    ch.has_max = true;
+    ch.max = r.As<double>(c["max"], k + ".max", "a number");
+  }
+  if (c["baseline"]) ch.baseline = r.As<bool>(c["baseline"], k + ".baseline", "true or false");
+  if (c["relative"]) ch.relative = r.As<double>(c["relative"], k + ".relative", "a number");
+  if (c["absolute"]) ch.absolute = r.As<double>(c["absolute"], k + ".absolute", "a number");
+  for (double v : {ch.min, ch.max, ch.relative, ch.absolute}) {
+    if (!std::isfinite(v)) r.Fail(k, ch.line, "numbers must be finite");
+  }
+  if (!ch.has_min && !ch.has_max && !ch.baseline) {
+    r.Fail(k, ch.line, "a check needs min, max or baseline: true");
+  }
+  if (ch.has_min && ch.has_max && ch.min > ch.max) {
+    r.Fail(k + ".max", YamlReader::LineOf(c["max"]), "max is below min");
+  }
+  if (ch.relative < 0.0 || ch.absolute < 0.0) r.Fail(k, ch.line, "tolerances must be >= 0");
+  if (ch.baseline && x.baseline.empty()) {
+    r.Fail(k + ".baseline", YamlReader::LineOf(c["baseline"]),
+           "a baseline check needs the file's baseline: key");
+  }
+  return ch;
+}
+
+// The keys that apply to the target as a whole.
+void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Expectations* x) {
+  if (root["targets"]) {
+    x->targets = static_cast<int>(r.IntegerIn(root["targets"], "targets", 1, 100000));
+  }
+  if (root["clusters"]) {
+    x->clusters = static_cast<int>(r.IntegerIn(root["clusters"], "clusters", 1, 100000));
+  }
+  if (root["quick"]) x->quick = r.As<bool>(root["quick"], "quick", "true or false");
+  const auto only_for = [&](const char* key, bool ok, const char* what) {
+    if (root[key] && !ok) {
+      r.Fail(key, YamlReader::LineOf(root[key]), std::string("applies only to ") + what);
+    }
+  };
+  only_for("targets", kind == CheckTarget::kTube, "a tube scene (an experiment sets its own)");
+  only_for("clusters", kind == CheckTarget::kLitchi, "a litchi scene");
+  only_for("quick", kind == CheckTarget::kExperiment, "an experiment");
+  only_for("set", kind != CheckTarget::kExperiment, "scenes (an experiment has its own set:)");
+  if (const YAML::Node s = root["set"]) {
+    if (!s.IsSequence()) r.Fail("set", YamlReader::LineOf(s), "expected a list of key=value");
+    for (const YAML::Node& v : s) x->set.push_back(r.As<std::string>(v, "set", "key=value"));
+  }
+  if (root["baseline"]) {
+    const std::string b = r.As<std::string>(root["baseline"], "baseline", "a file name");
+    x->baseline = (fs::path(x->path).parent_path() / b).lexically_normal().string();
+  }
+  if (const YAML::Node t = root["tolerance"]) {
+    r.ExpectMap(t, "tolerance", {"relative", "absolute"});
+    if (t["relative"]) {
+      x->relative = r.As<double>(t["relative"], "tolerance.relative", "a number");
+    }
+    if (t["absolute"]) {
+      x->absolute = r.As<double>(t["absolute"], "tolerance.absolute", "a number");
+    }
+    if (!(x->relative >= 0.0) || !(x->absolute >= 0.0)) {
+      r.Fail("tolerance", YamlReader::LineOf(t), "tolerances must be >= 0");
+    }
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string> kRunMetrics = {"ptrig",
+                                              "triggered",
+                                              "total",
+                                              "measured",
+                                              "err_mean_m",
+                                              "err_std_m",
+                                              "t_mean_s",
+                                              "t_std_s",
+                                              "centre_offset_mean_m",
+                                              "centre_offset_std_m",
+                                              "calibration_latency_s",
+                                              "false_triggers",
+                                              "id_switches",
+                                              "frames",
+                                              "frames_dropped"};
+const std::vector<std::string> kPickingMetrics = {
+    "found_rate", "stereo_matched_rate", "success_r1", "success_r2",      "err_px_mean",
+    "err_px_max", "err_m_mean",          "err_m_max",  "rgbd_found_rate", "rgbd_err_m_mean"};
+const std::vector<std::string> kPickingOverall = {"settled", "type_b_fraction"};
+const std::set<std::string> kSummed = {"triggered",   "total",  "measured",      "false_triggers",
+                                       "id_switches", "frames", "frames_dropped"};
+
+CheckTarget CheckTargetOf(const std::string& path) {
+  const YAML::Node root = ParseYamlFile(path, "file");
+  if (root.IsMap() && (root["grid"] || root["cells"])) return CheckTarget::kExperiment;
+  return SceneBench(path) == Bench::kLitchi ? CheckTarget::kLitchi : CheckTarget::kTube;
+}
+
+Expectations LoadExpectations(const std::string& path, CheckTarget kind) {
+  const YAML::Node root = ParseYamlFile(path, "expectations file");
+  YamlReader r(path);
+  Expectations x;
+  x.path = path;
+  r.ExpectMap(root, "", {"targets", "clusters", "quick", "set", "baseline", "tolerance", "checks"});
+  ReadTargetKeys(r, root, kind, &x);
+  const YAML::Node checks = root["checks"];
+  if (!checks || !checks.IsSequence() || checks.size() == 0) {
+    r.Fail("checks", checks ? YamlReader::LineOf(checks) : 0,
+           "expected a non-empty list of checks ({metric: ..., min/max/baseline})");
+  }
+  for (std::size_t i = 0; i < checks.size(); ++i) {
+    x.checks.push_back(ReadCheck(r, checks[i], "checks[" + std::to_string(i) + "]", kind, x));
+  }
+  return x;
+}
+
+}  // namespace silbench::experiments

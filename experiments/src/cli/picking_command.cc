@@ -1,0 +1,53 @@
+// silbench picking: the litchi picking bench.
+#include <iostream>
+
+#include "cli/command.h"
+#include "cli/scene_args.h"
+#include "silbench/experiments/jobs/picking_job.h"
+#include "silbench/io/output_dir.h"
+
+namespace silbench::cli {
+namespace {
+
+class PickingCommand final : public Command {
+ public:
+  explicit PickingCommand(CLI::App* sub) {
+    scene_.AddTo(sub, "scenes/litchi_bench.yaml",
+                 "--set picking.roi_height=0.6 --set cluster.fruits_max=8");
+    sub->add_option("--clusters,-n", options_.clusters, "Clusters (1..100000)")->default_val(10);
+    sub->add_option("--out,-o", options_.out_dir,
+                    "Output folder (must not exist or be empty; written atomically)")
+        ->required();
+    sub->add_option("--method", options_.method, "kmeans_harris, midline or both")
+        ->default_val("both");
+    sub->add_flag("--images", options_.images,
+                  "Also write images/cluster_NNN.png: the left image with the ROI, corners,\n"
+                  "the Hough line, P (method and mid-line) and the true P'");
+  }
+
+  int Run(bool tty) override {
+    const experiments::LitchiBenchConfig config =
+        experiments::LoadLitchiScene(scene_.scene, scene_.LoadOptions());
+    io::CheckOutputDirUsable(options_.out_dir);
+    options_.progress = tty;
+    const auto rows = experiments::RunPickingJob(config, options_, std::cout);
+    std::cout << experiments::PickingSummaryJson(config, rows);
+    return 0;
+  }
+
+ private:
+  SceneArgs scene_;
+  experiments::PickingJobOptions options_;
+};
+
+[[maybe_unused]] const bool kRegistered = RegisterCommand(
+    {40, "picking",
+     "The litchi picking bench: N seeded clusters settle under gravity, the stereo rig and the\n"
+     "RGB-D camera see them, and the picking-point methods are scored against the true picking\n"
+     "point P'. Writes clusters.csv (one row per cluster and method), summary.json (success\n"
+     "within R1 and R2, stereo matching rate, 2D and 3D errors per method) and, with --images,\n"
+     "images/cluster_NNN.png.",
+     [](CLI::App* sub) { return std::make_unique<PickingCommand>(sub); }});
+
+}  // namespace
+}  // namespace silbench::cli

@@ -1,0 +1,28 @@
+// The options every scene-driven subcommand shares: SCENE, --set key=value, --seed.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "silbench/experiments/scene/scene_loader.h"
+
+namespace silbench::cli {
+
+struct SceneArgs {
+  std::string scene;
+  std::vector<std::string> overrides;
+  std::optional<long long> seed;
+
+  void AddTo(
+      CLI::App* cmd, const std::string& example = "scenes/tube_bench.yaml",
+      const std::string& set_example = "--set belt.speed=0.7 --set targets.tube.diameter=0.04");
+
+  // The --seed value (InputError when negative).
+  std::optional<std::uint64_t> Seed() const;
+  // The loader's options: the overrides (then `extra`) and the seed.
+  experiments::SceneLoadOptions LoadOptions(const std::vector<std::string>& extra = {}) const;
+};
+
+}  // namespace silbench::cli

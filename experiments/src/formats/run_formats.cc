@@ -1,0 +1,138 @@
+// The files of one closed-loop run (`silbench run`), numbers written exactly where a replay
+// reads them back.
+#include "silbench/experiments/formats/run_formats.h"
+
+#include <charconv>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace silbench::experiments {
+namespace {
+
+bool StateAt(const std::vector<SignalEdgeRow>& edges, std::size_t* cursor, SimTime t, bool state) {
+  while (*cursor < edges.size() && edges[*cursor].t <= t) state = edges[(*cursor)++].high;
+  return state;
+}
+
+}  // namespace
+
+std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
+  const RunSummary& s = r.summary;
+  nlohmann::ordered_json j;
+  j["scene"] = c.source_file;
+  j["seed"] = s.seed;
+  j["diameter_m"] = c.rig.world.targets.list.empty() ? c.rig.world.targets.tube.diameter : 0.0;
+  j["belt_speed_mps"] = c.rig.world.belt.speed;
+  j["ptrig"] = s.ptrig;
+  j["triggered"] = s.triggered;
+  j["total"] = s.total;
+  j["measured"] = s.measured;
+  j["err_mean_m"] = s.err_mean_m;
+  j["err_std_m"] = s.err_std_m;
+  j["t_mean_s"] = s.t_mean_s;
+  j["t_std_s"] = s.t_std_s;
+  j["centre_offset_mean_m"] = s.centre_offset_mean_m;
+  j["centre_offset_std_m"] = s.centre_offset_std_m;
+  j["calibration_latency_s"] = s.calibration_latency_s;
+  j["calibration_targets"] = s.calibration_targets;
+  j["false_triggers"] = s.false_triggers;
+  j["id_switches"] = s.id_switches;
+  j["frames"] = s.frames;
+  j["frames_dropped"] = s.frames_dropped;
+  j["device_latency_ms"] = c.device.latency_ms;
+  j["device_budget_ms"] = c.device.budget_ms;
+  j["detector"] = "classical_hsv";
+  return j.dump(2) + "\n";
+}
+
+std::string TargetsCsv(const BenchRunResult& r) {
+  std::ostringstream targets;
+  targets << std::setprecision(9)
+          << "id,diameter_m,passed,triggered,track_id,id_switches,laser_rise_ns,laser_fall_ns,pta_"
+             "rise_ns,"
+             "pta_fall_ns,trigger_ns,v_mps,l1_m,l2_m,err_m,t_s,centre_offset_m\n";
+  for (const TargetRecord& t : r.targets) {
+    targets << t.id << ',' << t.diameter_m << ',' << t.passed << ',' << t.triggered << ','
+            << t.track_id << ',' << t.id_switches << ',' << t.laser_rise << ',' << t.laser_fall
+            << ',' << t.pta_rise << ',' << t.pta_fall << ',' << t.trigger_time << ',' << t.v_mps
+            << ',' << t.l1_m << ',' << t.l2_m << ',' << t.err_m << ',' << t.t_s << ','
+            << t.centre_offset_m << '\n';
+  }
+  return targets.str();
+}
+
+std::string TraceCsv(const BenchRunResult& r, double rate_hz) {
+  std::ostringstream trace;
+  trace << std::setprecision(6) << "time_ns,laser,pta,belt_speed_mps\n";
+  std::size_t li = 0, pi = 0, ei = 0;
+  bool laser = false, pta = false;
+  double speed = r.encoder.empty() ? 0.0 : r.encoder.front().second;
+  for (std::int64_t k = 0;; ++k) {
+    const SimTime t = r.start + TickTime(k, rate_hz);
+    if (t > r.end) break;
+    laser = StateAt(r.laser, &li, t, laser);
+    pta = StateAt(r.pta, &pi, t, pta);
+    while (ei < r.encoder.size() && r.encoder[ei].first <= t) speed = r.encoder[ei++].second;
+    trace << t << ',' << laser << ',' << pta << ',' << speed << '\n';
+  }
+  return trace.str();
+}
+
+std::string ExactNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string TracksCsv(const std::vector<TrackRow>& rows) {
+  std::string s =
+      "frame,time_ns,track_id,det_x0,det_y0,det_x1,det_y1,kf_x0,kf_y0,kf_x1,kf_y1,score,matched\n";
+  for (const TrackRow& row : rows) {
+    const perception::Box& d = row.track.detection_box;
+    const perception::Box& k = row.track.kalman_box;
+    s += std::to_string(row.frame) + ',' + std::to_string(row.t) + ',' +
+         std::to_string(row.track.id);
+    for (double v : {d.x0, d.y0, d.x1, d.y1, k.x0, k.y0, k.x1, k.y1, row.track.score}) {
+      s += ',' + ExactNumber(v);
+    }
+    s += row.track.matched_this_frame ? ",1\n" : ",0\n";
+  }
+  return s;
+}
+
+std::string DetectionsCsv(const std::vector<DetectionRow>& rows) {
+  std::string s = "frame,time_ns,x0,y0,x1,y1,score,class\n";
+  for (const DetectionRow& row : rows) {
+    const perception::Box& b = row.detection.box;
+    s += std::to_string(row.frame) + ',' + std::to_string(row.t);
+    for (double v : {b.x0, b.y0, b.x1, b.y1, row.detection.score}) s += ',' + ExactNumber(v);
+    s += ',' + std::to_string(row.detection.class_id) + '\n';
+  }
+  return s;
+}
+
+std::string FramesCsv(const std::vector<DeviceFrameRow>& rows) {
+  std::string s = "frame,time_ns,processed,event_time_ns\n";
+  for (const DeviceFrameRow& row : rows) {
+    s += std::to_string(row.frame) + ',' + std::to_string(row.t) + ',' +
+         (row.processed ? "1," + std::to_string(row.t_event) : std::string("0,")) + '\n';
+  }
+  return s;
+}
+
+std::string EventsCsv(const std::vector<perception::TriggerEvent>& triggers,
+                      const std::vector<perception::SignalEdge>& edges) {
+  std::string s = "time_ns,event,track_id,x_px,y_px\n";
+  for (const perception::TriggerEvent& e : triggers) {
+    s += std::to_string(e.t) + ",trigger," + std::to_string(e.track_id) + ',' +
+         ExactNumber(e.crossing_px.x()) + ',' + ExactNumber(e.crossing_px.y()) + '\n';
+  }
+  for (const perception::SignalEdge& e : edges) {
+    s += std::to_string(e.t) + (e.track_high ? ",rise," : ",fall,") + std::to_string(e.track_id) +
+         ",,\n";
+  }
+  return s;
+}
+
+}  // namespace silbench::experiments

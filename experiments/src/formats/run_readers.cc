@@ -1,0 +1,127 @@
+// Reading back what a run (or a robot) logged: detections and the device's frames.
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "silbench/core/errors.h"
+#include "silbench/experiments/formats/run_formats.h"
+
+namespace silbench::experiments {
+namespace {
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream ss(line);
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+double Number(const std::string& path, int line, const std::string& cell, const char* what) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(cell, &used);
+    while (used < cell.size() && std::isspace(static_cast<unsigned char>(cell[used]))) ++used;
+    if (used != cell.size() || !std::isfinite(v)) throw std::invalid_argument("junk");
+    return v;
+  } catch (const std::logic_error&) {
+    throw InputError(path, what, line, "expected a number, got '" + cell + "'");
+  }
+}
+
+}  // namespace
+
+RecordedDetections ReadDetectionsFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", 0, "cannot open the detections file");
+  RecordedDetections d;
+  std::string line;
+  int n = 0;
+  bool first = true;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    if (first) {
+      first = false;
+      if (line.rfind("frame,time_ns,x0,y0,x1,y1,score", 0) == 0) continue;  // silbench CSV
+      d.mot = true;
+    }
+    const std::vector<std::string> c = SplitCsv(line);
+    perception::Detection det;
+    std::int64_t frame = 0;
+    if (d.mot) {
+      if (c.size() < 7) {
+        throw InputError(path, "det.txt", n,
+                         "expected frame, id, left, top, width, height, score[, ...]");
+      }
+      frame = static_cast<std::int64_t>(Number(path, n, c[0], "frame"));
+      const double l = Number(path, n, c[2], "bb_left") - 1.0;  // 1-based pixels
+      const double t = Number(path, n, c[3], "bb_top") - 1.0;
+      const double w = Number(path, n, c[4], "bb_width"), h = Number(path, n, c[5], "bb_height");
+      if (frame < 1) throw InputError(path, "frame", n, "MOTChallenge frames start at 1");
+      if (w <= 0 || h <= 0) throw InputError(path, "bb_width", n, "box sizes must be > 0");
+      det.box = {l, t, l + w, t + h};
+      det.score = Number(path, n, c[6], "score");
+    } else {
+      if (c.size() != 8) {
+        throw InputError(path, "detections.csv", n,
+                         "expected frame,time_ns,x0,y0,x1,y1,score,class");
+      }
+      frame = static_cast<std::int64_t>(Number(path, n, c[0], "frame"));
+      const SimTime t = static_cast<SimTime>(std::llround(Number(path, n, c[1], "time_ns")));
+      auto [it, fresh] = d.time_of_frame.emplace(frame, t);
+      if (!fresh && it->second != t) {
+        throw InputError(path, "time_ns", n, "two times for frame " + std::to_string(frame));
+      }
+      det.box = {Number(path, n, c[2], "x0"), Number(path, n, c[3], "y0"),
+                 Number(path, n, c[4], "x1"), Number(path, n, c[5], "y1")};
+      det.score = Number(path, n, c[6], "score");
+      det.class_id = static_cast<int>(Number(path, n, c[7], "class"));
+      if (det.box.x1 <= det.box.x0 || det.box.y1 <= det.box.y0) {
+        throw InputError(path, "x1", n, "a box needs x1 > x0 and y1 > y0");
+      }
+    }
+    if (det.score < 0.0 || det.score > 1.0) {
+      throw InputError(path, "score", n, "must be in [0, 1], got " + c[d.mot ? 6 : 6]);
+    }
+    d.by_frame[frame].push_back(det);
+    ++d.detections;
+  }
+  return d;
+}
+
+std::vector<DeviceFrameRow> ReadFramesCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", 0, "cannot open the frames file");
+  std::vector<DeviceFrameRow> rows;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (n == 1) {
+      if (line.rfind("frame,time_ns,processed,event_time_ns", 0) != 0) {
+        throw InputError(path, "header", 1, "expected frame,time_ns,processed,event_time_ns");
+      }
+      continue;
+    }
+    if (line.empty()) continue;
+    const std::vector<std::string> c = SplitCsv(line);
+    if (c.size() != 4) throw InputError(path, "frames.csv", n, "expected 4 columns");
+    DeviceFrameRow r;
+    r.frame = static_cast<std::int64_t>(Number(path, n, c[0], "frame"));
+    r.t = static_cast<SimTime>(std::llround(Number(path, n, c[1], "time_ns")));
+    r.processed = Number(path, n, c[2], "processed") != 0.0;
+    r.t_event = r.processed
+                    ? static_cast<SimTime>(std::llround(Number(path, n, c[3], "event_time_ns")))
+                    : -1;
+    if (!rows.empty() && r.frame <= rows.back().frame) {
+      throw InputError(path, "frame", n, "frames must increase");
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace silbench::experiments

@@ -1,0 +1,337 @@
+#include "silbench/experiments/jobs/picking_job.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "silbench/core/errors.h"
+#include "silbench/core/random.h"
+#include "silbench/experiments/loop/picking_truth.h"
+#include "silbench/experiments/report/picking_draw.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
+#include "silbench/perception/picking/picking_point.h"
+#include "silbench/perception/stereo/sgbm_matcher.h"
+#include "silbench/sim/litchi_rig.h"
+#include "silbench/sim/physics/litchi_cluster.h"
+
+namespace silbench::experiments {
+namespace {
+
+constexpr std::uint64_t kPickingStream = 0x7069636b;  // "pick"
+
+// The RGB-D path (paper 001): depth at the point (median of the valid window pixels), plus the
+// fruit-radius offset when the point lies on the fruit region, back-projected.
+bool RgbdPoint(const sim::RgbdFrame& f, const perception::PickingResult& r,
+               const perception::ClusterSegmentation& seg, const perception::PickingConfig& p,
+               Eigen::Vector3d* out) {
+  const int cx = static_cast<int>(std::lround(r.point.x()));
+  const int cy = static_cast<int>(std::lround(r.point.y()));
+  const int win = p.disparity.window;
+  std::vector<float> zs;
+  for (int y = cy - win; y <= cy + win; ++y)
+    for (int x = cx - win; x <= cx + win; ++x) {
+      if (x < 0 || y < 0 || x >= f.depth.width || y >= f.depth.height) continue;
+      if (f.depth.at(x, y) > 0.0f) zs.push_back(f.depth.at(x, y));
+    }
+  if (zs.empty()) return false;
+  std::nth_element(zs.begin(), zs.begin() + static_cast<long>(zs.size() / 2), zs.end());
+  double z = zs[zs.size() / 2];
+  const bool on_fruit = seg.found && cx >= 0 && cy >= 0 && cx < seg.mask.width &&
+                        cy < seg.mask.height && seg.mask.at(cx, cy) != 0;
+  if (on_fruit) z += p.fruit_radius_offset;
+  const CameraIntrinsics& k = f.camera.intrinsics;
+  *out = f.camera.X_WC *
+         Eigen::Vector3d((r.point.x() - k.cx) * z / k.fx, (r.point.y() - k.cy) * z / k.fy, z);
+  return true;
+}
+
+std::string Csv(const std::vector<PickingRecord>& rows) {
+  std::ostringstream o;
+  o << "cluster,seed,fruits,settled,settle_time_s,type,deviation_deg,method,found,failure,pred_u,"
+       "pred_v,true_u,true_v,err_px,stereo_matched,pred_x,pred_y,pred_z,true_x,true_y,true_z,"
+       "err_m,within_r1,within_r2,rgbd_found,rgbd_err_m\n";
+  char buf[1024];
+  for (const PickingRecord& r : rows) {
+    std::snprintf(buf, sizeof(buf),
+                  "%d,%llu,%d,%d,%.3f,%c,%.2f,%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%.5f,"
+                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%.5f\n",
+                  r.cluster, static_cast<unsigned long long>(r.seed), r.fruits, r.settled,
+                  r.settle_time_s, r.type, r.deviation_deg, perception::PickingMethodName(r.method),
+                  r.found, r.failure.empty() ? "" : ("\"" + r.failure + "\"").c_str(), r.pred_u,
+                  r.pred_v, r.true_u, r.true_v, r.err_px, r.stereo_matched, r.pred_x, r.pred_y,
+                  r.pred_z, r.true_x, r.true_y, r.true_z, r.err_m, r.within_r1, r.within_r2,
+                  r.rgbd_found, r.rgbd_err_m);
+    o << buf;
+  }
+  return o.str();
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> ByMethod(
+    const std::vector<PickingRecord>& records) {
+  std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> out;
+  for (const PickingRecord& r : records) {
+    const std::string name = perception::PickingMethodName(r.method);
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& m) { return m.first == name; });
+    if (it == out.end()) it = out.insert(out.end(), {name, {}});
+    it->second.push_back(&r);
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, double>> PickingMethodMetrics(
+    const std::vector<const PickingRecord*>& rs) {
+  int found = 0, matched = 0, in1 = 0, in2 = 0, rgbd = 0;
+  double px_sum = 0, px_max = 0, m_sum = 0, m_max = 0, rgbd_sum = 0;
+  for (const PickingRecord* r : rs) {
+    if (r->found) {
+      ++found;
+      px_sum += r->err_px;
+      px_max = std::max(px_max, r->err_px);
+    }
+    if (r->stereo_matched) {
+      ++matched;
+      m_sum += r->err_m;
+      m_max = std::max(m_max, r->err_m);
+    }
+    in1 += r->within_r1;
+    in2 += r->within_r2;
+    if (r->rgbd_found) {
+      ++rgbd;
+      rgbd_sum += r->rgbd_err_m;
+    }
+  }
+  const double n = std::max<std::size_t>(1, rs.size());
+  return {{"found_rate", found / n},
+          {"stereo_matched_rate", matched / n},
+          {"success_r1", in1 / n},
+          {"success_r2", in2 / n},
+          {"err_px_mean", found ? px_sum / found : 0.0},
+          {"err_px_max", px_max},
+          {"err_m_mean", matched ? m_sum / matched : 0.0},
+          {"err_m_max", m_max},
+          {"rgbd_found_rate", rgbd / n},
+          {"rgbd_err_m_mean", rgbd ? rgbd_sum / rgbd : 0.0}};
+}
+
+PickingOverall SummariseClusters(const std::vector<PickingRecord>& records) {
+  PickingOverall o;
+  const auto methods = ByMethod(records);
+  if (methods.empty()) return o;
+  int settled = 0, type_b = 0;
+  for (const PickingRecord* r : methods.front().second) {
+    ++o.clusters;
+    settled += r->settled;
+    type_b += r->type == 'B';
+  }
+  o.settled = o.clusters ? static_cast<double>(settled) / o.clusters : 0.0;
+  o.type_b_fraction = o.clusters ? static_cast<double>(type_b) / o.clusters : 0.0;
+  return o;
+}
+
+std::string PickingSummaryJson(const LitchiBenchConfig& config,
+                               const std::vector<PickingRecord>& records) {
+  nlohmann::ordered_json j;
+  j["scene"] = config.source_file;
+  j["seed"] = config.seed;
+  j["r1_m"] = config.scoring.r1;
+  j["r2_m"] = config.scoring.r2;
+  const PickingOverall overall = SummariseClusters(records);
+  j["clusters"] = overall.clusters;
+  j["settled"] = overall.settled;
+  j["type_b_fraction"] = overall.type_b_fraction;
+  nlohmann::ordered_json methods = nlohmann::ordered_json::object();
+  for (const auto& [name, rs] : ByMethod(records)) {
+    nlohmann::ordered_json m = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : PickingMethodMetrics(rs)) m[k] = v;
+    methods[name] = m;
+  }
+  j["methods"] = methods;
+  return j.dump(2) + "\n";
+}
+
+std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text) {
+  using perception::PickingMethod;
+  if (text == "both") return {PickingMethod::kKmeansHarris, PickingMethod::kMidline};
+  if (text == "kmeans_harris") return {PickingMethod::kKmeansHarris};
+  if (text == "midline") return {PickingMethod::kMidline};
+  throw InputError("--method", "--method", 0,
+                   "must be kmeans_harris, midline or both, got '" + text + "'");
+}
+
+namespace {
+
+// The picking stack under test, built once per job.
+struct PickingStack {
+  explicit PickingStack(const perception::PickingConfig& c)
+      : config(c), kmeans(c.method), midline(c.method, c.midline_height), matcher(c.sgbm) {}
+  perception::PickingResult Find(perception::PickingMethod m, const ImageRgb8& rgb) const {
+    return m == perception::PickingMethod::kMidline ? midline.Find(rgb) : kmeans.Find(rgb);
+  }
+  const perception::PickingConfig& config;
+  const perception::KmeansHarrisPicker kmeans;
+  const perception::MidlinePicker midline;
+  const perception::SgbmMatcher matcher;
+};
+
+// One settled cluster as the cameras saw it.
+struct ClusterShot {
+  sim::ClusterSpec spec;
+  sim::SettleResult settle;
+  sim::ClusterTruth truth;
+  sim::StereoFrame stereo;
+  sim::RgbdFrame rgbd;
+};
+
+ClusterShot Shoot(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig) {
+  ClusterShot s;
+  s.spec = sim::GenerateCluster(config.world.cluster, seed);
+  sim::ClusterWorld world(config.world, s.spec, seed);
+  s.settle = world.Settle();
+  const sim::ClusterSnapshot pose = world.Snapshot();
+  s.truth = world.Truth();
+  s.stereo = rig->RenderStereo(s.spec, pose, s.truth, seed);
+  s.rgbd = rig->RenderRgbd(s.spec, pose, s.truth, seed);
+  return s;
+}
+
+// Stereo: SGBM around the point, the disparity there, triangulation; scored against P'.
+void ScoreStereo(const PickingStack& stack, const ClusterShot& shot,
+                 const PickingScoringConfig& scoring, const Eigen::Vector2d& point,
+                 PickingRecord* r) {
+  const sim::StereoFrame& stereo = shot.stereo;
+  const int win = 48;
+  const perception::DisparityMap map =
+      stack.matcher.Match(stereo.left, stereo.right, static_cast<int>(point.x()) - win,
+                          static_cast<int>(point.y()) - win, static_cast<int>(point.x()) + win,
+                          static_cast<int>(point.y()) + win);
+  const perception::DisparitySamplingConfig& ds = stack.config.disparity;
+  const perception::DisparitySample d =
+      perception::DisparityAt(map, point, ds.window, ds.min_fraction, ds.max_spread);
+  if (!d.valid) return;
+  const Eigen::Vector3d p =
+      perception::Triangulate(stereo.left_camera, stereo.baseline, point, d.disparity);
+  r->stereo_matched = true;
+  r->pred_x = p.x();
+  r->pred_y = p.y();
+  r->pred_z = p.z();
+  r->err_m = (p - shot.truth.picking_point_W).norm();
+  r->within_r1 = r->err_m <= scoring.r1;
+  r->within_r2 = r->err_m <= scoring.r2;
+}
+
+// One method on one cluster: the point on the left image (2D error), stereo (3D error) and the
+// RGB-D path on the RGB-D camera's own image.
+PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
+                          const PickingScoringConfig& scoring, perception::PickingMethod m,
+                          PickingRecord r, perception::PickingResult* left) {
+  const sim::StereoFrame& stereo = shot.stereo;
+  const sim::ClusterViewTruth& gt = stereo.left_truth;
+  r.method = m;
+  const perception::PickingResult res = stack.Find(m, stereo.left);
+  *left = res;
+  r.found = res.found;
+  r.failure = res.failure;
+  const bool in_image = res.found && res.point.x() >= 0 && res.point.y() >= 0 &&
+                        res.point.x() < stereo.left.width && res.point.y() < stereo.left.height;
+  if (res.found) {
+    r.pred_u = res.point.x();
+    r.pred_v = res.point.y();
+    r.err_px = (res.point - gt.picking_px).norm();
+  }
+  if (in_image) ScoreStereo(stack, shot, scoring, res.point, &r);
+  const perception::PickingResult rr = stack.Find(m, shot.rgbd.rgb);
+  if (rr.found) {
+    const perception::ClusterSegmentation seg =
+        perception::SegmentCluster(shot.rgbd.rgb, stack.config.method);
+    Eigen::Vector3d p;
+    if (RgbdPoint(shot.rgbd, rr, seg, stack.config, &p)) {
+      r.rgbd_found = true;
+      r.rgbd_err_m = (p - shot.truth.picking_point_W).norm();
+    }
+  }
+  return r;
+}
+
+PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_t seed,
+                            const ClusterShot& shot) {
+  const sim::ClusterViewTruth& gt = shot.stereo.left_truth;
+  const MidlineTruth mid = MidlineTruthOf(gt, config);
+  PickingRecord base;
+  base.cluster = c;
+  base.seed = seed;
+  base.fruits = static_cast<int>(shot.spec.fruits.size());
+  base.settled = shot.settle.settled;
+  base.settle_time_s = SimTimeToSeconds(shot.settle.time);
+  base.true_u = gt.picking_px.x();
+  base.true_v = gt.picking_px.y();
+  base.true_x = shot.truth.picking_point_W.x();
+  base.true_y = shot.truth.picking_point_W.y();
+  base.true_z = shot.truth.picking_point_W.z();
+  base.type = mid.type;
+  base.deviation_deg = mid.deviation_deg;
+  return base;
+}
+
+}  // namespace
+
+std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
+                                         const PickingJobOptions& o, std::ostream& log) {
+  if (o.clusters < 1 || o.clusters > 100000) {
+    throw InputError("--clusters", "--clusters", 0,
+                     "must be in [1, 100000], got " + std::to_string(o.clusters));
+  }
+  const std::vector<perception::PickingMethod> methods = ParsePickingMethods(o.method);
+  std::unique_ptr<io::StagedOutputDir> out;
+  if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
+  if (out && o.images) std::filesystem::create_directories(out->Path("images"));
+
+  const PickingStack stack(config.picking);
+  sim::LitchiRig rig(config.rig, config.seed);
+  std::vector<PickingRecord> rows;
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (int c = 0; c < o.clusters; ++c) {
+    const std::uint64_t seed =
+        StreamSeed(config.seed, kPickingStream, static_cast<std::uint64_t>(c));
+    const ClusterShot shot = Shoot(config, seed, &rig);
+    const PickingRecord base = ClusterRecord(config, c, seed, shot);
+    perception::PickingResult kh_left, mid_left;
+    for (const perception::PickingMethod m : methods) {
+      rows.push_back(ScoreMethod(stack, shot, config.scoring, m, base,
+                                 m == perception::PickingMethod::kMidline ? &mid_left : &kh_left));
+    }
+    if (out && o.images) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "images/cluster_%03d.png", c);
+      io::WritePngRgb8(out->Path(name),
+                       DrawPicking(shot.stereo.left, kh_left, mid_left, shot.stereo.left_truth));
+    }
+    if (o.progress) {
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      std::fprintf(stderr, "\rpicking: %d/%d clusters, %.2f clusters/s   ", c + 1, o.clusters,
+                   (c + 1) / std::max(wall, 1e-9));
+      std::fflush(stderr);
+    }
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+  if (out) {
+    out->WriteText("clusters.csv", Csv(rows));
+    out->WriteText("summary.json", PickingSummaryJson(config, rows));
+    out->Commit();
+    log << "wrote " << o.out_dir << "/clusters.csv, summary.json" << (o.images ? ", images/" : "")
+        << "\n";
+  }
+  return rows;
+}
+
+}  // namespace silbench::experiments

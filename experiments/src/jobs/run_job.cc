@@ -1,0 +1,56 @@
+#include "silbench/experiments/jobs/run_job.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <ostream>
+
+#include "silbench/experiments/formats/run_formats.h"
+#include "silbench/experiments/report/trace_plot.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
+
+namespace silbench::experiments {
+
+BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& options,
+                           std::ostream& log) {
+  io::CheckOutputDirUsable(options.out_dir);
+  // Loads the assets: an InputError before anything is written.
+  { sim::TubeBenchRig probe(config.rig, config.seed); }
+  io::StagedOutputDir out(options.out_dir);
+  if (options.video) std::filesystem::create_directories(out.Path("video"));
+
+  BenchRunOptions run;
+  run.progress = options.progress;
+  if (options.video) {
+    run.on_frame = [&](const FrameView& v) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "video/frame_%06lld.png",
+                    static_cast<long long>(v.frame->sensor.index));
+      io::WritePngRgb8(out.Path(name), AnnotateFrame(v));
+    };
+  }
+  const BenchRunResult r = RunBench(config, run);
+
+  out.WriteText("summary.json", SummaryJson(r, config));
+  out.WriteText("targets.csv", TargetsCsv(r));
+
+  out.WriteText("trace.csv", TraceCsv(r, options.trace_rate_hz));
+
+  out.WriteText("tracks.csv", TracksCsv(r.tracks));
+  out.WriteText("detections.csv", DetectionsCsv(r.detections));
+  out.WriteText("frames.csv", FramesCsv(r.frames));
+  out.WriteText("events.csv", EventsCsv(r.triggers, r.pta_track_edges));
+  io::WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
+  out.Commit();
+  const RunSummary& s = r.summary;
+  log << "Ptrig " << s.triggered << "/" << s.total << " = " << s.ptrig << ", Err mean "
+      << s.err_mean_m * 100 << " cm (std " << s.err_std_m * 100 << "), T mean " << s.t_mean_s * 1000
+      << " ms, false triggers " << s.false_triggers << ", id switches " << s.id_switches
+      << ", frames " << s.frames << " (dropped " << s.frames_dropped << ")\n";
+  log << "wrote " << options.out_dir
+      << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv, detections.csv, "
+         "frames.csv, events.csv\n";
+  return r;
+}
+
+}  // namespace silbench::experiments

@@ -1,0 +1,122 @@
+#include "silbench/experiments/jobs/track_job.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "silbench/core/errors.h"
+#include "silbench/experiments/formats/run_formats.h"
+#include "silbench/experiments/loop/bench_run.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/perception/trigger_pipeline.h"
+
+namespace silbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+}  // namespace
+
+TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions& o,
+                            std::ostream& log) {
+  const RecordedDetections input = ReadDetectionsFile(o.detections);
+  std::string frames_path = o.frames;
+  if (frames_path.empty() && !input.mot) {
+    const fs::path beside = fs::path(o.detections).parent_path() / "frames.csv";
+    if (fs::exists(beside)) frames_path = beside.string();
+  }
+  if (input.detections == 0 && frames_path.empty()) {
+    // Without frames.csv there is no frame to process (a run that detected nothing has one).
+    throw InputError(o.detections, "", 0, "no detections in the file, and no frames.csv");
+  }
+  std::vector<DeviceFrameRow> frames;
+  const double fps = config.rig.camera.fps;
+  const SimTime latency = static_cast<SimTime>(std::llround(config.device.latency_ms * 1e6));
+  if (!frames_path.empty()) {
+    frames = ReadFramesCsv(frames_path);
+  } else {
+    // Every frame from the first to the last with detections, at the camera rate.
+    const std::int64_t f0 = input.by_frame.begin()->first, f1 = input.by_frame.rbegin()->first;
+    // MOTChallenge: frame f is captured at (f - 1) / fps; silbench: the listed capture times.
+    const std::int64_t base = input.mot ? 1 : f0;
+    const SimTime t0 = input.mot ? 0 : input.time_of_frame.at(f0);
+    for (std::int64_t f = f0; f <= f1; ++f) {
+      DeviceFrameRow r;
+      r.frame = f;
+      auto it = input.time_of_frame.find(f);
+      r.t = it != input.time_of_frame.end()
+                ? it->second
+                : t0 + static_cast<SimTime>(std::llround((f - base) * 1e9 / fps));
+      r.processed = true;
+      r.t_event = r.t + latency;
+      frames.push_back(r);
+    }
+  }
+  // Every detection must belong to a frame the device processed, at the same time.
+  {
+    std::map<std::int64_t, const DeviceFrameRow*> rows;
+    for (const DeviceFrameRow& f : frames) rows[f.frame] = &f;
+    for (const auto& [frame, dets] : input.by_frame) {
+      auto it = rows.find(frame);
+      if (it == rows.end() || !it->second->processed) {
+        throw InputError(frames_path.empty() ? o.detections : frames_path, "frame", 0,
+                         "frame " + std::to_string(frame) +
+                             " has detections but is not a processed frame there");
+      }
+      auto t = input.time_of_frame.find(frame);
+      if (t != input.time_of_frame.end() && t->second != it->second->t) {
+        throw InputError(frames_path, "time_ns", 0,
+                         "frame " + std::to_string(frame) + " has another time in " + o.detections);
+      }
+    }
+  }
+  io::CheckOutputDirUsable(o.out_dir);
+
+  perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera));
+  std::vector<TrackRow> track_rows;
+  std::vector<perception::TriggerEvent> triggers;
+  std::vector<perception::SignalEdge> edges;
+  std::string mot;
+  std::set<int> ids;
+  TrackJobOutcome outcome;
+  const std::vector<perception::Detection> none;
+  for (const DeviceFrameRow& f : frames) {
+    if (!f.processed) continue;
+    ++outcome.frames;
+    auto it = input.by_frame.find(f.frame);
+    const perception::PipelineOutput out =
+        pipeline.Track(it != input.by_frame.end() ? it->second : none, f.t, f.t_event);
+    for (const perception::Track& tr : out.tracks) {
+      track_rows.push_back({f.frame, f.t, tr});
+      ids.insert(tr.id);
+      const perception::Box& k = tr.kalman_box;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%lld,%d,%.3f,%.3f,%.3f,%.3f,%.4f,-1,-1,-1\n",
+                    static_cast<long long>(input.mot ? f.frame : f.frame + 1), tr.id, k.x0 + 1.0,
+                    k.y0 + 1.0, k.width(), k.height(), tr.score);
+      mot += buf;
+    }
+    triggers.insert(triggers.end(), out.pta.triggers.begin(), out.pta.triggers.end());
+    edges.insert(edges.end(), out.pta.edges.begin(), out.pta.edges.end());
+  }
+  io::StagedOutputDir out(o.out_dir);
+  out.WriteText("tracks.csv", TracksCsv(track_rows));
+  out.WriteText("events.csv", EventsCsv(triggers, edges));
+  fs::create_directories(out.Path("mot"));
+  out.WriteText("mot/track.txt", mot);
+  out.Commit();
+  outcome.detections = input.detections;
+  outcome.tracks = static_cast<int>(ids.size());
+  outcome.triggers = static_cast<int>(triggers.size());
+  log << "track: " << outcome.detections << " detections over " << outcome.frames
+      << " processed frames" << (frames_path.empty() ? "" : " (frames from " + frames_path + ")")
+      << " -> " << outcome.tracks << " tracks, " << outcome.triggers << " PTA triggers; wrote "
+      << o.out_dir << "/tracks.csv, events.csv, mot/track.txt\n";
+  return outcome;
+}
+
+}  // namespace silbench::experiments

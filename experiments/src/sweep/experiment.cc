@@ -1,0 +1,384 @@
+#include "silbench/experiments/sweep/experiment.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "scene/yaml_reader.h"
+#include "silbench/core/errors.h"
+#include "silbench/core/random.h"
+#include "silbench/experiments/scene/scene_loader.h"
+
+namespace silbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxCells = 100000;
+
+// A value for a scene key: a scalar, or a flow list of scalars (for vector keys); never
+// non-finite. Returned as YAML text for the scene loader.
+void CheckFinite(const YamlReader& r, const YAML::Node& n, const std::string& key) {
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    return;  // not a number (a word, a boolean): the scene decides
+  }
+  if (!std::isfinite(v)) {
+    r.Fail(key, YamlReader::LineOf(n), "must be a finite number, got '" + n.Scalar() + "'");
+  }
+}
+
+std::string SceneValue(const YamlReader& r, const YAML::Node& n, const std::string& key,
+                       bool allow_list) {
+  if (n.IsScalar()) {
+    CheckFinite(r, n, key);
+    return n.Scalar();
+  }
+  if (allow_list && n.IsSequence()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      if (!n[i].IsScalar()) r.Fail(key, YamlReader::LineOf(n[i]), "expected a list of numbers");
+      CheckFinite(r, n[i], key);
+      out += (i ? ", " : "") + n[i].Scalar();
+    }
+    return out + "]";
+  }
+  r.Fail(key, YamlReader::LineOf(n),
+         allow_list ? "expected a value (a number, a word or a list of numbers)"
+                    : "expected a single value (a number or a word)");
+}
+
+// A scene key given as a map key: dotted, no empty segment, not one the experiment owns.
+std::string SceneKey(const YamlReader& r, const YAML::Node& k, const std::string& section) {
+  const std::string key = k.as<std::string>();
+  const std::string where = section + "." + key;
+  const int line = YamlReader::LineOf(k);
+  if (key.empty() || key.front() == '.' || key.back() == '.' ||
+      key.find("..") != std::string::npos) {
+    r.Fail(where, line, "expected a dotted scene key, e.g. belt.speed");
+  }
+  if (key == "seed" || key == "targets.count") {
+    r.Fail(where, line,
+           "set by the experiment itself (its `" + std::string(key == "seed" ? "seed" : "targets") +
+               ":` key and the cell key)");
+  }
+  return key;
+}
+
+bool SameValue(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  try {
+    std::size_t ia = 0, ib = 0;
+    const double x = std::stod(a, &ia), y = std::stod(b, &ib);
+    return ia == a.size() && ib == b.size() && x == y;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string Slugify(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '-' || c == '=' || c == '+';
+    out += ok ? c : '_';
+  }
+  return out;
+}
+
+std::string Hex8(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%08llx", static_cast<unsigned long long>(v & 0xffffffffULL));
+  return buf;
+}
+
+}  // namespace
+
+std::uint64_t Fnv1a64(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::vector<ReferenceRow> ReadReferenceTable(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", 0, "cannot open the reference table");
+  std::vector<ReferenceRow> rows;
+  std::map<std::string, std::size_t> column;
+  std::string line;
+  int n = 0;
+  static const char* kColumns[] = {"d_cm",      "v_mps",  "triggered", "total",
+                                   "ptrig_pct", "err_cm", "t_ms"};
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) fields.push_back(f);
+    if (column.empty()) {
+      for (std::size_t i = 0; i < fields.size(); ++i) column[fields[i]] = i;
+      for (const char* c : kColumns) {
+        if (!column.count(c)) throw InputError(path, c, n, "the header lacks this column");
+      }
+      continue;
+    }
+    double v[7];
+    for (int i = 0; i < 7; ++i) {
+      const std::size_t at = column[kColumns[i]];
+      if (at >= fields.size()) throw InputError(path, kColumns[i], n, "missing value");
+      try {
+        std::size_t used = 0;
+        v[i] = std::stod(fields[at], &used);
+        if (used != fields[at].size() || !std::isfinite(v[i])) throw std::invalid_argument("");
+      } catch (const std::exception&) {
+        throw InputError(path, kColumns[i], n,
+                         "expected a finite number, got '" + fields[at] + "'");
+      }
+    }
+    rows.push_back({v[0], v[1], static_cast<int>(v[2]), static_cast<int>(v[3]), v[4], v[5], v[6]});
+  }
+  if (rows.empty()) throw InputError(path, "", n, "the reference table has no rows");
+  return rows;
+}
+
+namespace {
+
+using Point = std::vector<ExperimentParam>;
+
+// The keys about the experiment itself: name, scene, seed, sizes, reference table.
+void ReadHeader(const YamlReader& r, const YAML::Node& root, Experiment* e) {
+  const std::string& path = e->path;
+  const fs::path dir = fs::path(path).parent_path();
+  auto resolve = [&](const std::string& p) {
+    return fs::path(p).is_absolute() ? p : (dir / p).lexically_normal().string();
+  };
+  e->name = root["name"] ? r.As<std::string>(root["name"], "name", "a string")
+                         : fs::path(path).stem().string();
+  if (root["description"]) {
+    e->description = r.As<std::string>(root["description"], "description", "a string");
+  }
+  if (!root["scene"])
+    r.Fail("scene", 0, "missing: the scene file to sweep, e.g. scene: ../scenes/tube_bench.yaml");
+  e->scene_path = resolve(r.As<std::string>(root["scene"], "scene", "a string"));
+  if (!fs::is_regular_file(e->scene_path)) {
+    r.Fail("scene", YamlReader::LineOf(root["scene"]), "no such scene file: " + e->scene_path);
+  }
+  if (root["seed"]) {
+    e->seed = static_cast<std::uint64_t>(r.IntegerIn(root["seed"], "seed", 0, (1LL << 62)));
+  }
+  if (root["targets"])
+    e->targets = static_cast<int>(r.IntegerIn(root["targets"], "targets", 1, 100000));
+  e->quick_targets = std::min(e->quick_targets, e->targets);
+  if (root["quick_targets"]) {
+    e->quick_targets =
+        static_cast<int>(r.IntegerIn(root["quick_targets"], "quick_targets", 1, e->targets));
+  }
+  if (root["repeats"])
+    e->repeats = static_cast<int>(r.IntegerIn(root["repeats"], "repeats", 1, 1000));
+  if (root["reference"]) {
+    e->reference_path = resolve(r.As<std::string>(root["reference"], "reference", "a string"));
+    if (!fs::is_regular_file(e->reference_path)) {
+      r.Fail("reference", YamlReader::LineOf(root["reference"]),
+             "no such file: " + e->reference_path);
+    }
+    e->reference = ReadReferenceTable(e->reference_path);
+  }
+}
+
+// The grid: the cartesian product of its value lists, the first key slowest.
+std::vector<Point> ReadGrid(const YamlReader& r, const YAML::Node& grid,
+                            const std::set<std::string>& fixed_keys, Experiment* e) {
+  const int grid_line = YamlReader::LineOf(grid);
+  if (!grid.IsMap()) r.Fail("grid", grid_line, "expected a map of scene keys to value lists");
+  if (grid.size() == 0) r.Fail("grid", grid_line, "the grid is empty: give at least one key");
+  std::vector<Point> points(1);
+  for (const auto& kv : grid) {
+    const std::string key = SceneKey(r, kv.first, "grid");
+    const std::string where = "grid." + key;
+    if (fixed_keys.count(key)) r.Fail(where, YamlReader::LineOf(kv.first), "also given under set");
+    const YAML::Node values = kv.second;
+    const int line = YamlReader::LineOf(values);
+    if (!values.IsSequence()) r.Fail(where, line, "expected a list of values");
+    if (values.size() == 0) r.Fail(where, line, "empty list: give at least one value");
+    Point axis;
+    for (const YAML::Node& v : values) {
+      const std::string text = SceneValue(r, v, where, false);
+      for (const ExperimentParam& p : axis) {
+        if (SameValue(p.value, text)) {
+          r.Fail(where, YamlReader::LineOf(v), "value " + text + " given twice");
+        }
+      }
+      axis.push_back({key, text, YamlReader::LineOf(v)});
+    }
+    std::vector<Point> next;
+    for (const Point& pt : points) {
+      for (const ExperimentParam& p : axis) {
+        next.push_back(pt);
+        next.back().push_back(p);
+      }
+    }
+    points = std::move(next);
+    e->grid_keys.push_back(key);
+    if (points.size() > static_cast<std::size_t>(kMaxCells)) {
+      r.Fail("grid", grid_line, "more than " + std::to_string(kMaxCells) + " cells");
+    }
+  }
+  return points;
+}
+
+// An explicit list of cells, each setting the same keys.
+std::vector<Point> ReadCellList(const YamlReader& r, const YAML::Node& cells,
+                                const std::set<std::string>& fixed_keys, Experiment* e) {
+  if (!cells.IsSequence() || cells.size() == 0) {
+    r.Fail("cells", YamlReader::LineOf(cells),
+           "expected a non-empty list of maps of scene keys to values");
+  }
+  std::vector<Point> points;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const YAML::Node c = cells[i];
+    const std::string where = "cells[" + std::to_string(i) + "]";
+    const int line = YamlReader::LineOf(c);
+    if (!c.IsMap() || c.size() == 0) r.Fail(where, line, "expected a map of scene keys to values");
+    Point pt;
+    std::vector<std::string> keys;
+    for (const auto& kv : c) {
+      const std::string key = SceneKey(r, kv.first, where);
+      if (fixed_keys.count(key)) {
+        r.Fail(where + "." + key, YamlReader::LineOf(kv.first), "also given under set");
+      }
+      pt.push_back(
+          {key, SceneValue(r, kv.second, where + "." + key, false), YamlReader::LineOf(kv.second)});
+      keys.push_back(key);
+    }
+    if (i == 0) {
+      e->grid_keys = keys;
+    } else if (keys != e->grid_keys) {
+      r.Fail(where, line, "every cell must set the same keys, in the same order, as cells[0]");
+    }
+    for (const Point& other : points) {
+      bool same = true;
+      for (std::size_t j = 0; j < pt.size(); ++j) same &= SameValue(other[j].value, pt[j].value);
+      if (same) r.Fail(where, line, "the same cell is listed twice");
+    }
+    points.push_back(pt);
+  }
+  if (points.size() > static_cast<std::size_t>(kMaxCells)) {
+    r.Fail("cells", YamlReader::LineOf(cells), "more than " + std::to_string(kMaxCells) + " cells");
+  }
+  return points;
+}
+
+// Each point times each repeat: its key, folder name and seed.
+void MakeCells(const std::vector<Point>& points, Experiment* e) {
+  std::set<std::string> slugs;
+  for (const Point& pt : points) {
+    for (int rep = 0; rep < e->repeats; ++rep) {
+      ExperimentCell cell;
+      cell.index = static_cast<int>(e->cells.size());
+      cell.params = pt;
+      cell.repeat = rep;
+      std::string slug;
+      for (const ExperimentParam& p : pt) {
+        cell.key += p.key + "=" + p.value + " ";
+        slug += (slug.empty() ? "" : "__") + Slugify(p.key + "=" + p.value);
+      }
+      cell.key += "repeat=" + std::to_string(rep);
+      if (e->repeats > 1) slug += "__r" + std::to_string(rep);
+      if (slug.size() > 120 || slugs.count(slug))
+        slug = slug.substr(0, 100) + "-" + Hex8(Fnv1a64(cell.key));
+      slugs.insert(slug);
+      cell.slug = slug;
+      cell.seed = StreamSeed(e->seed, Fnv1a64(cell.key));
+      e->cells.push_back(cell);
+    }
+  }
+}
+
+}  // namespace
+
+Experiment LoadExperiment(const std::string& path) {
+  Experiment e;
+  e.path = path;
+  const YAML::Node root = ParseYamlFile(path, "experiment file", &e.text);
+  YamlReader r(path);
+  if (!root || root.IsNull()) r.Fail("", 0, "the experiment file is empty");
+  if (!root.IsMap()) r.Fail("", 1, "an experiment file must be a map of keys");
+  r.ExpectMap(root, "",
+              {"name", "description", "scene", "seed", "targets", "quick_targets", "repeats", "set",
+               "grid", "cells", "reference"});
+  ReadHeader(r, root, &e);
+  std::set<std::string> fixed_keys;
+  if (const YAML::Node set = root["set"]) {
+    if (!set.IsMap())
+      r.Fail("set", YamlReader::LineOf(set), "expected a map of scene keys to values");
+    for (const auto& kv : set) {
+      const std::string key = SceneKey(r, kv.first, "set");
+      e.fixed.push_back(
+          {key, SceneValue(r, kv.second, "set." + key, true), YamlReader::LineOf(kv.first)});
+      fixed_keys.insert(key);
+    }
+  }
+  // The swept points: a grid or a list of cells.
+  const YAML::Node grid = root["grid"], cells = root["cells"];
+  if (grid && cells)
+    r.Fail("cells", YamlReader::LineOf(cells), "give either grid or cells, not both");
+  if (!grid && !cells) {
+    r.Fail("grid", 0, "missing: a grid of values to sweep, e.g. grid: {belt.speed: [0.3, 0.5]}");
+  }
+  const std::vector<Point> points =
+      grid ? ReadGrid(r, grid, fixed_keys, &e) : ReadCellList(r, cells, fixed_keys, &e);
+  if (points.size() * static_cast<std::size_t>(e.repeats) > static_cast<std::size_t>(kMaxCells)) {
+    r.Fail("repeats", YamlReader::LineOf(root["repeats"]),
+           "more than " + std::to_string(kMaxCells) + " cells");
+  }
+  MakeCells(points, &e);
+  // Every value must be valid for the scene before anything runs.
+  for (const ExperimentCell& cell : e.cells) (void)ConfigForCell(e, cell, false);
+  return e;
+}
+
+TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, bool quick) {
+  SceneLoadOptions load;
+  std::vector<const ExperimentParam*> given;
+  for (const ExperimentParam& p : e.fixed) given.push_back(&p);
+  for (const ExperimentParam& p : cell.params) given.push_back(&p);
+  for (const ExperimentParam* p : given) load.overrides.push_back(p->key + "=" + p->value);
+  load.overrides.push_back("targets.count=" + std::to_string(quick ? e.quick_targets : e.targets));
+  load.seed = cell.seed;
+  TubeBenchConfig config;
+  try {
+    config = LoadScene(e.scene_path, load);
+  } catch (const InputError& ex) {
+    if (ex.file().rfind("--set ", 0) != 0) throw;  // an error in the scene file itself
+    // Report it where the experiment gave the value.
+    const ExperimentParam* source = nullptr;
+    for (const ExperimentParam* p : given) {
+      if (ex.key() == p->key || ex.key().rfind(p->key + ".", 0) == 0 ||
+          p->key.rfind(ex.key() + ".", 0) == 0) {
+        source = p;
+      }
+    }
+    if (!source) throw InputError(e.path, "targets", 0, ex.message());
+    throw InputError(e.path, source->key, source->line,
+                     ex.message() + " (scene " + e.scene_path + ", cell " + cell.key + ")");
+  }
+  if (!config.rig.world.targets.list.empty()) {
+    throw InputError(e.path, "scene", 0,
+                     "the scene lists its targets (targets.list); a sweep needs a counted scene");
+  }
+  return config;
+}
+
+}  // namespace silbench::experiments
