@@ -169,7 +169,7 @@ struct LitchiRig::Impl {
     }
     for (std::size_t i = 0; i < config.props.size(); ++i) {
       const PropConfig& pc = config.props[i];
-      const bool leaf = pc.asset == "leaf.gltf";
+      const bool leaf = pc.shape == PropShape::kLeaf;
       render::DrawItem it;
       it.asset = leaf ? leaf_asset[r] : box_asset[r];
       it.X_WA = PropMatrix(pc);

@@ -17,6 +17,10 @@ void LightingConfig::Validate() const {
   }
 }
 
+const char* PropAssetName(PropShape shape) {
+  return shape == PropShape::kLeaf ? "leaf.gltf" : "box.gltf";
+}
+
 Eigen::Matrix4d PropMatrix(const PropConfig& prop) {
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(prop.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *

@@ -70,8 +70,12 @@ std::uint64_t TextureVariant(Rng& rng, double p) {
 }
 
 json PropJson(const sim::PropConfig& p) {
-  return {{"asset", p.asset},     {"position", Vec(p.position)}, {"size", Vec(p.size)},
-          {"yaw_deg", p.yaw_deg}, {"pitch_deg", p.pitch_deg},    {"color", Vec(p.color)}};
+  return {{"asset", sim::PropAssetName(p.shape)},
+          {"position", Vec(p.position)},
+          {"size", Vec(p.size)},
+          {"yaw_deg", p.yaw_deg},
+          {"pitch_deg", p.pitch_deg},
+          {"color", Vec(p.color)}};
 }
 
 // Belt travel at time t of a smoothstep ramp to speed v over ramp_time T.
@@ -309,7 +313,7 @@ LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t v
     const int n = rng.I(z.occluders.min, z.occluders.max);
     for (int i = 0; i < n; ++i) {
       sim::PropConfig p;
-      p.asset = "leaf.gltf";
+      p.shape = sim::PropShape::kLeaf;
       const double len = rng.U(0.06, 0.12);
       p.size = Eigen::Vector3d(len, 0.45 * len, 1.0);
       const double f = rng.U(0.45, 0.8);

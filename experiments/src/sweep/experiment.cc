@@ -1,7 +1,5 @@
 #include "silbench/experiments/sweep/experiment.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <string>
 
 namespace silbench::sim {
 
@@ -15,11 +14,15 @@ struct LightingConfig {
   void Validate() const;  // ConfigError: sun_direction, sun_color[i], ambient[i]
 };
 
-// A static prop: a box or a leaf (litchi bench only) at a fixed pose, drawn but never labelled
-// (instance ids kPropInstanceId + index). The dataset randomiser places distractors and
-// occluders this way; no scene-file key yet.
+// The shapes a prop can have: a box (box.gltf) or a leaf (leaf.gltf, litchi bench only).
+enum class PropShape { kBox, kLeaf };
+const char* PropAssetName(PropShape shape);  // the asset file in the assets folder
+
+// A static prop at a fixed pose, drawn but never labelled (instance ids kPropInstanceId +
+// index). The dataset randomiser places distractors and occluders this way; no scene-file key
+// yet.
 struct PropConfig {
-  std::string asset = "box.gltf";  // box.gltf or leaf.gltf, in the assets folder
+  PropShape shape = PropShape::kBox;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, the asset origin in the world
   Eigen::Vector3d size{0.1, 0.1, 0.1};                 // m, scales the unit asset
   double yaw_deg = 0.0;                                // about z
