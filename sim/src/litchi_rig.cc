@@ -13,6 +13,7 @@
 #include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
+#include "stage_lighting.h"
 
 namespace silbench::sim {
 namespace {
@@ -78,9 +79,7 @@ struct LitchiRig::Impl {
     }
     if (shared_stereo) stereo_renderer.ClearAssets();
     if (shared_rgbd) rgbd_renderer.ClearAssets();
-    lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
-    lighting.sun_color = c.lighting.sun_color.cast<float>();
-    lighting.ambient = c.lighting.ambient.cast<float>();
+    lighting = ToRenderLighting(c.lighting);
     render::Asset fruit = Load(c, "fruit.gltf"), stem = Load(c, "stem.gltf"),
                   leaf = Load(c, "leaf.gltf"), box = Load(c, "box.gltf");
     render::ApplyTextureVariant(c.fruit_texture_variant, &fruit);

@@ -13,6 +13,7 @@
 #include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
+#include "stage_lighting.h"
 
 namespace silbench::sim {
 namespace {
@@ -106,9 +107,7 @@ struct TubeBenchRig::Impl {
     if (shared) renderer.ClearAssets();
     camera.intrinsics = IntrinsicsFromHfov(c.camera.width, c.camera.height, c.camera.hfov_deg);
     camera.X_WC = LookAt(c.camera.position, c.camera.look_at, c.camera.up);
-    lighting.sun_direction_W = c.lighting.sun_direction.cast<float>();
-    lighting.sun_color = c.lighting.sun_color.cast<float>();
-    lighting.ambient = c.lighting.ambient.cast<float>();
+    lighting = ToRenderLighting(c.lighting);
     render::Asset belt = Load(c, c.world.belt.asset);
     render::Asset tube = Load(c, c.world.targets.asset);
     render::Asset box = Load(c, c.scenery.box_asset);
