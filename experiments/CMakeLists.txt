@@ -59,6 +59,8 @@ target_link_libraries(silbench_experiments
   PUBLIC silbench_core silbench_io silbench_bench silbench_sim silbench_perception
   PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc yaml-cpp)
 target_include_directories(silbench_experiments SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# nlohmann/json is a large header most of these files include: parse it once.
+target_precompile_headers(silbench_experiments PRIVATE <nlohmann/json.hpp>)
 
 # The CLI: one file per subcommand, each registering itself (src/cli/command.h). Object files of
 # an executable are always linked, so the registrations run.
@@ -76,3 +78,7 @@ add_executable(silbench
   src/cli/verify_command.cc)
 target_include_directories(silbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(silbench PRIVATE silbench_experiments silbench_warnings CLI11::CLI11)
+# CLI11 is a large header-only library (2.1, no compiled mode) whose inline code every command
+# file would generate again: the command files are compiled as one unity translation unit
+# (their file-local names are unique for it).
+set_target_properties(silbench PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)

@@ -27,6 +27,7 @@ target_compile_definitions(silbench_tests PRIVATE
 target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim silbench_perception silbench_core
                       silbench_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 add_dependencies(silbench_tests silbench silbench_make_assets)
+target_precompile_headers(silbench_tests PRIVATE <gtest/gtest.h>)
 gtest_discover_tests(silbench_tests DISCOVERY_TIMEOUT 60)
 
 # The module layering of ARCHITECTURE.md (tests/check_layering.cmake says which rule is which).

@@ -32,7 +32,7 @@ class CheckCommand final : public Command {
   experiments::CheckOptions options_;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kCheckRegistered = RegisterCommand(
     {70, "check",
      "A regression gate: run an experiment (sweep), a tube scene (run) or a litchi scene\n"
      "(picking), compare its metrics with an expectations file (bounds, or a baseline with\n"

@@ -47,7 +47,7 @@ class DatasetCommand final : public Command {
   experiments::DatasetOptions options_;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kDatasetRegistered = RegisterCommand(
     {50, "dataset",
      "Generate labelled synthetic training images from either bench (tube: class tube;\n"
      "litchi: fruit and cluster, optionally stem), with domain randomisation and the trunk\n"

@@ -40,7 +40,7 @@ class PickingCommand final : public Command {
   experiments::PickingJobOptions options_;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kPickingRegistered = RegisterCommand(
     {40, "picking",
      "The litchi picking bench: N seeded clusters settle under gravity, the stereo rig and the\n"
      "RGB-D camera see them, and the picking-point methods are scored against the true picking\n"

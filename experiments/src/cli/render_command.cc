@@ -31,7 +31,7 @@ class RenderCommand final : public Command {
   experiments::RenderJobOptions options_;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kRenderRegistered = RegisterCommand(
     {10, "render",
      "Simulate a scene and write N camera frames with ground truth.\n"
      "Per frame: frame_NNNNNN_rgb.png (RGB8), frame_NNNNNN_depth.png (uint16 mm,\n"

@@ -52,7 +52,7 @@ class RunCommand final : public Command {
   int targets_ = 0;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kRunRegistered = RegisterCommand(
     {20, "run",
      "Run the closed loop: the bench's frames through the perception stack on an emulated\n"
      "edge device, scored against the laser beams (calibration passes first).\n"

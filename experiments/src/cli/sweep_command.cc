@@ -76,7 +76,7 @@ class SweepCommand final : public Command {
   experiments::SweepOptions options_;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kSweepRegistered = RegisterCommand(
     {30, "sweep",
      "Run every cell of an experiment file (a grid over scene keys, e.g. "
      "experiments/table5.yaml)\n"

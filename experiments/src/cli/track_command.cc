@@ -43,7 +43,7 @@ class TrackCommand final : public Command {
   std::vector<std::string> overrides_;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kTrackRegistered = RegisterCommand(
     {60, "track",
      "Replay recorded detections through ByteTrack and the PTA trigger (the tracker on its\n"
      "own): MOTChallenge det.txt (frame, -1, left, top, w, h, score, ...) or the\n"

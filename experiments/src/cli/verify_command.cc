@@ -27,7 +27,7 @@ class VerifyCommand final : public Command {
   std::string dir_;
 };
 
-[[maybe_unused]] const bool kRegistered = RegisterCommand(
+[[maybe_unused]] const bool kVerifyRegistered = RegisterCommand(
     {80, "verify",
      "Check a dataset folder against its manifest.json: every file's SHA-256, nothing\n"
      "missing, nothing added. Exit 0 when all match, 1 when any does not.",

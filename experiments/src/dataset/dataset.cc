@@ -128,8 +128,12 @@ void RunUnits(const DatasetScene& scene, const Plan& plan, int jobs, const Datas
       std::fflush(stderr);
     };
   }
-  RunWorkerPool(plan.units, pool,
-                [&](int unit) { RunUnit(scene, plan, unit, root, images.get(), &renderers); });
+  try {
+    RunWorkerPool(plan.units, pool,
+                  [&](int unit) { RunUnit(scene, plan, unit, root, images.get(), &renderers); });
+  } catch (const std::exception& e) {  // the pool itself failed (fork, waitpid)
+    throw std::runtime_error(std::string(e.what()) + "; nothing was written to " + o.out_dir);
+  }
   if (o.progress) std::fprintf(stderr, "\n");
   for (int u = 0; u < plan.units && failure.empty(); ++u) {
     if (!fs::exists(root / WorkFile(u))) failure = "unit " + std::to_string(u) + " is missing";

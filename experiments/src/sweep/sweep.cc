@@ -327,12 +327,14 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
     RunCell(e, *pending[static_cast<std::size_t>(task)], o.quick, cells_dir, counters.get());
   });
   if (o.progress && !pending.empty()) std::fprintf(stderr, "\n");
-  for (const ExperimentCell* cell : pending) {
-    if (fs::exists(cells_dir / cell->slug / "cell.json")) ++outcome.ran;
+  // A cell failed when its worker said so or when its folder is not there (said here).
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    const bool reported = std::count(ran.failed.begin(), ran.failed.end(), static_cast<int>(i));
+    const bool there = fs::exists(cells_dir / pending[i]->slug / "cell.json");
+    if (!there && !reported) log << "cell " << pending[i]->key << " failed (no cell.json)\n";
+    if (there && !reported) ++outcome.ran;
   }
-  // A cell counts as failed when its worker said so or its folder is not there.
   outcome.failed = static_cast<int>(pending.size()) - outcome.ran;
-  (void)ran;
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   outcome.frames = counters->frames.load();
   outcome.timing.physics_s = static_cast<double>(counters->physics_ns.load()) * 1e-9;

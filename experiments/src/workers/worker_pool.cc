@@ -45,7 +45,7 @@ struct WorkerSlot {
   cv::setNumThreads(1);
   while (shared->stop.load() == 0) {
     const int task = shared->next.fetch_add(1);
-    if (task >= tasks) break;
+    if (task >= tasks || shared->stop.load() != 0) break;
     slot->task = task;
     states[task] = kRunning;
     try {
@@ -89,6 +89,7 @@ WorkerPoolResult RunWorkerPool(int tasks, const WorkerPoolOptions& o,
 
   const pid_t parent = ::getpid();
   std::map<pid_t, int> running;  // pid -> slot
+  int idle_deaths = 0;           // workers that died on no task (they cannot name one)
   std::vector<bool> reported(static_cast<std::size_t>(tasks), false);
   auto start = [&](int w) {
     std::fflush(nullptr);
@@ -127,6 +128,10 @@ WorkerPoolResult RunWorkerPool(int tasks, const WorkerPoolOptions& o,
           if (o.stop_on_failure) shared->stop = 1;
           if (o.on_failure) o.on_failure(task, DescribeExit(status));
         }
+        if (!ok && task < 0 && ++idle_deaths > 4 * workers) {
+          throw std::runtime_error("worker processes keep dying before they take a task (" +
+                                   DescribeExit(status) + ")");
+        }
         if (!ok && shared->stop.load() == 0 && shared->next.load() < tasks) start(w);
         continue;
       }
@@ -150,6 +155,15 @@ WorkerPoolResult RunWorkerPool(int tasks, const WorkerPoolOptions& o,
     throw;
   }
   report_done();
+  // A worker that died between taking a task and naming it in its slot leaves that task
+  // neither done nor failed: it failed.
+  const int taken = std::min(shared->next.load(), tasks);
+  for (int t = 0; t < taken; ++t) {
+    if (reported[static_cast<std::size_t>(t)]) continue;
+    reported[static_cast<std::size_t>(t)] = true;
+    result.failed.push_back(t);
+    if (o.on_failure) o.on_failure(t, "its worker died");
+  }
   std::sort(result.failed.begin(), result.failed.end());
   UnmapSharedMemory(states, state_bytes);
   UnmapSharedMemory(slots, slot_bytes);

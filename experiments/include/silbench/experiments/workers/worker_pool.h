@@ -22,10 +22,12 @@ namespace silbench::experiments {
 
 struct WorkerPoolOptions {
   int workers = 1;
-  bool stop_on_failure = false;  // once a task failed, no worker starts another
+  // Once a task failed no worker starts another (one that had just taken a task when the
+  // failure happened may still finish it).
+  bool stop_on_failure = false;
   // The task's name in the failure messages ("cell d=0.04 v=0.3", "unit 7").
   std::function<std::string(int task)> name;
-  // In the parent: a task finished (its worker took the next one), or failed ("exit 1",
+  // In the parent, as it notices (it polls its workers): a task finished, or failed ("exit 1",
   // "signal 9").
   std::function<void(int task)> on_done;
   std::function<void(int task, const std::string& how)> on_failure;
