@@ -12,6 +12,9 @@ option(SILBENCH_WERROR "Treat compiler warnings as errors (CI turns this on)" OF
 option(SILBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SILBENCH_BUILD_TESTS "Build the tests" ON)
 option(SILBENCH_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# Debian's interpreter (python3-onnx, -numpy, -opencv, -torch): the tools and the tests that build
+# ONNX graphs run with it, not with whatever python3 comes first on PATH.
+set(SILBENCH_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with Debian's python3-* packages")
 
 # Warnings and sanitizers are attached per target through this interface library,
 # never as global flags.
@@ -38,7 +41,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d dnn)
 
 add_subdirectory(core)
 add_subdirectory(io)

@@ -4,6 +4,8 @@ add_library(silbench_perception
   src/byte_tracker.cc
   src/pta_trigger.cc
   src/classical_detector.cc
+  src/onnx_detector.cc
+  src/detector_config.cc
   src/trigger_pipeline.cc
   src/stereo/sgbm_matcher.cc
   src/picking/picking_point.cc
@@ -12,5 +14,5 @@ target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 # perception sees pixels, intrinsics and time (core) only; OpenCV stays private.
 target_link_libraries(silbench_perception
   PUBLIC silbench_core
-  PRIVATE silbench_warnings opencv_core opencv_imgproc opencv_calib3d)
+  PRIVATE silbench_warnings opencv_core opencv_imgproc opencv_calib3d opencv_dnn)
 target_include_directories(silbench_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -15,6 +15,9 @@ packages=(
   libdeflate-dev         # fast PNG compression for datasets
   libopencv-dev          # perception (imgproc)
   libgtest-dev libbenchmark-dev
+  # Debian's python (/usr/bin/python3) for tools/: the ONNX converter, the detector training,
+  # and the tests that build ONNX graphs
+  python3-numpy python3-onnx python3-opencv python3-torch python3-torchvision
 )
 
 missing=()

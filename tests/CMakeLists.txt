@@ -9,6 +9,7 @@ add_executable(silbench_tests
   cli_test.cc
   perception_test.cc
   detector_test.cc
+  onnx_detector_test.cc
   bench_loop_test.cc
   regression_test.cc
   experiment_test.cc
@@ -23,12 +24,22 @@ add_executable(silbench_tests
   worker_pool_test.cc)
 target_compile_definitions(silbench_tests PRIVATE
   SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
-  SILBENCH_CLI="$<TARGET_FILE:silbench>")
+  SILBENCH_CLI="$<TARGET_FILE:silbench>" SILBENCH_PYTHON="${SILBENCH_PYTHON}")
 target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim silbench_perception silbench_core
                       silbench_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 add_dependencies(silbench_tests silbench silbench_make_assets)
 target_precompile_headers(silbench_tests PRIVATE <gtest/gtest.h>)
 gtest_discover_tests(silbench_tests DISCOVERY_TIMEOUT 60)
+
+# tools/onnx_for_opencv.py on torch-built heads of the Ultralytics structure at every opset 11..17,
+# and on real Ultralytics exports where a folder of them is at hand (shared/models/README.md).
+set(SILBENCH_REAL_MODELS_DIR "${PROJECT_SOURCE_DIR}/../shared/models" CACHE PATH
+    "Real Ultralytics ONNX exports for the converter test (skipped where absent)")
+add_test(NAME OnnxForOpencvConverter
+         COMMAND ${SILBENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/onnx/test_onnx_for_opencv.py
+                 --work ${PROJECT_BINARY_DIR}/test_scratch/onnx_converter
+                 --real-models ${SILBENCH_REAL_MODELS_DIR})
+set_tests_properties(OnnxForOpencvConverter PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # The module layering of ARCHITECTURE.md (tests/check_layering.cmake says which rule is which).
 add_test(NAME ModuleLayering

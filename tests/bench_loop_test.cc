@@ -89,15 +89,15 @@ TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
 TEST(BenchLoopTest, SceneDefaultsAgreeWithPerceptionDefaults) {
   const TubeBenchConfig c;
   const perception::ClassicalDetectorConfig d;
-  EXPECT_EQ(c.pipeline.detector.hue_min, d.hue_min);
-  EXPECT_EQ(c.pipeline.detector.hue_max, d.hue_max);
-  EXPECT_EQ(c.pipeline.detector.sat_min, d.sat_min);
-  EXPECT_EQ(c.pipeline.detector.sat_max, d.sat_max);
-  EXPECT_EQ(c.pipeline.detector.val_min, d.val_min);
-  EXPECT_EQ(c.pipeline.detector.open_px, d.open_px);
-  EXPECT_EQ(c.pipeline.detector.close_px, d.close_px);
-  EXPECT_EQ(c.pipeline.detector.min_area_px, d.min_area_px);
-  EXPECT_EQ(c.pipeline.detector.min_score, d.min_score);
+  EXPECT_EQ(c.pipeline.detector.classical.hue_min, d.hue_min);
+  EXPECT_EQ(c.pipeline.detector.classical.hue_max, d.hue_max);
+  EXPECT_EQ(c.pipeline.detector.classical.sat_min, d.sat_min);
+  EXPECT_EQ(c.pipeline.detector.classical.sat_max, d.sat_max);
+  EXPECT_EQ(c.pipeline.detector.classical.val_min, d.val_min);
+  EXPECT_EQ(c.pipeline.detector.classical.open_px, d.open_px);
+  EXPECT_EQ(c.pipeline.detector.classical.close_px, d.close_px);
+  EXPECT_EQ(c.pipeline.detector.classical.min_area_px, d.min_area_px);
+  EXPECT_EQ(c.pipeline.detector.classical.min_score, d.min_score);
   const perception::ByteTrackConfig t;
   const perception::ByteTrackConfig& mapped = c.pipeline.tracker;
   EXPECT_EQ(mapped.track_thresh, t.track_thresh);

@@ -39,7 +39,7 @@ void TriggerPipelineConfig::Validate() const {
 }
 
 TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera)
-    : detector_(std::make_unique<ClassicalDetector>(config.detector)),
+    : detector_(MakeDetector(config.detector)),
       tracker_(AtFrameRate(config.tracker, camera.fps)),
       pta_(config.trigger.LineFor(camera.width, camera.height)),
       box_(config.trigger.box) {}

@@ -42,7 +42,7 @@ std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
   j["frames_dropped"] = s.frames_dropped;
   j["device_latency_ms"] = c.device.latency_ms;
   j["device_budget_ms"] = c.device.budget_ms;
-  j["detector"] = "classical_hsv";
+  j["detector"] = perception::DetectorLabel(c.pipeline.detector);
   return j.dump(2) + "\n";
 }
 

@@ -145,15 +145,52 @@ void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& k
 void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
   ReadFields(r, n, "perception", {}, {"detector", "tracker", "trigger", "device", "calibration"});
   if (const YAML::Node d = n["detector"]) {
-    perception::ClassicalDetectorConfig& s = c->pipeline.detector;
+    perception::DetectorConfig& k = c->pipeline.detector;
+    perception::ClassicalDetectorConfig& s = k.classical;
+    perception::OnnxDetectorConfig& o = k.onnx;
     ReadFields(r, d, "perception.detector",
-               {Num("hue_min", &s.hue_min), Num("hue_max", &s.hue_max), Num("sat_min", &s.sat_min),
-                Num("sat_max", &s.sat_max), Num("val_min", &s.val_min), Num("val_max", &s.val_max),
-                Int("open_px", &s.open_px), Int("close_px", &s.close_px),
-                Num("min_area_px", &s.min_area_px), Num("max_area_fraction", &s.max_area_fraction),
-                Num("min_aspect", &s.min_aspect), Num("max_aspect", &s.max_aspect),
-                Num("min_score", &s.min_score), Flag("depth_gating", &s.depth_gating),
-                Num("min_depth", &s.min_depth), Num("max_depth", &s.max_depth)});
+               {Pick("kind", &k.kind,
+                     {{"classical", perception::DetectorKind::kClassical},
+                      {"onnx", perception::DetectorKind::kOnnx}}),
+                Num("hue_min", &s.hue_min),
+                Num("hue_max", &s.hue_max),
+                Num("sat_min", &s.sat_min),
+                Num("sat_max", &s.sat_max),
+                Num("val_min", &s.val_min),
+                Num("val_max", &s.val_max),
+                Int("open_px", &s.open_px),
+                Int("close_px", &s.close_px),
+                Num("min_area_px", &s.min_area_px),
+                Num("max_area_fraction", &s.max_area_fraction),
+                Num("min_aspect", &s.min_aspect),
+                Num("max_aspect", &s.max_aspect),
+                Num("min_score", &s.min_score),
+                Flag("depth_gating", &s.depth_gating),
+                Num("min_depth", &s.min_depth),
+                Num("max_depth", &s.max_depth),
+                Text("model", &o.model),
+                Int("input_size", &o.input_size),
+                Num("conf_thresh", &o.conf_thresh),
+                Num("nms_thresh", &o.nms_thresh),
+                Int("max_detections", &o.max_detections),
+                Pick("resize", &o.resize,
+                     {{"letterbox", perception::ResizeMode::kLetterbox},
+                      {"stretch", perception::ResizeMode::kStretch}}),
+                Pick("layout", &o.layout,
+                     {{"auto", perception::YoloLayout::kAuto},
+                      {"v8", perception::YoloLayout::kV8},
+                      {"v5", perception::YoloLayout::kV5}}),
+                Int("threads", &o.threads)},
+               {"classes"});
+    if (const YAML::Node list = d["classes"]) {
+      const std::string key = "perception.detector.classes";
+      if (!list.IsSequence()) r.Fail(key, YamlReader::LineOf(list), "expected a list of class ids");
+      o.classes.clear();
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        o.classes.push_back(
+            static_cast<int>(r.IntegerIn(list[i], key + "[" + std::to_string(i) + "]", 0, 9999)));
+      }
+    }
   }
   if (const YAML::Node t = n["tracker"]) {
     perception::ByteTrackConfig& s = c->pipeline.tracker;
@@ -520,6 +557,32 @@ void CheckTubeAssets(const YamlReader& reader, const sim::TubeBenchRigConfig& ri
   }
 }
 
+// perception.detector.model: relative to the scene file's folder when the file gives it, to the
+// working directory when --set (or an experiment's set/grid) does; the shipped model otherwise.
+void ResolveDetectorModel(const YamlReader& reader, const std::string& base_dir,
+                          TubeBenchConfig* config) {
+  std::string& model = config->pipeline.detector.onnx.model;
+  if (model.empty()) {
+    model = (fs::path(config->rig.assets_dir) / kShippedDetectorModel).lexically_normal().string();
+  } else if (fs::path(model).is_relative() && !reader.Overridden("perception.detector.model")) {
+    model = (fs::path(base_dir) / model).lexically_normal().string();
+  }
+}
+
+// An ONNX detector's model must load, run and have the kept classes before anything is written.
+void CheckDetectorModel(const YamlReader& reader, const TubeBenchConfig& config) {
+  const perception::DetectorConfig& d = config.pipeline.detector;
+  if (d.kind != perception::DetectorKind::kOnnx) return;
+  const std::string key = "perception.detector.model";
+  try {
+    const perception::OnnxDetector probe(d.onnx);
+  } catch (const InputError& e) {
+    // A --set argument names the file itself; the scene's key does not.
+    reader.Fail(key, reader.LineFor(key),
+                reader.Overridden(key) ? e.message() : d.onnx.model + ": " + e.message());
+  }
+}
+
 TubeBenchConfig Build(YAML::Node root, const std::string& display_name, const std::string& base_dir,
                       const SceneLoadOptions& options) {
   CheckIsMap(root, display_name);
@@ -530,12 +593,14 @@ TubeBenchConfig Build(YAML::Node root, const std::string& display_name, const st
   if (options.seed) config.seed = *options.seed;
   config.source_file = display_name;
   config.rig.assets_dir = AssetsDir(options, base_dir, assets_dir);
+  ResolveDetectorModel(reader, base_dir, &config);
   try {
     config.Validate();
   } catch (const ConfigError& e) {
     reader.Fail(e);
   }
   CheckTubeAssets(reader, config.rig);
+  CheckDetectorModel(reader, config);
   return config;
 }
 

@@ -20,6 +20,13 @@ void YamlReader::Fail(const std::string& key, int line, const std::string& messa
   throw InputError(file_, key, line, message);
 }
 
+bool YamlReader::Overridden(const std::string& key) const {
+  for (const auto& [k, v] : overrides_) {
+    if (k == key || key.rfind(k + ".", 0) == 0) return true;
+  }
+  return false;
+}
+
 void YamlReader::Fail(const ConfigError& error) const {
   Fail(error.key(), LineFor(error.key()), error.message());
 }

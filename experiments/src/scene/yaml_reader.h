@@ -93,6 +93,8 @@ class YamlReader {
   // Line of `key` as seen (falls back to its parents: "a.b[2].c" → "a.b[2]" → "a.b" → "a").
   int LineFor(std::string key) const;
   void NoteLine(const std::string& key, int line) { lines_[key] = line; }
+  // Whether a --set argument gave `key` (or a section above it).
+  bool Overridden(const std::string& key) const;
 
  private:
   std::string file_;

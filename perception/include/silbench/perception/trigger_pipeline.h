@@ -16,7 +16,7 @@
 #include "silbench/core/sensor_frame.h"
 #include "silbench/core/sim_time.h"
 #include "silbench/perception/byte_tracker.h"
-#include "silbench/perception/classical_detector.h"
+#include "silbench/perception/detector_config.h"
 #include "silbench/perception/pta_trigger.h"
 
 namespace silbench::perception {
@@ -36,7 +36,7 @@ struct TriggerConfig {
 };
 
 struct TriggerPipelineConfig {
-  ClassicalDetectorConfig detector;
+  DetectorConfig detector;
   ByteTrackConfig tracker;  // frame_rate: set by the pipeline from the camera's
   TriggerConfig trigger;
 
@@ -58,7 +58,8 @@ struct PipelineOutput {
 
 class TriggerPipeline {
  public:
-  // `config` must be valid (the constructors of the stages throw ConfigError otherwise).
+  // `config` must be valid (the constructors of the stages throw ConfigError otherwise); an
+  // ONNX detector loads its model here (InputError when it does not load).
   TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera);
 
   PipelineOutput Process(const SensorFrame& frame, SimTime t_event);

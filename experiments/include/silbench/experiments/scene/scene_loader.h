@@ -14,6 +14,10 @@
 
 namespace silbench::experiments {
 
+// The detector model a tube scene runs when its detector is onnx and it names no model: the
+// model trained on the bench's own images (assets/models/README.md), in the assets folder.
+inline constexpr const char* kShippedDetectorModel = "models/tube_yolo.onnx";
+
 struct SceneLoadOptions {
   std::vector<std::string> overrides;  // "key=value", value in YAML syntax ("0.5", "[0, 1, 2]")
   std::optional<std::uint64_t> seed;   // replaces the file's `seed`
