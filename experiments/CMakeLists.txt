@@ -8,8 +8,8 @@ add_custom_target(silbench_build_info
   COMMENT "Recording the git commit")
 
 # The benches as a library without the CLI's code (bench/ links it): the scene schema (scene
-# files -> bench configs composed of each module's own config) and the closed loops with their
-# scoring.
+# files -> bench configs composed of each module's own config), the closed loops with their
+# scoring, and the detection and tracking metrics (COCO AP, CLEAR, IDF1, HOTA).
 add_library(silbench_bench
   src/scene/yaml_reader.cc
   src/scene/scene_loader.cc
@@ -19,7 +19,9 @@ add_library(silbench_bench
   src/loop/edge_device.cc
   src/loop/picking_truth.cc
   src/loop/trigger_scoring.cc
-  src/loop/truth_association.cc)
+  src/loop/truth_association.cc
+  src/metrics/detection_metrics.cc
+  src/metrics/tracking_metrics.cc)
 target_include_directories(silbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(silbench_bench
@@ -38,6 +40,7 @@ add_library(silbench_experiments
   src/dataset/units.cc
   src/formats/run_formats.cc
   src/formats/run_readers.cc
+  src/jobs/evaluate_job.cc
   src/jobs/picking_job.cc
   src/jobs/render_job.cc
   src/jobs/run_job.cc
@@ -74,6 +77,7 @@ add_executable(silbench
   src/cli/picking_command.cc
   src/cli/dataset_command.cc
   src/cli/track_command.cc
+  src/cli/evaluate_command.cc
   src/cli/check_command.cc
   src/cli/verify_command.cc)
 target_include_directories(silbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

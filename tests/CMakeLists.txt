@@ -10,6 +10,8 @@ add_executable(silbench_tests
   perception_test.cc
   detector_test.cc
   onnx_detector_test.cc
+  metrics_test.cc
+  evaluate_test.cc
   bench_loop_test.cc
   regression_test.cc
   experiment_test.cc

@@ -77,7 +77,8 @@ TEST(SweepTest, WritesEveryPromisedOutput) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "cell,targets.tube.diameter,belt.speed,repeat,d_m,v_mps,triggered,total,ptrig,"
             "err_mean_m,err_std_m,t_mean_s,t_std_s,centre_offset_mean_m,centre_offset_std_m,"
-            "measured,calibration_latency_s,false_triggers,id_switches,frames,frames_dropped,seed");
+            "measured,calibration_latency_s,false_triggers,id_switches,frames,frames_dropped,seed,"
+            "mota,motp,idf1,mot_idsw,hota,deta,assa,loca");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 10);
   const std::string& html = tree.at("report.html");
   for (const char* s : {"Bullet", "llvmpipe", "OpenCV", "git commit", "paper", "ratio",

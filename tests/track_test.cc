@@ -6,8 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "silbench/core/errors.h"
+#include "silbench/experiments/formats/run_formats.h"
 #include "silbench/io/output_dir.h"
 #include "test_util.h"
 
@@ -103,6 +106,76 @@ TEST(TrackTest, MotChallengeDetectionsGiveTheSameTracks) {
   EXPECT_FALSE(std::getline(b, lb));
   EXPECT_GT(rows, 20);
   EXPECT_TRUE(fs::exists(base + "/replay/mot/track.txt"));
+}
+
+// The run scores its tracker in the loop (summary.json) and writes the MOTChallenge files; the
+// replay scored against the run's gt.txt gives the same metrics (the files round boxes to 1e-3).
+TEST(TrackTest, ReplayScoredAgainstTheRunsGroundTruthGivesTheRunsMetrics) {
+  const std::string base = ScratchDir("track_gt");
+  std::string log;
+  ASSERT_EQ(Cli("run " + kScene + " --targets 3 --set perception.calibration.passes=0 --out " +
+                    base + "/run",
+                &log),
+            0)
+      << log;
+  const std::string gt = base + "/run/mot/gt/SILBENCH-run/run/gt/gt.txt";
+  ASSERT_TRUE(fs::exists(base + "/run/mot/trackers/SILBENCH-run/silbench/data/run.txt"));
+  ASSERT_EQ(Cli("track " + base + "/run/detections.csv --gt " + gt + " --scene " + kScene +
+                    " --set perception.calibration.passes=0 --out " + base + "/replay",
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("HOTA"), std::string::npos) << log;
+  const nlohmann::json run = nlohmann::json::parse(io::ReadFile(base + "/run/summary.json"));
+  const nlohmann::json replay = nlohmann::json::parse(io::ReadFile(base + "/replay/tracking.json"));
+  EXPECT_GT(run.at("mota").get<double>(), 0.5);
+  EXPECT_EQ(run.at("mot_idsw"), replay.at("idsw"));
+  for (const char* k : {"mota", "motp", "idf1", "hota", "deta", "assa", "loca"}) {
+    EXPECT_NEAR(run.at(k).get<double>(), replay.at(k).get<double>(), 1e-4) << k;
+  }
+}
+
+// gt.txt as TrackEval's MOT17 preprocessing takes it: conf 0 rows and classes other than 1 and
+// the distractors (2, 7, 8, 12) are dropped; a track on a distractor counts neither way.
+TEST(TrackTest, GroundTruthClassesAndBadRows) {
+  const std::string base = ScratchDir("track_gt_rows");
+  {
+    std::ofstream(base + "/gt.txt") << "1,1,11,11,20,20,1,1,1\n"      // a target
+                                    << "1,2,101,11,20,20,1,8,0.05\n"  // a distractor
+                                    << "1,3,201,11,20,20,0,1,1\n"     // zero-marked: dropped
+                                    << "1,4,301,11,20,20,1,3,1\n";    // another class: dropped
+  }
+  const MotFrameBoxes gt = ReadMotGroundTruth(base + "/gt.txt");
+  ASSERT_EQ(gt.size(), 1u);
+  ASSERT_EQ(gt.at(1).size(), 2u);
+  EXPECT_FALSE(gt.at(1)[0].distractor);
+  EXPECT_TRUE(gt.at(1)[1].distractor);
+  EXPECT_DOUBLE_EQ(gt.at(1)[0].box.x0, 10.0);  // 1-based pixels
+  // Tracks on the target and on the distractor: perfect, the distractor's track removed.
+  MotFrameBoxes tracks;
+  tracks[1] = {{7, gt.at(1)[0].box}, {8, gt.at(1)[1].box}};
+  const TrackingMetrics m = EvaluateTracking(MotSequenceOf(gt, tracks));
+  EXPECT_DOUBLE_EQ(m.mota, 1.0);
+  EXPECT_EQ(m.counts.tracker_dets, 1);
+  for (const auto& [row, why] :
+       std::vector<std::pair<std::string, std::string>>{{"0,1,1,1,5,5,1,1,1", "frame"},
+                                                        {"1.5,1,1,1,5,5,1,1,1", "frame"},
+                                                        {"1,x,1,1,5,5,1,1,1", "id"},
+                                                        {"1,1,1,1,0,5,1,1,1", "bb_width"},
+                                                        {"1,1,1,1,5,5,1", "expected frame, id"}}) {
+    { std::ofstream(base + "/bad.txt") << "1,1,1,1,5,5,1,1,1\n" << row << "\n"; }
+    try {
+      ReadMotGroundTruth(base + "/bad.txt");
+      ADD_FAILURE() << row;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), 2) << row;
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  }
+  std::string log;
+  EXPECT_EQ(Cli("track " + base + "/none.txt --gt " + base + "/bad.txt --out " + base + "/o", &log),
+            2);
+  EXPECT_FALSE(fs::exists(base + "/o"));
 }
 
 TEST(TrackTest, MalformedDetectionsExitTwoNamingFileAndLine) {

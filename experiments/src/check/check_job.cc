@@ -66,6 +66,7 @@ std::map<std::string, double> RunMetrics(const RunSummary& s) {
                                      {"id_switches", s.id_switches},
                                      {"frames", static_cast<double>(s.frames)},
                                      {"frames_dropped", static_cast<double>(s.frames_dropped)}};
+  for (const auto& [name, value] : TrackingSummaryValues(s)) m[name] = value;
   NoRunSamples(&m);
   return m;
 }

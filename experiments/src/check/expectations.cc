@@ -119,13 +119,21 @@ const std::vector<std::string> kRunMetrics = {"ptrig",
                                               "false_triggers",
                                               "id_switches",
                                               "frames",
-                                              "frames_dropped"};
+                                              "frames_dropped",
+                                              "mota",
+                                              "motp",
+                                              "idf1",
+                                              "mot_idsw",
+                                              "hota",
+                                              "deta",
+                                              "assa",
+                                              "loca"};
 const std::vector<std::string> kPickingMetrics = {
     "found_rate", "stereo_matched_rate", "success_r1", "success_r2",      "err_px_mean",
     "err_px_max", "err_m_mean",          "err_m_max",  "rgbd_found_rate", "rgbd_err_m_mean"};
 const std::vector<std::string> kPickingOverall = {"settled", "type_b_fraction"};
-const std::set<std::string> kSummed = {"triggered",   "total",  "measured",      "false_triggers",
-                                       "id_switches", "frames", "frames_dropped"};
+const std::set<std::string> kSummed = {"triggered",   "total",  "measured",       "false_triggers",
+                                       "id_switches", "frames", "frames_dropped", "mot_idsw"};
 
 CheckTarget CheckTargetOf(const std::string& path) {
   const YAML::Node root = ParseYamlFile(path, "file");

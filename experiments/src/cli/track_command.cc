@@ -20,6 +20,9 @@ class TrackCommand final : public Command {
                     "Scene file with the perception.* and camera.* settings (default: the\n"
                     "built-in defaults, those of scenes/tube_bench.yaml)");
     sub->add_option("--set", overrides_, "Override a scene value (needs --scene)");
+    sub->add_option("--gt", options_.gt,
+                    "MOTChallenge gt.txt to score the tracks against (TrackEval's CLEAR,\n"
+                    "Identity and HOTA; frames matched by number) -> tracking.json");
     sub->add_option("--frames", options_.frames,
                     "frames.csv of the run (default: the one beside detections.csv, if any)");
   }
@@ -49,7 +52,8 @@ class TrackCommand final : public Command {
      "own): MOTChallenge det.txt (frame, -1, left, top, w, h, score, ...) or the\n"
      "detections.csv of `silbench run` (with its frames.csv beside it, the replay is exact).\n"
      "Tracker settings, trigger line, frame rate and image size come from the scene.\n"
-     "Writes tracks.csv, events.csv and mot/track.txt (MOTChallenge tracker output).",
+     "Writes tracks.csv, events.csv and mot/track.txt (MOTChallenge tracker output); with\n"
+     "--gt gt.txt also tracking.json (MOTA, MOTP, IDF1, IDSW, HOTA, DetA, AssA, LocA).",
      [](CLI::App* sub) { return std::make_unique<TrackCommand>(sub); }});
 
 }  // namespace

@@ -2,7 +2,9 @@
 // reads them back.
 #include "silbench/experiments/formats/run_formats.h"
 
+#include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -43,6 +45,7 @@ std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
   j["device_latency_ms"] = c.device.latency_ms;
   j["device_budget_ms"] = c.device.budget_ms;
   j["detector"] = perception::DetectorLabel(c.pipeline.detector);
+  for (const auto& [name, value] : TrackingSummaryValues(s)) j[name] = value;
   return j.dump(2) + "\n";
 }
 
@@ -133,6 +136,84 @@ std::string EventsCsv(const std::vector<perception::TriggerEvent>& triggers,
          ",,\n";
   }
   return s;
+}
+
+}  // namespace silbench::experiments
+
+namespace silbench::experiments {
+namespace {
+
+template <typename Row>
+std::string MotText(const MotFrameBoxes& frames, Row row) {
+  std::string out;
+  for (const auto& [frame, boxes] : frames) {
+    std::vector<const MotBox*> sorted;
+    for (const MotBox& b : boxes) sorted.push_back(&b);
+    std::stable_sort(sorted.begin(), sorted.end(),
+                     [](const MotBox* a, const MotBox* b) { return a->id < b->id; });
+    for (const MotBox* b : sorted) {
+      char buf[256];
+      const int n = row(buf, sizeof buf, static_cast<long long>(frame), *b);
+      out.append(buf, static_cast<std::size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string MotGroundTruthText(const MotFrameBoxes& frames) {
+  return MotText(frames, [](char* buf, std::size_t size, long long frame, const MotBox& b) {
+    return std::snprintf(buf, size, "%lld,%d,%.3f,%.3f,%.3f,%.3f,1,%d,%.4f\n", frame, b.id,
+                         b.box.x0 + 1.0, b.box.y0 + 1.0, b.box.width(), b.box.height(),
+                         b.distractor ? 8 : 1, b.visibility);
+  });
+}
+
+std::string MotTrackerText(const MotFrameBoxes& frames) {
+  return MotText(frames, [](char* buf, std::size_t size, long long frame, const MotBox& b) {
+    return std::snprintf(buf, size, "%lld,%d,%.3f,%.3f,%.3f,%.3f,%.4f,-1,-1,-1\n", frame, b.id,
+                         b.box.x0 + 1.0, b.box.y0 + 1.0, b.box.width(), b.box.height(), b.score);
+  });
+}
+
+std::string MotSeqinfo(const std::string& name, double fps, std::int64_t length, int width,
+                       int height) {
+  std::ostringstream o;
+  o << "[Sequence]\nname=" << name << "\nimDir=img1\nframeRate=" << fps << "\nseqLength=" << length
+    << "\nimWidth=" << width << "\nimHeight=" << height << "\nimExt=.png\n";
+  return o.str();
+}
+
+nlohmann::ordered_json TrackingMetricsJson(const TrackingMetrics& m) {
+  const TrackingCounts& c = m.counts;
+  nlohmann::ordered_json j;
+  j["mota"] = m.mota;
+  j["motp"] = m.motp;
+  j["idf1"] = m.idf1;
+  j["idp"] = m.idp;
+  j["idr"] = m.idr;
+  j["idsw"] = c.idsw;
+  j["hota"] = m.hota;
+  j["deta"] = m.deta;
+  j["assa"] = m.assa;
+  j["loca"] = m.loca;
+  j["detre"] = m.detre;
+  j["detpr"] = m.detpr;
+  j["assre"] = m.assre;
+  j["asspr"] = m.asspr;
+  j["gt_dets"] = c.gt_dets;
+  j["tracker_dets"] = c.tracker_dets;
+  j["gt_ids"] = c.gt_ids;
+  j["tracker_ids"] = c.tracker_ids;
+  j["tp"] = c.clear_tp;
+  j["fn"] = c.clear_fn;
+  j["fp"] = c.clear_fp;
+  j["mt"] = c.mt;
+  j["pt"] = c.pt;
+  j["ml"] = c.ml;
+  j["frag"] = c.frag;
+  return j;
 }
 
 }  // namespace silbench::experiments

@@ -1,6 +1,7 @@
 // Reading back what a run (or a robot) logged: detections and the device's frames.
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "silbench/core/errors.h"
@@ -122,6 +123,98 @@ std::vector<DeviceFrameRow> ReadFramesCsv(const std::string& path) {
     rows.push_back(r);
   }
   return rows;
+}
+
+}  // namespace silbench::experiments
+
+namespace silbench::experiments {
+namespace {
+
+std::string Format(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+bool IsDistractorClass(int c) { return c == 2 || c == 7 || c == 8 || c == 12; }
+
+std::int64_t WholeNumber(const std::string& path, int line, const std::string& cell,
+                         const char* what, double lo, double hi) {
+  const double v = Number(path, line, cell, what);
+  if (v != std::floor(v) || v < lo || v > hi) {
+    throw InputError(path, what, line,
+                     "expected a whole number in [" + std::to_string(static_cast<long long>(lo)) +
+                         ", " + std::to_string(static_cast<long long>(hi)) + "], got '" + cell +
+                         "'");
+  }
+  return static_cast<std::int64_t>(v);
+}
+
+}  // namespace
+
+MotFrameBoxes ReadMotGroundTruth(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", 0, "cannot open the ground-truth file");
+  MotFrameBoxes out;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::vector<std::string> c = SplitCsv(line);
+    if (c.size() < 8) {
+      throw InputError(path, "gt.txt", n,
+                       "expected frame, id, left, top, width, height, conf, class[, visibility]");
+    }
+    const std::int64_t frame = WholeNumber(path, n, c[0], "frame", 1, 1e9);
+    MotBox b;
+    b.id = static_cast<int>(WholeNumber(path, n, c[1], "id", 0, 2e9));
+    const double l = Number(path, n, c[2], "bb_left") - 1.0;
+    const double t = Number(path, n, c[3], "bb_top") - 1.0;
+    const double w = Number(path, n, c[4], "bb_width"), h = Number(path, n, c[5], "bb_height");
+    if (w <= 0 || h <= 0) throw InputError(path, "bb_width", n, "box sizes must be > 0");
+    b.box = {l, t, l + w, t + h};
+    const double conf = Number(path, n, c[6], "conf");
+    const int cls = static_cast<int>(WholeNumber(path, n, c[7], "class", -1, 1e6));
+    if (c.size() > 8) b.visibility = Number(path, n, c[8], "visibility");
+    if (conf == 0.0) continue;  // zero-marked: not evaluated
+    b.distractor = IsDistractorClass(cls);
+    if (cls != 1 && !b.distractor) continue;
+    out[frame].push_back(b);
+  }
+  return out;
+}
+
+MotSeqinfoData ReadMotSeqinfo(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", 0, "cannot read the sequence's seqinfo.ini");
+  std::map<std::string, std::pair<std::string, int>> kv;  // key -> (value, line)
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::size_t eq = line.find('=');
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = {line.substr(eq + 1), n};
+  }
+  const auto number = [&](const char* key, double lo, double hi) {
+    const auto it = kv.find(key);
+    if (it == kv.end()) throw InputError(path, key, 0, "missing");
+    const double v = Number(path, it->second.second, it->second.first, key);
+    if (v < lo || v > hi) {
+      throw InputError(
+          path, key, it->second.second,
+          "must be in [" + Format(lo) + ", " + Format(hi) + "], got " + it->second.first);
+    }
+    return v;
+  };
+  MotSeqinfoData d;
+  d.fps = number("frameRate", 0.1, 1000.0);
+  d.length = static_cast<std::int64_t>(number("seqLength", 1, 1e7));
+  d.width = static_cast<int>(number("imWidth", 1, 1e5));
+  d.height = static_cast<int>(number("imHeight", 1, 1e5));
+  return d;
 }
 
 }  // namespace silbench::experiments

@@ -10,6 +10,28 @@
 #include "silbench/io/png_io.h"
 
 namespace silbench::experiments {
+namespace {
+
+// The run as a TrackEval MOTChallenge benchmark "SILBENCH", split "run", one sequence "run":
+// mot/gt/SILBENCH-run/run/{gt/gt.txt, seqinfo.ini}, mot/gt/seqmaps/SILBENCH-run.txt and
+// mot/trackers/SILBENCH-run/silbench/data/run.txt.
+void WriteMotFiles(const BenchRunResult& r, const TubeBenchConfig& config,
+                   io::StagedOutputDir* out) {
+  namespace fs = std::filesystem;
+  for (const char* dir : {"mot/gt/SILBENCH-run/run/gt", "mot/gt/seqmaps",
+                          "mot/trackers/SILBENCH-run/silbench/data"}) {
+    fs::create_directories(out->Path(dir));
+  }
+  const std::int64_t length = r.frames.empty() ? 0 : r.frames.back().frame + 1;
+  const sim::CameraConfig& cam = config.rig.camera;
+  out->WriteText("mot/gt/SILBENCH-run/run/seqinfo.ini",
+                 MotSeqinfo("run", cam.fps, length, cam.width, cam.height));
+  out->WriteText("mot/gt/SILBENCH-run/run/gt/gt.txt", MotGroundTruthText(r.mot_truth));
+  out->WriteText("mot/gt/seqmaps/SILBENCH-run.txt", "name\nrun\n");
+  out->WriteText("mot/trackers/SILBENCH-run/silbench/data/run.txt", MotTrackerText(r.mot_tracks));
+}
+
+}  // namespace
 
 BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& options,
                            std::ostream& log) {
@@ -41,6 +63,7 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
   out.WriteText("frames.csv", FramesCsv(r.frames));
   out.WriteText("events.csv", EventsCsv(r.triggers, r.pta_track_edges));
   io::WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
+  WriteMotFiles(r, config, &out);
   out.Commit();
   const RunSummary& s = r.summary;
   log << "Ptrig " << s.triggered << "/" << s.total << " = " << s.ptrig << ", Err mean "
@@ -49,7 +72,8 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
       << ", frames " << s.frames << " (dropped " << s.frames_dropped << ")\n";
   log << "wrote " << options.out_dir
       << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv, detections.csv, "
-         "frames.csv, events.csv\n";
+         "frames.csv, events.csv, mot/ (TrackEval: MOTA "
+      << s.mota << ", IDF1 " << s.idf1 << ", HOTA " << s.hota << ")\n";
   return r;
 }
 

@@ -33,8 +33,21 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
     // Without frames.csv there is no frame to process (a run that detected nothing has one).
     throw InputError(o.detections, "", 0, "no detections in the file, and no frames.csv");
   }
+  // det.txt inside a MOTChallenge sequence (SEQ/det/det.txt beside SEQ/seqinfo.ini): the
+  // sequence's frame rate and image size, not the scene camera's.
+  perception::PipelineCamera camera = PipelineCameraOf(config.rig.camera);
+  std::string seqinfo;
+  if (input.mot) {
+    const fs::path det_dir = fs::path(o.detections).parent_path();
+    const fs::path ini = det_dir.parent_path() / "seqinfo.ini";
+    if (det_dir.filename() == "det" && fs::is_regular_file(ini)) {
+      seqinfo = ini.string();
+      const MotSeqinfoData info = ReadMotSeqinfo(seqinfo);
+      camera = {info.fps, info.width, info.height};
+    }
+  }
   std::vector<DeviceFrameRow> frames;
-  const double fps = config.rig.camera.fps;
+  const double fps = camera.fps;
   const SimTime latency = static_cast<SimTime>(std::llround(config.device.latency_ms * 1e6));
   if (!frames_path.empty()) {
     frames = ReadFramesCsv(frames_path);
@@ -74,13 +87,14 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
       }
     }
   }
+  const MotFrameBoxes truth = o.gt.empty() ? MotFrameBoxes{} : ReadMotGroundTruth(o.gt);
   io::CheckOutputDirUsable(o.out_dir);
 
-  perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera));
+  perception::TriggerPipeline pipeline(config.pipeline, camera);
   std::vector<TrackRow> track_rows;
   std::vector<perception::TriggerEvent> triggers;
   std::vector<perception::SignalEdge> edges;
-  std::string mot;
+  MotFrameBoxes mot;
   std::set<int> ids;
   TrackJobOutcome outcome;
   const std::vector<perception::Detection> none;
@@ -93,12 +107,8 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
     for (const perception::Track& tr : out.tracks) {
       track_rows.push_back({f.frame, f.t, tr});
       ids.insert(tr.id);
-      const perception::Box& k = tr.kalman_box;
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "%lld,%d,%.3f,%.3f,%.3f,%.3f,%.4f,-1,-1,-1\n",
-                    static_cast<long long>(input.mot ? f.frame : f.frame + 1), tr.id, k.x0 + 1.0,
-                    k.y0 + 1.0, k.width(), k.height(), tr.score);
-      mot += buf;
+      mot[input.mot ? f.frame : f.frame + 1].push_back(
+          {tr.id, tr.kalman_box, false, tr.score, 1.0});
     }
     triggers.insert(triggers.end(), out.pta.triggers.begin(), out.pta.triggers.end());
     edges.insert(edges.end(), out.pta.edges.begin(), out.pta.edges.end());
@@ -107,15 +117,28 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
   out.WriteText("tracks.csv", TracksCsv(track_rows));
   out.WriteText("events.csv", EventsCsv(triggers, edges));
   fs::create_directories(out.Path("mot"));
-  out.WriteText("mot/track.txt", mot);
+  out.WriteText("mot/track.txt", MotTrackerText(mot));
+  if (!o.gt.empty()) {
+    outcome.scored = true;
+    outcome.tracking = EvaluateTracking(MotSequenceOf(truth, mot));
+    out.WriteText("tracking.json", TrackingMetricsJson(outcome.tracking).dump(2) + "\n");
+  }
   out.Commit();
   outcome.detections = input.detections;
   outcome.tracks = static_cast<int>(ids.size());
   outcome.triggers = static_cast<int>(triggers.size());
+  if (!seqinfo.empty()) log << "track: " << camera.fps << " fps from " << seqinfo << "\n";
   log << "track: " << outcome.detections << " detections over " << outcome.frames
       << " processed frames" << (frames_path.empty() ? "" : " (frames from " + frames_path + ")")
       << " -> " << outcome.tracks << " tracks, " << outcome.triggers << " PTA triggers; wrote "
-      << o.out_dir << "/tracks.csv, events.csv, mot/track.txt\n";
+      << o.out_dir << "/tracks.csv, events.csv, mot/track.txt"
+      << (o.gt.empty() ? "" : ", tracking.json") << "\n";
+  if (outcome.scored) {
+    const TrackingMetrics& m = outcome.tracking;
+    log << "tracking against " << o.gt << ": MOTA " << m.mota << ", MOTP " << m.motp << ", IDF1 "
+        << m.idf1 << ", IDSW " << m.counts.idsw << ", HOTA " << m.hota << " (DetA " << m.deta
+        << ", AssA " << m.assa << ", LocA " << m.loca << ")\n";
+  }
   return outcome;
 }
 

@@ -7,6 +7,7 @@
 
 #include "silbench/experiments/loop/edge_device.h"
 #include "silbench/experiments/loop/truth_association.h"
+#include "silbench/experiments/metrics/tracking_metrics.h"
 #include "silbench/perception/trigger_pipeline.h"
 
 namespace silbench::experiments {
@@ -73,6 +74,44 @@ void Record(const sim::RigFrame& f, SimTime t_event, const perception::PipelineO
   for (const perception::Track& tr : out.tracks) r->tracks.push_back({index, t, tr});
 }
 
+// One processed frame as MOTChallenge scores it (1-based frame numbers): the targets in view
+// (those too little visible to label, by the dataset's thresholds, are distractors) and the
+// tracks' Kalman boxes.
+void RecordMot(std::int64_t index, const sim::FrameTruth& truth,
+               const std::vector<perception::Track>& tracks, const DatasetConfig& labels,
+               BenchRunResult* r) {
+  std::vector<MotBox>& gt = r->mot_truth[index + 1];
+  for (const sim::ObjectTruth& o : truth.objects) {
+    MotBox b;
+    b.id = o.id;
+    b.box = {o.bbox_px[0], o.bbox_px[1], o.bbox_px[2], o.bbox_px[3]};
+    b.distractor = o.visible_fraction < labels.min_visible_fraction ||
+                   o.visible_pixels < labels.min_visible_pixels;
+    b.visibility = o.visible_fraction;
+    gt.push_back(b);
+  }
+  std::vector<MotBox>& out = r->mot_tracks[index + 1];
+  for (const perception::Track& t : tracks) {
+    MotBox b;
+    b.id = t.id;
+    b.box = t.kalman_box;
+    b.score = t.score;
+    out.push_back(b);
+  }
+}
+
+void SummariseTracking(const BenchRunResult& r, RunSummary* s) {
+  const TrackingMetrics m = EvaluateTracking(MotSequenceOf(r.mot_truth, r.mot_tracks));
+  s->mota = m.mota;
+  s->motp = m.motp;
+  s->idf1 = m.idf1;
+  s->hota = m.hota;
+  s->deta = m.deta;
+  s->assa = m.assa;
+  s->loca = m.loca;
+  s->mot_idsw = m.counts.idsw;
+}
+
 // One pass of the bench: frames until every scheduled target has passed (or the time cap); the
 // records of the targets, scored.
 BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_frame,
@@ -105,6 +144,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_f
       r.timing.perception_s += Since(perception0);
       Record(f, slot.t_event, out, &pta_high, &r);
       association.Observe(f.truth, out.tracks);
+      RecordMot(f.sensor.index, f.truth, out.tracks, config.dataset, &r);
     }
     if (on_any_frame) on_any_frame();
     if (on_frame) {
@@ -126,6 +166,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_f
   }
   const PassSignals signals{r.laser, r.triggers, r.pta_track_edges, r.encoder, r.end};
   r.targets = ScoreTargets(rig.world().targets(), signals, association, &r.summary.false_triggers);
+  SummariseTracking(r, &r.summary);
   return r;
 }
 

@@ -149,4 +149,9 @@ std::pair<double, int> CalibratedLatency(const std::vector<TargetRecord>& target
   return {MeanStd(offsets).mean, static_cast<int>(offsets.size())};
 }
 
+std::vector<std::pair<const char*, double>> TrackingSummaryValues(const RunSummary& s) {
+  return {{"mota", s.mota}, {"motp", s.motp}, {"idf1", s.idf1}, {"mot_idsw", s.mot_idsw},
+          {"hota", s.hota}, {"deta", s.deta}, {"assa", s.assa}, {"loca", s.loca}};
+}
+
 }  // namespace silbench::experiments

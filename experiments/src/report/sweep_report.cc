@@ -94,7 +94,9 @@ std::string ResultsCsv(const Experiment& e, const std::vector<CellData>& cells) 
   for (const std::string& k : e.grid_keys) o << ',' << CsvField(k);
   o << ",repeat,d_m,v_mps,triggered,total,ptrig,err_mean_m,err_std_m,t_mean_s,t_std_s,"
        "centre_offset_mean_m,centre_offset_std_m,measured,calibration_latency_s,false_triggers,"
-       "id_switches,frames,frames_dropped,seed\n";
+       "id_switches,frames,frames_dropped,seed";
+  for (const auto& [name, value] : TrackingSummaryValues({})) o << ',' << name;
+  o << '\n';
   for (const CellData& c : cells) {
     const json& s = c.j.at("summary");
     o << c.cell->index;
@@ -111,7 +113,12 @@ std::string ResultsCsv(const Experiment& e, const std::vector<CellData>& cells) 
       << ',' << F("%.7f", s.at("calibration_latency_s").get<double>()) << ','
       << s.at("false_triggers").get<int>() << ',' << s.at("id_switches").get<int>() << ','
       << s.at("frames").get<long long>() << ',' << s.at("frames_dropped").get<long long>() << ','
-      << c.j.at("seed").get<std::uint64_t>() << '\n';
+      << c.j.at("seed").get<std::uint64_t>();
+    for (const auto& [k, unused] : TrackingSummaryValues({})) {
+      o << ',';  // empty for a cell recorded before tracking metrics existed
+      if (s.contains(k)) o << F("%.6f", s.at(k).get<double>());
+    }
+    o << '\n';
   }
   return o.str();
 }

@@ -115,6 +115,7 @@ json CellJson(const Experiment& e, const ExperimentCell& cell, const TubeBenchCo
                   {"id_switches", s.id_switches},
                   {"frames", s.frames},
                   {"frames_dropped", s.frames_dropped}};
+  for (const auto& [name, value] : TrackingSummaryValues(s)) j["summary"][name] = value;
   json targets = json::array();
   for (const TargetRecord& t : r.targets) {
     if (!t.passed) continue;

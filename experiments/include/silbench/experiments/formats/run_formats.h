@@ -5,10 +5,12 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "silbench/experiments/loop/bench_run.h"
+#include "silbench/experiments/metrics/tracking_metrics.h"
 #include "silbench/experiments/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
@@ -47,5 +49,32 @@ RecordedDetections ReadDetectionsFile(const std::string& path);
 
 // frames.csv of a run; InputError naming the file and line.
 std::vector<DeviceFrameRow> ReadFramesCsv(const std::string& path);
+
+// MOTChallenge ground truth, gt.txt: frame, id, left, top, w, h, conf, class, visibility
+// (1-based frames and pixels), taken as TrackEval's MOT17 preprocessing takes it: rows with
+// conf 0 are dropped, classes 2, 7, 8 and 12 are distractors, any other class but 1 is dropped.
+// InputError naming the file, the column and the line.
+MotFrameBoxes ReadMotGroundTruth(const std::string& path);
+
+// gt.txt rows (conf 1, class 1, or 8 for a distractor, the visibility) and tracker rows
+// (frame, id, left, top, w, h, score, -1, -1, -1), ascending frame then id.
+std::string MotGroundTruthText(const MotFrameBoxes& frames);
+std::string MotTrackerText(const MotFrameBoxes& frames);
+// The tracking metrics as JSON (MOTA, MOTP, IDF1, IDP, IDR, IDSW, HOTA, DetA, AssA, LocA, their
+// recall/precision parts, and the counts).
+nlohmann::ordered_json TrackingMetricsJson(const TrackingMetrics& metrics);
+
+// A MOTChallenge sequence's seqinfo.ini: frameRate, seqLength, imWidth, imHeight (InputError
+// naming the file, the key and the line when one is missing or out of range).
+struct MotSeqinfoData {
+  double fps = 0.0;
+  std::int64_t length = 0;
+  int width = 0, height = 0;
+};
+MotSeqinfoData ReadMotSeqinfo(const std::string& path);
+
+// seqinfo.ini of a sequence of `length` frames.
+std::string MotSeqinfo(const std::string& name, double fps, std::int64_t length, int width,
+                       int height);
 
 }  // namespace silbench::experiments

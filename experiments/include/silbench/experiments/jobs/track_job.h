@@ -11,6 +11,7 @@
 #include <ostream>
 #include <string>
 
+#include "silbench/experiments/metrics/tracking_metrics.h"
 #include "silbench/experiments/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
@@ -18,6 +19,7 @@ namespace silbench::experiments {
 struct TrackJobOptions {
   std::string detections;  // det.txt or detections.csv
   std::string frames;      // frames.csv; empty: frames.csv beside a detections.csv, if there
+  std::string gt;          // MOTChallenge gt.txt to score the tracks against; empty: none
   std::string out_dir;
 };
 
@@ -26,11 +28,15 @@ struct TrackJobOutcome {
   std::int64_t detections = 0;
   int tracks = 0;    // distinct track ids
   int triggers = 0;  // PTA triggers
+  bool scored = false;
+  TrackingMetrics tracking;  // against options.gt
 };
 
 // Writes DIR/tracks.csv, DIR/events.csv (the formats of `silbench run`) and DIR/mot/track.txt
 // (MOTChallenge tracker output: frame, id, left, top, w, h, score, -1, -1, -1 with 1-based frames
-// and pixels, Kalman boxes). InputError naming file and line for malformed input.
+// and pixels, Kalman boxes); with a gt.txt also DIR/tracking.json (metrics/tracking_metrics.h:
+// CLEAR, Identity and HOTA, frames matched by their MOTChallenge numbers). InputError naming
+// file and line for malformed input.
 TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions& options,
                             std::ostream& log);
 

@@ -16,6 +16,7 @@
 
 #include "silbench/core/sim_time.h"
 #include "silbench/experiments/loop/trigger_scoring.h"
+#include "silbench/experiments/metrics/tracking_metrics.h"
 #include "silbench/experiments/scene/tube_bench_config.h"
 #include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/detection.h"
@@ -74,8 +75,10 @@ struct BenchRunResult {
   std::vector<DetectionRow> detections;
   std::vector<DeviceFrameRow> frames;
   std::vector<std::pair<SimTime, double>> encoder;  // (frame time, encoder speed)
-  SimTime start = 0;                                // first frame's capture time
-  SimTime end = 0;                                  // simulated until
+  // The processed frames' ground truth and tracks as MOTChallenge has them (1-based frames).
+  MotFrameBoxes mot_truth, mot_tracks;
+  SimTime start = 0;  // first frame's capture time
+  SimTime end = 0;    // simulated until
   RunTiming timing;
   std::string renderer;  // the GL renderer that drew the frames
 };

@@ -49,7 +49,15 @@ struct RunSummary {
   std::int64_t frames = 0;
   std::int64_t frames_dropped = 0;
   std::uint64_t seed = 0;
+  // The tracker against the ground-truth boxes over the processed frames, as TrackEval scores
+  // it (metrics/tracking_metrics.h); mot_idsw is CLEAR's ID switch count.
+  double mota = 0.0, motp = 0.0, idf1 = 0.0, hota = 0.0, deta = 0.0, assa = 0.0, loca = 0.0;
+  int mot_idsw = 0;
 };
+
+// The tracking metrics of a summary by their names in summary.json, results.csv and the
+// regression gate (mota, motp, idf1, mot_idsw, hota, deta, assa, loca), in that order.
+std::vector<std::pair<const char*, double>> TrackingSummaryValues(const RunSummary& s);
 
 struct SignalEdgeRow {
   SimTime t = 0;
