@@ -150,6 +150,8 @@ struct ChartData {
   bool x_numeric = true;
   std::vector<std::string> x_values;       // in grid order, unique
   std::vector<std::string> series_values;  // in grid order, unique (one "" without a series key)
+  std::vector<std::string> series_main;    // each series' value of series_key
+  std::vector<std::string> series_extra;   // and of the other grid keys ("onnx")
   // (series index, x index) -> cells
   std::map<std::pair<int, int>, std::vector<const CellData*>> at;
 };
@@ -158,6 +160,20 @@ std::string ParamValue(const ExperimentCell& c, const std::string& key) {
   for (const ExperimentParam& p : c.params)
     if (p.key == key) return p.value;
   return "";
+}
+
+// "kind = onnx, ..." (or "onnx, ..." without the keys): the cell's values of the grid keys not
+// in `shown` (keys by their last part), in grid order; "" when there are none.
+std::string OtherKeysLabel(const Experiment& e, const ExperimentCell& c,
+                           const std::vector<std::string>& shown, bool with_keys = true) {
+  std::string label;
+  for (const std::string& k : e.grid_keys) {
+    if (std::find(shown.begin(), shown.end(), k) != shown.end()) continue;
+    const std::size_t dot = k.rfind('.');
+    const std::string name = dot == std::string::npos ? k : k.substr(dot + 1);
+    label += (label.empty() ? "" : ", ") + (with_keys ? name + " = " : "") + ParamValue(c, k);
+  }
+  return label;
 }
 
 bool Numeric(const std::string& s, double* v) {
@@ -187,11 +203,17 @@ ChartData Group(const Experiment& e, const std::vector<CellData>& cells) {
   }
   for (const CellData& c : cells) {
     const std::string x = ParamValue(*c.cell, g.x_key);
-    const std::string s = g.series_key.empty() ? "" : ParamValue(*c.cell, g.series_key);
+    const std::string main = g.series_key.empty() ? "" : ParamValue(*c.cell, g.series_key);
+    const std::string extra = OtherKeysLabel(e, *c.cell, {g.x_key, g.series_key}, false);
+    const std::string s = main + '\x1f' + extra;
     auto xi = std::find(g.x_values.begin(), g.x_values.end(), x);
     if (xi == g.x_values.end()) xi = g.x_values.insert(g.x_values.end(), x);
     auto si = std::find(g.series_values.begin(), g.series_values.end(), s);
-    if (si == g.series_values.end()) si = g.series_values.insert(g.series_values.end(), s);
+    if (si == g.series_values.end()) {
+      si = g.series_values.insert(g.series_values.end(), s);
+      g.series_main.push_back(main);
+      g.series_extra.push_back(extra);
+    }
     g.at[{static_cast<int>(si - g.series_values.begin()),
           static_cast<int>(xi - g.x_values.begin())}]
         .push_back(&c);
@@ -214,6 +236,11 @@ std::string SeriesLabel(const ChartData& g, const std::string& value) {
   return g.series_key + " = " + value;
 }
 
+std::string SeriesLabel(const ChartData& g, std::size_t si) {
+  const std::string main = SeriesLabel(g, g.series_main[si]);
+  return g.series_extra[si].empty() ? main : main + ", " + g.series_extra[si];
+}
+
 std::string AxisLabel(const std::string& key) {
   if (key == kSpeedKey) return "belt speed v (m/s)";
   if (key == kDiameterKey) return "tube diameter d (m)";
@@ -234,7 +261,7 @@ ImageRgb8 MetricChart(const Experiment& e, const ChartData& g, const std::string
   if (y_max > 0.0) chart.y_max = y_max;
   for (std::size_t si = 0; si < g.series_values.size(); ++si) {
     PlotSeries s;
-    s.label = SeriesLabel(g, g.series_values[si]);
+    s.label = SeriesLabel(g, si);
     s.color = SeriesColor(static_cast<int>(si));
     for (std::size_t xi = 0; xi < g.x_values.size(); ++xi) {
       auto it = g.at.find({static_cast<int>(si), static_cast<int>(xi)});
@@ -251,13 +278,18 @@ ImageRgb8 MetricChart(const Experiment& e, const ChartData& g, const std::string
       chart.x_ticks.push_back(XOf(g, static_cast<int>(xi)));
     std::sort(chart.x_ticks.begin(), chart.x_ticks.end());
   }
-  // The paper's values, for the same diameters, against speed.
+  // The paper's values, for the same diameters, against speed (coloured as the first series of
+  // each diameter).
   if (!e.reference.empty() && g.x_key == kSpeedKey) {
     for (std::size_t si = 0; si < g.series_values.size(); ++si) {
       double d = 0.0;
-      if (g.series_key != kDiameterKey || !Numeric(g.series_values[si], &d)) continue;
+      if (g.series_key != kDiameterKey || !Numeric(g.series_main[si], &d)) continue;
+      if (std::find(g.series_main.begin(), g.series_main.begin() + static_cast<long>(si),
+                    g.series_main[si]) != g.series_main.begin() + static_cast<long>(si)) {
+        continue;
+      }
       PlotSeries s;
-      s.label = "paper, " + SeriesLabel(g, g.series_values[si]);
+      s.label = "paper, " + SeriesLabel(g, g.series_main[si]);
       s.color = SeriesColor(static_cast<int>(si));
       s.dashed = true;
       std::vector<const ReferenceRow*> rows;
@@ -311,9 +343,25 @@ struct DelaySamples {
   std::vector<DelaySample> per_cell, per_target, paper;
 };
 
-DelaySamples Samples(const Experiment& e, const std::vector<CellData>& cells) {
+// The labels of the grid keys other than diameter and speed, in grid order ("kind = onnx"):
+// the T(d, v) fit is made for each too (one detector each, say). Empty without such keys.
+std::vector<std::string> FitGroups(const Experiment& e, const std::vector<CellData>& cells) {
+  std::vector<std::string> groups;
+  for (const CellData& c : cells) {
+    const std::string g = OtherKeysLabel(e, *c.cell, {kDiameterKey, kSpeedKey});
+    if (!g.empty() && std::find(groups.begin(), groups.end(), g) == groups.end()) {
+      groups.push_back(g);
+    }
+  }
+  return groups;
+}
+
+// The samples of the cells of `group` (all cells when null).
+DelaySamples Samples(const Experiment& e, const std::vector<CellData>& cells,
+                     const std::string* group = nullptr) {
   DelaySamples d;
   for (const CellData& c : cells) {
+    if (group && OtherKeysLabel(e, *c.cell, {kDiameterKey, kSpeedKey}) != *group) continue;
     const json& s = c.j.at("summary");
     if (s.at("measured").get<int>() > 0) {
       d.per_cell.push_back({c.d_m, c.v_mps, s.at("t_mean_s").get<double>()});
@@ -331,8 +379,8 @@ DelaySamples Samples(const Experiment& e, const std::vector<CellData>& cells) {
 }
 
 // regression.json: per cell (as the paper: one mean T per cell), per target, the paper's.
-json Regression(const Experiment& e, const DelaySamples& d, QuadraticFit* cell_fit,
-                bool* cell_fitted) {
+json Regression(const Experiment& e, const std::vector<CellData>& cells, const DelaySamples& d,
+                QuadraticFit* cell_fit, bool* cell_fitted) {
   json reg;
   reg["model"] = "T = b0 + b1 d + b2 v + b3 d v + b4 d^2 + b5 v^2 (paper 004 section 3.3)";
   reg["units"] = {{"d", "m"}, {"v", "m/s"}, {"T", "s"}};
@@ -351,6 +399,17 @@ json Regression(const Experiment& e, const DelaySamples& d, QuadraticFit* cell_f
     json jp = FitJson(d.paper, nullptr, nullptr);
     jp["over"] = "the reference table (" + fs::path(e.reference_path).filename().string() + ")";
     reg["reference"] = jp;
+  }
+  const std::vector<std::string> groups = FitGroups(e, cells);
+  if (!groups.empty()) {
+    json by = json::array();
+    for (const std::string& g : groups) {
+      const DelaySamples s = Samples(e, cells, &g);
+      by.push_back({{"group", g},
+                    {"per_cell", FitJson(s.per_cell, nullptr, nullptr)},
+                    {"per_target", FitJson(s.per_target, nullptr, nullptr)}});
+    }
+    reg["groups"] = by;
   }
   return reg;
 }
@@ -520,6 +579,13 @@ std::string ReportHtml(const Experiment& e, const std::vector<CellData>& cells, 
        "<th>Pearson d,T / v,T</th></tr>\n";
   h << FitRow("simulated, per cell", reg["per_cell"], "cells");
   h << FitRow("simulated, per target", reg["per_target"], "targets");
+  if (reg.contains("groups")) {
+    for (const json& g : reg["groups"]) {
+      const std::string name = g.at("group").get<std::string>();
+      h << FitRow("simulated, per cell, " + Html(name), g.at("per_cell"), "cells");
+      h << FitRow("simulated, per target, " + Html(name), g.at("per_target"), "targets");
+    }
+  }
   if (reg.contains("reference")) h << FitRow("paper", reg["reference"], "Table 5 cells");
   h << "</table>\n<h2>Plots</h2>\n";
   for (const auto& [file, caption] : plots) {
@@ -571,7 +637,7 @@ void WriteSweepReport(const Experiment& e, const std::string& out_dir, bool quic
   const DelaySamples samples = Samples(e, cells);
   QuadraticFit cell_fit;
   bool cell_fitted = false;
-  const json reg = Regression(e, samples, &cell_fit, &cell_fitted);
+  const json reg = Regression(e, cells, samples, &cell_fit, &cell_fitted);
   io::WriteFileAtomic((out / "regression.json").string(), reg.dump(2) + "\n");
   const PlotList plots = WritePlots(e, cells, out, cell_fit, cell_fitted, samples.per_cell);
   io::WriteFileAtomic((out / "experiment.yaml").string(), e.text);
