@@ -15,30 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "frame_stats.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/perception/trigger_pipeline.h"
 #include "silbench/sim/tube_bench_rig.h"
-
-namespace {
-
-struct Stats {
-  double mean, p50, p90, p99, max;
-};
-
-Stats Summarise(std::vector<double> ms) {
-  std::sort(ms.begin(), ms.end());
-  auto pct = [&](double p) {
-    const std::size_t i =
-        std::min(ms.size() - 1, static_cast<std::size_t>(p * (ms.size() - 1) + 0.5));
-    return ms[i];
-  };
-  double sum = 0;
-  for (double v : ms) sum += v;
-  return {sum / ms.size(), pct(0.5), pct(0.9), pct(0.99), ms.back()};
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   // Every frame allocates a few MB of images; keep freed blocks in the heap instead of
@@ -106,7 +87,7 @@ int main(int argc, char** argv) {
       }
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const Stats s = Summarise(ms);
+      const silbench::bench::FrameStats s = silbench::bench::Summarise(ms);
       std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
                   std::strcmp(blur, "true") == 0 ? "on" : "off", rig.BlurSubframes(), frames,
                   s.mean, s.p50, s.p90, s.p99, s.max, frames / wall);

@@ -93,7 +93,9 @@ scenery:
   box_asset: box.gltf
 
 perception:                    # the stack under test and the edge device running it
-  detector:                    # classical HSV detector (OpenCV ranges: H 0..180, S/V 0..255)
+  detector:
+    kind: classical            # classical (HSV thresholds) or onnx (a YOLO model)
+    # classical: colour segmentation in HSV (OpenCV ranges: H 0..180, S/V 0..255)
     hue_min: 8
     hue_max: 30
     sat_min: 35
@@ -110,6 +112,17 @@ perception:                    # the stack under test and the edge device runnin
     depth_gating: false
     min_depth: 0.3
     max_depth: 3.0
+    # onnx: a YOLOv8/YOLO11 ([1, 4+C, N]) or YOLOv5 ([1, N, 5+C]) export run with OpenCV DNN
+    # (a stock Ultralytics export: convert it first with tools/onnx_for_opencv.py)
+    # model: my_model.onnx     # relative to this file; default: assets/models/tube_yolo.onnx
+    input_size: 320            # the model's imgsz (square, a multiple of 32)
+    classes: []                # class ids kept; [] = all
+    conf_thresh: 0.1           # ByteTrack's low bucket starts at 0.1
+    nms_thresh: 0.7            # per-class NMS IoU (Ultralytics' predict default)
+    max_detections: 300
+    resize: letterbox          # letterbox (as Ultralytics) or stretch
+    layout: auto               # auto (from the output shape), v8 or v5
+    threads: 1                 # OpenCV threads (one per sweep worker)
   tracker:                     # ByteTrack, published defaults
     track_thresh: 0.5
     low_thresh: 0.1

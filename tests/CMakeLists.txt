@@ -41,7 +41,8 @@ add_test(NAME OnnxForOpencvConverter
          COMMAND ${SILBENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/onnx/test_onnx_for_opencv.py
                  --work ${PROJECT_BINARY_DIR}/test_scratch/onnx_converter
                  --real-models ${SILBENCH_REAL_MODELS_DIR})
-set_tests_properties(OnnxForOpencvConverter PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(OnnxForOpencvConverter PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                     LABELS python)
 
 # The module layering of ARCHITECTURE.md (tests/check_layering.cmake says which rule is which).
 add_test(NAME ModuleLayering

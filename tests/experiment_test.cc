@@ -54,6 +54,24 @@ TEST(ExperimentTest, CellSeedsDependOnlyOnTheKey) {
   EXPECT_EQ(experiments::Fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
 }
 
+// The detectors' Table 5: the detector is `paired`, so both detectors' cells of a grid point run
+// on one seed, and the classical cells are table5.yaml's own.
+TEST(ExperimentTest, Table5DetectorsPairsTheDetectorsOnTable5sSeeds) {
+  const Experiment t5 = LoadExperiment(SourceDir() + "/experiments/table5.yaml");
+  const Experiment e = LoadExperiment(SourceDir() + "/experiments/table5_detectors.yaml");
+  ASSERT_EQ(e.cells.size(), 18u);
+  EXPECT_EQ(e.paired, std::vector<std::string>{"perception.detector.kind"});
+  for (std::size_t i = 0; i < 9; ++i) {
+    EXPECT_EQ(e.cells[i].params[0].value, "classical");
+    EXPECT_EQ(e.cells[i + 9].params[0].value, "onnx");
+    EXPECT_EQ(e.cells[i].seed, t5.cells[i].seed) << i;
+    EXPECT_EQ(e.cells[i + 9].seed, t5.cells[i].seed) << i;
+    EXPECT_NE(e.cells[i].slug, e.cells[i + 9].slug);
+  }
+  const experiments::TubeBenchConfig c = experiments::ConfigForCell(e, e.cells[9], false);
+  EXPECT_EQ(c.pipeline.detector.kind, perception::DetectorKind::kOnnx);
+}
+
 TEST(ExperimentTest, Sha256MatchesTheStandardVectors) {
   EXPECT_EQ(io::Sha256Hex("abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
@@ -108,6 +126,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadExperiment{"set_and_grid.yaml", "", "grid.belt.speed", 6, "also given under set"},
         BadExperiment{"cells_mismatch.yaml", "", "cells[1]", 5, "same keys"},
         BadExperiment{"not_yaml.yaml", "", "", 5, "not valid YAML"},
+        BadExperiment{"paired_not_grid.yaml", "", "paired[1]", 4, "not a grid key"},
         BadExperiment{"bad_reference.yaml", "bad_reference.csv", "v_mps", 4, "finite number"}),
     [](const ::testing::TestParamInfo<BadExperiment>& info) {
       std::string name = info.param.file.substr(0, info.param.file.find('.'));

@@ -225,6 +225,10 @@ std::vector<Detection> NmsPerClass(std::vector<Detection> detections, double iou
 struct OnnxDetector::Net {
   cv::dnn::Net net;
   std::string output_name;
+  // Reused from frame to frame (allocating them anew costs page faults every frame): the input
+  // image with its letterbox border, and the blob.
+  cv::Mat input, blob;
+  cv::Rect content;  // where the resized frame sits in `input`
 };
 
 OnnxDetector::OnnxDetector(const OnnxDetectorConfig& config)
@@ -298,21 +302,23 @@ std::vector<Detection> OnnxDetector::Detect(const SensorFrame& frame) const {
   const cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
   const int s = config_.input_size;
   const InputTransform t = InputTransformFor(im.width, im.height, s, config_.resize);
-  cv::Mat input;
-  if (t.resized_width == im.width && t.resized_height == im.height) {
-    input = rgb;
+  // The letterbox: grey 114 everywhere once, the resized frame into its place every frame.
+  const cv::Rect content(t.pad_left, t.pad_top, t.resized_width, t.resized_height);
+  Net& n = *net_;
+  if (n.input.rows != s || n.input.cols != s || n.content != content) {
+    n.input.create(s, s, CV_8UC3);
+    n.input.setTo(cv::Scalar(114, 114, 114));
+    n.content = content;
+  }
+  cv::Mat roi = n.input(content);
+  if (content.width == im.width && content.height == im.height) {
+    rgb.copyTo(roi);
   } else {
-    cv::resize(rgb, input, cv::Size(t.resized_width, t.resized_height), 0.0, 0.0, cv::INTER_LINEAR);
+    cv::resize(rgb, roi, content.size(), 0.0, 0.0, cv::INTER_LINEAR);
   }
-  if (config_.resize == ResizeMode::kLetterbox) {
-    cv::Mat padded;
-    cv::copyMakeBorder(input, padded, t.pad_top, t.pad_bottom, t.pad_left, t.pad_right,
-                       cv::BORDER_CONSTANT, cv::Scalar(114, 114, 114));
-    input = padded;
-  }
-  const cv::Mat blob = cv::dnn::blobFromImage(input, 1.0 / 255.0, cv::Size(), cv::Scalar(),
-                                              /*swapRB=*/false, /*crop=*/false, CV_32F);
-  net_->net.setInput(blob);
+  cv::dnn::blobFromImage(n.input, n.blob, 1.0 / 255.0, cv::Size(), cv::Scalar(),
+                         /*swapRB=*/false, /*crop=*/false, CV_32F);
+  n.net.setInput(n.blob);
   cv::Mat out = net_->net.forward(net_->output_name);
   if (!out.isContinuous()) out = out.clone();
   return NmsPerClass(DecodeYoloOutput(out.ptr<float>(), layout_, config_, t, im.width, im.height),

@@ -293,12 +293,19 @@ void MakeCells(const std::vector<Point>& points, Experiment* e) {
         slug += (slug.empty() ? "" : "__") + Slugify(p.key + "=" + p.value);
       }
       cell.key += "repeat=" + std::to_string(rep);
+      std::string seed_key;
+      for (const ExperimentParam& p : pt) {
+        if (std::find(e->paired.begin(), e->paired.end(), p.key) == e->paired.end()) {
+          seed_key += p.key + "=" + p.value + " ";
+        }
+      }
+      seed_key += "repeat=" + std::to_string(rep);
       if (e->repeats > 1) slug += "__r" + std::to_string(rep);
       if (slug.size() > 120 || slugs.count(slug))
         slug = slug.substr(0, 100) + "-" + Hex8(Fnv1a64(cell.key));
       slugs.insert(slug);
       cell.slug = slug;
-      cell.seed = StreamSeed(e->seed, Fnv1a64(cell.key));
+      cell.seed = StreamSeed(e->seed, Fnv1a64(seed_key));
       e->cells.push_back(cell);
     }
   }
@@ -315,7 +322,7 @@ Experiment LoadExperiment(const std::string& path) {
   if (!root.IsMap()) r.Fail("", 1, "an experiment file must be a map of keys");
   r.ExpectMap(root, "",
               {"name", "description", "scene", "seed", "targets", "quick_targets", "repeats", "set",
-               "grid", "cells", "reference"});
+               "grid", "cells", "reference", "paired"});
   ReadHeader(r, root, &e);
   std::set<std::string> fixed_keys;
   if (const YAML::Node set = root["set"]) {
@@ -340,6 +347,20 @@ Experiment LoadExperiment(const std::string& path) {
   if (points.size() * static_cast<std::size_t>(e.repeats) > static_cast<std::size_t>(kMaxCells)) {
     r.Fail("repeats", YamlReader::LineOf(root["repeats"]),
            "more than " + std::to_string(kMaxCells) + " cells");
+  }
+  if (const YAML::Node paired = root["paired"]) {
+    if (!paired.IsSequence()) {
+      r.Fail("paired", YamlReader::LineOf(paired), "expected a list of grid keys");
+    }
+    for (std::size_t i = 0; i < paired.size(); ++i) {
+      const std::string key =
+          r.As<std::string>(paired[i], "paired[" + std::to_string(i) + "]", "a grid key");
+      if (std::find(e.grid_keys.begin(), e.grid_keys.end(), key) == e.grid_keys.end()) {
+        r.Fail("paired[" + std::to_string(i) + "]", YamlReader::LineOf(paired[i]),
+               "'" + key + "' is not a grid key");
+      }
+      e.paired.push_back(key);
+    }
   }
   MakeCells(points, &e);
   // Every value must be valid for the scene before anything runs.

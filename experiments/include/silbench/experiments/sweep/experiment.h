@@ -49,6 +49,9 @@ struct Experiment {
   int repeats = 1;
   std::vector<ExperimentParam> fixed;  // `set:`, applied to every cell
   std::vector<std::string> grid_keys;  // the swept keys, in file order
+  // `paired:` grid keys left out of the cell seeds, so cells that differ only in them run the
+  // same tubes, placements and noise (a paired comparison of, say, two detectors).
+  std::vector<std::string> paired;
   std::vector<ExperimentCell> cells;
   std::vector<ReferenceRow> reference;
   std::string reference_path;  // optional CSV (d_cm, v_mps, triggered, total, ptrig_pct, err_cm,
