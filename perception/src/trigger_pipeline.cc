@@ -38,8 +38,9 @@ void TriggerPipelineConfig::Validate() const {
   ValidateSection("trigger", trigger);
 }
 
-TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera)
-    : detector_(MakeDetector(config.detector)),
+TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,
+                                 std::shared_ptr<Detector> detector)
+    : detector_(detector ? std::move(detector) : MakeDetector(config.detector)),
       tracker_(AtFrameRate(config.tracker, camera.fps)),
       pta_(config.trigger.LineFor(camera.width, camera.height)),
       box_(config.trigger.box) {}

@@ -56,10 +56,13 @@ class RunCommand final : public Command {
     {20, "run",
      "Run the closed loop: the bench's frames through the perception stack on an emulated\n"
      "edge device, scored against the laser beams (calibration passes first).\n"
-     "Writes summary.json (ptrig, triggered, total, err_mean_m, err_std_m, t_mean_s, ...),\n"
-     "targets.csv (one row per target), trace.csv (time_ns, laser, pta, belt speed),\n"
-     "trace.png (the two signals, Fig. 11 style), tracks.csv, detections.csv, frames.csv,\n"
-     "events.csv (replay detections.csv with `silbench track`).",
+     "Writes summary.json (ptrig, triggered, total, err_mean_m, err_std_m, t_mean_s, ...,\n"
+     "and the tracker against the ground truth: mota, idf1, hota, ...), targets.csv (one row\n"
+     "per target), trace.csv (time_ns, laser, pta, belt speed), trace.png (the two signals,\n"
+     "Fig. 11 style), tracks.csv, detections.csv, frames.csv, events.csv (replay\n"
+     "detections.csv with `silbench track`) and mot/ (the run as a TrackEval benchmark).\n"
+     "The detector is the scene's perception.detector: --set perception.detector.kind=onnx\n"
+     "runs the shipped YOLO-style model, ...model=FILE.onnx your own.",
      [](CLI::App* sub) { return std::make_unique<RunCommand>(sub); }});
 
 }  // namespace

@@ -144,28 +144,47 @@ json MetricsJson(const DetectionMetrics& m) {
   return j;
 }
 
+// COCO's interpolated precision at recall 0, 0.05, ... up to the highest recall reached (the
+// curve AP integrates, every fifth of its 101 points).
+PlotSeries PrSeries(const ClassDetectionMetrics& c, const std::string& name, Rgb color,
+                    bool dashed) {
+  PlotSeries s{name, {}, {}, color, dashed};
+  const double reached = c.curve_recall.empty() ? 0.0 : c.curve_recall.back();
+  for (std::size_t r = 0; r < c.precision_at_recall.size(); r += 5) {
+    const double recall = r / 100.0;
+    if (recall > reached + 1e-12) break;
+    s.x.push_back(recall);
+    s.y.push_back(c.precision_at_recall[r]);
+  }
+  return s;
+}
+
 ImageRgb8 PrPlot(const EvaluateOutcome& o, const std::string& label) {
   LineChart chart;
-  chart.title = "Precision-recall at IoU 0.5: " + label;
+  chart.title = "Precision-recall at IoU 0.5 (COCO interpolation): " + label;
   chart.x_label = "recall";
   chart.y_label = "precision";
   chart.y_min = 0.0;
   chart.y_max = 1.02;
+  const bool one_class = o.detection.classes.size() == 1;
   int i = 0;
+  char name[64];
   for (const ClassDetectionMetrics& c : o.detection.classes) {
     if (c.truths == 0) continue;
-    char name[96];
-    std::snprintf(name, sizeof name, "class %d, all (AP50 %.3f, AP50-95 %.3f)", c.class_id, c.ap50,
-                  c.ap50_95);
-    chart.series.push_back({name, c.curve_recall, c.curve_precision, SeriesColor(i++), false});
+    if (one_class) {
+      std::snprintf(name, sizeof name, "all: AP50 %.3f", c.ap50);
+    } else {
+      std::snprintf(name, sizeof name, "class %d: AP50 %.3f", c.class_id, c.ap50);
+    }
+    chart.series.push_back(PrSeries(c, name, SeriesColor(i++), false));
   }
   for (const VisibilityBucket& b : o.buckets) {
     for (const ClassDetectionMetrics& c : b.metrics.classes) {
       if (c.truths == 0) continue;
-      char name[96];
-      std::snprintf(name, sizeof name, "class %d, visible %.2f-%.2f (AP50 %.3f, n %d)", c.class_id,
-                    b.lo, b.hi, c.ap50, c.truths);
-      chart.series.push_back({name, c.curve_recall, c.curve_precision, SeriesColor(i++), true});
+      std::snprintf(name, sizeof name, "%svis %.0f-%.0f%%: %.3f",
+                    one_class ? "" : ("c" + std::to_string(c.class_id) + " ").c_str(), 100.0 * b.lo,
+                    100.0 * b.hi, c.ap50);
+      chart.series.push_back(PrSeries(c, name, SeriesColor(i++), true));
     }
   }
   return DrawLineChart(chart, 900, 600);

@@ -114,13 +114,15 @@ void SummariseTracking(const BenchRunResult& r, RunSummary* s) {
 
 // One pass of the bench: frames until every scheduled target has passed (or the time cap); the
 // records of the targets, scored.
-BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_frame,
-                        const std::function<void()>& on_any_frame, bool progress,
-                        const char* label) {
+BenchRunResult Simulate(const TubeBenchConfig& config,
+                        const std::shared_ptr<perception::Detector>& detector,
+                        const FrameCallback& on_frame, const std::function<void()>& on_any_frame,
+                        bool progress, const char* label) {
   BenchRunResult r;
   sim::TubeBenchRig rig(config.rig, config.seed);
   EdgeDevice device(config.device, config.seed);
-  perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera));
+  perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera),
+                                       detector);
   TrackTruthAssociator association;
   const std::vector<sim::TargetSpec> schedule = sim::ResolveTargets(config.rig.world, config.seed);
   const PassEnd pass_end(config, schedule);
@@ -173,6 +175,11 @@ BenchRunResult Simulate(const TubeBenchConfig& config, const FrameCallback& on_f
 }  // namespace
 
 BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& options) {
+  // One detector (one loaded model) for the calibration passes and the measured run; the
+  // tracker and the PTA start afresh in each pass. The calibration config changes only belt
+  // speed and targets, never perception.
+  const std::shared_ptr<perception::Detector> detector =
+      perception::MakeDetector(config.pipeline.detector);
   // Calibration passes at the known speed: the mean PTA-minus-laser rising-edge offset.
   std::pair<double, int> latency{0.0, 0};
   BenchRunResult calib;
@@ -181,12 +188,12 @@ BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& op
     c.rig.world.belt.speed = config.calibration.speed;
     c.rig.world.targets.list.clear();
     c.rig.world.targets.count = config.calibration.passes;
-    calib = Simulate(c, {}, options.on_any_frame, options.progress, "calibration");
+    calib = Simulate(c, detector, {}, options.on_any_frame, options.progress, "calibration");
     latency = CalibratedLatency(calib.targets);
   }
 
   BenchRunResult r =
-      Simulate(config, options.on_frame, options.on_any_frame, options.progress, "run");
+      Simulate(config, detector, options.on_frame, options.on_any_frame, options.progress, "run");
   r.timing.physics_s += calib.timing.physics_s;
   r.timing.render_s += calib.timing.render_s;
   r.timing.perception_s += calib.timing.perception_s;

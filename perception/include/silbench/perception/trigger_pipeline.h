@@ -58,9 +58,12 @@ struct PipelineOutput {
 
 class TriggerPipeline {
  public:
-  // `config` must be valid (the constructors of the stages throw ConfigError otherwise); an
-  // ONNX detector loads its model here (InputError when it does not load).
-  TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera);
+  // `config` must be valid (the constructors of the stages throw ConfigError otherwise). The
+  // detector is `detector` when given (one loaded model shared by the passes of a run, used by
+  // one pipeline at a time), else built from config.detector (an ONNX detector loads its model:
+  // InputError when it does not load).
+  TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,
+                  std::shared_ptr<Detector> detector = nullptr);
 
   PipelineOutput Process(const SensorFrame& frame, SimTime t_event);
   PipelineOutput Track(std::vector<Detection> detections, SimTime t_capture, SimTime t_event);
@@ -70,7 +73,7 @@ class TriggerPipeline {
   const Detector& detector() const { return *detector_; }
 
  private:
-  std::unique_ptr<Detector> detector_;
+  std::shared_ptr<Detector> detector_;
   ByteTracker tracker_;
   PtaTrigger pta_;
   TrackBoxSource box_;
