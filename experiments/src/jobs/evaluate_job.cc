@@ -190,10 +190,7 @@ ImageRgb8 PrPlot(const EvaluateOutcome& o, const std::string& label) {
   return DrawLineChart(chart, 900, 600);
 }
 
-}  // namespace
-
-EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOptions& o,
-                               std::ostream& log) {
+void CheckOptions(const EvaluateOptions& o) {
   if (o.split != "train" && o.split != "val" && o.split != "test") {
     throw InputError("--split", "--split", 0, "must be train, val or test, got '" + o.split + "'");
   }
@@ -204,52 +201,53 @@ EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOpti
                        "edges must increase strictly inside (0, 1), e.g. 0.25,0.5,0.75");
     }
   }
-  const fs::path root(o.dataset);
-  const std::string coco = (root / "annotations" / ("instances_" + o.split + ".json")).string();
-  const std::vector<CocoImage> images = ReadCocoSplit(coco);
-  for (const CocoImage& im : images) {
-    const fs::path p = root / "images" / o.split / im.file;
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec))
-      throw InputError(coco, "file_name", 0, "image not found: " + p.string());
-  }
-  const fs::path mot_split = root / "mot" / (std::string(kMotBenchmark) + "-" + o.split);
-  const bool tracking = o.tracking && fs::is_directory(mot_split);
-  io::CheckOutputDirUsable(o.out_dir);
-  const perception::DetectorConfig& dc = config.pipeline.detector;
-  const bool depth = dc.kind == perception::DetectorKind::kClassical && dc.classical.depth_gating;
-  const std::unique_ptr<perception::Detector> detector = perception::MakeDetector(dc);
-  const std::string label = perception::DetectorLabel(dc);
+}
 
-  // Every image of the split through the detector.
-  EvaluateOutcome out;
+// The split's images through the detector: per image its detections beside its truth, the
+// detections as a COCO results list, and which file each image is (the MOT sequences' img1/
+// entries are hard links to these, so a sequence frame reuses its image's detections).
+struct SplitDetections {
   std::vector<ImageDetections> scored;
   std::map<std::pair<std::uint64_t, std::uint64_t>, std::size_t> by_file;
-  json results = json::array();
+  json coco_results = json::array();
+};
+
+SplitDetections DetectSplit(const std::vector<CocoImage>& images, const fs::path& root,
+                            const EvaluateOptions& o, bool depth, perception::Detector& detector,
+                            std::ostream& log) {
+  SplitDetections out;
   for (std::size_t i = 0; i < images.size(); ++i) {
     const CocoImage& im = images[i];
     const fs::path image = root / "images" / o.split / im.file;
     const fs::path depth_png = root / "depth" / o.split / im.file;
     ImageDetections d;
     d.truth = im.truth;
-    d.detections = detector->Detect(LoadFrame(image.string(), depth ? depth_png.string() : ""));
+    d.detections = detector.Detect(LoadFrame(image.string(), depth ? depth_png.string() : ""));
     for (const Detection& det : d.detections) {
-      results.push_back({{"image_id", im.id},
-                         {"category_id", det.class_id + 1},
-                         {"bbox", {det.box.x0, det.box.y0, det.box.width(), det.box.height()}},
-                         {"score", det.score}});
+      out.coco_results.push_back(
+          {{"image_id", im.id},
+           {"category_id", det.class_id + 1},
+           {"bbox", {det.box.x0, det.box.y0, det.box.width(), det.box.height()}},
+           {"score", det.score}});
     }
-    by_file[FileId(image.string())] = i;
-    scored.push_back(std::move(d));
+    out.by_file[FileId(image.string())] = i;
+    out.scored.push_back(std::move(d));
     if (o.progress && (i % 20 == 0 || i + 1 == images.size())) {
       log << "\revaluate: " << i + 1 << "/" << images.size() << " images" << std::flush;
     }
   }
   if (o.progress) log << "\n";
-  out.detection = EvaluateDetections(scored);
+  return out;
+}
+
+// COCO metrics with only the truths of one visibility range counted (the others ignored).
+std::vector<VisibilityBucket> BucketMetrics(const std::vector<CocoImage>& images,
+                                            const std::vector<ImageDetections>& scored,
+                                            const std::vector<double>& inner_edges) {
   std::vector<double> edges = {0.0};
-  edges.insert(edges.end(), o.buckets.begin(), o.buckets.end());
+  edges.insert(edges.end(), inner_edges.begin(), inner_edges.end());
   edges.push_back(1.0);
+  std::vector<VisibilityBucket> buckets;
   for (std::size_t b = 0; b + 1 < edges.size(); ++b) {
     VisibilityBucket bucket;
     bucket.lo = edges[b];
@@ -264,59 +262,66 @@ EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOpti
       }
     }
     bucket.metrics = EvaluateDetections(in_bucket);
-    out.buckets.push_back(std::move(bucket));
+    buckets.push_back(std::move(bucket));
   }
+  return buckets;
+}
 
-  io::StagedOutputDir dir(o.out_dir);
-  // The split's sequences: det.txt, the tracker at the sequence's rate, scored on gt.txt.
+// The split's sequences: det.txt, the tracker at the sequence's rate, scored on gt.txt; their
+// files go into `dir`, the per-sequence metrics into the returned array.
+json ScoreSequences(const TubeBenchConfig& config, const fs::path& mot_split,
+                    const std::string& split, const SplitDetections& found_in_split,
+                    perception::Detector& detector, io::StagedOutputDir& dir,
+                    EvaluateOutcome* out) {
   json per_sequence = json::array();
   std::vector<TrackingCounts> counts;
-  if (tracking) {
-    std::vector<fs::path> seqs;
-    for (const fs::directory_entry& e : fs::directory_iterator(mot_split)) {
-      if (e.is_directory()) seqs.push_back(e.path());
-    }
-    std::sort(seqs.begin(), seqs.end());
-    const std::string split_dir = std::string(kMotBenchmark) + "-" + o.split;
-    fs::create_directories(dir.Path("mot/trackers/" + split_dir + "/silbench/data"));
-    for (const fs::path& seq : seqs) {
-      const std::string name = seq.filename().string();
-      const std::string ini_path = (seq / "seqinfo.ini").string();
-      const MotSeqinfoData info = ReadMotSeqinfo(ini_path);
-      const double fps = info.fps;
-      const std::int64_t length = info.length;
-      perception::TriggerPipeline pipeline(config.pipeline, {fps, info.width, info.height});
-      MotFrameBoxes dets, tracks;
-      for (std::int64_t f = 1; f <= length; ++f) {
-        char img[32];
-        std::snprintf(img, sizeof img, "img1/%06lld.png", static_cast<long long>(f));
-        const std::string frame_path = (seq / img).string();
-        const auto known = by_file.find(FileId(frame_path));
-        const std::vector<Detection> found = known != by_file.end() && known->first.second != 0
-                                                 ? scored[known->second].detections
-                                                 : detector->Detect(LoadFrame(frame_path, ""));
-        for (const Detection& d : found) dets[f].push_back({-1, d.box, false, d.score, 1.0});
-        const SimTime t = static_cast<SimTime>(std::llround((f - 1) * 1e9 / fps));
-        for (const perception::Track& tr : pipeline.Track(found, t, t).tracks) {
-          tracks[f].push_back({tr.id, tr.kalman_box, false, tr.score, 1.0});
-        }
-      }
-      const MotFrameBoxes truth = ReadMotGroundTruth((seq / "gt" / "gt.txt").string());
-      counts.push_back(CountTracking(MotSequenceOf(truth, tracks)));
-      const std::string seq_dir = "mot/" + split_dir + "/" + name;
-      fs::create_directories(dir.Path(seq_dir + "/det"));
-      dir.WriteText(seq_dir + "/det/det.txt", MotTrackerText(dets));
-      dir.WriteText(seq_dir + "/seqinfo.ini", io::ReadFile(ini_path));
-      dir.WriteText("mot/trackers/" + split_dir + "/silbench/data/" + name + ".txt",
-                    MotTrackerText(tracks));
-      json s = json{{"sequence", name}};
-      s.update(TrackingMetricsJson(TrackingMetricsOf({counts.back()})));
-      per_sequence.push_back(s);
-    }
-    out.sequences = static_cast<int>(seqs.size());
-    out.tracking = TrackingMetricsOf(counts);
+  std::vector<fs::path> seqs;
+  for (const fs::directory_entry& e : fs::directory_iterator(mot_split)) {
+    if (e.is_directory()) seqs.push_back(e.path());
   }
+  std::sort(seqs.begin(), seqs.end());
+  const std::string split_dir = std::string(kMotBenchmark) + "-" + split;
+  fs::create_directories(dir.Path("mot/trackers/" + split_dir + "/silbench/data"));
+  for (const fs::path& seq : seqs) {
+    const std::string name = seq.filename().string();
+    const std::string ini_path = (seq / "seqinfo.ini").string();
+    const MotSeqinfoData info = ReadMotSeqinfo(ini_path);
+    perception::TriggerPipeline pipeline(config.pipeline, {info.fps, info.width, info.height});
+    MotFrameBoxes dets, tracks;
+    for (std::int64_t f = 1; f <= info.length; ++f) {
+      char img[32];
+      std::snprintf(img, sizeof img, "img1/%06lld.png", static_cast<long long>(f));
+      const std::string frame_path = (seq / img).string();
+      const auto known = found_in_split.by_file.find(FileId(frame_path));
+      const std::vector<Detection> found =
+          known != found_in_split.by_file.end() && known->first.second != 0
+              ? found_in_split.scored[known->second].detections
+              : detector.Detect(LoadFrame(frame_path, ""));
+      for (const Detection& d : found) dets[f].push_back({-1, d.box, false, d.score, 1.0});
+      const SimTime t = static_cast<SimTime>(std::llround((f - 1) * 1e9 / info.fps));
+      for (const perception::Track& tr : pipeline.Track(found, t, t).tracks) {
+        tracks[f].push_back({tr.id, tr.kalman_box, false, tr.score, 1.0});
+      }
+    }
+    const MotFrameBoxes truth = ReadMotGroundTruth((seq / "gt" / "gt.txt").string());
+    counts.push_back(CountTracking(MotSequenceOf(truth, tracks)));
+    const std::string seq_dir = "mot/" + split_dir + "/" + name;
+    fs::create_directories(dir.Path(seq_dir + "/det"));
+    dir.WriteText(seq_dir + "/det/det.txt", MotTrackerText(dets));
+    dir.WriteText(seq_dir + "/seqinfo.ini", io::ReadFile(ini_path));
+    dir.WriteText("mot/trackers/" + split_dir + "/silbench/data/" + name + ".txt",
+                  MotTrackerText(tracks));
+    json s = json{{"sequence", name}};
+    s.update(TrackingMetricsJson(TrackingMetricsOf({counts.back()})));
+    per_sequence.push_back(s);
+  }
+  out->sequences = static_cast<int>(seqs.size());
+  out->tracking = TrackingMetricsOf(counts);
+  return per_sequence;
+}
 
+json MetricsFile(const TubeBenchConfig& config, const EvaluateOptions& o, const std::string& label,
+                 const EvaluateOutcome& out, const json* per_sequence) {
   json m;
   m["dataset"] = o.dataset;
   m["split"] = o.split;
@@ -342,16 +347,16 @@ EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOpti
     buckets.push_back(j);
   }
   m["detection"]["visibility_buckets"] = buckets;
-  if (tracking) {
+  if (per_sequence) {
     m["tracking"] = json{{"sequences", out.sequences}};
     m["tracking"].update(TrackingMetricsJson(out.tracking));
-    m["tracking"]["per_sequence"] = per_sequence;
+    m["tracking"]["per_sequence"] = *per_sequence;
   }
-  dir.WriteText("metrics.json", m.dump(2) + "\n");
-  dir.WriteText("detections_coco.json", results.dump() + "\n");
-  io::WritePngRgb8(dir.Path("pr.png"), PrPlot(out, label));
-  dir.Commit();
+  return m;
+}
 
+void LogOutcome(const EvaluateOptions& o, const std::string& label, const EvaluateOutcome& out,
+                bool tracking, const fs::path& mot_split, std::ostream& log) {
   char line[400];
   std::snprintf(line, sizeof line,
                 "evaluate %s on %s/%s: %d images, %d truths, %d detections: precision %.3f, "
@@ -378,6 +383,47 @@ EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOpti
   }
   log << "wrote " << o.out_dir << "/metrics.json, detections_coco.json, pr.png"
       << (tracking ? ", mot/" : "") << "\n";
+}
+
+}  // namespace
+
+EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOptions& o,
+                               std::ostream& log) {
+  CheckOptions(o);
+  const fs::path root(o.dataset);
+  const std::string coco = (root / "annotations" / ("instances_" + o.split + ".json")).string();
+  const std::vector<CocoImage> images = ReadCocoSplit(coco);
+  for (const CocoImage& im : images) {
+    const fs::path p = root / "images" / o.split / im.file;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec))
+      throw InputError(coco, "file_name", 0, "image not found: " + p.string());
+  }
+  const fs::path mot_split = root / "mot" / (std::string(kMotBenchmark) + "-" + o.split);
+  const bool tracking = o.tracking && fs::is_directory(mot_split);
+  io::CheckOutputDirUsable(o.out_dir);
+  const perception::DetectorConfig& dc = config.pipeline.detector;
+  const bool depth = dc.kind == perception::DetectorKind::kClassical && dc.classical.depth_gating;
+  const std::unique_ptr<perception::Detector> detector = perception::MakeDetector(dc);
+  const std::string label = perception::DetectorLabel(dc);
+
+  EvaluateOutcome out;
+  const SplitDetections found = DetectSplit(images, root, o, depth, *detector, log);
+  out.detection = EvaluateDetections(found.scored);
+  out.buckets = BucketMetrics(images, found.scored, o.buckets);
+
+  io::StagedOutputDir dir(o.out_dir);
+  json per_sequence;
+  if (tracking) {
+    per_sequence = ScoreSequences(config, mot_split, o.split, found, *detector, dir, &out);
+  }
+  dir.WriteText(
+      "metrics.json",
+      MetricsFile(config, o, label, out, tracking ? &per_sequence : nullptr).dump(2) + "\n");
+  dir.WriteText("detections_coco.json", found.coco_results.dump() + "\n");
+  io::WritePngRgb8(dir.Path("pr.png"), PrPlot(out, label));
+  dir.Commit();
+  LogOutcome(o, label, out, tracking, mot_split, log);
   return out;
 }
 
