@@ -62,11 +62,30 @@ camera:                        # RealSense D455 RGB with aligned depth
   hfov_deg: 90.0
   fps: 30
   first_frame_time: 2.0        # s, the end of the belt ramp
-  exposure_ms: 8.0
+  # Exposure (docs/error_sources.md): the auto exposure meters each frame and sets exposure
+  # then gain to hold the mean level at its target; shutter_priority fixes exposure_ms and sets
+  # the gain; manual takes exposure_ms and gain.
+  exposure_mode: auto
+  exposure_ms: 8.0             # manual and shutter_priority
+  gain: 1.0                    # manual
+  auto_exposure:
+    target: 0.4                # mean level, fraction of full scale
+    tolerance: 0.05            # relative error the AE lets stand
+    min_ms: 0.02               # OV9782 AE limits; 30 ms with 50 Hz anti-banding
+    max_ms: 30.0
+  imager:                      # D455 RGB: OmniVision OV9782, 3 um global-shutter pixels
+    pixel_um: 3.0
+    quantum_efficiency: 0.6
+    full_well_e: 10000
+    read_noise_e: 4.0
+    f_number: 2.0
+    lens_transmission: 0.9
+    max_gain: 16
+    noise: true                # shot + read noise
   motion_blur: true
   blur_subframes: 8            # at most; fewer when the belt moves less than
   blur_max_step_px: 0.5        #   this many pixels between sub-frames
-  rgb_noise_std: 2.0           # DN
+  rgb_noise_std: 0.0           # DN, extra additive noise on top of the imager's
   near: 0.05
   far: 20.0
   depth:
@@ -83,6 +102,7 @@ lighting:
   sun_direction: [0.3, 0.7, -1.0]   # light travels away from the camera side
   sun_color: [0.85, 0.82, 0.78]
   ambient: [0.35, 0.36, 0.38]
+  illuminance_lux: 500         # a lit lab (EN 12464-1); sets the exposure and the noise
 
 scenery:
   floor: true

@@ -7,6 +7,7 @@ add_library(silbench_sim
   src/render/gltf_asset.cc
   src/render/renderer.cc
   src/render/sensor_noise.cc
+  src/render/imager.cc
   src/render/procedural_texture.cc
   src/stage_config.cc
   src/tube_bench_rig_config.cc

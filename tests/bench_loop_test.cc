@@ -25,7 +25,8 @@ TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
   const TubeBenchConfig c = Cell();
   ASSERT_TRUE(c.rig.camera.motion_blur);
   ASSERT_TRUE(c.rig.camera.depth.enabled);
-  ASSERT_GT(c.rig.camera.rgb_noise_std, 0.0);
+  ASSERT_TRUE(c.rig.camera.imager.noise);
+  ASSERT_EQ(c.rig.camera.exposure_mode, sim::render::ExposureMode::kAuto);
   const BenchRunResult r = RunBench(c);
   const RunSummary& s = r.summary;
   EXPECT_EQ(s.total, 5);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "silbench/sim/render/gltf_asset.h"
+#include "silbench/sim/render/imager.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/tube_bench_rig.h"
 #include "test_util.h"
@@ -17,7 +18,7 @@ using silbench::testing::LoadBench;
 
 // A scene with one tube in view at the first frame and no noise or blur.
 experiments::TubeBenchConfig CleanScene(std::vector<std::string> extra = {}) {
-  std::vector<std::string> o = {"camera.depth.noise=false", "camera.rgb_noise_std=0",
+  std::vector<std::string> o = {"camera.depth.noise=false", "camera.imager.noise=false",
                                 "camera.motion_blur=false", "targets.first_x=-1.4",
                                 "belt.speed=0.5",           "camera.first_frame_time=3.0"};
   o.insert(o.end(), extra.begin(), extra.end());
@@ -106,43 +107,126 @@ TEST(RgbdCameraTest, VisibleFractionIsOneForAnUnoccludedTubeInsideTheImage) {
   EXPECT_NEAR(o.visible_fraction, 1.0, 0.03);
 }
 
+// Background pixels of a row (outside the tube's silhouette at t_capture) that carry some tube
+// colour (over 10 % of the way from wall to tube on R - B: the tube is yellow, the wall grey).
+int BlurredEdgePixels(const RigFrame& f, int row, int tube_x) {
+  const ImageRgb8& im = f.sensor.rgb;
+  auto rb = [&](int x) { return int(im.at(x, row, 0)) - int(im.at(x, row, 2)); };
+  const double wall = rb(5);
+  const double tube = rb(tube_x);
+  int mixed = 0;
+  for (int x = 0; x < im.width; ++x) {
+    const double a = (rb(x) - wall) / (tube - wall);
+    if (a > 0.1 && f.truth.ids.at(x, row) == 0) ++mixed;
+  }
+  return mixed;
+}
+
+// The first frame's tube: the row through its middle, its centre column and the blur length
+// v * exposure * fx / z in pixels that the frame's exposure predicts.
+struct TubeInFrame {
+  int row = 0, x = 0;
+  double blur_px = 0.0;
+};
+TubeInFrame TubeOf(const TubeBenchRig& rig, const RigFrame& f, double speed) {
+  const ObjectTruth& o = f.truth.objects.at(0);
+  const double z = (rig.camera().X_WC.inverse() * o.center_W).z();
+  return {static_cast<int>(0.5 * (o.bbox_px[1] + o.bbox_px[3])),
+          static_cast<int>(0.5 * (o.bbox_px[0] + o.bbox_px[2])),
+          speed * f.sensor.exposure_s * rig.camera().intrinsics.fx / z};
+}
+
 // The blurred tube edge spreads over about v * exposure * fx / z pixels.
 TEST(RgbdCameraTest, MotionBlurSmearsTheMovingEdge) {
-  // Background pixels of a row (outside the tube's silhouette at t_capture) that carry some tube
-  // colour (over 10 % of the way from wall to tube on R - B: the tube is yellow, the wall grey).
-  auto edge_width = [](const RigFrame& f, int row, int tube_x) {
-    const ImageRgb8& im = f.sensor.rgb;
-    auto rb = [&](int x) { return int(im.at(x, row, 0)) - int(im.at(x, row, 2)); };
-    const double wall = rb(5);
-    const double tube = rb(tube_x);
-    int mixed = 0;
-    for (int x = 0; x < im.width; ++x) {
-      const double a = (rb(x) - wall) / (tube - wall);
-      if (a > 0.1 && f.truth.ids.at(x, row) == 0) ++mixed;
-    }
-    return mixed;
-  };
-  const experiments::TubeBenchConfig sharp =
-      CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1"});
-  const experiments::TubeBenchConfig blurred =
-      CleanScene({"belt.speed=1.0", "camera.exposure_ms=16", "targets.count=1",
-                  "camera.motion_blur=true", "camera.blur_subframes=16"});
-  TubeBenchRig a(sharp.rig, sharp.seed);
-  TubeBenchRig b(blurred.rig, blurred.seed);
+  const std::vector<std::string> fixed = {"belt.speed=1.0", "camera.exposure_mode=shutter_priority",
+                                          "camera.exposure_ms=16", "targets.count=1"};
+  std::vector<std::string> blurred = fixed;
+  blurred.insert(blurred.end(), {"camera.motion_blur=true", "camera.blur_subframes=16"});
+  const experiments::TubeBenchConfig sharp_scene = CleanScene(fixed);
+  const experiments::TubeBenchConfig blurred_scene = CleanScene(blurred);
+  TubeBenchRig a(sharp_scene.rig, sharp_scene.seed);
+  TubeBenchRig b(blurred_scene.rig, blurred_scene.seed);
   const RigFrame fa = a.NextFrame();
   const RigFrame fb = b.NextFrame();
   ASSERT_FALSE(fa.truth.objects.empty());
-  const int row =
-      static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[1] + fa.truth.objects[0].bbox_px[3]));
-  const double z = (a.camera().X_WC.inverse() * fa.truth.objects[0].center_W).z();
-  const double expected_px = 1.0 * 0.016 * a.camera().intrinsics.fx / z;  // ~7 px per edge
-  const int tube_x =
-      static_cast<int>(0.5 * (fa.truth.objects[0].bbox_px[0] + fa.truth.objects[0].bbox_px[2]));
+  EXPECT_DOUBLE_EQ(fb.sensor.exposure_s, 0.016);
+  const TubeInFrame t = TubeOf(a, fb, 1.0);  // ~7 px per edge
   // Sharp: none. Blurred: the exposure is centred on t_capture, so each edge smears about
-  // expected_px / 2 beyond the silhouette, expected_px in all.
-  EXPECT_LE(edge_width(fa, row, tube_x), 1);
-  EXPECT_GE(edge_width(fb, row, tube_x), static_cast<int>(0.6 * expected_px));
-  EXPECT_LE(edge_width(fb, row, tube_x), static_cast<int>(1.5 * expected_px + 2));
+  // blur_px / 2 beyond the silhouette, blur_px in all.
+  EXPECT_LE(BlurredEdgePixels(fa, t.row, t.x), 1);
+  EXPECT_GE(BlurredEdgePixels(fb, t.row, t.x), static_cast<int>(0.6 * t.blur_px));
+  EXPECT_LE(BlurredEdgePixels(fb, t.row, t.x), static_cast<int>(1.5 * t.blur_px + 2));
+}
+
+// The auto exposure holds the mean level at its target: ten times the light, a tenth of the
+// exposure (and of the blur); too little light, the longest exposure and then gain.
+TEST(ImagerTest, AutoExposureHoldsTheTargetAndSetsTheBlur) {
+  struct Seen {
+    double exposure_s, gain, mean, blur_px;
+    int smear;
+  };
+  auto at = [](const char* lux) {
+    const experiments::TubeBenchConfig c =
+        CleanScene({"belt.speed=1.0", "targets.count=1", "camera.motion_blur=true",
+                    "camera.blur_subframes=32", std::string("lighting.illuminance_lux=") + lux});
+    TubeBenchRig rig(c.rig, c.seed);
+    RigFrame f = rig.NextFrame();
+    for (int i = 0; i < 5; ++i) f = rig.NextFrame();
+    EXPECT_FALSE(f.truth.objects.empty());
+    const TubeInFrame t = TubeOf(rig, f, 1.0);
+    return Seen{f.sensor.exposure_s, f.sensor.gain, render::MeanLevel(f.sensor.rgb), t.blur_px,
+                BlurredEdgePixels(f, t.row, t.x)};
+  };
+  const Seen lab = at("500"), bright = at("5000"), dim = at("20");
+  const double goal = 0.4 * 255;  // the scene's auto_exposure.target
+  for (const Seen& s : {lab, bright}) {
+    EXPECT_NEAR(s.mean, goal, 0.05 * goal);
+    EXPECT_DOUBLE_EQ(s.gain, 1.0);
+  }
+  EXPECT_NEAR(lab.exposure_s / bright.exposure_s, 10.0, 0.05);
+  EXPECT_GT(lab.exposure_s, 0.005);  // a lit lab: a long exposure (about 12 ms here)
+  EXPECT_GE(lab.smear, static_cast<int>(0.6 * lab.blur_px));
+  EXPECT_LE(bright.smear, static_cast<int>(1.5 * bright.blur_px + 2));
+  EXPECT_LT(bright.smear, lab.smear / 3);
+  // 20 lx: 25x the lab's scale; the AE's longest exposure (30 ms) gives 2.5x, the gain the rest.
+  EXPECT_DOUBLE_EQ(dim.exposure_s, 0.030);
+  EXPECT_GT(dim.gain, 3.0);
+  EXPECT_NEAR(dim.mean, goal, 0.05 * goal);
+}
+
+// Shot + read noise: the spread of a static scene's pixels around their noise-free value is
+// g * 255 / full_well * sqrt(e + read^2) at each level, so at the same brightness the dim
+// scene's short-of-light exposure (high gain) is noisier.
+TEST(ImagerTest, NoiseFollowsShotAndReadNoiseAtTheGain) {
+  auto noise_std = [](const char* lux, double* predicted, double* gain) {
+    const std::vector<std::string> o = {"targets.count=0", "belt.speed=0",
+                                        std::string("lighting.illuminance_lux=") + lux};
+    std::vector<std::string> noisy = o;
+    noisy.push_back("camera.imager.noise=true");
+    const experiments::TubeBenchConfig c0 = CleanScene(o), c1 = CleanScene(noisy);
+    TubeBenchRig clean(c0.rig, c0.seed), rig(c1.rig, c1.seed);
+    const RigFrame a = clean.NextFrame(), b = rig.NextFrame();
+    EXPECT_EQ(a.sensor.gain, b.sensor.gain);
+    *gain = b.sensor.gain;
+    const std::array<float, 256> sigma = render::NoiseSigmaDn(c1.rig.camera.imager, *gain, 0.0);
+    double sum2 = 0.0, expected2 = 0.0;
+    for (std::size_t i = 0; i < a.sensor.rgb.data.size(); ++i) {
+      const int v = a.sensor.rgb.data[i];
+      if (v < 20 || v > 235) continue;  // clipping bounds the spread near the ends
+      const double d = double(b.sensor.rgb.data[i]) - v;
+      sum2 += d * d;
+      expected2 += double(sigma[v]) * sigma[v] + 1.0 / 12.0;  // + rounding to whole DN
+    }
+    *predicted = std::sqrt(expected2);
+    return std::sqrt(sum2);
+  };
+  double lab_expected = 0, dim_expected = 0, lab_gain = 0, dim_gain = 0;
+  const double lab = noise_std("500", &lab_expected, &lab_gain);
+  const double dim = noise_std("20", &dim_expected, &dim_gain);
+  EXPECT_NEAR(lab, lab_expected, 0.05 * lab_expected);
+  EXPECT_NEAR(dim, dim_expected, 0.05 * dim_expected);
+  EXPECT_GT(dim_gain, 5.0 * lab_gain);
+  EXPECT_GT(dim, 1.8 * lab);
 }
 
 TEST(RgbdCameraTest, DepthNoiseFollowsTheRmsModel) {

@@ -15,6 +15,7 @@ void LightingConfig::Validate() const {
     check::InRange("sun_color[" + std::to_string(i) + "]", sun_color[i], 0.0, 4.0);
     check::InRange("ambient[" + std::to_string(i) + "]", ambient[i], 0.0, 4.0);
   }
+  check::InRange("illuminance_lux", illuminance_lux, 0.1, 2.0e5);
 }
 
 const char* PropAssetName(PropShape shape) {

@@ -10,6 +10,7 @@
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/sim/render/gltf_asset.h"
+#include "silbench/sim/render/imager.h"
 #include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
@@ -84,8 +85,12 @@ struct TubeBenchRig::Impl {
   // Noise for every frame: twice the largest per-frame need (RGB: three samples a pixel).
   render::NoiseBank noise{StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
                           6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
-                          config.camera.rgb_noise_std};
+                          0.0};
   std::int64_t next_frame = 0;
+  // The imager's exposure and gain for the next frame (auto exposure state); set when the first
+  // frame is metered.
+  render::ExposureSetting exposure;
+  bool metered = false;
   RigTiming timing;
   render::RenderOutput blur_scratch;  // reused across frames
   std::vector<std::uint16_t> blur_acc;
@@ -131,7 +136,7 @@ struct TubeBenchRig::Impl {
 
   // Sub-frames for the exposure: the nearest belt surface may move at most blur_max_step_px
   // between two of them (its image speed bounds that of everything it carries).
-  int SubframeCount() const {
+  int SubframeCount(double exposure_s) const {
     const CameraConfig& cc = config.camera;
     const BeltConfig& b = config.world.belt;
     double z_min = 1e9;
@@ -142,7 +147,7 @@ struct TubeBenchRig::Impl {
     }
     z_min = std::max(z_min, 0.1);
     const double v_max = b.speed + b.ripple_amplitude;
-    const double blur_px = v_max * cc.exposure_ms * 1e-3 * camera.intrinsics.fx / z_min;
+    const double blur_px = v_max * exposure_s * camera.intrinsics.fx / z_min;
     const int n = static_cast<int>(std::ceil(blur_px / cc.blur_max_step_px));
     return std::clamp(n, 1, cc.blur_subframes);
   }
@@ -340,15 +345,103 @@ struct TubeBenchRig::Impl {
     return truth;
   }
 
+  // The longest exposure the camera may take (the auto exposure's limit, or the set one).
+  SimTime LongestExposure() const {
+    const CameraConfig& cc = config.camera;
+    const double ms = cc.exposure_mode == render::ExposureMode::kAuto
+                          ? std::min(cc.auto_exposure.max_ms, 1000.0 / cc.fps)
+                          : cc.exposure_ms;
+    return static_cast<SimTime>(std::llround(ms * 1e6));
+  }
+
+  double ExposureScale(const render::ExposureSetting& s) const {
+    return render::ExposureScale(config.camera.imager, config.lighting.illuminance_lux, s);
+  }
+
+  // The first frame's exposure: the set one (manual), or the one the auto exposure converges to
+  // on this scene (a render at scale 1 metered against the target).
+  render::ExposureSetting MeterFirstFrame(SimTime t_c) {
+    const CameraConfig& cc = config.camera;
+    const render::ExposureSetting set{cc.exposure_ms * 1e-3, cc.gain};
+    if (cc.exposure_mode == render::ExposureMode::kManual) return set;
+    SimulateTo(t_c, t_c - LongestExposure());
+    std::size_t tris = 0;
+    render::RenderOutput probe;
+    renderer.Render(camera, cc.near, cc.far, Items(At(t_c), &tris), lighting,
+                    render::RenderRequest{true, false, false, {}}, &probe);
+    const double scale = render::ScaleForTarget(probe.rgb, cc.auto_exposure.target);
+    const bool shutter = cc.exposure_mode == render::ExposureMode::kShutterPriority;
+    const double longest = 1e-9 * static_cast<double>(LongestExposure());
+    return render::SettingForScale(cc.imager, config.lighting.illuminance_lux, scale,
+                                   shutter ? set.exposure_s : cc.auto_exposure.min_ms * 1e-3,
+                                   shutter ? set.exposure_s : longest);
+  }
+
+  // Averages n sub-frames across [t0, t0 + exposure] into out->rgb, which already holds the
+  // capture-time render when n is odd (it is the middle sub-frame). Only the belt and the tubes
+  // move, and they stay inside a band of rows: one sub-frame is drawn whole, the others only
+  // there (rows outside the band are the same in every sub-frame, so their average is exact).
+  void BlurInto(int n, SimTime t0, SimTime exposure, std::vector<render::DrawItem> items_c,
+                const render::Lighting& light, render::RenderOutput* out) {
+    const CameraConfig& cc = config.camera;
+    const int mid = n % 2 == 1 ? n / 2 : -1;
+    std::vector<std::vector<render::DrawItem>> sub_items;
+    render::RowBand band{cc.height, 0};
+    for (int i = 0; i < n; ++i) {
+      const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
+      std::size_t tris = 0;
+      sub_items.push_back(i == mid ? std::move(items_c) : Items(At(t), &tris));
+      const render::RowBand r = renderer.DynamicRows(camera, cc.near, sub_items.back());
+      if (r.end > r.begin) {
+        band.begin = std::min(band.begin, r.begin);
+        band.end = std::max(band.end, r.end);
+      }
+    }
+    if (band.end <= band.begin) band = {0, 0};
+    const std::size_t row_bytes = static_cast<std::size_t>(cc.width) * 3;
+    const std::size_t first = static_cast<std::size_t>(band.begin) * row_bytes;
+    const std::size_t count = static_cast<std::size_t>(band.end - band.begin) * row_bytes;
+    render::RenderOutput& sub = blur_scratch;
+    if (sub.rgb.width != cc.width || sub.rgb.height != cc.height) {
+      sub.rgb = ImageRgb8(cc.width, cc.height, 3);
+    }
+    render::RenderRequest rgb_only{true, false, false, {}};
+    std::vector<std::uint16_t>& acc = blur_acc;  // up to 64 sub-frames of 8 bits fit
+    acc.assign(count, 0);
+    for (int i = 0; i < n; ++i) {
+      const ImageRgb8* image = &out->rgb;
+      if (i != mid) {
+        // Without a middle sub-frame the first is drawn whole.
+        rgb_only.rows = mid < 0 && i == 0 ? render::RowBand{} : band;
+        renderer.Render(camera, cc.near, cc.far, sub_items[static_cast<std::size_t>(i)], light,
+                        rgb_only, &sub);
+        image = &sub.rgb;
+      }
+      const std::uint8_t* src = image->data.data() + first;
+      for (std::size_t j = 0; j < count; ++j) acc[j] = static_cast<std::uint16_t>(acc[j] + src[j]);
+    }
+    if (mid < 0) out->rgb = sub.rgb;  // rows outside the band: any sub-frame's
+    const float inv_n = 1.0f / static_cast<float>(n);
+    std::uint8_t* dst = out->rgb.data.data() + first;
+    for (std::size_t j = 0; j < count; ++j) {
+      dst[j] = static_cast<std::uint8_t>(static_cast<float>(acc[j]) * inv_n + 0.5f);
+    }
+  }
+
   RigFrame Next() {
     const std::int64_t index = next_frame++;
     const SimTime t_c = FrameTime(index);
     const CameraConfig& cc = config.camera;
-    const SimTime exposure = static_cast<SimTime>(std::llround(cc.exposure_ms * 1e6));
-    const bool blur = cc.motion_blur && cc.blur_subframes > 1 && exposure > 0;
-    const SimTime t0 = t_c - exposure / 2;
     const auto wall0 = std::chrono::steady_clock::now();
-    SimulateTo(t_c + (exposure - exposure / 2), blur ? t0 : t_c);
+    if (!metered) {
+      exposure = MeterFirstFrame(t_c);
+      metered = true;
+    }
+    const render::ExposureSetting setting = exposure;
+    const SimTime t_exp = static_cast<SimTime>(std::llround(setting.exposure_s * 1e9));
+    const bool blur = cc.motion_blur && cc.blur_subframes > 1 && t_exp > 0;
+    const SimTime t0 = t_c - t_exp / 2;
+    SimulateTo(t_c + (t_exp - t_exp / 2), blur ? t0 : t_c);
     const auto wall1 = std::chrono::steady_clock::now();
     timing.physics_s += std::chrono::duration<double>(wall1 - wall0).count();
 
@@ -357,70 +450,34 @@ struct TubeBenchRig::Impl {
     frame.sensor.t_capture = t_c;
     frame.sensor.camera = camera;
     frame.sensor.belt_speed_encoder_mps = world.EncoderSpeed();
+    frame.sensor.exposure_s = setting.exposure_s;
+    frame.sensor.gain = setting.gain;
 
+    // The exposure scales the light the renderer sees (one float multiply in the shader); the
+    // cached static layer stays valid while the auto exposure holds its setting.
+    render::Lighting light = lighting;
+    const float scale = static_cast<float>(ExposureScale(setting));
+    light.sun_color *= scale;
+    light.ambient *= scale;
     const BenchSnapshot at_c = At(t_c);
     render::RenderOutput out;
-    // Motion blur: sub-frames across the exposure, averaged. With an odd count the middle one
-    // is at the capture time itself, so the capture render gives it.
-    const int n = blur ? SubframeCount() : 1;
-    const int mid = n % 2 == 1 ? n / 2 : -1;
+    const int n = blur ? SubframeCount(setting.exposure_s) : 1;
     render::RenderRequest req;
-    req.rgb = !blur || mid >= 0;
+    req.rgb = !blur || n % 2 == 1;
     std::vector<render::DrawItem> items_c = Items(at_c, &last_triangles);
-    renderer.Render(camera, cc.near, cc.far, items_c, lighting, req, &out);
-    if (blur) {
-      // Only the belt and the tubes move, and they stay inside a band of rows: one sub-frame is
-      // drawn whole, the others only there (rows outside the band are the same in every
-      // sub-frame, so their average is exact).
-      std::vector<std::vector<render::DrawItem>> sub_items;
-      render::RowBand band{cc.height, 0};
-      for (int i = 0; i < n; ++i) {
-        const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
-        std::size_t tris = 0;
-        sub_items.push_back(i == mid ? std::move(items_c) : Items(At(t), &tris));
-        const render::RowBand r = renderer.DynamicRows(camera, cc.near, sub_items.back());
-        if (r.end > r.begin) {
-          band.begin = std::min(band.begin, r.begin);
-          band.end = std::max(band.end, r.end);
-        }
-      }
-      if (band.end <= band.begin) band = {0, 0};
-      const std::size_t row_bytes = static_cast<std::size_t>(cc.width) * 3;
-      const std::size_t first = static_cast<std::size_t>(band.begin) * row_bytes;
-      const std::size_t count = static_cast<std::size_t>(band.end - band.begin) * row_bytes;
-      render::RenderOutput& sub = blur_scratch;
-      if (sub.rgb.width != cc.width || sub.rgb.height != cc.height) {
-        sub.rgb = ImageRgb8(cc.width, cc.height, 3);
-      }
-      render::RenderRequest rgb_only{true, false, false, {}};
-      std::vector<std::uint16_t>& acc = blur_acc;  // up to 64 sub-frames of 8 bits fit
-      acc.assign(count, 0);
-      for (int i = 0; i < n; ++i) {
-        const ImageRgb8* image = &out.rgb;
-        if (i != mid) {
-          // Without a middle sub-frame the first is drawn whole.
-          rgb_only.rows = mid < 0 && i == 0 ? render::RowBand{} : band;
-          renderer.Render(camera, cc.near, cc.far, sub_items[static_cast<std::size_t>(i)], lighting,
-                          rgb_only, &sub);
-          image = &sub.rgb;
-        }
-        const std::uint8_t* src = image->data.data() + first;
-        for (std::size_t j = 0; j < count; ++j)
-          acc[j] = static_cast<std::uint16_t>(acc[j] + src[j]);
-      }
-      if (mid < 0) out.rgb = sub.rgb;  // rows outside the band: any sub-frame's
-      const float inv_n = 1.0f / static_cast<float>(n);
-      std::uint8_t* dst = out.rgb.data.data() + first;
-      for (std::size_t j = 0; j < count; ++j) {
-        dst[j] = static_cast<std::uint8_t>(static_cast<float>(acc[j]) * inv_n + 0.5f);
-      }
-    }
+    renderer.Render(camera, cc.near, cc.far, items_c, light, req, &out);
+    if (blur) BlurInto(n, t0, t_exp, std::move(items_c), light, &out);
+    exposure =
+        render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
+                             config.lighting.illuminance_lux, setting, render::MeanLevel(out.rgb));
     const auto stream = [&](RandomStream s) {
       return StreamSeed(seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
     };
-    if (cc.rgb_noise_std > 0.0) {
-      render::ApplyRgbNoise(noise.RgbDn(stream(RandomStream::kRgbNoise), out.rgb.data.size()),
-                            &out.rgb);
+    const std::array<float, 256> sigma =
+        render::NoiseSigmaDn(cc.imager, setting.gain, cc.rgb_noise_std);
+    if (sigma[255] > 0.0f) {
+      render::ApplyImagerNoise(
+          sigma, noise.Gaussian(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
     }
     render::ApplyDepthNoise(
         cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),
@@ -449,7 +506,8 @@ std::size_t TubeBenchRig::SceneTriangleCount() const { return impl_->last_triang
 const RigTiming& TubeBenchRig::timing() const { return impl_->timing; }
 int TubeBenchRig::BlurSubframes() const {
   const CameraConfig& cc = impl_->config.camera;
-  return cc.motion_blur && cc.exposure_ms > 0.0 ? impl_->SubframeCount() : 1;
+  return cc.motion_blur && cc.blur_subframes > 1 ? impl_->SubframeCount(impl_->exposure.exposure_s)
+                                                 : 1;
 }
 
 }  // namespace silbench::sim

@@ -1,6 +1,7 @@
 #include "silbench/sim/tube_bench_rig_config.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 
 #include "silbench/core/config_error.h"
 
@@ -24,13 +25,19 @@ void CameraConfig::Validate() const {
   InRange("fps", fps, 1.0, 1000.0);
   InRange("first_frame_time", first_frame_time, 0.0, 1e5);
   InRange("exposure_ms", exposure_ms, 0.0, 1000.0 / fps);
+  InRange("gain", gain, 1.0, imager.max_gain);
+  ValidateSection("auto_exposure", auto_exposure);
+  ValidateSection("imager", imager);
   InRange("blur_subframes", blur_subframes, 1, 64);
   check::Positive("blur_max_step_px", blur_max_step_px, 100.0);
   InRange("rgb_noise_std", rgb_noise_std, 0.0, 50.0);
   InRange("near", near, 1e-3, 10.0);
   InRange("far", far, near * 2.0, 1000.0);
-  if (1e-3 * exposure_ms * 0.5 > first_frame_time) {
-    throw ConfigError("first_frame_time", "must be at least half the exposure time");
+  const double longest_ms = exposure_mode == render::ExposureMode::kAuto
+                                ? std::min(auto_exposure.max_ms, 1000.0 / fps)
+                                : exposure_ms;
+  if (1e-3 * longest_ms * 0.5 > first_frame_time) {
+    throw ConfigError("first_frame_time", "must be at least half the (longest) exposure time");
   }
   ValidateSection("depth", depth);
 }

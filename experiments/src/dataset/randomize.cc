@@ -197,6 +197,11 @@ TubeBenchConfig RandomizeTube(const TubeBenchConfig& base, std::uint64_t unit_se
     c.rig.camera.exposure_ms =
         std::min({rng.U(z.sensor_noise.exposure_ms), 1000.0 / c.rig.camera.fps,
                   2000.0 * c.rig.camera.first_frame_time});
+    // The drawn exposure holds; the camera's auto exposure sets the gain (so a short exposure
+    // is a noisy one, as on the sensor).
+    if (c.rig.camera.exposure_mode == sim::render::ExposureMode::kAuto) {
+      c.rig.camera.exposure_mode = sim::render::ExposureMode::kShutterPriority;
+    }
   }
   u["sensor"] = {{"rgb_noise_std", c.rig.camera.rgb_noise_std},
                  {"depth_subpixel", c.rig.camera.depth.subpixel},

@@ -28,6 +28,8 @@ nlohmann::json FrameJson(const sim::RigFrame& f) {
   nlohmann::json j;
   j["index"] = f.sensor.index;
   j["time_ns"] = f.sensor.t_capture;
+  j["exposure_ms"] = f.sensor.exposure_s * 1e3;
+  j["gain"] = f.sensor.gain;
   j["width"] = k.width;
   j["height"] = k.height;
   j["fx"] = k.fx;

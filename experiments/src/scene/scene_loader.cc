@@ -38,7 +38,7 @@ void ReadList(YamlReader& r, const YAML::Node& list, const std::string& path, co
 void ReadLighting(YamlReader& r, const YAML::Node& n, sim::LightingConfig* l) {
   ReadFields(r, n, "lighting",
              {Vec("sun_direction", &l->sun_direction), Vec("sun_color", &l->sun_color),
-              Vec("ambient", &l->ambient)});
+              Vec("ambient", &l->ambient), Num("illuminance_lux", &l->illuminance_lux)});
 }
 
 void ReadDepth(YamlReader& r, const YAML::Node& n, const std::string& p,
@@ -116,16 +116,34 @@ void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) 
 }
 
 void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
-  ReadFields(
-      r, n, "camera",
-      {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
-       Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
-       Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
-       Num("exposure_ms", &k->exposure_ms), Flag("motion_blur", &k->motion_blur),
-       Int("blur_subframes", &k->blur_subframes), Num("blur_max_step_px", &k->blur_max_step_px),
-       Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
-      {"depth"});
+  ReadFields(r, n, "camera",
+             {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
+              Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
+              Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
+              Pick("exposure_mode", &k->exposure_mode,
+                   {{"auto", sim::render::ExposureMode::kAuto},
+                    {"shutter_priority", sim::render::ExposureMode::kShutterPriority},
+                    {"manual", sim::render::ExposureMode::kManual}}),
+              Num("exposure_ms", &k->exposure_ms), Num("gain", &k->gain),
+              Flag("motion_blur", &k->motion_blur), Int("blur_subframes", &k->blur_subframes),
+              Num("blur_max_step_px", &k->blur_max_step_px),
+              Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
+             {"depth", "auto_exposure", "imager"});
   if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k->depth);
+  if (const YAML::Node a = n["auto_exposure"]) {
+    sim::render::AutoExposureConfig& e = k->auto_exposure;
+    ReadFields(r, a, "camera.auto_exposure",
+               {Num("target", &e.target), Num("tolerance", &e.tolerance), Num("min_ms", &e.min_ms),
+                Num("max_ms", &e.max_ms)});
+  }
+  if (const YAML::Node m = n["imager"]) {
+    sim::render::ImagerConfig& i = k->imager;
+    ReadFields(r, m, "camera.imager",
+               {Num("pixel_um", &i.pixel_um), Num("quantum_efficiency", &i.quantum_efficiency),
+                Num("full_well_e", &i.full_well_e), Num("read_noise_e", &i.read_noise_e),
+                Num("f_number", &i.f_number), Num("lens_transmission", &i.lens_transmission),
+                Num("max_gain", &i.max_gain), Flag("noise", &i.noise)});
+  }
 }
 
 void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& key,

@@ -17,6 +17,10 @@ struct SensorFrame {
   DepthImage depth;       // metres, aligned to rgb, 0 where invalid
   CameraModel camera;
   double belt_speed_encoder_mps = 0.0;  // encoder reading at t_capture (bench telemetry)
+  // The camera's frame metadata (as a RealSense reports it): exposure time and analog gain;
+  // 0 s when the camera does not say.
+  double exposure_s = 0.0;
+  double gain = 1.0;
 };
 
 }  // namespace silbench

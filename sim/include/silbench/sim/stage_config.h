@@ -10,8 +10,13 @@ struct LightingConfig {
   Eigen::Vector3d sun_direction{0.3, 0.7, -1.0};  // direction the light travels (world)
   Eigen::Vector3d sun_color{0.85, 0.82, 0.78};
   Eigen::Vector3d ambient{0.35, 0.36, 0.38};
+  // What a rendered value of 1.0 means in light: the illuminance of a white Lambertian surface
+  // receiving the whole sun_color + ambient (lux). A lit lab is about 500 lx (EN 12464-1 asks
+  // 500 for laboratories), an overcast orchard 10 000, full sun 100 000. Sets the imager's
+  // exposure and noise (render/imager.h).
+  double illuminance_lux = 500.0;
 
-  void Validate() const;  // ConfigError: sun_direction, sun_color[i], ambient[i]
+  void Validate() const;  // ConfigError: sun_direction, sun_color[i], ambient[i], illuminance_lux
 };
 
 // The shapes a prop can have: a box (box.gltf) or a leaf (leaf.gltf, litchi bench only).

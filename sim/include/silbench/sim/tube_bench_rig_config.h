@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "silbench/sim/physics/bench_world_config.h"
+#include "silbench/sim/render/imager.h"
 #include "silbench/sim/render/sensor_noise.h"
 #include "silbench/sim/stage_config.h"
 
@@ -25,18 +26,26 @@ struct CameraConfig {
   double hfov_deg = 90.0;  // D455 RGB
   double fps = 30.0;
   double first_frame_time = 2.0;  // s, capture time of frame 0 (the end of the belt ramp)
-  double exposure_ms = 8.0;
+  // Exposure: the auto exposure picks exposure time and gain (render/imager.h); shutter priority
+  // keeps exposure_ms and picks the gain; manual takes exposure_ms and gain as they are.
+  render::ExposureMode exposure_mode = render::ExposureMode::kAuto;
+  double exposure_ms = 8.0;  // manual and shutter priority
+  double gain = 1.0;         // manual
+  render::AutoExposureConfig auto_exposure;
+  render::ImagerConfig imager;
   bool motion_blur = true;
   // Sub-frames averaged over the exposure window: enough that the nearest belt surface moves at
   // most blur_max_step_px between two of them, at most blur_subframes.
   int blur_subframes = 8;
   double blur_max_step_px = 0.5;
-  double rgb_noise_std = 2.0;  // DN (0..255), per channel; 0 = off
+  // Additive Gaussian noise in DN (0..255) per channel on top of the imager's shot and read
+  // noise; 0 = none.
+  double rgb_noise_std = 0.0;
   double near = 0.05;          // m, GL clip planes
   double far = 20.0;
   render::DepthNoiseConfig depth;
 
-  void Validate() const;  // ConfigError: position, width, ..., depth.baseline
+  void Validate() const;  // ConfigError: position, width, ..., imager.*, depth.baseline
 };
 
 struct SceneryConfig {
