@@ -7,6 +7,8 @@ add_library(silbench_perception
   src/onnx_detector.cc
   src/detector_config.cc
   src/trigger_pipeline.cc
+  src/frame_undistorter.cc
+  src/detector_error_model.cc
   src/stereo/sgbm_matcher.cc
   src/picking/picking_point.cc
   src/picking/picking_config.cc)

@@ -82,6 +82,11 @@ camera:                        # RealSense D455 RGB with aligned depth
     lens_transmission: 0.9
     max_gain: 16
     noise: true                # shot + read noise
+  # Lens distortion, Brown-Conrady [k1, k2, p1, p2, k3] (OpenCV's order): a D455 colour stream's
+  # factory coefficients (librealsense issue 9551). The frames are formed through it and the
+  # reported intrinsics carry it; perception.undistort says whether the stack undistorts.
+  lens_distortion: true
+  distortion: [-0.0565, 0.0682, 0.00037, 0.00069, -0.0218]
   motion_blur: true
   blur_subframes: 8            # at most; fewer when the belt moves less than
   blur_max_step_px: 0.5        #   this many pixels between sub-frames
@@ -113,6 +118,7 @@ scenery:
   box_asset: box.gltf
 
 perception:                    # the stack under test and the edge device running it
+  undistort: false             # true: frames undistorted with the camera's coefficients first
   detector:
     kind: classical            # classical (HSV thresholds) or onnx (a YOLO model)
     # classical: colour segmentation in HSV (OpenCV ranges: H 0..180, S/V 0..255)
@@ -143,6 +149,23 @@ perception:                    # the stack under test and the edge device runnin
     resize: letterbox          # letterbox (as Ultralytics) or stretch
     layout: auto               # auto (from the output shape), v8 or v5
     threads: 1                 # OpenCV threads (one per sweep worker)
+    error_model:               # an empirical detector's errors on top (docs/error_sources.md)
+      enabled: false
+      bias_x0: 0.0             # edge bias, outward +: x edges in box widths, y in heights
+      bias_x1: 0.0
+      bias_y0: 0.0
+      bias_y1: 0.0
+      noise_x: 0.0             # per-frame edge noise std: fraction of the box size ...
+      noise_y: 0.0
+      noise_px: 0.0            #   ... plus pixels
+      miss: 0.0                # miss probability: base
+      miss_per_blur_px: 0.0    #   + per pixel of blur (v * exposure * fx / z)
+      miss_at_border: 0.0      #   + when the box touches the image border
+      false_positives: 0.0     # false boxes per frame (Poisson mean)
+      false_positive_min_px: 20
+      false_positive_max_px: 120
+      false_positive_min_score: 0.1
+      false_positive_max_score: 0.6
   tracker:                     # ByteTrack, published defaults
     track_thresh: 0.5
     low_thresh: 0.1

@@ -8,6 +8,7 @@ add_library(silbench_sim
   src/render/renderer.cc
   src/render/sensor_noise.cc
   src/render/imager.cc
+  src/render/lens_warp.cc
   src/render/procedural_texture.cc
   src/stage_config.cc
   src/tube_bench_rig_config.cc

@@ -9,6 +9,7 @@ add_executable(silbench_tests
   cli_test.cc
   perception_test.cc
   detector_test.cc
+  detector_error_model_test.cc
   onnx_detector_test.cc
   metrics_test.cc
   evaluate_test.cc
@@ -28,7 +29,10 @@ target_compile_definitions(silbench_tests PRIVATE
   SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SILBENCH_CLI="$<TARGET_FILE:silbench>" SILBENCH_PYTHON="${SILBENCH_PYTHON}")
 target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim silbench_perception silbench_core
-                      silbench_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
+                      silbench_warnings GTest::gtest_main nlohmann_json::nlohmann_json
+                      opencv_core opencv_calib3d)
+# OpenCV is the outside reference some tests compare with (projectPoints for the lens model).
+target_include_directories(silbench_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(silbench_tests silbench silbench_make_assets)
 target_precompile_headers(silbench_tests PRIVATE <gtest/gtest.h>)
 gtest_discover_tests(silbench_tests DISCOVERY_TIMEOUT 60)

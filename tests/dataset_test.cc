@@ -497,7 +497,8 @@ TEST(DatasetTest, ReusedRendererDrawsLikeANewOne) {
   TubeBenchConfig b = silbench::testing::LoadBench({"belt.speed=0.7", "scenery.wall_y=1.2"});
   b.rig.scenery.texture_variant = 99;
   b.rig.world.targets.texture_variant = 5;
-  sim::render::Renderer shared(a.rig.camera.width, a.rig.camera.height);
+  const sim::RenderSize size = sim::TubeBenchRenderSize(a.rig.camera);
+  sim::render::Renderer shared(size.width, size.height);
   {
     sim::TubeBenchRig first(a.rig, a.seed, &shared);
     first.NextFrame();

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 
 #include "silbench/sim/render/gltf_asset.h"
 #include "silbench/sim/render/imager.h"
@@ -227,6 +228,74 @@ TEST(ImagerTest, NoiseFollowsShotAndReadNoiseAtTheGain) {
   EXPECT_NEAR(dim, dim_expected, 0.05 * dim_expected);
   EXPECT_GT(dim_gain, 5.0 * lab_gain);
   EXPECT_GT(dim, 1.8 * lab);
+}
+
+// The lens model is OpenCV's: projectPoints with the same coefficients gives the same pixel, and
+// Undistort inverts Distort.
+TEST(LensTest, ProjectionIsOpenCvsAndUndistortInvertsIt) {
+  CameraModel cam;
+  cam.intrinsics = IntrinsicsFromHfov(848, 480, 90.0);
+  cam.intrinsics.distortion = {-0.0565, 0.0682, 0.00037, 0.00069, -0.0218};
+  const CameraIntrinsics& k = cam.intrinsics;
+  const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+  const std::vector<double> dist(k.distortion.begin(), k.distortion.end());
+  std::vector<cv::Point3d> points;
+  for (double x : {-0.9, -0.3, 0.0, 0.4, 1.0})
+    for (double y : {-0.5, 0.1, 0.55}) points.emplace_back(x, y, 1.3);
+  std::vector<cv::Point2d> expected;
+  cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, dist, expected);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto uv = cam.ProjectCamera({points[i].x, points[i].y, points[i].z});
+    ASSERT_TRUE(uv.has_value());
+    EXPECT_NEAR(uv->x(), expected[i].x, 1e-9);
+    EXPECT_NEAR(uv->y(), expected[i].y, 1e-9);
+    const Eigen::Vector2d x_n(points[i].x / points[i].z, points[i].y / points[i].z);
+    const Eigen::Vector2d back = Undistort(k.distortion, Distort(k.distortion, x_n));
+    EXPECT_NEAR((back - x_n).norm(), 0.0, 1e-10);
+  }
+}
+
+// Through a distorting lens a tube near the image side appears where OpenCV projects it (not
+// where a pinhole would), and its truth box still matches its rendered silhouette.
+TEST(LensTest, TubeNearTheSideAppearsWhereTheLensProjectsIt) {
+  const experiments::TubeBenchConfig c =
+      CleanScene({"camera.distortion=[-0.2, 0.05, 0.001, -0.001, 0.0]", "targets.count=1",
+                  "targets.first_x=-1.65"});
+  ASSERT_TRUE(c.rig.camera.lens_distortion);
+  TubeBenchRig rig(c.rig, c.seed);
+  const RigFrame f = rig.NextFrame();
+  ASSERT_EQ(f.truth.objects.size(), 1u);
+  const ObjectTruth& o = f.truth.objects[0];
+  const auto lens = rig.camera().ProjectWorld(o.center_W);
+  CameraModel pinhole = rig.camera();
+  pinhole.intrinsics.distortion = {};
+  const auto ideal = pinhole.ProjectWorld(o.center_W);
+  ASSERT_TRUE(lens && ideal);
+  ASSERT_GT(std::abs(lens->x() - ideal->x()), 10.0) << "pick a tube further out";
+  // The middle of the tube's pixels on the row through its centre.
+  const int row = static_cast<int>(std::lround(lens->y()));
+  int x0 = -1, x1 = -1;
+  for (int x = 0; x < f.truth.ids.width; ++x) {
+    if (f.truth.ids.at(x, row) != o.id) continue;
+    if (x0 < 0) x0 = x;
+    x1 = x;
+  }
+  ASSERT_GE(x0, 0);
+  EXPECT_NEAR(0.5 * (x0 + x1), lens->x(), 1.5);
+  // The truth box is the mask's box within a pixel on each side.
+  int bx0 = 1 << 30, bx1 = -1, by0 = 1 << 30, by1 = -1;
+  for (int y = 0; y < f.truth.ids.height; ++y)
+    for (int x = 0; x < f.truth.ids.width; ++x)
+      if (f.truth.ids.at(x, y) == o.id) {
+        bx0 = std::min(bx0, x);
+        bx1 = std::max(bx1, x + 1);
+        by0 = std::min(by0, y);
+        by1 = std::max(by1, y + 1);
+      }
+  EXPECT_NEAR(o.bbox_px[0], bx0, 1.0);
+  EXPECT_NEAR(o.bbox_px[2], bx1, 1.0);
+  EXPECT_NEAR(o.bbox_px[1], by0, 1.0);
+  EXPECT_NEAR(o.bbox_px[3], by1, 1.0);
 }
 
 TEST(RgbdCameraTest, DepthNoiseFollowsTheRmsModel) {

@@ -23,6 +23,31 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_W
   return X_WC;
 }
 
+Eigen::Vector2d Distort(const std::array<double, 5>& d, const Eigen::Vector2d& x) {
+  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4];
+  const double xx = x.x(), yy = x.y();
+  const double r2 = xx * xx + yy * yy;
+  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  return {xx * radial + 2.0 * p1 * xx * yy + p2 * (r2 + 2.0 * xx * xx),
+          yy * radial + p1 * (r2 + 2.0 * yy * yy) + 2.0 * p2 * xx * yy};
+}
+
+Eigen::Vector2d Undistort(const std::array<double, 5>& d, const Eigen::Vector2d& x_distorted) {
+  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4];
+  Eigen::Vector2d x = x_distorted;
+  for (int i = 0; i < 50; ++i) {
+    const double r2 = x.squaredNorm();
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const Eigen::Vector2d tangential(2.0 * p1 * x.x() * x.y() + p2 * (r2 + 2.0 * x.x() * x.x()),
+                                     p1 * (r2 + 2.0 * x.y() * x.y()) + 2.0 * p2 * x.x() * x.y());
+    const Eigen::Vector2d next = (x_distorted - tangential) / radial;
+    const bool done = (next - x).squaredNorm() < 1e-24;
+    x = next;
+    if (done) break;
+  }
+  return x;
+}
+
 CameraIntrinsics IntrinsicsFromHfov(int width, int height, double hfov_deg) {
   constexpr double kPi = 3.14159265358979323846;
   CameraIntrinsics k;

@@ -14,6 +14,7 @@ void DetectorConfig::Validate() const {
   if (kind == DetectorKind::kOnnx && onnx.model.empty()) {
     throw ConfigError("model", "an onnx detector needs a model file");
   }
+  ValidateSection("error_model", error_model);
 }
 
 std::string DetectorLabel(const DetectorConfig& config) {

@@ -39,14 +39,23 @@ void TriggerPipelineConfig::Validate() const {
 }
 
 TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,
-                                 std::shared_ptr<Detector> detector)
+                                 std::shared_ptr<Detector> detector, std::uint64_t seed)
     : detector_(detector ? std::move(detector) : MakeDetector(config.detector)),
+      undistorter_(config.undistort ? std::make_unique<FrameUndistorter>() : nullptr),
+      error_model_(config.detector.error_model),
+      seed_(seed),
       tracker_(AtFrameRate(config.tracker, camera.fps)),
       pta_(config.trigger.LineFor(camera.width, camera.height)),
       box_(config.trigger.box) {}
 
 PipelineOutput TriggerPipeline::Process(const SensorFrame& frame, SimTime t_event) {
-  return Track(detector_->Detect(frame), frame.t_capture, t_event);
+  if (undistorter_) {
+    const SensorFrame seen = undistorter_->Undistort(frame);
+    return Track(ApplyDetectorErrors(error_model_, seed_, seen, detector_->Detect(seen)),
+                 frame.t_capture, t_event);
+  }
+  return Track(ApplyDetectorErrors(error_model_, seed_, frame, detector_->Detect(frame)),
+               frame.t_capture, t_event);
 }
 
 PipelineOutput TriggerPipeline::Track(std::vector<Detection> detections, SimTime t_capture,

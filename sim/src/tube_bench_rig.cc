@@ -5,12 +5,14 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <optional>
 
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/sim/render/gltf_asset.h"
 #include "silbench/sim/render/imager.h"
+#include "silbench/sim/render/lens_warp.h"
 #include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
@@ -68,7 +70,10 @@ struct TubeBenchRig::Impl {
   const TubeBenchRigConfig config;
   const std::uint64_t seed;
   BenchWorld world;
-  CameraModel camera;
+  CameraModel camera;         // what the camera reports: the lens's intrinsics, distortion too
+  CameraModel render_camera;  // the pinhole the renderer draws (padded under distortion)
+  std::unique_ptr<render::LensWarp> warp;  // pinhole render -> lens image; null without distortion
+  render::RenderOutput pinhole_out;        // the render before the warp (reused)
   std::unique_ptr<render::Renderer> own_renderer;
   render::Renderer& renderer;
   render::Lighting lighting;
@@ -95,6 +100,12 @@ struct TubeBenchRig::Impl {
   render::RenderOutput blur_scratch;  // reused across frames
   std::vector<std::uint16_t> blur_acc;
 
+  static CameraIntrinsics LensIntrinsics(const CameraConfig& cc) {
+    CameraIntrinsics k = IntrinsicsFromHfov(cc.width, cc.height, cc.hfov_deg);
+    if (cc.lens_distortion) k.distortion = cc.distortion;
+    return k;
+  }
+
   static render::Asset Load(const TubeBenchRigConfig& c, const std::string& name) {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
   }
@@ -103,15 +114,20 @@ struct TubeBenchRig::Impl {
       : config(c),
         seed(run_seed),
         world(c.world, run_seed),
+        camera{LensIntrinsics(c.camera), LookAt(c.camera.position, c.camera.look_at, c.camera.up)},
+        render_camera{render::PinholeRenderIntrinsics(camera.intrinsics), camera.X_WC},
         own_renderer(shared ? nullptr
-                            : std::make_unique<render::Renderer>(c.camera.width, c.camera.height)),
+                            : std::make_unique<render::Renderer>(render_camera.intrinsics.width,
+                                                                 render_camera.intrinsics.height)),
         renderer(shared ? *shared : *own_renderer) {
-    if (renderer.width() != c.camera.width || renderer.height() != c.camera.height) {
-      throw std::logic_error("TubeBenchRig: the shared renderer's size is not the camera's");
+    if (renderer.width() != render_camera.intrinsics.width ||
+        renderer.height() != render_camera.intrinsics.height) {
+      throw std::logic_error("TubeBenchRig: the shared renderer's size is not TubeBenchRenderSize");
     }
     if (shared) renderer.ClearAssets();
-    camera.intrinsics = IntrinsicsFromHfov(c.camera.width, c.camera.height, c.camera.hfov_deg);
-    camera.X_WC = LookAt(c.camera.position, c.camera.look_at, c.camera.up);
+    if (camera.intrinsics.HasDistortion()) {
+      warp = std::make_unique<render::LensWarp>(camera.intrinsics, render_camera.intrinsics);
+    }
     lighting = ToRenderLighting(c.lighting);
     render::Asset belt = Load(c, c.world.belt.asset);
     render::Asset tube = Load(c, c.world.targets.asset);
@@ -129,6 +145,19 @@ struct TubeBenchRig::Impl {
       for (std::size_t i = 0; i + 2 < p.positions.size(); i += 3) {
         tube_vertices.emplace_back(p.positions[i], p.positions[i + 1], p.positions[i + 2]);
         tube_asset_radius = std::max(tube_asset_radius, tube_vertices.back().norm());
+      }
+      // Through a distorting lens straight edges bow: the silhouette's extremes may lie between
+      // vertices, so the truth box also projects points along every triangle edge.
+      if (!warp) continue;
+      const auto vertex = [&](std::uint32_t k) {
+        return Eigen::Vector3d(p.positions[3 * k], p.positions[3 * k + 1], p.positions[3 * k + 2]);
+      };
+      for (std::size_t t = 0; t + 2 < p.indices.size(); t += 3) {
+        for (int e = 0; e < 3; ++e) {
+          const Eigen::Vector3d a = vertex(p.indices[t + e]),
+                                b = vertex(p.indices[t + (e + 1) % 3]);
+          for (int j = 1; j < 8; ++j) tube_vertices.push_back(a + (b - a) * (j / 8.0));
+        }
       }
     }
     history.push_back(world.Snapshot());
@@ -205,7 +234,7 @@ struct TubeBenchRig::Impl {
     const Eigen::Vector3d c_W = M.block<3, 1>(0, 3);
     const Eigen::Vector3d c_C = camera.X_WC.inverse() * c_W;
     if (c_C.z() + radius < config.camera.near) return false;
-    const CameraIntrinsics& k = camera.intrinsics;
+    const CameraIntrinsics& k = render_camera.intrinsics;
     const double z = std::max(c_C.z(), config.camera.near);
     const double r_px = radius * std::max(k.fx, k.fy) / z + 2.0;
     const double u = k.fx * c_C.x() / z + k.cx;
@@ -285,6 +314,18 @@ struct TubeBenchRig::Impl {
     return items;
   }
 
+  // The lens image pixel of a camera-frame point. Beyond the image's corner (1.2 x its radius,
+  // as CameraConfig::Validate checks the lens to) the polynomial model folds back and would put
+  // far points inside the image: there the pinhole's pixel (outside the image too) stands in.
+  std::optional<Eigen::Vector2d> ProjectLens(const Eigen::Vector3d& p_C) const {
+    if (!(p_C.z() > config.camera.near)) return std::nullopt;
+    const CameraIntrinsics& k = camera.intrinsics;
+    const Eigen::Vector2d x(p_C.x() / p_C.z(), p_C.y() / p_C.z());
+    const double r_corner = std::hypot(0.5 * k.width / k.fx, 0.5 * k.height / k.fy);
+    if (x.squaredNorm() <= 1.44 * r_corner * r_corner) return camera.ProjectCamera(p_C, 0.0);
+    return Eigen::Vector2d(k.fx * x.x() + k.cx, k.fy * x.y() + k.cy);
+  }
+
   FrameTruth Truth(const BenchSnapshot& s, IdImage ids) const {
     FrameTruth truth;
     truth.targets = s.targets;
@@ -299,7 +340,7 @@ struct TubeBenchRig::Impl {
       bool behind = false;
       for (const Eigen::Vector3d& v : tube_vertices) {
         const Eigen::Vector3d p_C = X_CW * (M * v.homogeneous()).head<3>();
-        const auto uv = camera.ProjectCamera(p_C, config.camera.near);
+        const auto uv = ProjectLens(p_C);
         if (!uv) {
           behind = true;
           break;
@@ -367,8 +408,13 @@ struct TubeBenchRig::Impl {
     SimulateTo(t_c, t_c - LongestExposure());
     std::size_t tris = 0;
     render::RenderOutput probe;
-    renderer.Render(camera, cc.near, cc.far, Items(At(t_c), &tris), lighting,
+    renderer.Render(render_camera, cc.near, cc.far, Items(At(t_c), &tris), lighting,
                     render::RenderRequest{true, false, false, {}}, &probe);
+    if (warp) {
+      ImageRgb8 seen;
+      warp->Rgb(probe.rgb, &seen);
+      probe.rgb = std::move(seen);
+    }
     const double scale = render::ScaleForTarget(probe.rgb, cc.auto_exposure.target);
     const bool shutter = cc.exposure_mode == render::ExposureMode::kShutterPriority;
     const double longest = 1e-9 * static_cast<double>(LongestExposure());
@@ -384,27 +430,26 @@ struct TubeBenchRig::Impl {
   void BlurInto(int n, SimTime t0, SimTime exposure, std::vector<render::DrawItem> items_c,
                 const render::Lighting& light, render::RenderOutput* out) {
     const CameraConfig& cc = config.camera;
+    const int width = render_camera.intrinsics.width, height = render_camera.intrinsics.height;
     const int mid = n % 2 == 1 ? n / 2 : -1;
     std::vector<std::vector<render::DrawItem>> sub_items;
-    render::RowBand band{cc.height, 0};
+    render::RowBand band{height, 0};
     for (int i = 0; i < n; ++i) {
       const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
       std::size_t tris = 0;
       sub_items.push_back(i == mid ? std::move(items_c) : Items(At(t), &tris));
-      const render::RowBand r = renderer.DynamicRows(camera, cc.near, sub_items.back());
+      const render::RowBand r = renderer.DynamicRows(render_camera, cc.near, sub_items.back());
       if (r.end > r.begin) {
         band.begin = std::min(band.begin, r.begin);
         band.end = std::max(band.end, r.end);
       }
     }
     if (band.end <= band.begin) band = {0, 0};
-    const std::size_t row_bytes = static_cast<std::size_t>(cc.width) * 3;
+    const std::size_t row_bytes = static_cast<std::size_t>(width) * 3;
     const std::size_t first = static_cast<std::size_t>(band.begin) * row_bytes;
     const std::size_t count = static_cast<std::size_t>(band.end - band.begin) * row_bytes;
     render::RenderOutput& sub = blur_scratch;
-    if (sub.rgb.width != cc.width || sub.rgb.height != cc.height) {
-      sub.rgb = ImageRgb8(cc.width, cc.height, 3);
-    }
+    if (sub.rgb.width != width || sub.rgb.height != height) sub.rgb = ImageRgb8(width, height, 3);
     render::RenderRequest rgb_only{true, false, false, {}};
     std::vector<std::uint16_t>& acc = blur_acc;  // up to 64 sub-frames of 8 bits fit
     acc.assign(count, 0);
@@ -413,8 +458,8 @@ struct TubeBenchRig::Impl {
       if (i != mid) {
         // Without a middle sub-frame the first is drawn whole.
         rgb_only.rows = mid < 0 && i == 0 ? render::RowBand{} : band;
-        renderer.Render(camera, cc.near, cc.far, sub_items[static_cast<std::size_t>(i)], light,
-                        rgb_only, &sub);
+        renderer.Render(render_camera, cc.near, cc.far, sub_items[static_cast<std::size_t>(i)],
+                        light, rgb_only, &sub);
         image = &sub.rgb;
       }
       const std::uint8_t* src = image->data.data() + first;
@@ -465,8 +510,14 @@ struct TubeBenchRig::Impl {
     render::RenderRequest req;
     req.rgb = !blur || n % 2 == 1;
     std::vector<render::DrawItem> items_c = Items(at_c, &last_triangles);
-    renderer.Render(camera, cc.near, cc.far, items_c, light, req, &out);
-    if (blur) BlurInto(n, t0, t_exp, std::move(items_c), light, &out);
+    render::RenderOutput& drawn = warp ? pinhole_out : out;
+    renderer.Render(render_camera, cc.near, cc.far, items_c, light, req, &drawn);
+    if (blur) BlurInto(n, t0, t_exp, std::move(items_c), light, &drawn);
+    if (warp) {  // the lens forms the image the sensor sees
+      warp->Rgb(drawn.rgb, &out.rgb);
+      warp->Depth(drawn.depth, &out.depth);
+      warp->Ids(drawn.ids, &out.ids);
+    }
     exposure =
         render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
                              config.lighting.illuminance_lux, setting, render::MeanLevel(out.rgb));
@@ -508,6 +559,13 @@ int TubeBenchRig::BlurSubframes() const {
   const CameraConfig& cc = impl_->config.camera;
   return cc.motion_blur && cc.blur_subframes > 1 ? impl_->SubframeCount(impl_->exposure.exposure_s)
                                                  : 1;
+}
+
+RenderSize TubeBenchRenderSize(const CameraConfig& camera) {
+  CameraIntrinsics k = IntrinsicsFromHfov(camera.width, camera.height, camera.hfov_deg);
+  if (camera.lens_distortion) k.distortion = camera.distortion;
+  const CameraIntrinsics pinhole = render::PinholeRenderIntrinsics(k);
+  return {pinhole.width, pinhole.height};
 }
 
 }  // namespace silbench::sim

@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 #include "silbench/core/config_error.h"
 
@@ -28,6 +30,28 @@ void CameraConfig::Validate() const {
   InRange("gain", gain, 1.0, imager.max_gain);
   ValidateSection("auto_exposure", auto_exposure);
   ValidateSection("imager", imager);
+  if (lens_distortion) {
+    static const char* const kNames[5] = {"k1", "k2", "p1", "p2", "k3"};
+    for (int i = 0; i < 5; ++i) {
+      InRange(std::string("distortion[") + std::to_string(i) + "] (" + kNames[i] + ")",
+              distortion[static_cast<std::size_t>(i)], i == 2 || i == 3 ? -0.05 : -1.0,
+              i == 2 || i == 3 ? 0.05 : 1.0);
+    }
+    // The radial map r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) must rise over the image (out to
+    // 1.2 x its corner), or rays would fold back and the image could not be formed.
+    const double half_w = 0.5 * width, half_h = 0.5 * height;
+    const double fx = half_w / std::tan(0.5 * hfov_deg * 3.14159265358979323846 / 180.0);
+    const double r_corner = std::hypot(half_w, half_h) / fx;
+    const double k1 = distortion[0], k2 = distortion[1], k3 = distortion[4];
+    for (int i = 1; i <= 100; ++i) {
+      const double r2 = std::pow(1.2 * r_corner * i / 100.0, 2);
+      if (1.0 + r2 * (3.0 * k1 + r2 * (5.0 * k2 + r2 * 7.0 * k3)) <= 0.05) {
+        throw ConfigError("distortion",
+                          "folds back inside the image (the radial map must rise "
+                          "out to the corners): lower |k1|, |k2|, |k3|");
+      }
+    }
+  }
   InRange("blur_subframes", blur_subframes, 1, 64);
   check::Positive("blur_max_step_px", blur_max_step_px, 100.0);
   InRange("rgb_noise_std", rgb_noise_std, 0.0, 50.0);

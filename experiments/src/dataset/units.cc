@@ -223,8 +223,8 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
   json used;
   const TubeBenchConfig c = RandomizeTube(scene.tube, unit_seed, &used);
   if (!renderers->tube) {
-    renderers->tube =
-        std::make_unique<sim::render::Renderer>(c.rig.camera.width, c.rig.camera.height);
+    const sim::RenderSize size = sim::TubeBenchRenderSize(c.rig.camera);
+    renderers->tube = std::make_unique<sim::render::Renderer>(size.width, size.height);
   }
   sim::TubeBenchRig rig(c.rig, c.seed, renderers->tube.get());
   double setup_s = Since(t0), render_s = 0.0, write_s = 0.0;

@@ -122,7 +122,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
   sim::TubeBenchRig rig(config.rig, config.seed);
   EdgeDevice device(config.device, config.seed);
   perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera),
-                                       detector);
+                                       detector, config.seed);
   TrackTruthAssociator association;
   const std::vector<sim::TargetSpec> schedule = sim::ResolveTargets(config.rig.world, config.seed);
   const PassEnd pass_end(config, schedule);

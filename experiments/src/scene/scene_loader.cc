@@ -116,19 +116,21 @@ void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) 
 }
 
 void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
-  ReadFields(r, n, "camera",
-             {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
-              Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
-              Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
-              Pick("exposure_mode", &k->exposure_mode,
-                   {{"auto", sim::render::ExposureMode::kAuto},
-                    {"shutter_priority", sim::render::ExposureMode::kShutterPriority},
-                    {"manual", sim::render::ExposureMode::kManual}}),
-              Num("exposure_ms", &k->exposure_ms), Num("gain", &k->gain),
-              Flag("motion_blur", &k->motion_blur), Int("blur_subframes", &k->blur_subframes),
-              Num("blur_max_step_px", &k->blur_max_step_px),
-              Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
-             {"depth", "auto_exposure", "imager"});
+  ReadFields(
+      r, n, "camera",
+      {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
+       Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
+       Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
+       Pick("exposure_mode", &k->exposure_mode,
+            {{"auto", sim::render::ExposureMode::kAuto},
+             {"shutter_priority", sim::render::ExposureMode::kShutterPriority},
+             {"manual", sim::render::ExposureMode::kManual}}),
+       Num("exposure_ms", &k->exposure_ms), Num("gain", &k->gain),
+       Flag("lens_distortion", &k->lens_distortion), Coefficients("distortion", &k->distortion),
+       Flag("motion_blur", &k->motion_blur), Int("blur_subframes", &k->blur_subframes),
+       Num("blur_max_step_px", &k->blur_max_step_px), Num("rgb_noise_std", &k->rgb_noise_std),
+       Num("near", &k->near), Num("far", &k->far)},
+      {"depth", "auto_exposure", "imager"});
   if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k->depth);
   if (const YAML::Node a = n["auto_exposure"]) {
     sim::render::AutoExposureConfig& e = k->auto_exposure;
@@ -160,8 +162,23 @@ void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& k
   }
 }
 
+void ReadErrorModel(YamlReader& r, const YAML::Node& n, perception::DetectorErrorModelConfig* e) {
+  ReadFields(
+      r, n, "perception.detector.error_model",
+      {Flag("enabled", &e->enabled), Num("bias_x0", &e->bias_x0), Num("bias_x1", &e->bias_x1),
+       Num("bias_y0", &e->bias_y0), Num("bias_y1", &e->bias_y1), Num("noise_x", &e->noise_x),
+       Num("noise_y", &e->noise_y), Num("noise_px", &e->noise_px), Num("miss", &e->miss),
+       Num("miss_per_blur_px", &e->miss_per_blur_px), Num("miss_at_border", &e->miss_at_border),
+       Num("false_positives", &e->false_positives),
+       Num("false_positive_min_px", &e->false_positive_min_px),
+       Num("false_positive_max_px", &e->false_positive_max_px),
+       Num("false_positive_min_score", &e->false_positive_min_score),
+       Num("false_positive_max_score", &e->false_positive_max_score)});
+}
+
 void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
-  ReadFields(r, n, "perception", {}, {"detector", "tracker", "trigger", "device", "calibration"});
+  ReadFields(r, n, "perception", {Flag("undistort", &c->pipeline.undistort)},
+             {"detector", "tracker", "trigger", "device", "calibration"});
   if (const YAML::Node d = n["detector"]) {
     perception::DetectorConfig& k = c->pipeline.detector;
     perception::ClassicalDetectorConfig& s = k.classical;
@@ -199,7 +216,8 @@ void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
                       {"v8", perception::YoloLayout::kV8},
                       {"v5", perception::YoloLayout::kV5}}),
                 Int("threads", &o.threads)},
-               {"classes"});
+               {"classes", "error_model"});
+    if (const YAML::Node e = d["error_model"]) ReadErrorModel(r, e, &k.error_model);
     if (const YAML::Node list = d["classes"]) {
       const std::string key = "perception.detector.classes";
       if (!list.IsSequence()) r.Fail(key, YamlReader::LineOf(list), "expected a list of class ids");

@@ -83,6 +83,24 @@ void YamlReader::Vector3(const YAML::Node& map, const std::string& path, const c
   }
 }
 
+void YamlReader::Numbers(const YAML::Node& map, const std::string& path, const char* key,
+                         double* out, int count) {
+  const YAML::Node n = map[key];
+  if (!n) return;
+  const std::string full = Join(path, key);
+  const std::string expected = "expected a list of " + std::to_string(count) + " numbers";
+  if (!n.IsSequence() || n.size() != static_cast<std::size_t>(count)) {
+    Fail(full, LineOf(n), expected);
+  }
+  for (int i = 0; i < count; ++i) {
+    try {
+      out[i] = n[i].as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(full, LineOf(n[i]), expected);
+    }
+  }
+}
+
 void YamlReader::RangeOf(const YAML::Node& map, const std::string& path, const char* key,
                          Range* out) {
   const YAML::Node n = map[key];
@@ -142,6 +160,11 @@ Field Flag(const char* name, bool* out) {
 Field Vec(const char* name, Eigen::Vector3d* out) {
   return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
             r.Vector3(m, p, name, out);
+          }};
+}
+Field Coefficients(const char* name, std::array<double, 5>* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            r.Numbers(m, p, name, out->data(), 5);
           }};
 }
 Field Span(const char* name, Range* out) {

@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <map>
 #include <string>
@@ -59,6 +60,9 @@ class YamlReader {
   void Vector3(const YAML::Node& map, const std::string& path, const char* key,
                Eigen::Vector3d* out);
   void RangeOf(const YAML::Node& map, const std::string& path, const char* key, Range* out);
+  // A list of exactly `count` numbers.
+  void Numbers(const YAML::Node& map, const std::string& path, const char* key, double* out,
+               int count);
   // The scalar `node` itself as a T (for list items and values not looked up by key).
   template <typename T>
   T As(const YAML::Node& node, const std::string& key, const char* what) const {
@@ -113,6 +117,7 @@ Field Text(const char* name, std::string* out);
 Field Flag(const char* name, bool* out);
 Field Vec(const char* name, Eigen::Vector3d* out);
 Field Span(const char* name, Range* out);
+Field Coefficients(const char* name, std::array<double, 5>* out);  // [k1, k2, p1, p2, k3]
 template <typename E>
 Field Pick(const char* name, E* out, std::vector<std::pair<const char*, E>> choices) {
   return {name, [name, out, choices](YamlReader& r, const YAML::Node& m, const std::string& p) {

@@ -1,6 +1,7 @@
-// Pinhole camera model in the OpenCV convention: camera frame C has x right, y down, z forward;
-// pixel (u, v) has its centre at integer coordinates, v = 0 is the top row.
-// X_WC is the pose of the camera in the world (p_W = X_WC * p_C).
+// Pinhole camera model with Brown-Conrady lens distortion, in the OpenCV convention: camera frame
+// C has x right, y down, z forward; pixel (u, v) has its centre at integer coordinates, v = 0 is
+// the top row. X_WC is the pose of the camera in the world (p_W = X_WC * p_C). Projection is
+// OpenCV's projectPoints: x = X/Z, y = Y/Z, distorted by (k1, k2, p1, p2, k3), then K.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -16,9 +17,22 @@ struct CameraIntrinsics {
   double fy = 0.0;  // px
   double cx = 0.0;  // px
   double cy = 0.0;  // px
-  // Brown-Conrady distortion k1, k2, p1, p2, k3 (zeros: the rendered images are ideal pinhole).
+  // Brown-Conrady distortion k1, k2, p1, p2, k3 (zeros: an ideal pinhole).
   std::array<double, 5> distortion{};
+
+  bool HasDistortion() const {
+    for (const double d : distortion) {
+      if (d != 0.0) return true;
+    }
+    return false;
+  }
 };
+
+// Normalised image point (X/Z, Y/Z) -> its distorted normalised point.
+Eigen::Vector2d Distort(const std::array<double, 5>& d, const Eigen::Vector2d& x);
+// The inverse of Distort, by fixed-point iteration as OpenCV's undistortPoints (converges for
+// the moderate distortion of real lenses inside their field of view).
+Eigen::Vector2d Undistort(const std::array<double, 5>& d, const Eigen::Vector2d& x_distorted);
 
 struct CameraModel {
   CameraIntrinsics intrinsics;
@@ -28,8 +42,10 @@ struct CameraModel {
   std::optional<Eigen::Vector2d> ProjectCamera(const Eigen::Vector3d& p_C,
                                                double min_z = 1e-6) const {
     if (!(p_C.z() > min_z)) return std::nullopt;
-    return Eigen::Vector2d(intrinsics.fx * p_C.x() / p_C.z() + intrinsics.cx,
-                           intrinsics.fy * p_C.y() / p_C.z() + intrinsics.cy);
+    Eigen::Vector2d x(p_C.x() / p_C.z(), p_C.y() / p_C.z());
+    if (intrinsics.HasDistortion()) x = Distort(intrinsics.distortion, x);
+    return Eigen::Vector2d(intrinsics.fx * x.x() + intrinsics.cx,
+                           intrinsics.fy * x.y() + intrinsics.cy);
   }
   std::optional<Eigen::Vector2d> ProjectWorld(const Eigen::Vector3d& p_W,
                                               double min_z = 1e-6) const {

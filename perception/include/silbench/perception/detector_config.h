@@ -7,6 +7,7 @@
 #include <string>
 
 #include "silbench/perception/classical_detector.h"
+#include "silbench/perception/detector_error_model.h"
 #include "silbench/perception/onnx_detector.h"
 
 namespace silbench::perception {
@@ -18,8 +19,10 @@ struct DetectorConfig {
   DetectorKind kind = DetectorKind::kClassical;
   ClassicalDetectorConfig classical;
   OnnxDetectorConfig onnx;
+  // Applied to the detector's boxes in the loop (TriggerPipeline::Process), off by default.
+  DetectorErrorModelConfig error_model;
 
-  void Validate() const;  // both kinds' fields; a model path when kind is onnx
+  void Validate() const;  // both kinds' fields; a model path when kind is onnx; error_model.*
 };
 
 // What summaries call the chosen detector: classical_hsv, or onnx:<model file name>.

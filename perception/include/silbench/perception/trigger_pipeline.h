@@ -10,6 +10,7 @@
 // detector that ran elsewhere).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "silbench/core/sim_time.h"
 #include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/detector_config.h"
+#include "silbench/perception/frame_undistorter.h"
 #include "silbench/perception/pta_trigger.h"
 
 namespace silbench::perception {
@@ -36,6 +38,9 @@ struct TriggerConfig {
 };
 
 struct TriggerPipelineConfig {
+  // Undistort each frame with the camera's reported lens distortion before the detector (the
+  // trigger line then lies in the undistorted image); false: the detector sees the lens's pixels.
+  bool undistort = false;
   DetectorConfig detector;
   ByteTrackConfig tracker;  // frame_rate: set by the pipeline from the camera's
   TriggerConfig trigger;
@@ -62,8 +67,9 @@ class TriggerPipeline {
   // detector is `detector` when given (one loaded model shared by the passes of a run, used by
   // one pipeline at a time), else built from config.detector (an ONNX detector loads its model:
   // InputError when it does not load).
+  // `seed` draws the detector error model's errors (config.detector.error_model), per frame.
   TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,
-                  std::shared_ptr<Detector> detector = nullptr);
+                  std::shared_ptr<Detector> detector = nullptr, std::uint64_t seed = 0);
 
   PipelineOutput Process(const SensorFrame& frame, SimTime t_event);
   PipelineOutput Track(std::vector<Detection> detections, SimTime t_capture, SimTime t_event);
@@ -74,6 +80,9 @@ class TriggerPipeline {
 
  private:
   std::shared_ptr<Detector> detector_;
+  std::unique_ptr<FrameUndistorter> undistorter_;  // null: frames as the camera gives them
+  DetectorErrorModelConfig error_model_;
+  std::uint64_t seed_ = 0;
   ByteTracker tracker_;
   PtaTrigger pta_;
   TrackBoxSource box_;

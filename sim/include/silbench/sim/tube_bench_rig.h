@@ -53,6 +53,13 @@ struct RigFrame {
   FrameTruth truth;
 };
 
+// The size of the renderer a rig draws with (a renderer shared between rigs must have it): the
+// camera's image, padded under lens distortion (render/lens_warp.h).
+struct RenderSize {
+  int width = 0, height = 0;
+};
+RenderSize TubeBenchRenderSize(const CameraConfig& camera);
+
 class TubeBenchRig {
  public:
   // Loads the assets (InputError naming the asset on failure) and creates the renderer; `seed`

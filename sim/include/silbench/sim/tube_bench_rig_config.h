@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -33,6 +34,12 @@ struct CameraConfig {
   double gain = 1.0;         // manual
   render::AutoExposureConfig auto_exposure;
   render::ImagerConfig imager;
+  // Lens distortion (Brown-Conrady k1, k2, p1, p2, k3, OpenCV's order): the images are formed
+  // through it, and the intrinsics the camera reports carry it (perception undistorts only if
+  // its config says so). Default: a D455 colour stream's factory coefficients
+  // (docs/error_sources.md).
+  bool lens_distortion = true;
+  std::array<double, 5> distortion{-0.0565, 0.0682, 0.00037, 0.00069, -0.0218};
   bool motion_blur = true;
   // Sub-frames averaged over the exposure window: enough that the nearest belt surface moves at
   // most blur_max_step_px between two of them, at most blur_subframes.
@@ -41,7 +48,7 @@ struct CameraConfig {
   // Additive Gaussian noise in DN (0..255) per channel on top of the imager's shot and read
   // noise; 0 = none.
   double rgb_noise_std = 0.0;
-  double near = 0.05;          // m, GL clip planes
+  double near = 0.05;  // m, GL clip planes
   double far = 20.0;
   render::DepthNoiseConfig depth;
 

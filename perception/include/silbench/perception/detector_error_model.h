@@ -1,0 +1,47 @@
+// An empirical model of a learned detector's errors, applied to any detector's output in the
+// loop (perception.detector.error_model; off by default). It stands for what a physical bench's
+// detector does that the emulated one may not: boxes biased and jittered edge by edge, misses
+// that grow with motion blur and at the image border (a partly visible object), false boxes.
+// Everything it uses is what the camera reports: the box, the frame's exposure time, the belt
+// encoder's speed and the depth image (blur length = v * exposure * fx / z, z the median depth
+// inside the box). Draws come from (seed, frame index): the same run gives the same errors.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "silbench/core/sensor_frame.h"
+#include "silbench/perception/detection.h"
+
+namespace silbench::perception {
+
+struct DetectorErrorModelConfig {
+  bool enabled = false;
+  // Edge bias, outward positive: x edges in fractions of the box width, y edges of its height.
+  double bias_x0 = 0.0, bias_x1 = 0.0, bias_y0 = 0.0, bias_y1 = 0.0;  // -0.5..0.5
+  // Per-frame edge noise (std): a fraction of the box size plus a constant in pixels.
+  double noise_x = 0.0, noise_y = 0.0;  // 0..0.5
+  double noise_px = 0.0;                // 0..50
+  // Miss probability: base + per pixel of blur length + when the box touches the image border.
+  double miss = 0.0;              // 0..1
+  double miss_per_blur_px = 0.0;  // 0..1
+  double miss_at_border = 0.0;    // 0..1
+  // False boxes per frame (Poisson mean), uniformly placed, sized between the two sizes (px),
+  // scored uniformly between the two scores.
+  double false_positives = 0.0;  // 0..20
+  double false_positive_min_px = 20.0, false_positive_max_px = 120.0;
+  double false_positive_min_score = 0.1, false_positive_max_score = 0.6;
+
+  void Validate() const;  // ConfigError: bias_x0, ..., false_positive_max_score
+};
+
+// Blur length in pixels that the camera's report implies for a box (0 when the frame carries no
+// exposure, speed or valid depth inside the box).
+double BlurLengthPx(const SensorFrame& frame, const Box& box);
+
+// The detections as the modelled detector would have given them (unchanged when disabled).
+std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& config,
+                                           std::uint64_t seed, const SensorFrame& frame,
+                                           std::vector<Detection> detections);
+
+}  // namespace silbench::perception

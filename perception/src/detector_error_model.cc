@@ -1,0 +1,118 @@
+#include "silbench/perception/detector_error_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "silbench/core/config_error.h"
+#include "silbench/core/random.h"
+
+namespace silbench::perception {
+namespace {
+
+// A portable stream of uniform and normal draws (std::*_distribution are not portable).
+class Draws {
+ public:
+  explicit Draws(std::uint64_t seed) : state_(seed) {}
+  double Uniform() {  // [0, 1)
+    state_ += 0x9e3779b97f4a7c15ull;
+    return static_cast<double>(Mix64(state_) >> 11) * 0x1.0p-53;
+  }
+  double Normal() {  // Box-Muller
+    const double u1 = 1.0 - Uniform(), u2 = Uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+  }
+  int Poisson(double mean) {  // Knuth; means here are small
+    const double limit = std::exp(-mean);
+    int k = 0;
+    for (double p = Uniform(); p > limit && k < 1000; p *= Uniform()) ++k;
+    return k;
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+}  // namespace
+
+void DetectorErrorModelConfig::Validate() const {
+  check::InRange("bias_x0", bias_x0, -0.5, 0.5);
+  check::InRange("bias_x1", bias_x1, -0.5, 0.5);
+  check::InRange("bias_y0", bias_y0, -0.5, 0.5);
+  check::InRange("bias_y1", bias_y1, -0.5, 0.5);
+  check::InRange("noise_x", noise_x, 0.0, 0.5);
+  check::InRange("noise_y", noise_y, 0.0, 0.5);
+  check::InRange("noise_px", noise_px, 0.0, 50.0);
+  check::InRange("miss", miss, 0.0, 1.0);
+  check::InRange("miss_per_blur_px", miss_per_blur_px, 0.0, 1.0);
+  check::InRange("miss_at_border", miss_at_border, 0.0, 1.0);
+  check::InRange("false_positives", false_positives, 0.0, 20.0);
+  check::InRange("false_positive_min_px", false_positive_min_px, 1.0, 4096.0);
+  check::InRange("false_positive_max_px", false_positive_max_px, false_positive_min_px, 4096.0);
+  check::InRange("false_positive_min_score", false_positive_min_score, 0.0, 1.0);
+  check::InRange("false_positive_max_score", false_positive_max_score, false_positive_min_score,
+                 1.0);
+}
+
+double BlurLengthPx(const SensorFrame& frame, const Box& box) {
+  const DepthImage& d = frame.depth;
+  if (frame.exposure_s <= 0.0 || d.data.empty()) return 0.0;
+  std::vector<float> z;
+  for (int j = 1; j <= 3; ++j) {
+    for (int i = 1; i <= 3; ++i) {
+      const int x = static_cast<int>(box.x0 + box.width() * (1.0 + i) / 5.0);
+      const int y = static_cast<int>(box.y0 + box.height() * (1.0 + j) / 5.0);
+      if (x < 0 || y < 0 || x >= d.width || y >= d.height) continue;
+      if (d.at(x, y) > 0.0f) z.push_back(d.at(x, y));
+    }
+  }
+  if (z.empty()) return 0.0;
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  const double median = z[z.size() / 2];
+  return std::abs(frame.belt_speed_encoder_mps) * frame.exposure_s * frame.camera.intrinsics.fx /
+         median;
+}
+
+std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, std::uint64_t seed,
+                                           const SensorFrame& frame,
+                                           std::vector<Detection> detections) {
+  if (!c.enabled) return detections;
+  Draws draw(StreamSeed(seed, 0x64657465 /* "dete" */, static_cast<std::uint64_t>(frame.index)));
+  const double w_img = frame.rgb.width, h_img = frame.rgb.height;
+  std::vector<Detection> out;
+  for (const Detection& d : detections) {
+    const Box& b = d.box;
+    const bool border = b.x0 <= 0.5 || b.y0 <= 0.5 || b.x1 >= w_img - 0.5 || b.y1 >= h_img - 0.5;
+    const double p_miss = std::clamp(
+        c.miss + c.miss_per_blur_px * BlurLengthPx(frame, b) + (border ? c.miss_at_border : 0.0),
+        0.0, 1.0);
+    const double u_miss = draw.Uniform();
+    const double w = b.width(), h = b.height();
+    const double n[4] = {draw.Normal(), draw.Normal(), draw.Normal(), draw.Normal()};
+    if (u_miss < p_miss) continue;
+    const double sx = c.noise_x * w + c.noise_px, sy = c.noise_y * h + c.noise_px;
+    Detection e = d;
+    e.box.x0 = std::clamp(b.x0 - c.bias_x0 * w + sx * n[0], 0.0, w_img);
+    e.box.x1 = std::clamp(b.x1 + c.bias_x1 * w + sx * n[1], 0.0, w_img);
+    e.box.y0 = std::clamp(b.y0 - c.bias_y0 * h + sy * n[2], 0.0, h_img);
+    e.box.y1 = std::clamp(b.y1 + c.bias_y1 * h + sy * n[3], 0.0, h_img);
+    if (e.box.x1 - e.box.x0 < 1.0 || e.box.y1 - e.box.y0 < 1.0) continue;  // collapsed
+    out.push_back(e);
+  }
+  const int false_boxes = draw.Poisson(c.false_positives);
+  for (int i = 0; i < false_boxes; ++i) {
+    const double span = c.false_positive_max_px - c.false_positive_min_px;
+    const double bw = c.false_positive_min_px + span * draw.Uniform();
+    const double bh = c.false_positive_min_px + span * draw.Uniform();
+    Detection f;
+    f.box.x0 = draw.Uniform() * std::max(0.0, w_img - bw);
+    f.box.y0 = draw.Uniform() * std::max(0.0, h_img - bh);
+    f.box.x1 = std::min(w_img, f.box.x0 + bw);
+    f.box.y1 = std::min(h_img, f.box.y0 + bh);
+    f.score = c.false_positive_min_score +
+              (c.false_positive_max_score - c.false_positive_min_score) * draw.Uniform();
+    out.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace silbench::perception

@@ -1,0 +1,39 @@
+// Images through a distorting lens: the renderer draws an ideal pinhole image, and LensWarp
+// resamples it into the image a lens with Brown-Conrady distortion forms (each output pixel looks
+// up where its ray lands in the pinhole image). The pinhole render keeps the focal lengths and
+// is padded so that it holds every ray of the distorted image (a barrel lens sees wider than its
+// pinhole of the same focal length).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "silbench/core/camera_model.h"
+#include "silbench/core/image.h"
+
+namespace silbench::sim::render {
+
+// The pinhole intrinsics to render with for a camera with `lens` intrinsics (its distortion):
+// same fx, fy; size and principal point padded to cover the lens image's rays, with two pixels
+// to spare for interpolation. Without distortion: `lens` itself (distortion zero).
+// std::invalid_argument when the padded render would exceed 8192 px.
+CameraIntrinsics PinholeRenderIntrinsics(const CameraIntrinsics& lens);
+
+class LensWarp {
+ public:
+  LensWarp(const CameraIntrinsics& lens, const CameraIntrinsics& pinhole);
+  // The lens image from the pinhole render: bilinear for colour; nearest for depth and ids (a
+  // depth or an id is not blended across an edge). A pinhole's camera-frame depth is the lens
+  // image's: the same ray meets the same point.
+  void Rgb(const ImageRgb8& pinhole, ImageRgb8* lens) const;
+  void Depth(const DepthImage& pinhole, DepthImage* lens) const;
+  void Ids(const IdImage& pinhole, IdImage* lens) const;
+
+ private:
+  int width_ = 0, height_ = 0, src_width_ = 0;
+  std::vector<std::int32_t> top_left_;  // source pixel index of the bilinear footprint
+  std::vector<std::uint16_t> wx_, wy_;  // weights of the right and lower samples, /256
+  std::vector<std::int32_t> nearest_;   // source pixel index of the nearest sample
+};
+
+}  // namespace silbench::sim::render

@@ -1,0 +1,112 @@
+#include "silbench/sim/render/lens_warp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace silbench::sim::render {
+namespace {
+
+// Where lens pixel (u, v) looks in a pinhole image of the same focal lengths centred at (cx, cy).
+Eigen::Vector2d PinholePixel(const CameraIntrinsics& lens, double u, double v, double cx,
+                             double cy) {
+  const Eigen::Vector2d x =
+      Undistort(lens.distortion, {(u - lens.cx) / lens.fx, (v - lens.cy) / lens.fy});
+  return {lens.fx * x.x() + cx, lens.fy * x.y() + cy};
+}
+
+}  // namespace
+
+CameraIntrinsics PinholeRenderIntrinsics(const CameraIntrinsics& lens) {
+  CameraIntrinsics out = lens;
+  out.distortion = {};
+  if (!lens.HasDistortion()) return out;
+  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  auto see = [&](double u, double v) {
+    const Eigen::Vector2d p = PinholePixel(lens, u, v, lens.cx, lens.cy);
+    u0 = std::min(u0, p.x());
+    u1 = std::max(u1, p.x());
+    v0 = std::min(v0, p.y());
+    v1 = std::max(v1, p.y());
+  };
+  // The image border (pixel edges) and, for lenses whose extremes lie inside, a coarse grid.
+  const double w = lens.width, h = lens.height;
+  for (int i = 0; i <= 64; ++i) {
+    const double s = i / 64.0;
+    see(-0.5 + s * w, -0.5);
+    see(-0.5 + s * w, h - 0.5);
+    see(-0.5, -0.5 + s * h);
+    see(w - 0.5, -0.5 + s * h);
+    for (int j = 1; j < 64; j += 4) see(-0.5 + s * w, -0.5 + j / 64.0 * h);
+  }
+  const double lo_u = std::floor(u0) - 2.0, hi_u = std::ceil(u1) + 2.0;
+  const double lo_v = std::floor(v0) - 2.0, hi_v = std::ceil(v1) + 2.0;
+  if (!(hi_u - lo_u < 8192.0 && hi_v - lo_v < 8192.0)) {
+    throw std::invalid_argument("lens distortion too strong: its pinhole render would be " +
+                                std::to_string(hi_u - lo_u) + " x " + std::to_string(hi_v - lo_v) +
+                                " px");
+  }
+  out.width = static_cast<int>(hi_u - lo_u) + 1;
+  out.height = static_cast<int>(hi_v - lo_v) + 1;
+  out.cx = lens.cx - lo_u;
+  out.cy = lens.cy - lo_v;
+  return out;
+}
+
+LensWarp::LensWarp(const CameraIntrinsics& lens, const CameraIntrinsics& pinhole)
+    : width_(lens.width), height_(lens.height), src_width_(pinhole.width) {
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
+  top_left_.resize(n);
+  wx_.resize(n);
+  wy_.resize(n);
+  nearest_.resize(n);
+  for (int v = 0; v < height_; ++v) {
+    for (int u = 0; u < width_; ++u) {
+      const Eigen::Vector2d p = PinholePixel(lens, u, v, pinhole.cx, pinhole.cy);
+      const double x = std::clamp(p.x(), 0.0, pinhole.width - 1.001);
+      const double y = std::clamp(p.y(), 0.0, pinhole.height - 1.001);
+      const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+      const std::size_t i = static_cast<std::size_t>(v) * width_ + u;
+      top_left_[i] = y0 * src_width_ + x0;
+      wx_[i] = static_cast<std::uint16_t>(std::lround((x - x0) * 256.0));
+      wy_[i] = static_cast<std::uint16_t>(std::lround((y - y0) * 256.0));
+      nearest_[i] =
+          static_cast<int>(std::lround(y)) * src_width_ + static_cast<int>(std::lround(x));
+    }
+  }
+}
+
+void LensWarp::Rgb(const ImageRgb8& pinhole, ImageRgb8* lens) const {
+  if (lens->width != width_ || lens->height != height_) *lens = ImageRgb8(width_, height_, 3);
+  const std::uint8_t* s = pinhole.data.data();
+  std::uint8_t* d = lens->data.data();
+  const std::size_t row = static_cast<std::size_t>(src_width_) * 3;
+  for (std::size_t i = 0; i < top_left_.size(); ++i) {
+    const std::uint8_t* a = s + static_cast<std::size_t>(top_left_[i]) * 3;
+    const std::uint32_t fx = wx_[i], fy = wy_[i];
+    const std::uint32_t w00 = (256 - fx) * (256 - fy), w10 = fx * (256 - fy);
+    const std::uint32_t w01 = (256 - fx) * fy, w11 = fx * fy;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t sum =
+          w00 * a[c] + w10 * a[3 + c] + w01 * a[row + c] + w11 * a[row + 3 + c];
+      d[3 * i + static_cast<std::size_t>(c)] = static_cast<std::uint8_t>((sum + 32768u) >> 16);
+    }
+  }
+}
+
+void LensWarp::Depth(const DepthImage& pinhole, DepthImage* lens) const {
+  if (lens->width != width_ || lens->height != height_) *lens = DepthImage(width_, height_, 1);
+  for (std::size_t i = 0; i < nearest_.size(); ++i) {
+    lens->data[i] = pinhole.data[static_cast<std::size_t>(nearest_[i])];
+  }
+}
+
+void LensWarp::Ids(const IdImage& pinhole, IdImage* lens) const {
+  if (lens->width != width_ || lens->height != height_) *lens = IdImage(width_, height_, 1);
+  for (std::size_t i = 0; i < nearest_.size(); ++i) {
+    lens->data[i] = pinhole.data[static_cast<std::size_t>(nearest_[i])];
+  }
+}
+
+}  // namespace silbench::sim::render

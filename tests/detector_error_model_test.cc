@@ -1,0 +1,107 @@
+// The empirical detector error model: each term changes the boxes as documented, from the
+// camera's report only, and the same seed gives the same errors.
+#include "silbench/perception/detector_error_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace silbench::perception {
+namespace {
+
+// A 640x480 frame whose camera reports a 10 ms exposure, a 1 m/s belt and 1 m of depth: the blur
+// length of a box is 1 * 0.01 * 500 / 1 = 5 px.
+SensorFrame Frame(std::int64_t index) {
+  SensorFrame f;
+  f.index = index;
+  f.rgb = ImageRgb8(640, 480, 3);
+  f.depth = DepthImage(640, 480, 1, 1.0f);
+  f.camera.intrinsics = {640, 480, 500.0, 500.0, 319.5, 239.5, {}};
+  f.exposure_s = 0.01;
+  f.belt_speed_encoder_mps = 1.0;
+  return f;
+}
+
+std::vector<Detection> OneBox() { return {{{200.0, 100.0, 260.0, 300.0}, 0.9, 0}}; }
+
+TEST(DetectorErrorModelTest, DisabledLeavesTheBoxesAlone) {
+  DetectorErrorModelConfig c;
+  c.bias_x0 = 0.3;
+  c.miss = 1.0;
+  const auto out = ApplyDetectorErrors(c, 1, Frame(0), OneBox());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].box.x0, 200.0);
+}
+
+TEST(DetectorErrorModelTest, BiasMovesEachEdgeByItsFraction) {
+  DetectorErrorModelConfig c;
+  c.enabled = true;
+  c.bias_x0 = 0.1;   // 6 px out
+  c.bias_x1 = -0.2;  // 12 px in
+  c.bias_y1 = 0.05;  // 10 px down
+  const auto out = ApplyDetectorErrors(c, 1, Frame(0), OneBox());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_DOUBLE_EQ(out[0].box.x0, 194.0);
+  EXPECT_DOUBLE_EQ(out[0].box.x1, 248.0);
+  EXPECT_DOUBLE_EQ(out[0].box.y0, 100.0);
+  EXPECT_DOUBLE_EQ(out[0].box.y1, 310.0);
+}
+
+TEST(DetectorErrorModelTest, EdgeNoiseHasItsStdAndTheSeedFixesIt) {
+  DetectorErrorModelConfig c;
+  c.enabled = true;
+  c.noise_x = 0.05;  // 3 px on a 60 px box
+  c.noise_px = 1.0;  // + 1 px
+  double sum = 0, sum2 = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const double d = ApplyDetectorErrors(c, 7, Frame(i), OneBox()).at(0).box.x0 - 200.0;
+    sum += d;
+    sum2 += d * d;
+  }
+  const double mean = sum / n, std = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.2);
+  EXPECT_NEAR(std, 4.0, 0.2);  // 3 + 1 px; 4000 draws: the std's error is about 1 %
+  const auto a = ApplyDetectorErrors(c, 7, Frame(3), OneBox());
+  const auto b = ApplyDetectorErrors(c, 7, Frame(3), OneBox());
+  const auto other = ApplyDetectorErrors(c, 8, Frame(3), OneBox());
+  EXPECT_EQ(a[0].box.x0, b[0].box.x0);
+  EXPECT_NE(a[0].box.x0, other[0].box.x0);
+}
+
+TEST(DetectorErrorModelTest, MissesRiseWithTheBlurTheCameraReports) {
+  DetectorErrorModelConfig c;
+  c.enabled = true;
+  c.miss = 0.05;
+  c.miss_per_blur_px = 0.04;  // 5 px: + 0.2
+  auto missed = [&](double exposure_s) {
+    int m = 0;
+    for (int i = 0; i < 4000; ++i) {
+      SensorFrame f = Frame(i);
+      f.exposure_s = exposure_s;
+      m += ApplyDetectorErrors(c, 3, f, OneBox()).empty();
+    }
+    return m / 4000.0;
+  };
+  EXPECT_NEAR(BlurLengthPx(Frame(0), OneBox()[0].box), 5.0, 1e-9);
+  EXPECT_NEAR(missed(0.01), 0.25, 0.025);
+  EXPECT_NEAR(missed(0.0), 0.05, 0.015);  // no exposure reported: no blur term
+}
+
+TEST(DetectorErrorModelTest, BoxesAtTheBorderAndFalseBoxes) {
+  DetectorErrorModelConfig c;
+  c.enabled = true;
+  c.miss_at_border = 1.0;
+  std::vector<Detection> at_border = {{{0.0, 100.0, 30.0, 300.0}, 0.9, 0}};
+  EXPECT_TRUE(ApplyDetectorErrors(c, 1, Frame(0), at_border).empty());
+  EXPECT_EQ(ApplyDetectorErrors(c, 1, Frame(0), OneBox()).size(), 1u);
+  c.miss_at_border = 0.0;
+  c.false_positives = 0.5;
+  int boxes = 0;
+  for (int i = 0; i < 4000; ++i)
+    boxes += static_cast<int>(ApplyDetectorErrors(c, 2, Frame(i), {}).size());
+  EXPECT_NEAR(boxes / 4000.0, 0.5, 0.04);
+}
+
+}  // namespace
+}  // namespace silbench::perception
