@@ -209,14 +209,16 @@ TEST(ImagerTest, NoiseFollowsShotAndReadNoiseAtTheGain) {
     const RigFrame a = clean.NextFrame(), b = rig.NextFrame();
     EXPECT_EQ(a.sensor.gain, b.sensor.gain);
     *gain = b.sensor.gain;
-    const std::array<float, 256> sigma = render::NoiseSigmaDn(c1.rig.camera.imager, *gain, 0.0);
+    const std::array<std::uint16_t, 256> sigma =
+        render::NoiseSigmaQ8(c1.rig.camera.imager, *gain, 0.0);
     double sum2 = 0.0, expected2 = 0.0;
     for (std::size_t i = 0; i < a.sensor.rgb.data.size(); ++i) {
       const int v = a.sensor.rgb.data[i];
       if (v < 20 || v > 235) continue;  // clipping bounds the spread near the ends
       const double d = double(b.sensor.rgb.data[i]) - v;
       sum2 += d * d;
-      expected2 += double(sigma[v]) * sigma[v] + 1.0 / 12.0;  // + rounding to whole DN
+      const double s = sigma[v] / 256.0;
+      expected2 += s * s + 1.0 / 12.0;  // + rounding to whole DN
     }
     *predicted = std::sqrt(expected2);
     return std::sqrt(sum2);

@@ -90,7 +90,7 @@ struct TubeBenchRig::Impl {
   // Noise for every frame: twice the largest per-frame need (RGB: three samples a pixel).
   render::NoiseBank noise{StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
                           6u * static_cast<std::size_t>(config.camera.width) * config.camera.height,
-                          0.0};
+                          0.0, true};
   std::int64_t next_frame = 0;
   // The imager's exposure and gain for the next frame (auto exposure state); set when the first
   // frame is metered.
@@ -524,11 +524,11 @@ struct TubeBenchRig::Impl {
     const auto stream = [&](RandomStream s) {
       return StreamSeed(seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
     };
-    const std::array<float, 256> sigma =
-        render::NoiseSigmaDn(cc.imager, setting.gain, cc.rgb_noise_std);
-    if (sigma[255] > 0.0f) {
+    const std::array<std::uint16_t, 256> sigma =
+        render::NoiseSigmaQ8(cc.imager, setting.gain, cc.rgb_noise_std);
+    if (sigma[255] > 0) {
       render::ApplyImagerNoise(
-          sigma, noise.Gaussian(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
+          sigma, noise.GaussianQ12(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
     }
     render::ApplyDepthNoise(
         cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),

@@ -91,8 +91,9 @@ ExposureSetting NextExposure(const ImagerConfig& imager, const AutoExposureConfi
                          shutter ? current.exposure_s : ae.max_ms * 1e-3);
 }
 
-std::array<float, 256> NoiseSigmaDn(const ImagerConfig& imager, double gain, double extra_std_dn) {
-  std::array<float, 256> sigma{};
+std::array<std::uint16_t, 256> NoiseSigmaQ8(const ImagerConfig& imager, double gain,
+                                            double extra_std_dn) {
+  std::array<std::uint16_t, 256> sigma{};
   const double dn_per_e = gain * 255.0 / imager.full_well_e;
   for (int v = 0; v < 256; ++v) {
     double var = extra_std_dn * extra_std_dn;
@@ -100,17 +101,24 @@ std::array<float, 256> NoiseSigmaDn(const ImagerConfig& imager, double gain, dou
       const double electrons = v / dn_per_e;
       var += dn_per_e * dn_per_e * (electrons + imager.read_noise_e * imager.read_noise_e);
     }
-    sigma[static_cast<std::size_t>(v)] = static_cast<float>(std::sqrt(var));
+    // sigma * z * 2^20 stays in int32 for sigma below 255 DN (|z| < 5 in the bank).
+    sigma[static_cast<std::size_t>(v)] =
+        static_cast<std::uint16_t>(std::min(65535L, std::lround(256.0 * std::sqrt(var))));
   }
   return sigma;
 }
 
-void ApplyImagerNoise(const std::array<float, 256>& sigma, const float* z, ImageRgb8* rgb) {
+void ApplyImagerNoise(const std::array<std::uint16_t, 256>& sigma_q8, const std::int16_t* z_q12,
+                      ImageRgb8* rgb) {
   std::uint8_t* p = rgb->data.data();
   const std::size_t n = rgb->data.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const float v = static_cast<float>(p[i]) + sigma[p[i]] * z[i];
-    p[i] = static_cast<std::uint8_t>(std::clamp(std::floor(v + 0.5f), 0.0f, 255.0f));
+    // |sigma_q8 * z_q12| < 65536 * 20480 < 2^31. floor(x + 0.5) of the noise in DN (prod is
+    // DN * 2^20); the arithmetic shift floors.
+    const std::int32_t prod = static_cast<std::int32_t>(sigma_q8[p[i]]) * z_q12[i];
+    const int dn = (prod + (1 << 19)) >> 20;
+    const int v = p[i] + dn;
+    p[i] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
   }
 }
 

@@ -58,8 +58,7 @@ LensWarp::LensWarp(const CameraIntrinsics& lens, const CameraIntrinsics& pinhole
     : width_(lens.width), height_(lens.height), src_width_(pinhole.width) {
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   top_left_.resize(n);
-  wx_.resize(n);
-  wy_.resize(n);
+  weights_.resize(n);
   nearest_.resize(n);
   for (int v = 0; v < height_; ++v) {
     for (int u = 0; u < width_; ++u) {
@@ -69,8 +68,12 @@ LensWarp::LensWarp(const CameraIntrinsics& lens, const CameraIntrinsics& pinhole
       const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
       const std::size_t i = static_cast<std::size_t>(v) * width_ + u;
       top_left_[i] = y0 * src_width_ + x0;
-      wx_[i] = static_cast<std::uint16_t>(std::lround((x - x0) * 256.0));
-      wy_[i] = static_cast<std::uint16_t>(std::lround((y - y0) * 256.0));
+      const int fx = static_cast<int>(std::lround((x - x0) * 128.0));
+      const int fy = static_cast<int>(std::lround((y - y0) * 128.0));
+      weights_[i] = {static_cast<std::uint16_t>((128 - fx) * (128 - fy)),
+                     static_cast<std::uint16_t>(fx * (128 - fy)),
+                     static_cast<std::uint16_t>((128 - fx) * fy),
+                     static_cast<std::uint16_t>(fx * fy)};
       nearest_[i] =
           static_cast<int>(std::lround(y)) * src_width_ + static_cast<int>(std::lround(x));
     }
@@ -84,13 +87,12 @@ void LensWarp::Rgb(const ImageRgb8& pinhole, ImageRgb8* lens) const {
   const std::size_t row = static_cast<std::size_t>(src_width_) * 3;
   for (std::size_t i = 0; i < top_left_.size(); ++i) {
     const std::uint8_t* a = s + static_cast<std::size_t>(top_left_[i]) * 3;
-    const std::uint32_t fx = wx_[i], fy = wy_[i];
-    const std::uint32_t w00 = (256 - fx) * (256 - fy), w10 = fx * (256 - fy);
-    const std::uint32_t w01 = (256 - fx) * fy, w11 = fx * fy;
+    const std::uint8_t* b = a + row;
+    const std::array<std::uint16_t, 4>& w = weights_[i];
     for (int c = 0; c < 3; ++c) {
-      const std::uint32_t sum =
-          w00 * a[c] + w10 * a[3 + c] + w01 * a[row + c] + w11 * a[row + 3 + c];
-      d[3 * i + static_cast<std::size_t>(c)] = static_cast<std::uint8_t>((sum + 32768u) >> 16);
+      const std::uint32_t sum = std::uint32_t{w[0]} * a[c] + std::uint32_t{w[1]} * a[3 + c] +
+                                std::uint32_t{w[2]} * b[c] + std::uint32_t{w[3]} * b[3 + c];
+      d[3 * i + static_cast<std::size_t>(c)] = static_cast<std::uint8_t>((sum + 8192u) >> 14);
     }
   }
 }

@@ -148,14 +148,15 @@ void ApplyRgbNoise(const std::int8_t* dn, ImageRgb8* rgb) {
   }
 }
 
-NoiseBank::NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn)
-    : gaussian_(size), dn_(size) {
+NoiseBank::NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn, bool q12)
+    : gaussian_(size), dn_(size), q12_(q12 ? size : 0) {
   const float* table = GaussianTable();
   ForEachTableIndex(run_seed, size, [&](std::size_t i, std::uint64_t idx) {
     gaussian_[i] = table[idx];
     // round(v + s g) = v + round(s g) for integer v: the RGB noise is kept in whole DN.
     dn_[i] =
         static_cast<std::int8_t>(std::clamp(std::lround(rgb_std_dn * table[idx]), -127L, 127L));
+    if (q12) q12_[i] = static_cast<std::int16_t>(std::lround(4096.0 * table[idx]));  // |z| < 5
   });
 }
 
@@ -167,6 +168,11 @@ std::size_t NoiseBank::Offset(std::uint64_t frame_seed, std::size_t n) const {
 
 const float* NoiseBank::Gaussian(std::uint64_t frame_seed, std::size_t n) const {
   return gaussian_.data() + Offset(frame_seed, n);
+}
+
+const std::int16_t* NoiseBank::GaussianQ12(std::uint64_t frame_seed, std::size_t n) const {
+  if (q12_.empty()) throw std::logic_error("NoiseBank built without fixed-point draws");
+  return q12_.data() + Offset(frame_seed, n);
 }
 
 const std::int8_t* NoiseBank::RgbDn(std::uint64_t frame_seed, std::size_t n) const {

@@ -86,13 +86,16 @@ ExposureSetting NextExposure(const ImagerConfig& imager, const AutoExposureConfi
 // Mean level of an 8-bit image, 0..255 (all channels).
 double MeanLevel(const ImageRgb8& image);
 
-// Noise standard deviation in DN for each 8-bit level at `gain`, with `extra_std_dn` (additive
-// Gaussian read-out noise of the ISP) in quadrature; zeros when imager.noise is off and
+// Noise standard deviation for each 8-bit level at `gain`, in 1/256 DN, with `extra_std_dn`
+// (additive Gaussian read-out noise of the ISP) in quadrature; zeros when imager.noise is off and
 // extra_std_dn is 0.
-std::array<float, 256> NoiseSigmaDn(const ImagerConfig& imager, double gain, double extra_std_dn);
+std::array<std::uint16_t, 256> NoiseSigmaQ8(const ImagerConfig& imager, double gain,
+                                            double extra_std_dn);
 
-// Adds sigma[level] * z to every sample (z: one standard-normal draw per sample), rounds to whole
-// DN and clamps to 0..255.
-void ApplyImagerNoise(const std::array<float, 256>& sigma, const float* z, ImageRgb8* rgb);
+// Adds sigma[level] * z to every sample (z: one standard-normal draw per sample, x 4096, from
+// NoiseBank::GaussianQ12), rounded to whole DN and clamped to 0..255. Fixed point throughout:
+// the noise is exact to 1/256 DN of sigma and 1/4096 of z, and the same on every machine.
+void ApplyImagerNoise(const std::array<std::uint16_t, 256>& sigma_q8, const std::int16_t* z_q12,
+                      ImageRgb8* rgb);
 
 }  // namespace silbench::sim::render

@@ -5,6 +5,7 @@
 // pinhole of the same focal length).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -32,8 +33,10 @@ class LensWarp {
  private:
   int width_ = 0, height_ = 0, src_width_ = 0;
   std::vector<std::int32_t> top_left_;  // source pixel index of the bilinear footprint
-  std::vector<std::uint16_t> wx_, wy_;  // weights of the right and lower samples, /256
-  std::vector<std::int32_t> nearest_;   // source pixel index of the nearest sample
+  // Bilinear weights of the four samples (top-left, top-right, bottom-left, bottom-right),
+  // 1/128 px steps, summing to 2^14.
+  std::vector<std::array<std::uint16_t, 4>> weights_;
+  std::vector<std::int32_t> nearest_;  // source pixel index of the nearest sample
 };
 
 }  // namespace silbench::sim::render

@@ -38,16 +38,19 @@ double DepthFocalPx(const DepthNoiseConfig& config, int width);
 
 class NoiseBank {
  public:
-  // `size` standard-normal draws, and the same draws times rgb_std_dn rounded to whole DN.
-  NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn);
+  // `size` standard-normal draws, and the same draws times rgb_std_dn rounded to whole DN; with
+  // `q12` also the draws in fixed point (x 4096, int16) for ApplyImagerNoise.
+  NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn, bool q12 = false);
   // n contiguous samples for a frame; n <= size / 2.
   const float* Gaussian(std::uint64_t frame_seed, std::size_t n) const;
   const std::int8_t* RgbDn(std::uint64_t frame_seed, std::size_t n) const;
+  const std::int16_t* GaussianQ12(std::uint64_t frame_seed, std::size_t n) const;
 
  private:
   std::size_t Offset(std::uint64_t frame_seed, std::size_t n) const;
   std::vector<float> gaussian_;
   std::vector<std::int8_t> dn_;
+  std::vector<std::int16_t> q12_;
 };
 
 // Applies range limits, and when config.enabled, edge invalidation, noise and quantisation.
