@@ -49,6 +49,7 @@ add_library(silbench_experiments
   src/report/plot.cc
   src/report/regression.cc
   src/report/sweep_report.cc
+  src/report/error_budget.cc
   src/report/trace_plot.cc
   src/sweep/experiment.cc
   src/sweep/sweep.cc

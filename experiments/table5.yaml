@@ -21,3 +21,8 @@ grid:                              # every combination; the first key varies slo
   targets.tube.diameter: [0.04, 0.07, 0.10]   # m
   belt.speed: [0.3, 0.5, 0.7]                 # m/s
 reference: reference/trunk_seek_table5.csv    # the paper's numbers, shown beside the results
+# Other keys (see table5_detectors.yaml and table5_error_budget.yaml):
+#   cells:    an explicit list of maps instead of `grid` (each setting the same keys)
+#   paired:   grid keys left out of the cell seeds (cells differing only there share tubes, noise)
+#   variants: named sets of overrides crossed with the grid as its first key `variant`, paired;
+#             the report's error budget compares each with the first

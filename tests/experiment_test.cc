@@ -72,6 +72,32 @@ TEST(ExperimentTest, Table5DetectorsPairsTheDetectorsOnTable5sSeeds) {
   EXPECT_EQ(c.pipeline.detector.kind, perception::DetectorKind::kOnnx);
 }
 
+// The error budget's variants: crossed with the grid (variant first), paired on table5's seeds,
+// each applying its overrides.
+TEST(ExperimentTest, VariantsCrossTheGridPairedWithTheirOverrides) {
+  const Experiment t5 = LoadExperiment(SourceDir() + "/experiments/table5.yaml");
+  const Experiment e = LoadExperiment(SourceDir() + "/experiments/table5_error_budget.yaml");
+  ASSERT_EQ(e.variants.size(), 5u);
+  ASSERT_EQ(e.cells.size(), 45u);
+  EXPECT_EQ(e.grid_keys.front(), experiments::kVariantKey);
+  EXPECT_EQ(e.cells[0].key, "variant=all targets.tube.diameter=0.04 belt.speed=0.3 repeat=0");
+  for (std::size_t v = 0; v < 5; ++v) {
+    for (std::size_t i = 0; i < 9; ++i) {
+      EXPECT_EQ(e.cells[9 * v + i].params[0].value, e.variants[v].name);
+      EXPECT_EQ(e.cells[9 * v + i].seed, t5.cells[i].seed) << v << " " << i;
+    }
+  }
+  const auto all = experiments::ConfigForCell(e, e.cells[4], false);
+  const auto no_blur = experiments::ConfigForCell(e, e.cells[9 + 4], false);
+  const auto ideal = experiments::ConfigForCell(e, e.cells[36 + 4], false);
+  EXPECT_TRUE(all.rig.camera.motion_blur);
+  EXPECT_FALSE(no_blur.rig.camera.motion_blur);
+  EXPECT_TRUE(no_blur.rig.camera.imager.noise);
+  EXPECT_FALSE(ideal.rig.camera.motion_blur || ideal.rig.camera.imager.noise ||
+               ideal.rig.camera.lens_distortion);
+  EXPECT_DOUBLE_EQ(ideal.rig.world.belt.speed, 0.5);
+}
+
 TEST(ExperimentTest, Sha256MatchesTheStandardVectors) {
   EXPECT_EQ(io::Sha256Hex("abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
@@ -127,7 +153,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadExperiment{"cells_mismatch.yaml", "", "cells[1]", 5, "same keys"},
         BadExperiment{"not_yaml.yaml", "", "", 5, "not valid YAML"},
         BadExperiment{"paired_not_grid.yaml", "", "paired[1]", 4, "not a grid key"},
-        BadExperiment{"bad_reference.yaml", "bad_reference.csv", "v_mps", 4, "finite number"}),
+        BadExperiment{"bad_reference.yaml", "bad_reference.csv", "v_mps", 4, "finite number"},
+        BadExperiment{"variant_overrides_grid.yaml", "", "variants.slow.belt.speed", 6,
+                      "also given under set or grid"},
+        BadExperiment{"variant_bad_value.yaml", "", "lighting.illuminance_lux", 7,
+                      "must be in [0.1, 200000]"},
+        BadExperiment{"variants_not_map.yaml", "", "variants", 4, "expected a map of names"}),
     [](const ::testing::TestParamInfo<BadExperiment>& info) {
       std::string name = info.param.file.substr(0, info.param.file.find('.'));
       return name;

@@ -93,6 +93,44 @@ TEST(SweepTest, WritesEveryPromisedOutput) {
   EXPECT_EQ(std::system(check.c_str()), 0);
 }
 
+// Variants: one column `variant` first, and the error budget's rows are the variants' means with
+// their change against the first, as results.csv has them.
+TEST(SweepTest, VariantsGiveAnErrorBudget) {
+  const std::string d = ScratchDir("sweep_budget") + "/out";
+  std::string log;
+  ASSERT_EQ(Sweep(SourceDir() + "/tests/data/sweeps/tiny_budget.yaml --out " + d, &log), 0) << log;
+  const auto tree = Tree(d);
+  std::istringstream csv(tree.at("results.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.substr(0, 24), "cell,variant,belt.speed,");
+  std::map<std::string, double> err_sum;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    err_sum[f[1]] += std::stod(f[9]);  // err_mean_m
+  }
+  ASSERT_EQ(err_sum.size(), 2u);
+  std::istringstream budget(tree.at("error_budget.csv"));
+  std::getline(budget, line);
+  EXPECT_EQ(line.substr(0, 60), "variant,overrides,cells,ptrig_mean,err_mean_m,t_mean_s,d_ptr");
+  std::map<std::string, std::vector<std::string>> rows;
+  while (std::getline(budget, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    rows[f[0]] = f;
+  }
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows["no_blur"][1], "camera.motion_blur=false");
+  EXPECT_NEAR(std::stod(rows["all"][4]), err_sum["all"] / 2, 1e-7);
+  EXPECT_NEAR(std::stod(rows["no_blur"][4]), err_sum["no_blur"] / 2, 1e-7);
+  EXPECT_NEAR(std::stod(rows["no_blur"][7]), (err_sum["no_blur"] - err_sum["all"]) / 2, 2e-7);
+  EXPECT_EQ(std::stod(rows["all"][7]), 0.0);
+  EXPECT_NE(tree.at("report.html").find("Error budget"), std::string::npos);
+}
+
 TEST(SweepTest, OneAndTwoWorkersGiveIdenticalBytes) {
   const std::string d = ScratchDir("sweep_one_worker") + "/out";
   std::string log;

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "error_budget.h"
 #include "silbench/experiments/build_info.h"
 #include "silbench/experiments/report/plot.h"
 #include "silbench/experiments/report/regression.h"
@@ -549,6 +550,16 @@ std::string ResultsTableHtml(const Experiment& e, const std::vector<CellData>& c
   return h.str();
 }
 
+std::vector<BudgetCell> BudgetCells(const std::vector<CellData>& cells) {
+  std::vector<BudgetCell> out;
+  for (const CellData& c : cells) {
+    const json& s = c.j.at("summary");
+    out.push_back({ParamValue(*c.cell, kVariantKey), c.d_m, c.v_mps, s.at("ptrig").get<double>(),
+                   s.at("err_mean_m").get<double>(), s.at("t_mean_s").get<double>()});
+  }
+  return out;
+}
+
 std::string ReportHtml(const Experiment& e, const std::vector<CellData>& cells, bool quick,
                        const json& reg, const PlotList& plots) {
   const std::string renderer = cells.front().j.value("renderer", std::string("?"));
@@ -571,6 +582,7 @@ std::string ReportHtml(const Experiment& e, const std::vector<CellData>& cells, 
     << " --out DIR" << (quick ? " --quick" : "") << "</code>.</p>\n";
 
   h << ResultsTableHtml(e, cells);
+  if (!e.variants.empty()) h << ErrorBudgetHtml(e, BudgetCells(cells));
   h << "<h2>Delay model T(d, v)</h2>\n<p>T = b0 + b1 d + b2 v + b3 d v + b4 d&sup2; + b5 v&sup2; "
        "by least squares, d in m, v in m/s, T in s (<a href=\"regression.json\">"
        "regression.json</a>). The per-cell fit is the paper's (one mean T per cell).</p>\n"
@@ -634,6 +646,9 @@ void WriteSweepReport(const Experiment& e, const std::string& out_dir, bool quic
   const std::vector<CellData> cells = LoadCells(e, out, quick);
   fs::create_directories(out / "plots");
   io::WriteFileAtomic((out / "results.csv").string(), ResultsCsv(e, cells));
+  if (!e.variants.empty()) {
+    io::WriteFileAtomic((out / "error_budget.csv").string(), ErrorBudgetCsv(e, BudgetCells(cells)));
+  }
   const DelaySamples samples = Samples(e, cells);
   QuadraticFit cell_fit;
   bool cell_fitted = false;

@@ -278,6 +278,60 @@ std::vector<Point> ReadCellList(const YamlReader& r, const YAML::Node& cells,
   return points;
 }
 
+// `variants:` a map of names to maps of scene overrides ({} for none); the points of the grid,
+// crossed with them (the variant first, slowest).
+std::vector<Point> ReadVariants(const YamlReader& r, const YAML::Node& variants,
+                                const std::set<std::string>& fixed_keys,
+                                const std::vector<Point>& points, Experiment* e) {
+  const int line = YamlReader::LineOf(variants);
+  if (!variants.IsMap() || variants.size() == 0) {
+    r.Fail("variants", line,
+           "expected a map of names to maps of scene overrides, e.g. "
+           "variants: {all: {}, no_blur: {camera.motion_blur: false}}");
+  }
+  if (std::find(e->grid_keys.begin(), e->grid_keys.end(), kVariantKey) != e->grid_keys.end()) {
+    r.Fail("variants", line, "a grid key is already called 'variant'");
+  }
+  for (const auto& kv : variants) {
+    ExperimentVariant v;
+    v.name = r.As<std::string>(kv.first, "variants", "a variant name");
+    v.line = YamlReader::LineOf(kv.first);
+    const std::string where = "variants." + v.name;
+    if (v.name.empty() || v.name.find_first_of(" =/") != std::string::npos) {
+      r.Fail(where, v.line, "a variant name is a word without spaces, '=' or '/'");
+    }
+    for (const ExperimentVariant& other : e->variants) {
+      if (other.name == v.name) r.Fail(where, v.line, "variant given twice");
+    }
+    if (!kv.second.IsMap() && !kv.second.IsNull()) {
+      r.Fail(where, YamlReader::LineOf(kv.second), "expected a map of scene keys to values");
+    }
+    if (kv.second.IsMap()) {
+      for (const auto& o : kv.second) {
+        const std::string key = SceneKey(r, o.first, where);
+        if (fixed_keys.count(key) ||
+            std::find(e->grid_keys.begin(), e->grid_keys.end(), key) != e->grid_keys.end()) {
+          r.Fail(where + "." + key, YamlReader::LineOf(o.first),
+                 "also given under set or grid: a variant may not override it");
+        }
+        v.overrides.push_back(
+            {key, SceneValue(r, o.second, where + "." + key, true), YamlReader::LineOf(o.first)});
+      }
+    }
+    e->variants.push_back(std::move(v));
+  }
+  std::vector<Point> crossed;
+  for (const ExperimentVariant& v : e->variants) {
+    for (const Point& pt : points) {
+      crossed.push_back({{kVariantKey, v.name, v.line}});
+      crossed.back().insert(crossed.back().end(), pt.begin(), pt.end());
+    }
+  }
+  e->grid_keys.insert(e->grid_keys.begin(), kVariantKey);
+  e->paired.push_back(kVariantKey);
+  return crossed;
+}
+
 // Each point times each repeat: its key, folder name and seed.
 void MakeCells(const std::vector<Point>& points, Experiment* e) {
   std::set<std::string> slugs;
@@ -322,7 +376,7 @@ Experiment LoadExperiment(const std::string& path) {
   if (!root.IsMap()) r.Fail("", 1, "an experiment file must be a map of keys");
   r.ExpectMap(root, "",
               {"name", "description", "scene", "seed", "targets", "quick_targets", "repeats", "set",
-               "grid", "cells", "reference", "paired"});
+               "grid", "cells", "reference", "paired", "variants"});
   ReadHeader(r, root, &e);
   std::set<std::string> fixed_keys;
   if (const YAML::Node set = root["set"]) {
@@ -342,8 +396,11 @@ Experiment LoadExperiment(const std::string& path) {
   if (!grid && !cells) {
     r.Fail("grid", 0, "missing: a grid of values to sweep, e.g. grid: {belt.speed: [0.3, 0.5]}");
   }
-  const std::vector<Point> points =
+  std::vector<Point> points =
       grid ? ReadGrid(r, grid, fixed_keys, &e) : ReadCellList(r, cells, fixed_keys, &e);
+  if (const YAML::Node variants = root["variants"]) {
+    points = ReadVariants(r, variants, fixed_keys, points, &e);
+  }
   if (points.size() * static_cast<std::size_t>(e.repeats) > static_cast<std::size_t>(kMaxCells)) {
     r.Fail("repeats", YamlReader::LineOf(root["repeats"]),
            "more than " + std::to_string(kMaxCells) + " cells");
@@ -372,7 +429,16 @@ TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, b
   SceneLoadOptions load;
   std::vector<const ExperimentParam*> given;
   for (const ExperimentParam& p : e.fixed) given.push_back(&p);
-  for (const ExperimentParam& p : cell.params) given.push_back(&p);
+  for (const ExperimentParam& p : cell.params) {
+    if (p.key != kVariantKey || e.variants.empty()) {
+      given.push_back(&p);
+      continue;
+    }
+    for (const ExperimentVariant& v : e.variants) {
+      if (v.name != p.value) continue;
+      for (const ExperimentParam& o : v.overrides) given.push_back(&o);
+    }
+  }
   for (const ExperimentParam* p : given) load.overrides.push_back(p->key + "=" + p->value);
   load.overrides.push_back("targets.count=" + std::to_string(quick ? e.quick_targets : e.targets));
   load.seed = cell.seed;

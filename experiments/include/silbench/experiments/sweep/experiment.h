@@ -37,6 +37,16 @@ struct ReferenceRow {
   double ptrig_pct = 0.0, err_cm = 0.0, t_ms = 0.0;
 };
 
+// A named set of scene overrides (`variants:`): crossed with the grid as its first, slowest key
+// `variant`, and paired (its cells run the same tubes and noise as the other variants'). The
+// first variant is the reference the report's error budget compares the others with.
+struct ExperimentVariant {
+  std::string name;
+  std::vector<ExperimentParam> overrides;
+  int line = 0;
+};
+constexpr const char* kVariantKey = "variant";
+
 struct Experiment {
   std::string path;  // as given
   std::string text;  // the file's bytes (copied into the report)
@@ -52,6 +62,7 @@ struct Experiment {
   // `paired:` grid keys left out of the cell seeds, so cells that differ only in them run the
   // same tubes, placements and noise (a paired comparison of, say, two detectors).
   std::vector<std::string> paired;
+  std::vector<ExperimentVariant> variants;  // empty: no `variant` key
   std::vector<ExperimentCell> cells;
   std::vector<ReferenceRow> reference;
   std::string reference_path;  // optional CSV (d_cm, v_mps, triggered, total, ptrig_pct, err_cm,

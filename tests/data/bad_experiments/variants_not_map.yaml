@@ -1,0 +1,4 @@
+scene: ../../../scenes/tube_bench.yaml
+grid:
+  belt.speed: [0.3, 0.5]
+variants: [all, no_blur]
