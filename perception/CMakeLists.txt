@@ -10,6 +10,7 @@ add_library(silbench_perception
   src/frame_undistorter.cc
   src/detector_error_model.cc
   src/stereo/sgbm_matcher.cc
+  src/stereo/stereo_calibration.cc
   src/picking/picking_point.cc
   src/picking/picking_config.cc)
 target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

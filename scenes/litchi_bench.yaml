@@ -60,8 +60,15 @@ stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (pa
   fx: 3636                     # px (16 mm / 4.4 um)
   fy: 3636
   baseline: 0.110
-  error_rotation_deg: 0.0      # calibration error of the right camera (rendered, not known)
-  error_translation: 0.0       # m
+  error_rotation_deg: 0.0      # the right camera's mounting error (the rig as built, drawn once
+  error_translation: 0.0       #   from the seed; m): rendered, not in the nominal calibration
+  calibration:                 # the lab's calibration routine: a checkerboard held at `poses`
+    inner_cols: 9              #   poses about distance_m in front of the rig (inner corners:
+    inner_rows: 6              #   one odd, one even), calibrated with OpenCV (stereoCalibrate)
+    square_m: 0.03
+    poses: 12
+    distance_m: 1.0
+    max_tilt_deg: 30
   rgb_noise_std: 2.0           # DN
 
 rgbd:                          # D435-like (sensors.md)

@@ -19,6 +19,7 @@ add_executable(silbench_tests
   sweep_test.cc
   litchi_cluster_test.cc
   stereo_test.cc
+  stereo_calibration_test.cc
   picking_test.cc
   picking_job_test.cc
   dataset_test.cc

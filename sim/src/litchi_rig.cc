@@ -49,6 +49,8 @@ struct LitchiRig::Impl {
   int fruit_asset[2] = {0, 0}, stem_asset[2] = {0, 0}, leaf_asset[2] = {0, 0},
       box_asset[2] = {0, 0};
   CameraModel left, right, rgbd;
+  CameraModel right_as_built;  // right with the mounting error, drawn once from the rig seed
+  int board_asset = -1;        // the calibration checkerboard (stereo renderer), made on demand
   render::NoiseBank stereo_noise, rgbd_noise;
   std::size_t last_triangles = 0;
   std::size_t fruit_tris = 0, stem_tris = 0, leaf_tris = 0, box_tris = 0;
@@ -103,6 +105,48 @@ struct LitchiRig::Impl {
     right.X_WC = LookingAlongY(s.position + Eigen::Vector3d(s.baseline, 0, 0));
     rgbd.intrinsics = IntrinsicsFromHfov(c.rgbd.width, c.rgbd.height, c.rgbd.hfov_deg);
     rgbd.X_WC = LookingAlongY(c.rgbd.position);
+    right_as_built = right;
+    if (s.error_rotation_deg > 0.0 || s.error_translation > 0.0) {
+      std::mt19937_64 rng(StreamSeed(seed, kStereoErrorStream));
+      std::normal_distribution<double> n01(0.0, 1.0);
+      Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
+      Eigen::Vector3d shift(n01(rng), n01(rng), n01(rng));
+      const Eigen::AngleAxisd err(s.error_rotation_deg * kPi / 180.0, axis.normalized());
+      right_as_built.X_WC.linear() = right.X_WC.linear() * err.toRotationMatrix();
+      right_as_built.X_WC.translation() += shift.normalized() * s.error_translation;
+    }
+  }
+
+  // A flat checkerboard: (inner_cols + 1) x (inner_rows + 1) squares inside a one-square white
+  // margin, in the x-y plane of its frame (one unit a square), facing +z, its first inner corner
+  // at (2, 2).
+  static render::Asset CheckerboardAsset(const CalibrationTargetConfig& b) {
+    const int w = b.inner_cols + 3, h = b.inner_rows + 3;  // squares, margin included
+    constexpr int kPx = 16;                                // texture pixels per square
+    render::Asset a;
+    render::TextureImage t;
+    t.width = w * kPx;
+    t.height = h * kPx;
+    t.rgba.assign(static_cast<std::size_t>(t.width) * t.height * 4, 255);
+    for (int y = 0; y < t.height; ++y) {
+      for (int x = 0; x < t.width; ++x) {
+        const int sx = x / kPx, sy = y / kPx;
+        const bool inside = sx >= 1 && sx < w - 1 && sy >= 1 && sy < h - 1;
+        const std::uint8_t v = inside && (sx + sy) % 2 == 0 ? 20 : 235;
+        std::uint8_t* p = &t.rgba[(static_cast<std::size_t>(y) * t.width + x) * 4];
+        p[0] = p[1] = p[2] = v;
+      }
+    }
+    a.textures.push_back(std::move(t));
+    render::MeshPrimitive q;
+    // Texture row 0 is the top: v runs down the board's -y... keep u along +x, v along +y.
+    q.positions = {0, 0, 0, float(w), 0, 0, float(w), float(h), 0, 0, float(h), 0};
+    q.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+    q.uvs = {0, 0, 1, 0, 1, 1, 0, 1};
+    q.indices = {0, 1, 2, 0, 2, 3};
+    q.texture = 0;
+    a.primitives.push_back(std::move(q));
+    return a;
   }
 
   std::vector<render::DrawItem> Items(const ClusterSpec& spec, const ClusterSnapshot& pose, int r) {
@@ -257,18 +301,9 @@ StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapsh
   const std::vector<render::DrawItem> items = m.Items(spec, pose, 0);
   render::RenderOutput out_l, out_r;
   m.stereo_renderer.Render(m.left, 0.05, 50.0, items, m.lighting, {}, &out_l);
-  // The right camera as built: its calibration error perturbs the pose it renders from, not the
-  // rectified calibration that matching and triangulation use.
-  CameraModel right_true = m.right;
-  if (s.error_rotation_deg > 0.0 || s.error_translation > 0.0) {
-    std::mt19937_64 rng(StreamSeed(view_seed, kStereoErrorStream));
-    std::normal_distribution<double> n01(0.0, 1.0);
-    Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
-    Eigen::Vector3d shift(n01(rng), n01(rng), n01(rng));
-    const Eigen::AngleAxisd err(s.error_rotation_deg * kPi / 180.0, axis.normalized());
-    right_true.X_WC.linear() = right_true.X_WC.linear() * err.toRotationMatrix();
-    right_true.X_WC.translation() += shift.normalized() * s.error_translation;
-  }
+  // The right camera as built: its mounting error moves the pose it renders from, not the
+  // nominal rectified calibration.
+  const CameraModel& right_true = m.right_as_built;
   m.stereo_renderer.Render(right_true, 0.05, 50.0, items, m.lighting, {}, &out_r);
   const std::size_t n = out_l.rgb.data.size();
   if (s.rgb_noise_std > 0.0) {
@@ -312,6 +347,55 @@ RgbdFrame LitchiRig::RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& 
 
 CameraModel LitchiRig::LeftCamera() const { return impl_->left; }
 CameraModel LitchiRig::RightCamera() const { return impl_->right; }
+CameraModel LitchiRig::RightCameraAsBuilt() const { return impl_->right_as_built; }
+
+std::vector<std::pair<ImageRgb8, ImageRgb8>> LitchiRig::RenderCalibrationViews(std::uint64_t seed) {
+  Impl& m = *impl_;
+  const StereoRigConfig& s = m.config.stereo;
+  const CalibrationTargetConfig& b = s.calibration;
+  if (m.board_asset < 0) m.board_asset = m.stereo_renderer.AddAsset(Impl::CheckerboardAsset(b));
+  std::mt19937_64 rng(StreamSeed(seed, 0x626f6172 /* "boar" */));
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // The rig's mid-point and the extent of the common view at the board's distance.
+  const Eigen::Vector3d mid = s.position + Eigen::Vector3d(0.5 * s.baseline, 0, 0);
+  const double half_w = 0.5 * s.width / s.fx * b.distance_m - 0.5 * s.baseline;
+  const double half_h = 0.5 * s.height / s.fy * b.distance_m;
+  const double side_w = (b.inner_cols + 3) * b.square_m, side_h = (b.inner_rows + 3) * b.square_m;
+  std::vector<std::pair<ImageRgb8, ImageRgb8>> views;
+  for (int i = 0; i < b.poses; ++i) {
+    // Board centre over a 3 x 3 pattern of the view (as far out as the board still fits), tilted
+    // about its horizontal and vertical axes and turned a little in its plane.
+    const double fx = std::max(0.0, half_w - 0.6 * side_w),
+                 fz = std::max(0.0, half_h - 0.6 * side_h);
+    const Eigen::Vector3d centre = mid + Eigen::Vector3d(fx * ((i % 3) - 1 + 0.3 * u(rng)),
+                                                         b.distance_m * (1.0 + 0.1 * u(rng)),
+                                                         fz * (((i / 3) % 3) - 1 + 0.3 * u(rng)));
+    const double tilt = b.max_tilt_deg * kPi / 180.0;
+    // Board frame -> world (a rotation): x to +x, y to +z, z (its face) towards the rig (-y).
+    const Eigen::Matrix3d facing = (Eigen::Matrix3d() << 1, 0, 0, 0, 0, -1, 0, 1, 0).finished();
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(tilt * u(rng), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(tilt * u(rng), Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(0.2 * u(rng), Eigen::Vector3d::UnitY()))
+                                  .toRotationMatrix() *
+                              facing;
+    render::DrawItem board;
+    board.asset = m.board_asset;
+    board.X_WA = Eigen::Matrix4d::Identity();
+    board.X_WA.block<3, 3>(0, 0) = R * b.square_m;
+    board.X_WA.block<3, 1>(0, 3) = centre - R * Eigen::Vector3d(0.5 * side_w, 0.5 * side_h, 0.0);
+    render::RenderOutput l, r;
+    const render::RenderRequest rgb_only{true, false, false, {}};
+    m.stereo_renderer.Render(m.left, 0.05, 50.0, {board}, m.lighting, rgb_only, &l);
+    m.stereo_renderer.Render(m.right_as_built, 0.05, 50.0, {board}, m.lighting, rgb_only, &r);
+    if (s.rgb_noise_std > 0.0) {
+      const std::size_t n = l.rgb.data.size();
+      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 31, i), n), &l.rgb);
+      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 32, i), n), &r.rgb);
+    }
+    views.emplace_back(std::move(l.rgb), std::move(r.rgb));
+  }
+  return views;
+}
 CameraModel LitchiRig::RgbdCamera() const { return impl_->rgbd; }
 std::size_t LitchiRig::LastTriangleCount() const { return impl_->last_triangles; }
 std::string LitchiRig::RendererDescription() const { return impl_->stereo_renderer.Description(); }

@@ -500,7 +500,15 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
         {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
          Num("fx", &k.fx), Num("fy", &k.fy), Num("baseline", &k.baseline),
          Num("error_rotation_deg", &k.error_rotation_deg),
-         Num("error_translation", &k.error_translation), Num("rgb_noise_std", &k.rgb_noise_std)});
+         Num("error_translation", &k.error_translation), Num("rgb_noise_std", &k.rgb_noise_std)},
+        {"calibration"});
+    if (const YAML::Node b = n["calibration"]) {
+      sim::CalibrationTargetConfig& t = k.calibration;
+      ReadFields(r, b, "stereo.calibration",
+                 {Int("inner_cols", &t.inner_cols), Int("inner_rows", &t.inner_rows),
+                  Num("square_m", &t.square_m), Int("poses", &t.poses),
+                  Num("distance_m", &t.distance_m), Num("max_tilt_deg", &t.max_tilt_deg)});
+    }
   }
   if (const YAML::Node n = root["rgbd"]) {
     sim::LitchiRgbdConfig& k = c->rig.rgbd;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "silbench/core/camera_model.h"
@@ -80,9 +81,14 @@ class LitchiRig {
   RgbdFrame RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& pose,
                        const ClusterTruth& truth, std::uint64_t view_seed);
 
+  // The calibration routine's views: the board of config.stereo.calibration at its poses (drawn
+  // from `seed`), each seen by the left camera and the right camera as built, with image noise.
+  std::vector<std::pair<ImageRgb8, ImageRgb8>> RenderCalibrationViews(std::uint64_t seed);
+
   // The rectified stereo calibration (left camera; the right one is `baseline` to its right).
   CameraModel LeftCamera() const;
   CameraModel RightCamera() const;
+  CameraModel RightCameraAsBuilt() const;  // with the mounting error: what the images show
   CameraModel RgbdCamera() const;
   std::size_t LastTriangleCount() const;
   std::string RendererDescription() const;

@@ -15,6 +15,20 @@
 
 namespace silbench::sim {
 
+// The checkerboard a lab calibrates the stereo rig with, and how it is held: `poses` poses at
+// about `distance_m` in front of the rig, spread over the common field of view and tilted up to
+// `max_tilt_deg` (keys of the litchi scene's `stereo.calibration`).
+struct CalibrationTargetConfig {
+  int inner_cols = 9;  // inner corners (the board has one more square each way)
+  int inner_rows = 6;
+  double square_m = 0.03;
+  int poses = 12;
+  double distance_m = 1.0;
+  double max_tilt_deg = 30.0;
+
+  void Validate() const;  // ConfigError: inner_cols, ..., max_tilt_deg
+};
+
 // A parallel, rectified stereo pair: the left camera at `position`, the right one `baseline` to
 // its right; both look along +y.
 struct StereoRigConfig {
@@ -22,11 +36,13 @@ struct StereoRigConfig {
   int width = 1600, height = 1200;               // px
   double fx = 3636.0, fy = 3636.0;               // px (16 mm lens, 4.4 um pixels)
   double baseline = 0.110;                       // m
-  // Calibration error of the right camera, applied to the rendered image but not to the
-  // rectified calibration that matching and triangulation use.
+  // How the right camera is mounted off its nominal pose (the rig as built, drawn once from the
+  // rig's seed): the images show it; the nominal calibration does not know it, a calibration by
+  // procedure (`calibration`) estimates it.
   double error_rotation_deg = 0.0;
   double error_translation = 0.0;  // m
-  double rgb_noise_std = 2.0;      // DN
+  CalibrationTargetConfig calibration;
+  double rgb_noise_std = 2.0;  // DN
 
   void Validate() const;
 };
