@@ -65,7 +65,7 @@ stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (pa
   calibration:                 # the lab's calibration routine: a checkerboard held at `poses`
     inner_cols: 9              #   poses about distance_m in front of the rig (inner corners:
     inner_rows: 6              #   one odd, one even), calibrated with OpenCV (stereoCalibrate)
-    square_m: 0.03
+    square_m: 0.02             # m: the board (0.24 x 0.18 m) fits the 0.44 m view at 1 m
     poses: 12
     distance_m: 1.0
     max_tilt_deg: 30
@@ -117,6 +117,10 @@ picking:                       # the paper gives no constants; these are ours
   canny_low: 50
   canny_high: 150
   midline_height: 0.75         # the mid-line rule: P 0.75 H above the box (paper 001: H/2..H)
+  # Which stereo calibration matching and triangulation use: `procedure` (the lab's routine on
+  # the board of stereo.calibration: rectification and Q estimated by OpenCV, with its residual
+  # errors) or `nominal` (the rig's ideal geometry, which knows no mounting error).
+  stereo_calibration: procedure
   sgbm_min_disparity: 256      # px; 256..512 px is 0.78..1.56 m for this rig
   sgbm_num_disparities: 256
   sgbm_block_size: 5

@@ -7,9 +7,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/io/output_dir.h"
 #include "test_util.h"
 
 namespace silbench {
@@ -106,6 +108,43 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   std::ostringstream log2;
   EXPECT_EQ(experiments::PickingSummaryJson(config, rows),
             experiments::PickingSummaryJson(config, experiments::RunPickingJob(config, o, log2)));
+}
+
+// A rig whose right camera is mounted 0.5 deg off: the nominal calibration cannot know it, the
+// lab's procedure measures it (its RMS and baseline go into summary.json), so its 3D errors
+// are several times smaller.
+TEST(PickingJobTest, CalibrationByProcedureMeasuresTheMountingError) {
+  experiments::SceneLoadOptions load;
+  load.overrides = {"stereo.error_rotation_deg=0.5"};
+  experiments::LitchiBenchConfig config = experiments::LoadLitchiScene(kScene, load);
+  ASSERT_EQ(config.picking.stereo_calibration, perception::StereoCalibrationSource::kProcedure);
+  experiments::PickingJobOptions o;
+  o.clusters = 2;
+  o.method = "kmeans_harris";
+  o.out_dir = silbench::testing::ScratchDir("picking_calibration") + "/out";
+  std::ostringstream log;
+  const auto procedure = experiments::RunPickingJob(config, o, log);
+  const nlohmann::json summary = nlohmann::json::parse(io::ReadFile(o.out_dir + "/summary.json"));
+  const nlohmann::json& cal = summary.at("stereo_calibration");
+  EXPECT_EQ(cal.at("source"), "procedure");
+  EXPECT_EQ(cal.at("views_used").get<int>(), cal.at("views").get<int>());
+  EXPECT_LT(cal.at("rms_px").get<double>(), 0.5);
+  EXPECT_NEAR(cal.at("baseline_m").get<double>(), 0.110, 0.0011);
+  config.picking.stereo_calibration = perception::StereoCalibrationSource::kNominal;
+  o.out_dir.clear();
+  const auto nominal = experiments::RunPickingJob(config, o, log);
+  double err_p = 0, err_n = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < procedure.size(); ++i) {
+    if (!procedure[i].stereo_matched || !nominal[i].stereo_matched) continue;
+    err_p += procedure[i].err_m;
+    err_n += nominal[i].err_m;
+    ++n;
+  }
+  ASSERT_GT(n, 0);
+  std::printf("3D error, 0.5 deg mounting error: procedure %.4f m, nominal %.4f m (%d points)\n",
+              err_p / n, err_n / n, n);
+  EXPECT_LT(err_p, 0.5 * err_n);
 }
 
 }  // namespace

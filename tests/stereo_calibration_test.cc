@@ -8,8 +8,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
 #include "test_util.h"
 
@@ -32,6 +34,9 @@ TEST(StereoCalibrationTest, ProcedureRecoversTheRigWithinItsResidual) {
   sim::LitchiRig rig(c.rig, c.seed);
   const auto views = rig.RenderCalibrationViews(7);
   ASSERT_EQ(views.size(), static_cast<std::size_t>(c.rig.stereo.calibration.poses));
+  if (std::getenv("SILBENCH_DUMP_CALIBRATION")) {
+    io::WritePngRgb8(std::getenv("SILBENCH_DUMP_CALIBRATION"), views[0].first);
+  }
   const perception::StereoCalibration cal =
       perception::CalibrateStereo(BoardOf(c.rig.stereo.calibration), views);
   EXPECT_GE(cal.views_used, cal.views - 2) << "the board is lost in too many views";

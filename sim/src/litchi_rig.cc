@@ -375,7 +375,7 @@ std::vector<std::pair<ImageRgb8, ImageRgb8>> LitchiRig::RenderCalibrationViews(s
     const Eigen::Matrix3d facing = (Eigen::Matrix3d() << 1, 0, 0, 0, 0, -1, 0, 1, 0).finished();
     const Eigen::Matrix3d R = (Eigen::AngleAxisd(tilt * u(rng), Eigen::Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(tilt * u(rng), Eigen::Vector3d::UnitX()) *
-                               Eigen::AngleAxisd(0.2 * u(rng), Eigen::Vector3d::UnitY()))
+                               Eigen::AngleAxisd(0.1 * u(rng), Eigen::Vector3d::UnitY()))
                                   .toRotationMatrix() *
                               facing;
     render::DrawItem board;

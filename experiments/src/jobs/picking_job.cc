@@ -25,7 +25,8 @@
 namespace silbench::experiments {
 namespace {
 
-constexpr std::uint64_t kPickingStream = 0x7069636b;  // "pick"
+constexpr std::uint64_t kPickingStream = 0x7069636b;      // "pick"
+constexpr std::uint64_t kCalibrationStream = 0x63616c69;  // "cali"
 
 // The RGB-D path (paper 001): depth at the point (median of the valid window pixels), plus the
 // fruit-radius offset when the point lies on the fruit region, back-projected.
@@ -91,7 +92,8 @@ std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> ByMethod(
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& rs) {
   int found = 0, matched = 0, in1 = 0, in2 = 0, rgbd = 0;
-  double px_sum = 0, px_max = 0, m_sum = 0, m_max = 0, rgbd_sum = 0;
+  double px_sum = 0, px_max = 0, m_sum = 0, m_sum2 = 0, m_max = 0, rgbd_sum = 0;
+  double rel_sum = 0, rel_max = 0;
   for (const PickingRecord* r : rs) {
     if (r->found) {
       ++found;
@@ -101,7 +103,12 @@ std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     if (r->stereo_matched) {
       ++matched;
       m_sum += r->err_m;
+      m_sum2 += r->err_m * r->err_m;
       m_max = std::max(m_max, r->err_m);
+      // Relative to the true point's distance from the left camera.
+      const double rel = r->err_m / std::max(1e-9, r->true_range_m);
+      rel_sum += rel;
+      rel_max = std::max(rel_max, rel);
     }
     in1 += r->within_r1;
     in2 += r->within_r2;
@@ -119,6 +126,11 @@ std::vector<std::pair<std::string, double>> PickingMethodMetrics(
           {"err_px_max", px_max},
           {"err_m_mean", matched ? m_sum / matched : 0.0},
           {"err_m_max", m_max},
+          {"err_m_std", matched ? std::sqrt(std::max(0.0, m_sum2 / matched - (m_sum / matched) *
+                                                                                 (m_sum / matched)))
+                                : 0.0},
+          {"rel_err_mean", matched ? rel_sum / matched : 0.0},
+          {"rel_err_max", rel_max},
           {"rgbd_found_rate", rgbd / n},
           {"rgbd_err_m_mean", rgbd ? rgbd_sum / rgbd : 0.0}};
 }
@@ -139,7 +151,8 @@ PickingOverall SummariseClusters(const std::vector<PickingRecord>& records) {
 }
 
 std::string PickingSummaryJson(const LitchiBenchConfig& config,
-                               const std::vector<PickingRecord>& records) {
+                               const std::vector<PickingRecord>& records,
+                               const perception::StereoCalibration* calibration) {
   nlohmann::ordered_json j;
   j["scene"] = config.source_file;
   j["seed"] = config.seed;
@@ -149,6 +162,18 @@ std::string PickingSummaryJson(const LitchiBenchConfig& config,
   j["clusters"] = overall.clusters;
   j["settled"] = overall.settled;
   j["type_b_fraction"] = overall.type_b_fraction;
+  nlohmann::ordered_json cal = {
+      {"source", perception::StereoCalibrationSourceName(config.picking.stereo_calibration)}};
+  if (calibration) {
+    cal["views"] = calibration->views;
+    cal["views_used"] = calibration->views_used;
+    cal["rms_px"] = calibration->rms_px;
+    cal["left_rms_px"] = calibration->left_rms_px;
+    cal["right_rms_px"] = calibration->right_rms_px;
+    cal["baseline_m"] = calibration->baseline_m();
+    cal["left_fx_px"] = calibration->left.fx;
+  }
+  j["stereo_calibration"] = cal;
   nlohmann::ordered_json methods = nlohmann::ordered_json::object();
   for (const auto& [name, rs] : ByMethod(records)) {
     nlohmann::ordered_json m = nlohmann::ordered_json::object();
@@ -174,6 +199,8 @@ namespace {
 struct PickingStack {
   explicit PickingStack(const perception::PickingConfig& c)
       : config(c), kmeans(c.method), midline(c.method, c.midline_height), matcher(c.sgbm) {}
+  // The calibration of the lab's procedure (null: the rig's nominal geometry).
+  std::unique_ptr<perception::StereoRectifier> rectifier;
   perception::PickingResult Find(perception::PickingMethod m, const ImageRgb8& rgb) const {
     return m == perception::PickingMethod::kMidline ? midline.Find(rgb) : kmeans.Find(rgb);
   }
@@ -190,7 +217,23 @@ struct ClusterShot {
   sim::ClusterTruth truth;
   sim::StereoFrame stereo;
   sim::RgbdFrame rgbd;
+  std::pair<ImageRgb8, ImageRgb8> rectified;  // with a calibration by procedure
 };
+
+// The lab's calibration routine on this rig: the board's views, corners, stereoCalibrate.
+perception::StereoCalibration CalibrateByProcedure(const LitchiBenchConfig& config,
+                                                   sim::LitchiRig* rig) {
+  const sim::CalibrationTargetConfig& t = config.rig.stereo.calibration;
+  const auto views = rig->RenderCalibrationViews(StreamSeed(config.seed, kCalibrationStream));
+  try {
+    return perception::CalibrateStereo({t.inner_cols, t.inner_rows, t.square_m}, views);
+  } catch (const std::runtime_error& e) {
+    throw InputError(config.source_file, "stereo.calibration", 0,
+                     std::string(e.what()) +
+                         ": the board must fill the view better (distance_m, square_m, "
+                         "max_tilt_deg), or set picking.stereo_calibration: nominal");
+  }
+}
 
 ClusterShot Shoot(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig) {
   ClusterShot s;
@@ -204,22 +247,29 @@ ClusterShot Shoot(const LitchiBenchConfig& config, std::uint64_t seed, sim::Litc
   return s;
 }
 
-// Stereo: SGBM around the point, the disparity there, triangulation; scored against P'.
+// Stereo: SGBM around the point, the disparity there, triangulation; scored against P'. With a
+// calibration by procedure the pair is matched rectified by it, and the point triangulated with
+// its Q; otherwise with the rig's nominal rectified geometry.
 void ScoreStereo(const PickingStack& stack, const ClusterShot& shot,
                  const PickingScoringConfig& scoring, const Eigen::Vector2d& point,
                  PickingRecord* r) {
   const sim::StereoFrame& stereo = shot.stereo;
+  const bool procedure = stack.rectifier != nullptr;
+  const ImageRgb8& left = procedure ? shot.rectified.first : stereo.left;
+  const ImageRgb8& right = procedure ? shot.rectified.second : stereo.right;
+  const Eigen::Vector2d at = procedure ? stack.rectifier->ToRectified(point) : point;
   const int win = 48;
-  const perception::DisparityMap map =
-      stack.matcher.Match(stereo.left, stereo.right, static_cast<int>(point.x()) - win,
-                          static_cast<int>(point.y()) - win, static_cast<int>(point.x()) + win,
-                          static_cast<int>(point.y()) + win);
+  const perception::DisparityMap map = stack.matcher.Match(
+      left, right, static_cast<int>(at.x()) - win, static_cast<int>(at.y()) - win,
+      static_cast<int>(at.x()) + win, static_cast<int>(at.y()) + win);
   const perception::DisparitySamplingConfig& ds = stack.config.disparity;
   const perception::DisparitySample d =
-      perception::DisparityAt(map, point, ds.window, ds.min_fraction, ds.max_spread);
+      perception::DisparityAt(map, at, ds.window, ds.min_fraction, ds.max_spread);
   if (!d.valid) return;
   const Eigen::Vector3d p =
-      perception::Triangulate(stereo.left_camera, stereo.baseline, point, d.disparity);
+      procedure ? Eigen::Vector3d(stereo.left_camera.X_WC *
+                                  stack.rectifier->TriangulateLeft(at, d.disparity))
+                : perception::Triangulate(stereo.left_camera, stereo.baseline, point, d.disparity);
   r->stereo_matched = true;
   r->pred_x = p.x();
   r->pred_y = p.y();
@@ -277,6 +327,8 @@ PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_
   base.true_x = shot.truth.picking_point_W.x();
   base.true_y = shot.truth.picking_point_W.y();
   base.true_z = shot.truth.picking_point_W.z();
+  base.true_range_m =
+      (shot.truth.picking_point_W - shot.stereo.left_camera.X_WC.translation()).norm();
   base.type = mid.type;
   base.deviation_deg = mid.deviation_deg;
   return base;
@@ -295,14 +347,25 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
   if (out && o.images) std::filesystem::create_directories(out->Path("images"));
 
-  const PickingStack stack(config.picking);
+  PickingStack stack(config.picking);
   sim::LitchiRig rig(config.rig, config.seed);
+  const perception::StereoCalibration* calibration = nullptr;
+  if (config.picking.stereo_calibration == perception::StereoCalibrationSource::kProcedure) {
+    stack.rectifier =
+        std::make_unique<perception::StereoRectifier>(CalibrateByProcedure(config, &rig));
+    calibration = &stack.rectifier->calibration();
+    log << "stereo calibration by procedure: board found in " << calibration->views_used << "/"
+        << calibration->views << " view pairs, RMS " << calibration->rms_px << " px, baseline "
+        << calibration->baseline_m() << " m\n";
+  }
   std::vector<PickingRecord> rows;
   const auto wall0 = std::chrono::steady_clock::now();
   for (int c = 0; c < o.clusters; ++c) {
     const std::uint64_t seed =
         StreamSeed(config.seed, kPickingStream, static_cast<std::uint64_t>(c));
-    const ClusterShot shot = Shoot(config, seed, &rig);
+    ClusterShot shot = Shoot(config, seed, &rig);
+    if (stack.rectifier)
+      shot.rectified = stack.rectifier->Rectify(shot.stereo.left, shot.stereo.right);
     const PickingRecord base = ClusterRecord(config, c, seed, shot);
     perception::PickingResult kh_left, mid_left;
     for (const perception::PickingMethod m : methods) {
@@ -326,7 +389,7 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
   if (o.progress) std::fprintf(stderr, "\n");
   if (out) {
     out->WriteText("clusters.csv", Csv(rows));
-    out->WriteText("summary.json", PickingSummaryJson(config, rows));
+    out->WriteText("summary.json", PickingSummaryJson(config, rows, calibration));
     out->Commit();
     log << "wrote " << o.out_dir << "/clusters.csv, summary.json" << (o.images ? ", images/" : "")
         << "\n";

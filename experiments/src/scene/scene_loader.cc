@@ -435,7 +435,10 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, perception::PickingConfig* 
               Num("r1", &s->r1),
               Num("r2", &s->r2),
               Num("type_b_offset", &s->type_b_offset),
-              Num("fruit_radius_offset", &k->fruit_radius_offset)});
+              Num("fruit_radius_offset", &k->fruit_radius_offset),
+              Pick("stereo_calibration", &k->stereo_calibration,
+                   {{"procedure", perception::StereoCalibrationSource::kProcedure},
+                    {"nominal", perception::StereoCalibrationSource::kNominal}})});
 }
 
 void ReadCluster(YamlReader& r, const YAML::Node& n, sim::ClusterConfig* k) {

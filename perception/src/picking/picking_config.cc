@@ -8,6 +8,10 @@ const char* PickingMethodName(PickingMethod method) {
   return method == PickingMethod::kMidline ? "midline" : "kmeans_harris";
 }
 
+const char* StereoCalibrationSourceName(StereoCalibrationSource source) {
+  return source == StereoCalibrationSource::kNominal ? "nominal" : "procedure";
+}
+
 void PickingConfig::Validate() const {
   method.Validate();
   check::InRange("midline_height", midline_height, 0.0, 3.0);

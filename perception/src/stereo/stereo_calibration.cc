@@ -17,10 +17,18 @@ cv::Mat Gray(const ImageRgb8& im) {
   return g;
 }
 
+// The sector-based detector (findChessboardCornersSB), which unlike the classic detector does not
+// stall for minutes on a large image with a small board, on a half-size image when the image is
+// large (four times faster); the corners are then refined on the full image (cornerSubPix).
 bool FindCorners(const cv::Mat& gray, const cv::Size& pattern, std::vector<cv::Point2f>* out) {
-  if (!cv::findChessboardCorners(gray, pattern, *out,
-                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+  const bool halve = gray.cols > 1000;
+  cv::Mat small;
+  if (halve) cv::resize(gray, small, cv::Size(gray.cols / 2, gray.rows / 2), 0, 0, cv::INTER_AREA);
+  if (!cv::findChessboardCornersSB(halve ? small : gray, pattern, *out, cv::CALIB_CB_EXHAUSTIVE)) {
     return false;
+  }
+  if (halve) {
+    for (cv::Point2f& p : *out) p = (p + cv::Point2f(0.5f, 0.5f)) * 2.0f - cv::Point2f(0.5f, 0.5f);
   }
   cv::cornerSubPix(gray, *out, cv::Size(5, 5), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
@@ -109,6 +117,72 @@ StereoCalibration CalibrateStereo(const CheckerboardConfig& board,
   out.P2 = ToEigen<3, 4>(P2);
   out.Q = ToEigen<4, 4>(Q);
   return out;
+}
+
+struct StereoRectifier::Maps {
+  cv::Mat K1, D1, R1, P1;
+  cv::Mat left1, left2, right1, right2;  // fixed-point remap tables
+};
+
+namespace {
+
+cv::Mat Camera(const CameraIntrinsics& k) {
+  return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+}
+cv::Mat Distortion(const CameraIntrinsics& k) {
+  cv::Mat d(1, 5, CV_64F);
+  for (int i = 0; i < 5; ++i) d.at<double>(i) = k.distortion[static_cast<std::size_t>(i)];
+  return d;
+}
+template <int R, int C>
+cv::Mat ToCv(const Eigen::Matrix<double, R, C>& e) {
+  cv::Mat m(R, C, CV_64F);
+  for (int r = 0; r < R; ++r)
+    for (int c = 0; c < C; ++c) m.at<double>(r, c) = e(r, c);
+  return m;
+}
+
+ImageRgb8 Remap(const ImageRgb8& in, const cv::Mat& m1, const cv::Mat& m2) {
+  ImageRgb8 out(in.width, in.height, 3);
+  const cv::Mat src(in.height, in.width, CV_8UC3, const_cast<std::uint8_t*>(in.data.data()));
+  cv::Mat dst(out.height, out.width, CV_8UC3, out.data.data());
+  cv::remap(src, dst, m1, m2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  return out;
+}
+
+}  // namespace
+
+StereoRectifier::StereoRectifier(const StereoCalibration& c)
+    : calibration_(c), maps_(std::make_unique<Maps>()) {
+  const cv::Size size(c.left.width, c.left.height);
+  Maps& m = *maps_;
+  m.K1 = Camera(c.left);
+  m.D1 = Distortion(c.left);
+  m.R1 = ToCv(c.R1);
+  m.P1 = ToCv(c.P1);
+  cv::initUndistortRectifyMap(m.K1, m.D1, m.R1, m.P1, size, CV_16SC2, m.left1, m.left2);
+  cv::initUndistortRectifyMap(Camera(c.right), Distortion(c.right), ToCv(c.R2), ToCv(c.P2), size,
+                              CV_16SC2, m.right1, m.right2);
+}
+
+StereoRectifier::~StereoRectifier() = default;
+
+std::pair<ImageRgb8, ImageRgb8> StereoRectifier::Rectify(const ImageRgb8& left,
+                                                         const ImageRgb8& right) const {
+  return {Remap(left, maps_->left1, maps_->left2), Remap(right, maps_->right1, maps_->right2)};
+}
+
+Eigen::Vector2d StereoRectifier::ToRectified(const Eigen::Vector2d& left_px) const {
+  const std::vector<cv::Point2d> in = {{left_px.x(), left_px.y()}};
+  std::vector<cv::Point2d> out;
+  cv::undistortPoints(in, out, maps_->K1, maps_->D1, maps_->R1, maps_->P1);
+  return {out[0].x, out[0].y};
+}
+
+Eigen::Vector3d StereoRectifier::TriangulateLeft(const Eigen::Vector2d& px, double d) const {
+  const Eigen::Vector4d h = calibration_.Q * Eigen::Vector4d(px.x(), px.y(), d, 1.0);
+  const Eigen::Vector3d p_rect = h.head<3>() / h.w();
+  return calibration_.R1.transpose() * p_rect;  // rectified left frame -> left camera frame
 }
 
 }  // namespace silbench::perception

@@ -21,7 +21,7 @@ namespace silbench::sim {
 struct CalibrationTargetConfig {
   int inner_cols = 9;  // inner corners (the board has one more square each way)
   int inner_rows = 6;
-  double square_m = 0.03;
+  double square_m = 0.02;
   int poses = 12;
   double distance_m = 1.0;
   double max_tilt_deg = 30.0;

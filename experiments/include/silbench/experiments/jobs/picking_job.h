@@ -12,6 +12,7 @@
 
 #include "silbench/experiments/scene/litchi_bench_config.h"
 #include "silbench/perception/picking/picking_config.h"
+#include "silbench/perception/stereo/stereo_calibration.h"
 
 namespace silbench::experiments {
 
@@ -37,6 +38,7 @@ struct PickingRecord {
   double pred_u = 0, pred_v = 0, true_u = 0, true_v = 0, err_px = -1;
   bool stereo_matched = false;
   double pred_x = 0, pred_y = 0, pred_z = 0, true_x = 0, true_y = 0, true_z = 0, err_m = -1;
+  double true_range_m = 0;  // the true point's distance from the left camera
   bool within_r1 = false, within_r2 = false;
   bool rgbd_found = false;
   double rgbd_err_m = -1;
@@ -51,8 +53,9 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);
 
 // The per-method metrics of summary.json, in its order: found_rate, stereo_matched_rate,
-// success_r1, success_r2, err_px_mean, err_px_max, err_m_mean, err_m_max, rgbd_found_rate,
-// rgbd_err_m_mean (means over no samples are 0 here).
+// success_r1, success_r2, err_px_mean, err_px_max, err_m_mean, err_m_max, err_m_std,
+// rel_err_mean, rel_err_max (err_m / true_range_m), rgbd_found_rate, rgbd_err_m_mean (means over
+// no samples are 0 here).
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& records);
 
@@ -71,6 +74,7 @@ PickingOverall SummariseClusters(const std::vector<PickingRecord>& records);
 
 // summary.json's text for the records.
 std::string PickingSummaryJson(const LitchiBenchConfig& config,
-                               const std::vector<PickingRecord>& records);
+                               const std::vector<PickingRecord>& records,
+                               const perception::StereoCalibration* calibration = nullptr);
 
 }  // namespace silbench::experiments

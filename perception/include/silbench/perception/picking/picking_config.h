@@ -14,11 +14,17 @@ namespace silbench::perception {
 enum class PickingMethod { kKmeansHarris, kMidline };
 const char* PickingMethodName(PickingMethod method);  // kmeans_harris, midline
 
+// Which stereo calibration matching and triangulation use: the rig's nominal geometry (parallel,
+// rectified, exact), or the estimate of the lab's calibration procedure (stereo_calibration.h).
+enum class StereoCalibrationSource { kProcedure, kNominal };
+const char* StereoCalibrationSourceName(StereoCalibrationSource source);  // procedure, nominal
+
 struct PickingConfig {
-  KmeansHarrisConfig method;            // picking.<field>
-  double midline_height = 0.75;         // the mid-line rule: P this many box heights above the box
-  SgbmConfig sgbm;                      // picking.sgbm_<field>
-  DisparitySamplingConfig disparity;    // picking.disparity_<field>
+  KmeansHarrisConfig method;          // picking.<field>
+  double midline_height = 0.75;       // the mid-line rule: P this many box heights above the box
+  SgbmConfig sgbm;                    // picking.sgbm_<field>
+  DisparitySamplingConfig disparity;  // picking.disparity_<field>
+  StereoCalibrationSource stereo_calibration = StereoCalibrationSource::kProcedure;
   double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
 
   void Validate() const;

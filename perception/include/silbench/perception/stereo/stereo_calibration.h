@@ -1,5 +1,5 @@
 // A lab's stereo calibration routine (Zhang's method, as OpenCV implements it): the inner corners
-// of a checkerboard found in every view pair (findChessboardCorners + cornerSubPix), each camera
+// of a checkerboard found in every view pair (findChessboardCornersSB, sub-pixel), each camera
 // calibrated on its views (calibrateCamera: K, k1 k2 p1 p2), then the pair (stereoCalibrate with
 // those intrinsics: the right camera's pose), then rectified (stereoRectify). The estimate
 // carries the errors a real calibration has (corner noise, a finite set of poses); the rig's
@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -20,7 +21,7 @@ namespace silbench::perception {
 struct CheckerboardConfig {
   int inner_cols = 9;
   int inner_rows = 6;
-  double square_m = 0.03;
+  double square_m = 0.02;
 
   void Validate() const;  // ConfigError: inner_cols, inner_rows, square_m
 };
@@ -48,5 +49,27 @@ struct StereoCalibration {
 // pairs show the whole board in both images.
 StereoCalibration CalibrateStereo(const CheckerboardConfig& board,
                                   const std::vector<std::pair<ImageRgb8, ImageRgb8>>& views);
+
+// Rectifies view pairs with a calibration (initUndistortRectifyMap + remap, bilinear), maps left
+// image points into the rectified left image (undistortPoints with R1, P1) and triangulates a
+// rectified point and its disparity (Q) back into the left camera's own frame (R1^T).
+class StereoRectifier {
+ public:
+  explicit StereoRectifier(const StereoCalibration& calibration);
+  ~StereoRectifier();
+  StereoRectifier(const StereoRectifier&) = delete;
+  StereoRectifier& operator=(const StereoRectifier&) = delete;
+
+  std::pair<ImageRgb8, ImageRgb8> Rectify(const ImageRgb8& left, const ImageRgb8& right) const;
+  Eigen::Vector2d ToRectified(const Eigen::Vector2d& left_px) const;
+  // p_C of the left camera for rectified left pixel `px` and disparity `d` (> 0) in px.
+  Eigen::Vector3d TriangulateLeft(const Eigen::Vector2d& px, double d) const;
+  const StereoCalibration& calibration() const { return calibration_; }
+
+ private:
+  struct Maps;
+  StereoCalibration calibration_;
+  std::unique_ptr<Maps> maps_;
+};
 
 }  // namespace silbench::perception
