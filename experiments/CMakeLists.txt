@@ -13,6 +13,7 @@ add_custom_target(silbench_build_info
 add_library(silbench_bench
   src/scene/yaml_reader.cc
   src/scene/scene_loader.cc
+  src/scene/error_source_schema.cc
   src/scene/bench_config.cc
   src/dataset/dataset_config.cc
   src/loop/bench_run.cc

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "error_source_schema.h"
 #include "silbench/core/errors.h"
 #include "yaml_reader.h"
 
@@ -132,20 +133,8 @@ void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
        Num("near", &k->near), Num("far", &k->far)},
       {"depth", "auto_exposure", "imager"});
   if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k->depth);
-  if (const YAML::Node a = n["auto_exposure"]) {
-    sim::render::AutoExposureConfig& e = k->auto_exposure;
-    ReadFields(r, a, "camera.auto_exposure",
-               {Num("target", &e.target), Num("tolerance", &e.tolerance), Num("min_ms", &e.min_ms),
-                Num("max_ms", &e.max_ms)});
-  }
-  if (const YAML::Node m = n["imager"]) {
-    sim::render::ImagerConfig& i = k->imager;
-    ReadFields(r, m, "camera.imager",
-               {Num("pixel_um", &i.pixel_um), Num("quantum_efficiency", &i.quantum_efficiency),
-                Num("full_well_e", &i.full_well_e), Num("read_noise_e", &i.read_noise_e),
-                Num("f_number", &i.f_number), Num("lens_transmission", &i.lens_transmission),
-                Num("max_gain", &i.max_gain), Flag("noise", &i.noise)});
-  }
+  if (const YAML::Node a = n["auto_exposure"]) ReadAutoExposure(r, a, &k->auto_exposure);
+  if (const YAML::Node m = n["imager"]) ReadImager(r, m, &k->imager);
 }
 
 void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& key,
@@ -160,20 +149,6 @@ void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& k
       r.Fail(key, at, "expected [ax, ay, bx, by] in pixels");
     }
   }
-}
-
-void ReadErrorModel(YamlReader& r, const YAML::Node& n, perception::DetectorErrorModelConfig* e) {
-  ReadFields(
-      r, n, "perception.detector.error_model",
-      {Flag("enabled", &e->enabled), Num("bias_x0", &e->bias_x0), Num("bias_x1", &e->bias_x1),
-       Num("bias_y0", &e->bias_y0), Num("bias_y1", &e->bias_y1), Num("noise_x", &e->noise_x),
-       Num("noise_y", &e->noise_y), Num("noise_px", &e->noise_px), Num("miss", &e->miss),
-       Num("miss_per_blur_px", &e->miss_per_blur_px), Num("miss_at_border", &e->miss_at_border),
-       Num("false_positives", &e->false_positives),
-       Num("false_positive_min_px", &e->false_positive_min_px),
-       Num("false_positive_max_px", &e->false_positive_max_px),
-       Num("false_positive_min_score", &e->false_positive_min_score),
-       Num("false_positive_max_score", &e->false_positive_max_score)});
 }
 
 void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
