@@ -41,6 +41,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(NLopt REQUIRED)   # silbench calibrate's optimisers (libnlopt-dev)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d dnn)
 
 add_subdirectory(core)

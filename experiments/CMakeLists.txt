@@ -14,6 +14,7 @@ add_library(silbench_bench
   src/scene/yaml_reader.cc
   src/scene/scene_loader.cc
   src/scene/error_source_schema.cc
+  src/scene/set_file.cc
   src/scene/bench_config.cc
   src/dataset/dataset_config.cc
   src/loop/bench_run.cc
@@ -32,6 +33,11 @@ target_link_libraries(silbench_bench
 add_library(silbench_experiments
   ${SILBENCH_BUILD_INFO_CC}
   src/build_info.cc
+  src/calibrate/calibrate.cc
+  src/calibrate/calibrate_fit.cc
+  src/calibrate/calibrate_html.cc
+  src/calibrate/calibrate_report.cc
+  src/calibrate/recording_io.cc
   src/check/check_job.cc
   src/check/expectations.cc
   src/dataset/dataset.cc
@@ -62,7 +68,8 @@ target_include_directories(silbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DI
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(silbench_experiments
   PUBLIC silbench_core silbench_io silbench_bench silbench_sim silbench_perception
-  PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc yaml-cpp)
+  PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc yaml-cpp
+          NLopt::nlopt)
 target_include_directories(silbench_experiments SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # nlohmann/json is a large header most of these files include: parse it once.
 target_precompile_headers(silbench_experiments PRIVATE <nlohmann/json.hpp>)
@@ -76,6 +83,7 @@ add_executable(silbench
   src/cli/render_command.cc
   src/cli/run_command.cc
   src/cli/sweep_command.cc
+  src/cli/calibrate_command.cc
   src/cli/picking_command.cc
   src/cli/dataset_command.cc
   src/cli/track_command.cc

@@ -155,6 +155,8 @@ perception:                    # the stack under test and the edge device runnin
       bias_x1: 0.0
       bias_y0: 0.0
       bias_y1: 0.0
+      bias_x: 0.0              # both x edges (a width error), box widths
+      blur_bias_x: 0.0         #   + box widths per pixel of blur (v * exposure * fx / z)
       noise_x: 0.0             # per-frame edge noise std: fraction of the box size ...
       noise_y: 0.0
       noise_px: 0.0            #   ... plus pixels

@@ -14,6 +14,7 @@ packages=(
   libssl-dev             # SHA-256 of the outputs (manifests)
   libdeflate-dev         # fast PNG compression for datasets
   libopencv-dev          # perception (imgproc)
+  libnlopt-dev           # silbench calibrate's derivative-free optimisers
   libgtest-dev libbenchmark-dev
   # Debian's python (/usr/bin/python3) for tools/: the ONNX converter, the detector training,
   # and the tests that build ONNX graphs

@@ -26,6 +26,14 @@ inline experiments::TubeBenchConfig LoadBench(const std::vector<std::string>& ov
   return experiments::LoadScene(BenchScene(), o);
 }
 
+// The whole file ("" when it cannot be read).
+inline std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 // A fresh, empty folder under the build tree for one test.
 inline std::string ScratchDir(const std::string& name) {
   const std::filesystem::path p = std::filesystem::path(BuildDir()) / "test_scratch" / name;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "silbench/core/config_error.h"
 #include "silbench/core/random.h"
@@ -39,6 +40,8 @@ void DetectorErrorModelConfig::Validate() const {
   check::InRange("bias_x1", bias_x1, -0.5, 0.5);
   check::InRange("bias_y0", bias_y0, -0.5, 0.5);
   check::InRange("bias_y1", bias_y1, -0.5, 0.5);
+  check::InRange("bias_x", bias_x, -0.5, 0.5);
+  check::InRange("blur_bias_x", blur_bias_x, -0.1, 0.1);
   check::InRange("noise_x", noise_x, 0.0, 0.5);
   check::InRange("noise_y", noise_y, 0.0, 0.5);
   check::InRange("noise_px", noise_px, 0.0, 50.0);
@@ -72,27 +75,47 @@ double BlurLengthPx(const SensorFrame& frame, const Box& box) {
          median;
 }
 
+DetectedFrame DescribeDetections(const SensorFrame& frame, std::vector<Detection> detections) {
+  DetectedFrame d;
+  d.index = frame.index;
+  d.t_capture = frame.t_capture;
+  d.width = frame.rgb.width;
+  d.height = frame.rgb.height;
+  d.blur_px.reserve(detections.size());
+  for (const Detection& det : detections) d.blur_px.push_back(BlurLengthPx(frame, det.box));
+  d.detections = std::move(detections);
+  return d;
+}
+
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, std::uint64_t seed,
                                            const SensorFrame& frame,
                                            std::vector<Detection> detections) {
   if (!c.enabled) return detections;
+  return ApplyDetectorErrors(c, seed, DescribeDetections(frame, std::move(detections)));
+}
+
+std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, std::uint64_t seed,
+                                           const DetectedFrame& frame) {
+  if (!c.enabled) return frame.detections;
   Draws draw(StreamSeed(seed, 0x64657465 /* "dete" */, static_cast<std::uint64_t>(frame.index)));
-  const double w_img = frame.rgb.width, h_img = frame.rgb.height;
+  const double w_img = frame.width, h_img = frame.height;
   std::vector<Detection> out;
-  for (const Detection& d : detections) {
+  for (std::size_t k = 0; k < frame.detections.size(); ++k) {
+    const Detection& d = frame.detections[k];
     const Box& b = d.box;
     const bool border = b.x0 <= 0.5 || b.y0 <= 0.5 || b.x1 >= w_img - 0.5 || b.y1 >= h_img - 0.5;
+    const double blur = frame.blur_px.at(k);
     const double p_miss = std::clamp(
-        c.miss + c.miss_per_blur_px * BlurLengthPx(frame, b) + (border ? c.miss_at_border : 0.0),
-        0.0, 1.0);
+        c.miss + c.miss_per_blur_px * blur + (border ? c.miss_at_border : 0.0), 0.0, 1.0);
+    const double bias_x = c.bias_x + c.blur_bias_x * blur;
     const double u_miss = draw.Uniform();
     const double w = b.width(), h = b.height();
     const double n[4] = {draw.Normal(), draw.Normal(), draw.Normal(), draw.Normal()};
     if (u_miss < p_miss) continue;
     const double sx = c.noise_x * w + c.noise_px, sy = c.noise_y * h + c.noise_px;
     Detection e = d;
-    e.box.x0 = std::clamp(b.x0 - c.bias_x0 * w + sx * n[0], 0.0, w_img);
-    e.box.x1 = std::clamp(b.x1 + c.bias_x1 * w + sx * n[1], 0.0, w_img);
+    e.box.x0 = std::clamp(b.x0 - (c.bias_x0 + bias_x) * w + sx * n[0], 0.0, w_img);
+    e.box.x1 = std::clamp(b.x1 + (c.bias_x1 + bias_x) * w + sx * n[1], 0.0, w_img);
     e.box.y0 = std::clamp(b.y0 - c.bias_y0 * h + sy * n[2], 0.0, h_img);
     e.box.y1 = std::clamp(b.y1 + c.bias_y1 * h + sy * n[3], 0.0, h_img);
     if (e.box.x1 - e.box.x0 < 1.0 || e.box.y1 - e.box.y0 < 1.0) continue;  // collapsed

@@ -49,13 +49,19 @@ TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const Pipe
       box_(config.trigger.box) {}
 
 PipelineOutput TriggerPipeline::Process(const SensorFrame& frame, SimTime t_event) {
+  return Decide(Detect(frame), t_event);
+}
+
+DetectedFrame TriggerPipeline::Detect(const SensorFrame& frame) {
   if (undistorter_) {
     const SensorFrame seen = undistorter_->Undistort(frame);
-    return Track(ApplyDetectorErrors(error_model_, seed_, seen, detector_->Detect(seen)),
-                 frame.t_capture, t_event);
+    return DescribeDetections(seen, detector_->Detect(seen));
   }
-  return Track(ApplyDetectorErrors(error_model_, seed_, frame, detector_->Detect(frame)),
-               frame.t_capture, t_event);
+  return DescribeDetections(frame, detector_->Detect(frame));
+}
+
+PipelineOutput TriggerPipeline::Decide(const DetectedFrame& detected, SimTime t_event) {
+  return Track(ApplyDetectorErrors(error_model_, seed_, detected), detected.t_capture, t_event);
 }
 
 PipelineOutput TriggerPipeline::Track(std::vector<Detection> detections, SimTime t_capture,

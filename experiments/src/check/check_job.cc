@@ -104,7 +104,8 @@ Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, int c
 // summed, ptrig pooled, the rest averaged over the cells that have them.
 Metrics RunExperiment(const std::string& target, bool quick, const CheckOptions& o,
                       const fs::path& dir, std::ostream& log) {
-  const Experiment e = LoadExperiment(target);
+  Experiment e = LoadExperiment(target);
+  if (!o.set_file.empty()) AddSetFile(o.set_file, &e);
   SweepOptions so;
   so.out_dir = (dir / "sweep").string();
   so.quick = quick;
@@ -135,7 +136,8 @@ Metrics RunExperiment(const std::string& target, bool quick, const CheckOptions&
 Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   SceneLoadOptions load;
-  load.overrides = x.set;
+  if (!o.set_file.empty()) AddSetFile(o.set_file, &load);
+  load.overrides.insert(load.overrides.end(), x.set.begin(), x.set.end());
   if (kind == Kind::kTube) {
     if (x.targets > 0) load.overrides.push_back("targets.count=" + std::to_string(x.targets));
     return RunTube(target, load, o, dir, log);

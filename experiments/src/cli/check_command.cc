@@ -21,6 +21,10 @@ class CheckCommand final : public Command {
                   "Write the current results as the expectations' baseline file (explicitly\n"
                   "replacing it), then check");
     sub->add_option("--jobs,-j", options_.jobs, "Sweep workers (default: one per core)");
+    sub->add_option("--set-file", options_.set_file,
+                    "Scene overrides for the target from a file with a `set:` map (applied\n"
+                    "before the expectations' own set), e.g. a calibrated.yaml")
+        ->check(CLI::ExistingFile);
   }
 
   int Run(bool tty) override {

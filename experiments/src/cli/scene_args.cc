@@ -10,6 +10,10 @@ void SceneArgs::AddTo(CLI::App* cmd, const std::string& example, const std::stri
                   "Override a scene value, key=value in YAML syntax (repeatable),\n"
                   "e.g. " +
                       set_example);
+  cmd->add_option("--set-file", set_file,
+                  "Scene overrides from a file with a `set:` map of dotted keys to values\n"
+                  "(applied before --set), e.g. a calibrated.yaml of silbench calibrate")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--seed", seed, "Run seed (replaces the scene's seed; >= 0)");
 }
 
@@ -21,7 +25,8 @@ std::optional<std::uint64_t> SceneArgs::Seed() const {
 
 experiments::SceneLoadOptions SceneArgs::LoadOptions(const std::vector<std::string>& extra) const {
   experiments::SceneLoadOptions load;
-  load.overrides = overrides;
+  if (!set_file.empty()) experiments::AddSetFile(set_file, &load);
+  load.overrides.insert(load.overrides.end(), overrides.begin(), overrides.end());
   load.overrides.insert(load.overrides.end(), extra.begin(), extra.end());
   load.seed = Seed();
   return load;

@@ -13,6 +13,7 @@ namespace silbench::cli {
 struct SceneArgs {
   std::string scene;
   std::vector<std::string> overrides;
+  std::string set_file;  // --set-file: overrides from a file, applied before --set
   std::optional<long long> seed;
 
   void AddTo(
@@ -21,7 +22,7 @@ struct SceneArgs {
 
   // The --seed value (InputError when negative).
   std::optional<std::uint64_t> Seed() const;
-  // The loader's options: the overrides (then `extra`) and the seed.
+  // The loader's options: the --set-file's overrides, the --set ones, then `extra`; the seed.
   experiments::SceneLoadOptions LoadOptions(const std::vector<std::string>& extra = {}) const;
 };
 

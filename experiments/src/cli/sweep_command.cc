@@ -34,6 +34,10 @@ class SweepCommand final : public Command {
     sub->add_option("--jobs,-j", options_.jobs, "Worker processes (1..256; default: one per core)");
     sub->add_flag("--quick", options_.quick,
                   "A first look: the experiment's quick_targets per cell instead of targets");
+    sub->add_option("--set-file", set_file_,
+                    "Scene overrides for every cell from a file with a `set:` map (dotted keys),\n"
+                    "e.g. experiments/calibration/trunk_seek_table5/calibrated.yaml")
+        ->check(CLI::ExistingFile);
     sub->add_option("--shard", shard_,
                     "I/N: run only the cells with index % N == I (one task of an array job,\n"
                     "e.g. Slurm's $SLURM_ARRAY_TASK_ID/N); the report is written by whichever\n"
@@ -42,7 +46,8 @@ class SweepCommand final : public Command {
 
   int Run(bool tty) override {
     if (!shard_.empty()) ParseShard(shard_, &options_);
-    const experiments::Experiment experiment = experiments::LoadExperiment(experiment_);
+    experiments::Experiment experiment = experiments::LoadExperiment(experiment_);
+    if (!set_file_.empty()) experiments::AddSetFile(set_file_, &experiment);
     options_.progress = tty;
     const experiments::SweepOutcome outcome =
         experiments::RunSweep(experiment, options_, std::cerr);
@@ -73,6 +78,7 @@ class SweepCommand final : public Command {
  private:
   std::string experiment_;
   std::string shard_;
+  std::string set_file_;
   experiments::SweepOptions options_;
 };
 

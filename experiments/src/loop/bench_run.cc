@@ -4,6 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "silbench/experiments/loop/edge_device.h"
 #include "silbench/experiments/loop/truth_association.h"
@@ -59,19 +63,17 @@ void PrintProgress(const char* label, SimTime t, const sim::BenchWorld& world,
 }
 
 // Keeps what the device put out for one processed frame.
-void Record(const sim::RigFrame& f, SimTime t_event, const perception::PipelineOutput& out,
-            bool* pta_high, BenchRunResult* r) {
-  const std::int64_t index = f.sensor.index;
-  const SimTime t = f.sensor.t_capture;
-  r->frames.push_back({index, t, true, t_event});
+void Record(const RecordedFrame& f, const perception::PipelineOutput& out, bool* pta_high,
+            BenchRunResult* r) {
+  r->frames.push_back({f.index, f.t, true, f.t_event});
   r->triggers.insert(r->triggers.end(), out.pta.triggers.begin(), out.pta.triggers.end());
   r->pta_track_edges.insert(r->pta_track_edges.end(), out.pta.edges.begin(), out.pta.edges.end());
   if (out.pta.signal != *pta_high) {
-    r->pta.push_back({t_event, out.pta.signal});
+    r->pta.push_back({f.t_event, out.pta.signal});
     *pta_high = out.pta.signal;
   }
-  for (const perception::Detection& d : out.detections) r->detections.push_back({index, t, d});
-  for (const perception::Track& tr : out.tracks) r->tracks.push_back({index, t, tr});
+  for (const perception::Detection& d : out.detections) r->detections.push_back({f.index, f.t, d});
+  for (const perception::Track& tr : out.tracks) r->tracks.push_back({f.index, f.t, tr});
 }
 
 // One processed frame as MOTChallenge scores it (1-based frame numbers): the targets in view
@@ -112,94 +114,191 @@ void SummariseTracking(const BenchRunResult& r, RunSummary* s) {
   s->mot_idsw = m.counts.idsw;
 }
 
+// The loop from the device's decision on, frame by frame: the pipeline's decisions on the
+// detector's output, the records of them, the truth association and the MOT boxes; then the
+// pass's scores. The live loop and the replay both feed it, so they cannot disagree.
+class PassLoop {
+ public:
+  PassLoop(const TubeBenchConfig& config, std::shared_ptr<perception::Detector> detector)
+      : pipeline_(config.pipeline, PipelineCameraOf(config.rig.camera), std::move(detector),
+                  config.seed),
+        labels_(config.dataset) {}
+
+  perception::TriggerPipeline& pipeline() { return pipeline_; }
+
+  perception::PipelineOutput Frame(const RecordedFrame& f) {
+    ++r_.summary.frames;
+    r_.encoder.emplace_back(f.t, f.encoder_mps);
+    if (!f.processed) {
+      ++r_.summary.frames_dropped;
+      r_.frames.push_back({f.index, f.t, false, -1});
+      return {};
+    }
+    perception::PipelineOutput out = pipeline_.Decide(f.detected, f.t_event);
+    Record(f, out, &pta_high_, &r_);
+    association_.Observe(f.truth, out.tracks);
+    RecordMot(f.index, f.truth, out.tracks, labels_, &r_);
+    return out;
+  }
+  bool pta_high() const { return pta_high_; }
+
+  // The pass's records, scored against the targets' truth and the laser's edges.
+  BenchRunResult Finish(const PassRecording& pass) {
+    r_.start = pass.start;
+    r_.end = pass.end;
+    r_.renderer = pass.renderer;
+    r_.laser = pass.laser;
+    const PassSignals signals{r_.laser, r_.triggers, r_.pta_track_edges, r_.encoder, r_.end};
+    r_.targets = ScoreTargets(pass.targets, signals, association_, &r_.summary.false_triggers);
+    SummariseTracking(r_, &r_.summary);
+    return std::move(r_);
+  }
+
+ private:
+  perception::TriggerPipeline pipeline_;
+  DatasetConfig labels_;
+  TrackTruthAssociator association_;
+  BenchRunResult r_;
+  bool pta_high_ = false;
+};
+
+// A replay has the detector's recorded output, not pixels.
+class RecordedDetector final : public perception::Detector {
+ public:
+  std::vector<perception::Detection> Detect(const SensorFrame&) const override {
+    throw std::logic_error("a replayed pass has no frames to detect in");
+  }
+  std::string Name() const override { return "recorded"; }
+};
+
 // One pass of the bench: frames until every scheduled target has passed (or the time cap); the
-// records of the targets, scored.
+// records of the targets, scored. With `recording`, keeps what a replay needs.
 BenchRunResult Simulate(const TubeBenchConfig& config,
                         const std::shared_ptr<perception::Detector>& detector,
                         const FrameCallback& on_frame, const std::function<void()>& on_any_frame,
-                        bool progress, const char* label) {
-  BenchRunResult r;
+                        bool progress, const char* label, PassRecording* recording) {
   sim::TubeBenchRig rig(config.rig, config.seed);
   EdgeDevice device(config.device, config.seed);
-  perception::TriggerPipeline pipeline(config.pipeline, PipelineCameraOf(config.rig.camera),
-                                       detector, config.seed);
-  TrackTruthAssociator association;
+  PassLoop loop(config, detector);
   const std::vector<sim::TargetSpec> schedule = sim::ResolveTargets(config.rig.world, config.seed);
   const PassEnd pass_end(config, schedule);
 
-  bool pta_high = false;
+  PassRecording pass;
+  double perception_s = 0.0;
+  std::int64_t frames = 0;
   const auto wall0 = Clock::now();
-  r.start = rig.FrameTime(0);
+  pass.start = rig.FrameTime(0);
   while (true) {
     const sim::RigFrame f = rig.NextFrame();
     const SimTime t = f.sensor.t_capture;
-    ++r.summary.frames;
-    r.encoder.emplace_back(t, f.sensor.belt_speed_encoder_mps);
     const DeviceSlot slot = device.Schedule(t);
-    perception::PipelineOutput out;
-    if (!slot.processed) {
-      ++r.summary.frames_dropped;
-      r.frames.push_back({f.sensor.index, t, false, -1});
-    } else {
-      const auto perception0 = Clock::now();
-      out = pipeline.Process(f.sensor, slot.t_event);
-      r.timing.perception_s += Since(perception0);
-      Record(f, slot.t_event, out, &pta_high, &r);
-      association.Observe(f.truth, out.tracks);
-      RecordMot(f.sensor.index, f.truth, out.tracks, config.dataset, &r);
+    RecordedFrame rf;
+    rf.index = f.sensor.index;
+    rf.t = t;
+    rf.encoder_mps = f.sensor.belt_speed_encoder_mps;
+    rf.processed = slot.processed;
+    rf.t_event = slot.t_event;
+    const auto perception0 = Clock::now();
+    if (slot.processed) {
+      rf.detected = loop.pipeline().Detect(f.sensor);
+      rf.truth.objects = f.truth.objects;
     }
+    perception::PipelineOutput out = loop.Frame(rf);
+    if (slot.processed) perception_s += Since(perception0);
+    if (recording) recording->frames.push_back(std::move(rf));
+    ++frames;
     if (on_any_frame) on_any_frame();
     if (on_frame) {
-      on_frame(
-          FrameView{&f, !slot.processed, &out.detections, &out.tracks, &pipeline.line(), pta_high});
+      on_frame(FrameView{&f, !slot.processed, &out.detections, &out.tracks, &loop.pipeline().line(),
+                         loop.pta_high()});
     }
-    if (progress && r.summary.frames % 30 == 0) {
-      PrintProgress(label, t, rig.world(), schedule.size(), r.summary.frames, Since(wall0));
+    if (progress && frames % 30 == 0) {
+      PrintProgress(label, t, rig.world(), schedule.size(), frames, Since(wall0));
     }
     if (pass_end.Reached(rig.world(), t)) break;
   }
   if (progress) std::fprintf(stderr, "\n");
-  r.renderer = rig.RendererDescription();
+  pass.renderer = rig.RendererDescription();
+  pass.end = rig.world().time();
+  for (const sim::LaserEdge& e : rig.world().laser_edges()) {
+    if (e.t <= pass.end) pass.laser.push_back({e.t, e.high});
+  }
+  pass.targets = rig.world().targets();
+  BenchRunResult r = loop.Finish(pass);
   r.timing.physics_s = rig.timing().physics_s;
   r.timing.render_s = rig.timing().render_s;
-  r.end = rig.world().time();
-  for (const sim::LaserEdge& e : rig.world().laser_edges()) {
-    if (e.t <= r.end) r.laser.push_back({e.t, e.high});
+  r.timing.perception_s = perception_s;
+  if (recording) {
+    recording->targets = std::move(pass.targets);
+    recording->laser = std::move(pass.laser);
+    recording->start = pass.start;
+    recording->end = pass.end;
+    recording->renderer = std::move(pass.renderer);
   }
-  const PassSignals signals{r.laser, r.triggers, r.pta_track_edges, r.encoder, r.end};
-  r.targets = ScoreTargets(rig.world().targets(), signals, association, &r.summary.false_triggers);
-  SummariseTracking(r, &r.summary);
   return r;
+}
+
+BenchRunResult Replay(const TubeBenchConfig& config, const PassRecording& pass) {
+  PassLoop loop(config, std::make_shared<RecordedDetector>());
+  for (const RecordedFrame& f : pass.frames) (void)loop.Frame(f);
+  return loop.Finish(pass);
+}
+
+// The calibration passes' config: the known speed and a counted set of targets.
+TubeBenchConfig CalibrationPassConfig(const TubeBenchConfig& config) {
+  TubeBenchConfig c = config;
+  c.rig.world.belt.speed = config.calibration.speed;
+  c.rig.world.targets.list.clear();
+  c.rig.world.targets.count = config.calibration.passes;
+  return c;
+}
+
+// The measured run with the latency the calibration passes gave.
+void Conclude(const TubeBenchConfig& config, const std::pair<double, int>& latency,
+              BenchRunResult* r) {
+  r->summary.seed = config.seed;
+  r->summary.calibration_targets = latency.second;
+  Summarise(latency.first, &r->targets, &r->summary);
 }
 
 }  // namespace
 
-BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& options) {
+BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& options,
+                        BenchRecording* recording) {
   // One detector (one loaded model) for the calibration passes and the measured run; the
   // tracker and the PTA start afresh in each pass. The calibration config changes only belt
   // speed and targets, never perception.
   const std::shared_ptr<perception::Detector> detector =
       perception::MakeDetector(config.pipeline.detector);
+  if (recording) *recording = {};
   // Calibration passes at the known speed: the mean PTA-minus-laser rising-edge offset.
   std::pair<double, int> latency{0.0, 0};
   BenchRunResult calib;
   if (config.calibration.passes > 0) {
-    TubeBenchConfig c = config;
-    c.rig.world.belt.speed = config.calibration.speed;
-    c.rig.world.targets.list.clear();
-    c.rig.world.targets.count = config.calibration.passes;
-    calib = Simulate(c, detector, {}, options.on_any_frame, options.progress, "calibration");
+    calib =
+        Simulate(CalibrationPassConfig(config), detector, {}, options.on_any_frame,
+                 options.progress, "calibration", recording ? &recording->calibration : nullptr);
     latency = CalibratedLatency(calib.targets);
+    if (recording) recording->has_calibration = true;
   }
 
-  BenchRunResult r =
-      Simulate(config, detector, options.on_frame, options.on_any_frame, options.progress, "run");
+  BenchRunResult r = Simulate(config, detector, options.on_frame, options.on_any_frame,
+                              options.progress, "run", recording ? &recording->run : nullptr);
   r.timing.physics_s += calib.timing.physics_s;
   r.timing.render_s += calib.timing.render_s;
   r.timing.perception_s += calib.timing.perception_s;
-  r.summary.seed = config.seed;
-  r.summary.calibration_targets = latency.second;
-  Summarise(latency.first, &r.targets, &r.summary);
+  Conclude(config, latency, &r);
+  return r;
+}
+
+BenchRunResult ReplayBench(const TubeBenchConfig& config, const BenchRecording& recording) {
+  std::pair<double, int> latency{0.0, 0};
+  if (recording.has_calibration) {
+    latency =
+        CalibratedLatency(Replay(CalibrationPassConfig(config), recording.calibration).targets);
+  }
+  BenchRunResult r = Replay(config, recording.run);
+  Conclude(config, latency, &r);
   return r;
 }
 

@@ -608,7 +608,7 @@ void CheckDetectorModel(const YamlReader& reader, const TubeBenchConfig& config)
 TubeBenchConfig Build(YAML::Node root, const std::string& display_name, const std::string& base_dir,
                       const SceneLoadOptions& options) {
   CheckIsMap(root, display_name);
-  YamlReader reader(display_name, ApplyOverrides(root, options));
+  YamlReader reader(display_name, ApplyOverrides(root, options), options.override_origins);
   TubeBenchConfig config;
   std::string assets_dir = "../assets";
   ReadTubeScene(reader, root, &config, &assets_dir);
@@ -657,7 +657,7 @@ Bench SceneBench(const std::string& path) {
 LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options) {
   YAML::Node root = ParseYamlFile(path, "scene file");
   CheckIsMap(root, path);
-  YamlReader reader(path, ApplyOverrides(root, options));
+  YamlReader reader(path, ApplyOverrides(root, options), options.override_origins);
   std::string bench;
   reader.String(root, "", "bench", &bench);
   if (bench != "litchi") {

@@ -6,16 +6,22 @@
 
 namespace silbench::experiments {
 
-YamlReader::YamlReader(std::string file, std::map<std::string, std::string> overrides)
-    : file_(std::move(file)), overrides_(std::move(overrides)) {}
+YamlReader::YamlReader(std::string file, std::map<std::string, std::string> overrides,
+                       std::map<std::string, std::pair<std::string, int>> origins)
+    : file_(std::move(file)), overrides_(std::move(overrides)), origins_(std::move(origins)) {}
 
 void YamlReader::Fail(const std::string& key, int line, const std::string& message) const {
   // A key an override gave, a section an override created on the way to its key, or a part of
   // an override's value ("a.range.min" of --set a.range=[1, 0]).
   for (const auto& [k, v] : overrides_) {
     if (k == key || k.rfind(key + ".", 0) == 0 || key.rfind(k + ".", 0) == 0 ||
-        key.rfind(k + "[", 0) == 0)
+        key.rfind(k + "[", 0) == 0) {
+      const auto origin = origins_.find(k);
+      if (origin != origins_.end()) {
+        throw InputError(origin->second.first, key, origin->second.second, message);
+      }
       throw InputError("--set " + k + "=" + v, key, 0, message);
+    }
   }
   throw InputError(file_, key, line, message);
 }

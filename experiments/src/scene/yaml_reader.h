@@ -24,8 +24,10 @@ namespace silbench::experiments {
 
 class YamlReader {
  public:
-  // `overrides`: key -> value of the --set arguments that were applied to the tree.
-  explicit YamlReader(std::string file, std::map<std::string, std::string> overrides = {});
+  // `overrides`: key -> value of the --set arguments that were applied to the tree; `origins`:
+  // key -> (file, line) of those that came from a file (--set-file).
+  explicit YamlReader(std::string file, std::map<std::string, std::string> overrides = {},
+                      std::map<std::string, std::pair<std::string, int>> origins = {});
 
   [[noreturn]] void Fail(const std::string& key, int line, const std::string& message) const;
   // A ConfigError of a Validate(), at the line of its key (or of the nearest parent seen).
@@ -103,6 +105,7 @@ class YamlReader {
  private:
   std::string file_;
   std::map<std::string, std::string> overrides_;
+  std::map<std::string, std::pair<std::string, int>> origins_;
   std::map<std::string, int> lines_;
 };
 

@@ -218,7 +218,7 @@ std::vector<Point> ReadGrid(const YamlReader& r, const YAML::Node& grid,
           r.Fail(where, YamlReader::LineOf(v), "value " + text + " given twice");
         }
       }
-      axis.push_back({key, text, YamlReader::LineOf(v)});
+      axis.push_back({key, text, YamlReader::LineOf(v), {}});
     }
     std::vector<Point> next;
     for (const Point& pt : points) {
@@ -256,8 +256,10 @@ std::vector<Point> ReadCellList(const YamlReader& r, const YAML::Node& cells,
       if (fixed_keys.count(key)) {
         r.Fail(where + "." + key, YamlReader::LineOf(kv.first), "also given under set");
       }
-      pt.push_back(
-          {key, SceneValue(r, kv.second, where + "." + key, false), YamlReader::LineOf(kv.second)});
+      pt.push_back({key,
+                    SceneValue(r, kv.second, where + "." + key, false),
+                    YamlReader::LineOf(kv.second),
+                    {}});
       keys.push_back(key);
     }
     if (i == 0) {
@@ -314,8 +316,10 @@ std::vector<Point> ReadVariants(const YamlReader& r, const YAML::Node& variants,
           r.Fail(where + "." + key, YamlReader::LineOf(o.first),
                  "also given under set or grid: a variant may not override it");
         }
-        v.overrides.push_back(
-            {key, SceneValue(r, o.second, where + "." + key, true), YamlReader::LineOf(o.first)});
+        v.overrides.push_back({key,
+                               SceneValue(r, o.second, where + "." + key, true),
+                               YamlReader::LineOf(o.first),
+                               {}});
       }
     }
     e->variants.push_back(std::move(v));
@@ -323,7 +327,7 @@ std::vector<Point> ReadVariants(const YamlReader& r, const YAML::Node& variants,
   std::vector<Point> crossed;
   for (const ExperimentVariant& v : e->variants) {
     for (const Point& pt : points) {
-      crossed.push_back({{kVariantKey, v.name, v.line}});
+      crossed.push_back({{kVariantKey, v.name, v.line, {}}});
       crossed.back().insert(crossed.back().end(), pt.begin(), pt.end());
     }
   }
@@ -385,7 +389,7 @@ Experiment LoadExperiment(const std::string& path) {
     for (const auto& kv : set) {
       const std::string key = SceneKey(r, kv.first, "set");
       e.fixed.push_back(
-          {key, SceneValue(r, kv.second, "set." + key, true), YamlReader::LineOf(kv.first)});
+          {key, SceneValue(r, kv.second, "set." + key, true), YamlReader::LineOf(kv.first), {}});
       fixed_keys.insert(key);
     }
   }
@@ -425,7 +429,14 @@ Experiment LoadExperiment(const std::string& path) {
   return e;
 }
 
-TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, bool quick) {
+void AddSetFile(const std::string& path, Experiment* e) {
+  for (const SetFileEntry& s : ReadSetFile(path))
+    e->fixed.push_back({s.key, s.value, s.line, path});
+  for (const ExperimentCell& cell : e->cells) (void)ConfigForCell(*e, cell, false);
+}
+
+TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, bool quick,
+                              const std::vector<std::string>& extra) {
   SceneLoadOptions load;
   std::vector<const ExperimentParam*> given;
   for (const ExperimentParam& p : e.fixed) given.push_back(&p);
@@ -441,12 +452,16 @@ TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, b
   }
   for (const ExperimentParam* p : given) load.overrides.push_back(p->key + "=" + p->value);
   load.overrides.push_back("targets.count=" + std::to_string(quick ? e.quick_targets : e.targets));
+  load.overrides.insert(load.overrides.end(), extra.begin(), extra.end());
   load.seed = cell.seed;
   TubeBenchConfig config;
   try {
     config = LoadScene(e.scene_path, load);
   } catch (const InputError& ex) {
     if (ex.file().rfind("--set ", 0) != 0) throw;  // an error in the scene file itself
+    for (const std::string& o : extra) {
+      if (ex.file() == "--set " + o) throw;  // the caller's own override: it names itself
+    }
     // Report it where the experiment gave the value.
     const ExperimentParam* source = nullptr;
     for (const ExperimentParam* p : given) {
@@ -456,7 +471,7 @@ TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, b
       }
     }
     if (!source) throw InputError(e.path, "targets", 0, ex.message());
-    throw InputError(e.path, source->key, source->line,
+    throw InputError(source->file.empty() ? e.path : source->file, source->key, source->line,
                      ex.message() + " (scene " + e.scene_path + ", cell " + cell.key + ")");
   }
   if (!config.rig.world.targets.list.empty()) {

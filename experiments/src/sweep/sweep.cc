@@ -52,6 +52,11 @@ std::string Fingerprint(const Experiment& e, bool quick) {
   j["quick"] = quick;
   j["targets_per_cell"] = quick ? e.quick_targets : e.targets;
   j["cells"] = e.cells.size();
+  json from_files = json::array();  // --set-file overrides change every cell
+  for (const ExperimentParam& p : e.fixed) {
+    if (!p.file.empty()) from_files.push_back(p.key + "=" + p.value);
+  }
+  if (!from_files.empty()) j["set_file"] = from_files;
   j["build"] = BuildGitCommit();
   return j.dump(2) + "\n";
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "silbench/core/sensor_frame.h"
+#include "silbench/core/sim_time.h"
 #include "silbench/perception/detection.h"
 
 namespace silbench::perception {
@@ -19,6 +20,11 @@ struct DetectorErrorModelConfig {
   bool enabled = false;
   // Edge bias, outward positive: x edges in fractions of the box width, y edges of its height.
   double bias_x0 = 0.0, bias_x1 = 0.0, bias_y0 = 0.0, bias_y1 = 0.0;  // -0.5..0.5
+  // Both x edges at once (a width error, no centre shift): added to bias_x0 and bias_x1.
+  double bias_x = 0.0;  // -0.5..0.5
+  // The x edges' bias per pixel of blur length (a learned detector's boxes shrink, or grow, on
+  // a motion-blurred object), in fractions of the box width, added to both x edges.
+  double blur_bias_x = 0.0;  // -0.1..0.1
   // Per-frame edge noise (std): a fraction of the box size plus a constant in pixels.
   double noise_x = 0.0, noise_y = 0.0;  // 0..0.5
   double noise_px = 0.0;                // 0..50
@@ -39,7 +45,23 @@ struct DetectorErrorModelConfig {
 // exposure, speed or valid depth inside the box).
 double BlurLengthPx(const SensorFrame& frame, const Box& box);
 
+// A detector's output for one frame with all the error model reads of that frame: its index
+// (the draws' stream), size and each box's blur length. The loop records these, so a replay of
+// a pass (silbench calibrate) applies exactly the errors the live loop would.
+struct DetectedFrame {
+  std::int64_t index = 0;
+  SimTime t_capture = 0;
+  int width = 0, height = 0;
+  std::vector<Detection> detections;
+  std::vector<double> blur_px;  // BlurLengthPx of each detection's box
+};
+
+// `detections` of `frame` with their blur lengths.
+DetectedFrame DescribeDetections(const SensorFrame& frame, std::vector<Detection> detections);
+
 // The detections as the modelled detector would have given them (unchanged when disabled).
+std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& config,
+                                           std::uint64_t seed, const DetectedFrame& frame);
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& config,
                                            std::uint64_t seed, const SensorFrame& frame,
                                            std::vector<Detection> detections);

@@ -6,8 +6,11 @@
 // Process(frame, t_event): the frame's pixels through the detector, its detections through the
 // tracker (time = the frame's capture time), the tracks' chosen boxes through the PTA, whose
 // edges are stamped t_event (when the device's results are out: capture + processing time).
-// Track(detections, t_capture, t_event) does the same from given detections (a replay, or a
-// detector that ran elsewhere).
+// Process is Detect (the detector, on the undistorted frame when so configured) then Decide (the
+// detector error model, then the tracker and the PTA): a loop that records Detect's output can
+// replay Decide under another error model, tracker or trigger config and get what the live loop
+// would have. Track(detections, t_capture, t_event) runs the tracker and the PTA on given
+// detections (a replay of detections.csv, or a detector that ran elsewhere).
 #pragma once
 
 #include <cstdint>
@@ -18,6 +21,7 @@
 #include "silbench/core/sim_time.h"
 #include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/detector_config.h"
+#include "silbench/perception/detector_error_model.h"
 #include "silbench/perception/frame_undistorter.h"
 #include "silbench/perception/pta_trigger.h"
 
@@ -72,6 +76,8 @@ class TriggerPipeline {
                   std::shared_ptr<Detector> detector = nullptr, std::uint64_t seed = 0);
 
   PipelineOutput Process(const SensorFrame& frame, SimTime t_event);
+  DetectedFrame Detect(const SensorFrame& frame);
+  PipelineOutput Decide(const DetectedFrame& detected, SimTime t_event);
   PipelineOutput Track(std::vector<Detection> detections, SimTime t_capture, SimTime t_event);
 
   const TriggerLine& line() const { return pta_.line(); }

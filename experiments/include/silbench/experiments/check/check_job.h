@@ -31,6 +31,7 @@ struct CheckOptions {
   std::string expect;  // expectations file
   std::string out_dir;
   std::string junit;  // JUnit XML path; empty: none
+  std::string set_file;  // scene overrides for the target (a --set-file); empty: none
   bool update_baseline = false;
   int jobs = 0;  // sweep workers
   bool progress = false;

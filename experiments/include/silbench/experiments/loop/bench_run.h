@@ -20,6 +20,7 @@
 #include "silbench/experiments/scene/tube_bench_config.h"
 #include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/detection.h"
+#include "silbench/perception/detector_error_model.h"
 #include "silbench/perception/pta_trigger.h"
 #include "silbench/sim/tube_bench_rig.h"
 
@@ -89,7 +90,45 @@ struct BenchRunOptions {
   bool progress = false;               // progress line on stderr
 };
 
-// Runs calibration passes (config.calibration) and then the measured run of `config`.
-BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& options = {});
+// One frame of a recorded pass: when it was captured, the encoder's reading, what the device did
+// with it and, when processed, the detector's output (the error model's inputs included) and the
+// targets in view (ids, boxes and visibility: what the scorer's associator and MOT truth use).
+struct RecordedFrame {
+  std::int64_t index = 0;
+  SimTime t = 0;
+  double encoder_mps = 0.0;
+  bool processed = false;
+  SimTime t_event = -1;
+  perception::DetectedFrame detected;
+  sim::FrameTruth truth;  // objects only
+};
+
+// What one pass gave the perception stack and the scorer, up to the detector's output.
+struct PassRecording {
+  std::vector<RecordedFrame> frames;
+  std::vector<sim::TargetTruth> targets;  // at the end of the pass
+  std::vector<SignalEdgeRow> laser;
+  SimTime start = 0, end = 0;
+  std::string renderer;
+};
+
+// A bench run up to the detectors' outputs: its calibration passes (when it had any) and its
+// measured run. ReplayBench runs the rest of the loop on it again (silbench calibrate fits the
+// detector error model this way without rendering a frame twice).
+struct BenchRecording {
+  bool has_calibration = false;
+  PassRecording calibration, run;
+};
+
+// Runs calibration passes (config.calibration) and then the measured run of `config`; with
+// `recording`, also keeps what ReplayBench needs.
+BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& options = {},
+                        BenchRecording* recording = nullptr);
+
+// The run RunBench would give for `config` from what it recorded under a config that differs
+// from `config` at most in the detector error model, the tracker and the trigger
+// (perception.detector.error_model.*, perception.tracker.*, perception.trigger.*): the same
+// summary and records, byte for byte, without simulating or rendering. Timing is zero.
+BenchRunResult ReplayBench(const TubeBenchConfig& config, const BenchRecording& recording);
 
 }  // namespace silbench::experiments

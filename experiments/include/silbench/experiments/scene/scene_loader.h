@@ -5,8 +5,10 @@
 // `--set key=value` override the file before validation; errors in them name the --set argument.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "silbench/experiments/scene/litchi_bench_config.h"
@@ -20,11 +22,26 @@ inline constexpr const char* kShippedDetectorModel = "models/tube_yolo.onnx";
 
 struct SceneLoadOptions {
   std::vector<std::string> overrides;  // "key=value", value in YAML syntax ("0.5", "[0, 1, 2]")
-  std::optional<std::uint64_t> seed;   // replaces the file's `seed`
+  // Where an override came from when it was a file's (--set-file): key -> (file, line); a value
+  // the scene rejects is reported there.
+  std::map<std::string, std::pair<std::string, int>> override_origins;
+  std::optional<std::uint64_t> seed;  // replaces the file's `seed`
   // Directory that relative asset names resolve against. Empty: the scene file's `assets_dir`
   // key (default "../assets", relative to the scene file's folder).
   std::string assets_dir;
 };
+
+// A --set-file: YAML with a `set:` map of dotted scene keys to values (what `silbench calibrate`
+// writes as calibrated.yaml). Appends its overrides to `options` (so --set values given after it
+// win) with their file and line. Throws InputError naming the file, key and line.
+void AddSetFile(const std::string& path, SceneLoadOptions* options);
+
+// The same file's overrides as (key, value, line), in file order.
+struct SetFileEntry {
+  std::string key, value;
+  int line = 0;
+};
+std::vector<SetFileEntry> ReadSetFile(const std::string& path);
 
 // A tube trigger-bench scene.
 TubeBenchConfig LoadScene(const std::string& path, const SceneLoadOptions& options = {});

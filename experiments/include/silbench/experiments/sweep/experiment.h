@@ -19,6 +19,7 @@ struct ExperimentParam {
   std::string key;    // dotted scene key, e.g. belt.speed
   std::string value;  // the YAML scalar as written, e.g. 0.5
   int line = 0;       // where it was given in the experiment file
+  std::string file;   // or in this file (a --set-file); empty: the experiment file
 };
 
 struct ExperimentCell {
@@ -78,9 +79,15 @@ std::vector<ReferenceRow> ReadReferenceTable(const std::string& path);
 // known to be valid before anything runs. Throws InputError.
 Experiment LoadExperiment(const std::string& path);
 
+// Adds a --set-file's overrides (scene_loader.h, ReadSetFile) to the experiment's fixed ones,
+// after its own `set:` (so they win). Throws InputError naming the file.
+void AddSetFile(const std::string& path, Experiment* experiment);
+
 // The scene config of one cell: the scene file with the fixed and the cell's overrides,
-// targets.count = targets (or quick_targets) and the cell's seed. Throws InputError.
-TubeBenchConfig ConfigForCell(const Experiment& experiment, const ExperimentCell& cell, bool quick);
+// targets.count = targets (or quick_targets), then `extra` ("key=value", applied last) and the
+// cell's seed. Throws InputError.
+TubeBenchConfig ConfigForCell(const Experiment& experiment, const ExperimentCell& cell, bool quick,
+                              const std::vector<std::string>& extra = {});
 
 // FNV-1a, 64 bit: the hash that turns a cell key into its seed stream (fixed forever).
 std::uint64_t Fnv1a64(const std::string& text);

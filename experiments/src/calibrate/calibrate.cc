@@ -1,0 +1,519 @@
+// silbench calibrate: the cells matched to the reference, the output folder, the recordings, the
+// two evaluators and the run that ties them together.
+#include "silbench/experiments/calibrate/calibrate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "calibrate/calibrate_internal.h"
+#include "calibrate/recording_io.h"
+#include "silbench/core/errors.h"
+#include "silbench/core/random.h"
+#include "silbench/experiments/build_info.h"
+#include "silbench/experiments/workers/worker_pool.h"
+#include "silbench/io/output_dir.h"
+
+namespace silbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kErrorModel = "perception.detector.error_model.";
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string Exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string Duration(double s) {
+  char buf[32];
+  if (s >= 60) {
+    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s / 60),
+                  static_cast<int>(std::fmod(s, 60)));
+  } else {
+    std::snprintf(buf, sizeof buf, "%ds", static_cast<int>(s));
+  }
+  return buf;
+}
+
+// The reference rows, each matched to the one cell of its diameter and speed.
+std::vector<MatchedCell> MatchCells(const Experiment& e, const std::vector<ReferenceRow>& rows,
+                                    const std::string& ref_path, bool quick) {
+  if (!e.variants.empty()) {
+    throw InputError(e.path, "variants", 0,
+                     "calibrate fits one bench; an experiment with variants runs several");
+  }
+  if (e.repeats != 1) {
+    throw InputError(e.path, "repeats", 0, "calibrate needs repeats: 1 (one cell per row)");
+  }
+  if (rows.empty()) throw InputError(ref_path, "", 0, "the reference table has no rows");
+  std::vector<std::pair<double, double>> dv;
+  for (const ExperimentCell& c : e.cells) {
+    const TubeBenchConfig config = ConfigForCell(e, c, quick);
+    dv.emplace_back(config.rig.world.targets.tube.diameter, config.rig.world.belt.speed);
+  }
+  std::vector<MatchedCell> cells;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const ReferenceRow& row = rows[r];
+    const ExperimentCell* found = nullptr;
+    for (std::size_t i = 0; i < e.cells.size(); ++i) {
+      if (std::abs(100.0 * dv[i].first - row.d_cm) < 1e-6 &&
+          std::abs(dv[i].second - row.v_mps) < 1e-9) {
+        found = &e.cells[i];
+      }
+    }
+    if (!found) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "row %zu (d_cm %g, v_mps %g) matches no cell of %s", r + 1,
+                    row.d_cm, row.v_mps, e.path.c_str());
+      throw InputError(ref_path, "d_cm", 0, buf);
+    }
+    cells.push_back({found, row});
+  }
+  return cells;
+}
+
+// What the folder's recordings and cached runs depend on (the fitted keys and the reference do
+// not: a new fit on the same folder reuses them and rewrites the outputs).
+json Fingerprint(const Experiment& e, const CalibrateOptions& o) {
+  json j;
+  j["format"] = "silbench-calibration-1";
+  j["experiment"] = e.name;
+  j["experiment_sha256"] = io::Sha256Hex(e.text);
+  j["scene_sha256"] = io::Sha256Hex(io::ReadFile(e.scene_path));
+  json fixed = json::array();
+  for (const ExperimentParam& p : e.fixed) {
+    if (!p.file.empty()) fixed.push_back(p.key + "=" + p.value);
+  }
+  for (const std::string& s : o.set) fixed.push_back(s);
+  j["set"] = fixed;
+  j["quick"] = o.quick;
+  j["targets_per_cell"] = o.quick ? e.quick_targets : e.targets;
+  j["build"] = BuildGitCommit();
+  return j;
+}
+
+// A new or empty folder gets calibration.json; one that holds this calibration is resumed.
+void PrepareDir(const std::string& dir, const json& fingerprint) {
+  const std::string text = fingerprint.dump(2) + "\n";
+  const fs::path file = fs::path(dir) / "calibration.json";
+  std::error_code ec;
+  if (fs::exists(file, ec)) {
+    if (io::ReadFile(file.string()) != text) {
+      throw InputError("--out", "--out", 0,
+                       dir +
+                           " holds the runs of another experiment, scene, --set, --quick or "
+                           "build (see its calibration.json): use a new folder");
+    }
+    return;
+  }
+  if (fs::exists(dir, ec) && !(fs::is_directory(dir, ec) && fs::is_empty(dir, ec))) {
+    throw InputError("--out", "--out", 0, dir + " exists and is not an empty folder");
+  }
+  fs::create_directories(fs::path(dir) / "recordings");
+  io::WriteFileAtomic(file.string(), text);
+}
+
+bool SameScores(const RunSummary& a, const RunSummary& b) {
+  return a.triggered == b.triggered && a.total == b.total && a.measured == b.measured &&
+         a.err_mean_m == b.err_mean_m && a.t_mean_s == b.t_mean_s &&
+         a.false_triggers == b.false_triggers && a.mota == b.mota;
+}
+
+struct RecordCounters {
+  std::atomic<std::int64_t> frames{0};
+};
+
+// One cell in a worker: run it recording, check that a replay of the written bytes gives the
+// run's scores, write the recording atomically.
+void RecordCell(const Experiment& e, const CalibrateOptions& o, const ExperimentCell& cell,
+                const std::string& path, RecordCounters* counters) {
+  const TubeBenchConfig config = ConfigForCell(e, cell, o.quick, o.set);
+  BenchRecording rec;
+  BenchRunOptions ro;
+  ro.on_any_frame = [counters] { counters->frames.fetch_add(1, std::memory_order_relaxed); };
+  const BenchRunResult live = RunBench(config, ro, &rec);
+  const std::string bytes = EncodeRecording(rec);
+  const BenchRunResult replay = ReplayBench(config, DecodeRecording(bytes, path));
+  if (!SameScores(live.summary, replay.summary)) {
+    throw std::logic_error("the replay of cell " + cell.key + " differs from its run");
+  }
+  io::WriteFileAtomic(path, bytes);
+}
+
+std::string RecordingPath(const std::string& dir, const ExperimentCell& cell) {
+  return (fs::path(dir) / "recordings" / (cell.slug + ".cbor")).string();
+}
+
+// Records the cells that have no recording yet, on the worker processes.
+void RecordCells(const Experiment& e, const CalibrateOptions& o,
+                 const std::vector<MatchedCell>& cells, std::ostream& log) {
+  std::vector<const ExperimentCell*> pending;
+  for (const MatchedCell& c : cells) {
+    if (!fs::exists(RecordingPath(o.out_dir, *c.cell))) pending.push_back(c.cell);
+  }
+  if (pending.empty()) return;
+  SharedBlock<RecordCounters> counters;
+  WorkerPoolOptions pool;
+  pool.workers =
+      std::min<int>(o.jobs > 0 ? o.jobs : AvailableCores(), static_cast<int>(pending.size()));
+  pool.stop_on_failure = true;
+  pool.name = [&](int t) { return "cell " + pending[static_cast<std::size_t>(t)]->key; };
+  int done = 0;
+  pool.on_done = [&](int) { ++done; };
+  pool.on_failure = [&](int t, const std::string& how) {
+    log << "cell " << pending[static_cast<std::size_t>(t)]->key << " failed (" << how << ")\n";
+  };
+  const auto t0 = Clock::now();
+  if (o.progress) {
+    pool.on_tick = [&] {
+      std::fprintf(stderr, "\rcalibrate: recording the cells, %d/%zu done, %lld frames, %s   ",
+                   done, pending.size(), static_cast<long long>(counters->frames.load()),
+                   Duration(Since(t0)).c_str());
+      std::fflush(stderr);
+    };
+  }
+  const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(pending.size()), pool, [&](int t) {
+    const ExperimentCell& cell = *pending[static_cast<std::size_t>(t)];
+    RecordCell(e, o, cell, RecordingPath(o.out_dir, cell), counters.get());
+  });
+  if (o.progress) std::fprintf(stderr, "\n");
+  if (!ran.failed.empty()) {
+    throw std::runtime_error(std::to_string(ran.failed.size()) +
+                             " cell(s) failed to record; run the same command again to retry");
+  }
+}
+
+class ReplayEvaluator final : public Evaluator {
+ public:
+  ReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
+                  const std::vector<MatchedCell>& cells, std::vector<BenchRecording> recordings)
+      : e_(e), o_(o), cells_(cells), recordings_(std::move(recordings)) {}
+
+  std::vector<CellScore> Uncalibrated() override { return Run(o_.set); }
+
+ protected:
+  std::vector<CellScore> Compute(const std::vector<double>& x) override {
+    return Run(EvaluationOverrides(o_, x));
+  }
+
+ private:
+  std::vector<CellScore> Run(const std::vector<std::string>& overrides) {
+    std::vector<CellScore> out;
+    for (std::size_t i = 0; i < cells_.size(); ++i) {
+      const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
+      out.push_back(ScoreOf(ReplayBench(config, recordings_[i]).summary));
+    }
+    return out;
+  }
+
+  const Experiment& e_;
+  const CalibrateOptions& o_;
+  const std::vector<MatchedCell>& cells_;
+  std::vector<BenchRecording> recordings_;
+};
+
+// Full runs of every cell per evaluation; each cell's score goes to the parent through shared
+// memory and into the cache file.
+class SimulateEvaluator final : public Evaluator {
+ public:
+  SimulateEvaluator(const Experiment& e, const CalibrateOptions& o,
+                    const std::vector<MatchedCell>& cells, std::string cache_path)
+      : e_(e), o_(o), cells_(cells), cache_path_(std::move(cache_path)) {
+    std::ifstream in(cache_path_);
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ss(line);
+      std::string key;
+      std::size_t cell = 0;
+      CellScore s;
+      char sep = 0;
+      if (!std::getline(ss, key, ',')) continue;
+      if (!(ss >> cell >> sep >> s.triggered >> sep >> s.total >> sep >> s.measured >> sep >>
+            s.ptrig >> sep >> s.err_m >> sep >> s.t_s) ||
+          cell >= cells_.size()) {
+        continue;  // a torn last line of an interrupted run
+      }
+      auto& row = cache_[key];
+      row.resize(cells_.size());
+      row[cell] = s;
+      ++have_[key];
+    }
+  }
+
+  std::vector<CellScore> Uncalibrated() override { return Run("uncalibrated", o_.set); }
+
+ protected:
+  std::vector<CellScore> Compute(const std::vector<double>& x) override {
+    std::string key;  // the keys with their values: a fit of other keys never reads these
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      key += (i ? " " : "") + o_.fit[i].key + "=" + Exact(x[i]);
+    }
+    return Run(key, EvaluationOverrides(o_, x));
+  }
+
+ private:
+  std::vector<CellScore> Run(const std::string& key, const std::vector<std::string>& overrides) {
+    if (have_[key] == static_cast<int>(cells_.size())) return cache_[key];
+    const std::size_t n = cells_.size();
+    void* memory = MapSharedMemory(n * sizeof(CellScore));
+    auto* shared = new (memory) CellScore[n];
+    WorkerPoolOptions pool;
+    pool.workers = std::min<int>(o_.jobs > 0 ? o_.jobs : AvailableCores(), static_cast<int>(n));
+    pool.stop_on_failure = true;
+    pool.name = [&](int t) { return "cell " + cells_[static_cast<std::size_t>(t)].cell->key; };
+    const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(n), pool, [&](int t) {
+      const std::size_t i = static_cast<std::size_t>(t);
+      const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
+      shared[i] = ScoreOf(RunBench(config).summary);
+    });
+    std::vector<CellScore> out(shared, shared + n);
+    UnmapSharedMemory(memory, n * sizeof(CellScore));
+    if (!ran.failed.empty()) throw std::runtime_error("a cell's run failed; see above");
+    std::ostringstream lines;
+    for (std::size_t i = 0; i < n; ++i) {
+      const CellScore& s = out[i];
+      lines << key << ',' << i << ',' << s.triggered << ',' << s.total << ',' << s.measured << ','
+            << Exact(s.ptrig) << ',' << Exact(s.err_m) << ',' << Exact(s.t_s) << '\n';
+    }
+    std::ofstream(cache_path_, std::ios::app) << lines.str();
+    io::FsyncFile(cache_path_);
+    cache_[key] = out;
+    have_[key] = static_cast<int>(n);
+    return out;
+  }
+
+  const Experiment& e_;
+  const CalibrateOptions& o_;
+  const std::vector<MatchedCell>& cells_;
+  std::string cache_path_;
+  std::map<std::string, std::vector<CellScore>> cache_;
+  std::map<std::string, int> have_;
+};
+
+std::vector<double> BootstrapWeights(std::size_t n, int b) {
+  std::vector<double> w(n, 0.0);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::uint64_t r =
+        StreamSeed(1, 0x626f6f74 /* "boot" */, static_cast<std::uint64_t>(b) * n + j);
+    w[r % n] += 1.0;
+  }
+  return w;
+}
+
+void CheckFitKeys(const Experiment& e, const CalibrateOptions& o) {
+  if (o.fit.empty()) throw InputError("--fit", "--fit", 0, "name at least one key to fit");
+  for (std::size_t i = 0; i < o.fit.size(); ++i) {
+    const FitKey& k = o.fit[i];
+    for (std::size_t j = 0; j < i; ++j) {
+      if (o.fit[j].key == k.key) throw InputError("--fit", k.key, 0, "named twice");
+    }
+    if (std::find(e.grid_keys.begin(), e.grid_keys.end(), k.key) != e.grid_keys.end()) {
+      throw InputError("--fit", k.key, 0, "is a grid key of " + e.path + ": it cannot be fitted");
+    }
+  }
+  // Both ends of every range must be values the scene accepts.
+  for (const double end : {0.0, 1.0}) {
+    std::vector<double> x;
+    for (const FitKey& k : o.fit) x.push_back(k.lo + end * (k.hi - k.lo));
+    try {
+      (void)ConfigForCell(e, e.cells.front(), o.quick, EvaluationOverrides(o, x));
+    } catch (const InputError& ex) {
+      throw InputError("--fit", ex.key(), 0,
+                       "the range reaches a value the scene rejects: " + ex.message());
+    }
+  }
+}
+
+}  // namespace
+
+const std::vector<FitKey>& DefaultFitRanges() {
+  static const std::vector<FitKey> keys = [] {
+    std::vector<FitKey> k;
+    for (const char* name : {"bias_x0", "bias_x1", "bias_y0", "bias_y1", "bias_x"}) {
+      k.push_back({std::string(kErrorModel) + name, -0.5, 0.5});
+    }
+    k.push_back({std::string(kErrorModel) + "blur_bias_x", -0.1, 0.1});
+    for (const char* name : {"noise_x", "noise_y"})
+      k.push_back({std::string(kErrorModel) + name, 0.0, 0.5});
+    k.push_back({std::string(kErrorModel) + "noise_px", 0.0, 50.0});
+    for (const char* name : {"miss", "miss_per_blur_px", "miss_at_border"}) {
+      k.push_back({std::string(kErrorModel) + name, 0.0, 1.0});
+    }
+    k.push_back({std::string(kErrorModel) + "false_positives", 0.0, 20.0});
+    return k;
+  }();
+  return keys;
+}
+
+bool ActsAfterDetector(const std::string& key) {
+  for (const char* prefix : {kErrorModel, "perception.tracker.", "perception.trigger."}) {
+    if (key.rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+FitKey ParseFitKey(const std::string& spec) {
+  const auto eq = spec.find('=');
+  FitKey k;
+  k.key = spec.substr(0, eq);
+  if (k.key.empty()) throw InputError("--fit", "--fit", 0, "expected KEY or KEY=LO:HI");
+  if (eq == std::string::npos) {
+    for (const FitKey& d : DefaultFitRanges()) {
+      if (d.key == k.key) return d;
+    }
+    throw InputError("--fit", k.key, 0,
+                     "has no default range; give one as KEY=LO:HI (default ranges: the "
+                     "perception.detector.error_model keys)");
+  }
+  const std::string range = spec.substr(eq + 1);
+  const auto colon = range.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    std::size_t a = 0, b = 0;
+    k.lo = std::stod(range.substr(0, colon), &a);
+    k.hi = std::stod(range.substr(colon + 1), &b);
+    if (a != colon || b != range.size() - colon - 1) throw std::invalid_argument("junk");
+  } catch (const std::exception&) {
+    throw InputError("--fit", k.key, 0,
+                     "expected a range LO:HI, e.g. -0.3:0.1, got '" + range + "'");
+  }
+  if (!(std::isfinite(k.lo) && std::isfinite(k.hi) && k.lo < k.hi)) {
+    throw InputError("--fit", k.key, 0, "the range needs LO < HI, both finite");
+  }
+  return k;
+}
+
+std::vector<std::string> EvaluationOverrides(const CalibrateOptions& o,
+                                             const std::vector<double>& x) {
+  std::vector<std::string> out = o.set;
+  bool error_model = false;
+  for (const FitKey& k : o.fit) error_model |= k.key.rfind(kErrorModel, 0) == 0;
+  if (error_model) out.push_back(std::string(kErrorModel) + "enabled=true");
+  for (std::size_t i = 0; i < o.fit.size(); ++i) out.push_back(o.fit[i].key + "=" + Exact(x[i]));
+  return out;
+}
+
+CellScore ScoreOf(const RunSummary& s) {
+  return {s.triggered, s.total, s.measured, s.ptrig, s.err_mean_m, s.t_mean_s};
+}
+
+std::unique_ptr<Evaluator> MakeReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
+                                               const std::vector<MatchedCell>& cells,
+                                               std::vector<BenchRecording> recordings) {
+  return std::make_unique<ReplayEvaluator>(e, o, cells, std::move(recordings));
+}
+
+std::unique_ptr<Evaluator> MakeSimulateEvaluator(const Experiment& e, const CalibrateOptions& o,
+                                                 const std::vector<MatchedCell>& cells,
+                                                 const std::string& cache_path) {
+  return std::make_unique<SimulateEvaluator>(e, o, cells, cache_path);
+}
+
+CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opts,
+                                std::ostream& log) {
+  const auto t0 = Clock::now();
+  CalibrateOptions o = opts;
+  const std::string ref_path = o.reference_path.empty() ? e.reference_path : o.reference_path;
+  if (ref_path.empty()) {
+    throw InputError("--reference", "--reference", 0,
+                     e.path + " names no reference table: give --reference TABLE.csv");
+  }
+  if (o.out_dir.empty()) throw InputError("--out", "--out", 0, "an output folder is required");
+  if (o.bootstrap < 0 || o.bootstrap > 1000) {
+    throw InputError("--bootstrap", "--bootstrap", 0, "must be 0..1000");
+  }
+  if (o.max_evals < 0 || o.max_evals > 100000) {
+    throw InputError("--max-evals", "--max-evals", 0, "must be 0..100000 (0: the default)");
+  }
+  const std::vector<ReferenceRow> rows = ReadReferenceTable(ref_path);
+  CheckFitKeys(e, o);
+  CalibrationResults r;
+  r.cells = MatchCells(e, rows, ref_path, o.quick);
+  r.replayed = std::all_of(o.fit.begin(), o.fit.end(),
+                           [](const FitKey& k) { return ActsAfterDetector(k.key); });
+  if (o.max_evals == 0) o.max_evals = static_cast<int>(o.fit.size()) * (r.replayed ? 60 : 20);
+  PrepareDir(o.out_dir, Fingerprint(e, o));
+
+  std::unique_ptr<Evaluator> ev;
+  if (r.replayed) {
+    RecordCells(e, o, r.cells, log);
+    std::vector<BenchRecording> recordings;
+    for (const MatchedCell& c : r.cells) {
+      const std::string path = RecordingPath(o.out_dir, *c.cell);
+      recordings.push_back(DecodeRecording(io::ReadFile(path), path));
+    }
+    ev = MakeReplayEvaluator(e, o, r.cells, std::move(recordings));
+  } else {
+    ev = MakeSimulateEvaluator(e, o, r.cells, (fs::path(o.out_dir) / "evaluations.csv").string());
+  }
+  const std::vector<double> ones(r.cells.size(), 1.0);
+  r.uncalibrated = ev->Uncalibrated();
+  r.objective_uncalibrated = Objective(r.cells, r.uncalibrated, ones);
+
+  const int refit_evals = std::max(10, o.max_evals / 3);
+  const int planned =
+      o.max_evals +
+      (r.replayed ? (o.bootstrap + static_cast<int>(r.cells.size())) * refit_evals : 0);
+  const auto fit0 = Clock::now();
+  auto progress = [&](const char* stage, int done, double best) {
+    if (!o.progress) return;
+    const int evals = ev->evaluations();
+    const double rate = evals / std::max(Since(fit0), 1e-9);
+    std::fprintf(stderr,
+                 "\rcalibrate: %s, %d evaluations, best objective %.4g (uncalibrated %.4g), %s, "
+                 "~%s left   ",
+                 stage, evals, best, r.objective_uncalibrated, Duration(Since(t0)).c_str(),
+                 Duration(std::max(0, planned - evals) / std::max(rate, 1e-9)).c_str());
+    std::fflush(stderr);
+    (void)done;
+  };
+  r.fit = FitGlobal(*ev, o.fit, r.cells, ones, o.max_evals, [&](int n, double best) {
+    r.history.emplace_back(n, best);
+    progress("fit", n, best);
+  });
+  r.calibrated = ev->Evaluate(r.fit.x);
+  for (int b = 0; b < o.bootstrap; ++b) {
+    const FitResult f = Refit(*ev, o.fit, r.cells, BootstrapWeights(r.cells.size(), b), r.fit.x,
+                              refit_evals, !r.replayed);
+    r.bootstrap_x.push_back(f.x);
+    progress("bootstrap refits", b + 1, r.fit.objective);
+  }
+  for (std::size_t k = 0; k < r.cells.size(); ++k) {
+    std::vector<double> w = ones;
+    w[k] = 0.0;
+    const FitResult f = Refit(*ev, o.fit, r.cells, w, r.fit.x, refit_evals, !r.replayed);
+    r.loo_x.push_back(f.x);
+    r.loo.push_back(ev->Evaluate(f.x)[k]);
+    progress("leave-one-cell-out refits", static_cast<int>(k) + 1, r.fit.objective);
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+  r.total_evaluations = ev->evaluations();
+  WriteCalibrationOutputs(e, o, r, o.out_dir);
+
+  CalibrateOutcome out;
+  out.fitted = r.fit.x;
+  out.objective = r.fit.objective;
+  out.objective_uncalibrated = r.objective_uncalibrated;
+  out.evaluations = r.total_evaluations;
+  out.replayed = r.replayed;
+  out.wall_s = Since(t0);
+  return out;
+}
+
+}  // namespace silbench::experiments

@@ -1,0 +1,15 @@
+// Bench recordings (loop/bench_run.h, BenchRecording) on disk: CBOR (nlohmann/json), doubles
+// stored exactly, so a replay of a loaded recording gives the bytes a replay of the original does.
+#pragma once
+
+#include <string>
+
+#include "silbench/experiments/loop/bench_run.h"
+
+namespace silbench::experiments {
+
+std::string EncodeRecording(const BenchRecording& recording);
+// Throws InputError naming `path` when the bytes are not a recording of this format.
+BenchRecording DecodeRecording(const std::string& bytes, const std::string& path);
+
+}  // namespace silbench::experiments
