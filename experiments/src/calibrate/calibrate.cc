@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -199,6 +200,26 @@ void RecordCells(const Experiment& e, const CalibrateOptions& o,
   }
 }
 
+// Scores of `n` cells computed by `score(i)` on up to `jobs` worker processes (0: one per core);
+// the scores reach the parent through shared memory.
+std::vector<CellScore> ScoreInWorkers(std::size_t n, int jobs,
+                                      const std::function<std::string(std::size_t)>& name,
+                                      const std::function<CellScore(std::size_t)>& score) {
+  void* memory = MapSharedMemory(n * sizeof(CellScore));
+  auto* shared = new (memory) CellScore[n];
+  WorkerPoolOptions pool;
+  pool.workers = std::min<int>(jobs > 0 ? jobs : AvailableCores(), static_cast<int>(n));
+  pool.stop_on_failure = true;
+  pool.name = [&](int t) { return name(static_cast<std::size_t>(t)); };
+  const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(n), pool, [&](int t) {
+    shared[static_cast<std::size_t>(t)] = score(static_cast<std::size_t>(t));
+  });
+  std::vector<CellScore> out(shared, shared + n);
+  UnmapSharedMemory(memory, n * sizeof(CellScore));
+  if (!ran.failed.empty()) throw std::runtime_error("a cell's run failed; see above");
+  return out;
+}
+
 class ReplayEvaluator final : public Evaluator {
  public:
   ReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
@@ -213,13 +234,20 @@ class ReplayEvaluator final : public Evaluator {
   }
 
  private:
+  // On the worker processes (forked with the recordings in memory) when there is more than one.
   std::vector<CellScore> Run(const std::vector<std::string>& overrides) {
-    std::vector<CellScore> out;
-    for (std::size_t i = 0; i < cells_.size(); ++i) {
+    auto score = [&](std::size_t i) {
       const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
-      out.push_back(ScoreOf(ReplayBench(config, recordings_[i]).summary));
+      return ScoreOf(ReplayBench(config, recordings_[i]).summary);
+    };
+    if (o_.jobs == 1 || AvailableCores() == 1) {
+      std::vector<CellScore> out;
+      for (std::size_t i = 0; i < cells_.size(); ++i) out.push_back(score(i));
+      return out;
     }
-    return out;
+    return ScoreInWorkers(
+        cells_.size(), o_.jobs, [&](std::size_t i) { return "cell " + cells_[i].cell->key; },
+        score);
   }
 
   const Experiment& e_;
@@ -271,20 +299,12 @@ class SimulateEvaluator final : public Evaluator {
   std::vector<CellScore> Run(const std::string& key, const std::vector<std::string>& overrides) {
     if (have_[key] == static_cast<int>(cells_.size())) return cache_[key];
     const std::size_t n = cells_.size();
-    void* memory = MapSharedMemory(n * sizeof(CellScore));
-    auto* shared = new (memory) CellScore[n];
-    WorkerPoolOptions pool;
-    pool.workers = std::min<int>(o_.jobs > 0 ? o_.jobs : AvailableCores(), static_cast<int>(n));
-    pool.stop_on_failure = true;
-    pool.name = [&](int t) { return "cell " + cells_[static_cast<std::size_t>(t)].cell->key; };
-    const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(n), pool, [&](int t) {
-      const std::size_t i = static_cast<std::size_t>(t);
-      const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
-      shared[i] = ScoreOf(RunBench(config).summary);
-    });
-    std::vector<CellScore> out(shared, shared + n);
-    UnmapSharedMemory(memory, n * sizeof(CellScore));
-    if (!ran.failed.empty()) throw std::runtime_error("a cell's run failed; see above");
+    const std::vector<CellScore> out = ScoreInWorkers(
+        n, o_.jobs, [&](std::size_t i) { return "cell " + cells_[i].cell->key; },
+        [&](std::size_t i) {
+          const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
+          return ScoreOf(RunBench(config).summary);
+        });
     std::ostringstream lines;
     for (std::size_t i = 0; i < n; ++i) {
       const CellScore& s = out[i];
