@@ -108,6 +108,7 @@ lighting:
   sun_color: [0.85, 0.82, 0.78]
   ambient: [0.35, 0.36, 0.38]
   illuminance_lux: 500         # a lit lab (EN 12464-1); sets the exposure and the noise
+  shadows: true                # the tubes' hard shadows on the belt, floor and wall
 
 scenery:
   floor: true

@@ -129,15 +129,16 @@ TEST(CalibrateTest, RecoversKnownErrorModelValuesAndItsFileReproducesTheFit) {
   const std::string cal = dir + "/cal";
   const std::string args = "calibrate " + kTinyCalibrate + " --reference " + reference + " --fit " +
                            Key("bias_x=-0.4:0.2") + "," + Key("blur_bias_x=-0.05:0.05") +
-                           " --max-evals 300 --bootstrap 2 --jobs 2 --out " + cal;
+                           " --max-evals 200 --bootstrap 2 --jobs 2 --out " + cal;
   std::string out;
   ASSERT_EQ(Cli(args, &out), 0) << out;
   const json fit = json::parse(std::ifstream(cal + "/fit.json"));
   EXPECT_EQ(fit["mode"], "replay");
   EXPECT_GT(fit["objective_uncalibrated"].get<double>(), 1.0);
-  EXPECT_LT(fit["objective"].get<double>(), 1e-3);
-  // Err moves in steps of a frame's travel, so a plateau of values fits exactly: the truth is
-  // recovered to within its width.
+  // Err moves in steps of a frame's travel: the objective is a staircase, zero on a plateau
+  // around the truth, and the fit lands on it or on a step beside it. The truth is recovered
+  // to within the steps' width.
+  EXPECT_LT(fit["objective"].get<double>(), 0.01 * fit["objective_uncalibrated"].get<double>());
   EXPECT_NEAR(fit["fitted"][0]["value"].get<double>(), -0.15, 0.03);
   EXPECT_NEAR(fit["fitted"][1]["value"].get<double>(), 0.02, 0.015);
   for (const char* f : {"calibrated.yaml", "cells.csv", "loo.csv", "bootstrap.csv", "history.csv",

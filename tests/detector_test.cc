@@ -68,8 +68,9 @@ TEST(OnnxDetectorTest, ShippedModelFindsEachTubeOnRenderedFrames) {
 
 TEST(ClassicalDetectorTest, ConfidenceDropsWithMotionBlur) {
   auto score = [](const std::vector<std::string>& o) {
+    // Blur alone: the tube's shadow on the belt would change the box too.
     std::vector<std::string> all = {"targets.first_x=-1.4", "camera.first_frame_time=3.0",
-                                    "targets.count=1"};
+                                    "targets.count=1", "lighting.shadows=false"};
     all.insert(all.end(), o.begin(), o.end());
     const experiments::TubeBenchConfig c = LoadBench(all);
     sim::TubeBenchRig rig(c.rig, c.seed);

@@ -77,11 +77,11 @@ TEST(ExperimentTest, Table5DetectorsPairsTheDetectorsOnTable5sSeeds) {
 TEST(ExperimentTest, VariantsCrossTheGridPairedWithTheirOverrides) {
   const Experiment t5 = LoadExperiment(SourceDir() + "/experiments/table5.yaml");
   const Experiment e = LoadExperiment(SourceDir() + "/experiments/table5_error_budget.yaml");
-  ASSERT_EQ(e.variants.size(), 5u);
-  ASSERT_EQ(e.cells.size(), 45u);
+  ASSERT_EQ(e.variants.size(), 6u);
+  ASSERT_EQ(e.cells.size(), 54u);
   EXPECT_EQ(e.grid_keys.front(), experiments::kVariantKey);
   EXPECT_EQ(e.cells[0].key, "variant=all targets.tube.diameter=0.04 belt.speed=0.3 repeat=0");
-  for (std::size_t v = 0; v < 5; ++v) {
+  for (std::size_t v = 0; v < 6; ++v) {
     for (std::size_t i = 0; i < 9; ++i) {
       EXPECT_EQ(e.cells[9 * v + i].params[0].value, e.variants[v].name);
       EXPECT_EQ(e.cells[9 * v + i].seed, t5.cells[i].seed) << v << " " << i;
@@ -89,12 +89,15 @@ TEST(ExperimentTest, VariantsCrossTheGridPairedWithTheirOverrides) {
   }
   const auto all = experiments::ConfigForCell(e, e.cells[4], false);
   const auto no_blur = experiments::ConfigForCell(e, e.cells[9 + 4], false);
-  const auto ideal = experiments::ConfigForCell(e, e.cells[36 + 4], false);
+  const auto no_shadows = experiments::ConfigForCell(e, e.cells[36 + 4], false);
+  const auto ideal = experiments::ConfigForCell(e, e.cells[45 + 4], false);
+  EXPECT_TRUE(all.rig.lighting.shadows);
+  EXPECT_FALSE(no_shadows.rig.lighting.shadows);
   EXPECT_TRUE(all.rig.camera.motion_blur);
   EXPECT_FALSE(no_blur.rig.camera.motion_blur);
   EXPECT_TRUE(no_blur.rig.camera.imager.noise);
   EXPECT_FALSE(ideal.rig.camera.motion_blur || ideal.rig.camera.imager.noise ||
-               ideal.rig.camera.lens_distortion);
+               ideal.rig.camera.lens_distortion || ideal.rig.lighting.shadows);
   EXPECT_DOUBLE_EQ(ideal.rig.world.belt.speed, 0.5);
 }
 

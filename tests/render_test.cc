@@ -408,6 +408,77 @@ TEST(RendererTest, CachedStaticLayerIsExact) {
   }
 }
 
+// A box standing on a floor casts the sun's shadow where the sun's ray through it meets the
+// floor: there the floor's value is its unshadowed value times ambient / (ambient + sun *
+// lambert), once (not squared); elsewhere, and in depth and ids, nothing changes. The cached
+// static floor stays exact while the box moves, and a band covers the shadow too.
+TEST(RendererTest, ShadowsDarkenTheReceiverOnceAndKeepTheStaticLayerExact) {
+  const Asset box = ProjectAsset("box.gltf");
+  const CameraModel cam = SmallCamera({1.2, -0.8, 2.5}, {0, 0.3, 0});
+  Renderer cached(320, 240), fresh(320, 240);
+  const int a = cached.AddAsset(box);
+  ASSERT_EQ(fresh.AddAsset(box), a);
+  Lighting light;
+  light.sun_direction_W = Eigen::Vector3f(0.0f, 1.0f, -1.0f);  // 45 degrees, away from the camera
+  light.sun_color = Eigen::Vector3f(0.8f, 0.8f, 0.8f);
+  light.ambient = Eigen::Vector3f(0.3f, 0.3f, 0.3f);
+  Lighting shadowed = light;
+  shadowed.shadow_receivers.push_back(
+      {Eigen::Vector4d(0, 0, 1, 0),
+       {Eigen::Vector4d(0, 1, 0, 2.0), Eigen::Vector4d(0, -1, 0, 2.0)}});
+  auto items_at = [&](double x) {
+    std::vector<DrawItem> items(2);
+    items[0].asset = a;  // a 0.2 x 0.2 x 0.5 box standing on the floor at (x, 0)
+    items[0].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(0.2, 0.2, 0.5).asDiagonal();
+    items[0].X_WA.block<3, 1>(0, 3) = Eigen::Vector3d(x, 0, 0.25);
+    items[0].instance_id = 1;
+    items[0].casts_shadow = true;
+    items[1].asset = a;  // the floor, top at z = 0, static
+    items[1].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(6, 6, 0.1).asDiagonal();
+    items[1].X_WA(2, 3) = -0.05;
+    items[1].color = Eigen::Vector3f(0.9f, 0.9f, 0.9f);
+    items[1].is_static = true;
+    return items;
+  };
+  RenderOutput lit, dark;
+  cached.Render(cam, 0.05, 20, items_at(0.0), light, {}, &lit);
+  cached.Render(cam, 0.05, 20, items_at(0.0), shadowed, {}, &dark);
+  EXPECT_TRUE(lit.depth.data == dark.depth.data);
+  EXPECT_TRUE(lit.ids.data == dark.ids.data);
+  // The floor point (0, 0.35, 0): the ray to the sun rises 45 degrees through the box's face.
+  const auto uv_in = cam.ProjectWorld(Eigen::Vector3d(0.0, 0.35, 0.0));
+  const auto uv_out = cam.ProjectWorld(Eigen::Vector3d(0.5, 0.35, 0.0));
+  ASSERT_TRUE(uv_in && uv_out);
+  const int xi = static_cast<int>(uv_in->x()), yi = static_cast<int>(uv_in->y());
+  ASSERT_EQ(dark.ids.at(xi, yi), 0);  // the floor, not the box
+  const double lambert = 1.0 / std::sqrt(2.0);
+  const double factor = 0.3 / (0.3 + 0.8 * lambert);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(dark.rgb.at(xi, yi, c), lit.rgb.at(xi, yi, c) * factor, 1.5) << c;
+  }
+  const int xo = static_cast<int>(uv_out->x()), yo = static_cast<int>(uv_out->y());
+  EXPECT_EQ(dark.rgb.at(xo, yo, 0), lit.rgb.at(xo, yo, 0));
+  // The box moves; the cached floor layer never holds a shadow.
+  for (int frame = 1; frame < 4; ++frame) {
+    const std::vector<DrawItem> items = items_at(0.1 * frame);
+    std::vector<DrawItem> all_dynamic = items;
+    for (DrawItem& i : all_dynamic) i.is_static = false;
+    RenderOutput x, y;
+    cached.Render(cam, 0.05, 20, items, shadowed, {}, &x);
+    fresh.Render(cam, 0.05, 20, all_dynamic, shadowed, {}, &y);
+    EXPECT_TRUE(x.rgb.data == y.rgb.data) << "frame " << frame;
+    // Every shadowed pixel lies in the band of rows that a blur sub-frame redraws.
+    RenderOutput plain;
+    cached.Render(cam, 0.05, 20, items, light, {}, &plain);
+    const RowBand band = cached.DynamicRows(cam, 0.05, items, shadowed);
+    for (int v = 0; v < 240; ++v) {
+      for (int u = 0; u < 320 && (v < band.begin || v >= band.end); ++u) {
+        ASSERT_EQ(x.rgb.at(u, v, 0), plain.rgb.at(u, v, 0)) << u << "," << v;
+      }
+    }
+  }
+}
+
 // A blur sub-frame drawn only in the rows of the moving items gives exactly the pixels of a
 // whole render there, and the moving items never reach outside those rows.
 TEST(RendererTest, RowBandRenderMatchesTheWholeFrame) {

@@ -64,6 +64,33 @@ double HullArea(std::vector<Eigen::Vector2d> p) {
   return 0.5 * std::abs(area);
 }
 
+// Where the tubes' shadows fall: the belt's top (within the belt), the wall's face and the
+// floor, the floor only beyond the conveyor's own shadow (there the belt, not the tube, holds the
+// sun off; the conveyor's shadow is not drawn). The scenery boxes are those of Items().
+std::vector<render::ShadowReceiver> ShadowReceivers(const TubeBenchRigConfig& c) {
+  using V = Eigen::Vector4d;
+  const BeltConfig& b = c.world.belt;
+  const double hl = 0.5 * b.length, hw = 0.5 * b.width;
+  std::vector<render::ShadowReceiver> out;
+  out.push_back(
+      {V(0, 0, 1, -b.top_z), {V(1, 0, 0, hl), V(-1, 0, 0, hl), V(0, 1, 0, hw), V(0, -1, 0, hw)}});
+  constexpr double kRoom = 15.0;  // the floor and wall boxes are 30 m wide
+  if (c.scenery.wall) {
+    out.push_back({V(0, -1, 0, c.scenery.wall_y),
+                   {V(1, 0, 0, kRoom), V(-1, 0, 0, kRoom), V(0, 0, 1, 0), V(0, 0, -1, 4.0)}});
+  }
+  const Eigen::Vector3d l = c.lighting.sun_direction.normalized();
+  if (c.scenery.floor && l.z() < -1e-6) {
+    // A floor point (x, y, 0) sees the sun past the belt's far edge when the ray back to the sun
+    // crosses the belt's height beyond it: s * (y + l_y * top_z / l_z) >= width / 2.
+    const double side = l.y() >= 0.0 ? 1.0 : -1.0;
+    out.push_back({V(0, 0, 1, 0),
+                   {V(1, 0, 0, kRoom), V(-1, 0, 0, kRoom), V(0, 1, 0, kRoom), V(0, -1, 0, kRoom),
+                    V(0, side, 0, side * l.y() * b.top_z / l.z() - hw)}});
+  }
+  return out;
+}
+
 }  // namespace
 
 struct TubeBenchRig::Impl {
@@ -129,6 +156,7 @@ struct TubeBenchRig::Impl {
       warp = std::make_unique<render::LensWarp>(camera.intrinsics, render_camera.intrinsics);
     }
     lighting = ToRenderLighting(c.lighting);
+    if (c.lighting.shadows) lighting.shadow_receivers = ShadowReceivers(c);
     render::Asset belt = Load(c, c.world.belt.asset);
     render::Asset tube = Load(c, c.world.targets.asset);
     render::Asset box = Load(c, c.scenery.box_asset);
@@ -255,6 +283,7 @@ struct TubeBenchRig::Impl {
       if (!InView(tube.X_WA, radius)) continue;
       tube.color = spec.color.cast<float>();
       tube.instance_id = static_cast<std::uint16_t>(p.id);
+      tube.casts_shadow = true;
       items.push_back(tube);
       *triangles += tube_triangles;
     }
@@ -438,7 +467,8 @@ struct TubeBenchRig::Impl {
       const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
       std::size_t tris = 0;
       sub_items.push_back(i == mid ? std::move(items_c) : Items(At(t), &tris));
-      const render::RowBand r = renderer.DynamicRows(render_camera, cc.near, sub_items.back());
+      const render::RowBand r =
+          renderer.DynamicRows(render_camera, cc.near, sub_items.back(), light);
       if (r.end > r.begin) {
         band.begin = std::min(band.begin, r.begin);
         band.end = std::max(band.end, r.end);

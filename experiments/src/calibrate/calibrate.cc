@@ -234,15 +234,18 @@ class ReplayEvaluator final : public Evaluator {
   }
 
  private:
-  // On the worker processes (forked with the recordings in memory) when there is more than one.
+  // In this process when one evaluation is quick (forking costs more), else on the worker
+  // processes (forked with the recordings in memory). The scores are the same either way.
   std::vector<CellScore> Run(const std::vector<std::string>& overrides) {
     auto score = [&](std::size_t i) {
       const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
       return ScoreOf(ReplayBench(config, recordings_[i]).summary);
     };
-    if (o_.jobs == 1 || AvailableCores() == 1) {
+    if (o_.jobs == 1 || AvailableCores() == 1 || serial_s_ < 0.5) {
+      const auto t0 = Clock::now();
       std::vector<CellScore> out;
       for (std::size_t i = 0; i < cells_.size(); ++i) out.push_back(score(i));
+      if (serial_s_ < 0.0) serial_s_ = Since(t0);
       return out;
     }
     return ScoreInWorkers(
@@ -254,6 +257,7 @@ class ReplayEvaluator final : public Evaluator {
   const CalibrateOptions& o_;
   const std::vector<MatchedCell>& cells_;
   std::vector<BenchRecording> recordings_;
+  double serial_s_ = -1.0;  // the first evaluation's time in this process
 };
 
 // Full runs of every cell per evaluation; each cell's score goes to the parent through shared

@@ -55,20 +55,22 @@ double Evaluate(unsigned n, const double* u, double* /*grad*/, void* data) {
   }
 }
 
-// Runs one NLopt algorithm from `start` (unit coordinates) for up to `evals` evaluations.
-void RunNlopt(nlopt_algorithm algorithm, FitState* s, std::vector<double> start, int evals) {
+// Runs one NLopt algorithm from `start` (unit coordinates) for up to `evals` evaluations, with
+// initial steps of `step`. No tolerance on the objective: Err moves in steps of a frame's travel,
+// and a stop on the first flat stretch would end the search on a plateau.
+void RunNlopt(nlopt_algorithm algorithm, FitState* s, std::vector<double> start, int evals,
+              double step = 0.05) {
   if (evals <= 0) return;
   const unsigned n = static_cast<unsigned>(start.size());
   nlopt_opt opt = nlopt_create(algorithm, n);
   if (!opt) throw std::runtime_error("NLopt could not create its optimiser");
-  const std::vector<double> lo(n, 0.0), hi(n, 1.0), step(n, 0.05);
+  const std::vector<double> lo(n, 0.0), hi(n, 1.0), steps(n, step);
   nlopt_set_lower_bounds(opt, lo.data());
   nlopt_set_upper_bounds(opt, hi.data());
   nlopt_set_min_objective(opt, Evaluate, s);
   nlopt_set_maxeval(opt, evals);
   nlopt_set_xtol_abs1(opt, 1e-4);
-  nlopt_set_ftol_abs(opt, 1e-6);
-  nlopt_set_initial_step(opt, step.data());
+  nlopt_set_initial_step(opt, steps.data());
   double f = 0.0;
   (void)nlopt_optimize(opt, start.data(), &f);
   nlopt_destroy(opt);
@@ -81,6 +83,17 @@ std::vector<double> ToUnit(const std::vector<FitKey>& keys, const std::vector<do
     u[i] = std::clamp((x[i] - keys[i].lo) / (keys[i].hi - keys[i].lo), 0.0, 1.0);
   }
   return u;
+}
+
+// Subplex from the best point, restarted with halving steps while it improves or the steps are
+// coarse, until `evals` evaluations are spent.
+void LocalSearch(FitState* s, const std::vector<FitKey>& keys, int evals) {
+  const int end = s->evals + evals;
+  for (double step = 0.1; step >= 0.005 && s->evals < end;) {
+    const double before = s->best.objective;
+    RunNlopt(NLOPT_LN_SBPLX, s, ToUnit(keys, s->best.x), end - s->evals, step);
+    if (!(s->best.objective < before)) step *= 0.5;
+  }
 }
 
 }  // namespace
@@ -116,7 +129,7 @@ FitResult FitGlobal(Evaluator& ev, const std::vector<FitKey>& keys,
   FitState s{&ev, &keys, &cells, &weights, {}, 0, &progress, nullptr};
   const int global = max_evals / 2;
   RunNlopt(NLOPT_GN_DIRECT_L, &s, std::vector<double>(keys.size(), 0.5), global);
-  RunNlopt(NLOPT_LN_SBPLX, &s, ToUnit(keys, s.best.x), max_evals - s.evals);
+  LocalSearch(&s, keys, max_evals - s.evals);
   s.best.evaluations = s.evals;
   return s.best;
 }
@@ -134,7 +147,10 @@ FitResult Refit(Evaluator& ev, const std::vector<FitKey>& keys,
   }
   const FitProgress none;
   FitState s{&ev, &keys, &cells, &weights, {}, 0, &none, nullptr};
-  RunNlopt(NLOPT_LN_SBPLX, &s, ToUnit(keys, start), max_evals);
+  // The start point first: a refit can only improve on it.
+  s.best.x = start;
+  s.best.objective = Objective(cells, ev.Evaluate(start), weights);
+  LocalSearch(&s, keys, max_evals);
   s.best.evaluations = s.evals;
   return s.best;
 }

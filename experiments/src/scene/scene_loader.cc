@@ -39,7 +39,8 @@ void ReadList(YamlReader& r, const YAML::Node& list, const std::string& path, co
 void ReadLighting(YamlReader& r, const YAML::Node& n, sim::LightingConfig* l) {
   ReadFields(r, n, "lighting",
              {Vec("sun_direction", &l->sun_direction), Vec("sun_color", &l->sun_color),
-              Vec("ambient", &l->ambient), Num("illuminance_lux", &l->illuminance_lux)});
+              Vec("ambient", &l->ambient), Num("illuminance_lux", &l->illuminance_lux),
+              Flag("shadows", &l->shadows)});
 }
 
 void ReadDepth(YamlReader& r, const YAML::Node& n, const std::string& p,

@@ -56,6 +56,36 @@ void main() {
 }
 )";
 
+// Shadows: each caster flattened onto a receiver plane along the sun (u_shadow), clipped to the
+// receiver's bounds and to the caster's part on the lit side; the colour attachment is multiplied
+// by the receiver's shadow factor ambient / (ambient + sun * lambert).
+constexpr const char* kShadowVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+uniform mat4 u_model;
+uniform mat4 u_shadow;
+uniform mat4 u_view_projection;
+uniform vec4 u_plane;
+uniform vec4 u_bounds[6];
+uniform int u_bound_count;
+out float gl_ClipDistance[7];
+void main() {
+  vec4 world = u_model * vec4(a_position, 1.0);
+  vec4 flat_h = u_shadow * world;
+  vec3 p = flat_h.xyz / flat_h.w;
+  for (int i = 0; i < 6; ++i) {
+    gl_ClipDistance[i] = i < u_bound_count ? dot(u_bounds[i].xyz, p) + u_bounds[i].w : 1.0;
+  }
+  gl_ClipDistance[6] = dot(u_plane.xyz, world.xyz / world.w) + u_plane.w;
+  gl_Position = u_view_projection * vec4(p, 1.0);
+}
+)";
+
+constexpr const char* kShadowFragmentShader = R"(#version 330 core
+uniform vec3 u_factor;
+layout(location = 0) out vec4 o_color;
+void main() { o_color = vec4(u_factor, 1.0); }
+)";
+
 GLuint Compile(GLenum type, const char* src) {
   GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, nullptr);
@@ -91,6 +121,45 @@ struct GpuAsset {
   Eigen::Vector3d lo{0.0, 0.0, 0.0}, hi{0.0, 0.0, 0.0};  // bounds of the vertices, asset frame
 };
 
+GLuint Link(const char* vertex, const char* fragment) {
+  const GLuint vs = Compile(GL_VERTEX_SHADER, vertex);
+  const GLuint fs = Compile(GL_FRAGMENT_SHADER, fragment);
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("GL program link failed");
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  return program;
+}
+
+// The projection of points onto the plane n . p + w = 0 along the direction l (homogeneous).
+Eigen::Matrix4d FlattenOnto(const Eigen::Vector4d& plane, const Eigen::Vector3d& l) {
+  const Eigen::Vector3d n = plane.head<3>();
+  const double nl = n.dot(l);
+  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+  m.topLeftCorner<3, 3>() = nl * Eigen::Matrix3d::Identity() - l * n.transpose();
+  m.topRightCorner<3, 1>() = -plane.w() * l;
+  m(3, 3) = nl;
+  return m;
+}
+
+// The sun's share of a receiver's light taken away: ambient / (ambient + sun * lambert), per
+// channel; 1 where the receiver faces away from the sun (no shadow to draw).
+Eigen::Vector3f ShadowFactor(const Lighting& light, const Eigen::Vector3d& normal) {
+  const Eigen::Vector3f to_sun = -light.sun_direction_W.normalized();
+  const float lambert = std::max(0.0f, normal.cast<float>().normalized().dot(to_sun));
+  Eigen::Vector3f f;
+  for (int c = 0; c < 3; ++c) {
+    const float lit = light.ambient[c] + light.sun_color[c] * lambert;
+    f[c] = lit > 0.0f ? light.ambient[c] / lit : 1.0f;
+  }
+  return f;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -98,6 +167,9 @@ struct Renderer::Impl {
   int height;
   std::unique_ptr<GlContext> context;
   GLuint program = 0;
+  GLuint shadow_program = 0;
+  GLint us_model = -1, us_shadow = -1, us_vp = -1, us_plane = -1, us_bounds = -1, us_count = -1,
+        us_factor = -1;
   GLuint fbo = 0;
   GLuint color_rb = 0;
   GLuint id_rb = 0;
@@ -118,17 +190,15 @@ struct Renderer::Impl {
   std::vector<DrawItem> static_items;
 
   Impl(int w, int h) : width(w), height(h), context(CreateGlContext()) {
-    const GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader);
-    const GLuint fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
-    program = glCreateProgram();
-    glAttachShader(program, vs);
-    glAttachShader(program, fs);
-    glLinkProgram(program);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) throw std::runtime_error("GL program link failed");
-    glDeleteShader(vs);
-    glDeleteShader(fs);
+    program = Link(kVertexShader, kFragmentShader);
+    shadow_program = Link(kShadowVertexShader, kShadowFragmentShader);
+    us_model = glGetUniformLocation(shadow_program, "u_model");
+    us_shadow = glGetUniformLocation(shadow_program, "u_shadow");
+    us_vp = glGetUniformLocation(shadow_program, "u_view_projection");
+    us_plane = glGetUniformLocation(shadow_program, "u_plane");
+    us_bounds = glGetUniformLocation(shadow_program, "u_bounds");
+    us_count = glGetUniformLocation(shadow_program, "u_bound_count");
+    us_factor = glGetUniformLocation(shadow_program, "u_factor");
     u_model = glGetUniformLocation(program, "u_model");
     u_vp = glGetUniformLocation(program, "u_view_projection");
     u_nm = glGetUniformLocation(program, "u_normal_matrix");
@@ -195,6 +265,7 @@ struct Renderer::Impl {
     glDeleteRenderbuffers(3, static_rbs);
     glDeleteFramebuffers(1, &static_fbo);
     glDeleteProgram(program);
+    glDeleteProgram(shadow_program);
   }
 
   void ClearAssets() {
@@ -395,7 +466,64 @@ struct Renderer::Impl {
     glBindVertexArray(0);
   }
 
-  RowBand DynamicRows(const CameraModel& camera, double n, const std::vector<DrawItem>& items) {
+  // The casters' shadows over what is drawn: colour only (ids and depth stay), depth-tested
+  // against the frame so that what stands in front of a shadow hides it. Back faces of the
+  // flattened casters are culled: a convex caster darkens each shadow pixel once.
+  void DrawShadows(const Eigen::Matrix4d& view_projection, const std::vector<DrawItem>& items,
+                   const Lighting& light) {
+    if (light.shadow_receivers.empty()) return;
+    const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
+    const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
+    glDrawBuffers(2, only0);
+    glUseProgram(shadow_program);
+    const glm::mat4 vp = ToGlm(view_projection);
+    glUniformMatrix4fv(us_vp, 1, GL_FALSE, glm::value_ptr(vp));
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ZERO, GL_SRC_COLOR);
+    glDepthMask(GL_FALSE);
+    glDepthFunc(GL_LEQUAL);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(-1.0f, -4.0f);
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_FRONT);  // the projection's vertical flip mirrors the winding
+    for (int i = 0; i < 7; ++i) glEnable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
+    for (const ShadowReceiver& r : light.shadow_receivers) {
+      SILBENCH_THROW_UNLESS(r.bounds.size() <= 6, "a shadow receiver has at most 6 bounds");
+      const Eigen::Vector3f factor = ShadowFactor(light, r.plane.head<3>());
+      if (factor == Eigen::Vector3f::Ones() || std::abs(r.plane.head<3>().dot(l)) < 1e-6) continue;
+      const glm::mat4 flatten = ToGlm(FlattenOnto(r.plane, l));
+      glUniformMatrix4fv(us_shadow, 1, GL_FALSE, glm::value_ptr(flatten));
+      glUniform4f(us_plane, static_cast<float>(r.plane.x()), static_cast<float>(r.plane.y()),
+                  static_cast<float>(r.plane.z()), static_cast<float>(r.plane.w()));
+      float bounds[24] = {};
+      for (std::size_t b = 0; b < r.bounds.size(); ++b) {
+        for (int c = 0; c < 4; ++c)
+          bounds[4 * b + static_cast<std::size_t>(c)] = static_cast<float>(r.bounds[b][c]);
+      }
+      glUniform4fv(us_bounds, 6, bounds);
+      glUniform1i(us_count, static_cast<GLint>(r.bounds.size()));
+      glUniform3f(us_factor, factor.x(), factor.y(), factor.z());
+      for (const DrawItem& item : items) {
+        if (!item.casts_shadow || item.is_static) continue;
+        const glm::mat4 model = ToGlm(item.X_WA);
+        glUniformMatrix4fv(us_model, 1, GL_FALSE, glm::value_ptr(model));
+        for (const GpuPrimitive& p : assets.at(static_cast<std::size_t>(item.asset)).primitives) {
+          glBindVertexArray(p.vao);
+          glDrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
+        }
+      }
+    }
+    for (int i = 0; i < 7; ++i) glDisable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glBindVertexArray(0);
+  }
+
+  RowBand DynamicRows(const CameraModel& camera, double n, const std::vector<DrawItem>& items,
+                      const Lighting& light) {
     const Eigen::Matrix4d X_CW = camera.X_WC.inverse().matrix();
     const CameraIntrinsics& k = camera.intrinsics;
     double v_lo = std::numeric_limits<double>::infinity(), v_hi = -v_lo;
@@ -403,15 +531,26 @@ struct Renderer::Impl {
       if (item.is_static) continue;
       const GpuAsset& a = assets.at(static_cast<std::size_t>(item.asset));
       if (!(a.lo.x() <= a.hi.x())) continue;  // no vertices
-      const Eigen::Matrix4d X_CA = X_CW * item.X_WA;
-      for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector4d corner((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
-                                     (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
-        const Eigen::Vector4d pc = X_CA * corner;
-        if (pc.z() <= n) return {0, height};  // reaches the near plane: anywhere
-        const double v = k.fy * pc.y() / pc.z() + k.cy;
-        v_lo = std::min(v_lo, v);
-        v_hi = std::max(v_hi, v);
+      // The box, and its shadow on each receiver when it casts one.
+      std::vector<Eigen::Matrix4d> maps{Eigen::Matrix4d::Identity()};
+      if (item.casts_shadow) {
+        const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
+        for (const ShadowReceiver& r : light.shadow_receivers) {
+          if (std::abs(r.plane.head<3>().dot(l)) >= 1e-6) maps.push_back(FlattenOnto(r.plane, l));
+        }
+      }
+      for (const Eigen::Matrix4d& map : maps) {
+        for (int c = 0; c < 8; ++c) {
+          const Eigen::Vector4d corner((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
+                                       (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
+          Eigen::Vector4d pw = map * (item.X_WA * corner);
+          pw /= pw.w();
+          const Eigen::Vector4d pc = X_CW * pw;
+          if (pc.z() <= n) return {0, height};  // reaches the near plane: anywhere
+          const double v = k.fy * pc.y() / pc.z() + k.cy;
+          v_lo = std::min(v_lo, v);
+          v_hi = std::max(v_hi, v);
+        }
       }
     }
     if (!(v_lo <= v_hi)) return {0, 0};
@@ -466,6 +605,7 @@ struct Renderer::Impl {
       CopyStaticLayer(req.ids, req.rows);
     }
     Draw(vp, dynamics, light);
+    if (req.rgb) DrawShadows(vp, dynamics, light);
     const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, both);
 
@@ -518,8 +658,8 @@ void Renderer::Render(const CameraModel& camera, double near, double far,
   impl_->Render(camera, near, far, items, lighting, request, out);
 }
 RowBand Renderer::DynamicRows(const CameraModel& camera, double near,
-                              const std::vector<DrawItem>& items) const {
-  return impl_->DynamicRows(camera, near, items);
+                              const std::vector<DrawItem>& items, const Lighting& lighting) const {
+  return impl_->DynamicRows(camera, near, items, lighting);
 }
 std::string Renderer::Description() const { return impl_->context->Description(); }
 int Renderer::width() const { return impl_->width; }

@@ -15,6 +15,9 @@ struct LightingConfig {
   // 500 for laboratories), an overcast orchard 10 000, full sun 100 000. Sets the imager's
   // exposure and noise (render/imager.h).
   double illuminance_lux = 500.0;
+  // Hard shadows of the sun cast by the targets onto the scenery (the tube bench's belt, floor
+  // and wall; the litchi rig draws none yet).
+  bool shadows = true;
 
   void Validate() const;  // ConfigError: sun_direction, sun_color[i], ambient[i], illuminance_lux
 };

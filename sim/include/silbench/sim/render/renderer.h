@@ -28,12 +28,26 @@ struct DrawItem {
   // Static scenery (fixed pose, colour and texture offset): drawn once into a cached layer that
   // later frames copy, as long as the camera, lighting and static items stay the same.
   bool is_static = false;
+  // Casts a shadow of the sun onto the lighting's shadow receivers (a convex mesh: each shadow
+  // pixel is darkened once). Only non-static items cast.
+  bool casts_shadow = false;
+};
+
+// A plane that receives the casters' shadows: the points p with plane.xyz . p + plane.w = 0,
+// plane.xyz the unit normal on the lit side, and within its bounds (each a half-space
+// b.xyz . p + b.w >= 0, at most 6). A shadow replaces the sun's share of the receiver's light
+// (ambient + sun * lambert -> ambient), drawn over the frame after every item: the cached static
+// layer stays shadow-free and correct.
+struct ShadowReceiver {
+  Eigen::Vector4d plane{0.0, 0.0, 1.0, 0.0};
+  std::vector<Eigen::Vector4d> bounds;
 };
 
 struct Lighting {
   Eigen::Vector3f sun_direction_W{0.0f, 0.0f, -1.0f};  // direction the light travels
   Eigen::Vector3f sun_color{1.0f, 1.0f, 1.0f};
   Eigen::Vector3f ambient{0.3f, 0.3f, 0.3f};
+  std::vector<ShadowReceiver> shadow_receivers;  // empty: no shadows
 };
 
 // Image rows [begin, end).
@@ -75,10 +89,11 @@ class Renderer {
               const std::vector<DrawItem>& items, const Lighting& lighting,
               const RenderRequest& request, RenderOutput* out);
 
-  // The image rows that the non-static items may cover (conservative: their bounding boxes'
-  // projections, plus a margin); {0, 0} when there is none.
-  RowBand DynamicRows(const CameraModel& camera, double near,
-                      const std::vector<DrawItem>& items) const;
+  // The image rows that the non-static items and their shadows may cover (conservative: their
+  // bounding boxes' projections, and those of the boxes' shadows on the receivers, plus a
+  // margin); {0, 0} when there is none.
+  RowBand DynamicRows(const CameraModel& camera, double near, const std::vector<DrawItem>& items,
+                      const Lighting& lighting = {}) const;
 
   std::string Description() const;
   int width() const;
