@@ -157,7 +157,11 @@ perception:                    # the stack under test and the edge device runnin
       bias_y0: 0.0
       bias_y1: 0.0
       bias_x: 0.0              # both x edges (a width error), box widths
+      bias_px: 0.0             #   + pixels
       blur_bias_x: 0.0         #   + box widths per pixel of blur (v * exposure * fx / z)
+      score: 0.0               # confidence on a sharp object (0: the detector's own) ...
+      score_per_blur_px: 0.0   #   ... lowered per pixel of blur ...
+      score_noise: 0.0         #   ... and jittered per frame (std)
       noise_x: 0.0             # per-frame edge noise std: fraction of the box size ...
       noise_y: 0.0
       noise_px: 0.0            #   ... plus pixels

@@ -47,6 +47,45 @@ TEST(DetectorErrorModelTest, BiasMovesEachEdgeByItsFraction) {
   EXPECT_DOUBLE_EQ(out[0].box.y1, 310.0);
 }
 
+TEST(DetectorErrorModelTest, WidthBiasAddsPixelsAndShrinksWithTheBlur) {
+  DetectorErrorModelConfig c;
+  c.enabled = true;
+  c.bias_x = 0.5;         // 30 px out on each side of the 60 px box
+  c.bias_px = -4.0;       // 4 px in
+  c.blur_bias_x = -0.02;  // 5 px of blur: 0.1 of the width in, 6 px
+  const auto out = ApplyDetectorErrors(c, 1, Frame(0), OneBox());
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_DOUBLE_EQ(out[0].box.x0, 200.0 - 30.0 + 4.0 + 6.0);
+  EXPECT_DOUBLE_EQ(out[0].box.x1, 260.0 + 30.0 - 4.0 - 6.0);
+  EXPECT_DOUBLE_EQ(out[0].box.y0, 100.0);
+}
+
+TEST(DetectorErrorModelTest, ConfidenceFallsWithTheBlurAndIsJittered) {
+  DetectorErrorModelConfig c;
+  c.enabled = true;
+  EXPECT_DOUBLE_EQ(ApplyDetectorErrors(c, 1, Frame(0), OneBox()).at(0).score, 0.9);
+  c.score = 0.8;               // replaces the detector's 0.9
+  c.score_per_blur_px = 0.05;  // 5 px of blur: 0.25 lower
+  EXPECT_DOUBLE_EQ(ApplyDetectorErrors(c, 1, Frame(0), OneBox()).at(0).score, 0.55);
+  SensorFrame sharp = Frame(0);
+  sharp.exposure_s = 0.0;
+  EXPECT_DOUBLE_EQ(ApplyDetectorErrors(c, 1, sharp, OneBox()).at(0).score, 0.8);
+  c.score_noise = 0.1;
+  double sum = 0, sum2 = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const double s = ApplyDetectorErrors(c, 5, Frame(i), OneBox()).at(0).score - 0.55;
+    sum += s;
+    sum2 += s * s;
+  }
+  const double mean = sum / n;
+  EXPECT_NEAR(mean, 0.0, 0.01);
+  EXPECT_NEAR(std::sqrt(sum2 / n - mean * mean), 0.1, 0.005);
+  c.score_noise = 0.0;
+  c.score_per_blur_px = 1.0;  // clamped at 0, not negative
+  EXPECT_DOUBLE_EQ(ApplyDetectorErrors(c, 1, Frame(0), OneBox()).at(0).score, 0.0);
+}
+
 TEST(DetectorErrorModelTest, EdgeNoiseHasItsStdAndTheSeedFixesIt) {
   DetectorErrorModelConfig c;
   c.enabled = true;

@@ -40,11 +40,15 @@ void DetectorErrorModelConfig::Validate() const {
   check::InRange("bias_x1", bias_x1, -0.5, 0.5);
   check::InRange("bias_y0", bias_y0, -0.5, 0.5);
   check::InRange("bias_y1", bias_y1, -0.5, 0.5);
-  check::InRange("bias_x", bias_x, -0.5, 0.5);
-  check::InRange("blur_bias_x", blur_bias_x, -0.1, 0.1);
+  check::InRange("bias_x", bias_x, -0.5, 1.0);
+  check::InRange("bias_px", bias_px, -30.0, 30.0);
+  check::InRange("blur_bias_x", blur_bias_x, -0.2, 0.2);
   check::InRange("noise_x", noise_x, 0.0, 0.5);
   check::InRange("noise_y", noise_y, 0.0, 0.5);
   check::InRange("noise_px", noise_px, 0.0, 50.0);
+  check::InRange("score", score, 0.0, 1.0);
+  check::InRange("score_per_blur_px", score_per_blur_px, 0.0, 1.0);
+  check::InRange("score_noise", score_noise, 0.0, 0.5);
   check::InRange("miss", miss, 0.0, 1.0);
   check::InRange("miss_per_blur_px", miss_per_blur_px, 0.0, 1.0);
   check::InRange("miss_at_border", miss_at_border, 0.0, 1.0);
@@ -110,12 +114,14 @@ std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, st
     const double bias_x = c.bias_x + c.blur_bias_x * blur;
     const double u_miss = draw.Uniform();
     const double w = b.width(), h = b.height();
-    const double n[4] = {draw.Normal(), draw.Normal(), draw.Normal(), draw.Normal()};
+    const double n[5] = {draw.Normal(), draw.Normal(), draw.Normal(), draw.Normal(), draw.Normal()};
     if (u_miss < p_miss) continue;
     const double sx = c.noise_x * w + c.noise_px, sy = c.noise_y * h + c.noise_px;
     Detection e = d;
-    e.box.x0 = std::clamp(b.x0 - (c.bias_x0 + bias_x) * w + sx * n[0], 0.0, w_img);
-    e.box.x1 = std::clamp(b.x1 + (c.bias_x1 + bias_x) * w + sx * n[1], 0.0, w_img);
+    e.box.x0 = std::clamp(b.x0 - (c.bias_x0 + bias_x) * w - c.bias_px + sx * n[0], 0.0, w_img);
+    e.box.x1 = std::clamp(b.x1 + (c.bias_x1 + bias_x) * w + c.bias_px + sx * n[1], 0.0, w_img);
+    const double score = c.score > 0.0 ? c.score : d.score;
+    e.score = std::clamp(score - c.score_per_blur_px * blur + c.score_noise * n[4], 0.0, 1.0);
     e.box.y0 = std::clamp(b.y0 - c.bias_y0 * h + sy * n[2], 0.0, h_img);
     e.box.y1 = std::clamp(b.y1 + c.bias_y1 * h + sy * n[3], 0.0, h_img);
     if (e.box.x1 - e.box.x0 < 1.0 || e.box.y1 - e.box.y0 < 1.0) continue;  // collapsed

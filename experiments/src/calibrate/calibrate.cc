@@ -369,10 +369,15 @@ void CheckFitKeys(const Experiment& e, const CalibrateOptions& o) {
 const std::vector<FitKey>& DefaultFitRanges() {
   static const std::vector<FitKey> keys = [] {
     std::vector<FitKey> k;
-    for (const char* name : {"bias_x0", "bias_x1", "bias_y0", "bias_y1", "bias_x"}) {
+    for (const char* name : {"bias_x0", "bias_x1", "bias_y0", "bias_y1"}) {
       k.push_back({std::string(kErrorModel) + name, -0.5, 0.5});
     }
-    k.push_back({std::string(kErrorModel) + "blur_bias_x", -0.1, 0.1});
+    k.push_back({std::string(kErrorModel) + "bias_x", -0.5, 1.0});
+    k.push_back({std::string(kErrorModel) + "bias_px", -30.0, 30.0});
+    k.push_back({std::string(kErrorModel) + "blur_bias_x", -0.2, 0.2});
+    for (const char* name : {"score", "score_per_blur_px"})
+      k.push_back({std::string(kErrorModel) + name, 0.0, 1.0});
+    k.push_back({std::string(kErrorModel) + "score_noise", 0.0, 0.5});
     for (const char* name : {"noise_x", "noise_y"})
       k.push_back({std::string(kErrorModel) + name, 0.0, 0.5});
     k.push_back({std::string(kErrorModel) + "noise_px", 0.0, 50.0});

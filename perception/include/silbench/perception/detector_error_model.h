@@ -21,10 +21,21 @@ struct DetectorErrorModelConfig {
   // Edge bias, outward positive: x edges in fractions of the box width, y edges of its height.
   double bias_x0 = 0.0, bias_x1 = 0.0, bias_y0 = 0.0, bias_y1 = 0.0;  // -0.5..0.5
   // Both x edges at once (a width error, no centre shift): added to bias_x0 and bias_x1.
-  double bias_x = 0.0;  // -0.5..0.5
+  double bias_x = 0.0;  // -0.5..1
+  // Both x edges outward by a constant in pixels (a box regression's absolute offset, the same
+  // for a near and a far, a wide and a narrow object).
+  double bias_px = 0.0;  // -30..30
   // The x edges' bias per pixel of blur length (a learned detector's boxes shrink, or grow, on
   // a motion-blurred object), in fractions of the box width, added to both x edges.
-  double blur_bias_x = 0.0;  // -0.1..0.1
+  double blur_bias_x = 0.0;  // -0.2..0.2
+  // Confidence on a sharp object, replacing the detector's own (a learned detector's typical
+  // score, the same for every object size); 0 keeps the detector's.
+  double score = 0.0;  // 0..1
+  // Confidence: lowered per pixel of blur length (a learned detector is less sure of a blurred
+  // object) and jittered per frame (std), then clamped to 0..1. ByteTrack reads it: a box below
+  // the tracker's thresholds keeps a track alive but starts none, or is dropped.
+  double score_per_blur_px = 0.0;  // 0..1
+  double score_noise = 0.0;        // 0..0.5
   // Per-frame edge noise (std): a fraction of the box size plus a constant in pixels.
   double noise_x = 0.0, noise_y = 0.0;  // 0..0.5
   double noise_px = 0.0;                // 0..50
