@@ -268,5 +268,19 @@ TEST(SetFileTest, ErrorsNameTheFileKeyAndLine) {
   EXPECT_EQ(other.key(), "sett");
 }
 
+// The committed Table 5 calibration is a set-file the default bench accepts (a renamed or
+// narrowed error-model key would break every user who starts from it).
+TEST(SetFileTest, TheCommittedTable5CalibrationLoads) {
+  SceneLoadOptions load;
+  AddSetFile(
+      silbench::testing::SourceDir() + "/experiments/calibration/trunk_seek_table5/calibrated.yaml",
+      &load);
+  const TubeBenchConfig c = LoadScene(silbench::testing::BenchScene(), load);
+  const auto& m = c.pipeline.detector.error_model;
+  EXPECT_TRUE(m.enabled);
+  EXPECT_GT(m.bias_x, 0.0);
+  EXPECT_GT(m.score_per_blur_px, 0.0);
+}
+
 }  // namespace
 }  // namespace silbench::experiments
