@@ -173,7 +173,7 @@ perception:                    # the stack under test and the edge device runnin
       false_positive_max_px: 120
       false_positive_min_score: 0.1
       false_positive_max_score: 0.6
-  tracker:                     # ByteTrack, published defaults
+  tracker:                     # ByteTrack's defaults (yolox/tracker, tools/track.py) ...
     track_thresh: 0.5
     low_thresh: 0.1
     new_track_thresh: 0.6
@@ -181,7 +181,7 @@ perception:                    # the stack under test and the edge device runnin
     second_match_thresh: 0.5
     unconfirmed_match_thresh: 0.7
     track_buffer: 30
-    fuse_score: false
+    fuse_score: false          # ... but this is its MOT20 setting: the demo and track.py fuse
   trigger:
     line: []                   # [ax, ay, bx, by] px; [] = vertical through the image centre
     box: kalman                # kalman or detection

@@ -195,5 +195,30 @@ TEST(TrackTest, MalformedDetectionsExitTwoNamingFileAndLine) {
   for (const char* d : {"o1", "o2", "o3", "o4"}) EXPECT_FALSE(fs::exists(base + "/" + d)) << d;
 }
 
+// A box of any size is written as one whole row (issue 15: a 200-byte buffer cut a huge box's
+// row and the next row ran into it).
+TEST(TrackTest, MotRowsOfHugeBoxesAreWrittenWhole) {
+  MotFrameBoxes frames;
+  MotBox huge;
+  huge.id = 1;
+  huge.box = {-1e300, 0.0, 1e300, 1e300};
+  MotBox small;
+  small.id = 2;
+  small.box = {10.0, 20.0, 30.0, 60.0};
+  frames[1] = {huge, small};
+  frames[2] = {small};
+  for (const std::string& text : {MotTrackerText(frames), MotGroundTruthText(frames)}) {
+    std::istringstream in(text);
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);) rows.push_back(line);
+    ASSERT_EQ(rows.size(), 3u) << text;
+    EXPECT_GT(rows[0].size(), 900u);  // 1e300 printed in full
+    EXPECT_EQ(rows[0].rfind("1,1,", 0), 0u);
+    EXPECT_EQ(rows[1].rfind("1,2,11.000,21.000,20.000,40.000,", 0), 0u) << rows[1];
+    EXPECT_EQ(rows[2].rfind("2,2,", 0), 0u);
+    EXPECT_EQ(text.back(), '\n');
+  }
+}
+
 }  // namespace
 }  // namespace silbench::experiments

@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 namespace silbench::experiments {
 namespace {
@@ -152,9 +153,17 @@ std::string MotText(const MotFrameBoxes& frames, Row row) {
     std::stable_sort(sorted.begin(), sorted.end(),
                      [](const MotBox* a, const MotBox* b) { return a->id < b->id; });
     for (const MotBox* b : sorted) {
+      // No fixed row length: a huge box (1e300 px) is a long row, written whole.
       char buf[256];
       const int n = row(buf, sizeof buf, static_cast<long long>(frame), *b);
-      out.append(buf, static_cast<std::size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
+      if (n < 0) throw std::runtime_error("a MOTChallenge row could not be formatted");
+      if (static_cast<std::size_t>(n) < sizeof buf) {
+        out.append(buf, static_cast<std::size_t>(n));
+      } else {
+        std::string big(static_cast<std::size_t>(n) + 1, '\0');
+        row(big.data(), big.size(), static_cast<long long>(frame), *b);
+        out.append(big.data(), static_cast<std::size_t>(n));
+      }
     }
   }
   return out;
