@@ -276,6 +276,15 @@ TEST(DatasetTest, VerifyCatchesModifiedMissingAndExtraFiles) {
   ASSERT_EQ(Dataset(TubeArgs(dir, 2), &log), 0) << log;
   const std::string verify = std::string(SILBENCH_CLI) + " verify " + dir;
   ASSERT_EQ(RunCapturing(verify, "verify.log", &log), 0) << log;
+  // Ultralytics' label caches (written when it trains on the folder) are not a change ...
+  { std::ofstream(dir + "/labels/train.cache") << "cache"; }
+  ASSERT_EQ(RunCapturing(verify, "verify.log", &log), 0) << log;
+  EXPECT_NE(log.find("ignored: labels/train.cache"), std::string::npos) << log;
+  // ... but a .cache file anywhere else is.
+  { std::ofstream(dir + "/images/train.cache") << "cache"; }
+  EXPECT_EQ(RunCapturing(verify, "verify.log", &log), 1) << log;
+  EXPECT_NE(log.find("unexpected: images/train.cache"), std::string::npos) << log;
+  fs::remove(dir + "/images/train.cache");
   const json files = json::parse(io::ReadFile(dir + "/manifest.json"))["files"];
   std::string label;
   for (const auto& [rel, sha] : files.items()) {

@@ -81,7 +81,16 @@ INSTANTIATE_TEST_SUITE_P(
                       BadGltf{"no_triangles.gltf", "no triangles"},
                       BadGltf{"bufferview_oob.gltf", "past the end of its buffer"},
                       BadGltf{"invalid_json.gltf", "invalid JSON"},
-                      BadGltf{"not_object.gltf", "JSON object"}),
+                      BadGltf{"not_object.gltf", "JSON object"},
+                      BadGltf{"image_view_offset.gltf", "past the end of its buffer"},
+                      BadGltf{"image_view_offset_small.gltf", "past the end of its buffer"},
+                      BadGltf{"image_view_index.gltf", "images[0].bufferView"},
+                      BadGltf{"view_buffer_index.gltf", "bufferViews[0].buffer"},
+                      BadGltf{"accessor_view_index.gltf", "accessors[0].bufferView"},
+                      BadGltf{"negative_offset.gltf", "bufferViews[0].byteOffset"},
+                      BadGltf{"deep_extras.gltf", "nested deeper than 64"},
+                      BadGltf{"zero_scale.gltf", "singular transform"},
+                      BadGltf{"huge_scale.gltf", "a huge scale"}),
     [](const ::testing::TestParamInfo<BadGltf>& info) {
       std::string n = info.param.file;
       return n.substr(0, n.find('.'));

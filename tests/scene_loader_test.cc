@@ -107,7 +107,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"rate_too_low.yaml", "physics.rate_hz", 2, "[240, 10000]"},
         BadScene{"width_not_integer.yaml", "camera.width", 2, "integer"},
         BadScene{"section_not_map.yaml", "belt", 1, "map"},
-        BadScene{"spacing_below_diameter.yaml", "targets.spacing", 3, "diameter"}),
+        BadScene{"spacing_below_diameter.yaml", "targets.spacing", 3, "diameter"},
+        BadScene{"duplicate_section.yaml", "belt", 5, "given at line 1 and again at line 5"},
+        BadScene{"duplicate_key.yaml", "belt.speed", 4, "given at line 2 and again at line 4"},
+        BadScene{"complex_key.yaml", "", 3, "YAML complex key"},
+        BadScene{"deep_flow.yaml", "", 2, "nested deeper than 64"},
+        BadScene{
+            "deep_blocks.yaml",
+            "camera.k0.k1.k2.k3.k4.k5.k6.k7.k8.k9.k10.k11.k12.k13.k14.k15.k16.k17.k18.k19.k20.k21."
+            "k22.k23.k24.k25.k26.k27.k28.k29.k30.k31.k32.k33.k34.k35.k36.k37.k38.k39.k40.k41.k42."
+            "k43.k44.k45.k46.k47.k48.k49.k50.k51.k52.k53.k54.k55.k56.k57.k58.k59.k60.k61.k62.k63",
+            0, "nested deeper than 64"}),
     [](const ::testing::TestParamInfo<BadScene>& info) {
       std::string n = info.param.file;
       return n.substr(0, n.find('.'));
@@ -120,7 +130,7 @@ TEST(BadSceneCorpusTest, EveryFileIsListed) {
        std::filesystem::directory_iterator(SourceDir() + "/tests/data/bad_scenes")) {
     files += e.path().extension() == ".yaml";
   }
-  EXPECT_EQ(files, 20);
+  EXPECT_EQ(files, 25);
 }
 
 }  // namespace

@@ -195,6 +195,50 @@ TEST(TrackTest, MalformedDetectionsExitTwoNamingFileAndLine) {
   for (const char* d : {"o1", "o2", "o3", "o4"}) EXPECT_FALSE(fs::exists(base + "/" + d)) << d;
 }
 
+// Frame numbers, times and classes are whole numbers within the documented bounds; a gap between
+// frames costs no memory (issue 15: frames 1 and 2e9 built a row per frame in between).
+TEST(TrackTest, FrameNumbersAreBoundedWholeNumbers) {
+  const std::string base = ScratchDir("track_frames");
+  const std::string header = "frame,time_ns,x0,y0,x1,y1,score,class\n";
+  const std::string row = ",10,10,40,40,0.9,0\n";
+  const struct {
+    const char* name;
+    std::string text;
+    const char* says;
+  } bad[] = {
+      {"huge.csv", header + "1,0" + row + "2000000000,66666666633" + row, "frame"},
+      {"huge_mot.txt", "1,-1,10,10,20,20,0.9\n3000000000,-1,10,10,20,20,0.9\n", "frame"},
+      {"tiny.csv", header + "-1e300,0" + row, "frame"},
+      {"fraction.csv", header + "1.5,0" + row, "frame"},
+      {"hex.csv", header + "0x10,0" + row, "frame"},
+      {"negative.csv", header + "-1,0" + row, "frame"},
+      {"time.csv", header + "1,1e300" + row, "time_ns"},
+      {"class.csv", header + "1,0,10,10,40,40,0.9,0.5\n", "class"},
+  };
+  int i = 0;
+  for (const auto& b : bad) {
+    { std::ofstream(base + "/" + b.name) << b.text; }
+    std::string log;
+    const std::string out = base + "/o" + std::to_string(i++);
+    EXPECT_EQ(Cli("track " + base + "/" + b.name + " --out " + out, &log), 2) << b.name << log;
+    EXPECT_NE(log.find(b.name + std::string(":")), std::string::npos) << log;
+    EXPECT_NE(log.find(b.says), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(out)) << b.name;
+  }
+  // The largest gap the bound allows runs frame by frame without a row per frame in memory.
+  { std::ofstream(base + "/gap.csv") << header << "0,0" << row << "300000,10000000000" << row; }
+  std::string log;
+  ASSERT_EQ(Cli("track " + base + "/gap.csv --out " + base + "/gap", &log), 0) << log;
+  EXPECT_NE(log.find("over 300001 processed frames"), std::string::npos) << log;
+  // An empty frames.csv is named as such.
+  { std::ofstream(base + "/frames.csv") << ""; }
+  EXPECT_EQ(
+      Cli("track " + base + "/gap.csv --frames " + base + "/frames.csv --out " + base + "/empty",
+          &log),
+      2);
+  EXPECT_NE(log.find("the frames file is empty"), std::string::npos) << log;
+}
+
 // A box of any size is written as one whole row (issue 15: a 200-byte buffer cut a huge box's
 // row and the next row ran into it).
 TEST(TrackTest, MotRowsOfHugeBoxesAreWrittenWhole) {

@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <openssl/evp.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -34,13 +36,59 @@ void CheckOutputDirUsable(const std::string& target) {
   if (!fs::is_directory(parent, ec)) {
     throw InputError("--out", "--out", 0, "parent folder '" + parent.string() + "' does not exist");
   }
+  RemoveStaleStaging(target);
+  // The output is staged beside the target and renamed into place: a mount point cannot be
+  // replaced, and the parent must take a new folder.
+  struct stat st_target {
+  }, st_parent{};
+  if (::stat(target.c_str(), &st_target) == 0 && ::stat(parent.c_str(), &st_parent) == 0 &&
+      st_target.st_dev != st_parent.st_dev) {
+    throw InputError("--out", "--out", 0,
+                     "'" + target +
+                         "' is a mount point; outputs are written beside it and renamed into "
+                         "place, so give a new folder inside it");
+  }
+  const std::string probe = StagingPath(target) + "-check";
+  if (::mkdir(probe.c_str(), 0755) != 0 && errno != EEXIST) {
+    throw InputError("--out", "--out", 0,
+                     "cannot create folders in '" + parent.string() + "': " + std::strerror(errno));
+  }
+  ::rmdir(probe.c_str());
+}
+
+std::string StagingPath(const std::string& target) {
+  fs::path t = fs::absolute(fs::path(target)).lexically_normal();
+  if (t.filename().empty()) t = t.parent_path();
+  return t.string() + ".partial-" + std::to_string(::getpid());
+}
+
+int RemoveStaleStaging(const std::string& target) {
+  std::error_code ec;
+  fs::path t = fs::absolute(fs::path(target), ec).lexically_normal();
+  if (t.filename().empty()) t = t.parent_path();
+  const std::string prefix = t.filename().string() + ".partial-";
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(t.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string pid_text = name.substr(prefix.size());
+    if (pid_text.empty() || pid_text.size() > 9 ||
+        pid_text.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    const long pid = std::stol(pid_text);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive
+    std::error_code rm;
+    fs::remove_all(e.path(), rm);
+    removed += !rm;
+  }
+  return removed;
 }
 
 StagedOutputDir::StagedOutputDir(std::string target) : target_(std::move(target)) {
   CheckOutputDirUsable(target_);
-  fs::path t = fs::absolute(fs::path(target_)).lexically_normal();
-  if (t.filename().empty()) t = t.parent_path();
-  staging_ = t.string() + ".partial-" + std::to_string(::getpid());
+  staging_ = StagingPath(target_);
   std::error_code ec;
   fs::remove_all(staging_, ec);
   fs::create_directories(staging_);

@@ -133,15 +133,31 @@ Metrics RunExperiment(const std::string& target, bool quick, const CheckOptions&
   return m;
 }
 
-Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
-                  const CheckOptions& o, const fs::path& dir, std::ostream& log) {
+// The scene's overrides: the --set-file's, then the expectations' `set:` (a bad value is
+// reported at its line of the expectations file).
+SceneLoadOptions LoadOptionsOf(Kind kind, const Expectations& x, const CheckOptions& o) {
   SceneLoadOptions load;
   if (!o.set_file.empty()) AddSetFile(o.set_file, &load);
-  load.overrides.insert(load.overrides.end(), x.set.begin(), x.set.end());
-  if (kind == Kind::kTube) {
-    if (x.targets > 0) load.overrides.push_back("targets.count=" + std::to_string(x.targets));
-    return RunTube(target, load, o, dir, log);
+  for (std::size_t i = 0; i < x.set.size(); ++i) {
+    load.overrides.push_back(x.set[i]);
+    load.override_origins[x.set[i].substr(0, x.set[i].find('='))] = {x.path, x.set_lines[i]};
   }
+  if (kind == Kind::kTube && x.targets > 0)
+    load.overrides.push_back("targets.count=" + std::to_string(x.targets));
+  return load;
+}
+
+// Loads the target as the run will (an InputError before anything is written).
+void PreloadTarget(Kind kind, const std::string& target, const Expectations& x,
+                   const CheckOptions& o) {
+  if (kind == Kind::kTube) (void)LoadScene(target, LoadOptionsOf(kind, x, o));
+  if (kind == Kind::kLitchi) (void)LoadLitchiScene(target, LoadOptionsOf(kind, x, o));
+}
+
+Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
+                  const CheckOptions& o, const fs::path& dir, std::ostream& log) {
+  const SceneLoadOptions load = LoadOptionsOf(kind, x, o);
+  if (kind == Kind::kTube) return RunTube(target, load, o, dir, log);
   if (kind == Kind::kLitchi) return RunLitchi(target, load, x.clusters, o, dir, log);
   return RunExperiment(target, x.quick, o, dir, log);
 }
@@ -347,6 +363,7 @@ int RunCheck(const CheckOptions& o, std::ostream& out) {
       throw InputError("--junit", "--junit", 0, "no such folder: " + parent.string());
   }
   io::CheckOutputDirUsable(o.out_dir);
+  PreloadTarget(kind, o.target, x, o);
   const fs::path dir(o.out_dir);
   fs::create_directories(dir);
   const Metrics metrics = RunTarget(kind, o.target, x, o, dir, out);

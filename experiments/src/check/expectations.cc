@@ -83,7 +83,15 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
   only_for("set", kind != CheckTarget::kExperiment, "scenes (an experiment has its own set:)");
   if (const YAML::Node s = root["set"]) {
     if (!s.IsSequence()) r.Fail("set", YamlReader::LineOf(s), "expected a list of key=value");
-    for (const YAML::Node& v : s) x->set.push_back(r.As<std::string>(v, "set", "key=value"));
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const std::string key = "set[" + std::to_string(i) + "]";
+      const std::string entry = r.As<std::string>(s[i], key, "key=value");
+      if (entry.find('=') == std::string::npos || entry.front() == '=') {
+        r.Fail(key, YamlReader::LineOf(s[i]), "expected key=value, got '" + entry + "'");
+      }
+      x->set.push_back(entry);
+      x->set_lines.push_back(YamlReader::LineOf(s[i]));
+    }
   }
   if (root["baseline"]) {
     const std::string b = r.As<std::string>(root["baseline"], "baseline", "a file name");

@@ -32,7 +32,8 @@ struct Expectations {
   int targets = 0, clusters = 0;
   bool quick = false;
   std::vector<std::string> set;
-  std::string baseline;  // resolved path; empty: none
+  std::vector<int> set_lines;  // each set entry's line in the file
+  std::string baseline;        // resolved path; empty: none
   double relative = 0.1, absolute = 0.0;
   std::vector<Check> checks;
 };

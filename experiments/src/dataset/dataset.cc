@@ -254,6 +254,7 @@ DatasetScene LoadDatasetScene(const std::string& path, const std::vector<std::st
   SceneLoadOptions load;
   load.overrides = overrides;
   load.seed = seed;
+  load.for_dataset = true;
   s.litchi = SceneBench(path) == Bench::kLitchi;
   if (s.litchi) {
     s.litchi_config = LoadLitchiScene(path, load);
@@ -331,6 +332,18 @@ int VerifyDataset(const std::string& dir, std::ostream& out) {
     if (!e.is_regular_file()) continue;
     const std::string rel = fs::relative(e.path(), root).generic_string();
     if (rel == "manifest.json" || listed.count(rel)) continue;
+    // Ultralytics caches the labels of a folder L as L.cache beside it (labels/train.cache)
+    // when it trains on the dataset: not part of it, and no change to it.
+    if (e.path().extension() == ".cache") {
+      const fs::path folder = e.path().parent_path() / e.path().stem();
+      std::error_code ec;
+      if (fs::is_directory(folder, ec) &&
+          folder.filename().string().find('.') == std::string::npos &&
+          rel.rfind("labels", 0) == 0) {
+        out << "ignored: " << rel << " (Ultralytics' label cache)\n";
+        continue;
+      }
+    }
     out << "unexpected: " << rel << "\n";
     ++bad;
   }

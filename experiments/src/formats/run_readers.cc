@@ -24,12 +24,30 @@ double Number(const std::string& path, int line, const std::string& cell, const 
     std::size_t used = 0;
     const double v = std::stod(cell, &used);
     while (used < cell.size() && std::isspace(static_cast<unsigned char>(cell[used]))) ++used;
-    if (used != cell.size() || !std::isfinite(v)) throw std::invalid_argument("junk");
+    // std::stod also reads hexadecimal ("0x10"), which no log writes.
+    const bool hex = cell.find_first_of("xX") != std::string::npos;
+    if (used != cell.size() || !std::isfinite(v) || hex) throw std::invalid_argument("junk");
     return v;
   } catch (const std::logic_error&) {
     throw InputError(path, what, line, "expected a number, got '" + cell + "'");
   }
 }
+
+std::int64_t WholeNumber(const std::string& path, int line, const std::string& cell,
+                         const char* what, double lo, double hi) {
+  const double v = Number(path, line, cell, what);
+  if (v != std::floor(v) || v < lo || v > hi) {
+    throw InputError(path, what, line,
+                     "expected a whole number in [" + std::to_string(static_cast<long long>(lo)) +
+                         ", " + std::to_string(static_cast<long long>(hi)) + "], got '" + cell +
+                         "'");
+  }
+  return static_cast<std::int64_t>(v);
+}
+
+// Frame numbers and capture times of logs read back: whole numbers within these bounds.
+constexpr double kMaxFrame = 1e7;    // 92 hours at 30 frames/s
+constexpr double kMaxTimeNs = 1e18;  // 31 years
 
 }  // namespace
 
@@ -57,11 +75,10 @@ RecordedDetections ReadDetectionsFile(const std::string& path) {
         throw InputError(path, "det.txt", n,
                          "expected frame, id, left, top, width, height, score[, ...]");
       }
-      frame = static_cast<std::int64_t>(Number(path, n, c[0], "frame"));
+      frame = WholeNumber(path, n, c[0], "frame", 1, kMaxFrame);
       const double l = Number(path, n, c[2], "bb_left") - 1.0;  // 1-based pixels
       const double t = Number(path, n, c[3], "bb_top") - 1.0;
       const double w = Number(path, n, c[4], "bb_width"), h = Number(path, n, c[5], "bb_height");
-      if (frame < 1) throw InputError(path, "frame", n, "MOTChallenge frames start at 1");
       if (w <= 0 || h <= 0) throw InputError(path, "bb_width", n, "box sizes must be > 0");
       det.box = {l, t, l + w, t + h};
       det.score = Number(path, n, c[6], "score");
@@ -70,8 +87,8 @@ RecordedDetections ReadDetectionsFile(const std::string& path) {
         throw InputError(path, "detections.csv", n,
                          "expected frame,time_ns,x0,y0,x1,y1,score,class");
       }
-      frame = static_cast<std::int64_t>(Number(path, n, c[0], "frame"));
-      const SimTime t = static_cast<SimTime>(std::llround(Number(path, n, c[1], "time_ns")));
+      frame = WholeNumber(path, n, c[0], "frame", 0, kMaxFrame);
+      const SimTime t = WholeNumber(path, n, c[1], "time_ns", 0, kMaxTimeNs);
       auto [it, fresh] = d.time_of_frame.emplace(frame, t);
       if (!fresh && it->second != t) {
         throw InputError(path, "time_ns", n, "two times for frame " + std::to_string(frame));
@@ -79,7 +96,7 @@ RecordedDetections ReadDetectionsFile(const std::string& path) {
       det.box = {Number(path, n, c[2], "x0"), Number(path, n, c[3], "y0"),
                  Number(path, n, c[4], "x1"), Number(path, n, c[5], "y1")};
       det.score = Number(path, n, c[6], "score");
-      det.class_id = static_cast<int>(Number(path, n, c[7], "class"));
+      det.class_id = static_cast<int>(WholeNumber(path, n, c[7], "class", 0, 1e6));
       if (det.box.x1 <= det.box.x0 || det.box.y1 <= det.box.y0) {
         throw InputError(path, "x1", n, "a box needs x1 > x0 and y1 > y0");
       }
@@ -111,17 +128,17 @@ std::vector<DeviceFrameRow> ReadFramesCsv(const std::string& path) {
     const std::vector<std::string> c = SplitCsv(line);
     if (c.size() != 4) throw InputError(path, "frames.csv", n, "expected 4 columns");
     DeviceFrameRow r;
-    r.frame = static_cast<std::int64_t>(Number(path, n, c[0], "frame"));
-    r.t = static_cast<SimTime>(std::llround(Number(path, n, c[1], "time_ns")));
-    r.processed = Number(path, n, c[2], "processed") != 0.0;
-    r.t_event = r.processed
-                    ? static_cast<SimTime>(std::llround(Number(path, n, c[3], "event_time_ns")))
-                    : -1;
+    r.frame = WholeNumber(path, n, c[0], "frame", 0, kMaxFrame);
+    r.t = WholeNumber(path, n, c[1], "time_ns", 0, kMaxTimeNs);
+    r.processed = WholeNumber(path, n, c[2], "processed", 0, 1) != 0;
+    r.t_event = r.processed ? WholeNumber(path, n, c[3], "event_time_ns", 0, kMaxTimeNs) : -1;
     if (!rows.empty() && r.frame <= rows.back().frame) {
       throw InputError(path, "frame", n, "frames must increase");
     }
     rows.push_back(r);
   }
+  if (n == 0) throw InputError(path, "", 0, "the frames file is empty (expected its header line)");
+  if (rows.empty()) throw InputError(path, "", 0, "the frames file lists no frames");
   return rows;
 }
 
@@ -137,18 +154,6 @@ std::string Format(double v) {
 }
 
 bool IsDistractorClass(int c) { return c == 2 || c == 7 || c == 8 || c == 12; }
-
-std::int64_t WholeNumber(const std::string& path, int line, const std::string& cell,
-                         const char* what, double lo, double hi) {
-  const double v = Number(path, line, cell, what);
-  if (v != std::floor(v) || v < lo || v > hi) {
-    throw InputError(path, what, line,
-                     "expected a whole number in [" + std::to_string(static_cast<long long>(lo)) +
-                         ", " + std::to_string(static_cast<long long>(hi)) + "], got '" + cell +
-                         "'");
-  }
-  return static_cast<std::int64_t>(v);
-}
 
 }  // namespace
 
@@ -167,7 +172,7 @@ MotFrameBoxes ReadMotGroundTruth(const std::string& path) {
       throw InputError(path, "gt.txt", n,
                        "expected frame, id, left, top, width, height, conf, class[, visibility]");
     }
-    const std::int64_t frame = WholeNumber(path, n, c[0], "frame", 1, 1e9);
+    const std::int64_t frame = WholeNumber(path, n, c[0], "frame", 1, kMaxFrame);
     MotBox b;
     b.id = static_cast<int>(WholeNumber(path, n, c[1], "id", 0, 2e9));
     const double l = Number(path, n, c[2], "bb_left") - 1.0;

@@ -51,33 +51,14 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
   const SimTime latency = static_cast<SimTime>(std::llround(config.device.latency_ms * 1e6));
   if (!frames_path.empty()) {
     frames = ReadFramesCsv(frames_path);
-  } else {
-    // Every frame from the first to the last with detections, at the camera rate.
-    const std::int64_t f0 = input.by_frame.begin()->first, f1 = input.by_frame.rbegin()->first;
-    // MOTChallenge: frame f is captured at (f - 1) / fps; silbench: the listed capture times.
-    const std::int64_t base = input.mot ? 1 : f0;
-    const SimTime t0 = input.mot ? 0 : input.time_of_frame.at(f0);
-    for (std::int64_t f = f0; f <= f1; ++f) {
-      DeviceFrameRow r;
-      r.frame = f;
-      auto it = input.time_of_frame.find(f);
-      r.t = it != input.time_of_frame.end()
-                ? it->second
-                : t0 + static_cast<SimTime>(std::llround((f - base) * 1e9 / fps));
-      r.processed = true;
-      r.t_event = r.t + latency;
-      frames.push_back(r);
-    }
-  }
-  // Every detection must belong to a frame the device processed, at the same time.
-  {
+    // Every detection must belong to a frame the device processed, at the same time.
     std::map<std::int64_t, const DeviceFrameRow*> rows;
     for (const DeviceFrameRow& f : frames) rows[f.frame] = &f;
     for (const auto& [frame, dets] : input.by_frame) {
       auto it = rows.find(frame);
       if (it == rows.end() || !it->second->processed) {
-        throw InputError(frames_path.empty() ? o.detections : frames_path, "frame", 0,
-                         "frame " + std::to_string(frame) +
+        throw InputError(frames_path, "frame", 0,
+                         "frame " + std::to_string(frame) + " of " + o.detections +
                              " has detections but is not a processed frame there");
       }
       auto t = input.time_of_frame.find(frame);
@@ -87,6 +68,24 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
       }
     }
   }
+  // Without frames.csv: every frame from the first to the last with detections, at the camera
+  // rate, made one at a time (a gap between frame numbers costs no memory).
+  const std::int64_t f0 = input.by_frame.empty() ? 0 : input.by_frame.begin()->first;
+  const std::int64_t f1 = input.by_frame.empty() ? -1 : input.by_frame.rbegin()->first;
+  // MOTChallenge: frame f is captured at (f - 1) / fps; silbench: the listed capture times.
+  const std::int64_t base = input.mot ? 1 : f0;
+  const SimTime t0 = input.mot || input.by_frame.empty() ? 0 : input.time_of_frame.at(f0);
+  const auto synthesised = [&](std::int64_t f) {
+    DeviceFrameRow r;
+    r.frame = f;
+    auto it = input.time_of_frame.find(f);
+    r.t = it != input.time_of_frame.end()
+              ? it->second
+              : t0 + static_cast<SimTime>(std::llround(static_cast<double>(f - base) * 1e9 / fps));
+    r.processed = true;
+    r.t_event = r.t + latency;
+    return r;
+  };
   const MotFrameBoxes truth = o.gt.empty() ? MotFrameBoxes{} : ReadMotGroundTruth(o.gt);
   io::CheckOutputDirUsable(o.out_dir);
 
@@ -98,8 +97,8 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
   std::set<int> ids;
   TrackJobOutcome outcome;
   const std::vector<perception::Detection> none;
-  for (const DeviceFrameRow& f : frames) {
-    if (!f.processed) continue;
+  const auto process = [&](const DeviceFrameRow& f) {
+    if (!f.processed) return;
     ++outcome.frames;
     auto it = input.by_frame.find(f.frame);
     const perception::PipelineOutput out =
@@ -112,6 +111,11 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
     }
     triggers.insert(triggers.end(), out.pta.triggers.begin(), out.pta.triggers.end());
     edges.insert(edges.end(), out.pta.edges.begin(), out.pta.edges.end());
+  };
+  if (!frames_path.empty()) {
+    for (const DeviceFrameRow& f : frames) process(f);
+  } else {
+    for (std::int64_t f = f0; f <= f1; ++f) process(synthesised(f));
   }
   io::StagedOutputDir out(o.out_dir);
   out.WriteText("tracks.csv", TracksCsv(track_rows));

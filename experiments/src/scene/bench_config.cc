@@ -26,6 +26,9 @@ void TubeBenchConfig::Validate() const {
     throw ConfigError("dataset.camera", std::string("must be one of rgbd, got '") +
                                             DatasetCameraName(dataset.camera) + "'");
   }
+}
+
+void TubeBenchConfig::ValidateDatasetRate() const {
   const double fps = rig.camera.fps;
   if (std::abs(fps / dataset.frame_stride - std::round(fps / dataset.frame_stride)) > 1e-9) {
     throw ConfigError("dataset.frame_stride",

@@ -511,12 +511,7 @@ void ApplyOverride(YAML::Node root, const std::string& key, const std::string& v
     if (part.empty()) throw InputError("--set " + key + "=" + value, key, 0, "empty key segment");
     parts.push_back(part);
   }
-  YAML::Node parsed;
-  try {
-    parsed = YAML::Load(value);
-  } catch (const YAML::Exception& e) {
-    throw InputError("--set " + key + "=" + value, key, 0, "value is not valid YAML: " + e.msg);
-  }
+  const YAML::Node parsed = ParseYamlText(value, "--set " + key + "=" + value);
   std::vector<YAML::Node> chain{root};
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node next = chain.back()[parts[i]];
@@ -619,6 +614,7 @@ TubeBenchConfig Build(YAML::Node root, const std::string& display_name, const st
   ResolveDetectorModel(reader, base_dir, &config);
   try {
     config.Validate();
+    if (options.for_dataset) config.ValidateDatasetRate();
   } catch (const ConfigError& e) {
     reader.Fail(e);
   }

@@ -1,7 +1,10 @@
 #include "yaml_reader.h"
 
+#include <yaml-cpp/depthguard.h>
+
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace silbench::experiments {
@@ -187,9 +190,56 @@ void ReadFields(YamlReader& r, const YAML::Node& n, const std::string& path,
   for (const Field& f : fields) f.read(r, n, path);
 }
 
+namespace {
+
+constexpr int kMaxYamlDepth = 64;
+
+// What yaml-cpp accepts and a configuration must not have: a key given twice in one map (yaml-cpp
+// keeps both, and a lookup finds the first), a key that is a list or a map (`? [a, b] : c`), and
+// nesting deeper than any file of the project needs.
+void CheckStructure(const YAML::Node& n, const std::string& file, const std::string& path,
+                    int depth) {
+  if (depth > kMaxYamlDepth) {
+    throw InputError(file, path, YamlReader::LineOf(n),
+                     "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
+  }
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      CheckStructure(n[i], file, path + "[" + std::to_string(i) + "]", depth + 1);
+    }
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::map<std::string, int> seen;
+  for (const auto& kv : n) {
+    const int line = YamlReader::LineOf(kv.first);
+    if (!kv.first.IsScalar()) {
+      throw InputError(file, path, line,
+                       "a key must be a name, not a list or a map (YAML complex key '?')");
+    }
+    const std::string key = kv.first.Scalar();
+    const std::string full = path.empty() ? key : path + "." + key;
+    const auto [first, inserted] = seen.emplace(key, line);
+    if (!inserted) {
+      throw InputError(file, full, line,
+                       "duplicate key: given at line " + std::to_string(first->second) +
+                           " and again at line " + std::to_string(line));
+    }
+    CheckStructure(kv.second, file, full, depth + 1);
+  }
+}
+
+}  // namespace
+
 YAML::Node ParseYamlText(const std::string& text, const std::string& display_name) {
   try {
-    return YAML::Load(text);
+    YAML::Node root = YAML::Load(text);
+    CheckStructure(root, display_name, "", 0);
+    return root;
+  } catch (const YAML::DeepRecursion& e) {
+    throw InputError(
+        display_name, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
+        "invalid YAML: nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
   } catch (const YAML::Exception& e) {
     throw InputError(display_name, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
                      "invalid YAML (not valid YAML 1.2): " + e.msg);

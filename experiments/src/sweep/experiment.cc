@@ -1,6 +1,7 @@
 #include "silbench/experiments/sweep/experiment.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -70,15 +71,20 @@ std::string SceneKey(const YamlReader& r, const YAML::Node& k, const std::string
   return key;
 }
 
-bool SameValue(const std::string& a, const std::string& b) {
-  if (a == b) return true;
+// A value's identity (0.3 and 0.30 are the same value): a number by its double, anything else
+// by its text.
+std::string CanonicalValue(const std::string& a) {
   try {
-    std::size_t ia = 0, ib = 0;
-    const double x = std::stod(a, &ia), y = std::stod(b, &ib);
-    return ia == a.size() && ib == b.size() && x == y;
+    std::size_t used = 0;
+    const double x = std::stod(a, &used);
+    if (used == a.size()) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "#%.17g", x);
+      return buf;
+    }
   } catch (const std::exception&) {
-    return false;
   }
+  return "$" + a;
 }
 
 std::string Slugify(const std::string& s) {
@@ -173,6 +179,12 @@ void ReadHeader(const YamlReader& r, const YAML::Node& root, Experiment* e) {
   if (!fs::is_regular_file(e->scene_path)) {
     r.Fail("scene", YamlReader::LineOf(root["scene"]), "no such scene file: " + e->scene_path);
   }
+  if (SceneBench(e->scene_path) == Bench::kLitchi) {
+    r.Fail("scene", YamlReader::LineOf(root["scene"]),
+           e->scene_path +
+               " is a litchi picking scene (bench: litchi); experiments sweep the tube bench. "
+               "Run the litchi bench with silbench picking, or check it with silbench check");
+  }
   if (root["seed"]) {
     e->seed = static_cast<std::uint64_t>(r.IntegerIn(root["seed"], "seed", 0, (1LL << 62)));
   }
@@ -210,13 +222,18 @@ std::vector<Point> ReadGrid(const YamlReader& r, const YAML::Node& grid,
     const int line = YamlReader::LineOf(values);
     if (!values.IsSequence()) r.Fail(where, line, "expected a list of values");
     if (values.size() == 0) r.Fail(where, line, "empty list: give at least one value");
+    // The product is checked before it is made.
+    if (values.size() > static_cast<std::size_t>(kMaxCells) / points.size()) {
+      r.Fail("grid", grid_line,
+             "more than " + std::to_string(kMaxCells) + " cells (" + std::to_string(points.size()) +
+                 " x " + std::to_string(values.size()) + " up to " + where + ")");
+    }
     Point axis;
+    std::set<std::string> seen;
     for (const YAML::Node& v : values) {
       const std::string text = SceneValue(r, v, where, false);
-      for (const ExperimentParam& p : axis) {
-        if (SameValue(p.value, text)) {
-          r.Fail(where, YamlReader::LineOf(v), "value " + text + " given twice");
-        }
+      if (!seen.insert(CanonicalValue(text)).second) {
+        r.Fail(where, YamlReader::LineOf(v), "value " + text + " given twice");
       }
       axis.push_back({key, text, YamlReader::LineOf(v), {}});
     }
@@ -229,9 +246,6 @@ std::vector<Point> ReadGrid(const YamlReader& r, const YAML::Node& grid,
     }
     points = std::move(next);
     e->grid_keys.push_back(key);
-    if (points.size() > static_cast<std::size_t>(kMaxCells)) {
-      r.Fail("grid", grid_line, "more than " + std::to_string(kMaxCells) + " cells");
-    }
   }
   return points;
 }
@@ -243,7 +257,11 @@ std::vector<Point> ReadCellList(const YamlReader& r, const YAML::Node& cells,
     r.Fail("cells", YamlReader::LineOf(cells),
            "expected a non-empty list of maps of scene keys to values");
   }
+  if (cells.size() > static_cast<std::size_t>(kMaxCells)) {
+    r.Fail("cells", YamlReader::LineOf(cells), "more than " + std::to_string(kMaxCells) + " cells");
+  }
   std::vector<Point> points;
+  std::set<std::string> seen;
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const YAML::Node c = cells[i];
     const std::string where = "cells[" + std::to_string(i) + "]";
@@ -267,15 +285,10 @@ std::vector<Point> ReadCellList(const YamlReader& r, const YAML::Node& cells,
     } else if (keys != e->grid_keys) {
       r.Fail(where, line, "every cell must set the same keys, in the same order, as cells[0]");
     }
-    for (const Point& other : points) {
-      bool same = true;
-      for (std::size_t j = 0; j < pt.size(); ++j) same &= SameValue(other[j].value, pt[j].value);
-      if (same) r.Fail(where, line, "the same cell is listed twice");
-    }
+    std::string identity;
+    for (const ExperimentParam& p : pt) identity += CanonicalValue(p.value) + '\n';
+    if (!seen.insert(identity).second) r.Fail(where, line, "the same cell is listed twice");
     points.push_back(pt);
-  }
-  if (points.size() > static_cast<std::size_t>(kMaxCells)) {
-    r.Fail("cells", YamlReader::LineOf(cells), "more than " + std::to_string(kMaxCells) + " cells");
   }
   return points;
 }
@@ -323,6 +336,11 @@ std::vector<Point> ReadVariants(const YamlReader& r, const YAML::Node& variants,
       }
     }
     e->variants.push_back(std::move(v));
+  }
+  if (e->variants.size() > static_cast<std::size_t>(kMaxCells) / points.size()) {
+    r.Fail("variants", line,
+           "more than " + std::to_string(kMaxCells) + " cells (" + std::to_string(points.size()) +
+               " points x " + std::to_string(e->variants.size()) + " variants)");
   }
   std::vector<Point> crossed;
   for (const ExperimentVariant& v : e->variants) {

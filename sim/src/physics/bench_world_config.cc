@@ -56,10 +56,16 @@ void CheckTargets(const TargetsConfig& targets, const BeltConfig& belt) {
                                              Number(targets.tube.diameter) + " by 1 cm, got " +
                                              Number(targets.spacing));
   }
+  if (targets.list.size() > 100000) {
+    throw ConfigError("targets.list",
+                      "at most 100000 targets, got " + std::to_string(targets.list.size()));
+  }
   for (std::size_t i = 0; i < targets.list.size(); ++i) {
     CheckTube("targets.list[" + std::to_string(i) + "]", targets.list[i], belt, true);
   }
 }
+
+constexpr std::size_t kMaxBeams = 64;
 
 void CheckBeamSensor(const BeamSensorConfig& s, const BeltConfig& belt) {
   InRange("beam_sensor.x", s.x, -0.5 * belt.length, 0.5 * belt.length);
@@ -76,6 +82,11 @@ void CheckBeamSensor(const BeamSensorConfig& s, const BeltConfig& belt) {
   InRange("beam_sensor.debounce_ms", s.debounce_ms, 0.0, s.response_delay_ms);
   InRange("beam_sensor.overhang", s.overhang, 0.0, 2.0);
   if (s.beams.empty()) throw ConfigError("beam_sensor.beams", "needs at least one beam");
+  if (s.beams.size() > kMaxBeams) {
+    throw ConfigError("beam_sensor.beams", "at most " + std::to_string(kMaxBeams) +
+                                               " beams (a through-beam array), got " +
+                                               std::to_string(s.beams.size()));
+  }
   for (std::size_t i = 0; i < s.beams.size(); ++i) {
     const std::string k = "beam_sensor.beams[" + std::to_string(i) + "]";
     InRange(k + ".z", s.beams[i].z, 0.001, 2.0);

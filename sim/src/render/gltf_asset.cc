@@ -55,8 +55,117 @@ int LineOfOffset(const std::string& text, std::size_t offset) {
   return line;
 }
 
+// Refuses JSON nested deeper than `max_depth` arrays and objects (tinygltf converts `extras`
+// recursively, so a deep file would overflow the stack), scanning the text itself.
+void CheckNesting(const std::string& path, const std::string& text, std::size_t max_depth) {
+  std::size_t depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) {
+        Fail(path, "",
+             "JSON nested deeper than " + std::to_string(max_depth) + " arrays and objects",
+             LineOfOffset(text, i));
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+// A non-negative integer member `name` of `o` (`fallback` when absent).
+std::uint64_t Count(const std::string& path, const nlohmann::json& o, const std::string& key,
+                    const char* name, std::uint64_t fallback) {
+  if (!o.contains(name)) return fallback;
+  if (!o[name].is_number_unsigned()) Fail(path, key + "." + name, "must be a non-negative integer");
+  return o[name].get<std::uint64_t>();
+}
+
+// The array member `name` of the glTF (empty when absent), each element an object.
+const nlohmann::json& Objects(const std::string& path, const nlohmann::json& j, const char* name) {
+  static const nlohmann::json empty = nlohmann::json::array();
+  if (!j.contains(name)) return empty;
+  const nlohmann::json& a = j[name];
+  if (!a.is_array()) Fail(path, name, "must be an array");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a[i].is_object())
+      Fail(path, std::string(name) + "[" + std::to_string(i) + "]", "must be an object");
+  }
+  return a;
+}
+
+// Every bufferView inside its buffer, every accessor inside its bufferView, every image's
+// bufferView in range: tinygltf decodes images from bufferViews without a bounds check.
+void CheckViews(const std::string& path, const nlohmann::json& j) {
+  const nlohmann::json& buffers = Objects(path, j, "buffers");
+  const nlohmann::json& views = Objects(path, j, "bufferViews");
+  std::vector<std::uint64_t> view_length;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const std::string key = "bufferViews[" + std::to_string(i) + "]";
+    const auto& v = views[i];
+    if (!v.contains("buffer")) Fail(path, key + ".buffer", "missing");
+    const std::uint64_t b = Count(path, v, key, "buffer", 0);
+    if (b >= buffers.size()) {
+      Fail(path, key + ".buffer",
+           "buffer " + std::to_string(b) + " out of range (" + std::to_string(buffers.size()) +
+               " buffers)");
+    }
+    const std::uint64_t offset = Count(path, v, key, "byteOffset", 0);
+    if (!v.contains("byteLength")) Fail(path, key + ".byteLength", "missing");
+    const std::uint64_t length = Count(path, v, key, "byteLength", 0);
+    const std::uint64_t buffer_length = buffers[b]["byteLength"].get<std::uint64_t>();
+    if (offset > buffer_length || length > buffer_length - offset) {
+      Fail(path, key,
+           "byteOffset " + std::to_string(offset) + " + byteLength " + std::to_string(length) +
+               " lies past the end of its buffer (buffers[" + std::to_string(b) + "], " +
+               std::to_string(buffer_length) + " bytes)");
+    }
+    const std::uint64_t stride = Count(path, v, key, "byteStride", 0);
+    if (stride != 0 && (stride < 4 || stride > 252))
+      Fail(path, key + ".byteStride", "must be 4..252");
+    view_length.push_back(length);
+  }
+  const nlohmann::json& accessors = Objects(path, j, "accessors");
+  for (std::size_t i = 0; i < accessors.size(); ++i) {
+    const std::string key = "accessors[" + std::to_string(i) + "]";
+    const auto& a = accessors[i];
+    if (!a.contains("bufferView")) continue;  // all zeros (or sparse: refused when read)
+    const std::uint64_t v = Count(path, a, key, "bufferView", 0);
+    if (v >= views.size()) Fail(path, key + ".bufferView", "out of range");
+    if (Count(path, a, key, "byteOffset", 0) > view_length[v])
+      Fail(path, key + ".byteOffset", "lies past the end of its bufferView");
+    const std::uint64_t count = Count(path, a, key, "count", 0);
+    if (count > view_length[v]) {
+      Fail(path, key + ".count",
+           "count " + std::to_string(count) + " extends past the end of its bufferView (" +
+               std::to_string(view_length[v]) + " bytes)");
+    }
+  }
+  const nlohmann::json& images = Objects(path, j, "images");
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::string key = "images[" + std::to_string(i) + "]";
+    const auto& im = images[i];
+    if (im.contains("bufferView")) {
+      if (Count(path, im, key, "bufferView", 0) >= views.size())
+        Fail(path, key + ".bufferView", "out of range");
+      if (im.contains("uri")) Fail(path, key, "has both a uri and a bufferView");
+    } else if (!im.contains("uri")) {
+      Fail(path, key, "needs a uri or a bufferView");
+    }
+  }
+}
+
 // Checks the JSON before tinygltf touches any file it names.
 void PreValidate(const std::string& path, const std::string& text, const GltfLimits& limits) {
+  CheckNesting(path, text, limits.max_json_depth);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -118,6 +227,7 @@ void PreValidate(const std::string& path, const std::string& text, const GltfLim
       }
     }
   }
+  CheckViews(path, j);
 }
 
 struct AccessorView {
@@ -237,6 +347,9 @@ Eigen::Matrix4d NodeMatrix(const tinygltf::Node& n) {
   return X.matrix();
 }
 
+// Metres: an asset is a bench-sized object; far larger coordinates lose float precision.
+constexpr double kMaxCoordinate = 1e4;
+
 class Flattener {
  public:
   Flattener(const std::string& path, const tinygltf::Model& m, const GltfLimits& limits, Asset* out)
@@ -249,7 +362,12 @@ class Flattener {
     if (depth > 32) Fail(path_, "nodes", "node hierarchy deeper than 32 (a cycle?)");
     const tinygltf::Node& n = m_.nodes[static_cast<std::size_t>(index)];
     const Eigen::Matrix4d M = parent * NodeMatrix(n);
-    if (!M.allFinite()) Fail(path_, "nodes[" + std::to_string(index) + "]", "non-finite transform");
+    const std::string key = "nodes[" + std::to_string(index) + "]";
+    if (!M.allFinite()) Fail(path_, key, "non-finite transform");
+    const double det = M.topLeftCorner<3, 3>().determinant();
+    if (n.mesh >= 0 && !(std::abs(det) >= 1e-18)) {
+      Fail(path_, key, "singular transform (a zero scale?): determinant " + std::to_string(det));
+    }
     if (n.mesh >= 0) Mesh(n.mesh, M);
     for (int child : n.children) Node(child, M, depth + 1);
   }
@@ -332,6 +450,11 @@ class Flattener {
             M * Eigen::Vector4d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
         Eigen::Vector3d q = N * Eigen::Vector3d(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
         if (q.norm() > 1e-12) q.normalize();
+        if (!(p.head<3>().cwiseAbs().maxCoeff() <= kMaxCoordinate)) {
+          Fail(path_, key + ".POSITION",
+               "vertex " + std::to_string(i) + " lies beyond " + std::to_string(kMaxCoordinate) +
+                   " m of the asset's origin after its node transforms (a huge scale?)");
+        }
         for (int c = 0; c < 3; ++c) {
           out.positions[3 * i + static_cast<std::size_t>(c)] = static_cast<float>(p[c]);
           out.normals[3 * i + static_cast<std::size_t>(c)] = static_cast<float>(q[c]);

@@ -27,8 +27,15 @@ class StagedOutputDir {
   bool committed_ = false;
 };
 
-// Checks that `target` could be used as an output folder, without creating anything.
+// Checks that `target` could be used as an output folder before any work starts: empty or
+// absent, not a mount point, its parent able to take the staging folder (tried with a folder
+// made and removed at once). Removes what killed runs left (RemoveStaleStaging).
 void CheckOutputDirUsable(const std::string& target);
+// "<target>.partial-<pid>": this process's staging folder for `target`.
+std::string StagingPath(const std::string& target);
+// Removes "<target>.partial-<pid>" folders whose process no longer runs on this machine (a
+// killed run's staging); returns how many.
+int RemoveStaleStaging(const std::string& target);
 
 // Durable files. WriteFileSynced writes and fsyncs `path`; WriteFileAtomic writes a temporary
 // file beside `path`, fsyncs it, renames it over `path` and fsyncs the folder, so readers see the

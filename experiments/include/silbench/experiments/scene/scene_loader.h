@@ -29,6 +29,9 @@ struct SceneLoadOptions {
   // Directory that relative asset names resolve against. Empty: the scene file's `assets_dir`
   // key (default "../assets", relative to the scene file's folder).
   std::string assets_dir;
+  // Also the checks of the `dataset:` section that join it with other sections (its frame stride
+  // against camera.fps): only `silbench dataset` uses that section.
+  bool for_dataset = false;
 };
 
 // A --set-file: YAML with a `set:` map of dotted scene keys to values (what `silbench calibrate`

@@ -34,6 +34,8 @@ struct TubeBenchConfig {
   DatasetConfig dataset;
 
   void Validate() const;  // ConfigError with the scene file's key ("perception.tracker.low_thresh")
+  // dataset.frame_stride against camera.fps (what `silbench dataset` needs of the two).
+  void ValidateDatasetRate() const;
 };
 
 // The camera as the perception stack knows it: its rate and image size.

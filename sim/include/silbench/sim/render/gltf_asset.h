@@ -38,6 +38,7 @@ struct Asset {
 
 struct GltfLimits {
   std::size_t max_file_bytes = 16u << 20;    // the .gltf JSON itself
+  std::size_t max_json_depth = 64;           // arrays and objects inside each other
   std::size_t max_buffer_bytes = 64u << 20;  // per buffer
   std::size_t max_total_bytes = 128u << 20;  // all buffers
   std::size_t max_image_pixels = 4096u * 4096u;

@@ -1,0 +1,4 @@
+belt:
+  speed: 0.3
+? [a, b]
+: c
