@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "silbench/core/config_error.h"
+
 namespace silbench::perception {
 namespace {
 
@@ -84,6 +86,49 @@ TEST(DetectorErrorModelTest, ConfidenceFallsWithTheBlurAndIsJittered) {
   c.score_noise = 0.0;
   c.score_per_blur_px = 1.0;  // clamped at 0, not negative
   EXPECT_DOUBLE_EQ(ApplyDetectorErrors(c, 1, Frame(0), OneBox()).at(0).score, 0.0);
+}
+
+// The drift: unit variance at every phase between its knots, correlated over its period and
+// independent beyond it, the same for the same seed.
+TEST(DetectorErrorModelTest, ScoreDriftIsCorrelatedOverItsPeriod) {
+  const double period = 0.5;
+  const int n = 20000;
+  double s1 = 0, s2 = 0, near = 0, far = 0;
+  for (int i = 0; i < n; ++i) {
+    const double t = 0.0173 * i;  // every phase between knots
+    const double d = ScoreDrift(11, t, period);
+    EXPECT_EQ(d, ScoreDrift(11, t, period));
+    s1 += d;
+    s2 += d * d;
+    near += d * ScoreDrift(11, t + 0.05 * period, period);
+    far += d * ScoreDrift(11, t + 2.0 * period, period);
+  }
+  EXPECT_NEAR(s1 / n, 0.0, 0.05);
+  EXPECT_NEAR(s2 / n, 1.0, 0.05);
+  EXPECT_GT(near / n, 0.9);
+  EXPECT_NEAR(far / n, 0.0, 0.05);
+  EXPECT_NE(ScoreDrift(11, 0.3, period), ScoreDrift(12, 0.3, period));
+}
+
+TEST(DetectorErrorModelTest, DriftLowersOrRaisesTheConfidenceForAWhile) {
+  DetectorErrorModelConfig c;
+  c.enabled = true;
+  c.score = 0.7;
+  c.score_drift = 0.1;
+  c.score_drift_s = 1.0;
+  int low_runs = 0;
+  for (int i = 0; i < 300; ++i) {
+    SensorFrame f = Frame(i);
+    f.exposure_s = 0.0;                                  // no blur
+    f.t_capture = static_cast<SimTime>(i) * 33'333'333;  // 30 frames/s: 10 s
+    const double s = ApplyDetectorErrors(c, 3, f, OneBox()).at(0).score;
+    EXPECT_NEAR(s, 0.7 + 0.1 * ScoreDrift(3, SimTimeToSeconds(f.t_capture), 1.0), 1e-12);
+    low_runs += s < 0.6;
+  }
+  EXPECT_GT(low_runs, 0);    // some stretches below 0.6 ...
+  EXPECT_LT(low_runs, 150);  // ... not most of them
+  c.score_drift_s = 0.0;     // out of range
+  EXPECT_THROW(c.Validate(), ConfigError);
 }
 
 TEST(DetectorErrorModelTest, EdgeNoiseHasItsStdAndTheSeedFixesIt) {

@@ -49,6 +49,8 @@ void DetectorErrorModelConfig::Validate() const {
   check::InRange("score", score, 0.0, 1.0);
   check::InRange("score_per_blur_px", score_per_blur_px, 0.0, 1.0);
   check::InRange("score_noise", score_noise, 0.0, 0.5);
+  check::InRange("score_drift", score_drift, 0.0, 0.5);
+  check::InRange("score_drift_s", score_drift_s, 0.01, 10.0);
   check::InRange("miss", miss, 0.0, 1.0);
   check::InRange("miss_per_blur_px", miss_per_blur_px, 0.0, 1.0);
   check::InRange("miss_at_border", miss_at_border, 0.0, 1.0);
@@ -58,6 +60,20 @@ void DetectorErrorModelConfig::Validate() const {
   check::InRange("false_positive_min_score", false_positive_min_score, 0.0, 1.0);
   check::InRange("false_positive_max_score", false_positive_max_score, false_positive_min_score,
                  1.0);
+}
+
+double ScoreDrift(std::uint64_t seed, double t_s, double period_s) {
+  const double u = t_s / period_s;
+  const double k0 = std::floor(u);
+  const auto knot = [&](double k) {
+    return Draws(StreamSeed(seed, 0x64726966 /* "drif" */,
+                            static_cast<std::uint64_t>(static_cast<std::int64_t>(k))))
+        .Normal();
+  };
+  const double f = u - k0;
+  const double w = f * f * (3.0 - 2.0 * f);  // smoothstep
+  const double a = 1.0 - w;
+  return (a * knot(k0) + w * knot(k0 + 1.0)) / std::sqrt(a * a + w * w);
 }
 
 double BlurLengthPx(const SensorFrame& frame, const Box& box) {
@@ -103,6 +119,10 @@ std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, st
   if (!c.enabled) return frame.detections;
   Draws draw(StreamSeed(seed, 0x64657465 /* "dete" */, static_cast<std::uint64_t>(frame.index)));
   const double w_img = frame.width, h_img = frame.height;
+  const double drift =
+      c.score_drift > 0.0
+          ? c.score_drift * ScoreDrift(seed, SimTimeToSeconds(frame.t_capture), c.score_drift_s)
+          : 0.0;
   std::vector<Detection> out;
   for (std::size_t k = 0; k < frame.detections.size(); ++k) {
     const Detection& d = frame.detections[k];
@@ -121,7 +141,8 @@ std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, st
     e.box.x0 = std::clamp(b.x0 - (c.bias_x0 + bias_x) * w - c.bias_px + sx * n[0], 0.0, w_img);
     e.box.x1 = std::clamp(b.x1 + (c.bias_x1 + bias_x) * w + c.bias_px + sx * n[1], 0.0, w_img);
     const double score = c.score > 0.0 ? c.score : d.score;
-    e.score = std::clamp(score - c.score_per_blur_px * blur + c.score_noise * n[4], 0.0, 1.0);
+    e.score =
+        std::clamp(score - c.score_per_blur_px * blur + c.score_noise * n[4] + drift, 0.0, 1.0);
     e.box.y0 = std::clamp(b.y0 - c.bias_y0 * h + sy * n[2], 0.0, h_img);
     e.box.y1 = std::clamp(b.y1 + c.bias_y1 * h + sy * n[3], 0.0, h_img);
     if (e.box.x1 - e.box.x0 < 1.0 || e.box.y1 - e.box.y0 < 1.0) continue;  // collapsed

@@ -378,6 +378,8 @@ const std::vector<FitKey>& DefaultFitRanges() {
     for (const char* name : {"score", "score_per_blur_px"})
       k.push_back({std::string(kErrorModel) + name, 0.0, 1.0});
     k.push_back({std::string(kErrorModel) + "score_noise", 0.0, 0.5});
+    k.push_back({std::string(kErrorModel) + "score_drift", 0.0, 0.5});
+    k.push_back({std::string(kErrorModel) + "score_drift_s", 0.01, 10.0});
     for (const char* name : {"noise_x", "noise_y"})
       k.push_back({std::string(kErrorModel) + name, 0.0, 0.5});
     k.push_back({std::string(kErrorModel) + "noise_px", 0.0, 50.0});

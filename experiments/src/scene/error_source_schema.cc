@@ -29,6 +29,8 @@ void ReadErrorModel(YamlReader& r, const YAML::Node& n, perception::DetectorErro
               Num("score", &e->score),
               Num("score_per_blur_px", &e->score_per_blur_px),
               Num("score_noise", &e->score_noise),
+              Num("score_drift", &e->score_drift),
+              Num("score_drift_s", &e->score_drift_s),
               Num("noise_x", &e->noise_x),
               Num("noise_y", &e->noise_y),
               Num("noise_px", &e->noise_px),

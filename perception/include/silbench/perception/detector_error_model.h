@@ -36,6 +36,13 @@ struct DetectorErrorModelConfig {
   // the tracker's thresholds keeps a track alive but starts none, or is dropped.
   double score_per_blur_px = 0.0;  // 0..1
   double score_noise = 0.0;        // 0..0.5
+  // Confidence drift (std) correlated over `score_drift_s` seconds of capture time: a learned
+  // detector sees one object with nearly the same appearance frame after frame, so its errors
+  // on that object persist while it crosses the view (some objects are hard for it). The drift
+  // is a smooth random function of the capture time (knots every score_drift_s, interpolated),
+  // shared by the boxes of a frame.
+  double score_drift = 0.0;    // 0..0.5
+  double score_drift_s = 0.5;  // 0.01..10
   // Per-frame edge noise (std): a fraction of the box size plus a constant in pixels.
   double noise_x = 0.0, noise_y = 0.0;  // 0..0.5
   double noise_px = 0.0;                // 0..50
@@ -51,6 +58,11 @@ struct DetectorErrorModelConfig {
 
   void Validate() const;  // ConfigError: bias_x0, ..., false_positive_max_score
 };
+
+// The unit-variance drift process at capture time t (seconds) for a correlation time of
+// `period_s`: value noise over knots k * period_s, each an independent normal drawn from
+// (seed, k), blended with smoothstep weights and renormalised to unit variance.
+double ScoreDrift(std::uint64_t seed, double t_s, double period_s);
 
 // Blur length in pixels that the camera's report implies for a box (0 when the frame carries no
 // exposure, speed or valid depth inside the box).
