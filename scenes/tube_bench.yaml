@@ -184,6 +184,7 @@ perception:                    # the stack under test and the edge device runnin
     unconfirmed_match_thresh: 0.7
     track_buffer: 30
     fuse_score: false          # ... but this is its MOT20 setting: the demo and track.py fuse
+    compat: silbench           # silbench (time-aware) or reference (ByteTrack's code exactly): docs/tracker.md
   trigger:
     line: []                   # [ax, ay, bx, by] px; [] = vertical through the image centre
     box: kalman                # kalman or detection

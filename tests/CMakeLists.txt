@@ -27,7 +27,8 @@ add_executable(silbench_tests
   check_test.cc
   worker_pool_test.cc
   calibrate_test.cc
-  output_dir_test.cc)
+  output_dir_test.cc
+  tracker_compat_test.cc)
 target_compile_definitions(silbench_tests PRIVATE
   SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SILBENCH_CLI="$<TARGET_FILE:silbench>" SILBENCH_PYTHON="${SILBENCH_PYTHON}")
@@ -59,3 +60,12 @@ add_test(NAME AssetsAreReproducible
          COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:silbench_make_assets>
                  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/test_scratch/assets
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_assets.cmake)
+# The loaders under mutation (fuzz_loaders.cc): a short seeded budget here, a long run in
+# BENCHMARKS.md.
+add_executable(silbench_fuzz_loaders fuzz_loaders.cc)
+target_link_libraries(silbench_fuzz_loaders PRIVATE silbench_experiments silbench_sim silbench_core
+                      silbench_warnings nlohmann_json::nlohmann_json)
+add_test(NAME FuzzLoaders
+         COMMAND silbench_fuzz_loaders --source-dir ${PROJECT_SOURCE_DIR}
+                 --work ${PROJECT_BINARY_DIR}/test_scratch/fuzz_loaders --seed 1 --cases 5000)
+set_tests_properties(FuzzLoaders PROPERTIES TIMEOUT 600)

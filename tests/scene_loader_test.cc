@@ -111,6 +111,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"duplicate_section.yaml", "belt", 5, "given at line 1 and again at line 5"},
         BadScene{"duplicate_key.yaml", "belt.speed", 4, "given at line 2 and again at line 4"},
         BadScene{"complex_key.yaml", "", 3, "YAML complex key"},
+        BadScene{"up_parallel.yaml", "camera.up", 4, "parallel to the viewing direction"},
         BadScene{"deep_flow.yaml", "", 2, "nested deeper than 64"},
         BadScene{
             "deep_blocks.yaml",
@@ -130,7 +131,7 @@ TEST(BadSceneCorpusTest, EveryFileIsListed) {
        std::filesystem::directory_iterator(SourceDir() + "/tests/data/bad_scenes")) {
     files += e.path().extension() == ".yaml";
   }
-  EXPECT_EQ(files, 25);
+  EXPECT_EQ(files, 26);
 }
 
 }  // namespace

@@ -11,11 +11,13 @@ namespace silbench::perception {
 namespace {
 
 std::vector<std::vector<double>> IouCost(const std::vector<Track*>& tracks,
-                                         const std::vector<const Detection*>& dets, bool fuse) {
+                                         const std::vector<const Detection*>& dets, bool fuse,
+                                         bool plus_one = false) {
   std::vector<std::vector<double>> c(tracks.size(), std::vector<double>(dets.size(), 1.0));
   for (std::size_t i = 0; i < tracks.size(); ++i) {
     for (std::size_t j = 0; j < dets.size(); ++j) {
-      double iou = IoU(tracks[i]->kalman_box, dets[j]->box);
+      double iou = plus_one ? IoUPlusOne(tracks[i]->kalman_box, dets[j]->box)
+                            : IoU(tracks[i]->kalman_box, dets[j]->box);
       if (fuse) iou *= dets[j]->score;
       c[i][j] = 1.0 - iou;
     }
@@ -34,7 +36,32 @@ void Apply(Track* t, const Detection& d, std::int64_t frame) {
   ++t->hits;
 }
 
+Track Born(const Detection& d, int id, std::int64_t frame) {
+  Track tr;
+  tr.id = id;
+  tr.kf = KalmanBoxFilter::Initiate(MeasurementFromBox(d.box));
+  tr.kalman_box = BoxFromState(tr.kf);
+  tr.detection_box = d.box;
+  tr.score = d.score;
+  tr.matched_this_frame = true;
+  tr.hits = 1;
+  tr.start_frame = frame;
+  tr.last_frame = frame;
+  tr.state = frame == 1 ? TrackState::kTracked : TrackState::kTentative;
+  return tr;
+}
+
 }  // namespace
+
+double IoUPlusOne(const Box& a, const Box& b) {
+  const double iw = std::min(a.x1, b.x1) - std::max(a.x0, b.x0) + 1.0;
+  if (!(iw > 0.0)) return 0.0;
+  const double ih = std::min(a.y1, b.y1) - std::max(a.y0, b.y0) + 1.0;
+  if (!(ih > 0.0)) return 0.0;
+  const double area_a = (a.x1 - a.x0 + 1.0) * (a.y1 - a.y0 + 1.0);
+  const double area_b = (b.x1 - b.x0 + 1.0) * (b.y1 - b.y0 + 1.0);
+  return iw * ih / (area_a + area_b - iw * ih);
+}
 
 Box BoxFromState(const KalmanBoxState& s) {
   const double x = s.mean[0], y = s.mean[1], a = s.mean[2], h = s.mean[3];
@@ -69,7 +96,19 @@ void ByteTracker::Predict(std::vector<Track*>& tracks, double dt) {
   }
 }
 
+void ByteTracker::Pools(std::vector<Track*>* unconfirmed, std::vector<Track*>* pool) {
+  for (Track& tr : tracked_) {
+    tr.matched_this_frame = false;
+    (tr.state == TrackState::kTentative ? unconfirmed : pool)->push_back(&tr);
+  }
+  for (Track& tr : lost_) {
+    tr.matched_this_frame = false;
+    pool->push_back(&tr);
+  }
+}
+
 std::vector<Track> ByteTracker::Update(const std::vector<Detection>& detections, SimTime t) {
+  if (config_.compat == TrackerCompat::kReference) return UpdateReference(detections);
   // Frames elapsed since the last update (1 at the nominal rate, more after dropped frames).
   double dt = 1.0;
   if (started_) {
@@ -87,17 +126,9 @@ std::vector<Track> ByteTracker::Update(const std::vector<Detection>& detections,
       low.push_back(&d);
   }
 
-  std::vector<Track*> unconfirmed, tracked;
-  for (Track& tr : tracked_) {
-    tr.matched_this_frame = false;
-    (tr.state == TrackState::kTentative ? unconfirmed : tracked).push_back(&tr);
-  }
   // First association: tracked and lost tracks against high-score detections.
-  std::vector<Track*> pool = tracked;
-  for (Track& tr : lost_) {
-    tr.matched_this_frame = false;
-    pool.push_back(&tr);
-  }
+  std::vector<Track*> unconfirmed, pool;
+  Pools(&unconfirmed, &pool);
   Predict(pool, dt);
   Predict(unconfirmed, dt);
 
@@ -129,18 +160,7 @@ std::vector<Track> ByteTracker::Update(const std::vector<Detection>& detections,
   for (int c : third.unmatched_cols) {
     const Detection& d = *left_high[c];
     if (d.score < config_.new_track_thresh) continue;
-    Track tr;
-    tr.id = next_id_++;
-    tr.kf = KalmanBoxFilter::Initiate(MeasurementFromBox(d.box));
-    tr.kalman_box = BoxFromState(tr.kf);
-    tr.detection_box = d.box;
-    tr.score = d.score;
-    tr.matched_this_frame = true;
-    tr.hits = 1;
-    tr.start_frame = frame_;
-    tr.last_frame = frame_;
-    tr.state = frame_ == 1 ? TrackState::kTracked : TrackState::kTentative;
-    born.push_back(tr);
+    born.push_back(Born(d, next_id_++, frame_));
   }
 
   // Re-sort the pools: tracked (incl. re-found lost ones) and tentative stay, lost go to lost_.
@@ -184,6 +204,121 @@ std::vector<Track> ByteTracker::Update(const std::vector<Detection>& detections,
   for (const Track& tr : tracked_) {
     if (tr.state == TrackState::kTracked) out.push_back(tr);
   }
+  return out;
+}
+
+// The reference's update step (docs/tracker.md lists each point against the default mode): one
+// Kalman step and one frame per call whatever the time; strict score thresholds; unconfirmed
+// tracks not predicted; +1-pixel IoU; the lost buffer int(frame_rate / 30 * track_buffer); a
+// track removed for age stays in the lost list one more frame (it can be found again, but its id
+// then stays removed: the next time it is lost it is dropped at once); duplicates decided pair by
+// pair, the tracked one dropped on a tie; the lists kept in the reference's order.
+std::vector<Track> ByteTracker::UpdateReference(const std::vector<Detection>& detections) {
+  ++frame_;
+  started_ = true;
+  std::vector<const Detection*> high, low;
+  for (const Detection& d : detections) {
+    if (d.score > config_.track_thresh)
+      high.push_back(&d);
+    else if (d.score > config_.low_thresh && d.score < config_.track_thresh)
+      low.push_back(&d);
+  }
+  std::vector<Track*> unconfirmed, pool;
+  Pools(&unconfirmed, &pool);
+  Predict(pool, 1.0);  // the unconfirmed are not predicted
+
+  const Assignment first = SolveAssignment(IouCost(pool, high, config_.fuse_score, true),
+                                           static_cast<int>(high.size()), config_.match_thresh);
+  for (const auto& [r, c] : first.matches) Apply(pool[r], *high[c], frame_);
+  std::vector<Track*> remaining;
+  for (int r : first.unmatched_rows) {
+    if (pool[r]->state == TrackState::kTracked) remaining.push_back(pool[r]);
+  }
+  const Assignment second =
+      SolveAssignment(IouCost(remaining, low, false, true), static_cast<int>(low.size()),
+                      config_.second_match_thresh);
+  for (const auto& [r, c] : second.matches) Apply(remaining[r], *low[c], frame_);
+  std::vector<int> newly_lost;
+  for (int r : second.unmatched_rows) {
+    remaining[r]->state = TrackState::kLost;
+    newly_lost.push_back(remaining[r]->id);
+  }
+  std::vector<const Detection*> left_high;
+  for (int c : first.unmatched_cols) left_high.push_back(high[c]);
+  const Assignment third =
+      SolveAssignment(IouCost(unconfirmed, left_high, config_.fuse_score, true),
+                      static_cast<int>(left_high.size()), config_.unconfirmed_match_thresh);
+  for (const auto& [r, c] : third.matches) Apply(unconfirmed[r], *left_high[c], frame_);
+  std::vector<int> removed_now;
+  for (int r : third.unmatched_rows) {
+    unconfirmed[r]->state = TrackState::kRemoved;
+    removed_now.push_back(unconfirmed[r]->id);
+  }
+  std::vector<Track> born;
+  for (int c : third.unmatched_cols) {
+    const Detection& d = *left_high[c];
+    if (d.score < config_.new_track_thresh) continue;
+    born.push_back(Born(d, next_id_++, frame_));
+  }
+  // Age the lost list as it was (newly lost tracks are not aged this frame).
+  const auto max_lost = static_cast<std::int64_t>(config_.frame_rate / 30.0 * config_.track_buffer);
+  for (Track& tr : lost_) {
+    if (frame_ - tr.last_frame > max_lost) {
+      tr.state = TrackState::kRemoved;
+      removed_now.push_back(tr.id);
+    }
+  }
+  // tracked: the tracked ones in order, the newborns, the lost ones found again.
+  std::vector<Track> next_tracked, next_lost;
+  for (Track& tr : tracked_) {
+    if (tr.state == TrackState::kTracked) next_tracked.push_back(tr);
+  }
+  for (Track& tr : born) next_tracked.push_back(tr);
+  std::set<int> in_tracked;
+  for (const Track& tr : next_tracked) in_tracked.insert(tr.id);
+  for (Track& tr : lost_) {
+    if (tr.state == TrackState::kTracked && !in_tracked.count(tr.id)) {
+      next_tracked.push_back(tr);
+      in_tracked.insert(tr.id);
+    }
+  }
+  // lost: the old lost ones not found again, then the newly lost, less every id removed before
+  // this frame; this frame's removals join the removed ids afterwards.
+  for (Track& tr : lost_) {
+    if (!in_tracked.count(tr.id) && !removed_ids_.count(tr.id)) next_lost.push_back(tr);
+  }
+  for (int id : newly_lost) {
+    for (Track& tr : tracked_) {
+      if (tr.id == id && !removed_ids_.count(id)) next_lost.push_back(tr);
+    }
+  }
+  removed_ids_.insert(removed_now.begin(), removed_now.end());
+  // Duplicates, pair by pair on the lists as they are: the younger goes, the tracked one on a tie.
+  std::vector<bool> drop_a(next_tracked.size(), false), drop_b(next_lost.size(), false);
+  for (std::size_t p = 0; p < next_tracked.size(); ++p) {
+    for (std::size_t q = 0; q < next_lost.size(); ++q) {
+      if (1.0 - IoUPlusOne(next_tracked[p].kalman_box, next_lost[q].kalman_box) >= 0.15) continue;
+      const std::int64_t age_p = next_tracked[p].last_frame - next_tracked[p].start_frame;
+      const std::int64_t age_q = next_lost[q].last_frame - next_lost[q].start_frame;
+      if (age_p > age_q)
+        drop_b[q] = true;
+      else
+        drop_a[p] = true;
+    }
+  }
+  tracked_.clear();
+  lost_.clear();
+  for (std::size_t p = 0; p < next_tracked.size(); ++p) {
+    if (!drop_a[p]) tracked_.push_back(next_tracked[p]);
+  }
+  for (std::size_t q = 0; q < next_lost.size(); ++q) {
+    if (!drop_b[q]) lost_.push_back(next_lost[q]);
+  }
+  std::vector<Track> out;
+  for (const Track& tr : tracked_) {
+    if (tr.state == TrackState::kTracked) out.push_back(tr);
+  }
+  std::sort(out.begin(), out.end(), [](const Track& a, const Track& b) { return a.id < b.id; });
   return out;
 }
 

@@ -18,8 +18,13 @@ void CameraConfig::Validate() const {
   if ((look_at - position).norm() < 1e-6) {
     throw ConfigError("look_at", "must differ from camera.position");
   }
-  if ((look_at - position).normalized().cross(up).norm() < 1e-6) {
-    throw ConfigError("up", "must not be parallel to the viewing direction");
+  // At least 1 degree between them: a nearly parallel up vector leaves the image's roll to
+  // rounding.
+  if (up.norm() < 1e-9 ||
+      (look_at - position).normalized().cross(up.normalized()).norm() < std::sin(M_PI / 180.0)) {
+    throw ConfigError("up",
+                      "must not be parallel to the viewing direction (at least 1 degree "
+                      "between up and look_at - position)");
   }
   InRange("width", width, 16, 4096);
   InRange("height", height, 16, 4096);

@@ -73,6 +73,9 @@ void RunRenderJob(const TubeBenchConfig& config, const RenderJobOptions& options
   sim::TubeBenchRig rig(config.rig,
                         config.seed);  // loads assets: InputError before anything is written
   io::StagedOutputDir out(options.out_dir);
+  log << "render: " << options.frames << " frames of " << config.rig.camera.width << "x"
+      << config.rig.camera.height << " to " << options.out_dir << "\n";
+  log.flush();
 
   std::ostringstream trajectory;
   trajectory << "time_ns,id,x_m,y_m,z_m\n" << std::setprecision(9);

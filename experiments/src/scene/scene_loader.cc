@@ -211,7 +211,10 @@ void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
                 Num("new_track_thresh", &s.new_track_thresh), Num("match_thresh", &s.match_thresh),
                 Num("second_match_thresh", &s.second_match_thresh),
                 Num("unconfirmed_match_thresh", &s.unconfirmed_match_thresh),
-                Int("track_buffer", &s.track_buffer), Flag("fuse_score", &s.fuse_score)});
+                Int("track_buffer", &s.track_buffer), Flag("fuse_score", &s.fuse_score),
+                Pick("compat", &s.compat,
+                     {{"silbench", perception::TrackerCompat::kSilbench},
+                      {"reference", perception::TrackerCompat::kReference}})});
   }
   if (const YAML::Node g = n["trigger"]) {
     perception::TriggerConfig& s = c->pipeline.trigger;

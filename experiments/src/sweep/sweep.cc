@@ -290,7 +290,8 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
       << std::min<std::size_t>(static_cast<std::size_t>(jobs),
                                std::max<std::size_t>(1, pending.size()))
       << " worker(s), " << (o.quick ? e.quick_targets : e.targets) << " targets per cell"
-      << (o.quick ? " (--quick)" : "") << "\n";
+      << (o.quick ? " (--quick)" : "") << ", about " << static_cast<long long>(pending_frames)
+      << " frames to simulate\n";
   log.flush();
 
   SharedBlock<SharedCounters> counters;

@@ -7,6 +7,7 @@
 // dropped upstream are predicted across. The tracker is the per-run state; its config is fixed.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,11 @@
 #include "silbench/perception/kalman_box_filter.h"
 
 namespace silbench::perception {
+
+// How closely to follow the reference implementation (ifzhang/ByteTrack, yolox/tracker):
+// kSilbench (the default) is its algorithm made time-aware for a bench whose device drops frames;
+// kReference reproduces the reference's update step point by point (docs/tracker.md).
+enum class TrackerCompat { kSilbench, kReference };
 
 struct ByteTrackConfig {
   double track_thresh = 0.5;         // high / low split of detection scores
@@ -26,6 +32,7 @@ struct ByteTrackConfig {
   int track_buffer = 30;                  // frames a lost track is kept (at 30 FPS)
   double frame_rate = 30.0;               // Hz: sets the Kalman step and scales the buffer
   bool fuse_score = false;  // multiply IoU by the detection score in the first association
+  TrackerCompat compat = TrackerCompat::kSilbench;
 
   void Validate() const;  // ConfigError (core/config_error.h) naming the field
 };
@@ -58,6 +65,9 @@ class ByteTracker {
 
  private:
   void Predict(std::vector<Track*>& tracks, double dt);
+  // The unconfirmed tracks, and the tracked then the lost ones (the first association's pool).
+  void Pools(std::vector<Track*>* unconfirmed, std::vector<Track*>* pool);
+  std::vector<Track> UpdateReference(const std::vector<Detection>& detections);
 
   ByteTrackConfig config_;
   std::vector<Track> tracked_;  // tracked + tentative
@@ -66,7 +76,11 @@ class ByteTracker {
   std::int64_t frame_ = 0;  // frame counter in nominal frames since the first update
   SimTime last_time_ = 0;
   bool started_ = false;
+  std::set<int> removed_ids_;  // kReference: every track id the reference's removed list holds
 };
+
+// IoU with the +1-pixel convention of the reference's cython_bbox (x1, y1 inclusive).
+double IoUPlusOne(const Box& a, const Box& b);
 
 Box BoxFromState(const KalmanBoxState& s);
 Eigen::Vector4d MeasurementFromBox(const Box& b);
