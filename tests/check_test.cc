@@ -128,6 +128,19 @@ TEST(CheckTest, MalformedExpectationsExitTwoNamingKeyAndLine) {
   Write(base + "/d.yaml", "checks:\n  - {metric: ptrig}\n");
   EXPECT_EQ(Check(kScene + " --expect " + base + "/d.yaml --out " + base + "/o", &log), 2);
   EXPECT_NE(log.find("min, max or baseline"), std::string::npos) << log;
+  // A bad value in set: is named at its line of the expectations file (not as a --set), and
+  // the scene is loaded before the output folder is made.
+  Write(base + "/g.yaml",
+        "targets: 2\nset:\n  - belt.speed=abc\nchecks:\n  - {metric: ptrig, min: 1}\n");
+  EXPECT_EQ(Check(kScene + " --expect " + base + "/g.yaml --out " + base + "/o", &log), 2);
+  EXPECT_NE(log.find("g.yaml:3: key 'belt.speed'"), std::string::npos) << log;
+  // A key given twice, and a complex key.
+  Write(base + "/h.yaml", "targets: 2\ntargets: 3\nchecks:\n  - {metric: ptrig, min: 1}\n");
+  EXPECT_EQ(Check(kScene + " --expect " + base + "/h.yaml --out " + base + "/o", &log), 2);
+  EXPECT_NE(log.find("given at line 1 and again at line 2"), std::string::npos) << log;
+  Write(base + "/i.yaml", "? [a, b]\n: 1\nchecks:\n  - {metric: ptrig, min: 1}\n");
+  EXPECT_EQ(Check(kScene + " --expect " + base + "/i.yaml --out " + base + "/o", &log), 2);
+  EXPECT_NE(log.find("i.yaml:1: a key must be a name"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(base + "/o"));
 }
 

@@ -124,6 +124,22 @@ INSTANTIATE_TEST_SUITE_P(
       return n.substr(0, n.find('.'));
     });
 
+// dataset.frame_stride must divide camera.fps only where a dataset is made (issue 15: `run
+// --set camera.fps=25` was refused for the dataset section's sake).
+TEST(SceneLoaderTest, TheDatasetStrideIsCheckedOnlyForDatasets) {
+  SceneLoadOptions o;
+  o.overrides = {"camera.fps=25", "dataset.frame_stride=2"};
+  EXPECT_NO_THROW(LoadScene(SourceDir() + "/scenes/tube_bench.yaml", o));
+  o.for_dataset = true;
+  try {
+    LoadScene(SourceDir() + "/scenes/tube_bench.yaml", o);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "dataset.frame_stride") << e.what();
+    EXPECT_NE(std::string(e.what()).find("must divide camera.fps"), std::string::npos) << e.what();
+  }
+}
+
 // The corpus table above covers every file in the folder.
 TEST(BadSceneCorpusTest, EveryFileIsListed) {
   int files = 0;
