@@ -48,6 +48,39 @@ TEST(CliTest, HelpExplainsEveryOption) {
   }
 }
 
+// Every file of the malformed-input corpus, through the CLI: exit 2, the file named, nothing
+// written (issue 15).
+TEST(CliTest, EveryCorpusFileExitsTwoNamingItAndWritesNothing) {
+  const std::string base = ScratchDir("cli_corpus");
+  const std::string out = base + "/out";
+  const std::string gltf = SourceDir() + "/tests/data/bad_gltf";
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(SourceDir() + "/tests/data/bad_scenes")) {
+    if (e.path().extension() != ".yaml") continue;
+    std::string log;
+    EXPECT_EQ(RunCli("render " + e.path().string() + " --frames 1 --out " + out, &log), 2) << log;
+    EXPECT_NE(log.find(e.path().filename().string()), std::string::npos) << log;
+    ++files;
+  }
+  for (const auto& e : fs::directory_iterator(gltf)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() != ".gltf" || name == "ok_triangle.gltf") continue;
+    std::string log;
+    EXPECT_EQ(
+        RunCli("render " + kScene + " --frames 1 --out " + out + " --set assets_dir=" + gltf +
+                   " --set belt.asset=ok_triangle.gltf --set scenery.box_asset=ok_triangle.gltf"
+                   " --set targets.asset=" +
+                   name,
+               &log),
+        2)
+        << name << ": " << log;
+    EXPECT_NE(log.find(name), std::string::npos) << log;
+    ++files;
+  }
+  EXPECT_GE(files, 50);
+  for (const auto& e : fs::directory_iterator(base)) ADD_FAILURE() << "left behind: " << e.path();
+}
+
 TEST(CliTest, BadInputExitsTwoAndWritesNothing) {
   const std::string base = ScratchDir("cli_bad");
   const std::string out = base + "/out";
