@@ -35,6 +35,31 @@ double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// The progress of a long run on stderr: one line rewritten on a terminal, a line every 30 s in
+// a log (nohup, a batch job).
+class ProgressLine {
+ public:
+  explicit ProgressLine(const CalibrateOptions& o) : tty_(o.progress_tty) {}
+  template <typename... Args>
+  void Print(const char* format, Args... args) {
+    if (!tty_ && printed_ && Since(last_) < 30.0) return;
+    if (tty_) std::fputs("\r", stderr);
+    std::fprintf(stderr, format, args...);
+    std::fputs(tty_ ? "   " : "\n", stderr);
+    std::fflush(stderr);
+    last_ = Clock::now();
+    printed_ = true;
+  }
+  void End() {
+    if (tty_ && printed_) std::fputs("\n", stderr);
+  }
+
+ private:
+  bool tty_;
+  bool printed_ = false;
+  Clock::time_point last_ = Clock::now();
+};
+
 std::string Exact(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -181,19 +206,19 @@ void RecordCells(const Experiment& e, const CalibrateOptions& o,
     log << "cell " << pending[static_cast<std::size_t>(t)]->key << " failed (" << how << ")\n";
   };
   const auto t0 = Clock::now();
+  ProgressLine line(o);
   if (o.progress) {
     pool.on_tick = [&] {
-      std::fprintf(stderr, "\rcalibrate: recording the cells, %d/%zu done, %lld frames, %s   ",
-                   done, pending.size(), static_cast<long long>(counters->frames.load()),
-                   Duration(Since(t0)).c_str());
-      std::fflush(stderr);
+      line.Print("calibrate: recording the cells, %d/%zu done, %lld frames, %s", done,
+                 pending.size(), static_cast<long long>(counters->frames.load()),
+                 Duration(Since(t0)).c_str());
     };
   }
   const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(pending.size()), pool, [&](int t) {
     const ExperimentCell& cell = *pending[static_cast<std::size_t>(t)];
     RecordCell(e, o, cell, RecordingPath(o.out_dir, cell), counters.get());
   });
-  if (o.progress) std::fprintf(stderr, "\n");
+  line.End();
   if (!ran.failed.empty()) {
     throw std::runtime_error(std::to_string(ran.failed.size()) +
                              " cell(s) failed to record; run the same command again to retry");
@@ -502,16 +527,15 @@ CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opt
       o.max_evals +
       (r.replayed ? (o.bootstrap + static_cast<int>(r.cells.size())) * refit_evals : 0);
   const auto fit0 = Clock::now();
+  ProgressLine line(o);
   auto progress = [&](const char* stage, int done, double best) {
     if (!o.progress) return;
     const int evals = ev->evaluations();
     const double rate = evals / std::max(Since(fit0), 1e-9);
-    std::fprintf(stderr,
-                 "\rcalibrate: %s, %d evaluations, best objective %.4g (uncalibrated %.4g), %s, "
-                 "~%s left   ",
-                 stage, evals, best, r.objective_uncalibrated, Duration(Since(t0)).c_str(),
-                 Duration(std::max(0, planned - evals) / std::max(rate, 1e-9)).c_str());
-    std::fflush(stderr);
+    line.Print(
+        "calibrate: %s, %d evaluations, best objective %.4g (uncalibrated %.4g), %s, ~%s left",
+        stage, evals, best, r.objective_uncalibrated, Duration(Since(t0)).c_str(),
+        Duration(std::max(0, planned - evals) / std::max(rate, 1e-9)).c_str());
     (void)done;
   };
   r.fit = FitGlobal(*ev, o.fit, r.cells, ones, o.max_evals, [&](int n, double best) {
@@ -533,7 +557,7 @@ CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opt
     r.loo.push_back(ev->Evaluate(f.x)[k]);
     progress("leave-one-cell-out refits", static_cast<int>(k) + 1, r.fit.objective);
   }
-  if (o.progress) std::fprintf(stderr, "\n");
+  line.End();
   r.total_evaluations = ev->evaluations();
   WriteCalibrationOutputs(e, o, r, o.out_dir);
 

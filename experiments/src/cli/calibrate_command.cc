@@ -51,7 +51,8 @@ class CalibrateCommand final : public Command {
     for (const std::string& f : fit_) options_.fit.push_back(experiments::ParseFitKey(f));
     experiments::Experiment experiment = experiments::LoadExperiment(experiment_);
     if (!set_file_.empty()) experiments::AddSetFile(set_file_, &experiment);
-    options_.progress = tty;
+    options_.progress = true;
+    options_.progress_tty = tty;
     const experiments::CalibrateOutcome out =
         experiments::RunCalibration(experiment, options_, std::cerr);
     std::fprintf(stderr,

@@ -59,6 +59,8 @@ struct CalibrateOptions {
   int max_evals = 0;             // per main fit; 0: 60 per fitted key (20 in simulate mode)
   int bootstrap = 20;            // refits on resampled cells (0: none)
   bool progress = false;
+  // With progress: true rewrites one line on a terminal; false prints a line every 30 s (logs).
+  bool progress_tty = true;
 };
 
 struct CellScore {
