@@ -11,9 +11,12 @@ add_library(silbench_perception
   src/detector_error_model.cc
   src/stereo/sgbm_matcher.cc
   src/stereo/stereo_calibration.cc
+  src/stereo/box_pairing.cc
   src/picking/picking_point.cc
-  src/picking/picking_config.cc)
-target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  src/picking/picking_config.cc
+  src/picking/structure_depth.cc)
+target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # perception sees pixels, intrinsics and time (core) only; OpenCV stays private.
 target_link_libraries(silbench_perception
   PUBLIC silbench_core

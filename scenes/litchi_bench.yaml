@@ -121,8 +121,11 @@ picking:                       # the paper gives no constants; these are ours
   # the board of stereo.calibration: rectification and Q estimated by OpenCV, with its residual
   # errors) or `nominal` (the rig's ideal geometry, which knows no mounting error).
   stereo_calibration: procedure
-  sgbm_min_disparity: 256      # px; 256..512 px is 0.78..1.56 m for this rig
-  sgbm_num_disparities: 256
+  # The disparities searched, px: `auto` derives them from the scene's depth range (every depth
+  # a cluster hanging from cluster.anchor can reach, seen from stereo.position; 320 + 208 px,
+  # 0.76..1.25 m, here). A range that is set must contain the depths where P' can lie.
+  sgbm_min_disparity: auto
+  sgbm_num_disparities: auto   # a multiple of 16
   sgbm_block_size: 5
   sgbm_uniqueness_ratio: 10    # %
   sgbm_p1: 8                   # smoothness penalties on the grey images: P1 = 8 * block^2,
@@ -139,3 +142,5 @@ picking:                       # the paper gives no constants; these are ours
   r2: 0.020                    # m, maximum
   type_b_offset: 0.10          # type B when P' is > 0.1 w off the box's mid-line
   fruit_radius_offset: 0.0175  # m, added to RGB-D depth on fruit (paper 001)
+  rgbd_depth_band: 0.15        # m: RGB-D pixels off the fruits count as the stem when this close
+                               #   to the cluster's depth; else P takes the cluster's depth

@@ -22,6 +22,8 @@ add_executable(silbench_tests
   stereo_calibration_test.cc
   picking_test.cc
   picking_job_test.cc
+  structure_depth_test.cc
+  box_pairing_test.cc
   dataset_test.cc
   track_test.cc
   check_test.cc

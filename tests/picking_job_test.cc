@@ -42,7 +42,10 @@ TEST(PickingJobTest, BadInputExitsTwoAndWritesNothing) {
       {"unknown_key.yaml", ":3: key 'cluster.fruits_mn': unknown key"},
       {"bad_range.yaml", ":3: key 'cluster.fruit_mass.max': must be in [0.03, 1]"},
       {"bad_disparities.yaml", ":3: key 'picking.sgbm_num_disparities': must be a multiple of 16"},
-      {"no_bench.yaml", "key 'bench': missing"}};
+      {"no_bench.yaml", "key 'bench': missing"},
+      {"disparities_miss_depth.yaml",
+       ":5: key 'picking.sgbm_min_disparity': the SGBM search [256, 272) px"},
+      {"cluster_behind_rig.yaml", ":3: key 'cluster.anchor': the cluster reaches to"}};
   for (const auto& [file, message] : cases) {
     std::string log;
     EXPECT_EQ(Picking(bad + file + " --out " + dir + "/out", &log), 2) << file;
@@ -55,6 +58,40 @@ TEST(PickingJobTest, BadInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --set cluster.fruits_max=99", &log), 2) << log;
   EXPECT_NE(log.find("--set cluster.fruits_max=99"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+// `auto` (the default) derives the SGBM search from where the cluster can hang: the range holds
+// every disparity a stem or fruit can have, at 1 m and with the rig moved back to 3 m; a range
+// that is set is kept.
+TEST(PickingJobTest, DisparityRangeFollowsTheScenesDepths) {
+  for (const char* y : {"-1.0", "-3.0", "-2.2"}) {
+    experiments::SceneLoadOptions load;
+    load.overrides = {std::string("stereo.position=[-0.055,") + y + ",1.30]"};
+    const experiments::LitchiBenchConfig c = experiments::LoadLitchiScene(kScene, load);
+    const experiments::SceneDepthRange r = experiments::DepthRangeOf(c);
+    const perception::SgbmConfig& g = c.picking.sgbm;
+    EXPECT_LE(g.min_disparity, r.Disparity(r.far_m)) << y;
+    EXPECT_GT(g.min_disparity + 16, r.Disparity(r.far_m)) << y;
+    EXPECT_GE(g.min_disparity + g.num_disparities, r.Disparity(r.near_m)) << y;
+    EXPECT_LT(g.min_disparity + g.num_disparities - 16, r.Disparity(r.near_m)) << y;
+    EXPECT_EQ(g.num_disparities % 16, 0) << y;
+  }
+  const experiments::LitchiBenchConfig def = experiments::LoadLitchiScene(kScene);
+  EXPECT_EQ(def.picking.sgbm.min_disparity, 320);  // 0.77..1.23 m: 325..519 px
+  EXPECT_EQ(def.picking.sgbm.num_disparities, 208);
+  experiments::SceneLoadOptions set;
+  set.overrides = {"picking.sgbm_min_disparity=256", "picking.sgbm_num_disparities=256"};
+  const experiments::LitchiBenchConfig c = experiments::LoadLitchiScene(kScene, set);
+  EXPECT_EQ(c.picking.sgbm.min_disparity, 256);
+  EXPECT_EQ(c.picking.sgbm.num_disparities, 256);
+}
+
+TEST(PickingJobTest, QuantilesAreLinearBetweenOrderStatistics) {
+  EXPECT_EQ(experiments::Quantile({}, 0.5), 0.0);
+  EXPECT_EQ(experiments::Quantile({3.0}, 0.9), 3.0);
+  EXPECT_DOUBLE_EQ(experiments::Quantile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);  // numpy: 2.5
+  EXPECT_DOUBLE_EQ(experiments::Quantile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 0.9), 9.1);
+  EXPECT_DOUBLE_EQ(experiments::Quantile({1.0, 2.0}, 1.0), 2.0);
 }
 
 TEST(PickingJobTest, SameSeedGivesIdenticalFiles) {
@@ -87,6 +124,12 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   double kh_err = 0.0;
   for (const auto& r : rows) {
     EXPECT_TRUE(r.settled) << "cluster " << r.cluster;
+    // The RGB-D depth comes from the cluster, never from the backdrop 1 m behind it (which gave
+    // mid-line points in the air 0.70 m mean error before structure_depth.h).
+    if (r.rgbd_found) {
+      EXPECT_LT(r.rgbd_err_m, 0.15) << "cluster " << r.cluster;
+      EXPECT_NE(r.rgbd_depth_source, perception::DepthSource::kNone);
+    }
     if (r.method == perception::PickingMethod::kKmeansHarris) {
       kh_found += r.found;
       kh_r2 += r.within_r2;

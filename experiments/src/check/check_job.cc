@@ -91,9 +91,12 @@ Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, int c
   for (const auto& [method, records] : ByMethod(rows)) {
     std::map<std::string, double>& c = m[method];
     for (const auto& [k, v] : PickingMethodMetrics(records)) c[k] = v;
-    NoSamples(&c, "found_rate", {"err_px_mean", "err_px_max"});
-    NoSamples(&c, "stereo_matched_rate", {"err_m_mean", "err_m_max"});
-    NoSamples(&c, "rgbd_found_rate", {"rgbd_err_m_mean"});
+    NoSamples(&c, "found_rate", {"err_px_mean", "err_px_median", "err_px_p90", "err_px_max"});
+    NoSamples(&c, "stereo_matched_rate",
+              {"err_m_mean", "err_m_median", "err_m_p90", "err_m_max", "err_m_std", "rel_err_mean",
+               "rel_err_max"});
+    NoSamples(&c, "rgbd_found_rate",
+              {"rgbd_err_m_mean", "rgbd_err_m_median", "rgbd_err_m_p90", "rgbd_err_m_max"});
   }
   const PickingOverall overall = SummariseClusters(rows);
   m["overall"] = {{"settled", overall.settled}, {"type_b_fraction", overall.type_b_fraction}};

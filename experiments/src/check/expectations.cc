@@ -137,8 +137,11 @@ const std::vector<std::string> kRunMetrics = {"ptrig",
                                               "assa",
                                               "loca"};
 const std::vector<std::string> kPickingMetrics = {
-    "found_rate", "stereo_matched_rate", "success_r1", "success_r2",      "err_px_mean",
-    "err_px_max", "err_m_mean",          "err_m_max",  "rgbd_found_rate", "rgbd_err_m_mean"};
+    "found_rate",      "stereo_matched_rate", "success_r1",     "success_r2",
+    "err_px_mean",     "err_px_median",       "err_px_p90",     "err_px_max",
+    "err_m_mean",      "err_m_median",        "err_m_p90",      "err_m_max",
+    "err_m_std",       "rel_err_mean",        "rel_err_max",    "rgbd_found_rate",
+    "rgbd_err_m_mean", "rgbd_err_m_median",   "rgbd_err_m_p90", "rgbd_err_m_max"};
 const std::vector<std::string> kPickingOverall = {"settled", "type_b_fraction"};
 const std::set<std::string> kSummed = {"triggered",   "total",  "measured",       "false_triggers",
                                        "id_switches", "frames", "frames_dropped", "mot_idsw"};

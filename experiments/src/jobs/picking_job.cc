@@ -18,6 +18,7 @@
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
 #include "silbench/perception/picking/picking_point.h"
+#include "silbench/perception/picking/structure_depth.h"
 #include "silbench/perception/stereo/sgbm_matcher.h"
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/physics/litchi_cluster.h"
@@ -28,48 +29,37 @@ namespace {
 constexpr std::uint64_t kPickingStream = 0x7069636b;      // "pick"
 constexpr std::uint64_t kCalibrationStream = 0x63616c69;  // "cali"
 
-// The RGB-D path (paper 001): depth at the point (median of the valid window pixels), plus the
-// fruit-radius offset when the point lies on the fruit region, back-projected.
-bool RgbdPoint(const sim::RgbdFrame& f, const perception::PickingResult& r,
-               const perception::ClusterSegmentation& seg, const perception::PickingConfig& p,
-               Eigen::Vector3d* out) {
-  const int cx = static_cast<int>(std::lround(r.point.x()));
-  const int cy = static_cast<int>(std::lround(r.point.y()));
-  const int win = p.disparity.window;
-  std::vector<float> zs;
-  for (int y = cy - win; y <= cy + win; ++y)
-    for (int x = cx - win; x <= cx + win; ++x) {
-      if (x < 0 || y < 0 || x >= f.depth.width || y >= f.depth.height) continue;
-      if (f.depth.at(x, y) > 0.0f) zs.push_back(f.depth.at(x, y));
-    }
-  if (zs.empty()) return false;
-  std::nth_element(zs.begin(), zs.begin() + static_cast<long>(zs.size() / 2), zs.end());
-  double z = zs[zs.size() / 2];
-  const bool on_fruit = seg.found && cx >= 0 && cy >= 0 && cx < seg.mask.width &&
-                        cy < seg.mask.height && seg.mask.at(cx, cy) != 0;
-  if (on_fruit) z += p.fruit_radius_offset;
+// The RGB-D path (paper 001): the point's depth from the structure it lies on (never from the
+// background behind a point in the air: structure_depth.h), back-projected.
+perception::StructureDepth RgbdPoint(const sim::RgbdFrame& f, const perception::PickingResult& r,
+                                     const perception::ClusterSegmentation& seg,
+                                     const perception::PickingConfig& p, Eigen::Vector3d* out) {
+  if (!seg.found) return {};
+  const perception::StructureDepth d = perception::DepthOnStructure(
+      f.depth, seg.mask, r.point, {p.disparity.window, p.fruit_radius_offset, p.rgbd_depth_band});
+  if (!d.valid) return d;
   const CameraIntrinsics& k = f.camera.intrinsics;
   *out = f.camera.X_WC *
-         Eigen::Vector3d((r.point.x() - k.cx) * z / k.fx, (r.point.y() - k.cy) * z / k.fy, z);
-  return true;
+         Eigen::Vector3d((r.point.x() - k.cx) * d.z / k.fx, (r.point.y() - k.cy) * d.z / k.fy, d.z);
+  return d;
 }
 
 std::string Csv(const std::vector<PickingRecord>& rows) {
   std::ostringstream o;
   o << "cluster,seed,fruits,settled,settle_time_s,type,deviation_deg,method,found,failure,pred_u,"
        "pred_v,true_u,true_v,err_px,stereo_matched,pred_x,pred_y,pred_z,true_x,true_y,true_z,"
-       "err_m,within_r1,within_r2,rgbd_found,rgbd_err_m\n";
+       "err_m,within_r1,within_r2,rgbd_found,rgbd_err_m,rgbd_depth_source\n";
   char buf[1024];
   for (const PickingRecord& r : rows) {
     std::snprintf(buf, sizeof(buf),
                   "%d,%llu,%d,%d,%.3f,%c,%.2f,%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%.5f,"
-                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%.5f\n",
+                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%.5f,%s\n",
                   r.cluster, static_cast<unsigned long long>(r.seed), r.fruits, r.settled,
                   r.settle_time_s, r.type, r.deviation_deg, perception::PickingMethodName(r.method),
                   r.found, r.failure.empty() ? "" : ("\"" + r.failure + "\"").c_str(), r.pred_u,
                   r.pred_v, r.true_u, r.true_v, r.err_px, r.stereo_matched, r.pred_x, r.pred_y,
                   r.pred_z, r.true_x, r.true_y, r.true_z, r.err_m, r.within_r1, r.within_r2,
-                  r.rgbd_found, r.rgbd_err_m);
+                  r.rgbd_found, r.rgbd_err_m, perception::DepthSourceName(r.rgbd_depth_source));
     o << buf;
   }
   return o.str();
@@ -89,50 +79,72 @@ std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> ByMethod(
   return out;
 }
 
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double at = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(at));
+  if (i + 1 >= v.size()) return v.back();
+  return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
+}
+
+namespace {
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+double Max(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+double Std(const std::vector<double>& v) {
+  const double m = Mean(v);
+  double sum2 = 0;
+  for (double x : v) sum2 += (x - m) * (x - m);
+  return v.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(v.size()));
+}
+
+}  // namespace
+
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& rs) {
-  int found = 0, matched = 0, in1 = 0, in2 = 0, rgbd = 0;
-  double px_sum = 0, px_max = 0, m_sum = 0, m_sum2 = 0, m_max = 0, rgbd_sum = 0;
-  double rel_sum = 0, rel_max = 0;
+  std::vector<double> px, m, rel, rgbd;
+  int in1 = 0, in2 = 0;
   for (const PickingRecord* r : rs) {
-    if (r->found) {
-      ++found;
-      px_sum += r->err_px;
-      px_max = std::max(px_max, r->err_px);
-    }
+    if (r->found) px.push_back(r->err_px);
     if (r->stereo_matched) {
-      ++matched;
-      m_sum += r->err_m;
-      m_sum2 += r->err_m * r->err_m;
-      m_max = std::max(m_max, r->err_m);
+      m.push_back(r->err_m);
       // Relative to the true point's distance from the left camera.
-      const double rel = r->err_m / std::max(1e-9, r->true_range_m);
-      rel_sum += rel;
-      rel_max = std::max(rel_max, rel);
+      rel.push_back(r->err_m / std::max(1e-9, r->true_range_m));
     }
     in1 += r->within_r1;
     in2 += r->within_r2;
-    if (r->rgbd_found) {
-      ++rgbd;
-      rgbd_sum += r->rgbd_err_m;
-    }
+    if (r->rgbd_found) rgbd.push_back(r->rgbd_err_m);
   }
-  const double n = std::max<std::size_t>(1, rs.size());
-  return {{"found_rate", found / n},
-          {"stereo_matched_rate", matched / n},
+  const double n = static_cast<double>(std::max<std::size_t>(1, rs.size()));
+  return {{"found_rate", static_cast<double>(px.size()) / n},
+          {"stereo_matched_rate", static_cast<double>(m.size()) / n},
           {"success_r1", in1 / n},
           {"success_r2", in2 / n},
-          {"err_px_mean", found ? px_sum / found : 0.0},
-          {"err_px_max", px_max},
-          {"err_m_mean", matched ? m_sum / matched : 0.0},
-          {"err_m_max", m_max},
-          {"err_m_std", matched ? std::sqrt(std::max(0.0, m_sum2 / matched - (m_sum / matched) *
-                                                                                 (m_sum / matched)))
-                                : 0.0},
-          {"rel_err_mean", matched ? rel_sum / matched : 0.0},
-          {"rel_err_max", rel_max},
-          {"rgbd_found_rate", rgbd / n},
-          {"rgbd_err_m_mean", rgbd ? rgbd_sum / rgbd : 0.0}};
+          {"err_px_mean", Mean(px)},
+          {"err_px_median", Quantile(px, 0.5)},
+          {"err_px_p90", Quantile(px, 0.9)},
+          {"err_px_max", Max(px)},
+          {"err_m_mean", Mean(m)},
+          {"err_m_median", Quantile(m, 0.5)},
+          {"err_m_p90", Quantile(m, 0.9)},
+          {"err_m_max", Max(m)},
+          {"err_m_std", Std(m)},
+          {"rel_err_mean", Mean(rel)},
+          {"rel_err_max", Max(rel)},
+          {"rgbd_found_rate", static_cast<double>(rgbd.size()) / n},
+          {"rgbd_err_m_mean", Mean(rgbd)},
+          {"rgbd_err_m_median", Quantile(rgbd, 0.5)},
+          {"rgbd_err_m_p90", Quantile(rgbd, 0.9)},
+          {"rgbd_err_m_max", Max(rgbd)}};
 }
 
 PickingOverall SummariseClusters(const std::vector<PickingRecord>& records) {
@@ -304,7 +316,9 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
     const perception::ClusterSegmentation seg =
         perception::SegmentCluster(shot.rgbd.rgb, stack.config.method);
     Eigen::Vector3d p;
-    if (RgbdPoint(shot.rgbd, rr, seg, stack.config, &p)) {
+    const perception::StructureDepth d = RgbdPoint(shot.rgbd, rr, seg, stack.config, &p);
+    r.rgbd_depth_source = d.source;
+    if (d.valid) {
       r.rgbd_found = true;
       r.rgbd_err_m = (p - shot.truth.picking_point_W).norm();
     }

@@ -1,6 +1,8 @@
 // Validate() of the bench-level configs: each part under its scene-file section, then the
 // checks that join two parts.
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "silbench/core/config_error.h"
 #include "silbench/experiments/scene/litchi_bench_config.h"
@@ -49,6 +51,69 @@ void PickingScoringConfig::Validate() const {
   check::Positive("r1", r1, 1.0);
   InRange("r2", r2, r1, 1.0);
   InRange("type_b_offset", type_b_offset, 0.0, 1.0);
+}
+
+SceneDepthRange DepthRangeOf(const LitchiBenchConfig& config) {
+  const sim::ClusterConfig& c = config.world.cluster;
+  const sim::StereoRigConfig& s = config.rig.stereo;
+  const double anchor = c.anchor.y() - s.position.y();
+  SceneDepthRange r;
+  r.near_m = anchor - c.Reach();
+  r.far_m = anchor + c.Reach();
+  r.point_near_m = anchor - c.PickingPointReach();
+  r.point_far_m = anchor + c.PickingPointReach();
+  r.fx_baseline = s.fx * s.baseline;
+  return r;
+}
+
+namespace {
+
+// "[256, 512) px (0.78 to 1.56 m)"
+std::string DisparitiesText(const SceneDepthRange& r, int lo, int hi) {
+  return "[" + std::to_string(lo) + ", " + std::to_string(hi) + ") px (" +
+         Number(r.fx_baseline / hi) + " to " +
+         (lo > 0 ? Number(r.fx_baseline / lo) + " m" : std::string("infinity")) + ")";
+}
+
+}  // namespace
+
+void LitchiBenchConfig::ResolveDisparityRange() {
+  ValidateSection("cluster", world.cluster);
+  rig.Validate();
+  const SceneDepthRange r = DepthRangeOf(*this);
+  const double closest = std::max(r.near_m, 0.05);
+  if (r.point_near_m <= 0.05) {
+    throw ConfigError("cluster.anchor",
+                      "the cluster reaches to " + Number(r.near_m) +
+                          " m in front of the stereo rig (stereo.position): it must hang in "
+                          "front of the cameras, with its picking point at least 0.05 m away");
+  }
+  perception::SgbmConfig& g = picking.sgbm;
+  constexpr int kStep = 16;  // OpenCV's num_disparities granularity
+  if (sgbm_min_disparity_auto) {
+    const double lo = r.Disparity(r.far_m);
+    g.min_disparity = static_cast<int>(std::floor(lo / kStep)) * kStep;
+  }
+  if (sgbm_num_disparities_auto) {
+    const double hi = r.Disparity(closest);
+    g.num_disparities =
+        std::max(kStep, static_cast<int>(std::ceil((hi - g.min_disparity) / kStep)) * kStep);
+  }
+  ValidateSection("picking", picking);
+  // The range searched must contain every disparity P' can have: outside it SGBM matches nothing
+  // (or something else) and the stereo path would fail silently.
+  const int lo = g.min_disparity, hi = g.min_disparity + g.num_disparities;
+  const double need_lo = r.Disparity(r.point_far_m), need_hi = r.Disparity(r.point_near_m);
+  if (need_lo < lo || need_hi > hi) {
+    const char* key = need_lo < lo ? "picking.sgbm_min_disparity" : "picking.sgbm_num_disparities";
+    throw ConfigError(key, "the SGBM search " + DisparitiesText(r, lo, hi) +
+                               " cannot contain the picking point's depths " +
+                               Number(r.point_near_m) + " to " + Number(r.point_far_m) +
+                               " m from the stereo rig (disparities " + Number(need_lo) + " to " +
+                               Number(need_hi) +
+                               " px): widen it, or say auto for both keys (derived from the "
+                               "scene's depth range)");
+  }
 }
 
 void LitchiBenchConfig::Validate() const {

@@ -366,8 +366,21 @@ void ReadTubeScene(YamlReader& r, const YAML::Node& root, TubeBenchConfig* c,
   }
 }
 
-void ReadPicking(YamlReader& r, const YAML::Node& n, perception::PickingConfig* k,
-                 PickingScoringConfig* s) {
+// An integer key that may also say `auto` (*is_auto is set by what the key says, left alone
+// when the key is absent).
+Field IntOrAuto(const char* name, int* out, bool* is_auto) {
+  return {name, [name, out, is_auto](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            const YAML::Node n = m[name];
+            if (!n) return;
+            *is_auto = n.IsScalar() && n.Scalar() == "auto";
+            if (*is_auto) return;
+            r.Scalar(m, p, name, out, "an integer or auto");
+          }};
+}
+
+void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
+  perception::PickingConfig* k = &c->picking;
+  PickingScoringConfig* s = &c->scoring;
   perception::KmeansHarrisConfig& m = k->method;
   perception::SgbmConfig& g = k->sgbm;
   ReadFields(r, n, "picking",
@@ -394,8 +407,8 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, perception::PickingConfig* 
               Num("canny_low", &m.canny_low),
               Num("canny_high", &m.canny_high),
               Num("midline_height", &k->midline_height),
-              Int("sgbm_min_disparity", &g.min_disparity),
-              Int("sgbm_num_disparities", &g.num_disparities),
+              IntOrAuto("sgbm_min_disparity", &g.min_disparity, &c->sgbm_min_disparity_auto),
+              IntOrAuto("sgbm_num_disparities", &g.num_disparities, &c->sgbm_num_disparities_auto),
               Int("sgbm_block_size", &g.block_size),
               Int("sgbm_uniqueness_ratio", &g.uniqueness_ratio),
               Int("sgbm_p1", &g.p1),
@@ -415,6 +428,7 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, perception::PickingConfig* 
               Num("r2", &s->r2),
               Num("type_b_offset", &s->type_b_offset),
               Num("fruit_radius_offset", &k->fruit_radius_offset),
+              Num("rgbd_depth_band", &k->rgbd_depth_band),
               Pick("stereo_calibration", &k->stereo_calibration,
                    {{"procedure", perception::StereoCalibrationSource::kProcedure},
                     {"nominal", perception::StereoCalibrationSource::kNominal}})});
@@ -502,7 +516,7 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
   }
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);
   if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
-  if (const YAML::Node n = root["picking"]) ReadPicking(r, n, &c->picking, &c->scoring);
+  if (const YAML::Node n = root["picking"]) ReadPicking(r, n, c);
 }
 
 // Applies "a.b.c=value" to the YAML tree, creating maps on the way.
@@ -672,6 +686,7 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
   config.source_file = path;
   config.rig.assets_dir = AssetsDir(options, BaseDirOf(path), assets_dir);
   try {
+    config.ResolveDisparityRange();
     config.Validate();
   } catch (const ConfigError& e) {
     reader.Fail(e);

@@ -18,6 +18,7 @@ void PickingConfig::Validate() const {
   ValidatePrefixed("sgbm_", sgbm);
   ValidatePrefixed("disparity_", disparity);
   check::InRange("fruit_radius_offset", fruit_radius_offset, 0.0, 0.1);
+  check::InRange("rgbd_depth_band", rgbd_depth_band, 0.005, 1.0);
 }
 
 }  // namespace silbench::perception

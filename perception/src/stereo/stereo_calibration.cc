@@ -5,17 +5,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "cv_image.h"
 #include "silbench/core/config_error.h"
 
 namespace silbench::perception {
 namespace {
-
-cv::Mat Gray(const ImageRgb8& im) {
-  const cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
-  cv::Mat g;
-  cv::cvtColor(rgb, g, cv::COLOR_RGB2GRAY);
-  return g;
-}
 
 // The sector-based detector (findChessboardCornersSB), which unlike the classic detector does not
 // stall for minutes on a large image with a small board, on a half-size image when the image is
@@ -86,7 +80,7 @@ StereoCalibration CalibrateStereo(const CheckerboardConfig& board,
   std::vector<std::vector<cv::Point2f>> left_px, right_px;
   for (const auto& [l, r] : views) {
     std::vector<cv::Point2f> a, b;
-    if (!FindCorners(Gray(l), pattern, &a) || !FindCorners(Gray(r), pattern, &b)) continue;
+    if (!FindCorners(GreyOf(l), pattern, &a) || !FindCorners(GreyOf(r), pattern, &b)) continue;
     object.push_back(grid);
     left_px.push_back(std::move(a));
     right_px.push_back(std::move(b));

@@ -49,6 +49,12 @@ void ClusterConfig::Validate() const {
   InRange("color_variation", color_variation, 0.0, 0.5);
 }
 
+double ClusterConfig::Reach() const {
+  return main_stem_length.max + stalk_length.max + pedicel_length.max + fruit_diameter.max;
+}
+
+double ClusterConfig::PickingPointReach() const { return main_stem_length.max; }
+
 void SettleConfig::Validate() const {
   Positive("max_time", max_time, 600.0);
   Positive("kinetic_energy", kinetic_energy, 1.0);

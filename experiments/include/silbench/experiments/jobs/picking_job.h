@@ -12,6 +12,7 @@
 
 #include "silbench/experiments/scene/litchi_bench_config.h"
 #include "silbench/perception/picking/picking_config.h"
+#include "silbench/perception/picking/structure_depth.h"
 #include "silbench/perception/stereo/stereo_calibration.h"
 
 namespace silbench::experiments {
@@ -42,6 +43,7 @@ struct PickingRecord {
   bool within_r1 = false, within_r2 = false;
   bool rgbd_found = false;
   double rgbd_err_m = -1;
+  perception::DepthSource rgbd_depth_source = perception::DepthSource::kNone;
 };
 
 // Runs the clusters and returns their records; writes the outputs when out_dir is set. Throws
@@ -53,11 +55,15 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);
 
 // The per-method metrics of summary.json, in its order: found_rate, stereo_matched_rate,
-// success_r1, success_r2, err_px_mean, err_px_max, err_m_mean, err_m_max, err_m_std,
-// rel_err_mean, rel_err_max (err_m / true_range_m), rgbd_found_rate, rgbd_err_m_mean (means over
-// no samples are 0 here).
+// success_r1, success_r2, err_px_{mean,median,p90,max}, err_m_{mean,median,p90,max,std},
+// rel_err_mean, rel_err_max (err_m / true_range_m), rgbd_found_rate,
+// rgbd_err_m_{mean,median,p90,max} (statistics over no samples are 0 here; quantiles are
+// linear between order statistics, numpy's default).
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& records);
+
+// The q-quantile of v (0 <= q <= 1), linear between order statistics; 0 for no values.
+double Quantile(std::vector<double> v, double q);
 
 // The records by method name, methods in the order they first appear.
 std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> ByMethod(

@@ -32,8 +32,26 @@ struct LitchiBenchConfig {
   perception::PickingConfig picking;
   PickingScoringConfig scoring;
   DatasetConfig dataset;
+  // picking.sgbm_min_disparity / sgbm_num_disparities said `auto` (the default): the range is
+  // derived from the scene's depth range by ResolveDisparityRange.
+  bool sgbm_min_disparity_auto = true;
+  bool sgbm_num_disparities_auto = true;
 
+  // Validates the sections the range depends on, then sets the auto parts of the SGBM range to
+  // cover every depth a cluster can occupy (DisparityRangeFor); a range that is set must contain
+  // the depths where P' can lie, else ConfigError naming the key with the depths and disparities.
+  void ResolveDisparityRange();
   void Validate() const;  // ConfigError with the scene file's key
 };
+
+// The depths (along the stereo rig's optical axis, +y) where the scene's clusters can lie, m,
+// and the disparities they give on the rig (fx * baseline / depth), px.
+struct SceneDepthRange {
+  double near_m = 0, far_m = 0;              // of any stem or fruit
+  double point_near_m = 0, point_far_m = 0;  // of the picking point P'
+  double Disparity(double depth_m) const { return fx_baseline / depth_m; }
+  double fx_baseline = 0;  // px m
+};
+SceneDepthRange DepthRangeOf(const LitchiBenchConfig& config);
 
 }  // namespace silbench::experiments

@@ -26,6 +26,8 @@ struct PickingConfig {
   DisparitySamplingConfig disparity;  // picking.disparity_<field>
   StereoCalibrationSource stereo_calibration = StereoCalibrationSource::kProcedure;
   double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
+  double rgbd_depth_band = 0.15;  // m: RGB-D depth this close to the cluster's is the structure's
+                                  // (structure_depth.h)
 
   void Validate() const;
 };

@@ -52,6 +52,12 @@ struct ClusterConfig {
   double color_variation = 0.08;  // relative, per fruit / leaf
 
   void Validate() const;  // ConfigError: fruits_min, fruit_diameter.min, ...
+
+  // The farthest any stem or fruit of a cluster generated from this config can lie from the
+  // anchor (the longest main stem, stalk and pedicel in a line, and a whole fruit), m; leaves are
+  // not counted. PickingPointReach: the farthest P' can lie from it (P' is on the main stem).
+  double Reach() const;
+  double PickingPointReach() const;
 };
 
 struct SettleConfig {
