@@ -144,3 +144,10 @@ picking:                       # the paper gives no constants; these are ours
   fruit_radius_offset: 0.0175  # m, added to RGB-D depth on fruit (paper 001)
   rgbd_depth_band: 0.15        # m: RGB-D pixels off the fruits count as the stem when this close
                                #   to the cluster's depth; else P takes the cluster's depth
+  # The RGB-D fruit localisation (litchi_drone_rgbd_detection): the fruit region split into fruits at the maxima
+  # of its distance transform, each fruit's centre from its own depth plus fruit_radius_offset.
+  fruit_min_radius_px: 5       # shallower maxima are noise of the outline
+  fruit_min_separation_px: 10  # maxima closer than this are one fruit,
+  fruit_merge_saddle: 0.9      #   and so are maxima joined this deep (x the shallower radius)
+  fruit_max_fruits: 64
+  fruit_max_hue_deg: 30        # a fruit's median hue is this close to red (leaves are not)

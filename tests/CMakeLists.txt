@@ -24,6 +24,7 @@ add_executable(silbench_tests
   picking_job_test.cc
   structure_depth_test.cc
   box_pairing_test.cc
+  fruit_instances_test.cc
   dataset_test.cc
   track_test.cc
   check_test.cc

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -118,7 +119,8 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   experiments::PickingJobOptions o;
   o.clusters = 6;
   std::ostringstream log;
-  const auto rows = experiments::RunPickingJob(config, o, log);
+  experiments::FruitLocalisation fruits;
+  const auto rows = experiments::RunPickingJob(config, o, log, &fruits);
   ASSERT_EQ(rows.size(), 12u);
   int kh_found = 0, kh_r2 = 0, mid_r2 = 0, kh_matched = 0;
   double kh_err = 0.0;
@@ -147,6 +149,23 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   EXPECT_GE(kh_r2, 2);
   ASSERT_GT(kh_matched, 0);
   EXPECT_LT(kh_err / kh_matched, 0.030);
+  // The RGB-D fruit localisation: one record per true fruit. Measured: 39 fruits, 0.654 of those
+  // at least half visible located (0.564 of all), 0.17 false fruits per cluster, median error
+  // 1.8 mm, p90 32 mm (an instance holding two fruits takes the nearer one's depth).
+  std::map<std::string, double> f;
+  for (const auto& [k, v] : experiments::FruitMetrics(fruits)) f[k] = v;
+  std::printf(
+      "fruits %zu: located %.3f (visible %.3f), false/cluster %.2f, err median %.4f m, "
+      "p90 %.4f m\n",
+      fruits.fruits.size(), f["fruit_located_rate"], f["fruit_located_rate_visible"],
+      f["fruit_false_per_cluster"], f["fruit_err_m_median"], f["fruit_err_m_p90"]);
+  int true_fruits = 0;
+  for (const auto& r : rows)
+    if (r.method == perception::PickingMethod::kKmeansHarris) true_fruits += r.fruits;
+  EXPECT_EQ(static_cast<int>(fruits.fruits.size()), true_fruits);
+  EXPECT_GE(f["fruit_located_rate_visible"], 0.5);
+  EXPECT_LT(f["fruit_err_m_median"], 0.010);
+  EXPECT_LE(f["fruit_false_per_cluster"], 1.0);
   // The same clusters again: byte-identical records.
   std::ostringstream log2;
   EXPECT_EQ(experiments::PickingSummaryJson(config, rows),

@@ -86,7 +86,8 @@ Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, int c
   po.out_dir = (dir / "run").string();
   po.clusters = clusters > 0 ? clusters : 10;
   po.progress = o.progress;
-  const std::vector<PickingRecord> rows = RunPickingJob(config, po, log);
+  FruitLocalisation fruits;
+  const std::vector<PickingRecord> rows = RunPickingJob(config, po, log, &fruits);
   Metrics m;
   for (const auto& [method, records] : ByMethod(rows)) {
     std::map<std::string, double>& c = m[method];
@@ -100,6 +101,9 @@ Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, int c
   }
   const PickingOverall overall = SummariseClusters(rows);
   m["overall"] = {{"settled", overall.settled}, {"type_b_fraction", overall.type_b_fraction}};
+  for (const auto& [k, v] : FruitMetrics(fruits)) m["overall"][k] = v;
+  NoSamples(&m["overall"], "fruit_located_rate",
+            {"fruit_err_m_mean", "fruit_err_m_median", "fruit_err_m_p90", "fruit_err_m_max"});
   return m;
 }
 
@@ -274,7 +278,7 @@ struct Verdicts {
 Verdicts Evaluate(const std::vector<Planned>& plan, const Metrics& metrics, const json& baseline) {
   Verdicts v;
   char row[400];
-  std::snprintf(row, sizeof row, "%-22s %-40s %-26s %-12s %s\n", "metric", "cell", "expected",
+  std::snprintf(row, sizeof row, "%-28s %-40s %-26s %-12s %s\n", "metric", "cell", "expected",
                 "got", "verdict");
   v.table += row;
   for (const Planned& p : plan) {
@@ -306,7 +310,7 @@ Verdicts Evaluate(const std::vector<Planned>& plan, const Metrics& metrics, cons
         expected += std::string(expected.empty() ? "" : ", ") + Num(base) + " +- " + Num(tol);
       }
       v.failed += !ok;
-      std::snprintf(row, sizeof row, "%-22s %-40s %-26s %-12s %s\n", c.metric.c_str(), cell.c_str(),
+      std::snprintf(row, sizeof row, "%-28s %-40s %-26s %-12s %s\n", c.metric.c_str(), cell.c_str(),
                     expected.c_str(), Num(got).c_str(), ok ? "ok" : "FAIL");
       v.table += row;
       json r = {{"metric", c.metric}, {"cell", cell}, {"expected", expected},

@@ -30,7 +30,10 @@ Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckT
   if (!known) {
     std::string list;
     for (const std::string& m : metrics) list += (list.empty() ? "" : ", ") + m;
-    if (kind == CheckTarget::kLitchi) list += ", settled, type_b_fraction (cell overall)";
+    if (kind == CheckTarget::kLitchi) {
+      for (const std::string& m : kPickingOverall) list += ", " + m;
+      list += " (the last ones in cell overall)";
+    }
     r.Fail(k + ".metric", YamlReader::LineOf(c["metric"]),
            "unknown metric '" + ch.metric + "' for this target; known: " + list);
   }
@@ -142,7 +145,15 @@ const std::vector<std::string> kPickingMetrics = {
     "err_m_mean",      "err_m_median",        "err_m_p90",      "err_m_max",
     "err_m_std",       "rel_err_mean",        "rel_err_max",    "rgbd_found_rate",
     "rgbd_err_m_mean", "rgbd_err_m_median",   "rgbd_err_m_p90", "rgbd_err_m_max"};
-const std::vector<std::string> kPickingOverall = {"settled", "type_b_fraction"};
+const std::vector<std::string> kPickingOverall = {"settled",
+                                                  "type_b_fraction",
+                                                  "fruit_located_rate",
+                                                  "fruit_located_rate_visible",
+                                                  "fruit_false_per_cluster",
+                                                  "fruit_err_m_mean",
+                                                  "fruit_err_m_median",
+                                                  "fruit_err_m_p90",
+                                                  "fruit_err_m_max"};
 const std::set<std::string> kSummed = {"triggered",   "total",  "measured",       "false_triggers",
                                        "id_switches", "frames", "frames_dropped", "mot_idsw"};
 

@@ -17,6 +17,7 @@
 #include "silbench/experiments/report/picking_draw.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
+#include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
 #include "silbench/perception/picking/structure_depth.h"
 #include "silbench/perception/stereo/sgbm_matcher.h"
@@ -147,6 +148,36 @@ std::vector<std::pair<std::string, double>> PickingMethodMetrics(
           {"rgbd_err_m_max", Max(rgbd)}};
 }
 
+namespace {
+
+std::vector<double> LocatedErrors(const std::vector<FruitRecord>& fruits, double lo, double hi) {
+  std::vector<double> e;
+  for (const FruitRecord& f : fruits)
+    if (f.located && f.true_range_m >= lo && f.true_range_m < hi) e.push_back(f.err_m);
+  return e;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> FruitMetrics(const FruitLocalisation& l) {
+  const std::vector<double> e = LocatedErrors(l.fruits, 0.0, 1e300);
+  const double n = static_cast<double>(std::max<std::size_t>(1, l.fruits.size()));
+  int visible = 0, visible_located = 0;
+  for (const FruitRecord& f : l.fruits) {
+    if (f.visible_fraction < 0.5) continue;
+    ++visible;
+    visible_located += f.located;
+  }
+  return {
+      {"fruit_located_rate", static_cast<double>(e.size()) / n},
+      {"fruit_located_rate_visible", static_cast<double>(visible_located) / std::max(1, visible)},
+      {"fruit_false_per_cluster", static_cast<double>(l.false_fruits) / std::max(1, l.clusters)},
+      {"fruit_err_m_mean", Mean(e)},
+      {"fruit_err_m_median", Quantile(e, 0.5)},
+      {"fruit_err_m_p90", Quantile(e, 0.9)},
+      {"fruit_err_m_max", Max(e)}};
+}
+
 PickingOverall SummariseClusters(const std::vector<PickingRecord>& records) {
   PickingOverall o;
   const auto methods = ByMethod(records);
@@ -164,7 +195,8 @@ PickingOverall SummariseClusters(const std::vector<PickingRecord>& records) {
 
 std::string PickingSummaryJson(const LitchiBenchConfig& config,
                                const std::vector<PickingRecord>& records,
-                               const perception::StereoCalibration* calibration) {
+                               const perception::StereoCalibration* calibration,
+                               const FruitLocalisation* fruits) {
   nlohmann::ordered_json j;
   j["scene"] = config.source_file;
   j["seed"] = config.seed;
@@ -193,6 +225,29 @@ std::string PickingSummaryJson(const LitchiBenchConfig& config,
     methods[name] = m;
   }
   j["methods"] = methods;
+  if (fruits) {
+    nlohmann::ordered_json f = {{"fruits", fruits->fruits.size()},
+                                {"false_fruits", fruits->false_fruits}};
+    for (const auto& [k, v] : FruitMetrics(*fruits)) f[k] = v;
+    // By the true distance from the RGB-D camera, in 0.5 m bins (those with fruits).
+    nlohmann::ordered_json bins = nlohmann::ordered_json::array();
+    for (int b = 0; b < 40; ++b) {
+      const double lo = 0.5 * b, hi = lo + 0.5;
+      int total = 0;
+      for (const FruitRecord& r : fruits->fruits)
+        total += r.true_range_m >= lo && r.true_range_m < hi;
+      if (total == 0) continue;
+      const std::vector<double> e = LocatedErrors(fruits->fruits, lo, hi);
+      bins.push_back({{"range_m", {lo, hi}},
+                      {"fruits", total},
+                      {"located", e.size()},
+                      {"err_m_mean", Mean(e)},
+                      {"err_m_median", Quantile(e, 0.5)},
+                      {"err_m_max", Max(e)}});
+    }
+    f["by_distance"] = bins;
+    j["fruit_localisation"] = f;
+  }
   return j.dump(2) + "\n";
 }
 
@@ -326,6 +381,88 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
   return r;
 }
 
+// The RGB-D fruit localisation on one cluster: the fruit region split into fruits, each located
+// from its own depth; matched to the true centres in the image (nearest first, within the
+// instance's radius, one to one). Returns the unmatched instances' count.
+int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
+                 std::vector<FruitRecord>* out) {
+  const sim::RgbdFrame& f = shot.rgbd;
+  const perception::ClusterSegmentation seg =
+      perception::SegmentCluster(f.rgb, stack.config.method);
+  std::vector<perception::FruitInstance> found;
+  if (seg.found) {
+    for (perception::FruitInstance& k :
+         perception::SplitFruits(seg.fruit_regions, stack.config.fruit_split)) {
+      if (perception::IsRedFruit(f.rgb, k, stack.config.fruit_split.max_hue_deg))
+        found.push_back(std::move(k));
+    }
+  }
+  struct Candidate {
+    double px;
+    std::size_t instance, fruit;
+  };
+  std::vector<Candidate> cands;
+  const std::size_t n = shot.truth.fruit_centres.size();
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto uv = f.camera.ProjectWorld(shot.truth.fruit_centres[t]);
+    if (!uv) continue;
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      const double d = (*uv - found[i].centre).norm();
+      if (d <= found[i].radius_px) cands.push_back({d, i, t});
+    }
+  }
+  std::stable_sort(cands.begin(), cands.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.px < b.px; });
+  std::vector<int> of_fruit(n, -1), of_instance(found.size(), -1);
+  for (const Candidate& k : cands) {
+    if (of_fruit[k.fruit] >= 0 || of_instance[k.instance] >= 0) continue;
+    of_fruit[k.fruit] = static_cast<int>(k.instance);
+    of_instance[k.instance] = static_cast<int>(k.fruit);
+  }
+  const Eigen::Vector3d eye = f.camera.X_WC.translation();
+  for (std::size_t t = 0; t < n; ++t) {
+    FruitRecord r;
+    r.cluster = c;
+    r.fruit = static_cast<int>(t);
+    const Eigen::Vector3d& truth = shot.truth.fruit_centres[t];
+    r.true_x = truth.x();
+    r.true_y = truth.y();
+    r.true_z = truth.z();
+    r.true_range_m = (truth - eye).norm();
+    for (const sim::FruitView& v : f.truth.fruits)
+      if (v.fruit == r.fruit) r.visible_fraction = v.visible_fraction;
+    if (of_fruit[t] >= 0) {
+      const perception::FruitCentre centre =
+          perception::LocateFruit(f.depth, found[static_cast<std::size_t>(of_fruit[t])],
+                                  f.camera.intrinsics, stack.config.fruit_radius_offset);
+      if (centre.valid) {
+        const Eigen::Vector3d p = f.camera.X_WC * centre.camera;
+        r.located = true;
+        r.pred_x = p.x();
+        r.pred_y = p.y();
+        r.pred_z = p.z();
+        r.err_m = (p - truth).norm();
+      }
+    }
+    out->push_back(r);
+  }
+  return static_cast<int>(std::count(of_instance.begin(), of_instance.end(), -1));
+}
+
+std::string FruitCsv(const std::vector<FruitRecord>& rows) {
+  std::ostringstream o;
+  o << "cluster,fruit,true_x,true_y,true_z,true_range_m,visible_fraction,located,pred_x,pred_y,"
+       "pred_z,err_m\n";
+  char buf[512];
+  for (const FruitRecord& r : rows) {
+    std::snprintf(buf, sizeof(buf), "%d,%d,%.5f,%.5f,%.5f,%.5f,%d,%.5f,%.5f,%.5f,%.5f\n", r.cluster,
+                  r.fruit, r.true_x, r.true_y, r.true_z, r.true_range_m, r.located, r.pred_x,
+                  r.pred_y, r.pred_z, r.err_m);
+    o << buf;
+  }
+  return o.str();
+}
+
 PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_t seed,
                             const ClusterShot& shot) {
   const sim::ClusterViewTruth& gt = shot.stereo.left_truth;
@@ -351,7 +488,8 @@ PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_
 }  // namespace
 
 std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
-                                         const PickingJobOptions& o, std::ostream& log) {
+                                         const PickingJobOptions& o, std::ostream& log,
+                                         FruitLocalisation* fruits_out) {
   if (o.clusters < 1 || o.clusters > 100000) {
     throw InputError("--clusters", "--clusters", 0,
                      "must be in [1, 100000], got " + std::to_string(o.clusters));
@@ -373,6 +511,7 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
         << calibration->baseline_m() << " m\n";
   }
   std::vector<PickingRecord> rows;
+  FruitLocalisation fruits;
   const auto wall0 = std::chrono::steady_clock::now();
   for (int c = 0; c < o.clusters; ++c) {
     const std::uint64_t seed =
@@ -381,6 +520,8 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
     if (stack.rectifier)
       shot.rectified = stack.rectifier->Rectify(shot.stereo.left, shot.stereo.right);
     const PickingRecord base = ClusterRecord(config, c, seed, shot);
+    fruits.false_fruits += LocateFruits(stack, shot, c, &fruits.fruits);
+    ++fruits.clusters;
     perception::PickingResult kh_left, mid_left;
     for (const perception::PickingMethod m : methods) {
       rows.push_back(ScoreMethod(stack, shot, config.scoring, m, base,
@@ -403,11 +544,13 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
   if (o.progress) std::fprintf(stderr, "\n");
   if (out) {
     out->WriteText("clusters.csv", Csv(rows));
-    out->WriteText("summary.json", PickingSummaryJson(config, rows, calibration));
+    out->WriteText("fruits.csv", FruitCsv(fruits.fruits));
+    out->WriteText("summary.json", PickingSummaryJson(config, rows, calibration, &fruits));
     out->Commit();
-    log << "wrote " << o.out_dir << "/clusters.csv, summary.json" << (o.images ? ", images/" : "")
-        << "\n";
+    log << "wrote " << o.out_dir << "/clusters.csv, fruits.csv, summary.json"
+        << (o.images ? ", images/" : "") << "\n";
   }
+  if (fruits_out) *fruits_out = std::move(fruits);
   return rows;
 }
 

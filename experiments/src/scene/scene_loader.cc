@@ -429,6 +429,11 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
               Num("type_b_offset", &s->type_b_offset),
               Num("fruit_radius_offset", &k->fruit_radius_offset),
               Num("rgbd_depth_band", &k->rgbd_depth_band),
+              Num("fruit_min_radius_px", &k->fruit_split.min_radius_px),
+              Num("fruit_min_separation_px", &k->fruit_split.min_separation_px),
+              Num("fruit_merge_saddle", &k->fruit_split.merge_saddle),
+              Int("fruit_max_fruits", &k->fruit_split.max_fruits),
+              Num("fruit_max_hue_deg", &k->fruit_split.max_hue_deg),
               Pick("stereo_calibration", &k->stereo_calibration,
                    {{"procedure", perception::StereoCalibrationSource::kProcedure},
                     {"nominal", perception::StereoCalibrationSource::kNominal}})});

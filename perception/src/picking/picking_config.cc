@@ -19,6 +19,7 @@ void PickingConfig::Validate() const {
   ValidatePrefixed("disparity_", disparity);
   check::InRange("fruit_radius_offset", fruit_radius_offset, 0.0, 0.1);
   check::InRange("rgbd_depth_band", rgbd_depth_band, 0.005, 1.0);
+  ValidatePrefixed("fruit_", fruit_split);
 }
 
 }  // namespace silbench::perception

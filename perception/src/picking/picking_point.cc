@@ -53,6 +53,27 @@ bool StartFrom(const ClusterSegmentation& seg, PickingResult* r) {
 
 }  // namespace
 
+namespace {
+
+// Fills holes: what the border cannot reach through the background is inside the regions.
+cv::Mat FillHoles(const cv::Mat& regions) {
+  cv::Mat outside = regions.clone();
+  cv::copyMakeBorder(outside, outside, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::floodFill(outside, cv::Point(0, 0), 128);
+  const cv::Mat inner = outside(cv::Rect(1, 1, regions.cols, regions.rows)) != 128;
+  return regions | inner;
+}
+
+Image<std::uint8_t> ToImage(const cv::Mat& m) {
+  Image<std::uint8_t> im(m.cols, m.rows, 1);
+  for (int y = 0; y < m.rows; ++y)
+    std::memcpy(&im.data[static_cast<std::size_t>(y) * m.cols], m.ptr(y),
+                static_cast<std::size_t>(m.cols));
+  return im;
+}
+
+}  // namespace
+
 ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfig& c) {
   ClusterSegmentation seg;
   cv::Mat hsv;
@@ -88,28 +109,26 @@ ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfi
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(fruit, labels, stats, centroids, 8, CV_32S);
   int best = -1;
+  std::vector<std::uint8_t> kept(static_cast<std::size_t>(n), 0);
   for (int i = 1; i < n; ++i) {
     const int area = stats.at<int>(i, cv::CC_STAT_AREA);
     if (area < c.min_region_area) continue;
+    kept[static_cast<std::size_t>(i)] = 255;
     if (best < 0 || area > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
   }
   if (best < 0) return seg;
-  cv::Mat region = labels == best;
-  // Fill holes: what the border cannot reach through the background is inside the region.
-  cv::Mat outside = region.clone();
-  cv::copyMakeBorder(outside, outside, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
-  cv::floodFill(outside, cv::Point(0, 0), 128);
-  cv::Mat inner = outside(cv::Rect(1, 1, region.cols, region.rows)) != 128;
-  region = region | inner;
+  cv::Mat region = FillHoles(labels == best);
+  cv::Mat all(labels.size(), CV_8UC1);
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x)
+      all.at<std::uint8_t>(y, x) = kept[static_cast<std::size_t>(labels.at<int>(y, x))];
+  seg.fruit_regions = ToImage(FillHoles(all));
   const cv::Rect box = cv::boundingRect(region);
   const cv::Moments m = cv::moments(region, true);
   seg.found = m.m00 > 0;
   seg.box = {box.x, box.y, box.width, box.height};
   seg.centroid = Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
-  seg.mask = Image<std::uint8_t>(region.cols, region.rows, 1);
-  for (int y = 0; y < region.rows; ++y)
-    std::memcpy(&seg.mask.data[static_cast<std::size_t>(y) * region.cols], region.ptr(y),
-                static_cast<std::size_t>(region.cols));
+  seg.mask = ToImage(region);
   return seg;
 }
 

@@ -46,10 +46,39 @@ struct PickingRecord {
   perception::DepthSource rgbd_depth_source = perception::DepthSource::kNone;
 };
 
-// Runs the clusters and returns their records; writes the outputs when out_dir is set. Throws
-// InputError for bad options before anything is written.
+// One true fruit of a cluster and its RGB-D localisation (fruit_instances.h: the classical
+// instance split of the cluster's fruit region on the RGB-D image, each fruit's centre from its
+// own depth plus the radius offset), matched to the truth in the image (the true centre nearest
+// to an instance's centre, within its radius, one to one).
+struct FruitRecord {
+  int cluster = 0;
+  int fruit = 0;  // index in the cluster
+  double true_x = 0, true_y = 0, true_z = 0;
+  double true_range_m = 0;      // from the RGB-D camera
+  double visible_fraction = 0;  // of its projected disc, on the RGB-D image
+  bool located = false;
+  double pred_x = 0, pred_y = 0, pred_z = 0, err_m = -1;
+};
+
+// What the fruit localisation found over the clusters: the true fruits, and the instances that
+// matched none (false fruits: a leaf, a split of one fruit in two).
+struct FruitLocalisation {
+  std::vector<FruitRecord> fruits;
+  int false_fruits = 0;
+  int clusters = 0;
+};
+
+// Runs the clusters and returns their records; writes the outputs when out_dir is set (and, with
+// `fruits`, hands back the fruit localisation). Throws InputError for bad options before anything
+// is written.
 std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
-                                         const PickingJobOptions& options, std::ostream& log);
+                                         const PickingJobOptions& options, std::ostream& log,
+                                         FruitLocalisation* fruits = nullptr);
+
+// The fruit localisation's metrics (summary.json's fruit_localisation and the check's cell
+// overall): fruit_located_rate (of all fruits), fruit_located_rate_visible (of those at least
+// half visible), fruit_false_per_cluster, fruit_err_m_{mean,median,p90,max}.
+std::vector<std::pair<std::string, double>> FruitMetrics(const FruitLocalisation& fruits);
 
 // "kmeans_harris", "midline" or "both"; InputError (key --method) for anything else.
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);
@@ -81,6 +110,7 @@ PickingOverall SummariseClusters(const std::vector<PickingRecord>& records);
 // summary.json's text for the records.
 std::string PickingSummaryJson(const LitchiBenchConfig& config,
                                const std::vector<PickingRecord>& records,
-                               const perception::StereoCalibration* calibration = nullptr);
+                               const perception::StereoCalibration* calibration = nullptr,
+                               const FruitLocalisation* fruits = nullptr);
 
 }  // namespace silbench::experiments

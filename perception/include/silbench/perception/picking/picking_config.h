@@ -4,6 +4,7 @@
 // prefixed), so Validate() reports those keys.
 #pragma once
 
+#include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
 #include "silbench/perception/stereo/sgbm_matcher.h"
 
@@ -26,6 +27,7 @@ struct PickingConfig {
   DisparitySamplingConfig disparity;  // picking.disparity_<field>
   StereoCalibrationSource stereo_calibration = StereoCalibrationSource::kProcedure;
   double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
+  FruitSplitConfig fruit_split{5.0, 10.0, 0.9, 64, 30.0};  // picking.fruit_<field>
   double rgbd_depth_band = 0.15;  // m: RGB-D depth this close to the cluster's is the structure's
                                   // (structure_depth.h)
 

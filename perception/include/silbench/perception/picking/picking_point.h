@@ -73,7 +73,8 @@ struct PickingResult {
 // The cluster segmentation shared by both methods (steps 1-5).
 struct ClusterSegmentation {
   bool found = false;
-  Image<std::uint8_t> mask;  // 255: the largest fruit region (holes filled)
+  Image<std::uint8_t> mask;           // 255: the largest fruit region (holes filled)
+  Image<std::uint8_t> fruit_regions;  // 255: every fruit region above the area threshold (filled)
   PixelRect box;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
 };
