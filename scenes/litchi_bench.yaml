@@ -94,6 +94,11 @@ lighting:
 background_color: [0.78, 0.80, 0.82]
 
 picking:                       # the paper gives no constants; these are ours
+  # The pixel constants below (circle_radius, hough_*, min_corner_distance, min_region_area) are
+  # for a 35 mm fruit 127 px across (the stereo camera, fx 3636 px, at 1 m). `auto` scales them
+  # to each camera's view of a cluster at cluster.anchor (1 for the stereo rig here, 0.43 for
+  # the RGB-D camera); a number is one scale for both cameras (1: as written).
+  pixel_scale: auto
   histogram_smoothing: 5       # bins; K-means starts at the two highest S-histogram peaks,
   peak_separation: 40          #   at least this many bins apart
   kmeans_iterations: 20

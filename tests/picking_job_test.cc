@@ -87,6 +87,30 @@ TEST(PickingJobTest, DisparityRangeFollowsTheScenesDepths) {
   EXPECT_EQ(c.picking.sgbm.num_disparities, 256);
 }
 
+// The pixel constants are for a fruit 127 px across (the stereo camera at 1 m): `auto` scales
+// them to each camera's view (1 for the default stereo rig, fx 931 px at 0.6 m for the RGB-D
+// camera, a third for the rig at 3 m); a number is taken for both.
+TEST(PickingJobTest, PixelConstantsScaleWithEachCamerasView) {
+  const experiments::LitchiBenchConfig def = experiments::LoadLitchiScene(kScene);
+  EXPECT_DOUBLE_EQ(def.picking.stereo_pixel_scale, 1.0);
+  EXPECT_NEAR(def.picking.rgbd_pixel_scale, 931.2 / 0.6 / 3636.0, 1e-3);
+  experiments::SceneLoadOptions far;
+  far.overrides = {"stereo.position=[-0.055,-3.0,1.30]"};
+  EXPECT_NEAR(experiments::LoadLitchiScene(kScene, far).picking.stereo_pixel_scale, 1.0 / 3.0,
+              1e-12);
+  far.overrides.push_back("picking.pixel_scale=1");
+  const experiments::LitchiBenchConfig one = experiments::LoadLitchiScene(kScene, far);
+  EXPECT_EQ(one.picking.stereo_pixel_scale, 1.0);
+  EXPECT_EQ(one.picking.rgbd_pixel_scale, 1.0);
+  const perception::KmeansHarrisConfig k = def.picking.method.Scaled(0.5);
+  EXPECT_DOUBLE_EQ(k.circle_radius, 6.0);
+  EXPECT_DOUBLE_EQ(k.min_region_area, 100.0);
+  EXPECT_DOUBLE_EQ(k.hough_min_length, 6.0);
+  EXPECT_EQ(k.hough_threshold, 8);
+  EXPECT_EQ(k.peak_separation, def.picking.method.peak_separation);  // bins do not scale
+  EXPECT_DOUBLE_EQ(k.roi_width, def.picking.method.roi_width);       // nor fractions
+}
+
 TEST(PickingJobTest, QuantilesAreLinearBetweenOrderStatistics) {
   EXPECT_EQ(experiments::Quantile({}, 0.5), 0.0);
   EXPECT_EQ(experiments::Quantile({3.0}, 0.9), 3.0);

@@ -262,18 +262,27 @@ std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& te
 
 namespace {
 
-// The picking stack under test, built once per job.
-struct PickingStack {
-  explicit PickingStack(const perception::PickingConfig& c)
-      : config(c), kmeans(c.method), midline(c.method, c.midline_height), matcher(c.sgbm) {}
-  // The calibration of the lab's procedure (null: the rig's nominal geometry).
-  std::unique_ptr<perception::StereoRectifier> rectifier;
+// The picking methods for one camera, their pixel constants scaled to its view of the cluster.
+struct CameraPickers {
+  CameraPickers(const perception::PickingConfig& c, double scale)
+      : method(c.method.Scaled(scale)), kmeans(method), midline(method, c.midline_height) {}
   perception::PickingResult Find(perception::PickingMethod m, const ImageRgb8& rgb) const {
     return m == perception::PickingMethod::kMidline ? midline.Find(rgb) : kmeans.Find(rgb);
   }
-  const perception::PickingConfig& config;
+  const perception::KmeansHarrisConfig method;
   const perception::KmeansHarrisPicker kmeans;
   const perception::MidlinePicker midline;
+};
+
+// The picking stack under test, built once per job.
+struct PickingStack {
+  explicit PickingStack(const perception::PickingConfig& c)
+      : config(c), stereo(c, c.stereo_pixel_scale), rgbd(c, c.rgbd_pixel_scale), matcher(c.sgbm) {}
+  // The calibration of the lab's procedure (null: the rig's nominal geometry).
+  std::unique_ptr<perception::StereoRectifier> rectifier;
+  const perception::PickingConfig& config;
+  const CameraPickers stereo;  // on the stereo rig's left image
+  const CameraPickers rgbd;    // on the RGB-D camera's image
   const perception::SgbmMatcher matcher;
 };
 
@@ -354,7 +363,7 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
   const sim::StereoFrame& stereo = shot.stereo;
   const sim::ClusterViewTruth& gt = stereo.left_truth;
   r.method = m;
-  const perception::PickingResult res = stack.Find(m, stereo.left);
+  const perception::PickingResult res = stack.stereo.Find(m, stereo.left);
   *left = res;
   r.found = res.found;
   r.failure = res.failure;
@@ -366,10 +375,10 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
     r.err_px = (res.point - gt.picking_px).norm();
   }
   if (in_image) ScoreStereo(stack, shot, scoring, res.point, &r);
-  const perception::PickingResult rr = stack.Find(m, shot.rgbd.rgb);
+  const perception::PickingResult rr = stack.rgbd.Find(m, shot.rgbd.rgb);
   if (rr.found) {
     const perception::ClusterSegmentation seg =
-        perception::SegmentCluster(shot.rgbd.rgb, stack.config.method);
+        perception::SegmentCluster(shot.rgbd.rgb, stack.rgbd.method);
     Eigen::Vector3d p;
     const perception::StructureDepth d = RgbdPoint(shot.rgbd, rr, seg, stack.config, &p);
     r.rgbd_depth_source = d.source;
@@ -387,8 +396,7 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
 int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
                  std::vector<FruitRecord>* out) {
   const sim::RgbdFrame& f = shot.rgbd;
-  const perception::ClusterSegmentation seg =
-      perception::SegmentCluster(f.rgb, stack.config.method);
+  const perception::ClusterSegmentation seg = perception::SegmentCluster(f.rgb, stack.rgbd.method);
   std::vector<perception::FruitInstance> found;
   if (seg.found) {
     for (perception::FruitInstance& k :

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "silbench/core/camera_model.h"
 #include "silbench/core/config_error.h"
 #include "silbench/experiments/scene/litchi_bench_config.h"
 #include "silbench/experiments/scene/tube_bench_config.h"
@@ -114,6 +115,25 @@ void LitchiBenchConfig::ResolveDisparityRange() {
                                " px): widen it, or say auto for both keys (derived from the "
                                "scene's depth range)");
   }
+}
+
+void LitchiBenchConfig::ResolvePixelScales() {
+  if (!pixel_scale_auto) {
+    picking.stereo_pixel_scale = picking.rgbd_pixel_scale = pixel_scale;
+    return;
+  }
+  constexpr double kReferencePxPerM = 3636.0 / 1.0;  // fx / depth of the reference view
+  const Eigen::Vector3d& anchor = world.cluster.anchor;
+  const double stereo_depth = anchor.y() - rig.stereo.position.y();
+  const double rgbd_depth = anchor.y() - rig.rgbd.position.y();
+  const double rgbd_fx = IntrinsicsFromHfov(rig.rgbd.width, rig.rgbd.height, rig.rgbd.hfov_deg).fx;
+  if (!(stereo_depth > 0.05) || !(rgbd_depth > 0.05)) {
+    throw ConfigError("cluster.anchor",
+                      "must lie at least 0.05 m in front of both the stereo rig and the RGB-D "
+                      "camera (they look along +y) for picking.pixel_scale: auto");
+  }
+  picking.stereo_pixel_scale = rig.stereo.fx / stereo_depth / kReferencePxPerM;
+  picking.rgbd_pixel_scale = rgbd_fx / rgbd_depth / kReferencePxPerM;
 }
 
 void LitchiBenchConfig::Validate() const {

@@ -378,6 +378,16 @@ Field IntOrAuto(const char* name, int* out, bool* is_auto) {
           }};
 }
 
+Field NumOrAuto(const char* name, double* out, bool* is_auto) {
+  return {name, [name, out, is_auto](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            const YAML::Node n = m[name];
+            if (!n) return;
+            *is_auto = n.IsScalar() && n.Scalar() == "auto";
+            if (*is_auto) return;
+            r.Scalar(m, p, name, out, "a number or auto");
+          }};
+}
+
 void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
   perception::PickingConfig* k = &c->picking;
   PickingScoringConfig* s = &c->scoring;
@@ -429,6 +439,7 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
               Num("type_b_offset", &s->type_b_offset),
               Num("fruit_radius_offset", &k->fruit_radius_offset),
               Num("rgbd_depth_band", &k->rgbd_depth_band),
+              NumOrAuto("pixel_scale", &c->pixel_scale, &c->pixel_scale_auto),
               Num("fruit_min_radius_px", &k->fruit_split.min_radius_px),
               Num("fruit_min_separation_px", &k->fruit_split.min_separation_px),
               Num("fruit_merge_saddle", &k->fruit_split.merge_saddle),
@@ -692,6 +703,7 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
   config.rig.assets_dir = AssetsDir(options, BaseDirOf(path), assets_dir);
   try {
     config.ResolveDisparityRange();
+    config.ResolvePixelScales();
     config.Validate();
   } catch (const ConfigError& e) {
     reader.Fail(e);

@@ -20,6 +20,8 @@ void PickingConfig::Validate() const {
   check::InRange("fruit_radius_offset", fruit_radius_offset, 0.0, 0.1);
   check::InRange("rgbd_depth_band", rgbd_depth_band, 0.005, 1.0);
   ValidatePrefixed("fruit_", fruit_split);
+  check::InRange("pixel_scale", stereo_pixel_scale, 0.01, 100.0);
+  check::InRange("pixel_scale", rgbd_pixel_scale, 0.01, 100.0);
 }
 
 }  // namespace silbench::perception

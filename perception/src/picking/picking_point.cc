@@ -132,6 +132,17 @@ ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfi
   return seg;
 }
 
+KmeansHarrisConfig KmeansHarrisConfig::Scaled(double scale) const {
+  KmeansHarrisConfig c = *this;
+  c.min_region_area = min_region_area * scale * scale;
+  c.min_corner_distance = min_corner_distance * scale;
+  c.circle_radius = std::max(1.0, circle_radius * scale);
+  c.hough_threshold = std::max(1, static_cast<int>(std::lround(hough_threshold * scale)));
+  c.hough_min_length = hough_min_length * scale;
+  c.hough_max_gap = hough_max_gap * scale;
+  return c;
+}
+
 void KmeansHarrisConfig::Validate() const {
   using check::InRange;
   using check::Positive;

@@ -36,11 +36,19 @@ struct LitchiBenchConfig {
   // derived from the scene's depth range by ResolveDisparityRange.
   bool sgbm_min_disparity_auto = true;
   bool sgbm_num_disparities_auto = true;
+  // picking.pixel_scale: `auto` (the default) or one scale for both cameras.
+  bool pixel_scale_auto = true;
+  double pixel_scale = 1.0;
 
   // Validates the sections the range depends on, then sets the auto parts of the SGBM range to
   // cover every depth a cluster can occupy (DisparityRangeFor); a range that is set must contain
   // the depths where P' can lie, else ConfigError naming the key with the depths and disparities.
   void ResolveDisparityRange();
+  // Sets picking.stereo_pixel_scale and rgbd_pixel_scale: with `auto`, how much larger a fruit
+  // at the cluster's anchor looks on each camera than on the reference view the pixel constants
+  // are for (the default stereo camera, fx 3636 px, at 1 m: a 35 mm fruit is 127 px across);
+  // else pixel_scale for both.
+  void ResolvePixelScales();
   void Validate() const;  // ConfigError with the scene file's key
 };
 

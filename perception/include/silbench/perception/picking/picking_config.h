@@ -30,6 +30,10 @@ struct PickingConfig {
   FruitSplitConfig fruit_split{5.0, 10.0, 0.9, 64, 30.0};  // picking.fruit_<field>
   double rgbd_depth_band = 0.15;  // m: RGB-D depth this close to the cluster's is the structure's
                                   // (structure_depth.h)
+  // How much larger a fruit looks on each camera's image than where the method's pixel
+  // constants are for (KmeansHarrisConfig::Scaled); the scene loader derives them.
+  double stereo_pixel_scale = 1.0;
+  double rgbd_pixel_scale = 1.0;
 
   void Validate() const;
 };

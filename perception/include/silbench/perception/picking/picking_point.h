@@ -53,6 +53,10 @@ struct KmeansHarrisConfig {
   double canny_low = 50.0, canny_high = 150.0;
 
   void Validate() const;  // ConfigError (core/config_error.h) naming the field
+  // The config for an image where a fruit looks `scale` times as large as in the one the pixel
+  // constants are for: lengths (circle radius, corner distance, Hough lengths and votes) times
+  // scale, the area threshold times scale^2; fractions, bins and thresholds on grey levels stay.
+  KmeansHarrisConfig Scaled(double scale) const;
 };
 
 struct PickingResult {
