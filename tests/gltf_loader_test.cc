@@ -90,7 +90,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadGltf{"negative_offset.gltf", "bufferViews[0].byteOffset"},
                       BadGltf{"deep_extras.gltf", "nested deeper than 64"},
                       BadGltf{"zero_scale.gltf", "singular transform"},
-                      BadGltf{"huge_scale.gltf", "a huge scale"}),
+                      BadGltf{"huge_scale.gltf", "a huge scale"},
+                      BadGltf{"number_overflow.gltf", "number overflow parsing '1E584'"}),
     [](const ::testing::TestParamInfo<BadGltf>& info) {
       std::string n = info.param.file;
       return n.substr(0, n.find('.'));

@@ -171,6 +171,9 @@ void PreValidate(const std::string& path, const std::string& text, const GltfLim
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     Fail(path, "", std::string("invalid JSON: ") + e.what(), LineOfOffset(text, e.byte));
+  } catch (const nlohmann::json::exception& e) {
+    // A number beyond double's range (1E584) is out_of_range, not a parse_error.
+    Fail(path, "", std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object()) Fail(path, "", "a glTF file must be a JSON object");
   const fs::path dir = fs::path(path).parent_path();
