@@ -47,7 +47,7 @@ cluster:                       # ranges [min, max] are sampled per cluster from 
 
 settle:
   max_time: 12                 # s
-  kinetic_energy: 5.0e-6       # J; settled when below this for hold_time
+  kinetic_energy: 5.0e-6       # J; settled when its mean over the last hold_time is below this
   hold_time: 0.2
   wind_force: 0.0              # N, std of a random horizontal force per fruit; 0 = off
   wind_time: 1.0               # s, gust correlation time

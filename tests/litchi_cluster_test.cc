@@ -116,6 +116,23 @@ TEST(LitchiClusterTest, SameSeedSettlesIdentically) {
     EXPECT_TRUE(sa.fruits[i].matrix() == sb.fruits[i].matrix());
 }
 
+// Clusters of 13-15 fruits (picking seeds 22, 29 and 89 of the default scene) whose fruit
+// contacts pop for single steps long after the cluster stopped moving: with every step tested
+// against the threshold they never settled within 12 s; the mean over hold_time settles them
+// (3.9-4.4 s).
+TEST(LitchiClusterTest, ClustersOfManyFruitsSettleDespiteContactPops) {
+  const ClusterWorldConfig c = Default();
+  for (const std::uint64_t seed :
+       {17428049490014913009ull, 13385008609582180150ull, 17695264423913142940ull}) {
+    const ClusterSpec spec = GenerateCluster(c.cluster, seed);
+    EXPECT_GE(spec.fruits.size(), 13u) << seed;
+    ClusterWorld w(c, spec, seed);
+    const SettleResult r = w.Settle();
+    EXPECT_TRUE(r.settled) << seed;
+    EXPECT_LT(SimTimeToSeconds(r.time), 8.0) << seed;
+  }
+}
+
 }  // namespace
 }  // namespace silbench::sim
 

@@ -391,6 +391,7 @@ struct ClusterWorld::Impl {
   }
 
   SimTime Time() const { return SecondsToSimTime(steps * dt); }
+  SimTime StepTime() const { return SecondsToSimTime(dt); }
 };
 
 ClusterWorld::ClusterWorld(const ClusterWorldConfig& config, const ClusterSpec& spec,
@@ -415,17 +416,25 @@ SettleResult ClusterWorld::Settle() {
   const SimTime limit = SecondsToSimTime(sc.max_time);
   const SimTime hold = SecondsToSimTime(sc.hold_time);
   const SimTime calm_from = SecondsToSimTime(sc.wind_force > 0.0 ? sc.wind_until : 0.0);
-  SimTime below_since = -1;
+  // The mean over the last hold_time: the contacts of fruits resting on each other pop now and
+  // then (single steps of a few uJ in a cluster that no longer moves), which a test of every
+  // step against the threshold took for motion (8 of 200 clusters never settled).
+  const std::size_t window =
+      static_cast<std::size_t>(std::max<SimTime>(1, hold / impl_->StepTime()));
+  std::vector<double> recent(window, 0.0);
+  double sum = 0.0;
+  std::size_t filled = 0, next = 0;
   while (impl_->Time() < limit) {
     impl_->Step();
     const SimTime t = impl_->Time();
     const double e = impl_->KineticEnergy();
-    if (t > calm_from && e < sc.kinetic_energy) {
-      if (below_since < 0) below_since = t;
-      if (t - below_since >= hold) return {true, t, e};
-    } else {
-      below_since = -1;
-    }
+    if (t <= calm_from) continue;
+    sum += e - recent[next];
+    recent[next] = e;
+    next = (next + 1) % window;
+    filled = std::min(window, filled + 1);
+    if (filled == window && sum / static_cast<double>(window) < sc.kinetic_energy)
+      return {true, t, e};
   }
   return {false, impl_->Time(), impl_->KineticEnergy()};
 }

@@ -62,7 +62,8 @@ struct ClusterConfig {
 
 struct SettleConfig {
   double max_time = 12.0;        // s; a cluster not settled by then is reported as not settled
-  double kinetic_energy = 5e-6;  // J; settled when the total stays below this (0.3 kg at 6 mm/s)
+  double kinetic_energy = 5e-6;  // J; settled when the total, averaged over hold_time, is below
+                                 // this (0.3 kg at 6 mm/s)
   double hold_time = 0.2;        // s, for this long
   double wind_force = 0.0;       // N, std of a random horizontal force on each fruit; 0 = off
   double wind_time = 1.0;        // s, correlation time of the wind
