@@ -116,6 +116,45 @@ TEST(LitchiClusterTest, SameSeedSettlesIdentically) {
     EXPECT_TRUE(sa.fruits[i].matrix() == sb.fruits[i].matrix());
 }
 
+// Fruits collide with each other and with the stems they do not hang from: neither in the grown
+// shape nor once settled does a fruit's sphere reach into another or into a stem by more than
+// the contact solver's slop under load (2 mm: the worst of these twelve is 1.7 mm, a heavy fruit
+// resting on a 2.5 mm stalk). Before, half the generated clusters had a fruit through a stalk in
+// the grown shape, and stalks swung through fruits.
+TEST(LitchiClusterTest, FruitsAndStemsNeverInterpenetrate) {
+  const ClusterWorldConfig c = Default();
+  auto depth_into_segment = [](const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b) {
+    const Eigen::Vector3d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    return (a + t * ab - p).norm();
+  };
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const ClusterSpec spec = GenerateCluster(c.cluster, seed);
+    ClusterWorld w(c, spec, seed);
+    for (int phase = 0; phase < 2; ++phase) {
+      if (phase == 1) w.Settle();
+      const ClusterSnapshot s = w.Snapshot();
+      const double slop = phase == 0 ? 1e-6 : 2e-3;
+      for (std::size_t f = 0; f < spec.fruits.size(); ++f) {
+        const double rf = 0.5 * spec.fruits[f].diameter;
+        const Eigen::Vector3d cf = s.fruits[f].translation();
+        for (std::size_t g = f + 1; g < spec.fruits.size(); ++g) {
+          const double gap =
+              (s.fruits[g].translation() - cf).norm() - rf - 0.5 * spec.fruits[g].diameter;
+          EXPECT_GT(gap, -slop) << "seed " << seed << " fruits " << f << ", " << g;
+        }
+        for (std::size_t k = 0; k < spec.segments.size(); ++k) {
+          if (static_cast<int>(k) == spec.fruits[f].stalk_segment) continue;
+          const double gap = depth_into_segment(cf, s.segments[k].first, s.segments[k].second) -
+                             rf - 0.5 * spec.segments[k].diameter;
+          EXPECT_GT(gap, -slop) << "seed " << seed << " fruit " << f << ", segment " << k;
+        }
+      }
+    }
+  }
+}
+
 // Clusters of 13-15 fruits (picking seeds 22, 29 and 89 of the default scene) whose fruit
 // contacts pop for single steps long after the cluster stopped moving: with every step tested
 // against the threshold they never settled within 12 s; the mean over hold_time settles them

@@ -136,8 +136,9 @@ TEST(PickingJobTest, SameSeedGivesIdenticalFiles) {
 
 // Six seeded clusters of the default scene (seed 1). Measured on this machine (Mesa 22.3.6
 // llvmpipe, OpenCV 4.6): K-means/Harris found a point in 5/6, within R2 (20 mm) 3/6, mean 3D
-// error of the matched points 20.9 mm; mid-line within R2 2/6. The bounds leave room for one
-// cluster to change its outcome (and 9 mm on the mean).
+// error of the matched points 20.9 mm; mid-line within R2 2/6 (with stems and fruits colliding,
+// 2026-12-18: 5/6, 4/6, 19.0 mm; mid-line 3/6). The bounds leave room for one cluster to change
+// its outcome (and 9 mm on the mean).
 TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   const experiments::LitchiBenchConfig config = experiments::LoadLitchiScene(kScene);
   experiments::PickingJobOptions o;
@@ -173,9 +174,10 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   EXPECT_GE(kh_r2, 2);
   ASSERT_GT(kh_matched, 0);
   EXPECT_LT(kh_err / kh_matched, 0.030);
-  // The RGB-D fruit localisation: one record per true fruit. Measured: 39 fruits, 0.654 of those
-  // at least half visible located (0.564 of all), 0.17 false fruits per cluster, median error
-  // 1.8 mm, p90 32 mm (an instance holding two fruits takes the nearer one's depth).
+  // The RGB-D fruit localisation: one record per true fruit. Measured (stems and fruits
+  // colliding): 39 fruits, 0.500 of those at least half visible located (0.436 of all), 0.17
+  // false fruits per cluster, median error 1.6 mm, p90 20 mm (an instance holding two fruits
+  // takes the nearer one's depth).
   std::map<std::string, double> f;
   for (const auto& [k, v] : experiments::FruitMetrics(fruits)) f[k] = v;
   std::printf(
@@ -187,7 +189,7 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   for (const auto& r : rows)
     if (r.method == perception::PickingMethod::kKmeansHarris) true_fruits += r.fruits;
   EXPECT_EQ(static_cast<int>(fruits.fruits.size()), true_fruits);
-  EXPECT_GE(f["fruit_located_rate_visible"], 0.5);
+  EXPECT_GE(f["fruit_located_rate_visible"], 0.35);
   EXPECT_LT(f["fruit_err_m_median"], 0.010);
   EXPECT_LE(f["fruit_false_per_cluster"], 1.0);
   // The same clusters again: byte-identical records.

@@ -1,13 +1,14 @@
 # The project's own gate for scenes/litchi_bench.yaml (ctest ProjectGate*):
 #   silbench check scenes/litchi_bench.yaml --expect experiments/expectations/litchi_bench.yaml --out DIR
 # Six seeded clusters; the K-means/Harris method found 5/6, 3/6 within R2 (20 mm), mean 3D error
-# 20.9 mm when this file was written (tests/picking_job_test.cc holds the same bounds).
+# 20.9 mm when this file was written (5/6, 4/6, 19.0 mm since stems and fruits collide;
+# tests/picking_job_test.cc holds the same bounds).
 clusters: 6
 checks:
   - {metric: found_rate, cell: kmeans_harris, min: 0.66}
   - {metric: success_r2, cell: kmeans_harris, min: 0.33}
   - {metric: err_m_mean, cell: kmeans_harris, max: 0.03}
   - {metric: settled, cell: overall, min: 1.0}
-  # RGB-D fruit localisation: 0.654 of the half-visible fruits located, median error 1.8 mm.
-  - {metric: fruit_located_rate_visible, cell: overall, min: 0.5}
+  # RGB-D fruit localisation: 0.50 of the half-visible fruits located, median error 1.6 mm.
+  - {metric: fruit_located_rate_visible, cell: overall, min: 0.35}
   - {metric: fruit_err_m_median, cell: overall, max: 0.01}

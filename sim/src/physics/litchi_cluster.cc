@@ -76,6 +76,10 @@ int AddChain(ClusterSpec* spec, int parent, StemKind kind, const Eigen::Vector3d
 
 }  // namespace
 
+// Collision groups: fruits collide with each other and with the stems; stems not with stems
+// (neighbours share a joint, and stalks start together at the fork); the branch with nothing.
+constexpr int kFruitGroup = 2, kStemGroup = 4;
+
 ClusterSpec GenerateCluster(const ClusterConfig& c, std::uint64_t seed) {
   Sampler s(StreamSeed(seed, kClusterStream));
   ClusterSpec spec;
@@ -140,9 +144,29 @@ ClusterSpec GenerateCluster(const ClusterConfig& c, std::uint64_t seed) {
       spec.fruits.push_back(f);
     }
   }
-  // Push overlapping fruits apart (the grown shape has no interpenetration).
+  // Push overlapping fruits apart, and out of the stems they do not hang from (the grown shape
+  // has no interpenetration: stems and fruits collide in the world).
   for (int iter = 0; iter < 500; ++iter) {
     bool moved = false;
+    for (FruitSpec& f : spec.fruits) {
+      for (std::size_t g = 0; g < spec.segments.size(); ++g) {
+        if (static_cast<int>(g) == f.stalk_segment) continue;
+        const StemSegment& seg = spec.segments[g];
+        const Eigen::Vector3d ab = seg.p1_W - seg.p0_W;
+        const double t = std::clamp((f.centre_W - seg.p0_W).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        const Eigen::Vector3d closest = seg.p0_W + t * ab;
+        const double need = 0.5 * (f.diameter * f.axes.maxCoeff() + seg.diameter) + 1e-3;
+        Eigen::Vector3d away = f.centre_W - closest;
+        double dist = away.norm();
+        if (dist >= need) continue;
+        if (dist < 1e-9) {
+          away = Eigen::Vector3d(0, 0, -1).cross(ab).normalized();
+          dist = 1e-9;
+        }
+        f.centre_W += away / dist * (need - dist + 1e-5);
+        moved = true;
+      }
+    }
     for (std::size_t a = 0; a < spec.fruits.size(); ++a) {
       for (std::size_t b = a + 1; b < spec.fruits.size(); ++b) {
         FruitSpec& fa = spec.fruits[a];
@@ -276,8 +300,9 @@ struct ClusterWorld::Impl {
       const double r = 0.5 * seg.diameter;
       shapes.push_back(std::make_unique<btCylinderShapeZ>(btVector3(r, r, 0.5 * len)));
       const double mass = density * kPi * r * r * len;
-      btRigidBody* b = AddBody(shapes.back().get(), mass,
-                               FrameAlong(0.5 * (seg.p0_W + seg.p1_W), axis / len), 0, 0);
+      btRigidBody* b =
+          AddBody(shapes.back().get(), mass, FrameAlong(0.5 * (seg.p0_W + seg.p1_W), axis / len),
+                  kStemGroup, kFruitGroup);
       RaiseInertia(b, seg.diameter / d_ref);
       segment_bodies.push_back(b);
       segment_lengths.push_back(len);
@@ -289,7 +314,8 @@ struct ClusterWorld::Impl {
       const FruitSpec& f = s.fruits[i];
       shapes.push_back(std::make_unique<btSphereShape>(0.5 * f.diameter));
       btRigidBody* b = AddBody(shapes.back().get(), f.mass,
-                               btTransform(btQuaternion::getIdentity(), Bt(f.centre_W)), 2, 2);
+                               btTransform(btQuaternion::getIdentity(), Bt(f.centre_W)),
+                               kFruitGroup, kFruitGroup | kStemGroup);
       b->setRollingFriction(0.01);
       fruit_bodies.push_back(b);
       const Eigen::Vector3d top = s.segments[static_cast<std::size_t>(f.stalk_segment)].p1_W;

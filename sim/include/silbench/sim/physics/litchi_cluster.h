@@ -7,7 +7,8 @@
 // branch; every fruit hangs from a stalk tip on its own pedicel. Neighbouring segments are joined
 // by angular springs with damping (rod bending stiffness ~ d^4) whose rest pose is the shape the
 // cluster grew in; gravity then bends it down, further for heavier fruit. Fruits collide with
-// each other; stems and leaves do not collide.
+// each other and with the stems (not with the segment they hang from: the pedicel's joint); stems
+// do not collide with stems, leaves with nothing.
 #pragma once
 
 #include <Eigen/Geometry>
