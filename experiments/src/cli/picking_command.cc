@@ -44,9 +44,10 @@ class PickingCommand final : public Command {
     {40, "picking",
      "The litchi picking bench: N seeded clusters settle under gravity, the stereo rig and the\n"
      "RGB-D camera see them, and the picking-point methods are scored against the true picking\n"
-     "point P'. Writes clusters.csv (one row per cluster and method), summary.json (success\n"
-     "within R1 and R2, stereo matching rate, 2D and 3D errors per method) and, with --images,\n"
-     "images/cluster_NNN.png.",
+     "point P'; the fruits are located one by one on the RGB-D image. Writes clusters.csv (one\n"
+     "row per cluster and method), fruits.csv (one row per true fruit), summary.json (success\n"
+     "within R1 and R2, stereo matching rate, 2D, 3D and RGB-D errors per method, the fruit\n"
+     "localisation) and, with --images, images/cluster_NNN.png.",
      [](CLI::App* sub) { return std::make_unique<PickingCommand>(sub); }});
 
 }  // namespace
