@@ -366,25 +366,16 @@ void ReadTubeScene(YamlReader& r, const YAML::Node& root, TubeBenchConfig* c,
   }
 }
 
-// An integer key that may also say `auto` (*is_auto is set by what the key says, left alone
-// when the key is absent).
-Field IntOrAuto(const char* name, int* out, bool* is_auto) {
-  return {name, [name, out, is_auto](YamlReader& r, const YAML::Node& m, const std::string& p) {
+// A key that may say `auto` instead of a value of type T (*is_auto is set by what the key says,
+// left alone when the key is absent).
+template <typename T>
+Field OrAuto(const char* name, T* out, bool* is_auto, const char* what) {
+  return {name,
+          [name, out, is_auto, what](YamlReader& r, const YAML::Node& m, const std::string& p) {
             const YAML::Node n = m[name];
             if (!n) return;
             *is_auto = n.IsScalar() && n.Scalar() == "auto";
-            if (*is_auto) return;
-            r.Scalar(m, p, name, out, "an integer or auto");
-          }};
-}
-
-Field NumOrAuto(const char* name, double* out, bool* is_auto) {
-  return {name, [name, out, is_auto](YamlReader& r, const YAML::Node& m, const std::string& p) {
-            const YAML::Node n = m[name];
-            if (!n) return;
-            *is_auto = n.IsScalar() && n.Scalar() == "auto";
-            if (*is_auto) return;
-            r.Scalar(m, p, name, out, "a number or auto");
+            if (!*is_auto) r.Scalar(m, p, name, out, what);
           }};
 }
 
@@ -417,8 +408,10 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
               Num("canny_low", &m.canny_low),
               Num("canny_high", &m.canny_high),
               Num("midline_height", &k->midline_height),
-              IntOrAuto("sgbm_min_disparity", &g.min_disparity, &c->sgbm_min_disparity_auto),
-              IntOrAuto("sgbm_num_disparities", &g.num_disparities, &c->sgbm_num_disparities_auto),
+              OrAuto("sgbm_min_disparity", &g.min_disparity, &c->sgbm_min_disparity_auto,
+                     "an integer or auto"),
+              OrAuto("sgbm_num_disparities", &g.num_disparities, &c->sgbm_num_disparities_auto,
+                     "an integer or auto"),
               Int("sgbm_block_size", &g.block_size),
               Int("sgbm_uniqueness_ratio", &g.uniqueness_ratio),
               Int("sgbm_p1", &g.p1),
@@ -439,7 +432,7 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
               Num("type_b_offset", &s->type_b_offset),
               Num("fruit_radius_offset", &k->fruit_radius_offset),
               Num("rgbd_depth_band", &k->rgbd_depth_band),
-              NumOrAuto("pixel_scale", &c->pixel_scale, &c->pixel_scale_auto),
+              OrAuto("pixel_scale", &c->pixel_scale, &c->pixel_scale_auto, "a number or auto"),
               Num("fruit_min_radius_px", &k->fruit_split.min_radius_px),
               Num("fruit_min_separation_px", &k->fruit_split.min_separation_px),
               Num("fruit_merge_saddle", &k->fruit_split.merge_saddle),

@@ -76,6 +76,58 @@ int AddChain(ClusterSpec* spec, int parent, StemKind kind, const Eigen::Vector3d
 
 }  // namespace
 
+namespace {
+
+// Pushes overlapping fruits apart, and out of the stems they do not hang from (the grown shape
+// has no interpenetration: stems and fruits collide in the world).
+void SeparateFruits(ClusterSpec* spec_ptr) {
+  ClusterSpec& spec = *spec_ptr;
+  for (int iter = 0; iter < 500; ++iter) {
+    bool moved = false;
+    for (FruitSpec& f : spec.fruits) {
+      for (std::size_t g = 0; g < spec.segments.size(); ++g) {
+        if (static_cast<int>(g) == f.stalk_segment) continue;
+        const StemSegment& seg = spec.segments[g];
+        const Eigen::Vector3d ab = seg.p1_W - seg.p0_W;
+        const double t = std::clamp((f.centre_W - seg.p0_W).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        const Eigen::Vector3d closest = seg.p0_W + t * ab;
+        const double need = 0.5 * (f.diameter * f.axes.maxCoeff() + seg.diameter) + 1e-3;
+        Eigen::Vector3d away = f.centre_W - closest;
+        double dist = away.norm();
+        if (dist >= need) continue;
+        if (dist < 1e-9) {
+          away = Eigen::Vector3d(0, 0, -1).cross(ab).normalized();
+          dist = 1e-9;
+        }
+        f.centre_W += away / dist * (need - dist + 1e-5);
+        moved = true;
+      }
+    }
+    for (std::size_t a = 0; a < spec.fruits.size(); ++a) {
+      for (std::size_t b = a + 1; b < spec.fruits.size(); ++b) {
+        FruitSpec& fa = spec.fruits[a];
+        FruitSpec& fb = spec.fruits[b];
+        const double need =
+            0.5 * (fa.diameter * fa.axes.maxCoeff() + fb.diameter * fb.axes.maxCoeff()) + 1e-3;
+        Eigen::Vector3d ab = fb.centre_W - fa.centre_W;
+        double dist = ab.norm();
+        if (dist >= need) continue;
+        if (dist < 1e-9) {
+          ab = Eigen::Vector3d(1, 0, 0);
+          dist = 1e-9;
+        }
+        const Eigen::Vector3d push = ab / dist * (0.5 * (need - dist) + 1e-5);
+        fa.centre_W -= push;
+        fb.centre_W += push;
+        moved = true;
+      }
+    }
+    if (!moved) break;
+  }
+}
+
+}  // namespace
+
 // Collision groups: fruits collide with each other and with the stems; stems not with stems
 // (neighbours share a joint, and stalks start together at the fork); the branch with nothing.
 constexpr int kFruitGroup = 2, kStemGroup = 4;
@@ -144,50 +196,7 @@ ClusterSpec GenerateCluster(const ClusterConfig& c, std::uint64_t seed) {
       spec.fruits.push_back(f);
     }
   }
-  // Push overlapping fruits apart, and out of the stems they do not hang from (the grown shape
-  // has no interpenetration: stems and fruits collide in the world).
-  for (int iter = 0; iter < 500; ++iter) {
-    bool moved = false;
-    for (FruitSpec& f : spec.fruits) {
-      for (std::size_t g = 0; g < spec.segments.size(); ++g) {
-        if (static_cast<int>(g) == f.stalk_segment) continue;
-        const StemSegment& seg = spec.segments[g];
-        const Eigen::Vector3d ab = seg.p1_W - seg.p0_W;
-        const double t = std::clamp((f.centre_W - seg.p0_W).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-        const Eigen::Vector3d closest = seg.p0_W + t * ab;
-        const double need = 0.5 * (f.diameter * f.axes.maxCoeff() + seg.diameter) + 1e-3;
-        Eigen::Vector3d away = f.centre_W - closest;
-        double dist = away.norm();
-        if (dist >= need) continue;
-        if (dist < 1e-9) {
-          away = Eigen::Vector3d(0, 0, -1).cross(ab).normalized();
-          dist = 1e-9;
-        }
-        f.centre_W += away / dist * (need - dist + 1e-5);
-        moved = true;
-      }
-    }
-    for (std::size_t a = 0; a < spec.fruits.size(); ++a) {
-      for (std::size_t b = a + 1; b < spec.fruits.size(); ++b) {
-        FruitSpec& fa = spec.fruits[a];
-        FruitSpec& fb = spec.fruits[b];
-        const double need =
-            0.5 * (fa.diameter * fa.axes.maxCoeff() + fb.diameter * fb.axes.maxCoeff()) + 1e-3;
-        Eigen::Vector3d ab = fb.centre_W - fa.centre_W;
-        double dist = ab.norm();
-        if (dist >= need) continue;
-        if (dist < 1e-9) {
-          ab = Eigen::Vector3d(1, 0, 0);
-          dist = 1e-9;
-        }
-        const Eigen::Vector3d push = ab / dist * (0.5 * (need - dist) + 1e-5);
-        fa.centre_W -= push;
-        fb.centre_W += push;
-        moved = true;
-      }
-    }
-    if (!moved) break;
-  }
+  SeparateFruits(&spec);
 
   // Leaves on the branch near the anchor.
   const int leaves = s.I(c.leaves_min, c.leaves_max);
