@@ -49,6 +49,7 @@ add_library(silbench_experiments
   src/formats/run_readers.cc
   src/jobs/evaluate_job.cc
   src/jobs/picking_job.cc
+  src/jobs/preposition_job.cc
   src/jobs/render_job.cc
   src/jobs/run_job.cc
   src/jobs/track_job.cc
@@ -85,6 +86,7 @@ add_executable(silbench
   src/cli/sweep_command.cc
   src/cli/calibrate_command.cc
   src/cli/picking_command.cc
+  src/cli/preposition_command.cc
   src/cli/dataset_command.cc
   src/cli/track_command.cc
   src/cli/evaluate_command.cc

@@ -230,6 +230,36 @@ TEST(BoxPairingTest, ARightBoxClaimedTwiceStaysWithOneLeftBox) {
   EXPECT_NE(r.rejected[0].why.find("went to left box 0"), std::string::npos) << r.rejected[0].why;
 }
 
+// The correction searches the right region back along the left row: a cleaner copy of the
+// cluster further along (a repeated texture) would win it, so a correction that lands far from
+// the first match rejects the box instead of pairing it at the copy's disparity.
+TEST(BoxPairingTest, ACorrectionThatJumpsToARepeatedTextureIsRejected) {
+  const std::vector<Object> objects = {{{100, 60, 160, 140}, 40.0, Texture(1)}};
+  Pair p = Render(objects, 20.0);
+  // Copy the cluster's left pixels 300 px further along the row, then dirty the original.
+  std::mt19937 g(5);
+  std::normal_distribution<double> noise(0.0, 12.0);
+  for (int y = 60; y < 140; ++y)
+    for (int x = 100; x < 160; ++x)
+      for (int c = 0; c < 3; ++c) {
+        p.left.at(x + 300, y, c) = p.left.at(x, y, c);
+        p.left.at(x, y, c) =
+            static_cast<std::uint8_t>(std::clamp(p.left.at(x, y, c) + noise(g), 0.0, 255.0));
+      }
+  const std::vector<Box> left = {objects[0].left};
+  const std::vector<Box> right = {Shifted(objects[0].left, 40.0)};
+  BoxPairingConfig loose;
+  loose.max_correction_px = 100000;  // without the check: paired at the copy's 340 px
+  const PairingResult wrong = PairBoxes(p.left, p.right, left, right, loose);
+  ASSERT_EQ(wrong.pairs.size(), 1u);
+  EXPECT_NEAR(wrong.pairs[0].disparity, 340.0, 1.0);
+  const PairingResult r = PairBoxes(p.left, p.right, left, right, {});
+  EXPECT_TRUE(r.pairs.empty());
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_NE(r.rejected[0].why.find("by more than max_correction_px 32"), std::string::npos)
+      << r.rejected[0].why;
+}
+
 TEST(BoxPairingTest, ConfigIsValidated) {
   BoxPairingConfig c;
   EXPECT_NO_THROW(c.Validate());

@@ -199,6 +199,28 @@ TEST(CheckTest, ProjectGateOnTheDefaultScenes) {
                   &log),
             0)
       << log;
+  EXPECT_EQ(Check(SourceDir() + "/scenes/litchi_orchard.yaml --expect " + SourceDir() +
+                      "/experiments/expectations/litchi_orchard.yaml --out " + base + "/orchard",
+                  &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("abs_err_m_mean               preposition"), std::string::npos) << log;
+}
+
+// An orchard scene's only cell is the pre-positioning's; the picking cells are not there.
+TEST(CheckTest, OrchardScenesCheckThePrepositioning) {
+  const std::string base = ScratchDir("check_orchard");
+  const std::string expect = base + "/x.yaml";
+  std::ofstream(expect) << "views: 1\nchecks:\n  - {metric: found_rate, cell: kmeans_harris, "
+                           "min: 0.5}\n";
+  std::string log;
+  EXPECT_EQ(Check(SourceDir() + "/scenes/litchi_orchard.yaml --expect " + expect + " --out " +
+                      base + "/out",
+                  &log),
+            2);
+  EXPECT_NE(log.find("no cell 'kmeans_harris' in this target; cells: preposition"),
+            std::string::npos)
+      << log;
 }
 
 }  // namespace

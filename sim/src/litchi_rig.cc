@@ -149,105 +149,189 @@ struct LitchiRig::Impl {
     return a;
   }
 
-  std::vector<render::DrawItem> Items(const ClusterSpec& spec, const ClusterSnapshot& pose, int r) {
-    std::vector<render::DrawItem> items;
-    std::size_t tris = 0;
+  render::DrawItem Item(int asset, const Eigen::Matrix4d& X, const Eigen::Vector3d& color,
+                        std::uint16_t id, std::size_t tris, bool shadow) {
+    render::DrawItem it;
+    it.asset = asset;
+    it.X_WA = X;
+    it.color = color.cast<float>();
+    it.instance_id = id;
+    it.casts_shadow = shadow;
+    last_triangles += tris;
+    return it;
+  }
+
+  static Eigen::Matrix4d LeafMatrix(const LeafSpec& l) {
+    Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+    const Eigen::Vector3d side = l.normal_W.cross(l.direction_W).normalized();
+    X.block<3, 1>(0, 0) = l.direction_W * l.length;
+    X.block<3, 1>(0, 1) = side * l.width;
+    X.block<3, 1>(0, 2) = l.normal_W;
+    X.block<3, 1>(0, 3) = l.base_W;
+    return X;
+  }
+
+  static std::uint16_t LeafId(std::size_t i) {
+    return static_cast<std::uint16_t>(kLeafInstanceId + std::min<std::size_t>(i, 999));
+  }
+
+  // One cluster's fruits (ids from first_fruit_id), pedicels, stems (stem_id), branch, leaves.
+  void ClusterItems(const PosedCluster& pc, int r, int first_fruit_id, std::uint16_t stem_id,
+                    bool shadow, std::size_t* leaves, std::vector<render::DrawItem>* items) {
+    const ClusterSpec& spec = *pc.spec;
+    const ClusterSnapshot& pose = *pc.pose;
+    const Eigen::Vector3d stem_color = spec.stem_color;
     for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
       const FruitSpec& f = spec.fruits[i];
-      render::DrawItem it;
-      it.asset = fruit_asset[r];
-      it.X_WA = Eigen::Matrix4d::Identity();
-      it.X_WA.block<3, 3>(0, 0) = pose.fruits[i].linear() * (f.diameter * f.axes).asDiagonal();
-      it.X_WA.block<3, 1>(0, 3) = pose.fruits[i].translation();
-      it.color = f.color.cast<float>();
-      it.instance_id = static_cast<std::uint16_t>(1 + i);
-      items.push_back(it);
-      tris += fruit_tris;
-      render::DrawItem ped;
-      ped.asset = stem_asset[r];
-      ped.X_WA = CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(),
-                                 spec.pedicel_diameter);
-      ped.color = spec.stem_color.cast<float>();
-      ped.instance_id = kStemInstanceId;
-      items.push_back(ped);
-      tris += stem_tris;
+      Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+      X.block<3, 3>(0, 0) = pose.fruits[i].linear() * (f.diameter * f.axes).asDiagonal();
+      X.block<3, 1>(0, 3) = pose.fruits[i].translation();
+      items->push_back(Item(fruit_asset[r], X, f.color,
+                            static_cast<std::uint16_t>(first_fruit_id + static_cast<int>(i)),
+                            fruit_tris, shadow));
+      items->push_back(Item(stem_asset[r],
+                            CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(),
+                                            spec.pedicel_diameter),
+                            stem_color, stem_id, stem_tris, shadow));
     }
     for (std::size_t i = 0; i < pose.segments.size(); ++i) {
-      render::DrawItem it;
-      it.asset = stem_asset[r];
       // Overlap the joints a little so that the stem reads as one piece.
       const Eigen::Vector3d a = pose.segments[i].first, b = pose.segments[i].second;
       const Eigen::Vector3d ext = (b - a).normalized() * 0.5 * spec.segments[i].diameter;
-      it.X_WA = CylinderBetween(a - ext, b + ext, spec.segments[i].diameter);
-      it.color = spec.stem_color.cast<float>();
-      it.instance_id = kStemInstanceId;
-      items.push_back(it);
-      tris += stem_tris;
+      items->push_back(Item(stem_asset[r],
+                            CylinderBetween(a - ext, b + ext, spec.segments[i].diameter),
+                            stem_color, stem_id, stem_tris, shadow));
     }
-    // The branch, the leaves, the backdrop (not drawn as a cached static layer: the rig never
-    // renders the same view twice in a row, so the cache would only cost a copy).
-    render::DrawItem branch;
-    branch.asset = stem_asset[r];
-    branch.X_WA =
-        CylinderBetween(spec.anchor_W - 0.25 * spec.branch_direction_W,
-                        spec.anchor_W + 0.25 * spec.branch_direction_W, spec.branch_diameter);
-    branch.color = spec.branch_color.cast<float>();
-    branch.instance_id = kBranchInstanceId;
-    items.push_back(branch);
-    tris += stem_tris;
-    for (std::size_t i = 0; i < spec.leaves.size(); ++i) {
-      const LeafSpec& l = spec.leaves[i];
-      render::DrawItem it;
-      it.asset = leaf_asset[r];
-      it.X_WA = Eigen::Matrix4d::Identity();
-      const Eigen::Vector3d side = l.normal_W.cross(l.direction_W).normalized();
-      it.X_WA.block<3, 1>(0, 0) = l.direction_W * l.length;
-      it.X_WA.block<3, 1>(0, 1) = side * l.width;
-      it.X_WA.block<3, 1>(0, 2) = l.normal_W;
-      it.X_WA.block<3, 1>(0, 3) = l.base_W;
-      it.color = l.color.cast<float>();
-      it.instance_id = static_cast<std::uint16_t>(kLeafInstanceId + i);
-      items.push_back(it);
-      tris += leaf_tris;
+    items->push_back(
+        Item(stem_asset[r],
+             CylinderBetween(spec.anchor_W - 0.25 * spec.branch_direction_W,
+                             spec.anchor_W + 0.25 * spec.branch_direction_W, spec.branch_diameter),
+             spec.branch_color, kBranchInstanceId, stem_tris, shadow));
+    for (const LeafSpec& l : spec.leaves) {
+      items->push_back(
+          Item(leaf_asset[r], LeafMatrix(l), l.color, LeafId((*leaves)++), leaf_tris, shadow));
+    }
+  }
+
+  // The orchard around the clusters: the tree's wood and leaves (casting the sun's shadow on the
+  // ground), the row behind, the ground and the sky.
+  void OrchardItems(const OrchardSpec& o, int r, bool shadow, std::size_t* leaves,
+                    std::vector<render::DrawItem>* items) {
+    for (const WoodSpec& w : o.wood) {
+      items->push_back(Item(stem_asset[r], CylinderBetween(w.p0_W, w.p1_W, w.diameter),
+                            o.wood_color, kBranchInstanceId, stem_tris, shadow));
+    }
+    for (const LeafSpec& l : o.leaflets) {
+      items->push_back(
+          Item(leaf_asset[r], LeafMatrix(l), l.color, LeafId((*leaves)++), leaf_tris, shadow));
+    }
+    for (const BackgroundTree& t : o.background) {
+      items->push_back(Item(stem_asset[r],
+                            CylinderBetween(t.trunk.p0_W, t.trunk.p1_W, t.trunk.diameter),
+                            o.wood_color, kSceneryInstanceId, stem_tris, false));
+      for (const auto& [centre, radii] : t.blobs) {
+        Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+        X.block<3, 3>(0, 0) = (2.0 * radii).asDiagonal();
+        X.block<3, 1>(0, 3) = centre;
+        items->push_back(Item(fruit_asset[r], X, t.color, kSceneryInstanceId, fruit_tris, false));
+      }
+    }
+    Eigen::Matrix4d ground = Eigen::Matrix4d::Identity();
+    ground.block<3, 3>(0, 0) = Eigen::Vector3d(80.0, 80.0, 0.1).asDiagonal();
+    ground.block<3, 1>(0, 3) = Eigen::Vector3d(0.0, 30.0, -0.05);
+    items->push_back(
+        Item(box_asset[r], ground, o.ground_color, kSceneryInstanceId, box_tris, false));
+    Eigen::Matrix4d sky = Eigen::Matrix4d::Identity();
+    sky.block<3, 3>(0, 0) = Eigen::Vector3d(160.0, 0.1, 60.0).asDiagonal();
+    sky.block<3, 1>(0, 3) = Eigen::Vector3d(0.0, 45.0, 10.0);
+    render::DrawItem s = Item(box_asset[r], sky, o.sky_color, 0, box_tris, false);
+    items->push_back(s);
+  }
+
+  // Everything of the scene for renderer r (0 stereo, 1 RGB-D), and the lighting it is lit by.
+  std::vector<render::DrawItem> Items(const LitchiScene& scene, int r, render::Lighting* light) {
+    if (scene.clusters.empty() || scene.clusters.size() > kMaxSceneClusters) {
+      throw std::invalid_argument("LitchiRig: a scene has 1 to 64 clusters");
+    }
+    std::vector<render::DrawItem> items;
+    last_triangles = 0;
+    *light = lighting;
+    const bool shadow = scene.orchard != nullptr && config.lighting.shadows;
+    if (shadow) {
+      // The ground (z = 0) receives the sun's shadow of the tree and its clusters.
+      light->shadow_receivers.push_back(
+          {Eigen::Vector4d(0, 0, 1, 0),
+           {Eigen::Vector4d(1, 0, 0, 40), Eigen::Vector4d(-1, 0, 0, 40),
+            Eigen::Vector4d(0, 1, 0, 10), Eigen::Vector4d(0, -1, 0, 70)}});
+    }
+    int next_fruit = 1;
+    std::size_t leaves = 0;
+    for (std::size_t c = 0; c < scene.clusters.size(); ++c) {
+      ClusterItems(scene.clusters[c], r, next_fruit,
+                   static_cast<std::uint16_t>(kStemInstanceId + c), shadow, &leaves, &items);
+      next_fruit += static_cast<int>(scene.clusters[c].pose->fruits.size());
+    }
+    if (next_fruit - 1 > kMaxSceneFruits) {
+      throw std::invalid_argument("LitchiRig: a scene has at most 999 fruits");
     }
     for (std::size_t i = 0; i < config.props.size(); ++i) {
       const PropConfig& pc = config.props[i];
       const bool leaf = pc.shape == PropShape::kLeaf;
-      render::DrawItem it;
-      it.asset = leaf ? leaf_asset[r] : box_asset[r];
-      it.X_WA = PropMatrix(pc);
-      it.color = pc.color.cast<float>();
-      it.instance_id = static_cast<std::uint16_t>(kPropInstanceId + static_cast<int>(i));
-      items.push_back(it);
-      tris += leaf ? leaf_tris : box_tris;
+      items.push_back(Item(leaf ? leaf_asset[r] : box_asset[r], PropMatrix(pc), pc.color,
+                           static_cast<std::uint16_t>(kPropInstanceId + static_cast<int>(i)),
+                           leaf ? leaf_tris : box_tris, false));
     }
-    render::DrawItem back;
-    back.asset = box_asset[r];
-    back.X_WA = Eigen::Matrix4d::Identity();
-    back.X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(6.0, 0.05, 4.0).asDiagonal();
-    back.X_WA.block<3, 1>(0, 3) =
-        Eigen::Vector3d(spec.anchor_W.x(), spec.anchor_W.y() + 1.0, spec.anchor_W.z() - 0.5);
-    back.color = config.background_color.cast<float>();
-    if (config.background_texture_variant != 0) back.uv_scale = Eigen::Vector2f(12.0f, 8.0f);
-    items.push_back(back);
-    tris += box_tris;
-    last_triangles = tris;
+    if (scene.orchard) {
+      OrchardItems(*scene.orchard, r, shadow, &leaves, &items);
+      return items;
+    }
+    // The lab's backdrop, 1 m behind the (first) cluster (not drawn as a cached static layer: the
+    // rig never renders the same view twice in a row, so the cache would only cost a copy).
+    const Eigen::Vector3d& anchor = scene.clusters.front().spec->anchor_W;
+    Eigen::Matrix4d back = Eigen::Matrix4d::Identity();
+    back.block<3, 3>(0, 0) = Eigen::Vector3d(6.0, 0.05, 4.0).asDiagonal();
+    back.block<3, 1>(0, 3) = Eigen::Vector3d(anchor.x(), anchor.y() + 1.0, anchor.z() - 0.5);
+    items.push_back(Item(box_asset[r], back, config.background_color, 0, box_tris, false));
+    if (config.background_texture_variant != 0)
+      items.back().uv_scale = Eigen::Vector2f(12.0f, 8.0f);
     return items;
   }
 
+  // Every cluster's truth in a view (without the images).
+  std::vector<ClusterViewTruth> Truths(const CameraModel& cam, const LitchiScene& scene,
+                                       const IdImage& ids) const {
+    std::vector<ClusterViewTruth> out;
+    int first = 1;
+    for (const PosedCluster& pc : scene.clusters) {
+      out.push_back(Truth(cam, *pc.spec, *pc.pose, *pc.truth, first, ids));
+      first += static_cast<int>(pc.pose->fruits.size());
+    }
+    return out;
+  }
+
+  // The first cluster's truth with the view's images.
+  static ClusterViewTruth WithImages(const ClusterViewTruth& t, IdImage ids, DepthImage depth) {
+    ClusterViewTruth out = t;
+    out.ids = std::move(ids);
+    out.depth = std::move(depth);
+    return out;
+  }
+
   ClusterViewTruth Truth(const CameraModel& cam, const ClusterSpec& spec,
-                         const ClusterSnapshot& pose, const ClusterTruth& truth, IdImage ids,
-                         DepthImage depth) const {
+                         const ClusterSnapshot& pose, const ClusterTruth& truth, int first_fruit_id,
+                         const IdImage& ids) const {
     ClusterViewTruth v;
+    v.first_fruit_id = first_fruit_id;
+    const int n = static_cast<int>(pose.fruits.size());
     const CameraIntrinsics& k = cam.intrinsics;
     const Eigen::Isometry3d X_CW = cam.X_WC.inverse();
     int x0 = k.width, y0 = k.height, x1 = -1, y1 = -1;
     std::vector<int> count(pose.fruits.size(), 0);
     for (int y = 0; y < k.height; ++y) {
       for (int x = 0; x < k.width; ++x) {
-        const std::uint16_t id = ids.at(x, y);
-        if (id == 0 || id > pose.fruits.size()) continue;
-        ++count[id - 1u];
+        const int i = static_cast<int>(ids.at(x, y)) - first_fruit_id;
+        if (i < 0 || i >= n) continue;
+        ++count[static_cast<std::size_t>(i)];
         x0 = std::min(x0, x);
         y0 = std::min(y0, y);
         x1 = std::max(x1, x);
@@ -279,8 +363,6 @@ struct LitchiRig::Impl {
       f.visible_fraction = std::min(1.0, count[i] / f.projected_area_px);
       v.fruits.push_back(f);
     }
-    v.ids = std::move(ids);
-    v.depth = std::move(depth);
     return v;
   }
 };
@@ -290,21 +372,42 @@ LitchiRig::LitchiRig(const LitchiRigConfig& config, std::uint64_t seed, render::
     : impl_(std::make_unique<Impl>(RequireValid(config, "LitchiRigConfig"), seed, stereo, rgbd)) {}
 LitchiRig::~LitchiRig() = default;
 
+namespace {
+
+LitchiScene OneCluster(const ClusterSpec& spec, const ClusterSnapshot& pose,
+                       const ClusterTruth& truth) {
+  LitchiScene scene;
+  scene.clusters.push_back({&spec, &pose, &truth});
+  return scene;
+}
+
+}  // namespace
+
 StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapshot& pose,
                                     const ClusterTruth& truth, std::uint64_t view_seed) {
+  return RenderStereo(OneCluster(spec, pose, truth), view_seed);
+}
+
+RgbdFrame LitchiRig::RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& pose,
+                                const ClusterTruth& truth, std::uint64_t view_seed) {
+  return RenderRgbd(OneCluster(spec, pose, truth), view_seed);
+}
+
+StereoFrame LitchiRig::RenderStereo(const LitchiScene& scene, std::uint64_t view_seed) {
   Impl& m = *impl_;
   const StereoRigConfig& s = m.config.stereo;
   StereoFrame f;
   f.left_camera = m.left;
   f.right_camera = m.right;
   f.baseline = s.baseline;
-  const std::vector<render::DrawItem> items = m.Items(spec, pose, 0);
+  render::Lighting light;
+  const std::vector<render::DrawItem> items = m.Items(scene, 0, &light);
   render::RenderOutput out_l, out_r;
-  m.stereo_renderer.Render(m.left, 0.05, 50.0, items, m.lighting, {}, &out_l);
+  m.stereo_renderer.Render(m.left, 0.05, 50.0, items, light, {}, &out_l);
   // The right camera as built: its mounting error moves the pose it renders from, not the
   // nominal rectified calibration.
   const CameraModel& right_true = m.right_as_built;
-  m.stereo_renderer.Render(right_true, 0.05, 50.0, items, m.lighting, {}, &out_r);
+  m.stereo_renderer.Render(right_true, 0.05, 50.0, items, light, {}, &out_r);
   const std::size_t n = out_l.rgb.data.size();
   if (s.rgb_noise_std > 0.0) {
     render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 11), n), &out_l.rgb);
@@ -317,20 +420,23 @@ StereoFrame LitchiRig::RenderStereo(const ClusterSpec& spec, const ClusterSnapsh
   }
   f.left = std::move(out_l.rgb);
   f.right = std::move(out_r.rgb);
-  f.left_truth = m.Truth(m.left, spec, pose, truth, std::move(out_l.ids), std::move(out_l.depth));
+  f.left_clusters = m.Truths(m.left, scene, out_l.ids);
+  f.right_clusters = m.Truths(right_true, scene, out_r.ids);
+  f.left_truth =
+      Impl::WithImages(f.left_clusters.front(), std::move(out_l.ids), std::move(out_l.depth));
   f.right_truth =
-      m.Truth(right_true, spec, pose, truth, std::move(out_r.ids), std::move(out_r.depth));
+      Impl::WithImages(f.right_clusters.front(), std::move(out_r.ids), std::move(out_r.depth));
   return f;
 }
 
-RgbdFrame LitchiRig::RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& pose,
-                                const ClusterTruth& truth, std::uint64_t view_seed) {
+RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_seed) {
   Impl& m = *impl_;
   RgbdFrame f;
   f.camera = m.rgbd;
-  const std::vector<render::DrawItem> items = m.Items(spec, pose, 1);
+  render::Lighting light;
+  const std::vector<render::DrawItem> items = m.Items(scene, 1, &light);
   render::RenderOutput out;
-  m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, m.lighting, {}, &out);
+  m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, light, {}, &out);
   DepthImage true_depth = out.depth;
   const std::size_t n = out.rgb.data.size();
   if (m.config.rgbd.rgb_noise_std > 0.0) {
@@ -341,7 +447,8 @@ RgbdFrame LitchiRig::RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& 
                           &out.depth);
   f.rgb = std::move(out.rgb);
   f.depth = std::move(out.depth);
-  f.truth = m.Truth(m.rgbd, spec, pose, truth, std::move(out.ids), std::move(true_depth));
+  f.clusters = m.Truths(m.rgbd, scene, out.ids);
+  f.truth = Impl::WithImages(f.clusters.front(), std::move(out.ids), std::move(true_depth));
   return f;
 }
 

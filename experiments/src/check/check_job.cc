@@ -14,6 +14,7 @@
 #include "check/expectations.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/jobs/picking_job.h"
+#include "silbench/experiments/jobs/preposition_job.h"
 #include "silbench/experiments/jobs/run_job.h"
 #include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/experiments/sweep/experiment.h"
@@ -79,9 +80,27 @@ Metrics RunTube(const std::string& target, const SceneLoadOptions& load, const C
   return {{"run", RunMetrics(RunBenchJob(LoadScene(target, load), ro, log).summary)}};
 }
 
-Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, int clusters,
+// An orchard scene: the pre-positioning over `views` trees (2 by default), cell preposition.
+Metrics RunOrchard(const LitchiBenchConfig& config, int views, const CheckOptions& o,
+                   const fs::path& dir, std::ostream& log) {
+  PrepositionJobOptions po;
+  po.out_dir = (dir / "run").string();
+  po.views = views > 0 ? views : 2;
+  po.progress = o.progress;
+  Metrics m;
+  for (const auto& [k, v] : PrepositionMetrics(RunPrepositionJob(config, po, log)))
+    m["preposition"][k] = v;
+  NoSamples(&m["preposition"], "scored",
+            {"abs_err_m_max", "abs_err_m_mean", "abs_err_m_std", "abs_err_m_median",
+             "abs_err_m_p90", "rel_err_mean", "rel_err_max", "err_3d_m_mean", "err_3d_m_p90"});
+  return m;
+}
+
+Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, const Expectations& x,
                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   const LitchiBenchConfig config = LoadLitchiScene(target, load);
+  if (config.orchard.enabled) return RunOrchard(config, x.views, o, dir, log);
+  const int clusters = x.clusters;
   PickingJobOptions po;
   po.out_dir = (dir / "run").string();
   po.clusters = clusters > 0 ? clusters : 10;
@@ -165,7 +184,7 @@ Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   const SceneLoadOptions load = LoadOptionsOf(kind, x, o);
   if (kind == Kind::kTube) return RunTube(target, load, o, dir, log);
-  if (kind == Kind::kLitchi) return RunLitchi(target, load, x.clusters, o, dir, log);
+  if (kind == Kind::kLitchi) return RunLitchi(target, load, x, o, dir, log);
   return RunExperiment(target, x.quick, o, dir, log);
 }
 
@@ -177,11 +196,13 @@ std::string Num(double v) {
 
 // The cells a target will have, known before it runs: the cell name -> the metrics it carries.
 std::map<std::string, std::vector<std::string>> CellsOf(
-    Kind kind, const std::string& target, const CheckOptions& o,
+    Kind kind, const std::string& target, const CheckOptions& o, bool orchard,
     std::map<std::string, std::string>* by_key) {
   std::map<std::string, std::vector<std::string>> cells;
   if (kind == Kind::kTube) {
     cells["run"] = kRunMetrics;
+  } else if (kind == Kind::kLitchi && orchard) {
+    cells["preposition"] = kPrepositionMetrics;
   } else if (kind == Kind::kLitchi) {
     cells["kmeans_harris"] = kPickingMetrics;
     cells["midline"] = kPickingMetrics;
@@ -206,7 +227,10 @@ struct Planned {
 // Every check's cells, resolved before anything runs.
 std::vector<Planned> PlanChecks(Kind kind, const Expectations& x, const CheckOptions& o) {
   std::map<std::string, std::string> by_key;
-  const auto cells_of = CellsOf(kind, o.target, o, &by_key);
+  // A litchi scene with an orchard: section runs the pre-positioning.
+  const bool orchard =
+      kind == Kind::kLitchi && LoadLitchiScene(o.target, LoadOptionsOf(kind, x, o)).orchard.enabled;
+  const auto cells_of = CellsOf(kind, o.target, o, orchard, &by_key);
   const std::string default_cell = kind == Kind::kTube ? "run" : "each";
   std::vector<Planned> plan;
   for (std::size_t i = 0; i < x.checks.size(); ++i) {

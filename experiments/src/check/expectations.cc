@@ -24,15 +24,18 @@ Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckT
   ch.metric = r.As<std::string>(c["metric"], k + ".metric", "a metric name");
   const std::vector<std::string>& metrics =
       kind == CheckTarget::kLitchi ? kPickingMetrics : kRunMetrics;
-  const bool known = std::count(metrics.begin(), metrics.end(), ch.metric) > 0 ||
-                     (kind == CheckTarget::kLitchi &&
-                      std::count(kPickingOverall.begin(), kPickingOverall.end(), ch.metric));
+  const bool known =
+      std::count(metrics.begin(), metrics.end(), ch.metric) > 0 ||
+      (kind == CheckTarget::kLitchi &&
+       (std::count(kPickingOverall.begin(), kPickingOverall.end(), ch.metric) ||
+        std::count(kPrepositionMetrics.begin(), kPrepositionMetrics.end(), ch.metric)));
   if (!known) {
     std::string list;
     for (const std::string& m : metrics) list += (list.empty() ? "" : ", ") + m;
     if (kind == CheckTarget::kLitchi) {
       for (const std::string& m : kPickingOverall) list += ", " + m;
-      list += " (the last ones in cell overall)";
+      list += " (those in cell overall); for an orchard scene, in cell preposition:";
+      for (const std::string& m : kPrepositionMetrics) list += " " + m;
     }
     r.Fail(k + ".metric", YamlReader::LineOf(c["metric"]),
            "unknown metric '" + ch.metric + "' for this target; known: " + list);
@@ -74,6 +77,9 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
   if (root["clusters"]) {
     x->clusters = static_cast<int>(r.IntegerIn(root["clusters"], "clusters", 1, 100000));
   }
+  if (root["views"]) {
+    x->views = static_cast<int>(r.IntegerIn(root["views"], "views", 1, 10000));
+  }
   if (root["quick"]) x->quick = r.As<bool>(root["quick"], "quick", "true or false");
   const auto only_for = [&](const char* key, bool ok, const char* what) {
     if (root[key] && !ok) {
@@ -82,6 +88,7 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
   };
   only_for("targets", kind == CheckTarget::kTube, "a tube scene (an experiment sets its own)");
   only_for("clusters", kind == CheckTarget::kLitchi, "a litchi scene");
+  only_for("views", kind == CheckTarget::kLitchi, "a litchi orchard scene");
   only_for("quick", kind == CheckTarget::kExperiment, "an experiment");
   only_for("set", kind != CheckTarget::kExperiment, "scenes (an experiment has its own set:)");
   if (const YAML::Node s = root["set"]) {
@@ -145,6 +152,11 @@ const std::vector<std::string> kPickingMetrics = {
     "err_m_mean",      "err_m_median",        "err_m_p90",      "err_m_max",
     "err_m_std",       "rel_err_mean",        "rel_err_max",    "rgbd_found_rate",
     "rgbd_err_m_mean", "rgbd_err_m_median",   "rgbd_err_m_p90", "rgbd_err_m_max"};
+const std::vector<std::string> kPrepositionMetrics = {
+    "clusters",       "detected_rate", "paired_rate",      "mismatched_pairs",
+    "fragment_pairs", "false_pairs",   "scored",           "abs_err_m_max",
+    "abs_err_m_mean", "abs_err_m_std", "abs_err_m_median", "abs_err_m_p90",
+    "rel_err_mean",   "rel_err_max",   "err_3d_m_mean",    "err_3d_m_p90"};
 const std::vector<std::string> kPickingOverall = {"settled",
                                                   "type_b_fraction",
                                                   "fruit_located_rate",
@@ -168,7 +180,8 @@ Expectations LoadExpectations(const std::string& path, CheckTarget kind) {
   YamlReader r(path);
   Expectations x;
   x.path = path;
-  r.ExpectMap(root, "", {"targets", "clusters", "quick", "set", "baseline", "tolerance", "checks"});
+  r.ExpectMap(root, "",
+              {"targets", "clusters", "views", "quick", "set", "baseline", "tolerance", "checks"});
   ReadTargetKeys(r, root, kind, &x);
   const YAML::Node checks = root["checks"];
   if (!checks || !checks.IsSequence() || checks.size() == 0) {

@@ -17,6 +17,8 @@ CheckTarget CheckTargetOf(const std::string& path);
 extern const std::vector<std::string> kRunMetrics;
 extern const std::vector<std::string> kPickingMetrics;
 extern const std::vector<std::string> kPickingOverall;
+// `silbench preposition`'s metrics (cell preposition of an orchard scene).
+extern const std::vector<std::string> kPrepositionMetrics;
 extern const std::set<std::string> kSummed;
 
 struct Check {
@@ -29,7 +31,7 @@ struct Check {
 
 struct Expectations {
   std::string path;
-  int targets = 0, clusters = 0;
+  int targets = 0, clusters = 0, views = 0;
   bool quick = false;
   std::vector<std::string> set;
   std::vector<int> set_lines;  // each set entry's line in the file

@@ -296,9 +296,10 @@ struct ClusterShot {
   std::pair<ImageRgb8, ImageRgb8> rectified;  // with a calibration by procedure
 };
 
-// The lab's calibration routine on this rig: the board's views, corners, stereoCalibrate.
-perception::StereoCalibration CalibrateByProcedure(const LitchiBenchConfig& config,
-                                                   sim::LitchiRig* rig) {
+}  // namespace
+
+perception::StereoCalibration CalibrateStereoRig(const LitchiBenchConfig& config,
+                                                 sim::LitchiRig* rig) {
   const sim::CalibrationTargetConfig& t = config.rig.stereo.calibration;
   const auto views = rig->RenderCalibrationViews(StreamSeed(config.seed, kCalibrationStream));
   try {
@@ -310,6 +311,8 @@ perception::StereoCalibration CalibrateByProcedure(const LitchiBenchConfig& conf
                          "max_tilt_deg), or set picking.stereo_calibration: nominal");
   }
 }
+
+namespace {
 
 ClusterShot Shoot(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig) {
   ClusterShot s;
@@ -502,6 +505,11 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
     throw InputError("--clusters", "--clusters", 0,
                      "must be in [1, 100000], got " + std::to_string(o.clusters));
   }
+  if (config.orchard.enabled) {
+    throw InputError(config.source_file, "orchard", 0,
+                     "silbench picking takes one cluster at a time in the lab (a scene without "
+                     "an orchard: section); an orchard scene runs with silbench preposition");
+  }
   const std::vector<perception::PickingMethod> methods = ParsePickingMethods(o.method);
   std::unique_ptr<io::StagedOutputDir> out;
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
@@ -512,7 +520,7 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
   const perception::StereoCalibration* calibration = nullptr;
   if (config.picking.stereo_calibration == perception::StereoCalibrationSource::kProcedure) {
     stack.rectifier =
-        std::make_unique<perception::StereoRectifier>(CalibrateByProcedure(config, &rig));
+        std::make_unique<perception::StereoRectifier>(CalibrateStereoRig(config, &rig));
     calibration = &stack.rectifier->calibration();
     log << "stereo calibration by procedure: board found in " << calibration->views_used << "/"
         << calibration->views << " view pairs, RMS " << calibration->rms_px << " px, baseline "

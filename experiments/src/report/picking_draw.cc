@@ -1,6 +1,7 @@
 #include "silbench/experiments/report/picking_draw.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -74,6 +75,36 @@ ImageRgb8 DrawPicking(const ImageRgb8& left, const perception::PickingResult& m,
     std::memcpy(&result.data[result.Index(0, y)], out.ptr(y),
                 static_cast<std::size_t>(out.cols) * 3);
   return result;
+}
+
+ImageRgb8 DrawPreposition(const ImageRgb8& left, const std::vector<PrepositionView>& detections,
+                          const std::vector<perception::Box>& truth) {
+  cv::Mat img =
+      cv::Mat(left.height, left.width, CV_8UC3, const_cast<std::uint8_t*>(left.data.data()))
+          .clone();
+  auto rect = [](const perception::Box& b) {
+    return cv::Rect(
+        cv::Point(static_cast<int>(std::lround(b.x0)), static_cast<int>(std::lround(b.y0))),
+        cv::Point(static_cast<int>(std::lround(b.x1)), static_cast<int>(std::lround(b.y1))));
+  };
+  for (const perception::Box& b : truth) cv::rectangle(img, rect(b), cv::Scalar(0, 255, 255), 1);
+  for (const PrepositionView& d : detections) {
+    const cv::Scalar col = d.paired ? cv::Scalar(0, 255, 0) : cv::Scalar(255, 255, 0);
+    cv::rectangle(img, rect(d.box), col, 3);
+    if (!d.paired) continue;
+    char text[64];
+    if (d.true_m > 0.0) {
+      std::snprintf(text, sizeof(text), "%.3f m (true %.3f)", d.measured_m, d.true_m);
+    } else {
+      std::snprintf(text, sizeof(text), "%.3f m (no cluster)", d.measured_m);
+    }
+    const cv::Point at(static_cast<int>(d.box.x0), std::max(20, static_cast<int>(d.box.y0) - 8));
+    cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 4);
+    cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.7, col, 2);
+  }
+  ImageRgb8 out(left.width, left.height, 3);
+  std::memcpy(out.data.data(), img.data, out.data.size());
+  return out;
 }
 
 }  // namespace silbench::experiments

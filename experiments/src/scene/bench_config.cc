@@ -8,6 +8,7 @@
 #include "silbench/core/config_error.h"
 #include "silbench/experiments/scene/litchi_bench_config.h"
 #include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/sim/litchi_rig.h"
 
 namespace silbench::experiments {
 
@@ -57,12 +58,14 @@ void PickingScoringConfig::Validate() const {
 SceneDepthRange DepthRangeOf(const LitchiBenchConfig& config) {
   const sim::ClusterConfig& c = config.world.cluster;
   const sim::StereoRigConfig& s = config.rig.stereo;
-  const double anchor = c.anchor.y() - s.position.y();
+  // The anchors' depths: the one cluster's, or those of the orchard's tree.
+  const auto [lo, hi] = config.orchard.enabled ? sim::OrchardAnchorDepths(config.orchard)
+                                               : std::make_pair(c.anchor.y(), c.anchor.y());
   SceneDepthRange r;
-  r.near_m = anchor - c.Reach();
-  r.far_m = anchor + c.Reach();
-  r.point_near_m = anchor - c.PickingPointReach();
-  r.point_far_m = anchor + c.PickingPointReach();
+  r.near_m = lo - s.position.y() - c.Reach();
+  r.far_m = hi - s.position.y() + c.Reach();
+  r.point_near_m = lo - s.position.y() - c.PickingPointReach();
+  r.point_far_m = hi - s.position.y() + c.PickingPointReach();
   r.fx_baseline = s.fx * s.baseline;
   return r;
 }
@@ -80,6 +83,7 @@ std::string DisparitiesText(const SceneDepthRange& r, int lo, int hi) {
 
 void LitchiBenchConfig::ResolveDisparityRange() {
   ValidateSection("cluster", world.cluster);
+  if (orchard.enabled) ValidateSection("orchard", orchard);
   rig.Validate();
   const SceneDepthRange r = DepthRangeOf(*this);
   const double closest = std::max(r.near_m, 0.05);
@@ -123,9 +127,12 @@ void LitchiBenchConfig::ResolvePixelScales() {
     return;
   }
   constexpr double kReferencePxPerM = 3636.0 / 1.0;  // fx / depth of the reference view
-  const Eigen::Vector3d& anchor = world.cluster.anchor;
-  const double stereo_depth = anchor.y() - rig.stereo.position.y();
-  const double rgbd_depth = anchor.y() - rig.rgbd.position.y();
+  // The anchor's depth: the one cluster's, or the middle of the orchard's.
+  const auto [lo, hi] = orchard.enabled
+                            ? sim::OrchardAnchorDepths(orchard)
+                            : std::make_pair(world.cluster.anchor.y(), world.cluster.anchor.y());
+  const double stereo_depth = 0.5 * (lo + hi) - rig.stereo.position.y();
+  const double rgbd_depth = 0.5 * (lo + hi) - rig.rgbd.position.y();
   const double rgbd_fx = IntrinsicsFromHfov(rig.rgbd.width, rig.rgbd.height, rig.rgbd.hfov_deg).fx;
   if (!(stereo_depth > 0.05) || !(rgbd_depth > 0.05)) {
     throw ConfigError("cluster.anchor",
@@ -136,8 +143,56 @@ void LitchiBenchConfig::ResolvePixelScales() {
   picking.rgbd_pixel_scale = rgbd_fx / rgbd_depth / kReferencePxPerM;
 }
 
+perception::DetectorConfig PrepositionConfig::DefaultClusterDetector() {
+  perception::DetectorConfig d;
+  perception::ClassicalDetectorConfig& c = d.classical;
+  c.hue_min = 170.0;  // wraps through 0: ripe litchi red
+  c.hue_max = 12.0;
+  c.sat_min = 90.0;
+  c.sat_max = 255.0;
+  c.val_min = 35.0;
+  c.val_max = 255.0;
+  c.open_px = 3;
+  c.close_px = 15;  // joins a cluster's fruits (a 35 mm fruit is ~45 px at 3 m) into one region
+  c.min_area_px = 400.0;
+  c.max_area_fraction = 0.2;
+  c.min_aspect = 0.2;
+  c.max_aspect = 5.0;
+  return d;
+}
+
+void PrepositionConfig::Validate() const {
+  ValidateSection("detector", detector);
+  pairing.Validate();
+  InRange("match_iou", match_iou, 0.05, 1.0);
+}
+
 void LitchiBenchConfig::Validate() const {
   world.Validate();
+  if (orchard.enabled) {
+    ValidateSection("orchard", orchard);
+    const int clusters =
+        orchard.anchors.empty() ? orchard.clusters : static_cast<int>(orchard.anchors.size());
+    const double spacing = 2.0 * world.cluster.Reach();
+    sim::CheckAnchorSpacing(orchard, spacing);
+    if (orchard.anchors.empty() && clusters > sim::OrchardCapacity(orchard, spacing)) {
+      throw ConfigError("orchard.clusters",
+                        "must be at most " +
+                            std::to_string(sim::OrchardCapacity(orchard, spacing)) +
+                            ": clusters hang two cluster reaches (" + Number(spacing) +
+                            " m) apart, and the crown (crown_width x crown_depth x crown_height " +
+                            Number(orchard.crown_width) + " x " + Number(orchard.crown_depth) +
+                            " x " + Number(orchard.crown_height) +
+                            " m) holds no more; make it larger or the clusters smaller");
+    }
+    if (clusters * world.cluster.fruits_max > sim::kMaxSceneFruits) {
+      throw ConfigError(orchard.anchors.empty() ? "orchard.clusters" : "orchard.anchors",
+                        std::to_string(clusters) + " clusters of up to " +
+                            std::to_string(world.cluster.fruits_max) +
+                            " fruits (cluster.fruits_max) exceed the 999 fruits a scene can "
+                            "have");
+    }
+  }
   rig.Validate();
   ValidateSection("picking", picking);
   ValidateSection("picking", scoring);
@@ -146,6 +201,7 @@ void LitchiBenchConfig::Validate() const {
     throw ConfigError("picking.sgbm_num_disparities",
                       "sgbm_min_disparity + sgbm_num_disparities must leave room in stereo.width");
   }
+  ValidateSection("preposition", preposition);
   ValidateSection("dataset", dataset);
 }
 

@@ -152,14 +152,15 @@ void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& k
   }
 }
 
-void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
-  ReadFields(r, n, "perception", {Flag("undistort", &c->pipeline.undistort)},
-             {"detector", "tracker", "trigger", "device", "calibration"});
-  if (const YAML::Node d = n["detector"]) {
-    perception::DetectorConfig& k = c->pipeline.detector;
+// A detector section (perception.detector, preposition.detector); `error_model`: the section may
+// have one (the trigger pipeline applies it; the pre-positioning does not).
+void ReadDetector(YamlReader& r, const YAML::Node& d, const std::string& path,
+                  perception::DetectorConfig* detector, bool error_model) {
+  {
+    perception::DetectorConfig& k = *detector;
     perception::ClassicalDetectorConfig& s = k.classical;
     perception::OnnxDetectorConfig& o = k.onnx;
-    ReadFields(r, d, "perception.detector",
+    ReadFields(r, d, path,
                {Pick("kind", &k.kind,
                      {{"classical", perception::DetectorKind::kClassical},
                       {"onnx", perception::DetectorKind::kOnnx}}),
@@ -192,10 +193,11 @@ void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
                       {"v8", perception::YoloLayout::kV8},
                       {"v5", perception::YoloLayout::kV5}}),
                 Int("threads", &o.threads)},
-               {"classes", "error_model"});
+               error_model ? std::vector<std::string>{"classes", "error_model"}
+                           : std::vector<std::string>{"classes"});
     if (const YAML::Node e = d["error_model"]) ReadErrorModel(r, e, &k.error_model);
     if (const YAML::Node list = d["classes"]) {
-      const std::string key = "perception.detector.classes";
+      const std::string key = path + ".classes";
       if (!list.IsSequence()) r.Fail(key, YamlReader::LineOf(list), "expected a list of class ids");
       o.classes.clear();
       for (std::size_t i = 0; i < list.size(); ++i) {
@@ -203,6 +205,14 @@ void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
             static_cast<int>(r.IntegerIn(list[i], key + "[" + std::to_string(i) + "]", 0, 9999)));
       }
     }
+  }
+}
+
+void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
+  ReadFields(r, n, "perception", {Flag("undistort", &c->pipeline.undistort)},
+             {"detector", "tracker", "trigger", "device", "calibration"});
+  if (const YAML::Node d = n["detector"]) {
+    ReadDetector(r, d, "perception.detector", &c->pipeline.detector, true);
   }
   if (const YAML::Node t = n["tracker"]) {
     perception::ByteTrackConfig& s = c->pipeline.tracker;
@@ -464,6 +474,9 @@ void ReadCluster(YamlReader& r, const YAML::Node& n, sim::ClusterConfig* k) {
               Span("stalk_spread_deg", &k->stalk_spread_deg),
               Span("pedicel_length", &k->pedicel_length),
               Num("pedicel_diameter", &k->pedicel_diameter),
+              Int("rachis_forks_min", &k->rachis_forks_min),
+              Int("rachis_forks_max", &k->rachis_forks_max),
+              Span("rachis_length", &k->rachis_length),
               Num("joint_stiffness", &k->joint_stiffness),
               Num("joint_damping", &k->joint_damping),
               Num("wood_density", &k->wood_density),
@@ -472,17 +485,69 @@ void ReadCluster(YamlReader& r, const YAML::Node& n, sim::ClusterConfig* k) {
               Int("leaves_max", &k->leaves_max),
               Span("leaf_length", &k->leaf_length),
               Vec("fruit_color", &k->fruit_color),
+              Num("half_mature_fraction", &k->half_mature_fraction),
+              Vec("half_mature_color", &k->half_mature_color),
               Vec("stem_color", &k->stem_color),
               Vec("leaf_color", &k->leaf_color),
               Vec("branch_color", &k->branch_color),
               Num("color_variation", &k->color_variation)});
 }
 
+// orchard.anchors: a list of [x, y, z] points.
+Field Anchors(const char* name, std::vector<Eigen::Vector3d>* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            const YAML::Node n = m[name];
+            if (!n) return;
+            const std::string key = YamlReader::Join(p, name);
+            if (!n.IsSequence() || n.size() == 0) {
+              r.Fail(key, YamlReader::LineOf(n), "expected a list of [x, y, z] points");
+            }
+            out->clear();
+            for (std::size_t i = 0; i < n.size(); ++i) {
+              const std::string item = key + "[" + std::to_string(i) + "]";
+              if (!n[i].IsSequence() || n[i].size() != 3) {
+                r.Fail(item, YamlReader::LineOf(n[i]), "expected a list of 3 numbers");
+              }
+              Eigen::Vector3d v;
+              for (int a = 0; a < 3; ++a) v[a] = r.As<double>(n[i][a], item, "a list of 3 numbers");
+              out->push_back(v);
+            }
+          }};
+}
+
+void ReadOrchard(YamlReader& r, const YAML::Node& n, sim::OrchardConfig* k) {
+  k->enabled = true;
+  ReadFields(
+      r, n, "orchard",
+      {Anchors("anchors", &k->anchors), Int("clusters", &k->clusters),
+       Vec("crown_centre", &k->crown_centre), Num("crown_width", &k->crown_width),
+       Num("crown_height", &k->crown_height), Num("crown_depth", &k->crown_depth),
+       Num("trunk_diameter", &k->trunk_diameter), Int("compound_leaves", &k->compound_leaves),
+       Int("leaflet_pairs_min", &k->leaflet_pairs_min),
+       Int("leaflet_pairs_max", &k->leaflet_pairs_max), Span("leaflet_length", &k->leaflet_length),
+       Num("front_leaf_fraction", &k->front_leaf_fraction),
+       Int("background_trees", &k->background_trees), Vec("ground_color", &k->ground_color),
+       Vec("sky_color", &k->sky_color), Vec("wood_color", &k->wood_color)});
+}
+
+void ReadPreposition(YamlReader& r, const YAML::Node& n, PrepositionConfig* k) {
+  perception::BoxPairingConfig& p = k->pairing;
+  ReadFields(r, n, "preposition",
+             {Num("min_iou", &p.min_iou), Num("min_similarity", &p.min_similarity),
+              Int("row_slack", &p.row_slack), Int("max_disparity", &p.max_disparity),
+              Int("min_templates_px", &p.min_templates_px),
+              Int("max_correction_px", &p.max_correction_px), Num("match_iou", &k->match_iou)},
+             {"detector"});
+  if (const YAML::Node d = n["detector"]) {
+    ReadDetector(r, d, "preposition.detector", &k->detector, false);
+  }
+}
+
 void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c,
                      std::string* assets_dir) {
   r.ExpectMap(root, "",
-              {"bench", "seed", "assets_dir", "physics", "cluster", "settle", "stereo", "rgbd",
-               "lighting", "background_color", "picking", "dataset"});
+              {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo",
+               "rgbd", "lighting", "background_color", "picking", "preposition", "dataset"});
   ReadSeed(r, root, &c->seed);
   r.String(root, "", "assets_dir", assets_dir);
   r.Vector3(root, "", "background_color", &c->rig.background_color);
@@ -491,6 +556,7 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
     ReadFields(r, n, "physics", {Num("rate_hz", &p.rate_hz), Num("gravity", &p.gravity)});
   }
   if (const YAML::Node n = root["cluster"]) ReadCluster(r, n, &c->world.cluster);
+  if (const YAML::Node n = root["orchard"]) ReadOrchard(r, n, &c->orchard);
   if (const YAML::Node n = root["settle"]) {
     sim::SettleConfig& k = c->world.settle;
     ReadFields(r, n, "settle",
@@ -526,6 +592,7 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);
   if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
   if (const YAML::Node n = root["picking"]) ReadPicking(r, n, c);
+  if (const YAML::Node n = root["preposition"]) ReadPreposition(r, n, &c->preposition);
 }
 
 // Applies "a.b.c=value" to the YAML tree, creating maps on the way.
@@ -601,23 +668,31 @@ void CheckTubeAssets(const YamlReader& reader, const sim::TubeBenchRigConfig& ri
   }
 }
 
-// perception.detector.model: relative to the scene file's folder when the file gives it, to the
-// working directory when --set (or an experiment's set/grid) does; the shipped model otherwise.
-void ResolveDetectorModel(const YamlReader& reader, const std::string& base_dir,
-                          TubeBenchConfig* config) {
-  std::string& model = config->pipeline.detector.onnx.model;
-  if (model.empty()) {
-    model = (fs::path(config->rig.assets_dir) / kShippedDetectorModel).lexically_normal().string();
-  } else if (fs::path(model).is_relative() && !reader.Overridden("perception.detector.model")) {
-    model = (fs::path(base_dir) / model).lexically_normal().string();
+// A detector's model (`key`): relative to the scene file's folder when the file gives it, to the
+// working directory when --set (or an experiment's set/grid) does; `fallback` when empty.
+void ResolveModelPath(const YamlReader& reader, const std::string& base_dir, const std::string& key,
+                      const std::string& fallback, std::string* model) {
+  if (model->empty()) {
+    *model = fallback;
+  } else if (fs::path(*model).is_relative() && !reader.Overridden(key)) {
+    *model = (fs::path(base_dir) / *model).lexically_normal().string();
   }
 }
 
-// An ONNX detector's model must load, run and have the kept classes before anything is written.
-void CheckDetectorModel(const YamlReader& reader, const TubeBenchConfig& config) {
-  const perception::DetectorConfig& d = config.pipeline.detector;
+// perception.detector.model: the shipped model by default.
+void ResolveDetectorModel(const YamlReader& reader, const std::string& base_dir,
+                          TubeBenchConfig* config) {
+  ResolveModelPath(
+      reader, base_dir, "perception.detector.model",
+      (fs::path(config->rig.assets_dir) / kShippedDetectorModel).lexically_normal().string(),
+      &config->pipeline.detector.onnx.model);
+}
+
+// An ONNX detector's model (`key`) must load, run and have the kept classes before anything is
+// written.
+void CheckDetectorModel(const YamlReader& reader, const std::string& key,
+                        const perception::DetectorConfig& d) {
   if (d.kind != perception::DetectorKind::kOnnx) return;
-  const std::string key = "perception.detector.model";
   try {
     const perception::OnnxDetector probe(d.onnx);
   } catch (const InputError& e) {
@@ -645,7 +720,7 @@ TubeBenchConfig Build(YAML::Node root, const std::string& display_name, const st
     reader.Fail(e);
   }
   CheckTubeAssets(reader, config.rig);
-  CheckDetectorModel(reader, config);
+  CheckDetectorModel(reader, "perception.detector.model", config.pipeline.detector);
   return config;
 }
 
@@ -694,6 +769,8 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
   if (options.seed) config.seed = *options.seed;
   config.source_file = path;
   config.rig.assets_dir = AssetsDir(options, BaseDirOf(path), assets_dir);
+  ResolveModelPath(reader, BaseDirOf(path), "preposition.detector.model", "",
+                   &config.preposition.detector.onnx.model);
   try {
     config.ResolveDisparityRange();
     config.ResolvePixelScales();
@@ -708,6 +785,7 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
       reader.Fail("assets_dir", reader.LineFor("assets_dir"), "asset not found: " + full.string());
     }
   }
+  CheckDetectorModel(reader, "preposition.detector.model", config.preposition.detector);
   return config;
 }
 

@@ -77,6 +77,7 @@ void BoxPairingConfig::Validate() const {
   check::InRange("row_slack", row_slack, 0, 100);
   if (max_disparity != -1) check::InRange("max_disparity", max_disparity, 1, 100000);
   check::InRange("min_templates_px", min_templates_px, 2, 10000);
+  check::InRange("max_correction_px", max_correction_px, 0, 100000);
 }
 
 double ParabolaVertex(double s_minus, double s_zero, double s_plus) {
@@ -174,6 +175,16 @@ PairingResult PairBoxes(const ImageRgb8& left, const ImageRgb8& right,
     const Match m = Search(gl, gr(o), o.x, x1, o.y - c.row_slack, o.y + o.height + c.row_slack);
     if (!m.found || m.score < c.min_similarity) {
       reject(k.left, "the correction found no match (best similarity " + Fixed(m.score) + ")");
+      continue;
+    }
+    // The correction refines the first match; landing elsewhere (a repeated texture further
+    // along the row) is a mismatch, not a refinement.
+    const int first = Pixels(left_boxes[k.left], width, height).x - k.matched.x;
+    if (std::abs((m.at.x - o.x) - first) > c.max_correction_px) {
+      reject(k.left, "the correction's disparity " + std::to_string(m.at.x - o.x) +
+                         " px is off the first match's " + std::to_string(first) +
+                         " px by more than max_correction_px " +
+                         std::to_string(c.max_correction_px));
       continue;
     }
     const double sub =

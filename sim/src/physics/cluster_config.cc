@@ -36,6 +36,8 @@ void ClusterConfig::Validate() const {
   RangeWithin("stalk_spread_deg", stalk_spread_deg, 0.0, 85.0);
   RangeWithin("pedicel_length", pedicel_length, 0.002, 0.1);
   InRange("pedicel_diameter", pedicel_diameter, 0.0002, stalk_diameter);
+  CheckCount("rachis_forks", rachis_forks_min, rachis_forks_max, 0, 4);
+  RangeWithin("rachis_length", rachis_length, 0.01, 0.3);
   Positive("joint_stiffness", joint_stiffness, 1e3);
   InRange("joint_damping", joint_damping, 0.0, 10.0);
   InRange("wood_density", wood_density, 100.0, 3000.0);
@@ -43,6 +45,8 @@ void ClusterConfig::Validate() const {
   CheckCount("leaves", leaves_min, leaves_max, 0, 20);
   RangeWithin("leaf_length", leaf_length, 0.01, 0.5);
   check::Color("fruit_color", fruit_color);
+  InRange("half_mature_fraction", half_mature_fraction, 0.0, 1.0);
+  check::Color("half_mature_color", half_mature_color);
   check::Color("stem_color", stem_color);
   check::Color("leaf_color", leaf_color);
   check::Color("branch_color", branch_color);
@@ -50,7 +54,8 @@ void ClusterConfig::Validate() const {
 }
 
 double ClusterConfig::Reach() const {
-  return main_stem_length.max + stalk_length.max + pedicel_length.max + fruit_diameter.max;
+  const double rachis = rachis_forks_max > 0 ? rachis_length.max : 0.0;
+  return main_stem_length.max + rachis + stalk_length.max + pedicel_length.max + fruit_diameter.max;
 }
 
 double ClusterConfig::PickingPointReach() const { return main_stem_length.max; }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sampling.h"
 #include "silbench/core/random.h"
 
 namespace silbench::sim {
@@ -15,45 +16,12 @@ namespace {
 
 constexpr std::uint64_t kClusterStream = 0x6c697463;  // "litc"
 constexpr std::uint64_t kWindStream = 0x77696e64;     // "wind"
-constexpr double kPi = 3.14159265358979323846;
-
-double Deg(double d) { return d * kPi / 180.0; }
-
-// Two unit vectors perpendicular to `d` and to each other.
-void Basis(const Eigen::Vector3d& d, Eigen::Vector3d* e1, Eigen::Vector3d* e2) {
-  const Eigen::Vector3d a =
-      std::abs(d.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-  *e1 = d.cross(a).normalized();
-  *e2 = d.cross(*e1).normalized();
-}
-
-// `d` turned by `angle` towards the direction at `azimuth` around it.
-Eigen::Vector3d Cone(const Eigen::Vector3d& d, double angle, double azimuth) {
-  Eigen::Vector3d e1, e2;
-  Basis(d, &e1, &e2);
-  return (std::cos(angle) * d + std::sin(angle) * (std::cos(azimuth) * e1 + std::sin(azimuth) * e2))
-      .normalized();
-}
-
-class Sampler {
- public:
-  explicit Sampler(std::uint64_t seed) : rng_(seed) {}
-  double U(double lo, double hi) { return lo + (hi - lo) * unit_(rng_); }
-  double U(const Range& r) { return U(r.min, r.max); }
-  int I(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
-
- private:
-  std::mt19937_64 rng_;
-  std::uniform_real_distribution<double> unit_{0.0, 1.0};
-};
-
-Eigen::Vector3d Vary(const Eigen::Vector3d& c, double spread, Sampler& s) {
-  Eigen::Vector3d out;
-  const double common = s.U(-spread, spread);
-  for (int i = 0; i < 3; ++i)
-    out[i] = std::clamp(c[i] * (1.0 + common + 0.3 * s.U(-spread, spread)), 0.0, 1.0);
-  return out;
-}
+using detail::Basis;
+using detail::Cone;
+using detail::Deg;
+using detail::kPi;
+using detail::Sampler;
+using detail::Vary;
 
 // A chain of `n` segments from `start` along `dir`, bending a little at each joint.
 int AddChain(ClusterSpec* spec, int parent, StemKind kind, const Eigen::Vector3d& start,
@@ -72,6 +40,42 @@ int AddChain(ClusterSpec* spec, int parent, StemKind kind, const Eigen::Vector3d
     parent = static_cast<int>(spec->segments.size()) - 1;
   }
   return parent;
+}
+
+// The panicle's rachis: the axis goes on from the topmost fork (a chain of `forks` segments, each
+// ending in a fork with one or two lateral stalks); the laterals' tips join `tips` and take
+// fruits from the tips that carry the most (one each, while any carries more than one).
+void AddRachis(const ClusterConfig& c, int fork, const Eigen::Vector3d& fork_p,
+               const Eigen::Vector3d& fork_dir, ClusterSpec* spec, std::vector<int>* tips,
+               std::vector<Eigen::Vector3d>* tip_dirs, std::vector<int>* per_tip, Sampler& s) {
+  const int forks = s.I(c.rachis_forks_min, c.rachis_forks_max);
+  if (forks == 0) return;
+  const Eigen::Vector3d down(0, 0, -1);
+  const double diameter = std::max(c.stalk_diameter, 0.75 * c.main_stem_diameter);
+  const std::size_t first = spec->segments.size();
+  AddChain(spec, fork, StemKind::kStalk, fork_p, (fork_dir + down).normalized(),
+           s.U(c.rachis_length), forks, diameter, Deg(12.0), s);
+  for (int j = 0; j < forks; ++j) {
+    const int seg = static_cast<int>(first) + j;
+    const StemSegment at = spec->segments[static_cast<std::size_t>(seg)];
+    const Eigen::Vector3d axis = (at.p1_W - at.p0_W).normalized();
+    const int laterals = s.I(1, 2);
+    const double phase = s.U(-kPi, kPi);
+    for (int k = 0; k < laterals; ++k) {
+      const double phi = phase + kPi * k + s.U(-0.4, 0.4);
+      const Eigen::Vector3d fan = Cone(axis, Deg(20.0 + s.U(c.stalk_spread_deg)), phi);
+      const int tip =
+          AddChain(spec, seg, StemKind::kStalk, at.p1_W, (fan + 0.5 * down).normalized(),
+                   s.U(c.stalk_length), c.stalk_segments, c.stalk_diameter, Deg(10.0), s);
+      const StemSegment& t = spec->segments[static_cast<std::size_t>(tip)];
+      tips->push_back(tip);
+      tip_dirs->push_back((t.p1_W - t.p0_W).normalized());
+      const auto most = std::max_element(per_tip->begin(), per_tip->end());
+      const bool share = *most > 1;
+      if (share) --*most;
+      per_tip->push_back(share ? 1 : 0);
+    }
+  }
 }
 
 }  // namespace
@@ -174,8 +178,11 @@ ClusterSpec GenerateCluster(const ClusterConfig& c, std::uint64_t seed) {
     tip_dirs.push_back((t.p1_W - t.p0_W).normalized());
   }
 
+  if (c.rachis_forks_max > 0)
+    AddRachis(c, fork, fork_p, fork_dir, &spec, &tips, &tip_dirs, &per_stalk, s);
+
   // Fruits on pedicels around each stalk tip.
-  for (int i = 0; i < stalks; ++i) {
+  for (int i = 0; i < static_cast<int>(tips.size()); ++i) {
     const int m = per_stalk[static_cast<std::size_t>(i)];
     const Eigen::Vector3d& tip =
         spec.segments[static_cast<std::size_t>(tips[static_cast<std::size_t>(i)])].p1_W;
@@ -188,7 +195,8 @@ ClusterSpec GenerateCluster(const ClusterConfig& c, std::uint64_t seed) {
       for (int a = 0; a < 3; ++a)
         f.axes[a] = 1.0 + s.U(-c.fruit_irregularity, c.fruit_irregularity);
       f.axes /= f.axes.mean();
-      f.color = Vary(c.fruit_color, c.color_variation, s);
+      f.mature = !(c.half_mature_fraction > 0.0 && s.U(0.0, 1.0) < c.half_mature_fraction);
+      f.color = Vary(f.mature ? c.fruit_color : c.half_mature_color, c.color_variation, s);
       const double cone = m == 1 ? Deg(s.U(0.0, 20.0)) : Deg(s.U(35.0, 65.0));
       const Eigen::Vector3d d = Cone(tip_dirs[static_cast<std::size_t>(i)], cone,
                                      psi0 + 2.0 * kPi * j / m + s.U(-0.2, 0.2));

@@ -14,6 +14,7 @@
 #include "silbench/core/camera_model.h"
 #include "silbench/core/image.h"
 #include "silbench/sim/litchi_rig_config.h"
+#include "silbench/sim/orchard.h"
 #include "silbench/sim/physics/litchi_cluster.h"
 
 namespace silbench::sim {
@@ -22,10 +23,31 @@ namespace render {
 class Renderer;
 }
 
-// Instance ids in the id images: fruit i is 1 + i; the rest share these.
+// Instance ids in the id images. Fruits are numbered over the scene's clusters in order (cluster
+// 0's fruit i is 1 + i, the next cluster's continue after its last), below kStemInstanceId;
+// cluster c's stems are kStemInstanceId + c; every leaf (the clusters' and the canopy's) is
+// kLeafInstanceId + its index (capped at 999), the wood kBranchInstanceId; the orchard's
+// background trees and ground kSceneryInstanceId; the sky 0, as nothing drawn.
 constexpr std::uint16_t kStemInstanceId = 1000;
 constexpr std::uint16_t kLeafInstanceId = 2000;
 constexpr std::uint16_t kBranchInstanceId = 3000;
+constexpr std::uint16_t kSceneryInstanceId = 3001;
+constexpr int kMaxSceneFruits = kStemInstanceId - 1;  // 999
+constexpr int kMaxSceneClusters = 64;
+
+// One cluster as posed for a view.
+struct PosedCluster {
+  const ClusterSpec* spec = nullptr;
+  const ClusterSnapshot* pose = nullptr;
+  const ClusterTruth* truth = nullptr;
+};
+
+// What the rig sees: the clusters, and the orchard's scenery around them (null: the lab's flat
+// backdrop 1 m behind the first cluster).
+struct LitchiScene {
+  std::vector<PosedCluster> clusters;
+  const OrchardSpec* orchard = nullptr;
+};
 
 struct FruitView {
   int fruit = 0;                  // index into the cluster's fruits
@@ -35,14 +57,16 @@ struct FruitView {
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // projected centre
 };
 
-// Ground truth of one view.
+// Ground truth of one cluster in one view.
 struct ClusterViewTruth {
+  int first_fruit_id = 1;  // its fruit i has instance id first_fruit_id + i
   bool cluster_visible = false;
   double box_px[4] = {0, 0, 0, 0};  // x0, y0, x1, y1 of the fruits' pixels (edges)
   Eigen::Vector2d picking_px = Eigen::Vector2d::Zero();  // P' projected
   double picking_depth = 0.0;                            // m, along the optical axis
   bool picking_in_image = false;
   std::vector<FruitView> fruits;
+  // The view's images (the first cluster's truth only; empty in the others of a scene):
   IdImage ids;
   DepthImage depth;  // true depth along the optical axis, 0 where nothing was drawn
 };
@@ -52,15 +76,20 @@ struct StereoFrame {
   CameraModel left_camera, right_camera;  // the rectified calibration matching must use
   double baseline = 0.0;                  // m
   Image<float> disparity;                 // ground truth, left image, px (0: nothing drawn)
+  // The first cluster's truth with the view's id and depth images; as the right camera really saw
+  // it (calibration error included).
   ClusterViewTruth left_truth;
-  ClusterViewTruth right_truth;  // as the right camera really saw it (calibration error included)
+  ClusterViewTruth right_truth;
+  // Every cluster of the scene, in its order (the first is left_truth without the images).
+  std::vector<ClusterViewTruth> left_clusters, right_clusters;
 };
 
 struct RgbdFrame {
   ImageRgb8 rgb;
   DepthImage depth;  // with the sensor's noise model, 0 = invalid
   CameraModel camera;
-  ClusterViewTruth truth;
+  ClusterViewTruth truth;                  // the first cluster's, with the view's images
+  std::vector<ClusterViewTruth> clusters;  // every cluster's (the first without the images)
 };
 
 class LitchiRig {
@@ -75,7 +104,11 @@ class LitchiRig {
   LitchiRig(const LitchiRig&) = delete;
   LitchiRig& operator=(const LitchiRig&) = delete;
 
-  // `view_seed` draws the image noise (and the calibration error's direction).
+  // `view_seed` draws the image noise. The scene has at least one cluster, at most
+  // kMaxSceneClusters with kMaxSceneFruits fruits together (std::invalid_argument).
+  StereoFrame RenderStereo(const LitchiScene& scene, std::uint64_t view_seed);
+  RgbdFrame RenderRgbd(const LitchiScene& scene, std::uint64_t view_seed);
+  // One cluster in front of the lab's backdrop.
   StereoFrame RenderStereo(const ClusterSpec& spec, const ClusterSnapshot& pose,
                            const ClusterTruth& truth, std::uint64_t view_seed);
   RgbdFrame RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& pose,

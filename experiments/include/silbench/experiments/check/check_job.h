@@ -7,6 +7,7 @@
 // Expectations file (YAML; every key optional except checks):
 //   targets: 5          # tube scene: tubes per run (replaces targets.count)
 //   clusters: 6         # litchi scene: clusters
+//   views: 2            # litchi orchard scene: trees (silbench preposition)
 //   quick: true         # experiment: quick_targets per cell
 //   set: [belt.speed=0.5]             # scene overrides (scenes only)
 //   baseline: baselines/tube.json     # relative to this file; written by --update-baseline
@@ -18,7 +19,8 @@
 // Cells: a tube scene has one ("run", also "overall"); an experiment has its cells (by key or
 // folder name), "each" (every cell, the default) and "overall" (ptrig pooled, counts summed, the
 // rest averaged over cells); a litchi scene has the methods (kmeans_harris, midline; "each", the
-// default) and "overall" (settled, type_b_fraction).
+// default) and "overall" (settled, type_b_fraction, the fruit localisation); a litchi orchard
+// scene has "preposition" (the metrics of silbench preposition's summary).
 #pragma once
 
 #include <ostream>
@@ -30,7 +32,7 @@ struct CheckOptions {
   std::string target;  // experiment or scene file
   std::string expect;  // expectations file
   std::string out_dir;
-  std::string junit;  // JUnit XML path; empty: none
+  std::string junit;     // JUnit XML path; empty: none
   std::string set_file;  // scene overrides for the target (a --set-file); empty: none
   bool update_baseline = false;
   int jobs = 0;  // sweep workers

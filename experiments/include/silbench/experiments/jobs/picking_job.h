@@ -15,6 +15,10 @@
 #include "silbench/perception/picking/structure_depth.h"
 #include "silbench/perception/stereo/stereo_calibration.h"
 
+namespace silbench::sim {
+class LitchiRig;
+}
+
 namespace silbench::experiments {
 
 struct PickingJobOptions {
@@ -79,6 +83,12 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
 // overall): fruit_located_rate (of all fruits), fruit_located_rate_visible (of those at least
 // half visible), fruit_false_per_cluster, fruit_err_m_{mean,median,p90,max}.
 std::vector<std::pair<std::string, double>> FruitMetrics(const FruitLocalisation& fruits);
+
+// The lab's calibration routine on the rig: the board's views (stereo.calibration), their
+// corners, OpenCV's stereoCalibrate. InputError naming stereo.calibration when the board is not
+// found in enough views.
+perception::StereoCalibration CalibrateStereoRig(const LitchiBenchConfig& config,
+                                                 sim::LitchiRig* rig);
 
 // "kmeans_harris", "midline" or "both"; InputError (key --method) for anything else.
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);

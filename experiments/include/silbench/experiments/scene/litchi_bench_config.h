@@ -8,8 +8,11 @@
 #include <string>
 
 #include "silbench/experiments/dataset/dataset_config.h"
+#include "silbench/perception/detector_config.h"
 #include "silbench/perception/picking/picking_config.h"
+#include "silbench/perception/stereo/box_pairing.h"
 #include "silbench/sim/litchi_rig_config.h"
+#include "silbench/sim/orchard.h"
 #include "silbench/sim/physics/cluster_config.h"
 
 namespace silbench::experiments {
@@ -24,13 +27,28 @@ struct PickingScoringConfig {
   void Validate() const;
 };
 
+// `silbench preposition` (the large-FOV pre-positioning paper): the cluster detector run on both
+// images, how its boxes are paired, and how a detection is matched to a true cluster for scoring
+// (the scene's preposition section).
+struct PrepositionConfig {
+  // Defaults: red (hue 170..12 of OpenCV's 0..180) closed into one region per cluster.
+  perception::DetectorConfig detector = DefaultClusterDetector();
+  perception::BoxPairingConfig pairing;
+  double match_iou = 0.3;  // a left box is a true cluster's when their IoU is at least this
+
+  static perception::DetectorConfig DefaultClusterDetector();
+  void Validate() const;  // ConfigError: detector.*, pairing keys, match_iou
+};
+
 struct LitchiBenchConfig {
   std::uint64_t seed = 1;
   std::string source_file;
   sim::ClusterWorldConfig world;  // physics, cluster, settle
+  sim::OrchardConfig orchard;     // enabled: the scene is a tree of clusters in an orchard row
   sim::LitchiRigConfig rig;       // stereo, rgbd, lighting, background_color
   perception::PickingConfig picking;
   PickingScoringConfig scoring;
+  PrepositionConfig preposition;
   DatasetConfig dataset;
   // picking.sgbm_min_disparity / sgbm_num_disparities said `auto` (the default): the range is
   // derived from the scene's depth range by ResolveDisparityRange.

@@ -12,7 +12,9 @@
 //     (a flip is a mismatch at the distances the method is for); of a flipped pair of pairs the
 //     less similar one is rejected.
 //  4. Correction: the overlap of the matched region and the right detection is the template,
-//     searched back in the left image in its rows, from its own x rightwards (x_left >= x_right).
+//     searched back in the left image in its rows, from its own x rightwards (x_left >= x_right);
+//     a correction that lands more than `max_correction_px` from the first match is rejected
+//     (ours: the paper has no such check; a repeated texture along the row misled it).
 //  5. Sub-pixel: the match's similarity and its two neighbours' (one disparity less and more)
 //     fix a parabola; its vertex is the disparity.
 // Similarity is OpenCV's normalised cross-correlation (TM_CCOEFF_NORMED) on grey values.
@@ -32,6 +34,9 @@ struct BoxPairingConfig {
   int row_slack = 2;            // px above and below the template's rows searched
   int max_disparity = -1;       // px, how far left of its own x a match may be; -1: any
   int min_templates_px = 8;     // a (clipped) box or overlap narrower or lower is not matched
+  // The correction's integer disparity may differ from the first match's by this much; more is a
+  // match on a repeated texture, and the box is rejected.
+  int max_correction_px = 32;
 
   void Validate() const;  // ConfigError naming the field
 };

@@ -36,6 +36,11 @@ struct ClusterConfig {
   Range stalk_spread_deg{20.0, 50.0};  // from the main stem's direction
   Range pedicel_length{0.005, 0.015};  // m
   double pedicel_diameter = 0.0015;    // m
+  // Panicle: the axis goes on below the topmost fork as a rachis (rachis_length long) with this
+  // many further forks along it, each with one or two lateral stalks; the fruits are shared out
+  // over every stalk tip. 0 (the default) gives the lab bench's single fork.
+  int rachis_forks_min = 0, rachis_forks_max = 0;
+  Range rachis_length{0.03, 0.07};  // m
   // Wood: angular stiffness (N m / rad) and damping of the joints between segments, scaled by
   // (diameter / main_stem_diameter)^4 (bending stiffness of a rod).
   double joint_stiffness = 0.5;
@@ -46,7 +51,11 @@ struct ClusterConfig {
   int leaves_min = 1, leaves_max = 3;
   Range leaf_length{0.06, 0.11};                  // m
   Eigen::Vector3d fruit_color{0.72, 0.16, 0.16};  // ripe litchi red
-  Eigen::Vector3d stem_color{0.45, 0.41, 0.33};   // grey-brown, little saturation
+  // Each fruit is half-mature (half_mature_color, yellow-green: hue above the red fruits' 30
+  // degrees) with this probability, else mature.
+  double half_mature_fraction = 0.0;
+  Eigen::Vector3d half_mature_color{0.72, 0.58, 0.26};
+  Eigen::Vector3d stem_color{0.45, 0.41, 0.33};  // grey-brown, little saturation
   Eigen::Vector3d leaf_color{0.20, 0.42, 0.16};
   Eigen::Vector3d branch_color{0.40, 0.36, 0.30};
   double color_variation = 0.08;  // relative, per fruit / leaf

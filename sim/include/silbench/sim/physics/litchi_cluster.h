@@ -39,6 +39,7 @@ struct FruitSpec {
   Eigen::Vector3d axes = Eigen::Vector3d::Ones();  // relative axis lengths (irregularity), mean 1
   double mass = 0.0;                               // kg (pedicel included)
   Eigen::Vector3d color = Eigen::Vector3d::Ones();
+  bool mature = true;  // else half-mature (ClusterConfig::half_mature_fraction)
 };
 
 // A leaf: a thin blade from `base_W` along `direction_W`, fixed to the branch (an occluder).

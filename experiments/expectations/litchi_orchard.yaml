@@ -1,0 +1,13 @@
+# The project's own gate for scenes/litchi_orchard.yaml (ctest CheckTest.ProjectGateOnTheDefaultScenes):
+#   silbench check scenes/litchi_orchard.yaml --expect experiments/expectations/litchi_orchard.yaml --out DIR
+# Two seeded trees of six clusters at 2.8 m, the pre-positioning of the large-FOV paper.
+# Measured when this file was written (commit after 20fe357): detected 1.0, paired 0.917, no
+# mismatched pair, distance error mean 21.4 mm, max 58.7 mm, relative 0.76 % (12 clusters).
+views: 2
+checks:
+  - {metric: detected_rate, cell: preposition, min: 0.75}
+  - {metric: paired_rate, cell: preposition, min: 0.7}
+  - {metric: mismatched_pairs, cell: preposition, max: 0}
+  - {metric: abs_err_m_mean, cell: preposition, max: 0.04}
+  - {metric: rel_err_mean, cell: preposition, max: 0.015}
+  - {metric: abs_err_m_max, cell: preposition, max: 0.12}

@@ -1,0 +1,78 @@
+# A litchi tree in an orchard row, seen by the large-FOV stereo rig of the pre-positioning paper
+# (shared/papers/litchi_stereo_prepositioning_large_fov_zh.txt: two 1600x1200 cameras, 16 mm
+# lenses, 110 mm baseline, 2.5-3 m from the clusters). Several panicle-shaped clusters hang from
+# the tree's bearing branches among compound leaves, with background trees, ground and sky; the
+# sun casts the tree's shadow on the ground. Keys not given here take the litchi bench's defaults
+# (scenes/litchi_bench.yaml lists them all).
+#
+#   silbench preposition scenes/litchi_orchard.yaml --views 5 --out out/preposition --images
+bench: litchi
+seed: 1
+assets_dir: ../assets
+
+cluster:                       # panicles: the axis forks on below the topmost fork
+  fruits_min: 3
+  fruits_max: 12
+  main_stem_length: [0.05, 0.10]
+  primary_stalks_min: 2
+  primary_stalks_max: 3
+  rachis_forks_min: 1          # further forks along the rachis, 1-2 lateral stalks each
+  rachis_forks_max: 2
+  rachis_length: [0.02, 0.05]
+  half_mature_fraction: 0.15   # of the fruits: yellow-green, not yet red
+  leaves_min: 0
+  leaves_max: 2
+
+orchard:
+  clusters: 6                  # drawn on the tree's front face, two cluster reaches apart
+  crown_centre: [0.0, 2.0, 1.60]   # m: the middle of where the tree holds fruit
+  crown_width: 1.0             # m (x); the view is 1.2 x 0.9 m at 2.8 m
+  crown_height: 0.5            # m (z); clusters hang 0.1-0.25 m below
+  crown_depth: 0.4             # m (y)
+  trunk_diameter: 0.16
+  compound_leaves: 140         # leaf groups of 2-4 leaflet pairs
+  leaflet_pairs_min: 2
+  leaflet_pairs_max: 4
+  leaflet_length: [0.06, 0.11]
+  front_leaf_fraction: 0.25    # of the groups hang in front of a cluster (occluders)
+  background_trees: 6          # 3-9 m behind the tree
+  ground_color: [0.36, 0.33, 0.24]
+  sky_color: [0.72, 0.82, 0.92]
+  wood_color: [0.36, 0.30, 0.24]
+
+stereo:
+  position: [-0.055, -0.8, 1.45]   # left camera: 2.8 m in front of the crown's middle
+  calibration:                 # the board held at the working distance (paper: 2.5-3 m)
+    square_m: 0.06
+    distance_m: 2.5
+
+lighting:                      # an orchard under the sun
+  sun_direction: [0.4, 0.6, -1.0]
+  sun_color: [0.95, 0.92, 0.85]
+  ambient: [0.40, 0.42, 0.46]
+  illuminance_lux: 20000
+  shadows: true                # the tree and its clusters shade the ground
+
+preposition:
+  detector:                    # classical: red closed into one region per cluster; or
+    kind: classical            #   kind: onnx with model: a cluster detector's .onnx
+    hue_min: 170               # OpenCV hue 0..180, wrapping through 0
+    hue_max: 12
+    sat_min: 90
+    sat_max: 255
+    val_min: 35
+    val_max: 255
+    open_px: 3
+    close_px: 15               # joins a cluster's fruits (~45 px each at 2.8 m)
+    min_area_px: 400
+    max_area_fraction: 0.2
+    min_aspect: 0.2
+    max_aspect: 5.0
+  min_iou: 0.2                 # the paper's pairing threshold
+  min_similarity: 0.5          # NCC of the best match
+  row_slack: 2                 # px above and below the template's rows
+  max_disparity: -1            # px; -1: anywhere to the left
+  min_templates_px: 8
+  max_correction_px: 32        # px the correction may move the first match (ours; leaves in the
+                               #   box bias the first match by up to ~25 px at 2.8 m)
+  match_iou: 0.3               # scoring: a left box is a true cluster's at this IoU

@@ -1,0 +1,3 @@
+bench: litchi
+orchard:
+  clusters: 40
