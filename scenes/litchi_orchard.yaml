@@ -76,3 +76,11 @@ preposition:
   max_correction_px: 32        # px the correction may move the first match (ours; leaves in the
                                #   box bias the first match by up to ~25 px at 2.8 m)
   match_iou: 0.3               # scoring: a left box is a true cluster's at this IoU
+
+dataset:                       # silbench dataset: one unit is a tree (all its clusters)
+  camera: left                 # the large-FOV rig's left view (true depth)
+  stem_class: true             # classes fruit, cluster, stem
+  views_per_cluster: 2         # views of each settled tree, each randomised
+  randomize:
+    distractors:
+      enabled: false           # boxes do not grow in orchards; the canopy occludes

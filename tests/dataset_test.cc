@@ -243,6 +243,37 @@ TEST(DatasetTest, LitchiLabelsEqualMasks) {
   EXPECT_FALSE(fs::exists(dir + "/images/val"));
 }
 
+// An orchard tree: every cluster's fruits, the cluster and its stems labelled (their boxes are
+// their masks' pixels), fruits numbered over the tree, and the same seed writes the same bytes.
+TEST(DatasetTest, OrchardTreesLabelEveryClusterAndRepeat) {
+  const std::string base = ScratchDir("dataset_orchard");
+  const std::string args = SourceDir() +
+                           "/scenes/litchi_orchard.yaml --images 1 --jobs 1 --split 1,0,0"
+                           " --set orchard.clusters=3 --set orchard.compound_leaves=40"
+                           " --set dataset.randomize.occluders.max=0 --out ";
+  std::string log;
+  ASSERT_EQ(Dataset(args + base + "/a", &log), 0) << log;
+  ASSERT_EQ(Dataset(args + base + "/b", &log), 0) << log;
+  EXPECT_EQ(io::ReadFile(base + "/a/manifest.json"), io::ReadFile(base + "/b/manifest.json"));
+  int checked = 0;
+  CheckLabels(base + "/a", 3, &checked);
+  const json meta = json::parse(io::ReadFile(base + "/a/meta/00000_000.json"));
+  std::set<int> clusters_with_stem, fruit_ids;
+  int cluster_labels = 0;
+  for (const auto& o : meta["objects"]) {
+    if (o["status"] != "kept") continue;
+    if (o["class"] == "cluster") ++cluster_labels;
+    if (o["class"] == "stem") clusters_with_stem.insert(o["cluster"].get<int>());
+    if (o["class"] == "fruit") fruit_ids.insert(o["instance_ids"][0].get<int>());
+  }
+  EXPECT_GE(cluster_labels, 2) << meta.dump();
+  EXPECT_GE(clusters_with_stem.size(), 2u);
+  ASSERT_FALSE(fruit_ids.empty());
+  EXPECT_GT(*fruit_ids.rbegin(), 12);  // ids run on past the first cluster's (at most 12) fruits
+  EXPECT_EQ(meta["clusters"], 3);
+  EXPECT_EQ(meta["tree"], 0);
+}
+
 // Same seed: byte-identical with 1 or 2 workers; another seed: different images.
 TEST(DatasetTest, SameSeedSameBytesWithAnyWorkerCount) {
   const std::string base = ScratchDir("dataset_determinism");

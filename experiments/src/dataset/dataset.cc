@@ -258,11 +258,7 @@ DatasetScene LoadDatasetScene(const std::string& path, const std::vector<std::st
   s.litchi = SceneBench(path) == Bench::kLitchi;
   if (s.litchi) {
     s.litchi_config = LoadLitchiScene(path, load);
-    if (s.litchi_config.orchard.enabled) {
-      throw InputError(path, "orchard", 0,
-                       "silbench dataset does not write orchard images yet: it takes a lab scene "
-                       "(without an orchard: section)");
-    }
+
   } else {
     s.tube = LoadScene(path, load);
   }

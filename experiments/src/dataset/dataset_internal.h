@@ -48,11 +48,11 @@ inline json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.
 // One unit's scene on the tube bench: the randomisation of the sequence (what was drawn goes to
 // *used, for the metadata).
 TubeBenchConfig RandomizeTube(const TubeBenchConfig& base, std::uint64_t unit_seed, json* used);
-// One view of a litchi cluster: lighting, backdrop, camera positions, noise, colours (of the
-// fruits in *spec too), props.
+// One view of a litchi cluster (or of an orchard tree's): lighting, backdrop, camera positions,
+// noise, colours (of the fruits in *specs too), props.
 LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t view_seed,
-                                  const Eigen::Vector3d& cluster_centre, sim::ClusterSpec* spec,
-                                  json* used);
+                                  const Eigen::Vector3d& cluster_centre,
+                                  std::vector<sim::ClusterSpec>* specs, json* used);
 
 // What one render gives the label writers.
 struct View {

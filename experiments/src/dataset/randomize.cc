@@ -254,8 +254,8 @@ TubeBenchConfig RandomizeTube(const TubeBenchConfig& base, std::uint64_t unit_se
 
 // One view of a litchi cluster: lighting, backdrop, camera positions, noise, colours, props.
 LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t view_seed,
-                                  const Eigen::Vector3d& cluster_centre, sim::ClusterSpec* spec,
-                                  json* used) {
+                                  const Eigen::Vector3d& cluster_centre,
+                                  std::vector<sim::ClusterSpec>* specs, json* used) {
   LitchiBenchConfig c = base;
   const DatasetConfig& d = base.dataset;
   const DatasetRandomization& z = d.randomize;
@@ -293,10 +293,12 @@ LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t v
   u["textures"] = {{"fruit_variant", c.rig.fruit_texture_variant},
                    {"background_variant", c.rig.background_texture_variant}};
   if (z.colors.enabled) {
-    for (sim::FruitSpec& f : spec->fruits) f.color = Jitter(f.color, z.colors.target_jitter, rng);
+    for (sim::ClusterSpec& spec : *specs)
+      for (sim::FruitSpec& f : spec.fruits) f.color = Jitter(f.color, z.colors.target_jitter, rng);
     if (z.colors.background) c.rig.background_color = RandomColor(rng, z.colors.background_value);
     json fruits = json::array();
-    for (const sim::FruitSpec& f : spec->fruits) fruits.push_back(Vec(f.color));
+    for (const sim::ClusterSpec& spec : *specs)
+      for (const sim::FruitSpec& f : spec.fruits) fruits.push_back(Vec(f.color));
     u["colors"] = {{"fruits", fruits}, {"background", Vec(c.rig.background_color)}};
   }
   json props = json::array();

@@ -13,6 +13,7 @@
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
+#include "silbench/sim/orchard.h"
 #include "silbench/sim/physics/litchi_cluster.h"
 #include "silbench/sim/tube_bench_rig.h"
 
@@ -273,32 +274,104 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
   (*unit_meta)["timing"] = {{"setup_s", setup_s}, {"render_s", render_s}, {"write_s", write_s}};
 }
 
+// The settled clusters of one litchi unit: the lab's one, or an orchard tree's.
+struct LitchiUnitScene {
+  bool orchard = false;
+  sim::OrchardSpec tree;  // orchard: its scenery (its clusters are `specs`)
+  std::vector<sim::ClusterSpec> specs;
+  std::vector<sim::SettleResult> settle;
+  std::vector<sim::ClusterSnapshot> poses;
+  std::vector<sim::ClusterTruth> truths;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // of all the fruits
+  bool all_settled = true;
+};
+
+LitchiUnitScene SettleLitchiUnit(const LitchiBenchConfig& base, std::uint64_t unit_seed) {
+  LitchiUnitScene u;
+  u.orchard = base.orchard.enabled;
+  std::vector<std::uint64_t> seeds;
+  if (u.orchard) {
+    u.tree = sim::GenerateOrchard(base.orchard, base.world.cluster, unit_seed);
+    u.specs = u.tree.clusters;
+    seeds = u.tree.cluster_seeds;
+  } else {
+    u.specs = {sim::GenerateCluster(base.world.cluster, unit_seed)};
+    seeds = {unit_seed};
+  }
+  std::size_t fruits = 0;
+  for (std::size_t i = 0; i < u.specs.size(); ++i) {
+    sim::ClusterWorld world(base.world, u.specs[i], seeds[i]);
+    u.settle.push_back(world.Settle());
+    u.poses.push_back(world.Snapshot());
+    u.truths.push_back(world.Truth());
+    u.all_settled = u.all_settled && u.settle.back().settled;
+    for (const Eigen::Vector3d& p : u.truths.back().fruit_centres) u.centre += p;
+    fruits += u.truths.back().fruit_centres.size();
+  }
+  u.centre /= static_cast<double>(std::max<std::size_t>(1, fruits));
+  return u;
+}
+
+// One cluster's labels in a view: its fruits (class 0, track id = instance id), the cluster
+// (class 1: its fruits' pixels) and, with the stem class, its stems (class 2).
+void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::ClusterViewTruth& vt,
+                      const LitchiBenchConfig& config, View* v) {
+  const sim::ClusterTruth& truth = u.truths[c];
+  LabelObject cluster;
+  cluster.class_id = 1;
+  for (const sim::FruitView& fv : vt.fruits) {
+    LabelObject fruit;
+    fruit.class_id = 0;
+    fruit.track_id = vt.first_fruit_id + fv.fruit;
+    fruit.ids = {static_cast<std::uint16_t>(vt.first_fruit_id + fv.fruit)};
+    fruit.full_area_px = fv.projected_area_px;
+    cluster.ids.push_back(fruit.ids[0]);
+    cluster.full_area_px += fv.projected_area_px;
+    v->objects.push_back(fruit);
+    json t = {{"fruit", fv.fruit},
+              {"center_W", Vec(truth.fruit_centres[static_cast<std::size_t>(fv.fruit)])},
+              {"diameter_m", u.specs[c].fruits[static_cast<std::size_t>(fv.fruit)].diameter}};
+    if (u.orchard) {
+      t["cluster"] = c;
+      t["mature"] = u.specs[c].fruits[static_cast<std::size_t>(fv.fruit)].mature;
+    }
+    v->truth.push_back(t);
+  }
+  v->objects.push_back(cluster);
+  json t = {{"picking_point_W", Vec(truth.picking_point_W)},
+            {"picking_px", {vt.picking_px.x(), vt.picking_px.y()}},
+            {"picking_in_image", vt.picking_in_image},
+            {"scene_type", std::string(1, MidlineTruthOf(vt, config).type)}};
+  if (u.orchard) t["cluster"] = c;
+  v->truth.push_back(t);
+  if (config.dataset.stem_class) {
+    LabelObject stem;
+    stem.class_id = 2;
+    stem.ids = {static_cast<std::uint16_t>(sim::kStemInstanceId + c)};
+    v->objects.push_back(stem);
+    v->truth.push_back(u.orchard ? json{{"cluster", c}} : json::object());
+  }
+}
+
 void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uint64_t unit_seed,
                    UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
   auto t0 = std::chrono::steady_clock::now();
   double setup_s = 0.0, render_s = 0.0, write_s = 0.0;
   LitchiBenchConfig base = scene.litchi_config;
   base.seed = unit_seed;
-  const sim::ClusterSpec spec = sim::GenerateCluster(base.world.cluster, unit_seed);
-  sim::ClusterWorld world(base.world, spec, unit_seed);
-  const sim::SettleResult settle = world.Settle();
-  const sim::ClusterSnapshot pose = world.Snapshot();
-  const sim::ClusterTruth truth = world.Truth();
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : truth.fruit_centres) centre += p;
-  centre /= std::max<std::size_t>(1, truth.fruit_centres.size());
+  const LitchiUnitScene u = SettleLitchiUnit(base, unit_seed);
   const DatasetConfig& d = base.dataset;
   const int images = plan.ImagesIn(unit);
   const int per_render = static_cast<int>(plan.variants.size());
   const int renders = (images + per_render - 1) / per_render;
-  setup_s += Since(t0);  // generating and settling the cluster
+  setup_s += Since(t0);  // generating and settling the clusters
   for (int r = 0; r < renders; ++r) {
     t0 = std::chrono::steady_clock::now();
     const std::uint64_t view_seed =
         StreamSeed(unit_seed, kRandomizeStream, static_cast<std::uint64_t>(r));
     json used;
-    sim::ClusterSpec look = spec;
-    LitchiBenchConfig c = RandomizeLitchi(base, view_seed, centre, &look, &used);
+    std::vector<sim::ClusterSpec> look = u.specs;
+    LitchiBenchConfig c = RandomizeLitchi(base, view_seed, u.centre, &look, &used);
     c.seed = view_seed;
     if (!renderers->stereo) {
       renderers->stereo =
@@ -308,58 +381,42 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     }
     sim::LitchiRig rig(c.rig, c.seed, renderers->stereo.get(), renderers->rgbd.get());
     (*unit_meta)["renderer"] = rig.RendererDescription();
+    sim::LitchiScene ls;
+    ls.orchard = u.orchard ? &u.tree : nullptr;
+    for (std::size_t i = 0; i < look.size(); ++i)
+      ls.clusters.push_back({&look[i], &u.poses[i], &u.truths[i]});
     View v;
-    sim::ClusterViewTruth vt;
+    std::vector<sim::ClusterViewTruth> clusters;
     if (d.camera == DatasetCamera::kRgbd) {
-      sim::RgbdFrame f = rig.RenderRgbd(look, pose, truth, view_seed);
+      sim::RgbdFrame f = rig.RenderRgbd(ls, view_seed);
       v.rgb = std::move(f.rgb);
       v.depth = std::move(f.depth);
       v.camera = f.camera;
-      vt = std::move(f.truth);
+      v.ids = std::move(f.truth.ids);
+      clusters = std::move(f.clusters);
     } else {
-      sim::StereoFrame f = rig.RenderStereo(look, pose, truth, view_seed);
+      sim::StereoFrame f = rig.RenderStereo(ls, view_seed);
       const bool left = d.camera == DatasetCamera::kLeft;
       v.rgb = std::move(left ? f.left : f.right);
       v.camera = left ? f.left_camera : f.right_camera;
-      vt = std::move(left ? f.left_truth : f.right_truth);
-      v.depth = vt.depth;  // the stereo views carry true depth
+      sim::ClusterViewTruth& vt = left ? f.left_truth : f.right_truth;
+      v.depth = std::move(vt.depth);  // the stereo views carry true depth
+      v.ids = std::move(vt.ids);
+      clusters = std::move(left ? f.left_clusters : f.right_clusters);
     }
-    v.ids = std::move(vt.ids);
-    LabelObject cluster;
-    cluster.class_id = 1;
-    for (const sim::FruitView& fv : vt.fruits) {
-      LabelObject fruit;
-      fruit.class_id = 0;
-      fruit.track_id = 1 + fv.fruit;
-      fruit.ids = {static_cast<std::uint16_t>(1 + fv.fruit)};
-      fruit.full_area_px = fv.projected_area_px;
-      cluster.ids.push_back(fruit.ids[0]);
-      cluster.full_area_px += fv.projected_area_px;
-      v.objects.push_back(fruit);
-      v.truth.push_back({{"fruit", fv.fruit},
-                         {"center_W", Vec(truth.fruit_centres[static_cast<std::size_t>(fv.fruit)])},
-                         {"diameter_m", spec.fruits[static_cast<std::size_t>(fv.fruit)].diameter}});
-    }
-    v.objects.push_back(cluster);
-    v.truth.push_back({{"picking_point_W", Vec(truth.picking_point_W)},
-                       {"picking_px", {vt.picking_px.x(), vt.picking_px.y()}},
-                       {"picking_in_image", vt.picking_in_image},
-                       {"scene_type", std::string(1, MidlineTruthOf(vt, c).type)}});
-    if (d.stem_class) {
-      LabelObject stem;
-      stem.class_id = 2;
-      stem.ids = {sim::kStemInstanceId};
-      v.objects.push_back(stem);
-      v.truth.push_back(json::object());
-    }
+    for (std::size_t i = 0; i < clusters.size(); ++i) AddClusterLabels(u, i, clusters[i], c, &v);
     render_s += Since(t0);  // the rig's set-up included
     t0 = std::chrono::steady_clock::now();
-    v.info = {{"cluster", unit},
-              {"view", r},
-              {"camera_name", DatasetCameraName(d.camera)},
-              {"settled", settle.settled},
-              {"settle_time_s", SimTimeToSeconds(settle.time)},
-              {"randomization", used}};
+    if (u.orchard) {
+      v.info = {{"tree", unit}, {"clusters", u.specs.size()}};
+    } else {
+      v.info = {{"cluster", unit}};
+    }
+    v.info["view"] = r;
+    v.info["camera_name"] = DatasetCameraName(d.camera);
+    v.info["settled"] = u.all_settled;
+    if (!u.orchard) v.info["settle_time_s"] = SimTimeToSeconds(u.settle.front().time);
+    v.info["randomization"] = used;
     EmitRender(scene, plan, unit, r, v, images - r * per_render, files, nullptr, unit_meta);
     write_s += Since(t0);
   }
