@@ -76,6 +76,12 @@ preposition:
   max_correction_px: 32        # px the correction may move the first match (ours; leaves in the
                                #   box bias the first match by up to ~25 px at 2.8 m)
   match_iou: 0.3               # scoring: a left box is a true cluster's at this IoU
+  # The RGB-D fruit localisation (litchi_drone_rgbd_detection): each view also puts the RGB-D
+  # camera (rgbd.position's x and z) this far in front of the crown's middle, spread evenly
+  # over the views, m; fruits are the red regions (detector's colour range) split one by one
+  # (picking.fruit_*, scaled from the lab's 0.6 m), each at its own depth plus the radius.
+  rgbd: true
+  rgbd_distances: [1.0, 3.2]
 
 dataset:                       # silbench dataset: one unit is a tree (all its clusters)
   camera: left                 # the large-FOV rig's left view (true depth)

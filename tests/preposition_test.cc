@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <set>
+#include <sstream>
 
 #include "silbench/core/config_error.h"
 #include "silbench/experiments/jobs/preposition_job.h"
@@ -167,7 +169,7 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   const std::string args = kOrchard + " --views 1 --set picking.stereo_calibration=nominal";
   ASSERT_EQ(Preposition(args + " --out " + dir + "/a"), 0);
   ASSERT_EQ(Preposition(args + " --out " + dir + "/b"), 0);
-  for (const char* f : {"clusters.csv", "table3.md"})
+  for (const char* f : {"clusters.csv", "table3.md", "fruits.csv"})
     EXPECT_EQ(ReadText(dir + "/a/" + f), ReadText(dir + "/b/" + f)) << f;
   experiments::SceneLoadOptions o;
   o.overrides = {"picking.stereo_calibration=nominal"};
@@ -175,7 +177,8 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   experiments::PrepositionJobOptions opt;
   opt.views = 1;
   std::ostringstream log;
-  const auto rows = experiments::RunPrepositionJob(config, opt, log);
+  experiments::FruitLocalisation fruits;
+  const auto rows = experiments::RunPrepositionJob(config, opt, log, &fruits);
   std::map<std::string, double> m;
   for (const auto& [k, v] : experiments::PrepositionMetrics(rows)) m[k] = v;
   // Seed 1's tree: every cluster in the left view found, those in both views paired; none
@@ -188,6 +191,20 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   EXPECT_LT(m["abs_err_m_max"], 0.09);
   EXPECT_LT(m["rel_err_mean"], 0.02);
   EXPECT_GT(m["abs_err_m_max"], 0.0);  // a measurement, not the truth
+  // The RGB-D camera 2.1 m from the crown (the middle of 1.0-3.2 m for one view): fruits
+  // located one by one at their own depth, over every cluster of the tree.
+  std::map<std::string, double> f;
+  for (const auto& [k, v] : experiments::FruitMetrics(fruits)) f[k] = v;
+  EXPECT_GT(fruits.fruits.size(), 20u);
+  EXPECT_GT(f["fruit_located_rate_visible"], 0.25);
+  EXPECT_LT(f["fruit_err_m_median"], 0.02);
+  std::set<int> clusters;
+  for (const auto& r : fruits.fruits) {
+    if (r.located) clusters.insert(r.cluster);
+    EXPECT_EQ(r.view, 0);
+    EXPECT_NEAR(r.true_range_m, 2.1, 0.5);
+  }
+  EXPECT_GE(clusters.size(), 3u);
   for (const auto& r : rows) {
     if (r.cluster < 0 || !r.paired) continue;
     EXPECT_GT(r.true_distance_m, 2.5);

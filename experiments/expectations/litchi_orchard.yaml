@@ -11,3 +11,6 @@ checks:
   - {metric: abs_err_m_mean, cell: preposition, max: 0.04}
   - {metric: rel_err_mean, cell: preposition, max: 0.015}
   - {metric: abs_err_m_max, cell: preposition, max: 0.12}
+  # The RGB-D fruit localisation over the two trees (camera 1.55 and 2.65 m from the crown).
+  - {metric: fruit_located_rate_visible, cell: preposition, min: 0.25}
+  - {metric: fruit_err_m_median, cell: preposition, max: 0.02}

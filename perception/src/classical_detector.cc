@@ -19,7 +19,37 @@ double Membership(double v, double lo, double hi) {
   return std::max(0.0, 1.0 - std::abs(v - c) / half);
 }
 
+// The pixels of `hsv` within the colour range (a wrapping hue range is the union of two).
+cv::Mat InRange(const cv::Mat& hsv, const ClassicalDetectorConfig& c) {
+  cv::Mat mask;
+  if (c.hue_min <= c.hue_max) {
+    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min),
+                cv::Scalar(c.hue_max, c.sat_max, c.val_max), mask);
+  } else {
+    cv::Mat upper;
+    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min),
+                cv::Scalar(180, c.sat_max, c.val_max), mask);
+    cv::inRange(hsv, cv::Scalar(0, c.sat_min, c.val_min),
+                cv::Scalar(c.hue_max, c.sat_max, c.val_max), upper);
+    cv::bitwise_or(mask, upper, mask);
+  }
+  return mask;
+}
+
 }  // namespace
+
+Image<std::uint8_t> ColourMask(const ImageRgb8& im, const ClassicalDetectorConfig& c) {
+  if (im.empty() || im.channels != 3) throw std::invalid_argument("ColourMask needs RGB");
+  const cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
+  cv::Mat hsv;
+  cv::cvtColor(rgb, hsv, cv::COLOR_RGB2HSV);
+  const cv::Mat mask = InRange(hsv, c);
+  Image<std::uint8_t> out(im.width, im.height, 1);
+  for (int y = 0; y < im.height; ++y)
+    std::copy(mask.ptr<std::uint8_t>(y), mask.ptr<std::uint8_t>(y) + im.width,
+              &out.data[static_cast<std::size_t>(y) * im.width]);
+  return out;
+}
 
 void ClassicalDetectorConfig::Validate() const {
   using check::InRange;
@@ -52,20 +82,9 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
   cv::Mat hsv;
   cv::cvtColor(rgb, hsv, cv::COLOR_RGB2HSV);
 
-  // Colour mask (vectorised range test; a wrapping hue range is the union of two).
-  cv::Mat mask;
+  // Colour mask (vectorised range test).
+  cv::Mat mask = InRange(hsv, c);
   const bool wrap = c.hue_min > c.hue_max;
-  if (!wrap) {
-    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min),
-                cv::Scalar(c.hue_max, c.sat_max, c.val_max), mask);
-  } else {
-    cv::Mat upper;
-    cv::inRange(hsv, cv::Scalar(c.hue_min, c.sat_min, c.val_min),
-                cv::Scalar(180, c.sat_max, c.val_max), mask);
-    cv::inRange(hsv, cv::Scalar(0, c.sat_min, c.val_min),
-                cv::Scalar(c.hue_max, c.sat_max, c.val_max), upper);
-    cv::bitwise_or(mask, upper, mask);
-  }
   const cv::Mat in_range = mask.clone();
   if (c.open_px > 0) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,

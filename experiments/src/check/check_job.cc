@@ -88,8 +88,14 @@ Metrics RunOrchard(const LitchiBenchConfig& config, int views, const CheckOption
   po.views = views > 0 ? views : 2;
   po.progress = o.progress;
   Metrics m;
-  for (const auto& [k, v] : PrepositionMetrics(RunPrepositionJob(config, po, log)))
+  FruitLocalisation fruits;
+  for (const auto& [k, v] : PrepositionMetrics(RunPrepositionJob(config, po, log, &fruits)))
     m["preposition"][k] = v;
+  if (config.preposition.rgbd) {
+    for (const auto& [k, v] : FruitMetrics(fruits)) m["preposition"][k] = v;
+    NoSamples(&m["preposition"], "fruit_located_rate",
+              {"fruit_err_m_mean", "fruit_err_m_median", "fruit_err_m_p90", "fruit_err_m_max"});
+  }
   NoSamples(&m["preposition"], "scored",
             {"abs_err_m_max", "abs_err_m_mean", "abs_err_m_std", "abs_err_m_median",
              "abs_err_m_p90", "rel_err_mean", "rel_err_max", "err_3d_m_mean", "err_3d_m_p90"});

@@ -153,10 +153,12 @@ const std::vector<std::string> kPickingMetrics = {
     "err_m_std",       "rel_err_mean",        "rel_err_max",    "rgbd_found_rate",
     "rgbd_err_m_mean", "rgbd_err_m_median",   "rgbd_err_m_p90", "rgbd_err_m_max"};
 const std::vector<std::string> kPrepositionMetrics = {
-    "clusters",       "detected_rate", "paired_rate",      "mismatched_pairs",
-    "fragment_pairs", "false_pairs",   "scored",           "abs_err_m_max",
-    "abs_err_m_mean", "abs_err_m_std", "abs_err_m_median", "abs_err_m_p90",
-    "rel_err_mean",   "rel_err_max",   "err_3d_m_mean",    "err_3d_m_p90"};
+    "clusters", "detected_rate", "paired_rate", "mismatched_pairs", "fragment_pairs", "false_pairs",
+    "scored", "abs_err_m_max", "abs_err_m_mean", "abs_err_m_std", "abs_err_m_median",
+    "abs_err_m_p90", "rel_err_mean", "rel_err_max", "err_3d_m_mean", "err_3d_m_p90",
+    // with preposition.rgbd: the RGB-D fruit localisation over the trees
+    "fruit_located_rate", "fruit_located_rate_visible", "fruit_false_per_cluster",
+    "fruit_err_m_mean", "fruit_err_m_median", "fruit_err_m_p90", "fruit_err_m_max"};
 const std::vector<std::string> kPickingOverall = {"settled",
                                                   "type_b_fraction",
                                                   "fruit_located_rate",

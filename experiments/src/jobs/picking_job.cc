@@ -178,6 +178,29 @@ std::vector<std::pair<std::string, double>> FruitMetrics(const FruitLocalisation
       {"fruit_err_m_max", Max(e)}};
 }
 
+std::string FruitLocalisationJson(const FruitLocalisation& fruits) {
+  nlohmann::ordered_json f = {{"fruits", fruits.fruits.size()},
+                              {"false_fruits", fruits.false_fruits}};
+  for (const auto& [k, v] : FruitMetrics(fruits)) f[k] = v;
+  // By the true distance from the RGB-D camera, in 0.5 m bins (those with fruits).
+  nlohmann::ordered_json bins = nlohmann::ordered_json::array();
+  for (int b = 0; b < 40; ++b) {
+    const double lo = 0.5 * b, hi = lo + 0.5;
+    int total = 0;
+    for (const FruitRecord& r : fruits.fruits) total += r.true_range_m >= lo && r.true_range_m < hi;
+    if (total == 0) continue;
+    const std::vector<double> e = LocatedErrors(fruits.fruits, lo, hi);
+    bins.push_back({{"range_m", {lo, hi}},
+                    {"fruits", total},
+                    {"located", e.size()},
+                    {"err_m_mean", Mean(e)},
+                    {"err_m_median", Quantile(e, 0.5)},
+                    {"err_m_max", Max(e)}});
+  }
+  f["by_distance"] = bins;
+  return f.dump();
+}
+
 PickingOverall SummariseClusters(const std::vector<PickingRecord>& records) {
   PickingOverall o;
   const auto methods = ByMethod(records);
@@ -225,29 +248,8 @@ std::string PickingSummaryJson(const LitchiBenchConfig& config,
     methods[name] = m;
   }
   j["methods"] = methods;
-  if (fruits) {
-    nlohmann::ordered_json f = {{"fruits", fruits->fruits.size()},
-                                {"false_fruits", fruits->false_fruits}};
-    for (const auto& [k, v] : FruitMetrics(*fruits)) f[k] = v;
-    // By the true distance from the RGB-D camera, in 0.5 m bins (those with fruits).
-    nlohmann::ordered_json bins = nlohmann::ordered_json::array();
-    for (int b = 0; b < 40; ++b) {
-      const double lo = 0.5 * b, hi = lo + 0.5;
-      int total = 0;
-      for (const FruitRecord& r : fruits->fruits)
-        total += r.true_range_m >= lo && r.true_range_m < hi;
-      if (total == 0) continue;
-      const std::vector<double> e = LocatedErrors(fruits->fruits, lo, hi);
-      bins.push_back({{"range_m", {lo, hi}},
-                      {"fruits", total},
-                      {"located", e.size()},
-                      {"err_m_mean", Mean(e)},
-                      {"err_m_median", Quantile(e, 0.5)},
-                      {"err_m_max", Max(e)}});
-    }
-    f["by_distance"] = bins;
-    j["fruit_localisation"] = f;
-  }
+  if (fruits)
+    j["fruit_localisation"] = nlohmann::ordered_json::parse(FruitLocalisationJson(*fruits));
   return j.dump(2) + "\n";
 }
 
@@ -394,28 +396,47 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
 }
 
 // The RGB-D fruit localisation on one cluster: the fruit region split into fruits, each located
-// from its own depth; matched to the true centres in the image (nearest first, within the
-// instance's radius, one to one). Returns the unmatched instances' count.
+// from its own depth, scored against the cluster's true fruits.
 int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
                  std::vector<FruitRecord>* out) {
   const sim::RgbdFrame& f = shot.rgbd;
   const perception::ClusterSegmentation seg = perception::SegmentCluster(f.rgb, stack.rgbd.method);
   std::vector<perception::FruitInstance> found;
-  if (seg.found) {
-    for (perception::FruitInstance& k :
-         perception::SplitFruits(seg.fruit_regions, stack.config.fruit_split)) {
-      if (perception::IsRedFruit(f.rgb, k, stack.config.fruit_split.max_hue_deg))
-        found.push_back(std::move(k));
-    }
+  if (seg.found) found = RedFruits(f.rgb, seg.fruit_regions, stack.config.fruit_split);
+  std::vector<TrueFruit> truth;
+  for (std::size_t t = 0; t < shot.truth.fruit_centres.size(); ++t) {
+    TrueFruit k{c, static_cast<int>(t), shot.truth.fruit_centres[t], 0.0};
+    for (const sim::FruitView& v : f.truth.fruits)
+      if (v.fruit == k.fruit) k.visible_fraction = v.visible_fraction;
+    truth.push_back(k);
   }
+  return ScoreFruitInstances(f, found, truth, stack.config.fruit_radius_offset, out);
+}
+
+}  // namespace
+
+std::vector<perception::FruitInstance> RedFruits(const ImageRgb8& rgb,
+                                                 const Image<std::uint8_t>& regions,
+                                                 const perception::FruitSplitConfig& split) {
+  std::vector<perception::FruitInstance> found;
+  for (perception::FruitInstance& k : perception::SplitFruits(regions, split)) {
+    if (perception::IsRedFruit(rgb, k, split.max_hue_deg)) found.push_back(std::move(k));
+  }
+  return found;
+}
+
+int ScoreFruitInstances(const sim::RgbdFrame& f,
+                        const std::vector<perception::FruitInstance>& found,
+                        const std::vector<TrueFruit>& truth, double radius_offset,
+                        std::vector<FruitRecord>* out) {
   struct Candidate {
     double px;
     std::size_t instance, fruit;
   };
   std::vector<Candidate> cands;
-  const std::size_t n = shot.truth.fruit_centres.size();
+  const std::size_t n = truth.size();
   for (std::size_t t = 0; t < n; ++t) {
-    const auto uv = f.camera.ProjectWorld(shot.truth.fruit_centres[t]);
+    const auto uv = f.camera.ProjectWorld(truth[t].centre_W);
     if (!uv) continue;
     for (std::size_t i = 0; i < found.size(); ++i) {
       const double d = (*uv - found[i].centre).norm();
@@ -433,26 +454,25 @@ int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
   const Eigen::Vector3d eye = f.camera.X_WC.translation();
   for (std::size_t t = 0; t < n; ++t) {
     FruitRecord r;
-    r.cluster = c;
-    r.fruit = static_cast<int>(t);
-    const Eigen::Vector3d& truth = shot.truth.fruit_centres[t];
-    r.true_x = truth.x();
-    r.true_y = truth.y();
-    r.true_z = truth.z();
-    r.true_range_m = (truth - eye).norm();
-    for (const sim::FruitView& v : f.truth.fruits)
-      if (v.fruit == r.fruit) r.visible_fraction = v.visible_fraction;
+    r.cluster = truth[t].cluster;
+    r.fruit = truth[t].fruit;
+    const Eigen::Vector3d& centre = truth[t].centre_W;
+    r.true_x = centre.x();
+    r.true_y = centre.y();
+    r.true_z = centre.z();
+    r.true_range_m = (centre - eye).norm();
+    r.visible_fraction = truth[t].visible_fraction;
     if (of_fruit[t] >= 0) {
-      const perception::FruitCentre centre =
+      const perception::FruitCentre located =
           perception::LocateFruit(f.depth, found[static_cast<std::size_t>(of_fruit[t])],
-                                  f.camera.intrinsics, stack.config.fruit_radius_offset);
-      if (centre.valid) {
-        const Eigen::Vector3d p = f.camera.X_WC * centre.camera;
+                                  f.camera.intrinsics, radius_offset);
+      if (located.valid) {
+        const Eigen::Vector3d p = f.camera.X_WC * located.camera;
         r.located = true;
         r.pred_x = p.x();
         r.pred_y = p.y();
         r.pred_z = p.z();
-        r.err_m = (p - truth).norm();
+        r.err_m = (p - centre).norm();
       }
     }
     out->push_back(r);
@@ -461,18 +481,24 @@ int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
 }
 
 std::string FruitCsv(const std::vector<FruitRecord>& rows) {
+  const bool views =
+      std::any_of(rows.begin(), rows.end(), [](const FruitRecord& r) { return r.view >= 0; });
   std::ostringstream o;
-  o << "cluster,fruit,true_x,true_y,true_z,true_range_m,visible_fraction,located,pred_x,pred_y,"
+  o << (views ? "view," : "")
+    << "cluster,fruit,true_x,true_y,true_z,true_range_m,visible_fraction,located,pred_x,pred_y,"
        "pred_z,err_m\n";
   char buf[512];
   for (const FruitRecord& r : rows) {
-    std::snprintf(buf, sizeof(buf), "%d,%d,%.5f,%.5f,%.5f,%.5f,%d,%.5f,%.5f,%.5f,%.5f\n", r.cluster,
-                  r.fruit, r.true_x, r.true_y, r.true_z, r.true_range_m, r.located, r.pred_x,
-                  r.pred_y, r.pred_z, r.err_m);
+    if (views) o << r.view << ',';
+    std::snprintf(buf, sizeof(buf), "%d,%d,%.5f,%.5f,%.5f,%.5f,%.4f,%d,%.5f,%.5f,%.5f,%.5f\n",
+                  r.cluster, r.fruit, r.true_x, r.true_y, r.true_z, r.true_range_m,
+                  r.visible_fraction, r.located, r.pred_x, r.pred_y, r.pred_z, r.err_m);
     o << buf;
   }
   return o.str();
 }
+
+namespace {
 
 PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_t seed,
                             const ClusterShot& shot) {

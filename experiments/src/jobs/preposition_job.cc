@@ -19,11 +19,14 @@
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
 #include "silbench/perception/detector.h"
+#include "silbench/perception/picking/fruit_instances.h"
+#include "silbench/perception/picking/picking_point.h"
 #include "silbench/perception/stereo/box_pairing.h"
 #include "silbench/perception/stereo/stereo_calibration.h"
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/orchard.h"
 #include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/render/renderer.h"
 
 namespace silbench::experiments {
 namespace {
@@ -37,9 +40,11 @@ struct TreeShot {
   std::vector<sim::ClusterSnapshot> poses;
   std::vector<sim::ClusterTruth> truths;
   sim::StereoFrame stereo;
+  sim::RgbdFrame rgbd;  // with preposition.rgbd
 };
 
-TreeShot ShootTree(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig) {
+TreeShot ShootTree(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig,
+                   bool rgbd) {
   TreeShot s;
   s.tree = sim::GenerateOrchard(config.orchard, config.world.cluster, seed);
   const std::size_t n = s.tree.clusters.size();
@@ -54,7 +59,42 @@ TreeShot ShootTree(const LitchiBenchConfig& config, std::uint64_t seed, sim::Lit
   for (std::size_t c = 0; c < n; ++c)
     scene.clusters.push_back({&s.tree.clusters[c], &s.poses[c], &s.truths[c]});
   s.stereo = rig->RenderStereo(scene, seed);
+  if (rgbd) s.rgbd = rig->RenderRgbd(scene, seed);
   return s;
+}
+
+// The lab's RGB-D view distance, which picking.fruit_* pixel constants are for (the default
+// scene's camera 0.6 m in front of the cluster's anchor).
+double FruitSplitReferenceDistance() {
+  return sim::ClusterConfig{}.anchor.y() - sim::LitchiRgbdConfig{}.position.y();
+}
+
+// View v of n: the RGB-D camera's distance in front of the crown's middle.
+double RgbdDistance(const PrepositionConfig& p, int v, int n) {
+  return p.rgbd_distances.min + (p.rgbd_distances.max - p.rgbd_distances.min) * (v + 0.5) / n;
+}
+
+// The RGB-D fruit localisation on a tree: the red regions split into fruits, each located from
+// its own depth, scored against every cluster's true fruits.
+int LocateTreeFruits(const LitchiBenchConfig& config, const TreeShot& shot, double distance,
+                     int view, std::vector<FruitRecord>* out) {
+  const sim::RgbdFrame& f = shot.rgbd;
+  const Image<std::uint8_t> regions =
+      perception::ColourFruitRegions(f.rgb, config.preposition.detector.classical);
+  const perception::FruitSplitConfig split =
+      config.picking.fruit_split.Scaled(FruitSplitReferenceDistance() / distance);
+  std::vector<TrueFruit> truth;
+  for (std::size_t c = 0; c < shot.truths.size(); ++c) {
+    for (std::size_t t = 0; t < shot.truths[c].fruit_centres.size(); ++t) {
+      truth.push_back({static_cast<int>(c), static_cast<int>(t), shot.truths[c].fruit_centres[t],
+                       f.clusters[c].fruits[t].visible_fraction});
+    }
+  }
+  const std::size_t first = out->size();
+  const int false_fruits = ScoreFruitInstances(f, RedFruits(f.rgb, regions, split), truth,
+                                               config.picking.fruit_radius_offset, out);
+  for (std::size_t i = first; i < out->size(); ++i) (*out)[i].view = view;
+  return false_fruits;
 }
 
 // The centroid of each cluster's visible fruit surface (the left camera's true depth), world
@@ -367,7 +407,8 @@ std::vector<std::pair<std::string, double>> PrepositionMetrics(
 }
 
 std::string PrepositionSummaryJson(const LitchiBenchConfig& config,
-                                   const std::vector<PrepositionRecord>& records) {
+                                   const std::vector<PrepositionRecord>& records,
+                                   const FruitLocalisation* fruits) {
   nlohmann::ordered_json j;
   j["scene"] = config.source_file;
   j["seed"] = config.seed;
@@ -379,12 +420,17 @@ std::string PrepositionSummaryJson(const LitchiBenchConfig& config,
   for (const PrepositionRecord& r : records) views = std::max(views, r.view + 1);
   j["views"] = views;
   for (const auto& [k, v] : PrepositionMetrics(records)) j["preposition"][k] = v;
+  if (fruits) {
+    j["fruit_localisation"] = nlohmann::ordered_json::parse(FruitLocalisationJson(*fruits));
+    j["fruit_localisation"]["rgbd_distances_m"] = {config.preposition.rgbd_distances.min,
+                                                   config.preposition.rgbd_distances.max};
+  }
   return j.dump(2) + "\n";
 }
 
 std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config,
-                                                 const PrepositionJobOptions& o,
-                                                 std::ostream& log) {
+                                                 const PrepositionJobOptions& o, std::ostream& log,
+                                                 FruitLocalisation* fruits_out) {
   if (o.views < 1 || o.views > 10000) {
     throw InputError("--views", "--views", 0,
                      "must be in [1, 10000], got " + std::to_string(o.views));
@@ -397,9 +443,12 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
   std::unique_ptr<io::StagedOutputDir> out;
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
   if (out && o.images) std::filesystem::create_directories(out->Path("images"));
-  sim::LitchiRig rig(config.rig, config.seed);
+  // One pair of renderers; each view builds its rig on them (the RGB-D camera moves per view).
+  sim::render::Renderer stereo_renderer(config.rig.stereo.width, config.rig.stereo.height);
+  sim::render::Renderer rgbd_renderer(config.rig.rgbd.width, config.rig.rgbd.height);
   std::unique_ptr<perception::StereoRectifier> rectifier;
   if (config.picking.stereo_calibration == perception::StereoCalibrationSource::kProcedure) {
+    sim::LitchiRig rig(config.rig, config.seed, &stereo_renderer, &rgbd_renderer);
     rectifier = std::make_unique<perception::StereoRectifier>(CalibrateStereoRig(config, &rig));
     const perception::StereoCalibration& k = rectifier->calibration();
     log << "stereo calibration by procedure: board found in " << k.views_used << "/" << k.views
@@ -408,10 +457,19 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
   const std::unique_ptr<perception::Detector> detector =
       perception::MakeDetector(config.preposition.detector);
   std::vector<PrepositionRecord> rows;
+  FruitLocalisation fruits;
   const auto wall0 = std::chrono::steady_clock::now();
   for (int v = 0; v < o.views; ++v) {
     const std::uint64_t seed = StreamSeed(config.seed, kPrepositionStream, v);
-    const TreeShot shot = ShootTree(config, seed, &rig);
+    sim::LitchiRigConfig rig_config = config.rig;
+    const double distance = RgbdDistance(config.preposition, v, o.views);
+    rig_config.rgbd.position.y() = config.orchard.crown_centre.y() - distance;
+    sim::LitchiRig rig(rig_config, config.seed, &stereo_renderer, &rgbd_renderer);
+    const TreeShot shot = ShootTree(config, seed, &rig, config.preposition.rgbd);
+    if (config.preposition.rgbd) {
+      fruits.false_fruits += LocateTreeFruits(config, shot, distance, v, &fruits.fruits);
+      fruits.clusters += static_cast<int>(shot.truths.size());
+    }
     std::pair<ImageRgb8, ImageRgb8> rect;
     if (rectifier) rect = rectifier->Rectify(shot.stereo.left, shot.stereo.right);
     const ImageRgb8& left = rectifier ? rect.first : shot.stereo.left;
@@ -437,14 +495,17 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
     }
   }
   if (o.progress) std::fprintf(stderr, "\n");
+  const FruitLocalisation* located = config.preposition.rgbd ? &fruits : nullptr;
   if (out) {
     out->WriteText("clusters.csv", Csv(rows));
-    out->WriteText("summary.json", PrepositionSummaryJson(config, rows));
+    if (located) out->WriteText("fruits.csv", FruitCsv(fruits.fruits));
+    out->WriteText("summary.json", PrepositionSummaryJson(config, rows, located));
     out->WriteText("table3.md", Table3(rows, PrepositionMetrics(rows)));
     out->Commit();
-    log << "wrote " << o.out_dir << "/clusters.csv, summary.json, table3.md"
-        << (o.images ? ", images/" : "") << "\n";
+    log << "wrote " << o.out_dir << "/clusters.csv, " << (located ? "fruits.csv, " : "")
+        << "summary.json, table3.md" << (o.images ? ", images/" : "") << "\n";
   }
+  if (fruits_out) *fruits_out = std::move(fruits);
   return rows;
 }
 

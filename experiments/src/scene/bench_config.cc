@@ -165,6 +165,7 @@ void PrepositionConfig::Validate() const {
   ValidateSection("detector", detector);
   pairing.Validate();
   InRange("match_iou", match_iou, 0.05, 1.0);
+  check::RangeWithin("rgbd_distances", rgbd_distances, 0.3, 10.0);
 }
 
 void LitchiBenchConfig::Validate() const {

@@ -536,7 +536,8 @@ void ReadPreposition(YamlReader& r, const YAML::Node& n, PrepositionConfig* k) {
              {Num("min_iou", &p.min_iou), Num("min_similarity", &p.min_similarity),
               Int("row_slack", &p.row_slack), Int("max_disparity", &p.max_disparity),
               Int("min_templates_px", &p.min_templates_px),
-              Int("max_correction_px", &p.max_correction_px), Num("match_iou", &k->match_iou)},
+              Int("max_correction_px", &p.max_correction_px), Num("match_iou", &k->match_iou),
+              Flag("rgbd", &k->rgbd), Span("rgbd_distances", &k->rgbd_distances)},
              {"detector"});
   if (const YAML::Node d = n["detector"]) {
     ReadDetector(r, d, "preposition.detector", &k->detector, false);

@@ -8,6 +8,13 @@
 
 namespace silbench::perception {
 
+FruitSplitConfig FruitSplitConfig::Scaled(double scale) const {
+  FruitSplitConfig out = *this;
+  out.min_radius_px *= scale;
+  out.min_separation_px *= scale;
+  return out;
+}
+
 void FruitSplitConfig::Validate() const {
   check::InRange("min_radius_px", min_radius_px, 0.5, 1000.0);
   check::InRange("min_separation_px", min_separation_px, 1.0, 1000.0);

@@ -74,6 +74,16 @@ Image<std::uint8_t> ToImage(const cv::Mat& m) {
 
 }  // namespace
 
+Image<std::uint8_t> ColourFruitRegions(const ImageRgb8& rgb,
+                                       const ClassicalDetectorConfig& colour) {
+  const Image<std::uint8_t> in = ColourMask(rgb, colour);
+  cv::Mat m(in.height, in.width, CV_8UC1, const_cast<std::uint8_t*>(in.data.data()));
+  cv::Mat closed;
+  cv::morphologyEx(m, closed, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  return ToImage(FillHoles(closed));
+}
+
 ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfig& c) {
   ClusterSegmentation seg;
   cv::Mat hsv;

@@ -35,6 +35,10 @@ struct ClassicalDetectorConfig {
   void Validate() const;  // ConfigError (core/config_error.h) naming the field
 };
 
+// The pixels within the config's HSV range (the hue wrapping through 0 when hue_min > hue_max),
+// before any morphology: 255 in range, 0 out.
+Image<std::uint8_t> ColourMask(const ImageRgb8& rgb, const ClassicalDetectorConfig& config);
+
 class ClassicalDetector final : public Detector {
  public:
   explicit ClassicalDetector(const ClassicalDetectorConfig& config = {});

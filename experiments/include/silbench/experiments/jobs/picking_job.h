@@ -10,14 +10,17 @@
 #include <utility>
 #include <vector>
 
+#include "silbench/core/image.h"
 #include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_config.h"
 #include "silbench/perception/picking/structure_depth.h"
 #include "silbench/perception/stereo/stereo_calibration.h"
 
 namespace silbench::sim {
 class LitchiRig;
-}
+struct RgbdFrame;
+}  // namespace silbench::sim
 
 namespace silbench::experiments {
 
@@ -55,6 +58,7 @@ struct PickingRecord {
 // own depth plus the radius offset), matched to the truth in the image (the true centre nearest
 // to an instance's centre, within its radius, one to one).
 struct FruitRecord {
+  int view = -1;  // the pre-positioning's view (tree); -1 on the lab bench
   int cluster = 0;
   int fruit = 0;  // index in the cluster
   double true_x = 0, true_y = 0, true_z = 0;
@@ -78,6 +82,33 @@ struct FruitLocalisation {
 std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
                                          const PickingJobOptions& options, std::ostream& log,
                                          FruitLocalisation* fruits = nullptr);
+
+// A true fruit the RGB-D fruit localisation is scored against.
+struct TrueFruit {
+  int cluster = 0, fruit = 0;
+  Eigen::Vector3d centre_W = Eigen::Vector3d::Zero();
+  double visible_fraction = 0.0;  // of its projected disc, on the RGB-D image
+};
+
+// The fruit instances of `regions` (a binary mask of fruit pixels): SplitFruits, then only the
+// red ones (IsRedFruit).
+std::vector<perception::FruitInstance> RedFruits(const ImageRgb8& rgb,
+                                                 const Image<std::uint8_t>& regions,
+                                                 const perception::FruitSplitConfig& split);
+
+// Matches the instances found on an RGB-D view to the true fruits in the image (the true centre
+// nearest to an instance's centre, within its radius, one to one), locates each matched one
+// from its own depth plus `radius_offset`, and appends one record per true fruit. Returns the
+// instances that matched none (false fruits).
+int ScoreFruitInstances(const sim::RgbdFrame& frame,
+                        const std::vector<perception::FruitInstance>& found,
+                        const std::vector<TrueFruit>& truth, double radius_offset,
+                        std::vector<FruitRecord>* out);
+
+// fruits.csv, and summary.json's fruit_localisation (its metrics, and by the true distance from
+// the RGB-D camera in 0.5 m bins) as JSON text.
+std::string FruitCsv(const std::vector<FruitRecord>& rows);
+std::string FruitLocalisationJson(const FruitLocalisation& fruits);
 
 // The fruit localisation's metrics (summary.json's fruit_localisation and the check's cell
 // overall): fruit_located_rate (of all fruits), fruit_located_rate_visible (of those at least

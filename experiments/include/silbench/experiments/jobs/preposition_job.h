@@ -6,15 +6,17 @@
 // consistency, correction match, parabola sub-pixel disparity), and each pair's centre is
 // triangulated. Scored against the truth the way the paper's laser rangefinder measured it: the
 // distance from the left camera to the cluster (here the centroid of its visible fruit surface).
-// Writes clusters.csv (one row per true cluster per view, and one per unmatched pair),
-// summary.json, table3.md (laid out like the paper's Table 3) and, with images,
-// images/view_NNN.png.
+// Each view also puts the RGB-D camera at its distance of preposition.rgbd_distances and locates
+// the tree's fruits one by one (litchi_drone_rgbd_detection). Writes clusters.csv (one row per
+// true cluster per view, and one per unmatched pair), fruits.csv, summary.json, table3.md (laid
+// out like the paper's Table 3) and, with images, images/view_NNN.png.
 #pragma once
 
 #include <iosfwd>
 #include <string>
 #include <vector>
 
+#include "silbench/experiments/jobs/picking_job.h"
 #include "silbench/experiments/scene/litchi_bench_config.h"
 
 namespace silbench::experiments {
@@ -54,9 +56,12 @@ struct PrepositionRecord {
 // Runs the views and returns their records; writes the outputs when out_dir is set. Throws
 // InputError for bad options (and a scene without an orchard section) before anything is
 // written.
+// With preposition.rgbd, each view also runs the RGB-D fruit localisation (the RGB-D camera at
+// that view's distance of preposition.rgbd_distances), handed back in *fruits when given.
 std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config,
                                                  const PrepositionJobOptions& options,
-                                                 std::ostream& log);
+                                                 std::ostream& log,
+                                                 FruitLocalisation* fruits = nullptr);
 
 // The summary's metrics, in its order: clusters (true clusters in the left view), detected_rate,
 // paired_rate (of those in both views), mismatched_pairs, fragment_pairs, false_pairs, scored
@@ -66,6 +71,7 @@ std::vector<std::pair<std::string, double>> PrepositionMetrics(
     const std::vector<PrepositionRecord>& records);
 
 std::string PrepositionSummaryJson(const LitchiBenchConfig& config,
-                                   const std::vector<PrepositionRecord>& records);
+                                   const std::vector<PrepositionRecord>& records,
+                                   const FruitLocalisation* fruits = nullptr);
 
 }  // namespace silbench::experiments

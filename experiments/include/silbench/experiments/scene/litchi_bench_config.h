@@ -35,6 +35,10 @@ struct PrepositionConfig {
   perception::DetectorConfig detector = DefaultClusterDetector();
   perception::BoxPairingConfig pairing;
   double match_iou = 0.3;  // a left box is a true cluster's when their IoU is at least this
+  // The RGB-D fruit localisation (litchi_drone_rgbd_detection): the RGB-D camera (rgbd.position's
+  // x and z) stands this far in front of the crown's middle, spread evenly over the views, m.
+  bool rgbd = true;
+  Range rgbd_distances{1.0, 3.2};
 
   static perception::DetectorConfig DefaultClusterDetector();
   void Validate() const;  // ConfigError: detector.*, pairing keys, match_iou

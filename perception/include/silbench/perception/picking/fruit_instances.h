@@ -29,6 +29,8 @@ struct FruitSplitConfig {
   double max_hue_deg = 30.0;       // IsRedFruit's bound (applied by the caller)
 
   void Validate() const;  // ConfigError naming the field
+  // For a view where a fruit looks `scale` times as large: radius and separation times scale.
+  FruitSplitConfig Scaled(double scale) const;
 };
 
 struct FruitInstance {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "silbench/core/image.h"
+#include "silbench/perception/classical_detector.h"
 
 namespace silbench::perception {
 
@@ -84,6 +85,10 @@ struct ClusterSegmentation {
 };
 
 ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfig& config);
+
+// The fruit regions of a colour range instead (the orchard's red, where leaves and sky defeat
+// the saturation split): the in-range pixels (ColourMask), closed by 3 px, holes filled.
+Image<std::uint8_t> ColourFruitRegions(const ImageRgb8& rgb, const ClassicalDetectorConfig& colour);
 
 class KmeansHarrisPicker {
  public:
