@@ -52,6 +52,8 @@ settle:
   wind_force: 0.0              # N, std of a random horizontal force per fruit; 0 = off
   wind_time: 1.0               # s, gust correlation time
   wind_until: 2.0              # s, the wind stops then
+  damping: 0.99                # Bullet damping of every body once the wind stopped (dynamic
+                               #   relaxation: the same hanging pose, reached 3x sooner)
 
 stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (papers 002/003)
   position: [-0.055, -1.0, 1.30]   # left camera; the right one is `baseline` to its right

@@ -563,7 +563,8 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
     ReadFields(r, n, "settle",
                {Num("max_time", &k.max_time), Num("kinetic_energy", &k.kinetic_energy),
                 Num("hold_time", &k.hold_time), Num("wind_force", &k.wind_force),
-                Num("wind_time", &k.wind_time), Num("wind_until", &k.wind_until)});
+                Num("wind_time", &k.wind_time), Num("wind_until", &k.wind_until),
+                Num("damping", &k.damping)});
   }
   if (const YAML::Node n = root["stereo"]) {
     sim::StereoRigConfig& k = c->rig.stereo;

@@ -67,6 +67,7 @@ void SettleConfig::Validate() const {
   InRange("wind_force", wind_force, 0.0, 10.0);
   Positive("wind_time", wind_time, 100.0);
   InRange("wind_until", wind_until, 0.0, max_time);
+  InRange("damping", damping, 0.0, 0.999);
 }
 
 void ClusterWorldConfig::Validate() const {

@@ -467,11 +467,17 @@ SettleResult ClusterWorld::Settle() {
   std::vector<double> recent(window, 0.0);
   double sum = 0.0;
   std::size_t filled = 0, next = 0;
+  bool relaxing = false;
   while (impl_->Time() < limit) {
     impl_->Step();
     const SimTime t = impl_->Time();
     const double e = impl_->KineticEnergy();
     if (t <= calm_from) continue;
+    if (!relaxing) {
+      for (const auto& b : impl_->bodies)
+        if (b->getInvMass() > 0.0) b->setDamping(sc.damping, sc.damping);
+      relaxing = true;
+    }
     sum += e - recent[next];
     recent[next] = e;
     next = (next + 1) % window;

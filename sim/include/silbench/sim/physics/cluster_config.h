@@ -77,6 +77,12 @@ struct SettleConfig {
   double wind_force = 0.0;       // N, std of a random horizontal force on each fruit; 0 = off
   double wind_time = 1.0;        // s, correlation time of the wind
   double wind_until = 2.0;       // s; the wind stops then so that the cluster can settle
+  // The bodies' linear and angular damping (Bullet's, 0..1: the fraction of velocity lost per
+  // second) once the wind has stopped: dynamic relaxation. The hanging equilibrium does not
+  // depend on it, only how soon it is reached (0.99: settling in a third of the simulated time
+  // of the air's 0.1, P' within 0.5 mm on average; BENCHMARKS.md); the bodies keep the air's
+  // 0.1 before.
+  double damping = 0.99;
 
   void Validate() const;
 };
