@@ -124,6 +124,16 @@ picking:                       # the paper gives no constants; these are ours
   canny_low: 50
   canny_high: 150
   midline_height: 0.75         # the mid-line rule: P 0.75 H above the box (paper 001: H/2..H)
+  # The instance-mask method (--method normals; litchi_picking_point_yolact_fault_tolerance,
+  # perception/picking/contour_normals.h): the cluster's fruit instances, their upper outline's
+  # normals, projected onto a line above the box, the Shapiro-Wilk test for the type.
+  normals_contour_step_px: 3   # px, the chord's half-length each normal is taken from
+  normals_min_angle_deg: 45    # valid normals lie strictly between these (from +x, y up)
+  normals_max_angle_deg: 135
+  normals_min_whr: 0.8         # a fruit box lower than wide by this (or narrower) is occluded
+  normals_line_height: 0.25    # the line P lies on, x H above the box (0.25 measured best here)
+  normals_alpha: 0.05          # Shapiro-Wilk significance: below it, type B
+  normals_min_normals: 8
   # Which stereo calibration matching and triangulation use: `procedure` (the lab's routine on
   # the board of stereo.calibration: rectification and Q estimated by OpenCV, with its residual
   # errors) or `nominal` (the rig's ideal geometry, which knows no mounting error).

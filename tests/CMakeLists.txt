@@ -26,6 +26,7 @@ add_executable(silbench_tests
   structure_depth_test.cc
   box_pairing_test.cc
   fruit_instances_test.cc
+  contour_normals_test.cc
   dataset_test.cc
   track_test.cc
   check_test.cc

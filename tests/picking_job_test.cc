@@ -119,19 +119,26 @@ TEST(PickingJobTest, QuantilesAreLinearBetweenOrderStatistics) {
   EXPECT_DOUBLE_EQ(experiments::Quantile({1.0, 2.0}, 1.0), 2.0);
 }
 
+// The same seed gives the same files, in one process or on two workers (each cluster's result
+// goes through a file; doubles must survive it exactly), and the workers leave nothing behind.
 TEST(PickingJobTest, SameSeedGivesIdenticalFiles) {
   const std::string dir = ScratchDir("picking_repeat");
   std::string log;
-  ASSERT_EQ(Picking(kScene + " --clusters 2 --images --out " + dir + "/a", &log), 0) << log;
-  ASSERT_EQ(Picking(kScene + " --clusters 2 --images --out " + dir + "/b", &log), 0) << log;
-  for (const char* f :
-       {"clusters.csv", "summary.json", "images/cluster_000.png", "images/cluster_001.png"}) {
+  ASSERT_EQ(Picking(kScene + " --clusters 2 --images --jobs 1 --out " + dir + "/a", &log), 0)
+      << log;
+  ASSERT_EQ(Picking(kScene + " --clusters 2 --images --jobs 2 --out " + dir + "/b", &log), 0)
+      << log;
+  for (const char* f : {"clusters.csv", "fruits.csv", "summary.json", "images/cluster_000.png",
+                        "images/cluster_001.png"}) {
     const std::string a = Read(dir + "/a/" + f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == Read(dir + "/b/" + f)) << f;
   }
+  EXPECT_FALSE(fs::exists(dir + "/b/.work"));
+  EXPECT_EQ(Picking(kScene + " --clusters 2 --jobs 300 --out " + dir + "/c", &log), 2) << log;
+  EXPECT_NE(log.find("--jobs"), std::string::npos) << log;
   const std::string csv = Read(dir + "/a/clusters.csv");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // header + 2 clusters x 2 methods
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);  // header + 2 clusters x 3 methods
 }
 
 // Six seeded clusters of the default scene (seed 1). Measured on this machine (Mesa 22.3.6
@@ -146,8 +153,8 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   std::ostringstream log;
   experiments::FruitLocalisation fruits;
   const auto rows = experiments::RunPickingJob(config, o, log, &fruits);
-  ASSERT_EQ(rows.size(), 12u);
-  int kh_found = 0, kh_r2 = 0, mid_r2 = 0, kh_matched = 0;
+  ASSERT_EQ(rows.size(), 18u);  // three methods
+  int kh_found = 0, kh_r2 = 0, mid_r2 = 0, kh_matched = 0, nv_found = 0, nv_r2 = 0, nv_typed = 0;
   double kh_err = 0.0;
   for (const auto& r : rows) {
     EXPECT_TRUE(r.settled) << "cluster " << r.cluster;
@@ -164,12 +171,22 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
         ++kh_matched;
         kh_err += r.err_m;
       }
+    } else if (r.method == perception::PickingMethod::kNormals) {
+      nv_found += r.found;
+      nv_r2 += r.within_r2;
+      nv_typed += r.pred_type == 'A' || r.pred_type == 'B';
     } else {
       mid_r2 += r.within_r2;
     }
   }
-  std::printf("kmeans_harris: found %d/6, within R2 %d/6, mean 3D error %.4f m; midline R2 %d/6\n",
-              kh_found, kh_r2, kh_matched ? kh_err / kh_matched : 0.0, mid_r2);
+  std::printf(
+      "kmeans_harris: found %d/6, within R2 %d/6, mean 3D error %.4f m; midline R2 %d/6; "
+      "normals found %d/6, R2 %d/6\n",
+      kh_found, kh_r2, kh_matched ? kh_err / kh_matched : 0.0, mid_r2, nv_found, nv_r2);
+  // The instance-mask method finds a point and a type on every cluster (its figures over 20
+  // clusters are in the README).
+  EXPECT_EQ(nv_found, 6);
+  EXPECT_EQ(nv_typed, 6);
   EXPECT_GE(kh_found, 4);
   EXPECT_GE(kh_r2, 2);
   ASSERT_GT(kh_matched, 0);

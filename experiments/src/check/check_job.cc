@@ -111,6 +111,7 @@ Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, const
   po.out_dir = (dir / "run").string();
   po.clusters = clusters > 0 ? clusters : 10;
   po.progress = o.progress;
+  po.jobs = o.jobs;
   FruitLocalisation fruits;
   const std::vector<PickingRecord> rows = RunPickingJob(config, po, log, &fruits);
   Metrics m;
@@ -212,6 +213,7 @@ std::map<std::string, std::vector<std::string>> CellsOf(
   } else if (kind == Kind::kLitchi) {
     cells["kmeans_harris"] = kPickingMetrics;
     cells["midline"] = kPickingMetrics;
+    cells["normals"] = kPickingMetrics;
     cells["overall"] = kPickingOverall;
   } else {
     const Experiment e = LoadExperiment(target);

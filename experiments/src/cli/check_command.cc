@@ -20,7 +20,8 @@ class CheckCommand final : public Command {
     sub->add_flag("--update-baseline", options_.update_baseline,
                   "Write the current results as the expectations' baseline file (explicitly\n"
                   "replacing it), then check");
-    sub->add_option("--jobs,-j", options_.jobs, "Sweep workers (default: one per core)");
+    sub->add_option("--jobs,-j", options_.jobs,
+                    "Sweep and picking-bench workers (default: one per core)");
     sub->add_option("--set-file", options_.set_file,
                     "Scene overrides for the target from a file with a `set:` map (applied\n"
                     "before the expectations' own set), e.g. a calibrated.yaml")

@@ -18,8 +18,14 @@ class PickingCommand final : public Command {
     sub->add_option("--out,-o", options_.out_dir,
                     "Output folder (must not exist or be empty; written atomically)")
         ->required();
-    sub->add_option("--method", options_.method, "kmeans_harris, midline or both")
-        ->default_val("both");
+    sub->add_option("--method", options_.method,
+                    "kmeans_harris, midline, normals (the instance-mask method), both (the first\n"
+                    "two) or all")
+        ->default_val("all");
+    sub->add_option("--jobs,-j", options_.jobs,
+                    "Worker processes (1..256; 0, the default: one per core); the files do not\n"
+                    "depend on it")
+        ->default_val(0);
     sub->add_flag("--images", options_.images,
                   "Also write images/cluster_NNN.png: the left image with the ROI, corners,\n"
                   "the Hough line, P (method and mid-line) and the true P'");

@@ -1,6 +1,7 @@
 #include "silbench/experiments/jobs/picking_job.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "silbench/core/random.h"
 #include "silbench/experiments/loop/picking_truth.h"
 #include "silbench/experiments/report/picking_draw.h"
+#include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
 #include "silbench/perception/picking/fruit_instances.h"
@@ -49,18 +51,19 @@ std::string Csv(const std::vector<PickingRecord>& rows) {
   std::ostringstream o;
   o << "cluster,seed,fruits,settled,settle_time_s,type,deviation_deg,method,found,failure,pred_u,"
        "pred_v,true_u,true_v,err_px,stereo_matched,pred_x,pred_y,pred_z,true_x,true_y,true_z,"
-       "err_m,within_r1,within_r2,rgbd_found,rgbd_err_m,rgbd_depth_source\n";
+       "err_m,within_r1,within_r2,rgbd_found,rgbd_err_m,rgbd_depth_source,pred_type\n";
   char buf[1024];
   for (const PickingRecord& r : rows) {
     std::snprintf(buf, sizeof(buf),
                   "%d,%llu,%d,%d,%.3f,%c,%.2f,%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%.5f,"
-                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%.5f,%s\n",
+                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%.5f,%s,%s\n",
                   r.cluster, static_cast<unsigned long long>(r.seed), r.fruits, r.settled,
                   r.settle_time_s, r.type, r.deviation_deg, perception::PickingMethodName(r.method),
                   r.found, r.failure.empty() ? "" : ("\"" + r.failure + "\"").c_str(), r.pred_u,
                   r.pred_v, r.true_u, r.true_v, r.err_px, r.stereo_matched, r.pred_x, r.pred_y,
                   r.pred_z, r.true_x, r.true_y, r.true_z, r.err_m, r.within_r1, r.within_r2,
-                  r.rgbd_found, r.rgbd_err_m, perception::DepthSourceName(r.rgbd_depth_source));
+                  r.rgbd_found, r.rgbd_err_m, perception::DepthSourceName(r.rgbd_depth_source),
+                  r.pred_type ? std::string(1, r.pred_type).c_str() : "");
     o << buf;
   }
   return o.str();
@@ -113,8 +116,12 @@ double Std(const std::vector<double>& v) {
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& rs) {
   std::vector<double> px, m, rel, rgbd;
-  int in1 = 0, in2 = 0;
+  int in1 = 0, in2 = 0, typed = 0, typed_right = 0;
   for (const PickingRecord* r : rs) {
+    if (r->pred_type) {
+      ++typed;
+      typed_right += r->pred_type == r->type;
+    }
     if (r->found) px.push_back(r->err_px);
     if (r->stereo_matched) {
       m.push_back(r->err_m);
@@ -145,7 +152,9 @@ std::vector<std::pair<std::string, double>> PickingMethodMetrics(
           {"rgbd_err_m_mean", Mean(rgbd)},
           {"rgbd_err_m_median", Quantile(rgbd, 0.5)},
           {"rgbd_err_m_p90", Quantile(rgbd, 0.9)},
-          {"rgbd_err_m_max", Max(rgbd)}};
+          {"rgbd_err_m_max", Max(rgbd)},
+          // The methods that classify the scene (normals): how often as the truth (NaN: none).
+          {"type_accuracy", typed ? static_cast<double>(typed_right) / typed : NAN}};
 }
 
 namespace {
@@ -255,25 +264,42 @@ std::string PickingSummaryJson(const LitchiBenchConfig& config,
 
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text) {
   using perception::PickingMethod;
+  if (text == "all")
+    return {PickingMethod::kKmeansHarris, PickingMethod::kMidline, PickingMethod::kNormals};
   if (text == "both") return {PickingMethod::kKmeansHarris, PickingMethod::kMidline};
   if (text == "kmeans_harris") return {PickingMethod::kKmeansHarris};
   if (text == "midline") return {PickingMethod::kMidline};
-  throw InputError("--method", "--method", 0,
-                   "must be kmeans_harris, midline or both, got '" + text + "'");
+  if (text == "normals") return {PickingMethod::kNormals};
+  throw InputError(
+      "--method", "--method", 0,
+      "must be kmeans_harris, midline, normals, both (the first two) or all, got '" + text + "'");
 }
 
 namespace {
 
 // The picking methods for one camera, their pixel constants scaled to its view of the cluster.
 struct CameraPickers {
+  // The fruit split's constants are for the RGB-D camera's view (picking.rgbd_pixel_scale).
   CameraPickers(const perception::PickingConfig& c, double scale)
-      : method(c.method.Scaled(scale)), kmeans(method), midline(method, c.midline_height) {}
+      : method(c.method.Scaled(scale)),
+        kmeans(method),
+        midline(method, c.midline_height),
+        normals(method, c.fruit_split.Scaled(scale / c.rgbd_pixel_scale), c.normals.Scaled(scale)) {
+  }
   perception::PickingResult Find(perception::PickingMethod m, const ImageRgb8& rgb) const {
-    return m == perception::PickingMethod::kMidline ? midline.Find(rgb) : kmeans.Find(rgb);
+    switch (m) {
+      case perception::PickingMethod::kMidline:
+        return midline.Find(rgb);
+      case perception::PickingMethod::kNormals:
+        return normals.Find(rgb);
+      default:
+        return kmeans.Find(rgb);
+    }
   }
   const perception::KmeansHarrisConfig method;
   const perception::KmeansHarrisPicker kmeans;
   const perception::MidlinePicker midline;
+  const perception::NormalsPicker normals;
 };
 
 // The picking stack under test, built once per job.
@@ -372,6 +398,7 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
   *left = res;
   r.found = res.found;
   r.failure = res.failure;
+  r.pred_type = res.type;
   const bool in_image = res.found && res.point.x() >= 0 && res.point.y() >= 0 &&
                         res.point.x() < stereo.left.width && res.point.y() < stereo.left.height;
   if (res.found) {
@@ -524,12 +551,214 @@ PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_
 
 }  // namespace
 
+namespace {
+
+// One cluster's results: its rows (one per method) and its fruits.
+struct ClusterResult {
+  std::vector<PickingRecord> rows;
+  std::vector<FruitRecord> fruits;
+  int false_fruits = 0;
+};
+
+// Cluster c on this rig: settled, seen, picked and scored; its drawing to `image` when given.
+ClusterResult RunCluster(const LitchiBenchConfig& config, const PickingStack& stack,
+                         const std::vector<perception::PickingMethod>& methods, int c,
+                         sim::LitchiRig* rig, const std::string& image) {
+  const std::uint64_t seed = StreamSeed(config.seed, kPickingStream, static_cast<std::uint64_t>(c));
+  ClusterShot shot = Shoot(config, seed, rig);
+  if (stack.rectifier)
+    shot.rectified = stack.rectifier->Rectify(shot.stereo.left, shot.stereo.right);
+  ClusterResult r;
+  const PickingRecord base = ClusterRecord(config, c, seed, shot);
+  r.false_fruits = LocateFruits(stack, shot, c, &r.fruits);
+  perception::PickingResult kh_left, mid_left;
+  for (const perception::PickingMethod m : methods) {
+    r.rows.push_back(ScoreMethod(stack, shot, config.scoring, m, base,
+                                 m == perception::PickingMethod::kMidline ? &mid_left : &kh_left));
+  }
+  if (!image.empty()) {
+    io::WritePngRgb8(image,
+                     DrawPicking(shot.stereo.left, kh_left, mid_left, shot.stereo.left_truth));
+  }
+  return r;
+}
+
+std::string ImageName(int c) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "images/cluster_%03d.png", c);
+  return name;
+}
+
+// A worker's result file: every field, doubles exact (nlohmann writes the shortest round trip).
+nlohmann::json ToJson(const ClusterResult& r) {
+  nlohmann::json rows = nlohmann::json::array(), fruits = nlohmann::json::array();
+  for (const PickingRecord& k : r.rows) {
+    rows.push_back({k.cluster,
+                    k.seed,
+                    k.fruits,
+                    k.settled,
+                    k.settle_time_s,
+                    std::string(1, k.type),
+                    k.deviation_deg,
+                    static_cast<int>(k.method),
+                    k.found,
+                    k.failure,
+                    k.pred_u,
+                    k.pred_v,
+                    k.true_u,
+                    k.true_v,
+                    k.err_px,
+                    k.stereo_matched,
+                    k.pred_x,
+                    k.pred_y,
+                    k.pred_z,
+                    k.true_x,
+                    k.true_y,
+                    k.true_z,
+                    k.err_m,
+                    k.true_range_m,
+                    k.within_r1,
+                    k.within_r2,
+                    k.rgbd_found,
+                    k.rgbd_err_m,
+                    static_cast<int>(k.rgbd_depth_source),
+                    static_cast<int>(k.pred_type)});
+  }
+  for (const FruitRecord& f : r.fruits) {
+    fruits.push_back({f.view, f.cluster, f.fruit, f.true_x, f.true_y, f.true_z, f.true_range_m,
+                      f.visible_fraction, f.located, f.pred_x, f.pred_y, f.pred_z, f.err_m});
+  }
+  return {{"rows", rows}, {"fruits", fruits}, {"false_fruits", r.false_fruits}};
+}
+
+ClusterResult FromJson(const nlohmann::json& j) {
+  ClusterResult r;
+  for (const nlohmann::json& a : j.at("rows")) {
+    PickingRecord k;
+    int i = 0;
+    k.cluster = a[i++];
+    k.seed = a[i++];
+    k.fruits = a[i++];
+    k.settled = a[i++];
+    k.settle_time_s = a[i++];
+    k.type = a[i++].get<std::string>().at(0);
+    k.deviation_deg = a[i++];
+    k.method = static_cast<perception::PickingMethod>(a[i++].get<int>());
+    k.found = a[i++];
+    k.failure = a[i++];
+    for (double* v : {&k.pred_u, &k.pred_v, &k.true_u, &k.true_v, &k.err_px}) *v = a[i++];
+    k.stereo_matched = a[i++];
+    for (double* v : {&k.pred_x, &k.pred_y, &k.pred_z, &k.true_x, &k.true_y, &k.true_z, &k.err_m,
+                      &k.true_range_m})
+      *v = a[i++];
+    k.within_r1 = a[i++];
+    k.within_r2 = a[i++];
+    k.rgbd_found = a[i++];
+    k.rgbd_err_m = a[i++];
+    k.rgbd_depth_source = static_cast<perception::DepthSource>(a[i++].get<int>());
+    k.pred_type = static_cast<char>(a[i++].get<int>());
+    r.rows.push_back(k);
+  }
+  for (const nlohmann::json& a : j.at("fruits")) {
+    FruitRecord f;
+    int i = 0;
+    f.view = a[i++];
+    f.cluster = a[i++];
+    f.fruit = a[i++];
+    for (double* v : {&f.true_x, &f.true_y, &f.true_z, &f.true_range_m, &f.visible_fraction})
+      *v = a[i++];
+    f.located = a[i++];
+    for (double* v : {&f.pred_x, &f.pred_y, &f.pred_z, &f.err_m}) *v = a[i++];
+    r.fruits.push_back(f);
+  }
+  r.false_fruits = j.at("false_fruits");
+  return r;
+}
+
+// The calibration by procedure, computed in a worker of its own (no GL context in this process:
+// llvmpipe's threads would not survive the fork of the cluster workers).
+perception::StereoCalibration CalibrateInWorker(const LitchiBenchConfig& config) {
+  SharedBlock<perception::StereoCalibration> shared;
+  SharedBlock<std::atomic<int>> ok;
+  WorkerPoolOptions pool;
+  pool.name = [](int) { return std::string("the stereo calibration"); };
+  std::string failure;
+  pool.on_failure = [&](int, const std::string& how) { failure = how; };
+  RunWorkerPool(1, pool, [&](int) {
+    sim::LitchiRig rig(config.rig, config.seed);
+    *shared.get() = CalibrateStereoRig(config, &rig);
+    ok->store(1);
+  });
+  if (ok->load() != 1) throw std::runtime_error("the stereo calibration failed (" + failure + ")");
+  return *shared.get();
+}
+
+// The clusters on `jobs` workers, each with its own rig kept from cluster to cluster; each
+// cluster's result goes through a file in the staged folder, gathered in cluster order (the
+// bytes do not depend on `jobs`).
+std::vector<ClusterResult> RunClustersInWorkers(
+    const LitchiBenchConfig& config, const PickingJobOptions& o,
+    const std::vector<perception::PickingMethod>& methods, const perception::StereoCalibration* k,
+    int jobs, io::StagedOutputDir* out) {
+  const std::filesystem::path work = out->Path(".work");
+  std::filesystem::create_directories(work);
+  std::unique_ptr<PickingStack> stack;  // each worker's own, made on first use
+  std::unique_ptr<sim::LitchiRig> rig;
+  SharedBlock<std::atomic<int>> done;
+  const auto wall0 = std::chrono::steady_clock::now();
+  WorkerPoolOptions pool;
+  pool.workers = jobs;
+  pool.stop_on_failure = true;
+  pool.name = [](int c) { return "cluster " + std::to_string(c); };
+  std::string failure;
+  pool.on_failure = [&](int c, const std::string& how) {
+    if (failure.empty()) failure = "cluster " + std::to_string(c) + " failed (" + how + ")";
+  };
+  if (o.progress) {
+    pool.on_tick = [&] {
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      std::fprintf(stderr, "\rpicking: %d/%d clusters, %.2f clusters/s   ", done->load(),
+                   o.clusters, done->load() / std::max(wall, 1e-9));
+      std::fflush(stderr);
+    };
+  }
+  RunWorkerPool(o.clusters, pool, [&](int c) {
+    if (!stack) {
+      stack = std::make_unique<PickingStack>(config.picking);
+      if (k) stack->rectifier = std::make_unique<perception::StereoRectifier>(*k);
+      rig = std::make_unique<sim::LitchiRig>(config.rig, config.seed);
+    }
+    const ClusterResult r =
+        RunCluster(config, *stack, methods, c, rig.get(), o.images ? out->Path(ImageName(c)) : "");
+    io::WriteFileAtomic((work / (std::to_string(c) + ".json")).string(), ToJson(r).dump());
+    done->fetch_add(1);
+  });
+  if (o.progress) std::fprintf(stderr, "\n");
+  std::vector<ClusterResult> results;
+  for (int c = 0; c < o.clusters && failure.empty(); ++c) {
+    const std::filesystem::path f = work / (std::to_string(c) + ".json");
+    if (!std::filesystem::exists(f)) failure = "cluster " + std::to_string(c) + " is missing";
+    if (failure.empty())
+      results.push_back(FromJson(nlohmann::json::parse(io::ReadFile(f.string()))));
+  }
+  std::filesystem::remove_all(work);
+  if (!failure.empty()) throw std::runtime_error(failure + "; nothing was written to " + o.out_dir);
+  return results;
+}
+
+}  // namespace
+
 std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
                                          const PickingJobOptions& o, std::ostream& log,
                                          FruitLocalisation* fruits_out) {
   if (o.clusters < 1 || o.clusters > 100000) {
     throw InputError("--clusters", "--clusters", 0,
                      "must be in [1, 100000], got " + std::to_string(o.clusters));
+  }
+  if (o.jobs < 0 || o.jobs > 256) {
+    throw InputError("--jobs", "--jobs", 0,
+                     "must be in [1, 256] (0: one per core), got " + std::to_string(o.jobs));
   }
   if (config.orchard.enabled) {
     throw InputError(config.source_file, "orchard", 0,
@@ -541,49 +770,48 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
   if (out && o.images) std::filesystem::create_directories(out->Path("images"));
 
+  const int jobs = std::min(o.jobs == 0 ? AvailableCores() : o.jobs, o.clusters);
+  const bool parallel = jobs > 1 && out;
+  const bool procedure =
+      config.picking.stereo_calibration == perception::StereoCalibrationSource::kProcedure;
   PickingStack stack(config.picking);
-  sim::LitchiRig rig(config.rig, config.seed);
+  std::unique_ptr<sim::LitchiRig> rig;
+  if (!parallel) rig = std::make_unique<sim::LitchiRig>(config.rig, config.seed);
   const perception::StereoCalibration* calibration = nullptr;
-  if (config.picking.stereo_calibration == perception::StereoCalibrationSource::kProcedure) {
-    stack.rectifier =
-        std::make_unique<perception::StereoRectifier>(CalibrateStereoRig(config, &rig));
+  if (procedure) {
+    stack.rectifier = std::make_unique<perception::StereoRectifier>(
+        parallel ? CalibrateInWorker(config) : CalibrateStereoRig(config, rig.get()));
     calibration = &stack.rectifier->calibration();
     log << "stereo calibration by procedure: board found in " << calibration->views_used << "/"
         << calibration->views << " view pairs, RMS " << calibration->rms_px << " px, baseline "
         << calibration->baseline_m() << " m\n";
   }
+  std::vector<ClusterResult> results;
+  if (parallel) {
+    results = RunClustersInWorkers(config, o, methods, calibration, jobs, out.get());
+  } else {
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (int c = 0; c < o.clusters; ++c) {
+      results.push_back(RunCluster(config, stack, methods, c, rig.get(),
+                                   out && o.images ? out->Path(ImageName(c)) : ""));
+      if (o.progress) {
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        std::fprintf(stderr, "\rpicking: %d/%d clusters, %.2f clusters/s   ", c + 1, o.clusters,
+                     (c + 1) / std::max(wall, 1e-9));
+        std::fflush(stderr);
+      }
+    }
+    if (o.progress) std::fprintf(stderr, "\n");
+  }
   std::vector<PickingRecord> rows;
   FruitLocalisation fruits;
-  const auto wall0 = std::chrono::steady_clock::now();
-  for (int c = 0; c < o.clusters; ++c) {
-    const std::uint64_t seed =
-        StreamSeed(config.seed, kPickingStream, static_cast<std::uint64_t>(c));
-    ClusterShot shot = Shoot(config, seed, &rig);
-    if (stack.rectifier)
-      shot.rectified = stack.rectifier->Rectify(shot.stereo.left, shot.stereo.right);
-    const PickingRecord base = ClusterRecord(config, c, seed, shot);
-    fruits.false_fruits += LocateFruits(stack, shot, c, &fruits.fruits);
+  for (ClusterResult& r : results) {
+    rows.insert(rows.end(), r.rows.begin(), r.rows.end());
+    fruits.fruits.insert(fruits.fruits.end(), r.fruits.begin(), r.fruits.end());
+    fruits.false_fruits += r.false_fruits;
     ++fruits.clusters;
-    perception::PickingResult kh_left, mid_left;
-    for (const perception::PickingMethod m : methods) {
-      rows.push_back(ScoreMethod(stack, shot, config.scoring, m, base,
-                                 m == perception::PickingMethod::kMidline ? &mid_left : &kh_left));
-    }
-    if (out && o.images) {
-      char name[64];
-      std::snprintf(name, sizeof(name), "images/cluster_%03d.png", c);
-      io::WritePngRgb8(out->Path(name),
-                       DrawPicking(shot.stereo.left, kh_left, mid_left, shot.stereo.left_truth));
-    }
-    if (o.progress) {
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr, "\rpicking: %d/%d clusters, %.2f clusters/s   ", c + 1, o.clusters,
-                   (c + 1) / std::max(wall, 1e-9));
-      std::fflush(stderr);
-    }
   }
-  if (o.progress) std::fprintf(stderr, "\n");
   if (out) {
     out->WriteText("clusters.csv", Csv(rows));
     out->WriteText("fruits.csv", FruitCsv(fruits.fruits));

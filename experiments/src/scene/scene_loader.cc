@@ -448,6 +448,13 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
               Num("fruit_merge_saddle", &k->fruit_split.merge_saddle),
               Int("fruit_max_fruits", &k->fruit_split.max_fruits),
               Num("fruit_max_hue_deg", &k->fruit_split.max_hue_deg),
+              Int("normals_contour_step_px", &k->normals.contour_step_px),
+              Num("normals_min_angle_deg", &k->normals.min_angle_deg),
+              Num("normals_max_angle_deg", &k->normals.max_angle_deg),
+              Num("normals_min_whr", &k->normals.min_whr),
+              Num("normals_line_height", &k->normals.line_height),
+              Num("normals_alpha", &k->normals.alpha),
+              Int("normals_min_normals", &k->normals.min_normals),
               Pick("stereo_calibration", &k->stereo_calibration,
                    {{"procedure", perception::StereoCalibrationSource::kProcedure},
                     {"nominal", perception::StereoCalibrationSource::kNominal}})});

@@ -5,7 +5,14 @@
 namespace silbench::perception {
 
 const char* PickingMethodName(PickingMethod method) {
-  return method == PickingMethod::kMidline ? "midline" : "kmeans_harris";
+  switch (method) {
+    case PickingMethod::kMidline:
+      return "midline";
+    case PickingMethod::kNormals:
+      return "normals";
+    default:
+      return "kmeans_harris";
+  }
 }
 
 const char* StereoCalibrationSourceName(StereoCalibrationSource source) {
@@ -20,6 +27,7 @@ void PickingConfig::Validate() const {
   check::InRange("fruit_radius_offset", fruit_radius_offset, 0.0, 0.1);
   check::InRange("rgbd_depth_band", rgbd_depth_band, 0.005, 1.0);
   ValidatePrefixed("fruit_", fruit_split);
+  ValidatePrefixed("normals_", normals);
   check::InRange("pixel_scale", stereo_pixel_scale, 0.01, 100.0);
   check::InRange("pixel_scale", rgbd_pixel_scale, 0.01, 100.0);
 }

@@ -35,7 +35,7 @@ struct CheckOptions {
   std::string junit;     // JUnit XML path; empty: none
   std::string set_file;  // scene overrides for the target (a --set-file); empty: none
   bool update_baseline = false;
-  int jobs = 0;  // sweep workers
+  int jobs = 0;  // sweep workers and picking-bench workers (0: one per core)
   bool progress = false;
 };
 

@@ -27,9 +27,12 @@ namespace silbench::experiments {
 struct PickingJobOptions {
   std::string out_dir;
   int clusters = 10;
-  std::string method = "both";  // kmeans_harris, midline or both (ParsePickingMethods)
+  std::string method = "all";  // kmeans_harris, midline, normals, both or all (ParsePickingMethods)
   bool images = false;
   bool progress = false;
+  // Worker processes (0: one per core); clusters run in parallel only with out_dir. The files
+  // do not depend on it.
+  int jobs = 1;
 };
 
 struct PickingRecord {
@@ -51,6 +54,7 @@ struct PickingRecord {
   bool rgbd_found = false;
   double rgbd_err_m = -1;
   perception::DepthSource rgbd_depth_source = perception::DepthSource::kNone;
+  char pred_type = 0;  // the method's own A / B (normals), 0 when it does not classify
 };
 
 // One true fruit of a cluster and its RGB-D localisation (fruit_instances.h: the classical
@@ -121,14 +125,15 @@ std::vector<std::pair<std::string, double>> FruitMetrics(const FruitLocalisation
 perception::StereoCalibration CalibrateStereoRig(const LitchiBenchConfig& config,
                                                  sim::LitchiRig* rig);
 
-// "kmeans_harris", "midline" or "both"; InputError (key --method) for anything else.
+// "kmeans_harris", "midline", "normals", "both" (the first two) or "all"; InputError (key
+// --method) for anything else.
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);
 
 // The per-method metrics of summary.json, in its order: found_rate, stereo_matched_rate,
 // success_r1, success_r2, err_px_{mean,median,p90,max}, err_m_{mean,median,p90,max,std},
 // rel_err_mean, rel_err_max (err_m / true_range_m), rgbd_found_rate,
-// rgbd_err_m_{mean,median,p90,max} (statistics over no samples are 0 here; quantiles are
-// linear between order statistics, numpy's default).
+// rgbd_err_m_{mean,median,p90,max}, type_accuracy (NaN unless the method classifies; statistics
+// over no samples are 0 here; quantiles are linear between order statistics, numpy's default).
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& records);
 

@@ -4,6 +4,7 @@
 // prefixed), so Validate() reports those keys.
 #pragma once
 
+#include "silbench/perception/picking/contour_normals.h"
 #include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
 #include "silbench/perception/stereo/sgbm_matcher.h"
@@ -12,8 +13,8 @@ namespace silbench::perception {
 
 // Which picking-point method runs (paper 003's K-means / Harris / Hough pipeline, or the simple
 // mid-line rule it is measured against).
-enum class PickingMethod { kKmeansHarris, kMidline };
-const char* PickingMethodName(PickingMethod method);  // kmeans_harris, midline
+enum class PickingMethod { kKmeansHarris, kMidline, kNormals };
+const char* PickingMethodName(PickingMethod method);  // kmeans_harris, midline, normals
 
 // Which stereo calibration matching and triangulation use: the rig's nominal geometry (parallel,
 // rectified, exact), or the estimate of the lab's calibration procedure (stereo_calibration.h).
@@ -28,6 +29,7 @@ struct PickingConfig {
   StereoCalibrationSource stereo_calibration = StereoCalibrationSource::kProcedure;
   double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
   FruitSplitConfig fruit_split{5.0, 10.0, 0.9, 64, 30.0};  // picking.fruit_<field>
+  NormalsConfig normals;  // picking.normals_<field>: the instance-mask method (contour_normals.h)
   double rgbd_depth_band = 0.15;  // m: RGB-D depth this close to the cluster's is the structure's
                                   // (structure_depth.h)
   // How much larger a fruit looks on each camera's image than where the method's pixel

@@ -73,6 +73,7 @@ struct PickingResult {
   Eigen::Vector2d corner = Eigen::Vector2d::Zero();      // the chosen one (a)
   Eigen::Vector4d hough_line = Eigen::Vector4d::Zero();  // x0, y0, x1, y1 of the longest line
   double slope = 0.0;                                    // dy/dx of it (inf for vertical)
+  char type = 0;  // the method's own scene type, A or B (the normals method); 0 none
 };
 
 // The cluster segmentation shared by both methods (steps 1-5).
