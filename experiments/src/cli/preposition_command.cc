@@ -45,10 +45,11 @@ class PrepositionCommand final : public Command {
      "The large-FOV pre-positioning of litchi clusters (stereo at 2.5-3 m): each view is a\n"
      "seeded orchard tree whose clusters settle under gravity; the cluster detector runs on both\n"
      "images, the boxes are paired along the rows (IoU >= 0.2, order consistency, sub-pixel\n"
-     "parabola) and triangulated, and each cluster's distance is scored against the truth.\n"
-     "Writes clusters.csv (one row per cluster per view), summary.json, table3.md (the paper's\n"
-     "Table 3: measured vs true distance, absolute and relative error) and, with --images,\n"
-     "images/view_NNN.png.",
+     "parabola) and triangulated, and each cluster's distance is scored against the truth;\n"
+     "the RGB-D camera (1.0-3.2 m over the views) locates the tree's fruits one by one.\n"
+     "Writes clusters.csv (one row per cluster per view), fruits.csv, summary.json, table3.md\n"
+     "(the paper's Table 3: measured vs true distance, absolute and relative error) and, with\n"
+     "--images, images/view_NNN.png.",
      [](CLI::App* sub) { return std::make_unique<PrepositionCommand>(sub); }});
 
 }  // namespace
