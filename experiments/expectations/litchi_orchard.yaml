@@ -1,8 +1,9 @@
 # The project's own gate for scenes/litchi_orchard.yaml (ctest CheckTest.ProjectGateOnTheDefaultScenes):
 #   silbench check scenes/litchi_orchard.yaml --expect experiments/expectations/litchi_orchard.yaml --out DIR
 # Two seeded trees of six clusters at 2.8 m, the pre-positioning of the large-FOV paper.
-# Measured when this file was written (commit after 20fe357): detected 1.0, paired 0.917, no
-# mismatched pair, distance error mean 21.4 mm, max 58.7 mm, relative 0.76 % (12 clusters).
+# Measured at commit fc7bc61: detected 1.0, paired 0.917, no mismatched pair, distance error
+# mean 22.0 mm, max 58.6 mm, relative 0.78 % (12 clusters); fruits: 0.44 of the half-visible
+# located, median error 9.4 mm.
 views: 2
 checks:
   - {metric: detected_rate, cell: preposition, min: 0.75}

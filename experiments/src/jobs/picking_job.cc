@@ -92,8 +92,6 @@ double Quantile(std::vector<double> v, double q) {
   return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
 }
 
-namespace {
-
 double Mean(const std::vector<double>& v) {
   double sum = 0;
   for (double x : v) sum += x;
@@ -110,8 +108,6 @@ double Std(const std::vector<double>& v) {
   for (double x : v) sum2 += (x - m) * (x - m);
   return v.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(v.size()));
 }
-
-}  // namespace
 
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& rs) {

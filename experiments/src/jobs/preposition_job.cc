@@ -373,21 +373,6 @@ std::vector<std::pair<std::string, double>> PrepositionMetrics(
       err_3d.push_back(r.err_3d_m);
     }
   }
-  auto mean = [](const std::vector<double>& v) {
-    double s = 0.0;
-    for (double x : v) s += x;
-    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-  };
-  auto stdev = [&](const std::vector<double>& v) {
-    if (v.size() < 2) return 0.0;
-    const double m = mean(v);
-    double s = 0.0;
-    for (double x : v) s += (x - m) * (x - m);
-    return std::sqrt(s / static_cast<double>(v.size() - 1));
-  };
-  auto max = [](const std::vector<double>& v) {
-    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
-  };
   return {{"clusters", clusters},
           {"detected_rate", clusters ? static_cast<double>(detected) / clusters : 0.0},
           {"paired_rate", both ? static_cast<double>(paired) / both : 0.0},
@@ -395,14 +380,14 @@ std::vector<std::pair<std::string, double>> PrepositionMetrics(
           {"fragment_pairs", fragment_pairs},
           {"false_pairs", false_pairs},
           {"scored", static_cast<double>(abs_err.size())},
-          {"abs_err_m_max", max(abs_err)},
-          {"abs_err_m_mean", mean(abs_err)},
-          {"abs_err_m_std", stdev(abs_err)},
+          {"abs_err_m_max", Max(abs_err)},
+          {"abs_err_m_mean", Mean(abs_err)},
+          {"abs_err_m_std", Std(abs_err)},
           {"abs_err_m_median", Quantile(abs_err, 0.5)},
           {"abs_err_m_p90", Quantile(abs_err, 0.9)},
-          {"rel_err_mean", mean(rel_err)},
-          {"rel_err_max", max(rel_err)},
-          {"err_3d_m_mean", mean(err_3d)},
+          {"rel_err_mean", Mean(rel_err)},
+          {"rel_err_max", Max(rel_err)},
+          {"err_3d_m_mean", Mean(err_3d)},
           {"err_3d_m_p90", Quantile(err_3d, 0.9)}};
 }
 

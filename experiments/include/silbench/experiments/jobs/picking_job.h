@@ -137,6 +137,11 @@ std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& te
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& records);
 
+// Mean, largest value and (population) standard deviation of v; 0 for no values.
+double Mean(const std::vector<double>& v);
+double Max(const std::vector<double>& v);
+double Std(const std::vector<double>& v);
+
 // The q-quantile of v (0 <= q <= 1), linear between order statistics; 0 for no values.
 double Quantile(std::vector<double> v, double q);
 
