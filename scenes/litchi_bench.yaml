@@ -54,6 +54,9 @@ settle:
   wind_until: 2.0              # s, the wind stops then
   damping: 0.99                # Bullet damping of every body once the wind stopped (dynamic
                                #   relaxation: the same hanging pose, reached 3x sooner)
+  solver_iterations: 100       # Bullet solver iterations per step for the final hold
+  coarse_iterations: 20        # while the cluster still swings (0: solver_iterations throughout)
+  refine_energy: 2.5e-4        # J; below this mean kinetic energy the full iterations take over
 
 stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (papers 002/003)
   position: [-0.055, -1.0, 1.30]   # left camera; the right one is `baseline` to its right

@@ -59,6 +59,43 @@ TEST(FruitInstancesTest, OverlappingDiscsSplitIntoOneInstanceEach) {
   EXPECT_GE(fs[0].radius_px, fs[1].radius_px);  // deepest first
 }
 
+// The split works in the region's box and a margin: a small region in a large image, or one cut
+// by the image's edge, splits exactly as in an image of its own size shifted (same centres,
+// radii, pixels, boxes).
+TEST(FruitInstancesTest, TheSplitDoesNotDependOnWhereTheRegionLiesInTheImage) {
+  const std::vector<Disc> discs = {{40, 30, 14}, {62, 34, 12}, {50, 52, 11}};
+  const int dx = 600, dy = 400, w = 100, h = 80;
+  std::vector<Disc> moved;
+  for (const Disc& d : discs) moved.push_back({d.x + dx, d.y + dy, d.r});
+  const std::vector<FruitInstance> small = SplitFruits(Draw(w, h, discs), {});
+  const std::vector<FruitInstance> large = SplitFruits(Draw(1000, 700, moved), {});
+  ASSERT_EQ(small.size(), 3u);
+  ASSERT_EQ(large.size(), small.size());
+  for (std::size_t k = 0; k < small.size(); ++k) {
+    EXPECT_EQ(large[k].centre, small[k].centre + Eigen::Vector2d(dx, dy)) << k;
+    EXPECT_EQ(large[k].radius_px, small[k].radius_px) << k;
+    EXPECT_EQ(large[k].box.x, small[k].box.x + dx) << k;
+    EXPECT_EQ(large[k].box.y, small[k].box.y + dy) << k;
+    EXPECT_EQ(large[k].box.width, small[k].box.width) << k;
+    ASSERT_EQ(large[k].pixels.size(), small[k].pixels.size()) << k;
+    for (std::size_t i = 0; i < small[k].pixels.size(); ++i) {
+      const int x = small[k].pixels[i] % w, y = small[k].pixels[i] / w;
+      EXPECT_EQ(large[k].pixels[i], (y + dy) * 1000 + x + dx) << k;
+    }
+  }
+  // Cut by the left and top edges: the same as in an image twice as large cut there too.
+  const std::vector<Disc> edge = {{6, 5, 14}, {28, 9, 12}};
+  const std::vector<FruitInstance> a = SplitFruits(Draw(60, 40, edge), {});
+  const std::vector<FruitInstance> b = SplitFruits(Draw(900, 500, edge), {});
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].centre, b[k].centre) << k;
+    EXPECT_EQ(a[k].radius_px, b[k].radius_px) << k;
+    EXPECT_EQ(a[k].pixels.size(), b[k].pixels.size()) << k;
+  }
+}
+
 TEST(FruitInstancesTest, OneFruitEvenWhenOvalOrNotchedIsOneInstance) {
   Image<std::uint8_t> m(120, 100, 1);
   for (int y = 0; y < 100; ++y)

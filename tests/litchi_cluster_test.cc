@@ -172,6 +172,42 @@ TEST(LitchiClusterTest, ClustersOfManyFruitsSettleDespiteContactPops) {
   }
 }
 
+// The coarse solver while the cluster swings, the full one for the final hold: the cluster
+// hangs where the full solver throughout puts it (P' within a few mm), settling sooner.
+TEST(LitchiClusterTest, CoarseSolverWhileSwingingSettlesInTheFullSolversPose) {
+  ClusterWorldConfig coarse = Default(), full = Default();
+  ASSERT_GT(coarse.settle.coarse_iterations, 0);
+  full.settle.coarse_iterations = 0;
+  double sum = 0.0;
+  const int n = 4;
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    const ClusterSpec spec = GenerateCluster(coarse.cluster, seed);
+    ClusterWorld a(coarse, spec, seed), b(full, spec, seed);
+    ASSERT_TRUE(a.Settle().settled) << seed;
+    ASSERT_TRUE(b.Settle().settled) << seed;
+    const double d = (a.Truth().picking_point_W - b.Truth().picking_point_W).norm();
+    EXPECT_LT(d, 0.003) << seed;
+    sum += d;
+  }
+  EXPECT_LT(sum / n, 0.001);
+  // With refine_energy at the settle threshold the switch comes only once the coarse solver
+  // has settled it; the full solver's hold then settles it again.
+  ClusterWorldConfig late = Default();
+  late.settle.refine_energy = late.settle.kinetic_energy;
+  late.Validate();
+  ClusterWorld w(late, GenerateCluster(late.cluster, 1), 1);
+  EXPECT_TRUE(w.Settle().settled);
+}
+
+TEST(LitchiClusterTest, SolverIterationsAreCheckedAgainstEachOther) {
+  ClusterWorldConfig c = Default();
+  c.settle.coarse_iterations = c.settle.solver_iterations + 1;
+  EXPECT_THROW(c.Validate(), ConfigError);
+  c = Default();
+  c.settle.refine_energy = 0.5 * c.settle.kinetic_energy;
+  EXPECT_THROW(c.Validate(), ConfigError);
+}
+
 }  // namespace
 }  // namespace silbench::sim
 

@@ -282,14 +282,19 @@ struct CameraPickers {
         midline(method, c.midline_height),
         normals(method, c.fruit_split.Scaled(scale / c.rgbd_pixel_scale), c.normals.Scaled(scale)) {
   }
-  perception::PickingResult Find(perception::PickingMethod m, const ImageRgb8& rgb) const {
+  perception::ClusterSegmentation Segment(const ImageRgb8& rgb) const {
+    return perception::SegmentCluster(rgb, method);
+  }
+  // `seg`: Segment(rgb), made once for all the methods.
+  perception::PickingResult Find(perception::PickingMethod m, const ImageRgb8& rgb,
+                                 const perception::ClusterSegmentation& seg) const {
     switch (m) {
       case perception::PickingMethod::kMidline:
-        return midline.Find(rgb);
+        return midline.Find(seg);
       case perception::PickingMethod::kNormals:
-        return normals.Find(rgb);
+        return normals.Find(rgb, seg);
       default:
-        return kmeans.Find(rgb);
+        return kmeans.Find(rgb, seg);
     }
   }
   const perception::KmeansHarrisConfig method;
@@ -318,6 +323,8 @@ struct ClusterShot {
   sim::StereoFrame stereo;
   sim::RgbdFrame rgbd;
   std::pair<ImageRgb8, ImageRgb8> rectified;  // with a calibration by procedure
+  // Each camera's cluster segmentation, shared by the methods.
+  perception::ClusterSegmentation left_segmentation, rgbd_segmentation;
 };
 
 }  // namespace
@@ -390,7 +397,7 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
   const sim::StereoFrame& stereo = shot.stereo;
   const sim::ClusterViewTruth& gt = stereo.left_truth;
   r.method = m;
-  const perception::PickingResult res = stack.stereo.Find(m, stereo.left);
+  const perception::PickingResult res = stack.stereo.Find(m, stereo.left, shot.left_segmentation);
   *left = res;
   r.found = res.found;
   r.failure = res.failure;
@@ -403,12 +410,11 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
     r.err_px = (res.point - gt.picking_px).norm();
   }
   if (in_image) ScoreStereo(stack, shot, scoring, res.point, &r);
-  const perception::PickingResult rr = stack.rgbd.Find(m, shot.rgbd.rgb);
+  const perception::PickingResult rr = stack.rgbd.Find(m, shot.rgbd.rgb, shot.rgbd_segmentation);
   if (rr.found) {
-    const perception::ClusterSegmentation seg =
-        perception::SegmentCluster(shot.rgbd.rgb, stack.rgbd.method);
     Eigen::Vector3d p;
-    const perception::StructureDepth d = RgbdPoint(shot.rgbd, rr, seg, stack.config, &p);
+    const perception::StructureDepth d =
+        RgbdPoint(shot.rgbd, rr, shot.rgbd_segmentation, stack.config, &p);
     r.rgbd_depth_source = d.source;
     if (d.valid) {
       r.rgbd_found = true;
@@ -423,7 +429,7 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
 int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
                  std::vector<FruitRecord>* out) {
   const sim::RgbdFrame& f = shot.rgbd;
-  const perception::ClusterSegmentation seg = perception::SegmentCluster(f.rgb, stack.rgbd.method);
+  const perception::ClusterSegmentation& seg = shot.rgbd_segmentation;
   std::vector<perception::FruitInstance> found;
   if (seg.found) found = RedFruits(f.rgb, seg.fruit_regions, stack.config.fruit_split);
   std::vector<TrueFruit> truth;
@@ -564,6 +570,8 @@ ClusterResult RunCluster(const LitchiBenchConfig& config, const PickingStack& st
   ClusterShot shot = Shoot(config, seed, rig);
   if (stack.rectifier)
     shot.rectified = stack.rectifier->Rectify(shot.stereo.left, shot.stereo.right);
+  shot.left_segmentation = stack.stereo.Segment(shot.stereo.left);
+  shot.rgbd_segmentation = stack.rgbd.Segment(shot.rgbd.rgb);
   ClusterResult r;
   const PickingRecord base = ClusterRecord(config, c, seed, shot);
   r.false_fruits = LocateFruits(stack, shot, c, &r.fruits);

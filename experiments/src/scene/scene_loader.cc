@@ -567,11 +567,13 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
   if (const YAML::Node n = root["orchard"]) ReadOrchard(r, n, &c->orchard);
   if (const YAML::Node n = root["settle"]) {
     sim::SettleConfig& k = c->world.settle;
-    ReadFields(r, n, "settle",
-               {Num("max_time", &k.max_time), Num("kinetic_energy", &k.kinetic_energy),
-                Num("hold_time", &k.hold_time), Num("wind_force", &k.wind_force),
-                Num("wind_time", &k.wind_time), Num("wind_until", &k.wind_until),
-                Num("damping", &k.damping)});
+    ReadFields(
+        r, n, "settle",
+        {Num("max_time", &k.max_time), Num("kinetic_energy", &k.kinetic_energy),
+         Num("hold_time", &k.hold_time), Num("wind_force", &k.wind_force),
+         Num("wind_time", &k.wind_time), Num("wind_until", &k.wind_until),
+         Num("damping", &k.damping), Int("solver_iterations", &k.solver_iterations),
+         Int("coarse_iterations", &k.coarse_iterations), Num("refine_energy", &k.refine_energy)});
   }
   if (const YAML::Node n = root["stereo"]) {
     sim::StereoRigConfig& k = c->rig.stereo;

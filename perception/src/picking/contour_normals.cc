@@ -171,8 +171,12 @@ NormalsPicker::NormalsPicker(const KmeansHarrisConfig& segmentation, const Fruit
 }
 
 PickingResult NormalsPicker::Find(const ImageRgb8& rgb, NormalsPickingResult* details) const {
+  return Find(rgb, SegmentCluster(rgb, segmentation_), details);
+}
+
+PickingResult NormalsPicker::Find(const ImageRgb8& rgb, const ClusterSegmentation& seg,
+                                  NormalsPickingResult* details) const {
   PickingResult r;
-  const ClusterSegmentation seg = SegmentCluster(rgb, segmentation_);
   if (!seg.found) {
     r.failure = "segmentation: no fruit region";
     return r;

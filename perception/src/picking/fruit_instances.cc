@@ -25,15 +25,24 @@ void FruitSplitConfig::Validate() const {
 
 std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
                                        const FruitSplitConfig& c) {
-  const int w = region.width, h = region.height;
   std::vector<FruitInstance> out;
-  if (w == 0 || h == 0) return out;
-  const cv::Mat mask(h, w, CV_8UC1, const_cast<std::uint8_t*>(region.data.data()));
-  cv::Mat binary = mask != 0;
+  if (region.width == 0 || region.height == 0) return out;
+  const cv::Mat full(region.height, region.width, CV_8UC1,
+                     const_cast<std::uint8_t*>(region.data.data()));
+  const cv::Rect bounds = cv::boundingRect(full);
+  if (bounds.area() == 0) return out;
+  // The work stays in the region's box and a margin of background wider than the maxima's disc:
+  // every distance, maximum and label is the one of the whole image (the nearest background
+  // pixel of an inside pixel is never beyond the margin's ring), at a fraction of the cost.
+  const int r = static_cast<int>(std::ceil(c.min_separation_px));
+  const cv::Rect roi = (bounds + cv::Size(2 * r + 4, 2 * r + 4) - cv::Point(r + 2, r + 2)) &
+                       cv::Rect(0, 0, region.width, region.height);
+  const int ox = roi.x, oy = roi.y, stride = region.width;
+  const int w = roi.width, h = roi.height;
+  cv::Mat binary = full(roi) != 0;
   cv::Mat dist;
   cv::distanceTransform(binary, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   // Local maxima over a disc of the separation's radius; a plateau's pixels form one component.
-  const int r = static_cast<int>(std::ceil(c.min_separation_px));
   cv::Mat dilated;
   cv::dilate(dist, dilated,
              cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
@@ -51,8 +60,8 @@ std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
       const int l = labels.at<int>(y, x);
       if (l == 0) continue;
       Seed& s = seeds[static_cast<std::size_t>(l - 1)];
-      if (s.count == 0) s.first = y * w + x;
-      s.centre += Eigen::Vector2d(x, y);
+      if (s.count == 0) s.first = (y + oy) * stride + x + ox;
+      s.centre += Eigen::Vector2d(x + ox, y + oy);
       s.radius = std::max(s.radius, static_cast<double>(dist.at<float>(y, x)));
       ++s.count;
     }
@@ -66,8 +75,8 @@ std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
     float lowest = 1e30f;
     for (int i = 0; i <= steps; ++i) {
       const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / steps);
-      const int x = std::clamp(static_cast<int>(std::lround(p.x())), 0, w - 1);
-      const int y = std::clamp(static_cast<int>(std::lround(p.y())), 0, h - 1);
+      const int x = std::clamp(static_cast<int>(std::lround(p.x())) - ox, 0, w - 1);
+      const int y = std::clamp(static_cast<int>(std::lround(p.y())) - oy, 0, h - 1);
       lowest = std::min(lowest, dist.at<float>(y, x));
     }
     return static_cast<double>(lowest);
@@ -90,10 +99,11 @@ std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
     out[k].radius_px = kept[k].radius;
   }
   if (kept.empty()) return out;
-  std::vector<int> x0(kept.size(), w), y0(kept.size(), h), x1(kept.size(), -1), y1(kept.size(), -1);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      if (!binary.at<std::uint8_t>(y, x)) continue;
+  std::vector<int> x0(kept.size(), region.width), y0(kept.size(), region.height),
+      x1(kept.size(), -1), y1(kept.size(), -1);
+  for (int y = oy; y < oy + h; ++y)
+    for (int x = ox; x < ox + w; ++x) {
+      if (!binary.at<std::uint8_t>(y - oy, x - ox)) continue;
       std::size_t best = 0;
       double depth = -1e300;
       for (std::size_t k = 0; k < kept.size(); ++k) {
@@ -103,7 +113,7 @@ std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
           best = k;
         }
       }
-      out[best].pixels.push_back(y * w + x);
+      out[best].pixels.push_back(y * stride + x);
       x0[best] = std::min(x0[best], x);
       y0[best] = std::min(y0[best], y);
       x1[best] = std::max(x1[best], x);

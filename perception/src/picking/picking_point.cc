@@ -17,12 +17,16 @@ cv::Mat Wrap(const ImageRgb8& im) {
 
 // Two centres on the S histogram: its highest peak and the highest bin at least `separation`
 // bins from it (after smoothing), in ascending order.
-std::pair<double, double> TwoPeaks(const cv::Mat& s, int smoothing, int separation) {
+std::vector<double> Histogram(const cv::Mat& s) {
   std::vector<double> hist(256, 0.0);
   for (int y = 0; y < s.rows; ++y) {
     const std::uint8_t* row = s.ptr<std::uint8_t>(y);
     for (int x = 0; x < s.cols; ++x) hist[row[x]] += 1.0;
   }
+  return hist;
+}
+
+std::pair<double, double> TwoPeaks(const std::vector<double>& hist, int smoothing, int separation) {
   std::vector<double> smooth(256, 0.0);
   const int h = std::max(0, smoothing / 2);
   for (int i = 0; i < 256; ++i) {
@@ -91,20 +95,19 @@ ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfi
   cv::Mat s;
   cv::extractChannel(hsv, s, 1);
   // K-means, two clusters on S, started at the two histogram peaks (fewer iterations, §2).
-  auto [c0, c1] = TwoPeaks(s, c.histogram_smoothing, c.peak_separation);
+  // On the histogram: the class sums are integers, the same as summed pixel by pixel.
+  const std::vector<double> hist = Histogram(s);
+  auto [c0, c1] = TwoPeaks(hist, c.histogram_smoothing, c.peak_separation);
   for (int it = 0; it < c.kmeans_iterations; ++it) {
     const double t = 0.5 * (c0 + c1);
     double sum0 = 0, sum1 = 0, n0 = 0, n1 = 0;
-    for (int y = 0; y < s.rows; ++y) {
-      const std::uint8_t* row = s.ptr<std::uint8_t>(y);
-      for (int x = 0; x < s.cols; ++x) {
-        if (row[x] < t) {
-          sum0 += row[x];
-          ++n0;
-        } else {
-          sum1 += row[x];
-          ++n1;
-        }
+    for (int v = 0; v < 256; ++v) {
+      if (v < t) {
+        sum0 += v * hist[v];
+        n0 += hist[v];
+      } else {
+        sum1 += v * hist[v];
+        n1 += hist[v];
       }
     }
     const double m0 = n0 > 0 ? sum0 / n0 : c0, m1 = n1 > 0 ? sum1 / n1 : c1;
@@ -186,9 +189,12 @@ void KmeansHarrisConfig::Validate() const {
 KmeansHarrisPicker::KmeansHarrisPicker(const KmeansHarrisConfig& config) : config_(config) {}
 
 PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb) const {
+  return Find(rgb, SegmentCluster(rgb, config_));
+}
+
+PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb, const ClusterSegmentation& seg) const {
   const KmeansHarrisConfig& c = config_;
   PickingResult r;
-  const ClusterSegmentation seg = SegmentCluster(rgb, c);
   if (!StartFrom(seg, &r)) return r;
   // The stem ROI above the rectangle, centred on the centroid.
   const int rw = std::max(1, static_cast<int>(std::lround(c.roi_width * seg.box.width)));
@@ -303,8 +309,11 @@ MidlinePicker::MidlinePicker(const KmeansHarrisConfig& segmentation, double heig
 }
 
 PickingResult MidlinePicker::Find(const ImageRgb8& rgb) const {
+  return Find(SegmentCluster(rgb, segmentation_));
+}
+
+PickingResult MidlinePicker::Find(const ClusterSegmentation& seg) const {
   PickingResult r;
-  const ClusterSegmentation seg = SegmentCluster(rgb, segmentation_);
   if (!StartFrom(seg, &r)) return r;
   r.found = true;
   r.point = Eigen::Vector2d(seg.box.x + 0.5 * seg.box.width,

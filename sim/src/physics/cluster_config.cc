@@ -68,6 +68,9 @@ void SettleConfig::Validate() const {
   Positive("wind_time", wind_time, 100.0);
   InRange("wind_until", wind_until, 0.0, max_time);
   InRange("damping", damping, 0.0, 0.999);
+  InRange("solver_iterations", solver_iterations, 1, 1000);
+  InRange("coarse_iterations", coarse_iterations, 0, solver_iterations);
+  InRange("refine_energy", refine_energy, kinetic_energy, 1.0);
 }
 
 void ClusterWorldConfig::Validate() const {

@@ -302,7 +302,7 @@ struct ClusterWorld::Impl {
                                                       solver.get(), collision_config.get());
     world->setGravity(btVector3(0, 0, -c.physics.gravity));
     btContactSolverInfo& info = world->getSolverInfo();
-    info.m_numIterations = 100;  // long chains with a heavy end converge slowly
+    info.m_numIterations = c.settle.solver_iterations;
 
     // The branch: static, holds the main stem.
     shapes.push_back(std::make_unique<btSphereShape>(0.5 * s.branch_diameter));
@@ -468,6 +468,11 @@ SettleResult ClusterWorld::Settle() {
   double sum = 0.0;
   std::size_t filled = 0, next = 0;
   bool relaxing = false;
+  // Coarse while the cluster still swings, then the full iterations for the final hold: the
+  // pose it settles in is the full solver's (the hold window starts again at the switch).
+  btContactSolverInfo& solver = impl_->world->getSolverInfo();
+  bool fine = sc.coarse_iterations <= 0 || sc.coarse_iterations >= sc.solver_iterations;
+  if (!fine) solver.m_numIterations = sc.coarse_iterations;
   while (impl_->Time() < limit) {
     impl_->Step();
     const SimTime t = impl_->Time();
@@ -482,8 +487,17 @@ SettleResult ClusterWorld::Settle() {
     recent[next] = e;
     next = (next + 1) % window;
     filled = std::min(window, filled + 1);
-    if (filled == window && sum / static_cast<double>(window) < sc.kinetic_energy)
+    if (filled < window) continue;
+    const double mean = sum / static_cast<double>(window);
+    if (!fine && mean < sc.refine_energy) {
+      fine = true;
+      solver.m_numIterations = sc.solver_iterations;
+      std::fill(recent.begin(), recent.end(), 0.0);
+      sum = 0.0;
+      filled = next = 0;
+    } else if (fine && mean < sc.kinetic_energy) {
       return {true, t, e};
+    }
   }
   return {false, impl_->Time(), impl_->KineticEnergy()};
 }

@@ -81,6 +81,9 @@ class NormalsPicker {
   NormalsPicker(const KmeansHarrisConfig& segmentation, const FruitSplitConfig& split,
                 const NormalsConfig& normals);
   PickingResult Find(const ImageRgb8& rgb, NormalsPickingResult* details = nullptr) const;
+  // With the image's SegmentCluster(rgb, segmentation) already made.
+  PickingResult Find(const ImageRgb8& rgb, const ClusterSegmentation& seg,
+                     NormalsPickingResult* details = nullptr) const;
 
  private:
   KmeansHarrisConfig segmentation_;

@@ -95,6 +95,8 @@ class KmeansHarrisPicker {
  public:
   explicit KmeansHarrisPicker(const KmeansHarrisConfig& config);
   PickingResult Find(const ImageRgb8& rgb) const;
+  // With the image's SegmentCluster(rgb, config) already made (shared by the methods).
+  PickingResult Find(const ImageRgb8& rgb, const ClusterSegmentation& seg) const;
 
  private:
   KmeansHarrisConfig config_;
@@ -104,6 +106,7 @@ class MidlinePicker {
  public:
   MidlinePicker(const KmeansHarrisConfig& segmentation, double height_fraction = 0.75);
   PickingResult Find(const ImageRgb8& rgb) const;
+  PickingResult Find(const ClusterSegmentation& seg) const;
 
  private:
   KmeansHarrisConfig segmentation_;

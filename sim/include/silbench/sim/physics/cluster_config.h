@@ -83,6 +83,15 @@ struct SettleConfig {
   // of the air's 0.1, P' within 0.5 mm on average; BENCHMARKS.md); the bodies keep the air's
   // 0.1 before.
   double damping = 0.99;
+  // Bullet's sequential-impulse iterations per step: long chains with a heavy end converge
+  // slowly, so the final hold runs `solver_iterations`; while the cluster still swings (mean
+  // kinetic energy over hold_time above `refine_energy`) `coarse_iterations` do (0: the full
+  // count throughout). The pose it settles in is the full solver's: over 30 clusters P' lies
+  // 0.25 mm on average from where the full count throughout puts it, at 0.65x the cost
+  // (BENCHMARKS.md); a fruit may come to rest on another side of its neighbour.
+  int solver_iterations = 100;
+  int coarse_iterations = 20;
+  double refine_energy = 2.5e-4;  // J, 50 x kinetic_energy
 
   void Validate() const;
 };
