@@ -161,6 +161,9 @@ picking:                       # the paper gives no constants; these are ours
   r1: 0.010                    # m, ideal fault-tolerance radius around P'
   r2: 0.020                    # m, maximum
   type_b_offset: 0.10          # type B when P' is > 0.1 w off the box's mid-line
+  second_cut_stroke: 0.010     # m: the end-effector's jaws (r1 around P) pick the cluster when
+                               #   they close on the main stem; else it shears again, this far
+                               #   from P towards P' (the YOLACT paper's D_end)
   fruit_radius_offset: 0.0175  # m, added to RGB-D depth on fruit (paper 001)
   rgbd_depth_band: 0.15        # m: RGB-D pixels off the fruits count as the stem when this close
                                #   to the cluster's depth; else P takes the cluster's depth

@@ -119,6 +119,29 @@ TEST(PickingJobTest, QuantilesAreLinearBetweenOrderStatistics) {
   EXPECT_DOUBLE_EQ(experiments::Quantile({1.0, 2.0}, 1.0), 2.0);
 }
 
+// The fault-tolerant cut on a constructed main stem (vertical, branch at z = 1.0 m, fork at
+// 0.9 m, P' 15 mm above it): the jaws (r1 = 10 mm) pick it anywhere on the stem, the second
+// cut's 10 mm shear towards P' recovers a point up to 20 mm off, nothing further.
+TEST(PickingJobTest, FaultTolerantCutClosesOnTheMainStemFirstOrSecondTime) {
+  const std::vector<Eigen::Vector3d> stem = {{0, 0, 1.0}, {0, 0, 0.95}, {0, 0, 0.9}};
+  const Eigen::Vector3d truth(0, 0, 0.915);
+  experiments::PickingScoringConfig s;
+  ASSERT_DOUBLE_EQ(s.r1, 0.010);
+  ASSERT_DOUBLE_EQ(s.second_cut_stroke, 0.010);
+  using experiments::FaultTolerantCut;
+  EXPECT_EQ(FaultTolerantCut({0.005, 0, 0.96}, truth, stem, s), 1);  // 45 mm above P', on it
+  EXPECT_EQ(FaultTolerantCut({0, 0.009, 0.915}, truth, stem, s), 1);
+  EXPECT_EQ(FaultTolerantCut({0.015, 0, 0.915}, truth, stem, s), 2);  // 15 mm off
+  EXPECT_EQ(FaultTolerantCut({0.0195, 0, 0.915}, truth, stem, s), 2);
+  EXPECT_EQ(FaultTolerantCut({0.0215, 0, 0.915}, truth, stem, s), 0);
+  EXPECT_EQ(FaultTolerantCut({0, 0, 0.885}, truth, stem, s), 2);  // below the fork: a stalk
+  EXPECT_EQ(FaultTolerantCut({0.03, 0, 0.915}, truth, stem, s), 0);
+  s.second_cut_stroke = 0.0;
+  EXPECT_EQ(FaultTolerantCut({0.015, 0, 0.915}, truth, stem, s), 0);
+  s.second_cut_stroke = 0.025;
+  EXPECT_EQ(FaultTolerantCut({0.03, 0, 0.915}, truth, stem, s), 2);
+}
+
 // The same seed gives the same files, in one process or on two workers (each cluster's result
 // goes through a file; doubles must survive it exactly), and the workers leave nothing behind.
 TEST(PickingJobTest, SameSeedGivesIdenticalFiles) {
@@ -189,6 +212,11 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   EXPECT_EQ(nv_typed, 6);
   EXPECT_GE(kh_found, 4);
   EXPECT_GE(kh_r2, 2);
+  // A point within R1 of P' is on the stem: the first cut picks it.
+  for (const auto& r : rows)
+    if (r.within_r1) {
+      EXPECT_EQ(r.cut, 1) << "cluster " << r.cluster;
+    }
   ASSERT_GT(kh_matched, 0);
   EXPECT_LT(kh_err / kh_matched, 0.030);
   // The RGB-D fruit localisation: one record per true fruit. Measured (stems and fruits

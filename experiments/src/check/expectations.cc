@@ -147,12 +147,12 @@ const std::vector<std::string> kRunMetrics = {"ptrig",
                                               "assa",
                                               "loca"};
 const std::vector<std::string> kPickingMetrics = {
-    "found_rate",      "stereo_matched_rate", "success_r1",     "success_r2",
-    "err_px_mean",     "err_px_median",       "err_px_p90",     "err_px_max",
-    "err_m_mean",      "err_m_median",        "err_m_p90",      "err_m_max",
-    "err_m_std",       "rel_err_mean",        "rel_err_max",    "rgbd_found_rate",
-    "rgbd_err_m_mean", "rgbd_err_m_median",   "rgbd_err_m_p90", "rgbd_err_m_max",
-    "type_accuracy"};
+    "found_rate",       "stereo_matched_rate", "success_r1",      "success_r2",
+    "picked_first_cut", "picked_two_cuts",     "err_px_mean",     "err_px_median",
+    "err_px_p90",       "err_px_max",          "err_m_mean",      "err_m_median",
+    "err_m_p90",        "err_m_max",           "err_m_std",       "rel_err_mean",
+    "rel_err_max",      "rgbd_found_rate",     "rgbd_err_m_mean", "rgbd_err_m_median",
+    "rgbd_err_m_p90",   "rgbd_err_m_max",      "type_accuracy"};
 const std::vector<std::string> kPrepositionMetrics = {
     "clusters", "detected_rate", "paired_rate", "mismatched_pairs", "fragment_pairs", "false_pairs",
     "scored", "abs_err_m_max", "abs_err_m_mean", "abs_err_m_std", "abs_err_m_median",

@@ -52,8 +52,9 @@ class PickingCommand final : public Command {
      "RGB-D camera see them, and the picking-point methods are scored against the true picking\n"
      "point P'; the fruits are located one by one on the RGB-D image. Writes clusters.csv (one\n"
      "row per cluster and method), fruits.csv (one row per true fruit), summary.json (success\n"
-     "within R1 and R2, stereo matching rate, 2D, 3D and RGB-D errors per method, the fruit\n"
-     "localisation) and, with --images, images/cluster_NNN.png.",
+     "within R1 and R2, picked by the fault-tolerant first or second cut, stereo matching\n"
+     "rate, 2D, 3D and RGB-D errors per method, the fruit localisation) and, with --images,\n"
+     "images/cluster_NNN.png.",
      [](CLI::App* sub) { return std::make_unique<PickingCommand>(sub); }});
 
 }  // namespace

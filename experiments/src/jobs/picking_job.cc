@@ -51,17 +51,17 @@ std::string Csv(const std::vector<PickingRecord>& rows) {
   std::ostringstream o;
   o << "cluster,seed,fruits,settled,settle_time_s,type,deviation_deg,method,found,failure,pred_u,"
        "pred_v,true_u,true_v,err_px,stereo_matched,pred_x,pred_y,pred_z,true_x,true_y,true_z,"
-       "err_m,within_r1,within_r2,rgbd_found,rgbd_err_m,rgbd_depth_source,pred_type\n";
+       "err_m,within_r1,within_r2,cut,rgbd_found,rgbd_err_m,rgbd_depth_source,pred_type\n";
   char buf[1024];
   for (const PickingRecord& r : rows) {
     std::snprintf(buf, sizeof(buf),
                   "%d,%llu,%d,%d,%.3f,%c,%.2f,%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%.5f,"
-                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%.5f,%s,%s\n",
+                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%.5f,%s,%s\n",
                   r.cluster, static_cast<unsigned long long>(r.seed), r.fruits, r.settled,
                   r.settle_time_s, r.type, r.deviation_deg, perception::PickingMethodName(r.method),
                   r.found, r.failure.empty() ? "" : ("\"" + r.failure + "\"").c_str(), r.pred_u,
                   r.pred_v, r.true_u, r.true_v, r.err_px, r.stereo_matched, r.pred_x, r.pred_y,
-                  r.pred_z, r.true_x, r.true_y, r.true_z, r.err_m, r.within_r1, r.within_r2,
+                  r.pred_z, r.true_x, r.true_y, r.true_z, r.err_m, r.within_r1, r.within_r2, r.cut,
                   r.rgbd_found, r.rgbd_err_m, perception::DepthSourceName(r.rgbd_depth_source),
                   r.pred_type ? std::string(1, r.pred_type).c_str() : "");
     o << buf;
@@ -109,10 +109,41 @@ double Std(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(v.size()));
 }
 
+namespace {
+
+double DistanceToPolyline(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line) {
+  double best = line.empty() ? INFINITY : (p - line.front()).norm();
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector3d ab = line[i + 1] - line[i];
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0.0 ? std::clamp((p - line[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (line[i] + t * ab - p).norm());
+  }
+  return best;
+}
+
+}  // namespace
+
+int FaultTolerantCut(const Eigen::Vector3d& p, const Eigen::Vector3d& p_true,
+                     const std::vector<Eigen::Vector3d>& main_stem,
+                     const PickingScoringConfig& scoring) {
+  if (DistanceToPolyline(p, main_stem) <= scoring.r1) return 1;
+  const Eigen::Vector3d to = p_true - p;
+  if (scoring.second_cut_stroke <= 0.0 || to.norm() <= 0.0) return 0;
+  // The shear sampled every 0.25 mm (the distance is then within 0.125 mm of the exact one).
+  const Eigen::Vector3d dir = to.normalized();
+  const int steps = std::max(1, static_cast<int>(std::ceil(scoring.second_cut_stroke / 2.5e-4)));
+  for (int i = 1; i <= steps; ++i) {
+    const Eigen::Vector3d q = p + dir * (scoring.second_cut_stroke * i / steps);
+    if (DistanceToPolyline(q, main_stem) <= scoring.r1) return 2;
+  }
+  return 0;
+}
+
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& rs) {
   std::vector<double> px, m, rel, rgbd;
-  int in1 = 0, in2 = 0, typed = 0, typed_right = 0;
+  int in1 = 0, in2 = 0, typed = 0, typed_right = 0, first_cut = 0, two_cuts = 0;
   for (const PickingRecord* r : rs) {
     if (r->pred_type) {
       ++typed;
@@ -126,6 +157,8 @@ std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     }
     in1 += r->within_r1;
     in2 += r->within_r2;
+    first_cut += r->cut == 1;
+    two_cuts += r->cut >= 1;
     if (r->rgbd_found) rgbd.push_back(r->rgbd_err_m);
   }
   const double n = static_cast<double>(std::max<std::size_t>(1, rs.size()));
@@ -133,6 +166,9 @@ std::vector<std::pair<std::string, double>> PickingMethodMetrics(
           {"stereo_matched_rate", static_cast<double>(m.size()) / n},
           {"success_r1", in1 / n},
           {"success_r2", in2 / n},
+          // The fault-tolerant cut: picked by the first cut at P, by it or the second one.
+          {"picked_first_cut", first_cut / n},
+          {"picked_two_cuts", two_cuts / n},
           {"err_px_mean", Mean(px)},
           {"err_px_median", Quantile(px, 0.5)},
           {"err_px_p90", Quantile(px, 0.9)},
@@ -387,6 +423,7 @@ void ScoreStereo(const PickingStack& stack, const ClusterShot& shot,
   r->err_m = (p - shot.truth.picking_point_W).norm();
   r->within_r1 = r->err_m <= scoring.r1;
   r->within_r2 = r->err_m <= scoring.r2;
+  r->cut = FaultTolerantCut(p, shot.truth.picking_point_W, shot.truth.main_stem, scoring);
 }
 
 // One method on one cluster: the point on the left image (2D error), stereo (3D error) and the
@@ -623,6 +660,7 @@ nlohmann::json ToJson(const ClusterResult& r) {
                     k.true_range_m,
                     k.within_r1,
                     k.within_r2,
+                    k.cut,
                     k.rgbd_found,
                     k.rgbd_err_m,
                     static_cast<int>(k.rgbd_depth_source),
@@ -657,6 +695,7 @@ ClusterResult FromJson(const nlohmann::json& j) {
       *v = a[i++];
     k.within_r1 = a[i++];
     k.within_r2 = a[i++];
+    k.cut = a[i++];
     k.rgbd_found = a[i++];
     k.rgbd_err_m = a[i++];
     k.rgbd_depth_source = static_cast<perception::DepthSource>(a[i++].get<int>());

@@ -53,6 +53,7 @@ void PickingScoringConfig::Validate() const {
   check::Positive("r1", r1, 1.0);
   InRange("r2", r2, r1, 1.0);
   InRange("type_b_offset", type_b_offset, 0.0, 1.0);
+  InRange("second_cut_stroke", second_cut_stroke, 0.0, 0.5);
 }
 
 SceneDepthRange DepthRangeOf(const LitchiBenchConfig& config) {

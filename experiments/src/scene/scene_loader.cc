@@ -440,6 +440,7 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
               Num("r1", &s->r1),
               Num("r2", &s->r2),
               Num("type_b_offset", &s->type_b_offset),
+              Num("second_cut_stroke", &s->second_cut_stroke),
               Num("fruit_radius_offset", &k->fruit_radius_offset),
               Num("rgbd_depth_band", &k->rgbd_depth_band),
               OrAuto("pixel_scale", &c->pixel_scale, &c->pixel_scale_auto, "a number or auto"),

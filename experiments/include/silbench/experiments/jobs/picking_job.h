@@ -51,6 +51,9 @@ struct PickingRecord {
   double pred_x = 0, pred_y = 0, pred_z = 0, true_x = 0, true_y = 0, true_z = 0, err_m = -1;
   double true_range_m = 0;  // the true point's distance from the left camera
   bool within_r1 = false, within_r2 = false;
+  // The fault-tolerant cut (PickingScoringConfig::second_cut_stroke): 1 the first cut at P
+  // picked the cluster, 2 the second one did, 0 neither (or no 3D point).
+  int cut = 0;
   bool rgbd_found = false;
   double rgbd_err_m = -1;
   perception::DepthSource rgbd_depth_source = perception::DepthSource::kNone;
@@ -129,11 +132,20 @@ perception::StereoCalibration CalibrateStereoRig(const LitchiBenchConfig& config
 // --method) for anything else.
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text);
 
+// The fault-tolerant cut of a 3D picking point `p` (PickingScoringConfig::second_cut_stroke):
+// 1 when the jaws, r1 around p, reach the main stem (the polyline from the branch to the topmost
+// fork), 2 when the second cut's shear from p towards `p_true` over the stroke passes within r1
+// of it, 0 otherwise.
+int FaultTolerantCut(const Eigen::Vector3d& p, const Eigen::Vector3d& p_true,
+                     const std::vector<Eigen::Vector3d>& main_stem,
+                     const PickingScoringConfig& scoring);
+
 // The per-method metrics of summary.json, in its order: found_rate, stereo_matched_rate,
-// success_r1, success_r2, err_px_{mean,median,p90,max}, err_m_{mean,median,p90,max,std},
-// rel_err_mean, rel_err_max (err_m / true_range_m), rgbd_found_rate,
-// rgbd_err_m_{mean,median,p90,max}, type_accuracy (NaN unless the method classifies; statistics
-// over no samples are 0 here; quantiles are linear between order statistics, numpy's default).
+// success_r1, success_r2, picked_first_cut, picked_two_cuts (FaultTolerantCut),
+// err_px_{mean,median,p90,max}, err_m_{mean,median,p90,max,std}, rel_err_mean, rel_err_max (err_m /
+// true_range_m), rgbd_found_rate, rgbd_err_m_{mean,median,p90,max}, type_accuracy (NaN unless the
+// method classifies; statistics over no samples are 0 here; quantiles are linear between order
+// statistics, numpy's default).
 std::vector<std::pair<std::string, double>> PickingMethodMetrics(
     const std::vector<const PickingRecord*>& records);
 

@@ -23,6 +23,11 @@ struct PickingScoringConfig {
   double r1 = 0.010;            // m, ideal ("preferred picking")
   double r2 = 0.020;            // m, maximum ("alternative picking")
   double type_b_offset = 0.10;  // type B when P' is this fraction of the box width off its mid-line
+  // The fault-tolerant cut (the YOLACT paper's Figure 4): the end-effector cuts at P and picks
+  // the cluster when its jaws, R1 around P, close on the main stem (anywhere between the branch
+  // and the topmost fork); when they miss, force sensing says so and it shears a second time,
+  // moving `second_cut_stroke` (the paper's D_end) at the angle beta from P towards P'.
+  double second_cut_stroke = 0.010;  // m; R2 - R1 by default
 
   void Validate() const;
 };
