@@ -5,6 +5,7 @@ add_library(silbench_perception
   src/pta_trigger.cc
   src/classical_detector.cc
   src/onnx_detector.cc
+  src/onnx_segmenter.cc
   src/detector_config.cc
   src/trigger_pipeline.cc
   src/frame_undistorter.cc

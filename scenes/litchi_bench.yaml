@@ -137,6 +137,12 @@ picking:                       # the paper gives no constants; these are ours
   normals_line_height: 0.25    # the line P lies on, x H above the box (0.25 measured best here)
   normals_alpha: 0.05          # Shapiro-Wilk significance: below it, type B
   normals_min_normals: 8
+  # The normals method's per-fruit masks: the classical split of the cluster's region, or a
+  # YOLOv8-seg / YOLO11-seg model's instance masks (an ONNX export OpenCV 4.6 reads), e.g.
+  #   segmenter: {kind: onnx, model: fruit_seg.onnx, input_size: 640, classes: [0],
+  #               conf_thresh: 0.25, nms_thresh: 0.7, mask_threshold: 0.5}
+  segmenter:
+    kind: classical
   # Which stereo calibration matching and triangulation use: `procedure` (the lab's routine on
   # the board of stereo.calibration: rectification and Q estimated by OpenCV, with its residual
   # errors) or `nominal` (the rig's ideal geometry, which knows no mounting error).

@@ -11,6 +11,7 @@ add_executable(silbench_tests
   detector_test.cc
   detector_error_model_test.cc
   onnx_detector_test.cc
+  onnx_segmenter_test.cc
   metrics_test.cc
   evaluate_test.cc
   bench_loop_test.cc

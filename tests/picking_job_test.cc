@@ -39,14 +39,18 @@ std::string Read(const std::string& path) {
 TEST(PickingJobTest, BadInputExitsTwoAndWritesNothing) {
   const std::string dir = ScratchDir("picking_bad");
   const std::string bad = SourceDir() + "/tests/data/bad_litchi/";
-  const std::pair<const char*, const char*> cases[] = {
+  const std::pair<std::string, std::string> cases[] = {
       {"unknown_key.yaml", ":3: key 'cluster.fruits_mn': unknown key"},
       {"bad_range.yaml", ":3: key 'cluster.fruit_mass.max': must be in [0.03, 1]"},
       {"bad_disparities.yaml", ":3: key 'picking.sgbm_num_disparities': must be a multiple of 16"},
       {"no_bench.yaml", "key 'bench': missing"},
       {"disparities_miss_depth.yaml",
        ":5: key 'picking.sgbm_min_disparity': the SGBM search [256, 272) px"},
-      {"cluster_behind_rig.yaml", ":3: key 'cluster.anchor': the cluster reaches to"}};
+      {"cluster_behind_rig.yaml", ":3: key 'cluster.anchor': the cluster reaches to"},
+      {"segmenter_missing_model.yaml", ":4: key 'picking.segmenter.model': " + bad +
+                                           "no_such_segmenter.onnx: model file not found"},
+      {"segmenter_no_model.yaml",
+       "key 'picking.segmenter.model': missing: kind onnx needs a model"}};
   for (const auto& [file, message] : cases) {
     std::string log;
     EXPECT_EQ(Picking(bad + file + " --out " + dir + "/out", &log), 2) << file;

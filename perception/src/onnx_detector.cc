@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "onnx_net.h"
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 
@@ -24,14 +25,6 @@ constexpr const char* kConvertHint =
 
 // Python's round() (half to even), which Ultralytics' letterbox arithmetic uses.
 int PyRound(double v) { return static_cast<int>(std::nearbyint(v)); }
-
-std::string DimsText(const std::vector<int>& dims) {
-  std::ostringstream os;
-  os << "[";
-  for (std::size_t i = 0; i < dims.size(); ++i) os << (i ? ", " : "") << dims[i];
-  os << "]";
-  return os.str();
-}
 
 // OpenCV's exception text without its file/line prefix, on one line (the ONNX importer's is
 // several lines, each quoted with "> ").
@@ -61,6 +54,10 @@ class QuietOpenCv {
   cv::utils::logging::LogLevel saved_;
 };
 
+}  // namespace
+
+namespace onnx_net {
+
 bool Kept(const OnnxDetectorConfig& c, int class_id) {
   return c.classes.empty() ||
          std::find(c.classes.begin(), c.classes.end(), class_id) != c.classes.end();
@@ -70,7 +67,83 @@ Box CentreBox(double cx, double cy, double w, double h) {
   return {cx - 0.5 * w, cy - 0.5 * h, cx + 0.5 * w, cy + 0.5 * h};
 }
 
-}  // namespace
+std::string DimsText(const std::vector<int>& dims) {
+  std::ostringstream os;
+  os << "[";
+  for (std::size_t i = 0; i < dims.size(); ++i) os << (i ? ", " : "") << dims[i];
+  os << "]";
+  return os.str();
+}
+
+std::vector<int> DimsOf(const cv::Mat& m) { return {m.size.p, m.size.p + m.dims}; }
+
+InputError ModelError(const OnnxDetectorConfig& c, const std::string& why) {
+  return InputError(c.model, "", 0, why);
+}
+
+LoadedNet Load(const OnnxDetectorConfig& c) {
+  const std::string& path = c.model;
+  const auto fail = [&](const std::string& why) { return ModelError(c, why); };
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw fail("model file not found");
+  if (!std::ifstream(path, std::ios::binary).good()) throw fail("model file cannot be read");
+  cv::setNumThreads(c.threads);
+  const QuietOpenCv quiet;
+  LoadedNet n;
+  try {
+    n.net = cv::dnn::readNetFromONNX(path);
+  } catch (const cv::Exception& e) {
+    throw fail("OpenCV " CV_VERSION " cannot import this ONNX model: " + Reason(e) + kConvertHint);
+  }
+  if (n.net.empty()) throw fail("not an ONNX model OpenCV can read" + std::string(kConvertHint));
+  n.net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  n.net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  n.outputs = n.net.getUnconnectedOutLayersNames();
+  if (n.outputs.empty()) throw fail("the model has no output");
+  // One forward on a blank input: proves the graph runs at input_size and shows the layout.
+  const int s = c.input_size;
+  const cv::Mat blank(std::vector<int>{1, 3, s, s}, CV_32F, cv::Scalar(114.0 / 255.0));
+  try {
+    n.net.setInput(blank);
+    n.net.forward(n.blank_results, n.outputs);
+  } catch (const cv::Exception& e) {
+    throw fail("OpenCV " CV_VERSION " cannot run this model on a 1x3x" + std::to_string(s) + "x" +
+               std::to_string(s) + " input (is input_size the model's imgsz?): " + Reason(e) +
+               kConvertHint);
+  }
+  return n;
+}
+
+InputTransform SetInput(const ImageRgb8& im, const OnnxDetectorConfig& c, InputBuffers* b,
+                        cv::dnn::Net* net) {
+  if (im.empty() || im.channels != 3) throw std::invalid_argument("the model needs an RGB frame");
+  const cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
+  const int s = c.input_size;
+  const InputTransform t = InputTransformFor(im.width, im.height, s, c.resize);
+  // The letterbox: grey 114 everywhere once, the resized frame into its place every frame.
+  const cv::Rect content(t.pad_left, t.pad_top, t.resized_width, t.resized_height);
+  if (b->input.rows != s || b->input.cols != s || b->content != content) {
+    b->input.create(s, s, CV_8UC3);
+    b->input.setTo(cv::Scalar(114, 114, 114));
+    b->content = content;
+  }
+  cv::Mat roi = b->input(content);
+  if (content.width == im.width && content.height == im.height) {
+    rgb.copyTo(roi);
+  } else {
+    cv::resize(rgb, roi, content.size(), 0.0, 0.0, cv::INTER_LINEAR);
+  }
+  cv::dnn::blobFromImage(b->input, b->blob, 1.0 / 255.0, cv::Size(), cv::Scalar(),
+                         /*swapRB=*/false, /*crop=*/false, CV_32F);
+  net->setInput(b->blob);
+  return t;
+}
+
+}  // namespace onnx_net
+
+using onnx_net::CentreBox;
+using onnx_net::DimsText;
+using onnx_net::Kept;
 
 const char* YoloLayoutName(YoloLayout layout) {
   switch (layout) {
@@ -225,56 +298,22 @@ std::vector<Detection> NmsPerClass(std::vector<Detection> detections, double iou
 struct OnnxDetector::Net {
   cv::dnn::Net net;
   std::string output_name;
-  // Reused from frame to frame (allocating them anew costs page faults every frame): the input
-  // image with its letterbox border, and the blob.
-  cv::Mat input, blob;
-  cv::Rect content;  // where the resized frame sits in `input`
+  onnx_net::InputBuffers buffers;
 };
 
 OnnxDetector::OnnxDetector(const OnnxDetectorConfig& config)
     : config_(RequireValid(config, "OnnxDetectorConfig")), net_(std::make_unique<Net>()) {
-  const std::string& path = config_.model;
-  const auto fail = [&](const std::string& why) -> InputError {
-    return InputError(path, "", 0, why);
-  };
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw fail("model file not found");
-  if (!std::ifstream(path, std::ios::binary).good()) throw fail("model file cannot be read");
-  cv::setNumThreads(config_.threads);
-  const QuietOpenCv quiet;
-  try {
-    net_->net = cv::dnn::readNetFromONNX(path);
-  } catch (const cv::Exception& e) {
-    throw fail("OpenCV " CV_VERSION " cannot import this ONNX model: " + Reason(e) + kConvertHint);
-  }
-  if (net_->net.empty())
-    throw fail("not an ONNX model OpenCV can read" + std::string(kConvertHint));
-  net_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-  net_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
-  const std::vector<std::string> outputs = net_->net.getUnconnectedOutLayersNames();
-  if (outputs.empty()) throw fail("the model has no output");
-
-  // One forward on a blank input: proves the graph runs at input_size and shows the layout.
-  const int s = config_.input_size;
-  const cv::Mat blank(std::vector<int>{1, 3, s, s}, CV_32F, cv::Scalar(114.0 / 255.0));
-  std::vector<cv::Mat> results;
-  try {
-    net_->net.setInput(blank);
-    net_->net.forward(results, outputs);
-  } catch (const cv::Exception& e) {
-    throw fail("OpenCV " CV_VERSION " cannot run this model on a 1x3x" + std::to_string(s) + "x" +
-               std::to_string(s) + " input (is input_size the model's imgsz?): " + Reason(e) +
-               kConvertHint);
-  }
+  onnx_net::LoadedNet loaded = onnx_net::Load(config_);
+  net_->net = loaded.net;
+  const auto fail = [&](const std::string& why) { return onnx_net::ModelError(config_, why); };
   // The first output of a known layout (Ultralytics and YOLOv5 exports have one).
   std::string why;
-  for (std::size_t i = 0; i < results.size() && net_->output_name.empty(); ++i) {
-    const std::vector<int> dims(results[i].size.p, results[i].size.p + results[i].dims);
+  for (std::size_t i = 0; i < loaded.blank_results.size() && net_->output_name.empty(); ++i) {
     try {
-      layout_ = OutputLayoutOf(dims, config_.layout);
-      net_->output_name = outputs[i];
+      layout_ = OutputLayoutOf(onnx_net::DimsOf(loaded.blank_results[i]), config_.layout);
+      net_->output_name = loaded.outputs[i];
     } catch (const std::invalid_argument& e) {
-      why += (why.empty() ? "" : "; ") + outputs[i] + ": " + e.what();
+      why += (why.empty() ? "" : "; ") + loaded.outputs[i] + ": " + e.what();
     }
   }
   if (net_->output_name.empty()) throw fail(why);
@@ -299,26 +338,7 @@ std::string OnnxDetector::Name() const { return OnnxDetectorLabel(config_.model)
 std::vector<Detection> OnnxDetector::Detect(const SensorFrame& frame) const {
   const ImageRgb8& im = frame.rgb;
   if (im.empty() || im.channels != 3) throw std::invalid_argument("Detect needs an RGB frame");
-  const cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
-  const int s = config_.input_size;
-  const InputTransform t = InputTransformFor(im.width, im.height, s, config_.resize);
-  // The letterbox: grey 114 everywhere once, the resized frame into its place every frame.
-  const cv::Rect content(t.pad_left, t.pad_top, t.resized_width, t.resized_height);
-  Net& n = *net_;
-  if (n.input.rows != s || n.input.cols != s || n.content != content) {
-    n.input.create(s, s, CV_8UC3);
-    n.input.setTo(cv::Scalar(114, 114, 114));
-    n.content = content;
-  }
-  cv::Mat roi = n.input(content);
-  if (content.width == im.width && content.height == im.height) {
-    rgb.copyTo(roi);
-  } else {
-    cv::resize(rgb, roi, content.size(), 0.0, 0.0, cv::INTER_LINEAR);
-  }
-  cv::dnn::blobFromImage(n.input, n.blob, 1.0 / 255.0, cv::Size(), cv::Scalar(),
-                         /*swapRB=*/false, /*crop=*/false, CV_32F);
-  n.net.setInput(n.blob);
+  const InputTransform t = onnx_net::SetInput(im, config_, &net_->buffers, &net_->net);
   cv::Mat out = net_->net.forward(net_->output_name);
   if (!out.isContinuous()) out = out.clone();
   return NmsPerClass(DecodeYoloOutput(out.ptr<float>(), layout_, config_, t, im.width, im.height),

@@ -312,12 +312,13 @@ namespace {
 // The picking methods for one camera, their pixel constants scaled to its view of the cluster.
 struct CameraPickers {
   // The fruit split's constants are for the RGB-D camera's view (picking.rgbd_pixel_scale).
-  CameraPickers(const perception::PickingConfig& c, double scale)
+  CameraPickers(const perception::PickingConfig& c, double scale,
+                const perception::OnnxSegmenter* segmenter)
       : method(c.method.Scaled(scale)),
         kmeans(method),
         midline(method, c.midline_height),
-        normals(method, c.fruit_split.Scaled(scale / c.rgbd_pixel_scale), c.normals.Scaled(scale)) {
-  }
+        normals(method, c.fruit_split.Scaled(scale / c.rgbd_pixel_scale), c.normals.Scaled(scale),
+                segmenter) {}
   perception::ClusterSegmentation Segment(const ImageRgb8& rgb) const {
     return perception::SegmentCluster(rgb, method);
   }
@@ -342,10 +343,18 @@ struct CameraPickers {
 // The picking stack under test, built once per job.
 struct PickingStack {
   explicit PickingStack(const perception::PickingConfig& c)
-      : config(c), stereo(c, c.stereo_pixel_scale), rgbd(c, c.rgbd_pixel_scale), matcher(c.sgbm) {}
+      : config(c),
+        segmenter(c.segmenter_kind == perception::SegmenterKind::kOnnx
+                      ? std::make_unique<perception::OnnxSegmenter>(c.segmenter)
+                      : nullptr),
+        stereo(c, c.stereo_pixel_scale, segmenter.get()),
+        rgbd(c, c.rgbd_pixel_scale, segmenter.get()),
+        matcher(c.sgbm) {}
   // The calibration of the lab's procedure (null: the rig's nominal geometry).
   std::unique_ptr<perception::StereoRectifier> rectifier;
   const perception::PickingConfig& config;
+  // The normals method's instance masks from a model (picking.segmenter), or null.
+  const std::unique_ptr<const perception::OnnxSegmenter> segmenter;
   const CameraPickers stereo;  // on the stereo rig's left image
   const CameraPickers rgbd;    // on the RGB-D camera's image
   const perception::SgbmMatcher matcher;

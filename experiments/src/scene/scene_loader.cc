@@ -152,6 +152,19 @@ void ReadTriggerLine(YamlReader& r, const YAML::Node& line, const std::string& k
   }
 }
 
+// `key`'s list of class ids (a model's classes to keep), when the section `d` has one.
+void ReadClassList(YamlReader& r, const YAML::Node& d, const std::string& key,
+                   std::vector<int>* classes) {
+  const YAML::Node list = d["classes"];
+  if (!list) return;
+  if (!list.IsSequence()) r.Fail(key, YamlReader::LineOf(list), "expected a list of class ids");
+  classes->clear();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    classes->push_back(
+        static_cast<int>(r.IntegerIn(list[i], key + "[" + std::to_string(i) + "]", 0, 9999)));
+  }
+}
+
 // A detector section (perception.detector, preposition.detector); `error_model`: the section may
 // have one (the trigger pipeline applies it; the pre-positioning does not).
 void ReadDetector(YamlReader& r, const YAML::Node& d, const std::string& path,
@@ -196,15 +209,7 @@ void ReadDetector(YamlReader& r, const YAML::Node& d, const std::string& path,
                error_model ? std::vector<std::string>{"classes", "error_model"}
                            : std::vector<std::string>{"classes"});
     if (const YAML::Node e = d["error_model"]) ReadErrorModel(r, e, &k.error_model);
-    if (const YAML::Node list = d["classes"]) {
-      const std::string key = path + ".classes";
-      if (!list.IsSequence()) r.Fail(key, YamlReader::LineOf(list), "expected a list of class ids");
-      o.classes.clear();
-      for (std::size_t i = 0; i < list.size(); ++i) {
-        o.classes.push_back(
-            static_cast<int>(r.IntegerIn(list[i], key + "[" + std::to_string(i) + "]", 0, 9999)));
-      }
-    }
+    ReadClassList(r, d, path + ".classes", &o.classes);
   }
 }
 
@@ -458,7 +463,24 @@ void ReadPicking(YamlReader& r, const YAML::Node& n, LitchiBenchConfig* c) {
               Int("normals_min_normals", &k->normals.min_normals),
               Pick("stereo_calibration", &k->stereo_calibration,
                    {{"procedure", perception::StereoCalibrationSource::kProcedure},
-                    {"nominal", perception::StereoCalibrationSource::kNominal}})});
+                    {"nominal", perception::StereoCalibrationSource::kNominal}})},
+             {"segmenter"});
+  if (const YAML::Node g = n["segmenter"]) {
+    perception::OnnxSegmenterConfig& o = k->segmenter;
+    ReadFields(r, g, "picking.segmenter",
+               {Pick("kind", &k->segmenter_kind,
+                     {{"classical", perception::SegmenterKind::kClassical},
+                      {"onnx", perception::SegmenterKind::kOnnx}}),
+                Text("model", &o.net.model), Int("input_size", &o.net.input_size),
+                Num("conf_thresh", &o.net.conf_thresh), Num("nms_thresh", &o.net.nms_thresh),
+                Int("max_detections", &o.net.max_detections),
+                Pick("resize", &o.net.resize,
+                     {{"letterbox", perception::ResizeMode::kLetterbox},
+                      {"stretch", perception::ResizeMode::kStretch}}),
+                Num("mask_threshold", &o.mask_threshold), Int("threads", &o.net.threads)},
+               {"classes"});
+    ReadClassList(r, g, "picking.segmenter.classes", &o.net.classes);
+  }
 }
 
 void ReadCluster(YamlReader& r, const YAML::Node& n, sim::ClusterConfig* k) {
@@ -783,6 +805,8 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
   config.rig.assets_dir = AssetsDir(options, BaseDirOf(path), assets_dir);
   ResolveModelPath(reader, BaseDirOf(path), "preposition.detector.model", "",
                    &config.preposition.detector.onnx.model);
+  ResolveModelPath(reader, BaseDirOf(path), "picking.segmenter.model", "",
+                   &config.picking.segmenter.net.model);
   try {
     config.ResolveDisparityRange();
     config.ResolvePixelScales();
@@ -798,6 +822,16 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
     }
   }
   CheckDetectorModel(reader, "preposition.detector.model", config.preposition.detector);
+  if (config.picking.segmenter_kind == perception::SegmenterKind::kOnnx) {
+    const std::string key = "picking.segmenter.model";
+    try {
+      const perception::OnnxSegmenter probe(config.picking.segmenter);
+    } catch (const InputError& e) {
+      reader.Fail(key, reader.LineFor(key),
+                  reader.Overridden(key) ? e.message()
+                                         : config.picking.segmenter.net.model + ": " + e.message());
+    }
+  }
   return config;
 }
 

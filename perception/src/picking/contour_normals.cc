@@ -165,8 +165,8 @@ NormalsPickingResult NormalsPickingPoint(const std::vector<FruitInstance>& fruit
 }
 
 NormalsPicker::NormalsPicker(const KmeansHarrisConfig& segmentation, const FruitSplitConfig& split,
-                             const NormalsConfig& normals)
-    : segmentation_(segmentation), split_(split), normals_(normals) {
+                             const NormalsConfig& normals, const OnnxSegmenter* instances)
+    : segmentation_(segmentation), split_(split), normals_(normals), instances_(instances) {
   normals_.Validate();
 }
 
@@ -184,8 +184,18 @@ PickingResult NormalsPicker::Find(const ImageRgb8& rgb, const ClusterSegmentatio
   r.has_cluster = true;
   r.cluster_box = seg.box;
   r.centroid = seg.centroid;
-  const NormalsPickingResult n =
-      NormalsPickingPoint(SplitFruits(seg.mask, split_), rgb.width, seg.box, normals_);
+  std::vector<FruitInstance> fruits;
+  if (instances_) {
+    const PixelRect& b = seg.box;
+    for (SegmentedInstance& s : instances_->Segment(rgb)) {
+      const Eigen::Vector2d& c = s.mask.centre;
+      if (c.x() >= b.x && c.y() >= b.y && c.x() < b.x + b.width && c.y() < b.y + b.height)
+        fruits.push_back(std::move(s.mask));
+    }
+  } else {
+    fruits = SplitFruits(seg.mask, split_);
+  }
+  const NormalsPickingResult n = NormalsPickingPoint(fruits, rgb.width, seg.box, normals_);
   r.found = n.found;
   r.failure = n.failure;
   r.point = n.point;

@@ -28,6 +28,11 @@ void PickingConfig::Validate() const {
   check::InRange("rgbd_depth_band", rgbd_depth_band, 0.005, 1.0);
   ValidatePrefixed("fruit_", fruit_split);
   ValidatePrefixed("normals_", normals);
+  if (segmenter_kind == SegmenterKind::kOnnx) {
+    if (segmenter.net.model.empty())
+      throw ConfigError("segmenter.model", "missing: kind onnx needs a model");
+    ValidatePrefixed("segmenter.", segmenter);
+  }
   check::InRange("pixel_scale", stereo_pixel_scale, 0.01, 100.0);
   check::InRange("pixel_scale", rgbd_pixel_scale, 0.01, 100.0);
 }

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "silbench/core/statistics.h"
+#include "silbench/perception/onnx_segmenter.h"
 #include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
 
@@ -78,8 +79,10 @@ NormalsPickingResult NormalsPickingPoint(const std::vector<FruitInstance>& fruit
 // type is the method's A or B.
 class NormalsPicker {
  public:
+  // `instances`: a segmenter's masks instead of the classical split (its instances whose centre
+  // lies in the cluster's box), or null; not owned, used from Find.
   NormalsPicker(const KmeansHarrisConfig& segmentation, const FruitSplitConfig& split,
-                const NormalsConfig& normals);
+                const NormalsConfig& normals, const OnnxSegmenter* instances = nullptr);
   PickingResult Find(const ImageRgb8& rgb, NormalsPickingResult* details = nullptr) const;
   // With the image's SegmentCluster(rgb, segmentation) already made.
   PickingResult Find(const ImageRgb8& rgb, const ClusterSegmentation& seg,
@@ -89,6 +92,7 @@ class NormalsPicker {
   KmeansHarrisConfig segmentation_;
   FruitSplitConfig split_;
   NormalsConfig normals_;
+  const OnnxSegmenter* instances_;
 };
 
 }  // namespace silbench::perception

@@ -4,6 +4,7 @@
 // prefixed), so Validate() reports those keys.
 #pragma once
 
+#include "silbench/perception/onnx_segmenter.h"
 #include "silbench/perception/picking/contour_normals.h"
 #include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
@@ -19,6 +20,9 @@ const char* PickingMethodName(PickingMethod method);  // kmeans_harris, midline,
 // Which stereo calibration matching and triangulation use: the rig's nominal geometry (parallel,
 // rectified, exact), or the estimate of the lab's calibration procedure (stereo_calibration.h).
 enum class StereoCalibrationSource { kProcedure, kNominal };
+
+// Where the normals method's per-fruit masks come from (picking.segmenter.kind).
+enum class SegmenterKind { kClassical, kOnnx };
 const char* StereoCalibrationSourceName(StereoCalibrationSource source);  // procedure, nominal
 
 struct PickingConfig {
@@ -30,6 +34,10 @@ struct PickingConfig {
   double fruit_radius_offset = 0.0175;  // m, added to RGB-D depth on fruit (paper 001: 3.5 cm / 2)
   FruitSplitConfig fruit_split{5.0, 10.0, 0.9, 64, 30.0};  // picking.fruit_<field>
   NormalsConfig normals;  // picking.normals_<field>: the instance-mask method (contour_normals.h)
+  // The instance masks of the normals method: the classical split of the cluster's region
+  // (SplitFruits), or a YOLOv8-seg model's masks (picking.segmenter, onnx_segmenter.h).
+  SegmenterKind segmenter_kind = SegmenterKind::kClassical;
+  OnnxSegmenterConfig segmenter;
   double rgbd_depth_band = 0.15;  // m: RGB-D depth this close to the cluster's is the structure's
                                   // (structure_depth.h)
   // How much larger a fruit looks on each camera's image than where the method's pixel

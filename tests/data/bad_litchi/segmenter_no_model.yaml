@@ -1,0 +1,5 @@
+bench: litchi
+assets_dir: ../../../assets
+picking:
+  segmenter:
+    kind: onnx
