@@ -3,7 +3,8 @@
 # Two seeded trees of six clusters at 2.8 m, the pre-positioning of the large-FOV paper.
 # Measured at commit fc7bc61: detected 1.0, paired 0.917, no mismatched pair, distance error
 # mean 22.0 mm, max 58.6 mm, relative 0.78 % (12 clusters); fruits: 0.44 of the half-visible
-# located, median error 9.4 mm.
+# located, median error 9.4 mm. At ace2dcd (the coarse solver while settling): detected 1.0,
+# paired 0.917, mean 21.4 mm, max 57.0 mm, relative 0.76 %; fruits 0.47, median 5.1 mm.
 views: 2
 checks:
   - {metric: detected_rate, cell: preposition, min: 0.75}
