@@ -48,6 +48,7 @@ add_library(silbench_experiments
   src/formats/run_formats.cc
   src/formats/run_readers.cc
   src/jobs/evaluate_job.cc
+  src/jobs/fruit_track_job.cc
   src/jobs/picking_job.cc
   src/jobs/preposition_job.cc
   src/jobs/render_job.cc
@@ -87,6 +88,7 @@ add_executable(silbench
   src/cli/calibrate_command.cc
   src/cli/picking_command.cc
   src/cli/preposition_command.cc
+  src/cli/fruit_track_command.cc
   src/cli/dataset_command.cc
   src/cli/track_command.cc
   src/cli/evaluate_command.cc

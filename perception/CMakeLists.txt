@@ -17,7 +17,8 @@ add_library(silbench_perception
   src/picking/picking_config.cc
   src/picking/structure_depth.cc
   src/picking/fruit_instances.cc
-  src/picking/contour_normals.cc)
+  src/picking/contour_normals.cc
+  src/picking/fruit_detector.cc)
 target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # perception sees pixels, intrinsics and time (core) only; OpenCV stays private.

@@ -83,6 +83,50 @@ preposition:
   rgbd: true
   rgbd_distances: [1.0, 3.2]
 
+# The tracking evaluation of the YOLACT fault-tolerance paper (§3.3, Tables 3 and 4):
+#   silbench fruit-track scenes/litchi_orchard.yaml --sequences 3 --out out/fruit_track --images
+# The RGB-D camera drives along the row past each seeded tree while its settled clusters sway in
+# a breeze; the fruit detector runs on every frame and ByteTrack follows the fruits.
+fruit_track:
+  distance: 0.9                # m in front of the crown's middle (a 35 mm fruit: ~36 px)
+  height: 1.45                 # m, the camera above the ground
+  span: [-0.45, 0.45]          # m, the camera's x from..to around the crown's middle
+  speed: 0.15                  # m/s along the row
+  fps: 15                      # 6 s, 91 frames per sequence
+  breeze: 0.01                 # N, gusts on each fruit (std), correlated over breeze_time
+  breeze_time: 1.0             # s
+  min_visibility: 0.25         # fruits less visible are distractors (neither hit nor miss)
+  score_thresholds: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]   # Table 3's rows
+  detector:                    # classical: ripe fruit in this red range (class 0), half-mature
+    kind: classical            #   in half_mature's (class 1), split fruit by fruit; or kind: onnx
+    hue_min: 170               #   with model: a fruit detector (class 0 ripe, 1 half-mature)
+    hue_max: 12
+    sat_min: 130               # the fruit ~200, the wood and the ground ~85
+    sat_max: 255
+    val_min: 35
+    val_max: 255
+    min_area_px: 30
+    min_score: 0.05
+    half_mature:
+      enabled: true
+      hue_min: 14
+      hue_max: 32
+      sat_min: 120
+      sat_max: 255
+      val_min: 60
+      val_max: 255
+      min_area_px: 30
+      min_score: 0.05
+    # error_model: {enabled: true, miss: 0.05, noise_px: 1.5, score_noise: 0.05}   (a learned
+    #   detector's errors on top, perception.detector.error_model's keys)
+  tracker:                     # the paper's: track threshold 0.5, buffer 30, match 0.5, area 10
+    track_thresh: 0.5          # Table 4's; Table 3 sets it to each score threshold
+    new_track_thresh: 0.6
+    low_thresh: 0.1
+    match_thresh: 0.5          # max 1 - IoU of the first association
+    track_buffer: 30           # frames (at 30 fps; scaled to fps)
+    min_box_area: 10           # px^2; smaller tracks are not output
+
 dataset:                       # silbench dataset: one unit is a tree (all its clusters)
   camera: left                 # the large-FOV rig's left view (true depth)
   stem_class: true             # classes fruit, cluster, stem

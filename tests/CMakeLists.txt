@@ -24,6 +24,7 @@ add_executable(silbench_tests
   picking_test.cc
   picking_job_test.cc
   preposition_test.cc
+  fruit_track_test.cc
   structure_depth_test.cc
   box_pairing_test.cc
   fruit_instances_test.cc

@@ -208,7 +208,7 @@ TEST(CheckTest, ProjectGateOnTheDefaultScenes) {
 }
 
 // An orchard scene's only cell is the pre-positioning's; the picking cells are not there.
-TEST(CheckTest, OrchardScenesCheckThePrepositioning) {
+TEST(CheckTest, OrchardScenesCheckThePrepositioningAndTheFruitTracking) {
   const std::string base = ScratchDir("check_orchard");
   const std::string expect = base + "/x.yaml";
   std::ofstream(expect) << "views: 1\nchecks:\n  - {metric: found_rate, cell: kmeans_harris, "
@@ -218,7 +218,7 @@ TEST(CheckTest, OrchardScenesCheckThePrepositioning) {
                       base + "/out",
                   &log),
             2);
-  EXPECT_NE(log.find("no cell 'kmeans_harris' in this target; cells: preposition"),
+  EXPECT_NE(log.find("no cell 'kmeans_harris' in this target; cells: fruit_track, preposition"),
             std::string::npos)
       << log;
 }

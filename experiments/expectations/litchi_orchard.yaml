@@ -5,7 +5,11 @@
 # mean 22.0 mm, max 58.6 mm, relative 0.78 % (12 clusters); fruits: 0.44 of the half-visible
 # located, median error 9.4 mm. At ace2dcd (the coarse solver while settling): detected 1.0,
 # paired 0.917, mean 21.4 mm, max 57.0 mm, relative 0.76 %; fruits 0.47, median 5.1 mm.
+# The fruit tracking (one drive past a tree, 91 frames), measured when it came: MOTA 0.322,
+# IDF1 0.504, MOTP 0.786, MT 0.20, ML 0.475 (40 fruits); ripe MOTA 0.280 (36), half-mature 0.772
+# (4). The classical split merges fruits that overlap in the image, hence ripe < half-mature.
 views: 2
+sequences: 1
 checks:
   - {metric: detected_rate, cell: preposition, min: 0.75}
   - {metric: paired_rate, cell: preposition, min: 0.7}
@@ -16,3 +20,9 @@ checks:
   # The RGB-D fruit localisation over the two trees (camera 1.55 and 2.65 m from the crown).
   - {metric: fruit_located_rate_visible, cell: preposition, min: 0.25}
   - {metric: fruit_err_m_median, cell: preposition, max: 0.02}
+  # ByteTrack at the paper's settings following the fruits of one drive.
+  - {metric: mota, cell: fruit_track, min: 0.2}
+  - {metric: idf1, cell: fruit_track, min: 0.4}
+  - {metric: motp, cell: fruit_track, min: 0.7}
+  - {metric: ml_fraction, cell: fruit_track, max: 0.6}
+  - {metric: half_mature_mota, cell: fruit_track, min: 0.5}

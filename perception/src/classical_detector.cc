@@ -38,6 +38,20 @@ cv::Mat InRange(const cv::Mat& hsv, const ClassicalDetectorConfig& c) {
 
 }  // namespace
 
+double ColourMembership(double hue, double sat, double val, const ClassicalDetectorConfig& c) {
+  const bool wrap = c.hue_min > c.hue_max;
+  const bool hue_in =
+      wrap ? (hue >= c.hue_min || hue <= c.hue_max) : (hue >= c.hue_min && hue <= c.hue_max);
+  if (!hue_in || sat < c.sat_min || sat > c.sat_max || val < c.val_min || val > c.val_max) {
+    return 0.0;
+  }
+  const double hue_span = wrap ? (180.0 - c.hue_min + c.hue_max) : (c.hue_max - c.hue_min);
+  const double dh =
+      wrap ? (hue >= c.hue_min ? hue - c.hue_min : hue + 180.0 - c.hue_min) : hue - c.hue_min;
+  return std::sqrt(Membership(dh, 0.0, hue_span) *
+                   std::max(Membership(sat, c.sat_min, c.sat_max), 0.5));
+}
+
 Image<std::uint8_t> ColourMask(const ImageRgb8& im, const ClassicalDetectorConfig& c) {
   if (im.empty() || im.channels != 3) throw std::invalid_argument("ColourMask needs RGB");
   const cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.data.data()));
@@ -84,7 +98,6 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
 
   // Colour mask (vectorised range test).
   cv::Mat mask = InRange(hsv, c);
-  const bool wrap = c.hue_min > c.hue_max;
   const cv::Mat in_range = mask.clone();
   if (c.open_px > 0) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
@@ -98,7 +111,6 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
   // each component's own pixels are its filled contour AND the mask, inside its box.
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  const double hue_span = wrap ? (180.0 - c.hue_min + c.hue_max) : (c.hue_max - c.hue_min);
   const double max_area = c.max_area_fraction * im.width * im.height;
   std::vector<Detection> out;
   for (std::size_t i = 0; i < contours.size(); ++i) {
@@ -127,11 +139,7 @@ std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const
           if (z > 0.0f) depths.push_back(z);
         }
         if (in[x] == 0) continue;
-        const double hue = p[x][0], sat = p[x][1];
-        const double dh =
-            wrap ? (hue >= c.hue_min ? hue - c.hue_min : hue + 180.0 - c.hue_min) : hue - c.hue_min;
-        membership += std::sqrt(Membership(dh, 0.0, hue_span) *
-                                std::max(Membership(sat, c.sat_min, c.sat_max), 0.5));
+        membership += ColourMembership(p[x][0], p[x][1], p[x][2], c);
       }
     }
     if (area < c.min_area_px || area > max_area) continue;

@@ -504,6 +504,9 @@ std::vector<std::pair<ImageRgb8, ImageRgb8>> LitchiRig::RenderCalibrationViews(s
   return views;
 }
 CameraModel LitchiRig::RgbdCamera() const { return impl_->rgbd; }
+void LitchiRig::SetRgbdPosition(const Eigen::Vector3d& position_W) {
+  impl_->rgbd.X_WC = LookingAlongY(position_W);
+}
 std::size_t LitchiRig::LastTriangleCount() const { return impl_->last_triangles; }
 std::string LitchiRig::RendererDescription() const { return impl_->stereo_renderer.Description(); }
 

@@ -13,6 +13,7 @@
 
 #include "check/expectations.h"
 #include "silbench/core/errors.h"
+#include "silbench/experiments/jobs/fruit_track_job.h"
 #include "silbench/experiments/jobs/picking_job.h"
 #include "silbench/experiments/jobs/preposition_job.h"
 #include "silbench/experiments/jobs/run_job.h"
@@ -80,8 +81,9 @@ Metrics RunTube(const std::string& target, const SceneLoadOptions& load, const C
   return {{"run", RunMetrics(RunBenchJob(LoadScene(target, load), ro, log).summary)}};
 }
 
-// An orchard scene: the pre-positioning over `views` trees (2 by default), cell preposition.
-Metrics RunOrchard(const LitchiBenchConfig& config, int views, const CheckOptions& o,
+// An orchard scene: the pre-positioning over `views` trees (2 by default), cell preposition;
+// the fruit tracking over `sequences` drives (1 by default), cell fruit_track.
+Metrics RunOrchard(const LitchiBenchConfig& config, int views, int sequences, const CheckOptions& o,
                    const fs::path& dir, std::ostream& log) {
   PrepositionJobOptions po;
   po.out_dir = (dir / "run").string();
@@ -96,6 +98,14 @@ Metrics RunOrchard(const LitchiBenchConfig& config, int views, const CheckOption
     NoSamples(&m["preposition"], "fruit_located_rate",
               {"fruit_err_m_mean", "fruit_err_m_median", "fruit_err_m_p90", "fruit_err_m_max"});
   }
+  FruitTrackJobOptions fo;
+  fo.out_dir = (dir / "fruit_track").string();
+  fo.sequences = sequences > 0 ? sequences : 1;
+  fo.progress = o.progress;
+  for (const auto& [k, v] : FruitTrackMetrics(RunFruitTrackJob(config, fo, log))) {
+    if (std::count(kFruitTrackMetrics.begin(), kFruitTrackMetrics.end(), k))
+      m["fruit_track"][k] = v;
+  }
   NoSamples(&m["preposition"], "scored",
             {"abs_err_m_max", "abs_err_m_mean", "abs_err_m_std", "abs_err_m_median",
              "abs_err_m_p90", "rel_err_mean", "rel_err_max", "err_3d_m_mean", "err_3d_m_p90"});
@@ -105,7 +115,7 @@ Metrics RunOrchard(const LitchiBenchConfig& config, int views, const CheckOption
 Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, const Expectations& x,
                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   const LitchiBenchConfig config = LoadLitchiScene(target, load);
-  if (config.orchard.enabled) return RunOrchard(config, x.views, o, dir, log);
+  if (config.orchard.enabled) return RunOrchard(config, x.views, x.sequences, o, dir, log);
   const int clusters = x.clusters;
   PickingJobOptions po;
   po.out_dir = (dir / "run").string();
@@ -210,6 +220,7 @@ std::map<std::string, std::vector<std::string>> CellsOf(
     cells["run"] = kRunMetrics;
   } else if (kind == Kind::kLitchi && orchard) {
     cells["preposition"] = kPrepositionMetrics;
+    cells["fruit_track"] = kFruitTrackMetrics;
   } else if (kind == Kind::kLitchi) {
     cells["kmeans_harris"] = kPickingMetrics;
     cells["midline"] = kPickingMetrics;

@@ -28,7 +28,8 @@ Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckT
       std::count(metrics.begin(), metrics.end(), ch.metric) > 0 ||
       (kind == CheckTarget::kLitchi &&
        (std::count(kPickingOverall.begin(), kPickingOverall.end(), ch.metric) ||
-        std::count(kPrepositionMetrics.begin(), kPrepositionMetrics.end(), ch.metric)));
+        std::count(kPrepositionMetrics.begin(), kPrepositionMetrics.end(), ch.metric) ||
+        std::count(kFruitTrackMetrics.begin(), kFruitTrackMetrics.end(), ch.metric)));
   if (!known) {
     std::string list;
     for (const std::string& m : metrics) list += (list.empty() ? "" : ", ") + m;
@@ -36,6 +37,8 @@ Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckT
       for (const std::string& m : kPickingOverall) list += ", " + m;
       list += " (those in cell overall); for an orchard scene, in cell preposition:";
       for (const std::string& m : kPrepositionMetrics) list += " " + m;
+      list += "; in cell fruit_track:";
+      for (const std::string& m : kFruitTrackMetrics) list += " " + m;
     }
     r.Fail(k + ".metric", YamlReader::LineOf(c["metric"]),
            "unknown metric '" + ch.metric + "' for this target; known: " + list);
@@ -80,6 +83,9 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
   if (root["views"]) {
     x->views = static_cast<int>(r.IntegerIn(root["views"], "views", 1, 10000));
   }
+  if (root["sequences"]) {
+    x->sequences = static_cast<int>(r.IntegerIn(root["sequences"], "sequences", 1, 1000));
+  }
   if (root["quick"]) x->quick = r.As<bool>(root["quick"], "quick", "true or false");
   const auto only_for = [&](const char* key, bool ok, const char* what) {
     if (root[key] && !ok) {
@@ -89,6 +95,7 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
   only_for("targets", kind == CheckTarget::kTube, "a tube scene (an experiment sets its own)");
   only_for("clusters", kind == CheckTarget::kLitchi, "a litchi scene");
   only_for("views", kind == CheckTarget::kLitchi, "a litchi orchard scene");
+  only_for("sequences", kind == CheckTarget::kLitchi, "a litchi orchard scene");
   only_for("quick", kind == CheckTarget::kExperiment, "an experiment");
   only_for("set", kind != CheckTarget::kExperiment, "scenes (an experiment has its own set:)");
   if (const YAML::Node s = root["set"]) {
@@ -160,6 +167,24 @@ const std::vector<std::string> kPrepositionMetrics = {
     // with preposition.rgbd: the RGB-D fruit localisation over the trees
     "fruit_located_rate", "fruit_located_rate_visible", "fruit_false_per_cluster",
     "fruit_err_m_mean", "fruit_err_m_median", "fruit_err_m_p90", "fruit_err_m_max"};
+// FruitTrackMetrics without the per-threshold ones.
+const std::vector<std::string> kFruitTrackMetrics = {"mota",
+                                                     "idf1",
+                                                     "hota",
+                                                     "motp",
+                                                     "idsw",
+                                                     "mt_fraction",
+                                                     "ml_fraction",
+                                                     "ripe_mota",
+                                                     "ripe_motp",
+                                                     "ripe_mt_fraction",
+                                                     "ripe_ml_fraction",
+                                                     "ripe_fruits",
+                                                     "half_mature_mota",
+                                                     "half_mature_motp",
+                                                     "half_mature_mt_fraction",
+                                                     "half_mature_ml_fraction",
+                                                     "half_mature_fruits"};
 const std::vector<std::string> kPickingOverall = {"settled",
                                                   "type_b_fraction",
                                                   "fruit_located_rate",
@@ -184,7 +209,8 @@ Expectations LoadExpectations(const std::string& path, CheckTarget kind) {
   Expectations x;
   x.path = path;
   r.ExpectMap(root, "",
-              {"targets", "clusters", "views", "quick", "set", "baseline", "tolerance", "checks"});
+              {"targets", "clusters", "views", "sequences", "quick", "set", "baseline", "tolerance",
+               "checks"});
   ReadTargetKeys(r, root, kind, &x);
   const YAML::Node checks = root["checks"];
   if (!checks || !checks.IsSequence() || checks.size() == 0) {

@@ -19,6 +19,7 @@ extern const std::vector<std::string> kPickingMetrics;
 extern const std::vector<std::string> kPickingOverall;
 // `silbench preposition`'s metrics (cell preposition of an orchard scene).
 extern const std::vector<std::string> kPrepositionMetrics;
+extern const std::vector<std::string> kFruitTrackMetrics;  // an orchard scene's cell fruit_track
 extern const std::set<std::string> kSummed;
 
 struct Check {
@@ -32,6 +33,7 @@ struct Check {
 struct Expectations {
   std::string path;
   int targets = 0, clusters = 0, views = 0;
+  int sequences = 0;  // an orchard scene's fruit-track sequences (0: 1)
   bool quick = false;
   std::vector<std::string> set;
   std::vector<int> set_lines;  // each set entry's line in the file

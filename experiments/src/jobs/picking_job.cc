@@ -490,6 +490,10 @@ int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
 
 }  // namespace
 
+double FruitSplitReferenceDistance() {
+  return sim::ClusterConfig{}.anchor.y() - sim::LitchiRgbdConfig{}.position.y();
+}
+
 std::vector<perception::FruitInstance> RedFruits(const ImageRgb8& rgb,
                                                  const Image<std::uint8_t>& regions,
                                                  const perception::FruitSplitConfig& split) {

@@ -63,12 +63,6 @@ TreeShot ShootTree(const LitchiBenchConfig& config, std::uint64_t seed, sim::Lit
   return s;
 }
 
-// The lab's RGB-D view distance, which picking.fruit_* pixel constants are for (the default
-// scene's camera 0.6 m in front of the cluster's anchor).
-double FruitSplitReferenceDistance() {
-  return sim::ClusterConfig{}.anchor.y() - sim::LitchiRgbdConfig{}.position.y();
-}
-
 // View v of n: the RGB-D camera's distance in front of the crown's middle.
 double RgbdDistance(const PrepositionConfig& p, int v, int n) {
   return p.rgbd_distances.min + (p.rgbd_distances.max - p.rgbd_distances.min) * (v + 0.5) / n;

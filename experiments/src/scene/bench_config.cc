@@ -169,8 +169,59 @@ void PrepositionConfig::Validate() const {
   check::RangeWithin("rgbd_distances", rgbd_distances, 0.3, 10.0);
 }
 
+perception::DetectorConfig FruitTrackConfig::DefaultFruitDetector() {
+  perception::DetectorConfig d;
+  d.classical = perception::FruitDetectorConfig::DefaultRipe();
+  return d;
+}
+
+perception::FruitDetectorConfig FruitTrackConfig::ClassicalFruits(
+    const perception::FruitSplitConfig& split, double scale) const {
+  perception::FruitDetectorConfig f;
+  f.ripe = detector.classical;
+  f.ripe.class_id = perception::kRipeFruit;
+  f.half_mature_enabled = half_mature_enabled;
+  f.half_mature = half_mature;
+  f.half_mature.class_id = perception::kHalfMatureFruit;
+  f.split = split.Scaled(scale);
+  return f;
+}
+
+perception::ByteTrackConfig FruitTrackConfig::PaperTracker() {
+  perception::ByteTrackConfig t;
+  t.track_thresh = 0.5;
+  t.new_track_thresh = 0.6;
+  t.match_thresh = 0.5;
+  t.track_buffer = 30;
+  return t;
+}
+
+void FruitTrackConfig::Validate() const {
+  InRange("distance", distance, 0.3, 10.0);
+  InRange("height", height, 0.1, 20.0);
+  check::RangeWithin("span", span, -10.0, 10.0);
+  InRange("speed", speed, 0.01, 5.0);
+  InRange("fps", fps, 1.0, 120.0);
+  InRange("breeze", breeze, 0.0, 1.0);
+  InRange("breeze_time", breeze_time, 0.05, 60.0);
+  ValidateSection("detector", detector);
+  if (half_mature_enabled) ValidateSection("detector.half_mature", half_mature);
+  ValidateSection("tracker", tracker);
+  InRange("min_box_area", min_box_area, 0.0, 1e6);
+  if (score_thresholds.empty()) throw ConfigError("score_thresholds", "needs at least one");
+  for (const double t : score_thresholds) InRange("score_thresholds", t, 0.0, 1.0);
+  InRange("min_visibility", min_visibility, 0.0, 1.0);
+  const double frames = (span.max - span.min) / speed * fps;
+  if (frames > 100000.0) {
+    throw ConfigError("span", "the drive (span / speed * fps) would be " +
+                                  std::to_string(static_cast<long long>(frames)) +
+                                  " frames; at most 100000");
+  }
+}
+
 void LitchiBenchConfig::Validate() const {
   world.Validate();
+  ValidateSection("fruit_track", fruit_track);
   if (orchard.enabled) {
     ValidateSection("orchard", orchard);
     const int clusters =

@@ -168,7 +168,8 @@ void ReadClassList(YamlReader& r, const YAML::Node& d, const std::string& key,
 // A detector section (perception.detector, preposition.detector); `error_model`: the section may
 // have one (the trigger pipeline applies it; the pre-positioning does not).
 void ReadDetector(YamlReader& r, const YAML::Node& d, const std::string& path,
-                  perception::DetectorConfig* detector, bool error_model) {
+                  perception::DetectorConfig* detector, bool error_model,
+                  std::vector<std::string> more_sections = {}) {
   {
     perception::DetectorConfig& k = *detector;
     perception::ClassicalDetectorConfig& s = k.classical;
@@ -206,11 +207,33 @@ void ReadDetector(YamlReader& r, const YAML::Node& d, const std::string& path,
                       {"v8", perception::YoloLayout::kV8},
                       {"v5", perception::YoloLayout::kV5}}),
                 Int("threads", &o.threads)},
-               error_model ? std::vector<std::string>{"classes", "error_model"}
-                           : std::vector<std::string>{"classes"});
+               [&] {
+                 more_sections.push_back("classes");
+                 if (error_model) more_sections.push_back("error_model");
+                 return more_sections;
+               }());
     if (const YAML::Node e = d["error_model"]) ReadErrorModel(r, e, &k.error_model);
     ReadClassList(r, d, path + ".classes", &o.classes);
   }
+}
+
+// A ByteTrack section (perception.tracker, fruit_track.tracker), with the caller's own keys.
+void ReadTracker(YamlReader& r, const YAML::Node& t, const std::string& path,
+                 perception::ByteTrackConfig* tracker, std::vector<Field> more) {
+  perception::ByteTrackConfig& s = *tracker;
+  std::vector<Field> fields = {Num("track_thresh", &s.track_thresh),
+                               Num("low_thresh", &s.low_thresh),
+                               Num("new_track_thresh", &s.new_track_thresh),
+                               Num("match_thresh", &s.match_thresh),
+                               Num("second_match_thresh", &s.second_match_thresh),
+                               Num("unconfirmed_match_thresh", &s.unconfirmed_match_thresh),
+                               Int("track_buffer", &s.track_buffer),
+                               Flag("fuse_score", &s.fuse_score),
+                               Pick("compat", &s.compat,
+                                    {{"silbench", perception::TrackerCompat::kSilbench},
+                                     {"reference", perception::TrackerCompat::kReference}})};
+  fields.insert(fields.end(), more.begin(), more.end());
+  ReadFields(r, t, path, fields);
 }
 
 void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
@@ -220,16 +243,7 @@ void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
     ReadDetector(r, d, "perception.detector", &c->pipeline.detector, true);
   }
   if (const YAML::Node t = n["tracker"]) {
-    perception::ByteTrackConfig& s = c->pipeline.tracker;
-    ReadFields(r, t, "perception.tracker",
-               {Num("track_thresh", &s.track_thresh), Num("low_thresh", &s.low_thresh),
-                Num("new_track_thresh", &s.new_track_thresh), Num("match_thresh", &s.match_thresh),
-                Num("second_match_thresh", &s.second_match_thresh),
-                Num("unconfirmed_match_thresh", &s.unconfirmed_match_thresh),
-                Int("track_buffer", &s.track_buffer), Flag("fuse_score", &s.fuse_score),
-                Pick("compat", &s.compat,
-                     {{"silbench", perception::TrackerCompat::kSilbench},
-                      {"reference", perception::TrackerCompat::kReference}})});
+    ReadTracker(r, t, "perception.tracker", &c->pipeline.tracker, {});
   }
   if (const YAML::Node g = n["trigger"]) {
     perception::TriggerConfig& s = c->pipeline.trigger;
@@ -574,11 +588,46 @@ void ReadPreposition(YamlReader& r, const YAML::Node& n, PrepositionConfig* k) {
   }
 }
 
+void ReadFruitTrack(YamlReader& r, const YAML::Node& n, FruitTrackConfig* k) {
+  ReadFields(r, n, "fruit_track",
+             {Num("distance", &k->distance), Num("height", &k->height), Span("span", &k->span),
+              Num("speed", &k->speed), Num("fps", &k->fps), Num("breeze", &k->breeze),
+              Num("breeze_time", &k->breeze_time), Num("min_visibility", &k->min_visibility)},
+             {"detector", "tracker", "score_thresholds"});
+  if (const YAML::Node d = n["detector"]) {
+    ReadDetector(r, d, "fruit_track.detector", &k->detector, true, {"half_mature"});
+    if (const YAML::Node h = d["half_mature"]) {
+      perception::ClassicalDetectorConfig& c = k->half_mature;
+      ReadFields(
+          r, h, "fruit_track.detector.half_mature",
+          {Flag("enabled", &k->half_mature_enabled), Num("hue_min", &c.hue_min),
+           Num("hue_max", &c.hue_max), Num("sat_min", &c.sat_min), Num("sat_max", &c.sat_max),
+           Num("val_min", &c.val_min), Num("val_max", &c.val_max),
+           Num("min_area_px", &c.min_area_px), Num("min_score", &c.min_score)});
+    }
+  }
+  if (const YAML::Node t = n["tracker"]) {
+    ReadTracker(r, t, "fruit_track.tracker", &k->tracker, {Num("min_box_area", &k->min_box_area)});
+  }
+  if (const YAML::Node l = n["score_thresholds"]) {
+    const std::string key = "fruit_track.score_thresholds";
+    if (!l.IsSequence() || l.size() == 0) {
+      r.Fail(key, YamlReader::LineOf(l), "expected a list of scores in [0, 1]");
+    }
+    k->score_thresholds.clear();
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      k->score_thresholds.push_back(
+          r.As<double>(l[i], key + "[" + std::to_string(i) + "]", "a number"));
+    }
+  }
+}
+
 void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c,
                      std::string* assets_dir) {
-  r.ExpectMap(root, "",
-              {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo",
-               "rgbd", "lighting", "background_color", "picking", "preposition", "dataset"});
+  r.ExpectMap(
+      root, "",
+      {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo", "rgbd",
+       "lighting", "background_color", "picking", "preposition", "fruit_track", "dataset"});
   ReadSeed(r, root, &c->seed);
   r.String(root, "", "assets_dir", assets_dir);
   r.Vector3(root, "", "background_color", &c->rig.background_color);
@@ -627,6 +676,7 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
   if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
   if (const YAML::Node n = root["picking"]) ReadPicking(r, n, c);
   if (const YAML::Node n = root["preposition"]) ReadPreposition(r, n, &c->preposition);
+  if (const YAML::Node n = root["fruit_track"]) ReadFruitTrack(r, n, &c->fruit_track);
 }
 
 // Applies "a.b.c=value" to the YAML tree, creating maps on the way.
@@ -807,6 +857,8 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
                    &config.preposition.detector.onnx.model);
   ResolveModelPath(reader, BaseDirOf(path), "picking.segmenter.model", "",
                    &config.picking.segmenter.net.model);
+  ResolveModelPath(reader, BaseDirOf(path), "fruit_track.detector.model", "",
+                   &config.fruit_track.detector.onnx.model);
   try {
     config.ResolveDisparityRange();
     config.ResolvePixelScales();
@@ -822,6 +874,7 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
     }
   }
   CheckDetectorModel(reader, "preposition.detector.model", config.preposition.detector);
+  CheckDetectorModel(reader, "fruit_track.detector.model", config.fruit_track.detector);
   if (config.picking.segmenter_kind == perception::SegmenterKind::kOnnx) {
     const std::string key = "picking.segmenter.model";
     try {

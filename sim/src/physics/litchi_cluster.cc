@@ -16,6 +16,7 @@ namespace {
 
 constexpr std::uint64_t kClusterStream = 0x6c697463;  // "litc"
 constexpr std::uint64_t kWindStream = 0x77696e64;     // "wind"
+constexpr double kAirDamping = 0.1;  // the bodies' damping in air (Bullet's, per second)
 using detail::Basis;
 using detail::Cone;
 using detail::Deg;
@@ -275,6 +276,7 @@ struct ClusterWorld::Impl {
   std::vector<Eigen::Vector3d> wind;  // current wind force per fruit
   std::int64_t steps = 0;
   double dt = 0.001;
+  double breeze_force = 0.0, breeze_time = 1.0;  // Breeze(): gusts after the settling
 
   Impl(const ClusterWorldConfig& c, const ClusterSpec& s, std::uint64_t seed)
       : config(c), spec(s), wind_rng(StreamSeed(seed, kWindStream)) {
@@ -366,7 +368,8 @@ struct ClusterWorld::Impl {
     motion_states.push_back(std::make_unique<btDefaultMotionState>(X));
     btRigidBody::btRigidBodyConstructionInfo ci(mass, motion_states.back().get(), shape, inertia);
     ci.m_friction = 0.5;
-    ci.m_linearDamping = 0.1;  // air, and what the contacts between fruits need to calm down
+    ci.m_linearDamping =
+        kAirDamping;  // air, and what the contacts between fruits need to calm down
     ci.m_angularDamping = ci.m_linearDamping;
     bodies.push_back(std::make_unique<btRigidBody>(ci));
     btRigidBody* b = bodies.back().get();
@@ -405,11 +408,13 @@ struct ClusterWorld::Impl {
   void Step() {
     const SettleConfig& sc = config.settle;
     const double t = steps * dt;
-    if (sc.wind_force > 0.0 && t < sc.wind_until) {
+    const bool settling_wind = sc.wind_force > 0.0 && t < sc.wind_until;
+    if (settling_wind || breeze_force > 0.0) {
       // Ornstein-Uhlenbeck gusts per fruit, horizontal.
       std::normal_distribution<double> n01(0.0, 1.0);
-      const double a = std::exp(-dt / sc.wind_time);
-      const double b = sc.wind_force * std::sqrt(1.0 - a * a);
+      const double force = settling_wind ? sc.wind_force : breeze_force;
+      const double a = std::exp(-dt / (settling_wind ? sc.wind_time : breeze_time));
+      const double b = force * std::sqrt(1.0 - a * a);
       for (std::size_t i = 0; i < wind.size(); ++i) {
         const double wx = n01(wind_rng), wy = n01(wind_rng);
         wind[i] = a * wind[i] + b * Eigen::Vector3d(wx, wy, 0.0);
@@ -444,6 +449,18 @@ ClusterWorld::~ClusterWorld() {
   if (!impl_) return;
   for (auto& j : impl_->joints) impl_->world->removeConstraint(j.get());
   for (auto& b : impl_->bodies) impl_->world->removeRigidBody(b.get());
+}
+
+void ClusterWorld::Breeze(double force_std, double time_s) {
+  if (!(std::isfinite(force_std) && force_std >= 0.0 && std::isfinite(time_s) && time_s > 0.0)) {
+    throw std::invalid_argument("ClusterWorld::Breeze: force >= 0 N and time > 0 s");
+  }
+  impl_->breeze_force = force_std;
+  impl_->breeze_time = time_s;
+  if (force_std <= 0.0) return;
+  for (const auto& b : impl_->bodies)
+    if (b->getInvMass() > 0.0) b->setDamping(kAirDamping, kAirDamping);
+  impl_->world->getSolverInfo().m_numIterations = impl_->config.settle.solver_iterations;
 }
 
 void ClusterWorld::Step() { impl_->Step(); }

@@ -39,6 +39,12 @@ struct ClassicalDetectorConfig {
 // before any morphology: 255 in range, 0 out.
 Image<std::uint8_t> ColourMask(const ImageRgb8& rgb, const ClassicalDetectorConfig& config);
 
+// A pixel's membership of the config's colour range (OpenCV H 0..180, S and V 0..255): 0 outside
+// it (hue, saturation or value); inside, sqrt(hue membership * max(saturation membership, 0.5)),
+// each 1 at the centre of its range falling off linearly to 0 at its ends. The confidence of a
+// component is its pixels' mean times its fill.
+double ColourMembership(double hue, double sat, double val, const ClassicalDetectorConfig& config);
+
 class ClassicalDetector final : public Detector {
  public:
   explicit ClassicalDetector(const ClassicalDetectorConfig& config = {});

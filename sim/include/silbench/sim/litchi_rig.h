@@ -123,6 +123,9 @@ class LitchiRig {
   CameraModel RightCamera() const;
   CameraModel RightCameraAsBuilt() const;  // with the mounting error: what the images show
   CameraModel RgbdCamera() const;
+  // Moves the RGB-D camera (still looking along +y) for the views that follow: a camera on a
+  // platform driving along the row.
+  void SetRgbdPosition(const Eigen::Vector3d& position_W);
   std::size_t LastTriangleCount() const;
   std::string RendererDescription() const;
 

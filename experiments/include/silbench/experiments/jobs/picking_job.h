@@ -103,6 +103,10 @@ std::vector<perception::FruitInstance> RedFruits(const ImageRgb8& rgb,
                                                  const Image<std::uint8_t>& regions,
                                                  const perception::FruitSplitConfig& split);
 
+// The lab's RGB-D view distance, which picking.fruit_* pixel constants are for (the default
+// scene's camera 0.6 m in front of the cluster's anchor), m.
+double FruitSplitReferenceDistance();
+
 // Matches the instances found on an RGB-D view to the true fruits in the image (the true centre
 // nearest to an instance's centre, within its radius, one to one), locates each matched one
 // from its own depth plus `radius_offset`, and appends one record per true fruit. Returns the

@@ -6,9 +6,12 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "silbench/experiments/dataset/dataset_config.h"
+#include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/detector_config.h"
+#include "silbench/perception/picking/fruit_detector.h"
 #include "silbench/perception/picking/picking_config.h"
 #include "silbench/perception/stereo/box_pairing.h"
 #include "silbench/sim/litchi_rig_config.h"
@@ -49,6 +52,47 @@ struct PrepositionConfig {
   void Validate() const;  // ConfigError: detector.*, pairing keys, match_iou
 };
 
+// `silbench fruit-track` (the YOLACT paper's §3.3, Tables 3 and 4): the RGB-D camera on a
+// platform driving along the orchard row past a tree whose settled clusters sway in a breeze;
+// the fruit detector runs on every frame, ByteTrack follows the fruits (the scene's
+// fruit_track section).
+struct FruitTrackConfig {
+  double distance = 0.9;     // m, the camera in front of the crown's middle (along +y)
+  double height = 1.45;      // m, the camera's height (z) above the ground
+  Range span{-0.45, 0.45};   // m, the camera's x from..to, relative to the crown's middle
+  double speed = 0.15;       // m/s along +x
+  double fps = 15.0;         // frames per second
+  double breeze = 0.01;      // N, std of the gusts on each fruit (ClusterWorld::Breeze)
+  double breeze_time = 1.0;  // s, their correlation time
+  // kind classical: perception::FruitDetector, ripe fruit (class 0) in the section's flat colour
+  // range, half-mature (class 1) in detector.half_mature's; kind onnx: a fruit detector whose
+  // class 0 is ripe and class 1 half-mature. The error model (detector.error_model) applies to
+  // either.
+  perception::DetectorConfig detector = DefaultFruitDetector();
+  bool half_mature_enabled = true;
+  perception::ClassicalDetectorConfig half_mature =
+      perception::FruitDetectorConfig::DefaultHalfMature();
+  // The paper's settings: track threshold 0.5, buffer 30 frames, match threshold 0.5, minimum
+  // box area 10 (tracks smaller are not output).
+  perception::ByteTrackConfig tracker = PaperTracker();
+  double min_box_area = 10.0;  // px^2
+  // Table 3: the detection score thresholds (ByteTrack's track_thresh; the SORT-like tracker
+  // drops the boxes below).
+  std::vector<double> score_thresholds{0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8};
+  // True fruits less visible than this (of their projected disc) are distractors: neither
+  // rewarded nor punished, as MOT17 treats heavily occluded people.
+  double min_visibility = 0.25;
+
+  // The classical detector's config, the fruit split that of the picking bench (picking.fruit_*)
+  // scaled for how much larger a fruit looks than on the lab's RGB-D view.
+  perception::FruitDetectorConfig ClassicalFruits(const perception::FruitSplitConfig& split,
+                                                  double scale) const;
+
+  static perception::DetectorConfig DefaultFruitDetector();
+  static perception::ByteTrackConfig PaperTracker();
+  void Validate() const;  // ConfigError: distance, span, ..., detector.*, tracker.*
+};
+
 struct LitchiBenchConfig {
   std::uint64_t seed = 1;
   std::string source_file;
@@ -58,6 +102,7 @@ struct LitchiBenchConfig {
   perception::PickingConfig picking;
   PickingScoringConfig scoring;
   PrepositionConfig preposition;
+  FruitTrackConfig fruit_track;
   DatasetConfig dataset;
   // picking.sgbm_min_disparity / sgbm_num_disparities said `auto` (the default): the range is
   // derived from the scene's depth range by ResolveDisparityRange.

@@ -105,6 +105,10 @@ class ClusterWorld {
   // Steps until the kinetic energy has stayed below the threshold for hold_time (wind, if any,
   // stops at wind_until), or until max_time.
   SettleResult Settle();
+  // From now on a breeze blows: Ornstein-Uhlenbeck gusts of `force_std` N (horizontal, per
+  // fruit, correlated over `time_s`), the air's damping back on every body and the full solver
+  // iterations (a settled cluster that sways in a video). 0 N stops it (the damping stays).
+  void Breeze(double force_std, double time_s);
 
   SimTime time() const;
   double KineticEnergy() const;  // J, all bodies

@@ -1,0 +1,592 @@
+#include "silbench/experiments/jobs/fruit_track_job.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "silbench/core/errors.h"
+#include "silbench/core/random.h"
+#include "silbench/core/sensor_frame.h"
+#include "silbench/experiments/build_info.h"
+#include "silbench/experiments/formats/run_formats.h"
+#include "silbench/experiments/jobs/picking_job.h"
+#include "silbench/experiments/report/plot.h"
+#include "silbench/io/output_dir.h"
+#include "silbench/io/png_io.h"
+#include "silbench/perception/byte_tracker.h"
+#include "silbench/perception/detector_error_model.h"
+#include "silbench/perception/picking/fruit_detector.h"
+#include "silbench/sim/litchi_rig.h"
+#include "silbench/sim/orchard.h"
+#include "silbench/sim/physics/litchi_cluster.h"
+
+namespace silbench::experiments {
+namespace {
+
+constexpr std::uint64_t kFruitTrackStream = 0x66747263;  // "ftrc"
+constexpr std::uint64_t kErrorStream = 0x66746572;       // "fter"
+constexpr const char* kBenchmark = "SILBENCH-fruit";
+
+// What one frame gave: the detector's boxes, and the truth for the scorer only.
+struct FrameRecord {
+  SimTime t = 0;
+  std::vector<perception::Detection> detections;
+  std::vector<MotBox> truth;
+  std::vector<int> truth_class;  // perception::kRipeFruit or kHalfMatureFruit, per truth box
+};
+
+struct SequenceData {
+  FruitTrackSequence info;
+  std::vector<FrameRecord> frames;
+  std::vector<std::vector<MotBox>> tracks;  // ByteTrack at the scene's settings, every class
+};
+
+int FrameCount(const FruitTrackConfig& k) {
+  return static_cast<int>(std::floor((k.span.max - k.span.min) / k.speed * k.fps + 1e-9)) + 1;
+}
+
+// Each fruit's visible box in the view (from the id image; edges, as detections are), its
+// visible fraction and its class.
+void TruthBoxes(const sim::RgbdFrame& f, const sim::OrchardSpec& tree, double min_visibility,
+                FrameRecord* out) {
+  const IdImage& ids = f.truth.ids;
+  struct Extent {
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  };
+  std::vector<Extent> ext(sim::kStemInstanceId);
+  for (int y = 0; y < ids.height; ++y) {
+    for (int x = 0; x < ids.width; ++x) {
+      const std::uint16_t id = ids.at(x, y);
+      if (id == 0 || id >= sim::kStemInstanceId) continue;
+      Extent& e = ext[id];
+      e.x0 = std::min(e.x0, x);
+      e.y0 = std::min(e.y0, y);
+      e.x1 = std::max(e.x1, x);
+      e.y1 = std::max(e.y1, y);
+    }
+  }
+  for (std::size_t c = 0; c < f.clusters.size(); ++c) {
+    const sim::ClusterViewTruth& t = f.clusters[c];
+    for (const sim::FruitView& v : t.fruits) {
+      const int id = t.first_fruit_id + v.fruit;
+      const Extent& e = ext[static_cast<std::size_t>(id)];
+      if (v.visible_pixels <= 0 || e.x1 < 0) continue;
+      MotBox b;
+      b.id = id;
+      b.box = {static_cast<double>(e.x0), static_cast<double>(e.y0), static_cast<double>(e.x1 + 1),
+               static_cast<double>(e.y1 + 1)};
+      b.visibility = std::clamp(v.visible_fraction, 0.0, 1.0);
+      b.distractor = v.visible_fraction < min_visibility;
+      out->truth.push_back(b);
+      out->truth_class.push_back(tree.clusters[c].fruits[static_cast<std::size_t>(v.fruit)].mature
+                                     ? perception::kRipeFruit
+                                     : perception::kHalfMatureFruit);
+    }
+  }
+}
+
+std::unique_ptr<perception::Detector> MakeFruitDetector(const LitchiBenchConfig& config) {
+  const FruitTrackConfig& k = config.fruit_track;
+  if (k.detector.kind == perception::DetectorKind::kOnnx)
+    return perception::MakeDetector(k.detector);
+  return std::make_unique<perception::FruitDetector>(
+      k.ClassicalFruits(config.picking.fruit_split, FruitSplitReferenceDistance() / k.distance));
+}
+
+ImageRgb8 DrawFrame(const ImageRgb8& rgb, const FrameRecord& frame,
+                    const std::vector<MotBox>& tracks) {
+  cv::Mat im(rgb.height, rgb.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data.data()));
+  cv::Mat draw = im.clone();
+  auto rect = [](const perception::Box& b) {
+    return cv::Rect(cv::Point(static_cast<int>(b.x0), static_cast<int>(b.y0)),
+                    cv::Point(static_cast<int>(b.x1), static_cast<int>(b.y1)));
+  };
+  for (std::size_t i = 0; i < frame.truth.size(); ++i) {
+    const MotBox& t = frame.truth[i];
+    cv::rectangle(draw, rect(t.box),
+                  t.distractor ? cv::Scalar(128, 128, 128) : cv::Scalar(255, 255, 255), 1);
+  }
+  for (const perception::Detection& d : frame.detections) {
+    cv::rectangle(
+        draw, rect(d.box),
+        d.class_id == perception::kRipeFruit ? cv::Scalar(255, 230, 0) : cv::Scalar(0, 230, 255),
+        1);
+  }
+  for (const MotBox& t : tracks) {
+    const Rgb c = SeriesColor(t.id);
+    cv::rectangle(draw, rect(t.box), cv::Scalar(c[0], c[1], c[2]), 2);
+    cv::putText(draw, std::to_string(t.id),
+                cv::Point(static_cast<int>(t.box.x0), static_cast<int>(t.box.y0) - 3),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(c[0], c[1], c[2]), 1, cv::LINE_AA);
+  }
+  ImageRgb8 out(rgb.width, rgb.height, 3);
+  std::copy(draw.data, draw.data + out.data.size(), out.data.begin());
+  return out;
+}
+
+perception::ByteTrackConfig TrackerAt(const FruitTrackConfig& k, double score, bool byte) {
+  perception::ByteTrackConfig c = k.tracker;
+  c.frame_rate = k.fps;
+  c.track_thresh = score;
+  c.new_track_thresh = std::min(1.0, score + 0.1);
+  c.low_thresh = byte ? std::min(k.tracker.low_thresh, score) : score;
+  return c;
+}
+
+// A tracker on the frames' detections of `cls` (-1: every class); tracks smaller than
+// min_box_area are not output.
+class FrameTracker {
+ public:
+  FrameTracker(const perception::ByteTrackConfig& config, int cls, double min_box_area)
+      : tracker_(config), cls_(cls), min_box_area_(min_box_area) {}
+  std::vector<MotBox> Step(const FrameRecord& f) {
+    std::vector<perception::Detection> dets;
+    for (const perception::Detection& d : f.detections)
+      if (cls_ < 0 || d.class_id == cls_) dets.push_back(d);
+    std::vector<MotBox> boxes;
+    for (const perception::Track& t : tracker_.Update(dets, f.t)) {
+      const perception::Box& b = t.kalman_box;
+      if ((b.x1 - b.x0) * (b.y1 - b.y0) < min_box_area_) continue;
+      MotBox m;
+      m.id = t.id;
+      m.box = b;
+      m.score = t.score;
+      boxes.push_back(m);
+    }
+    return boxes;
+  }
+
+ private:
+  perception::ByteTracker tracker_;
+  int cls_;
+  double min_box_area_;
+};
+
+std::vector<std::vector<MotBox>> RunTracker(const std::vector<FrameRecord>& frames,
+                                            const perception::ByteTrackConfig& config, int cls,
+                                            double min_box_area) {
+  FrameTracker tracker(config, cls, min_box_area);
+  std::vector<std::vector<MotBox>> out;
+  for (const FrameRecord& f : frames) out.push_back(tracker.Step(f));
+  return out;
+}
+
+MotSequence Scored(const std::vector<FrameRecord>& frames,
+                   const std::vector<std::vector<MotBox>>& tracks, int cls) {
+  MotSequence s;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    MotFrame m;
+    for (std::size_t t = 0; t < frames[i].truth.size(); ++t)
+      if (cls < 0 || frames[i].truth_class[t] == cls) m.truth.push_back(frames[i].truth[t]);
+    m.tracks = tracks[i];
+    s.push_back(std::move(m));
+  }
+  return s;
+}
+
+// One sequence: the tree settles, the breeze starts, the camera drives past; ByteTrack at the
+// scene's settings follows the fruits as the frames come (images: each frame drawn with them).
+SequenceData RunSequence(const LitchiBenchConfig& config, int index, sim::LitchiRig* rig,
+                         const perception::Detector& detector,
+                         const perception::ByteTrackConfig& tracker_config,
+                         const io::StagedOutputDir* images) {
+  const FruitTrackConfig& k = config.fruit_track;
+  FrameTracker tracker(tracker_config, -1, k.min_box_area);
+  SequenceData s;
+  s.info.sequence = index;
+  s.info.seed = StreamSeed(config.seed, kFruitTrackStream, static_cast<std::uint64_t>(index));
+  const sim::OrchardSpec tree =
+      sim::GenerateOrchard(config.orchard, config.world.cluster, s.info.seed);
+  const std::size_t n = tree.clusters.size();
+  std::vector<std::unique_ptr<sim::ClusterWorld>> worlds;
+  std::vector<SimTime> t0;
+  for (std::size_t c = 0; c < n; ++c) {
+    worlds.push_back(
+        std::make_unique<sim::ClusterWorld>(config.world, tree.clusters[c], tree.cluster_seeds[c]));
+    s.info.settled += worlds.back()->Settle().settled;
+    worlds.back()->Breeze(k.breeze, k.breeze_time);
+    t0.push_back(worlds.back()->time());
+  }
+  s.info.clusters = static_cast<int>(n);
+  const int frames = FrameCount(k);
+  s.info.frames = frames;
+  const Eigen::Vector3d& centre = config.orchard.crown_centre;
+  std::vector<char> seen_fruit(sim::kStemInstanceId, 0);
+  for (int i = 0; i < frames; ++i) {
+    const double t = i / k.fps;
+    std::vector<sim::ClusterSnapshot> poses;
+    std::vector<sim::ClusterTruth> truths;
+    for (std::size_t c = 0; c < n; ++c) {
+      worlds[c]->StepTo(t0[c] + SecondsToSimTime(t));
+      poses.push_back(worlds[c]->Snapshot());
+      truths.push_back(worlds[c]->Truth());
+    }
+    sim::LitchiScene scene;
+    scene.orchard = &tree;
+    for (std::size_t c = 0; c < n; ++c)
+      scene.clusters.push_back({&tree.clusters[c], &poses[c], &truths[c]});
+    rig->SetRgbdPosition(
+        {centre.x() + k.span.min + k.speed * t, centre.y() - k.distance, k.height});
+    const sim::RgbdFrame f = rig->RenderRgbd(
+        scene, StreamSeed(s.info.seed, kFruitTrackStream, static_cast<std::uint64_t>(i)));
+    SensorFrame frame;
+    frame.index = i;
+    frame.t_capture = SecondsToSimTime(t);
+    frame.rgb = f.rgb;
+    frame.depth = f.depth;
+    frame.camera = f.camera;
+    FrameRecord rec;
+    rec.t = frame.t_capture;
+    rec.detections = perception::ApplyDetectorErrors(k.detector.error_model,
+                                                     StreamSeed(s.info.seed, kErrorStream), frame,
+                                                     detector.Detect(frame));
+    TruthBoxes(f, tree, k.min_visibility, &rec);
+    for (std::size_t b = 0; b < rec.truth.size(); ++b) {
+      char& seen = seen_fruit[static_cast<std::size_t>(rec.truth[b].id)];
+      if (seen || rec.truth[b].distractor) continue;
+      seen = 1;
+      ++s.info.fruits;
+      ++(rec.truth_class[b] == perception::kRipeFruit ? s.info.ripe : s.info.half_mature);
+    }
+    s.info.detections += static_cast<long long>(rec.detections.size());
+    s.tracks.push_back(tracker.Step(rec));
+    if (images) {
+      char name[96];
+      std::snprintf(name, sizeof(name), "images/seq_%03d/frame_%04d.png", index, i + 1);
+      io::WritePngRgb8(images->Path(name), DrawFrame(f.rgb, rec, s.tracks.back()));
+    }
+    s.frames.push_back(std::move(rec));
+  }
+  return s;
+}
+
+MotFrameBoxes ByFrame(const std::vector<std::vector<MotBox>>& boxes) {
+  MotFrameBoxes out;
+  for (std::size_t i = 0; i < boxes.size(); ++i) out[static_cast<std::int64_t>(i) + 1] = boxes[i];
+  return out;
+}
+
+MotFrameBoxes TruthByFrame(const std::vector<FrameRecord>& frames) {
+  MotFrameBoxes out;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    out[static_cast<std::int64_t>(i) + 1] = frames[i].truth;
+  return out;
+}
+
+// MOTChallenge det.txt: frame, -1, left, top, w, h, score, -1, -1, -1 (1-based frames, pixels).
+std::string DetText(const std::vector<FrameRecord>& frames) {
+  std::ostringstream o;
+  char line[160];
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    for (const perception::Detection& d : frames[i].detections) {
+      std::snprintf(line, sizeof(line), "%zu,-1,%.2f,%.2f,%.2f,%.2f,%.4f,-1,-1,-1\n", i + 1,
+                    d.box.x0 + 1.0, d.box.y0 + 1.0, d.box.x1 - d.box.x0, d.box.y1 - d.box.y0,
+                    d.score);
+      o << line;
+    }
+  }
+  return o.str();
+}
+
+std::string Percent(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.1f", 100.0 * v);
+  return b;
+}
+
+double Fraction(int part, int whole) { return whole > 0 ? static_cast<double>(part) / whole : 0.0; }
+
+std::string Table3(const FruitTrackResult& r) {
+  std::ostringstream o;
+  o << "# IDF1 and MOTA against the detection score threshold (layout of the paper's Table 3)\n\n"
+    << "ByteTrack and a SORT-like tracker (the same Kalman filter and IoU association, without "
+       "ByteTrack's second association of the low-score boxes), over all fruits; DeepSORT is "
+       "not emulated. Percent.\n\n"
+    << "| score | IDF1-BYTE | IDF1-SORT | MOTA-BYTE | MOTA-SORT | HOTA-BYTE | IDSW-BYTE |\n"
+    << "|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const FruitTrackThreshold& t : r.thresholds) {
+    char line[200];
+    std::snprintf(line, sizeof(line), "| %.2f | %s | %s | %s | %s | %s | %d |\n", t.score,
+                  Percent(t.byte.idf1).c_str(), Percent(t.sort.idf1).c_str(),
+                  Percent(t.byte.mota).c_str(), Percent(t.sort.mota).c_str(),
+                  Percent(t.byte.hota).c_str(), t.byte.counts.idsw);
+    o << line;
+  }
+  return o.str();
+}
+
+std::string Table4(const LitchiBenchConfig& config, const FruitTrackResult& r) {
+  const perception::ByteTrackConfig& k = config.fruit_track.tracker;
+  std::ostringstream o;
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "# ByteTrack on litchi fruit of different ripeness (layout of the paper's Table "
+                "4)\n\nTrack threshold %.2f, buffer %d frames, match threshold %.2f (IoU >= "
+                "%.2f), minimum box area %.0f px^2; each class tracked on its own detections. "
+                "Percent.\n\n",
+                k.track_thresh, k.track_buffer, k.match_thresh, 1.0 - k.match_thresh,
+                config.fruit_track.min_box_area);
+  o << line << "| | MOTA | MOTP | MT | ML | IDF1 | fruits |\n|---|---:|---:|---:|---:|---:|---:|\n";
+  const std::pair<const char*, const TrackingMetrics*> rows[] = {
+      {"Ripe litchi", &r.ripe},
+      {"Half-mature litchi", &r.half_mature},
+      {"All (one tracker)", &r.all}};
+  for (const auto& [name, m] : rows) {
+    const TrackingCounts& c = m->counts;
+    std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %s | %s | %d |\n", name,
+                  Percent(m->mota).c_str(), Percent(m->motp).c_str(),
+                  Percent(Fraction(c.mt, c.gt_ids)).c_str(),
+                  Percent(Fraction(c.ml, c.gt_ids)).c_str(), Percent(m->idf1).c_str(), c.gt_ids);
+    o << line;
+  }
+  return o.str();
+}
+
+std::string ThresholdCsv(const FruitTrackResult& r) {
+  std::ostringstream o;
+  o << "score,tracker,idf1,mota,motp,hota,idsw,mt,pt,ml,gt_ids,tracker_ids,tp,fn,fp,frag\n";
+  char line[256];
+  for (const FruitTrackThreshold& t : r.thresholds) {
+    for (const auto& [name, m] :
+         {std::pair<const char*, const TrackingMetrics*>{"bytetrack", &t.byte},
+          {"sort", &t.sort}}) {
+      const TrackingCounts& c = m->counts;
+      std::snprintf(line, sizeof(line),
+                    "%.2f,%s,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d\n", t.score, name,
+                    m->idf1, m->mota, m->motp, m->hota, c.idsw, c.mt, c.pt, c.ml, c.gt_ids,
+                    c.tracker_ids, c.clear_tp, c.clear_fn, c.clear_fp, c.frag);
+      o << line;
+    }
+  }
+  return o.str();
+}
+
+std::string SequenceCsv(const FruitTrackResult& r) {
+  std::ostringstream o;
+  o << "sequence,seed,frames,clusters,settled,fruits,ripe,half_mature,detections,mota,idf1,idsw\n";
+  for (const FruitTrackSequence& s : r.sequences) {
+    const TrackingMetrics m = TrackingMetricsOf({s.byte});
+    char line[256];
+    std::snprintf(line, sizeof(line), "%d,%llu,%d,%d,%d,%d,%d,%d,%lld,%.6f,%.6f,%d\n", s.sequence,
+                  static_cast<unsigned long long>(s.seed), s.frames, s.clusters, s.settled,
+                  s.fruits, s.ripe, s.half_mature, s.detections, m.mota, m.idf1, s.byte.idsw);
+    o << line;
+  }
+  return o.str();
+}
+
+ImageRgb8 ThresholdPlot(const FruitTrackResult& r) {
+  LineChart chart;
+  chart.title = "Fruit tracking against the detection score threshold";
+  chart.x_label = "detection score threshold";
+  chart.y_label = "%";
+  chart.y_min = 0.0;
+  chart.y_max = 100.0;
+  const char* names[4] = {"IDF1 ByteTrack", "IDF1 SORT-like", "MOTA ByteTrack", "MOTA SORT-like"};
+  for (int s = 0; s < 4; ++s) {
+    PlotSeries p;
+    p.label = names[s];
+    p.color = SeriesColor(s / 2);
+    p.dashed = s % 2 == 1;
+    for (const FruitTrackThreshold& t : r.thresholds) {
+      const TrackingMetrics& m = s % 2 == 0 ? t.byte : t.sort;
+      p.x.push_back(t.score);
+      p.y.push_back(100.0 * (s < 2 ? m.idf1 : m.mota));
+    }
+    if (s >= 2) p.color = SeriesColor(2 + s / 3);
+    chart.series.push_back(std::move(p));
+  }
+  return DrawLineChart(chart);
+}
+
+}  // namespace
+
+FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTrackJobOptions& o,
+                                  std::ostream& log) {
+  if (o.sequences < 1 || o.sequences > 1000) {
+    throw InputError("--sequences", "--sequences", 0,
+                     "must be in [1, 1000], got " + std::to_string(o.sequences));
+  }
+  if (!config.orchard.enabled) {
+    throw InputError(config.source_file, "orchard", 0,
+                     "the fruit tracking needs an orchard: section (a tree of clusters), as in "
+                     "scenes/litchi_orchard.yaml");
+  }
+  const FruitTrackConfig& k = config.fruit_track;
+  std::unique_ptr<io::StagedOutputDir> out;
+  if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
+  const std::unique_ptr<perception::Detector> detector = MakeFruitDetector(config);
+  sim::LitchiRig rig(config.rig, config.seed);
+  log << "fruit-track: " << o.sequences << " sequences of " << FrameCount(k) << " frames (" << k.fps
+      << " fps, camera " << k.distance << " m from the crown at " << k.speed << " m/s), detector "
+      << detector->Name() << "\n";
+  FruitTrackResult r;
+  std::vector<TrackingCounts> ripe, half, all;
+  std::vector<std::vector<TrackingCounts>> byte(k.score_thresholds.size()),
+      sort(k.score_thresholds.size());
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (int q = 0; q < o.sequences; ++q) {
+    char seq[32];
+    std::snprintf(seq, sizeof(seq), "seq_%03d", q);
+    if (out && o.images)
+      std::filesystem::create_directories(out->Path(std::string("images/") + seq));
+    const perception::ByteTrackConfig paper = TrackerAt(k, k.tracker.track_thresh, true);
+    const SequenceData s =
+        RunSequence(config, q, &rig, *detector, paper, out && o.images ? out.get() : nullptr);
+    const auto& tracks = s.tracks;
+    FruitTrackSequence info = s.info;
+    info.byte = CountTracking(Scored(s.frames, tracks, -1));
+    all.push_back(info.byte);
+    ripe.push_back(CountTracking(
+        Scored(s.frames, RunTracker(s.frames, paper, perception::kRipeFruit, k.min_box_area),
+               perception::kRipeFruit)));
+    half.push_back(CountTracking(
+        Scored(s.frames, RunTracker(s.frames, paper, perception::kHalfMatureFruit, k.min_box_area),
+               perception::kHalfMatureFruit)));
+    for (std::size_t i = 0; i < k.score_thresholds.size(); ++i) {
+      const double score = k.score_thresholds[i];
+      byte[i].push_back(CountTracking(Scored(
+          s.frames, RunTracker(s.frames, TrackerAt(k, score, true), -1, k.min_box_area), -1)));
+      sort[i].push_back(CountTracking(Scored(
+          s.frames, RunTracker(s.frames, TrackerAt(k, score, false), -1, k.min_box_area), -1)));
+    }
+    if (out) {
+      const std::string gt = std::string("mot/gt/") + kBenchmark + "/" + seq;
+      std::filesystem::create_directories(out->Path(gt + "/gt"));
+      std::filesystem::create_directories(out->Path(gt + "/det"));
+      std::filesystem::create_directories(
+          out->Path(std::string("mot/trackers/") + kBenchmark + "/bytetrack/data"));
+      const sim::LitchiRgbdConfig& cam = config.rig.rgbd;
+      out->WriteText(gt + "/seqinfo.ini",
+                     MotSeqinfo(seq, k.fps, s.info.frames, cam.width, cam.height));
+      out->WriteText(gt + "/gt/gt.txt", MotGroundTruthText(TruthByFrame(s.frames)));
+      out->WriteText(gt + "/det/det.txt", DetText(s.frames));
+      out->WriteText(std::string("mot/trackers/") + kBenchmark + "/bytetrack/data/" + seq + ".txt",
+                     MotTrackerText(ByFrame(tracks)));
+    }
+    r.sequences.push_back(info);
+    if (o.progress) {
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      std::fprintf(stderr, "\rfruit-track: %d/%d sequences, %.1f s/sequence   ", q + 1, o.sequences,
+                   wall / (q + 1));
+      std::fflush(stderr);
+    }
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+  r.all = TrackingMetricsOf(all);
+  r.ripe = TrackingMetricsOf(ripe);
+  r.half_mature = TrackingMetricsOf(half);
+  for (std::size_t i = 0; i < k.score_thresholds.size(); ++i) {
+    r.thresholds.push_back(
+        {k.score_thresholds[i], TrackingMetricsOf(byte[i]), TrackingMetricsOf(sort[i])});
+  }
+  if (out) {
+    std::filesystem::create_directories(out->Path("mot/gt/seqmaps"));
+    out->WriteText(std::string("mot/gt/seqmaps/") + kBenchmark + ".txt", [&] {
+      std::string names = "name\n";
+      for (int q = 0; q < o.sequences; ++q) {
+        char seq[32];
+        std::snprintf(seq, sizeof(seq), "seq_%03d\n", q);
+        names += seq;
+      }
+      return names;
+    }());
+    out->WriteText("summary.json", FruitTrackSummaryJson(config, r));
+    out->WriteText("table3.md", Table3(r));
+    out->WriteText("table4.md", Table4(config, r));
+    out->WriteText("thresholds.csv", ThresholdCsv(r));
+    out->WriteText("sequences.csv", SequenceCsv(r));
+    io::WritePngRgb8(out->Path("table3.png"), ThresholdPlot(r));
+    out->Commit();
+    log << "wrote " << o.out_dir
+        << "/summary.json, table3.md, table4.md, thresholds.csv, sequences.csv, table3.png, mot/"
+        << (o.images ? ", images/" : "") << "\n";
+  }
+  return r;
+}
+
+std::vector<std::pair<std::string, double>> FruitTrackMetrics(const FruitTrackResult& r) {
+  const TrackingCounts& c = r.all.counts;
+  std::vector<std::pair<std::string, double>> m = {{"mota", r.all.mota},
+                                                   {"idf1", r.all.idf1},
+                                                   {"hota", r.all.hota},
+                                                   {"motp", r.all.motp},
+                                                   {"idsw", c.idsw},
+                                                   {"mt_fraction", Fraction(c.mt, c.gt_ids)},
+                                                   {"ml_fraction", Fraction(c.ml, c.gt_ids)}};
+  for (const auto& [name, t] : {std::pair<std::string, const TrackingMetrics*>{"ripe", &r.ripe},
+                                {"half_mature", &r.half_mature}}) {
+    m.emplace_back(name + "_mota", t->mota);
+    m.emplace_back(name + "_motp", t->motp);
+    m.emplace_back(name + "_mt_fraction", Fraction(t->counts.mt, t->counts.gt_ids));
+    m.emplace_back(name + "_ml_fraction", Fraction(t->counts.ml, t->counts.gt_ids));
+    m.emplace_back(name + "_fruits", t->counts.gt_ids);
+  }
+  for (const FruitTrackThreshold& t : r.thresholds) {
+    char s[16];
+    std::snprintf(s, sizeof(s), "%.2f", t.score);
+    m.emplace_back(std::string("byte_idf1_at_") + s, t.byte.idf1);
+    m.emplace_back(std::string("byte_mota_at_") + s, t.byte.mota);
+    m.emplace_back(std::string("sort_idf1_at_") + s, t.sort.idf1);
+    m.emplace_back(std::string("sort_mota_at_") + s, t.sort.mota);
+  }
+  return m;
+}
+
+std::string FruitTrackSummaryJson(const LitchiBenchConfig& config, const FruitTrackResult& r) {
+  const FruitTrackConfig& k = config.fruit_track;
+  nlohmann::ordered_json j;
+  j["scene"] = config.source_file;
+  j["seed"] = config.seed;
+  j["silbench"] = SilbenchVersion();
+  j["git_commit"] = BuildGitCommit();
+  j["detector"] = k.detector.kind == perception::DetectorKind::kOnnx
+                      ? perception::DetectorLabel(k.detector)
+                      : std::string("classical_fruits");
+  j["error_model"] = k.detector.error_model.enabled;
+  j["sequences"] = r.sequences.size();
+  int frames = 0, fruits = 0, ripe = 0, half = 0;
+  for (const FruitTrackSequence& s : r.sequences) {
+    frames += s.frames;
+    fruits += s.fruits;
+    ripe += s.ripe;
+    half += s.half_mature;
+  }
+  j["frames"] = frames;
+  j["fruits"] = {{"all", fruits}, {"ripe", ripe}, {"half_mature", half}};
+  j["drive"] = {{"distance_m", k.distance},
+                {"span_m", {k.span.min, k.span.max}},
+                {"speed_mps", k.speed},
+                {"fps", k.fps},
+                {"breeze_n", k.breeze}};
+  j["tracker"] = {{"track_thresh", k.tracker.track_thresh},
+                  {"track_buffer", k.tracker.track_buffer},
+                  {"match_thresh", k.tracker.match_thresh},
+                  {"min_box_area", k.min_box_area},
+                  {"min_visibility", k.min_visibility}};
+  for (const auto& [name, value] : FruitTrackMetrics(r)) {
+    if (name.rfind("byte_", 0) == 0 || name.rfind("sort_", 0) == 0) continue;
+    j["fruit_track"][name] = value;
+  }
+  j["table4"]["ripe"] = TrackingMetricsJson(r.ripe);
+  j["table4"]["half_mature"] = TrackingMetricsJson(r.half_mature);
+  j["table4"]["all"] = TrackingMetricsJson(r.all);
+  for (const FruitTrackThreshold& t : r.thresholds) {
+    nlohmann::ordered_json row;
+    row["score"] = t.score;
+    row["bytetrack"] = TrackingMetricsJson(t.byte);
+    row["sort"] = TrackingMetricsJson(t.sort);
+    j["table3"].push_back(row);
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace silbench::experiments
