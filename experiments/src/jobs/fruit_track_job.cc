@@ -400,7 +400,6 @@ ImageRgb8 ThresholdPlot(const FruitTrackResult& r) {
       p.x.push_back(t.score);
       p.y.push_back(100.0 * (s < 2 ? m.idf1 : m.mota));
     }
-    if (s >= 2) p.color = SeriesColor(2 + s / 3);
     chart.series.push_back(std::move(p));
   }
   return DrawLineChart(chart);
