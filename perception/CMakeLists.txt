@@ -18,11 +18,13 @@ add_library(silbench_perception
   src/picking/structure_depth.cc
   src/picking/fruit_instances.cc
   src/picking/contour_normals.cc
-  src/picking/fruit_detector.cc)
+  src/picking/fruit_detector.cc
+  src/external/child_process.cc
+  src/external/dut_client.cc)
 target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # perception sees pixels, intrinsics and time (core) only; OpenCV stays private.
 target_link_libraries(silbench_perception
   PUBLIC silbench_core
-  PRIVATE silbench_warnings opencv_core opencv_imgproc opencv_calib3d opencv_dnn)
+  PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_calib3d opencv_dnn)
 target_include_directories(silbench_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

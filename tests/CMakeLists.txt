@@ -35,7 +35,9 @@ add_executable(silbench_tests
   worker_pool_test.cc
   calibrate_test.cc
   output_dir_test.cc
-  tracker_compat_test.cc)
+  tracker_compat_test.cc
+  dut_test.cc
+  dut_run_test.cc)
 target_compile_definitions(silbench_tests PRIVATE
   SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SILBENCH_CLI="$<TARGET_FILE:silbench>" SILBENCH_PYTHON="${SILBENCH_PYTHON}")

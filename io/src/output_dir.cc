@@ -120,6 +120,18 @@ void StagedOutputDir::Commit() {
   committed_ = true;
 }
 
+std::string StagedOutputDir::Abandon(const std::string& reason) {
+  WriteText("INCOMPLETE", reason + (reason.empty() || reason.back() != '\n' ? "\n" : ""));
+  fs::path t = fs::absolute(fs::path(target_)).lexically_normal();
+  if (t.filename().empty()) t = t.parent_path();
+  const std::string incomplete = t.string() + ".incomplete";
+  std::error_code ec;
+  fs::remove_all(incomplete, ec);
+  fs::rename(staging_, incomplete);
+  committed_ = true;
+  return incomplete;
+}
+
 namespace {
 
 [[noreturn]] void Fail(const std::string& what, const std::string& path) {

@@ -36,6 +36,7 @@ void TriggerPipelineConfig::Validate() const {
   ValidateSection("detector", detector);
   ValidateSection("tracker", tracker);
   ValidateSection("trigger", trigger);
+  if (stack == PerceptionStack::kExternal) ValidateSection("external", external);
 }
 
 TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,

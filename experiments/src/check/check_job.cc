@@ -68,7 +68,9 @@ std::map<std::string, double> RunMetrics(const RunSummary& s) {
                                      {"id_switches", s.id_switches},
                                      {"frames", static_cast<double>(s.frames)},
                                      {"frames_dropped", static_cast<double>(s.frames_dropped)}};
-  for (const auto& [name, value] : TrackingSummaryValues(s)) m[name] = value;
+  if (s.tracks_scored) {  // not for a stack that reports no tracks (events mode)
+    for (const auto& [name, value] : TrackingSummaryValues(s)) m[name] = value;
+  }
   NoRunSamples(&m);
   return m;
 }

@@ -62,7 +62,11 @@ class RunCommand final : public Command {
      "Fig. 11 style), tracks.csv, detections.csv, frames.csv, events.csv (replay\n"
      "detections.csv with `silbench track`) and mot/ (the run as a TrackEval benchmark).\n"
      "The detector is the scene's perception.detector: --set perception.detector.kind=onnx\n"
-     "runs the shipped YOLO-style model, ...model=FILE.onnx your own.",
+     "runs the shipped YOLO-style model, ...model=FILE.onnx your own.\n"
+     "Your own stack, in any language, as the device under test: perception.stack: external\n"
+     "starts perception.external.command and streams it the frames (docs/dut_protocol.md;\n"
+     "scenes/tube_bench_external*.yaml). A faulty client stops the run with the frame and\n"
+     "the cause; what it had put out is left in OUT.incomplete/, never in OUT.",
      [](CLI::App* sub) { return std::make_unique<RunCommand>(sub); }});
 
 }  // namespace

@@ -45,8 +45,17 @@ std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
   j["frames_dropped"] = s.frames_dropped;
   j["device_latency_ms"] = c.device.latency_ms;
   j["device_budget_ms"] = c.device.budget_ms;
-  j["detector"] = perception::DetectorLabel(c.pipeline.detector);
-  for (const auto& [name, value] : TrackingSummaryValues(s)) j[name] = value;
+  const bool external = c.pipeline.stack == perception::PerceptionStack::kExternal;
+  j["stack"] = external ? r.stack : "builtin";
+  if (external) {
+    j["external_mode"] = perception::ExternalModeName(c.pipeline.external.mode);
+    j["external_timing"] = perception::ExternalTimingName(c.pipeline.external.timing);
+  }
+  j["detector"] = external ? r.stack : perception::DetectorLabel(c.pipeline.detector);
+  // A stack that reports no tracks (events mode) has no tracking scores: null.
+  for (const auto& [name, value] : TrackingSummaryValues(s)) {
+    j[name] = s.tracks_scored ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
+  }
   return j.dump(2) + "\n";
 }
 

@@ -51,7 +51,24 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
       io::WritePngRgb8(out.Path(name), AnnotateFrame(v));
     };
   }
-  const BenchRunResult r = RunBench(config, run);
+  BenchRunResult r;
+  try {
+    r = RunBench(config, run);
+  } catch (const IncompleteRun& e) {
+    // What the device put out up to the fault, kept for debugging the client; never scored.
+    const BenchRunResult& p = e.partial();
+    out.WriteText("detections.csv", DetectionsCsv(p.detections));
+    out.WriteText("tracks.csv", TracksCsv(p.tracks));
+    out.WriteText("frames.csv", FramesCsv(p.frames));
+    out.WriteText("events.csv", EventsCsv(p.triggers, p.pta_track_edges));
+    const std::string where =
+        out.Abandon(std::string("this run did not finish: ") + e.what() +
+                    "\nThe CSVs here hold what the device put out up to that frame; they are "
+                    "not scored.\n");
+    throw IncompleteRun(
+        std::string(e.what()) + "\n(partial outputs, marked incomplete: " + where + ")",
+        std::make_shared<BenchRunResult>(p));
+  }
 
   out.WriteText("summary.json", SummaryJson(r, config));
   out.WriteText("targets.csv", TargetsCsv(r));
@@ -63,7 +80,7 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
   out.WriteText("frames.csv", FramesCsv(r.frames));
   out.WriteText("events.csv", EventsCsv(r.triggers, r.pta_track_edges));
   io::WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
-  WriteMotFiles(r, config, &out);
+  if (r.summary.tracks_scored) WriteMotFiles(r, config, &out);
   out.Commit();
   const RunSummary& s = r.summary;
   log << "Ptrig " << s.triggered << "/" << s.total << " = " << s.ptrig << ", Err mean "
@@ -72,8 +89,13 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
       << ", frames " << s.frames << " (dropped " << s.frames_dropped << ")\n";
   log << "wrote " << options.out_dir
       << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv, detections.csv, "
-         "frames.csv, events.csv, mot/ (TrackEval: MOTA "
-      << s.mota << ", IDF1 " << s.idf1 << ", HOTA " << s.hota << ")\n";
+         "frames.csv, events.csv";
+  if (s.tracks_scored) {
+    log << ", mot/ (TrackEval: MOTA " << s.mota << ", IDF1 " << s.idf1 << ", HOTA " << s.hota
+        << ")\n";
+  } else {
+    log << " (the stack reports no tracks: no tracking scores, no mot/)\n";
+  }
   return r;
 }
 

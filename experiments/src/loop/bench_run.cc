@@ -114,6 +114,11 @@ void SummariseTracking(const BenchRunResult& r, RunSummary* s) {
   s->mot_idsw = m.counts.idsw;
 }
 
+bool IsEventsStack(const perception::TriggerPipelineConfig& p) {
+  return p.stack == perception::PerceptionStack::kExternal &&
+         p.external.mode == perception::ExternalMode::kEvents;
+}
+
 // The loop from the device's decision on, frame by frame: the pipeline's decisions on the
 // detector's output, the records of them, the truth association and the MOT boxes; then the
 // pass's scores. The live loop and the replay both feed it, so they cannot disagree.
@@ -122,7 +127,8 @@ class PassLoop {
   PassLoop(const TubeBenchConfig& config, std::shared_ptr<perception::Detector> detector)
       : pipeline_(config.pipeline, PipelineCameraOf(config.rig.camera), std::move(detector),
                   config.seed),
-        labels_(config.dataset) {}
+        labels_(config.dataset),
+        events_(IsEventsStack(config.pipeline)) {}
 
   perception::TriggerPipeline& pipeline() { return pipeline_; }
 
@@ -134,12 +140,19 @@ class PassLoop {
       r_.frames.push_back({f.index, f.t, false, -1});
       return {};
     }
+    if (events_) {
+      perception::PipelineOutput out = EventsOutput(f);
+      Record(f, out, &pta_high_, &r_);
+      return out;
+    }
     perception::PipelineOutput out = pipeline_.Decide(f.detected, f.t_event);
     Record(f, out, &pta_high_, &r_);
     association_.Observe(f.truth, out.tracks);
     RecordMot(f.index, f.truth, out.tracks, labels_, &r_);
     return out;
   }
+  // What the loop had recorded before a fault (unscored).
+  std::shared_ptr<BenchRunResult> Partial() const { return std::make_shared<BenchRunResult>(r_); }
   bool pta_high() const { return pta_high_; }
 
   // The pass's records, scored against the targets' truth and the laser's edges.
@@ -147,10 +160,17 @@ class PassLoop {
     r_.start = pass.start;
     r_.end = pass.end;
     r_.renderer = pass.renderer;
+    r_.stack = pass.stack;
     r_.laser = pass.laser;
-    const PassSignals signals{r_.laser, r_.triggers, r_.pta_track_edges, r_.encoder, r_.end};
-    r_.targets = ScoreTargets(pass.targets, signals, association_, &r_.summary.false_triggers);
-    SummariseTracking(r_, &r_.summary);
+    const PassSignals signals{r_.laser,   r_.triggers, r_.pta_track_edges,
+                              r_.encoder, r_.end,      r_.pta};
+    if (events_) {
+      r_.targets = ScoreTargetsBySignal(pass.targets, signals, &r_.summary.false_triggers);
+      r_.summary.tracks_scored = false;
+    } else {
+      r_.targets = ScoreTargets(pass.targets, signals, association_, &r_.summary.false_triggers);
+      SummariseTracking(r_, &r_.summary);
+    }
     return std::move(r_);
   }
 
@@ -160,6 +180,45 @@ class PassLoop {
   TrackTruthAssociator association_;
   BenchRunResult r_;
   bool pta_high_ = false;
+  bool events_ = false;
+
+  // An events-mode reply as the device's output: its triggers and its signal's change, stamped
+  // with the frame's device time.
+  perception::PipelineOutput EventsOutput(const RecordedFrame& f) const {
+    perception::PipelineOutput out;
+    out.pta.signal = f.dut.signal;
+    for (const perception::DutTrigger& t : f.dut.triggers) {
+      out.pta.triggers.push_back({f.t_event, t.id, Eigen::Vector2d(t.x, t.y)});
+    }
+    if (f.dut.signal != pta_high_)
+      out.pta.edges.push_back({f.t_event, 0, f.dut.signal, f.dut.signal});
+    return out;
+  }
+};
+
+// The external stack of one pass (each pass starts its own client: its tracker starts afresh,
+// as the built-in one does): the detector in detections mode, the client in events mode.
+struct PassStack {
+  std::shared_ptr<perception::ExternalDetector> detector;
+  std::unique_ptr<perception::DutClient> events;
+  bool measured = false;
+
+  PassStack(const TubeBenchConfig& config, const char* label) {
+    const perception::TriggerPipelineConfig& p = config.pipeline;
+    if (p.stack != perception::PerceptionStack::kExternal) return;
+    const sim::CameraConfig& cam = config.rig.camera;
+    const perception::DutSession session{label, cam.fps, p.trigger.LineFor(cam.width, cam.height)};
+    if (IsEventsStack(p)) {
+      events = std::make_unique<perception::DutClient>(p.external, session);
+    } else {
+      detector = std::make_shared<perception::ExternalDetector>(p.external, session);
+    }
+    measured = p.external.timing == perception::ExternalTiming::kMeasured;
+  }
+  std::string Name() const {
+    if (detector) return detector->Name();
+    return events ? "external:" + events->name() : "builtin";
+  }
 };
 
 // A replay has the detector's recorded output, not pixels.
@@ -179,7 +238,8 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
                         bool progress, const char* label, PassRecording* recording) {
   sim::TubeBenchRig rig(config.rig, config.seed);
   EdgeDevice device(config.device, config.seed);
-  PassLoop loop(config, detector);
+  PassStack stack(config, label);
+  PassLoop loop(config, stack.detector ? stack.detector : detector);
   const std::vector<sim::TargetSpec> schedule = sim::ResolveTargets(config.rig.world, config.seed);
   const PassEnd pass_end(config, schedule);
 
@@ -191,18 +251,30 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
   while (true) {
     const sim::RigFrame f = rig.NextFrame();
     const SimTime t = f.sensor.t_capture;
-    const DeviceSlot slot = device.Schedule(t);
+    DeviceSlot slot = stack.measured ? DeviceSlot{device.Idle(t), -1} : device.Schedule(t);
     RecordedFrame rf;
     rf.index = f.sensor.index;
     rf.t = t;
     rf.encoder_mps = f.sensor.belt_speed_encoder_mps;
-    rf.processed = slot.processed;
-    rf.t_event = slot.t_event;
     const auto perception0 = Clock::now();
     if (slot.processed) {
-      rf.detected = loop.pipeline().Detect(f.sensor);
+      try {
+        if (stack.events) {
+          rf.dut = stack.events->Exchange(f.sensor);
+        } else {
+          rf.detected = loop.pipeline().Detect(f.sensor);
+        }
+      } catch (const perception::DutError& e) {
+        throw IncompleteRun(e.what(), loop.Partial());
+      }
+      if (stack.measured) {
+        slot.t_event =
+            device.Complete(t, stack.events ? rf.dut.wall_ms : stack.detector->last_wall_ms());
+      }
       rf.truth.objects = f.truth.objects;
     }
+    rf.processed = slot.processed;
+    rf.t_event = slot.t_event;
     perception::PipelineOutput out = loop.Frame(rf);
     if (slot.processed) perception_s += Since(perception0);
     if (recording) recording->frames.push_back(std::move(rf));
@@ -219,6 +291,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
   }
   if (progress) std::fprintf(stderr, "\n");
   pass.renderer = rig.RendererDescription();
+  pass.stack = stack.Name();
   pass.end = rig.world().time();
   for (const sim::LaserEdge& e : rig.world().laser_edges()) {
     if (e.t <= pass.end) pass.laser.push_back({e.t, e.high});
@@ -234,6 +307,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
     recording->start = pass.start;
     recording->end = pass.end;
     recording->renderer = std::move(pass.renderer);
+    recording->stack = std::move(pass.stack);
   }
   return r;
 }
@@ -269,7 +343,10 @@ BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& op
   // tracker and the PTA start afresh in each pass. The calibration config changes only belt
   // speed and targets, never perception.
   const std::shared_ptr<perception::Detector> detector =
-      perception::MakeDetector(config.pipeline.detector);
+      config.pipeline.stack == perception::PerceptionStack::kBuiltin
+          ? std::shared_ptr<perception::Detector>(
+                perception::MakeDetector(config.pipeline.detector))
+          : std::make_shared<RecordedDetector>();  // each pass starts its own external client
   if (recording) *recording = {};
   // Calibration passes at the known speed: the mean PTA-minus-laser rising-edge offset.
   std::pair<double, int> latency{0.0, 0};

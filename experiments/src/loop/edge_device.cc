@@ -29,4 +29,9 @@ DeviceSlot EdgeDevice::Schedule(SimTime t_capture) {
   return {true, t_capture + static_cast<SimTime>(std::llround(processing_ms * 1e6))};
 }
 
+SimTime EdgeDevice::Complete(SimTime t_capture, double wall_ms) {
+  busy_until_ = t_capture + static_cast<SimTime>(std::llround(wall_ms * 1e6));
+  return busy_until_;
+}
+
 }  // namespace silbench::experiments

@@ -38,6 +38,15 @@ void FindLaserPulse(const sim::TargetTruth& gt,
   }
 }
 
+// A target's record before its pulses are found: who it is and whether it crossed the beams.
+TargetRecord RecordOf(const sim::TargetTruth& gt) {
+  TargetRecord rec;
+  rec.id = gt.id;
+  rec.diameter_m = gt.diameter;
+  rec.passed = gt.lead_cross_time >= 0;
+  return rec;
+}
+
 void Measure(const PassSignals& s, TargetRecord* rec) {
   if (rec->laser_rise >= 0) {
     auto enc = std::upper_bound(s.encoder.begin(), s.encoder.end(),
@@ -83,10 +92,7 @@ std::vector<TargetRecord> ScoreTargets(const std::vector<sim::TargetTruth>& trut
   std::map<int, int> target_of_track;
   std::vector<TargetRecord> records;
   for (const sim::TargetTruth& gt : truth) {
-    TargetRecord rec;
-    rec.id = gt.id;
-    rec.diameter_m = gt.diameter;
-    rec.passed = gt.lead_cross_time >= 0;
+    TargetRecord rec = RecordOf(gt);
     rec.id_switches = association.IdSwitches(gt.id);
     rec.track_id = association.TrackOf(gt.id);
     if (rec.track_id >= 0) {
@@ -111,6 +117,55 @@ std::vector<TargetRecord> ScoreTargets(const std::vector<sim::TargetTruth>& trut
   for (const perception::TriggerEvent& e : s.triggers) {
     if (!target_of_track.count(e.track_id)) ++*false_triggers;
   }
+  return records;
+}
+
+namespace {
+
+// The target (index into `records`) whose laser pulse window [rise - kSignalWindow,
+// fall + kSignalWindow] overlaps [lo, hi] with the nearest centre; -1 for none.
+int NearestTarget(const std::vector<TargetRecord>& records, SimTime lo, SimTime hi) {
+  int best = -1;
+  SimTime best_distance = 0;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const TargetRecord& r = records[i];
+    if (r.laser_rise < 0) continue;
+    if (hi < r.laser_rise - kSignalWindow || lo > r.laser_fall + kSignalWindow) continue;
+    const SimTime d = std::abs((lo + hi) / 2 - (r.laser_rise + r.laser_fall) / 2);
+    if (best < 0 || d < best_distance) best = static_cast<int>(i), best_distance = d;
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<TargetRecord> ScoreTargetsBySignal(const std::vector<sim::TargetTruth>& truth,
+                                               const PassSignals& s, int* false_triggers) {
+  const auto laser_pulses = Pulses(s.laser, s.end);
+  std::vector<TargetRecord> records;
+  for (const sim::TargetTruth& gt : truth) {
+    TargetRecord rec = RecordOf(gt);
+    if (rec.passed) FindLaserPulse(gt, laser_pulses, &rec);
+    records.push_back(rec);
+  }
+  for (const auto& [rise, fall] : Pulses(s.pta, s.end)) {
+    const int i = NearestTarget(records, rise, fall);
+    if (i < 0) continue;
+    TargetRecord& rec = records[static_cast<std::size_t>(i)];
+    if (rec.pta_rise < 0) rec.pta_rise = rise;
+    rec.pta_fall = fall;
+  }
+  *false_triggers = 0;
+  for (const perception::TriggerEvent& e : s.triggers) {
+    const int i = NearestTarget(records, e.t, e.t);
+    if (i < 0 || records[static_cast<std::size_t>(i)].triggered) {
+      ++*false_triggers;
+      continue;
+    }
+    records[static_cast<std::size_t>(i)].triggered = true;
+    records[static_cast<std::size_t>(i)].trigger_time = e.t;
+  }
+  for (TargetRecord& rec : records) Measure(s, &rec);
   return records;
 }
 

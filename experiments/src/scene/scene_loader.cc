@@ -1,6 +1,9 @@
 // The scene file schema: which key of a scene file fills which field of which module's config.
 #include "silbench/experiments/scene/scene_loader.h"
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -236,9 +239,43 @@ void ReadTracker(YamlReader& r, const YAML::Node& t, const std::string& path,
   ReadFields(r, t, path, fields);
 }
 
+// A list of strings (an argv).
+Field Words(const char* name, std::vector<std::string>* out) {
+  return {
+      name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+        const YAML::Node n = m[name];
+        if (!n) return;
+        const std::string key = YamlReader::Join(p, name);
+        if (!n.IsSequence()) r.Fail(key, YamlReader::LineOf(n), "expected a list of words");
+        out->clear();
+        for (std::size_t i = 0; i < n.size(); ++i) {
+          out->push_back(r.As<std::string>(n[i], key + "[" + std::to_string(i) + "]", "a word"));
+        }
+      }};
+}
+
+// perception.external: the device under test as a process (docs/dut_protocol.md).
+void ReadExternal(YamlReader& r, const YAML::Node& n, perception::ExternalStackConfig* e) {
+  ReadFields(
+      r, n, "perception.external",
+      {Words("command", &e->command), Text("working_dir", &e->working_dir),
+       Pick("mode", &e->mode,
+            {{"detections", perception::ExternalMode::kDetections},
+             {"events", perception::ExternalMode::kEvents}}),
+       Pick("timing", &e->timing,
+            {{"modelled", perception::ExternalTiming::kModelled},
+             {"measured", perception::ExternalTiming::kMeasured}}),
+       Num("timeout_ms", &e->timeout_ms), Num("startup_timeout_ms", &e->startup_timeout_ms)});
+}
+
 void ReadPerception(YamlReader& r, const YAML::Node& n, TubeBenchConfig* c) {
-  ReadFields(r, n, "perception", {Flag("undistort", &c->pipeline.undistort)},
-             {"detector", "tracker", "trigger", "device", "calibration"});
+  ReadFields(r, n, "perception",
+             {Flag("undistort", &c->pipeline.undistort),
+              Pick("stack", &c->pipeline.stack,
+                   {{"builtin", perception::PerceptionStack::kBuiltin},
+                    {"external", perception::PerceptionStack::kExternal}})},
+             {"detector", "tracker", "trigger", "device", "calibration", "external"});
+  if (const YAML::Node e = n["external"]) ReadExternal(r, e, &c->pipeline.external);
   if (const YAML::Node d = n["detector"]) {
     ReadDetector(r, d, "perception.detector", &c->pipeline.detector, true);
   }
@@ -763,6 +800,47 @@ void ResolveModelPath(const YamlReader& reader, const std::string& base_dir, con
   }
 }
 
+// perception.external: its working folder absolute (relative to the scene file's folder, which
+// is the default; to the working directory when --set gives it), the folder and the program
+// there before anything runs.
+void ResolveExternal(const YamlReader& reader, const std::string& base_dir,
+                     perception::ExternalStackConfig* e) {
+  const char* key = "perception.external.working_dir";
+  std::string dir = e->working_dir.empty() ? base_dir : e->working_dir;
+  if (fs::path(dir).is_relative() && !e->working_dir.empty() && !reader.Overridden(key)) {
+    dir = (fs::path(base_dir) / dir).string();
+  }
+  fs::path absolute = fs::absolute(fs::path(dir)).lexically_normal();
+  if (absolute.filename().empty()) absolute = absolute.parent_path();  // "a/b/" -> "a/b"
+  e->working_dir = absolute.string();
+  std::error_code ec;
+  if (!fs::is_directory(e->working_dir, ec)) {
+    reader.Fail(key, reader.LineFor(key), "no such folder: " + e->working_dir);
+  }
+  if (e->command.empty()) return;  // Validate names it
+  const std::string& program = e->command.front();
+  const char* cmd_key = "perception.external.command[0]";
+  std::vector<fs::path> candidates;
+  if (program.find('/') != std::string::npos) {
+    candidates.push_back(fs::path(e->working_dir) / program);
+  } else {
+    const char* path = std::getenv("PATH");
+    std::string p = path ? path : "/usr/bin:/bin";
+    for (std::size_t at = 0; at <= p.size();) {
+      const std::size_t end = std::min(p.find(':', at), p.size());
+      candidates.push_back(fs::path(p.substr(at, end - at)) / program);
+      at = end + 1;
+    }
+  }
+  for (const fs::path& c : candidates) {
+    if (fs::is_regular_file(c, ec) && access(c.c_str(), X_OK) == 0) return;
+  }
+  reader.Fail(cmd_key, reader.LineFor(cmd_key),
+              "no executable '" + program + "' " +
+                  (program.find('/') != std::string::npos ? "in " + e->working_dir
+                                                          : std::string("on PATH")));
+}
+
 // perception.detector.model: the shipped model by default.
 void ResolveDetectorModel(const YamlReader& reader, const std::string& base_dir,
                           TubeBenchConfig* config) {
@@ -797,6 +875,9 @@ TubeBenchConfig Build(YAML::Node root, const std::string& display_name, const st
   config.source_file = display_name;
   config.rig.assets_dir = AssetsDir(options, base_dir, assets_dir);
   ResolveDetectorModel(reader, base_dir, &config);
+  if (config.pipeline.stack == perception::PerceptionStack::kExternal) {
+    ResolveExternal(reader, base_dir, &config.pipeline.external);
+  }
   try {
     config.Validate();
     if (options.for_dataset) config.ValidateDatasetRate();

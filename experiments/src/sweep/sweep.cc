@@ -120,7 +120,10 @@ json CellJson(const Experiment& e, const ExperimentCell& cell, const TubeBenchCo
                   {"id_switches", s.id_switches},
                   {"frames", s.frames},
                   {"frames_dropped", s.frames_dropped}};
-  for (const auto& [name, value] : TrackingSummaryValues(s)) j["summary"][name] = value;
+  // A stack that reports no tracks (events mode) has no tracking scores: left out (empty).
+  if (s.tracks_scored) {
+    for (const auto& [name, value] : TrackingSummaryValues(s)) j["summary"][name] = value;
+  }
   json targets = json::array();
   for (const TargetRecord& t : r.targets) {
     if (!t.passed) continue;

@@ -20,6 +20,10 @@ class StagedOutputDir {
   // Writes `text` to the file `name` inside the staging folder; throws on failure.
   void WriteText(const std::string& name, const std::string& text) const;
   void Commit();
+  // For a run that stopped half-way: writes `reason` to INCOMPLETE in the staging folder and
+  // renames it to "<target>.incomplete" (replacing an older one), never to `target`, so nothing
+  // reads it as a finished run. Returns that folder's path.
+  std::string Abandon(const std::string& reason);
 
  private:
   std::string target_;

@@ -22,6 +22,7 @@
 #include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/detector_config.h"
 #include "silbench/perception/detector_error_model.h"
+#include "silbench/perception/external/external_stack.h"
 #include "silbench/perception/frame_undistorter.h"
 #include "silbench/perception/pta_trigger.h"
 
@@ -48,8 +49,13 @@ struct TriggerPipelineConfig {
   DetectorConfig detector;
   ByteTrackConfig tracker;  // frame_rate: set by the pipeline from the camera's
   TriggerConfig trigger;
+  // builtin: the stages above; external: the process of `external` (docs/dut_protocol.md), in
+  // detections mode in place of the detector (undistort, the error model, the tracker and the
+  // trigger as above), in events mode in place of the whole stack.
+  PerceptionStack stack = PerceptionStack::kBuiltin;
+  ExternalStackConfig external;
 
-  void Validate() const;  // detector.*, tracker.*, trigger.*
+  void Validate() const;  // detector.*, tracker.*, trigger.*, external.* (when external)
 };
 
 // The camera the pipeline will see frames of: its rate (the tracker's Kalman step) and image

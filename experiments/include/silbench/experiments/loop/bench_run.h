@@ -11,6 +11,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -82,6 +84,19 @@ struct BenchRunResult {
   SimTime end = 0;    // simulated until
   RunTiming timing;
   std::string renderer;  // the GL renderer that drew the frames
+  std::string stack;     // the stack as its label says: "builtin" or "external:<client name>"
+};
+
+// A pass that stopped on a fault of an external stack (perception::DutError): what() is the
+// fault's message; partial() what the pass had recorded up to the faulty frame (never scored).
+class IncompleteRun : public std::runtime_error {
+ public:
+  IncompleteRun(const std::string& what, std::shared_ptr<BenchRunResult> partial)
+      : std::runtime_error(what), partial_(std::move(partial)) {}
+  const BenchRunResult& partial() const { return *partial_; }
+
+ private:
+  std::shared_ptr<BenchRunResult> partial_;
 };
 
 struct BenchRunOptions {
@@ -100,7 +115,8 @@ struct RecordedFrame {
   bool processed = false;
   SimTime t_event = -1;
   perception::DetectedFrame detected;
-  sim::FrameTruth truth;  // objects only
+  perception::DutReply dut;  // an external stack in events mode: its reply (signal, triggers)
+  sim::FrameTruth truth;     // objects only
 };
 
 // What one pass gave the perception stack and the scorer, up to the detector's output.
@@ -110,6 +126,7 @@ struct PassRecording {
   std::vector<SignalEdgeRow> laser;
   SimTime start = 0, end = 0;
   std::string renderer;
+  std::string stack;
 };
 
 // A bench run up to the detectors' outputs: its calibration passes (when it had any) and its

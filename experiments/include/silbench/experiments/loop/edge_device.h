@@ -30,7 +30,14 @@ class EdgeDevice {
   EdgeDevice(const EdgeDeviceConfig& config, std::uint64_t run_seed);
   DeviceSlot Schedule(SimTime t_capture);  // draws the frame's processing time
 
+  // Measured timing (perception.external.timing: measured): a frame is processed when the device
+  // is idle at its capture; its results are out after the external process's wall time, and the
+  // frames captured until then are dropped (the device is busy). The budget does not apply.
+  bool Idle(SimTime t_capture) const { return t_capture >= busy_until_; }
+  SimTime Complete(SimTime t_capture, double wall_ms);  // the results' time; busy until then
+
  private:
+  SimTime busy_until_ = 0;
   EdgeDeviceConfig config_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> jitter_;

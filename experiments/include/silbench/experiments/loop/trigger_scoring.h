@@ -53,6 +53,7 @@ struct RunSummary {
   // it (metrics/tracking_metrics.h); mot_idsw is CLEAR's ID switch count.
   double mota = 0.0, motp = 0.0, idf1 = 0.0, hota = 0.0, deta = 0.0, assa = 0.0, loca = 0.0;
   int mot_idsw = 0;
+  bool tracks_scored = true;  // false for a stack that reports no tracks (events mode)
 };
 
 // The tracking metrics of a summary by their names in summary.json, results.csv and the
@@ -71,6 +72,7 @@ struct PassSignals {
   std::vector<perception::SignalEdge> pta_track_edges;
   std::vector<std::pair<SimTime, double>> encoder;  // (frame time, encoder speed)
   SimTime end = 0;                                  // simulated until
+  std::vector<SignalEdgeRow> pta;  // the combined output (what ScoreTargetsBySignal scores)
 };
 
 // Pulses [rise, fall] of a sequence of edges; an open pulse closes at `end`.
@@ -83,6 +85,16 @@ std::vector<TargetRecord> ScoreTargets(const std::vector<sim::TargetTruth>& trut
                                        const PassSignals& signals,
                                        const TrackTruthAssociator& association,
                                        int* false_triggers);
+
+// The same records for a stack that reports only its digital output and trigger events (an
+// external stack in events mode), scored as the oscilloscope sees them: each PTA pulse belongs
+// to the target whose laser pulse it overlaps within kSignalWindow and whose centre is nearest;
+// a target's PTA pulse runs from its first pulse's rise to its last's fall; each trigger event
+// belongs to the target chosen the same way, the first one triggers it, and every other trigger
+// (of no target, or a target's second) is a false trigger. track_id stays -1.
+inline constexpr SimTime kSignalWindow = kNsPerSecond;
+std::vector<TargetRecord> ScoreTargetsBySignal(const std::vector<sim::TargetTruth>& truth,
+                                               const PassSignals& signals, int* false_triggers);
 
 // The run's statistics over its records (passed targets count; Err and T over the measured
 // ones), and each record's centre offset after removing the calibrated latency.
