@@ -121,7 +121,8 @@ TEST(DutRunTest, ThePythonOnnxClientTriggersAsTheSameModelInProcessRunAfterRun) 
 }
 
 TEST(DutRunTest, AnEventsModeStackIsScoredAgainstTheLaser) {
-  const BenchRunResult r = RunBench(Load(EventsScene(), kShort));
+  const TubeBenchConfig config = Load(EventsScene(), kShort);
+  const BenchRunResult r = RunBench(config);
   const RunSummary& s = r.summary;
   EXPECT_EQ(r.stack, "external:line_crossing_events.py");
   EXPECT_FALSE(s.tracks_scored);
@@ -142,6 +143,13 @@ TEST(DutRunTest, AnEventsModeStackIsScoredAgainstTheLaser) {
   }
   EXPECT_TRUE(r.tracks.empty());
   EXPECT_TRUE(r.detections.empty());
+  // The client's own wall time per answered frame is measured (and reported, not scored).
+  EXPECT_EQ(static_cast<std::int64_t>(r.client_wall_ms.size()), s.frames - s.frames_dropped);
+  for (double ms : r.client_wall_ms) EXPECT_GT(ms, 0.0);
+  const std::string summary = SummaryJson(r, config);
+  EXPECT_NE(summary.find("\"external_wall_ms\": {"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"mota\": null"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"external_mode\": \"events\""), std::string::npos) << summary;
 }
 
 TEST(DutScoringTest, SignalPulsesAndTriggersGoToTheNearestTargetTheRestAreFalse) {
@@ -209,6 +217,26 @@ TEST(DutRunTest, ACrashingClientLeavesAnIncompleteFolderNamingTheFrame) {
   const std::string frames = ReadText(out + ".incomplete/frames.csv");
   EXPECT_GT(std::count(frames.begin(), frames.end(), '\n'), 30) << frames;
   EXPECT_FALSE(std::filesystem::exists(out + ".incomplete/summary.json"));
+}
+
+TEST(DutRunTest, SweepWorkersEachStartTheirOwnClientAndAgreeWithOneWorker) {
+  const std::string exp = SourceDir() + "/tests/data/sweeps/tiny_external.yaml";
+  const std::string base = silbench::testing::ScratchDir("dut_sweep");
+  std::string log;
+  for (const char* jobs : {"1", "2"}) {
+    ASSERT_EQ(
+        silbench::testing::RunCapturing(std::string(SILBENCH_CLI) + " sweep " + exp + " --out " +
+                                            base + "/j" + jobs + " --jobs " + jobs,
+                                        "dut_sweep.log", &log),
+        0)
+        << log;
+  }
+  const std::string one = ReadText(base + "/j1/results.csv");
+  ASSERT_FALSE(one.empty());
+  EXPECT_EQ(one, ReadText(base + "/j2/results.csv"));
+  // Two cells; no tracks, so the tracking columns (the last eight) are empty.
+  EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 3) << one;
+  EXPECT_NE(one.find(",,,,,,,\n"), std::string::npos) << one;
 }
 
 }  // namespace

@@ -34,20 +34,20 @@ ExternalStackConfig ClientConfig(ExternalMode mode, const std::string& fault = "
 }
 
 // A small frame with known bytes: rgb (i * 7) % 256, depth 0.5 m + 1 mm per pixel.
-SensorFrame SmallFrame(std::int64_t index) {
+SensorFrame SmallFrame(std::int64_t index, int width = 32, int height = 24) {
   SensorFrame f;
   f.index = index;
   f.t_capture = 1'000'000'000 + index * 33'333'333;
-  f.rgb = ImageRgb8(32, 24, 3);
+  f.rgb = ImageRgb8(width, height, 3);
   for (std::size_t i = 0; i < f.rgb.data.size(); ++i) {
     f.rgb.data[i] = static_cast<std::uint8_t>((i * 7 + index) % 256);
   }
-  f.depth = DepthImage(32, 24, 1);
+  f.depth = DepthImage(width, height, 1);
   for (std::size_t i = 0; i < f.depth.data.size(); ++i) {
     f.depth.data[i] = 0.5f + 0.001f * static_cast<float>(i);
   }
   f.depth.data[5] = 0.0f;  // invalid
-  f.camera.intrinsics = {32, 24, 30.0, 30.0, 16.0, 12.0, {0.1, 0.0, 0.0, 0.0, 0.0}};
+  f.camera.intrinsics = {width, height, 30.0, 30.0, 16.0, 12.0, {0.1, 0.0, 0.0, 0.0, 0.0}};
   f.exposure_s = 0.008;
   f.gain = 1.5;
   return f;
@@ -142,7 +142,12 @@ TEST_P(DutFaultTest, StopsNamingTheFrameAndTheCauseWithTheStderrTailAndReapsTheC
   {
     DutClient client(ClientConfig(f.mode, f.name), Session());
     try {
-      for (std::int64_t i = 0; i < 5; ++i) client.Exchange(SmallFrame(i));
+      // A line written before the frame is read shows as such only if the frame cannot be
+      // written whole first: larger than the pipe (1 MiB) for that fault.
+      const bool big = std::string(f.name) == "early";
+      for (std::int64_t i = 0; i < 5; ++i) {
+        client.Exchange(big ? SmallFrame(i, 640, 480) : SmallFrame(i));
+      }
       FAIL() << "no error for fault " << f.name;
     } catch (const DutError& e) {
       message = e.what();
@@ -168,7 +173,9 @@ INSTANTIATE_TEST_SUITE_P(
         Fault{"wrong_frame", ExternalMode::kEvents, "frame 2", "the reply is for frame 3"},
         Fault{"garbage", ExternalMode::kDetections, "frame 2", "'loading weights... done'"},
         Fault{"bad_box", ExternalMode::kDetections, "frame 2", "x1 < x0"},
-        Fault{"early", ExternalMode::kDetections, "frame 2", "before it had read the frame"},
+        // Usually "... before it had read the frame"; when the last bytes of the frame go out
+        // in the same moment, "the reply is not JSON": both quote the line.
+        Fault{"early", ExternalMode::kDetections, "frame 2", "wrote 'early bird'"},
         Fault{"version", ExternalMode::kDetections, "handshake",
               "speaks protocol version 2; this bench speaks version 1"},
         Fault{"mode", ExternalMode::kDetections, "handshake",

@@ -18,6 +18,22 @@ bool StateAt(const std::vector<SignalEdgeRow>& edges, std::size_t* cursor, SimTi
   return state;
 }
 
+// An external client's wall time per frame: frames, mean and percentiles (ms; host-dependent).
+nlohmann::ordered_json WallStats(std::vector<double> ms) {
+  nlohmann::ordered_json j;
+  j["frames"] = ms.size();
+  if (ms.empty()) return j;
+  std::sort(ms.begin(), ms.end());
+  double sum = 0.0;
+  for (double v : ms) sum += v;
+  const auto at = [&](double p) { return ms[static_cast<std::size_t>(p * (ms.size() - 1) + 0.5)]; };
+  j["mean"] = sum / static_cast<double>(ms.size());
+  j["p50"] = at(0.5);
+  j["p99"] = at(0.99);
+  j["max"] = ms.back();
+  return j;
+}
+
 }  // namespace
 
 std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
@@ -50,6 +66,7 @@ std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
   if (external) {
     j["external_mode"] = perception::ExternalModeName(c.pipeline.external.mode);
     j["external_timing"] = perception::ExternalTimingName(c.pipeline.external.timing);
+    j["external_wall_ms"] = WallStats(r.client_wall_ms);
   }
   j["detector"] = external ? r.stack : perception::DetectorLabel(c.pipeline.detector);
   // A stack that reports no tracks (events mode) has no tracking scores: null.

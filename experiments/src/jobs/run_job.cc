@@ -87,6 +87,13 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
       << s.err_mean_m * 100 << " cm (std " << s.err_std_m * 100 << "), T mean " << s.t_mean_s * 1000
       << " ms, false triggers " << s.false_triggers << ", id switches " << s.id_switches
       << ", frames " << s.frames << " (dropped " << s.frames_dropped << ")\n";
+  if (!r.client_wall_ms.empty()) {
+    double sum = 0.0;
+    for (double v : r.client_wall_ms) sum += v;
+    log << r.stack << ": " << sum / static_cast<double>(r.client_wall_ms.size())
+        << " ms wall per frame on this host (summary.json external_wall_ms; scored with the "
+        << perception::ExternalTimingName(config.pipeline.external.timing) << " device time)\n";
+  }
   log << "wrote " << options.out_dir
       << "/summary.json, targets.csv, trace.csv, trace.png, tracks.csv, detections.csv, "
          "frames.csv, events.csv";

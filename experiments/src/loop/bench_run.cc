@@ -219,6 +219,20 @@ struct PassStack {
     if (detector) return detector->Name();
     return events ? "external:" + events->name() : "builtin";
   }
+  // The frame through the device under test: the pipeline's detector stage (built-in, or the
+  // external client in detections mode) or the events-mode client; the client's wall time.
+  double Run(perception::TriggerPipeline& pipeline, const SensorFrame& frame, RecordedFrame* rf) {
+    if (events) {
+      rf->dut = events->Exchange(frame);
+      walls_ms.push_back(rf->dut.wall_ms);
+      return rf->dut.wall_ms;
+    }
+    rf->detected = pipeline.Detect(frame);
+    if (!detector) return 0.0;
+    walls_ms.push_back(detector->last_wall_ms());
+    return detector->last_wall_ms();
+  }
+  std::vector<double> walls_ms;  // per exchanged frame
 };
 
 // A replay has the detector's recorded output, not pixels.
@@ -258,19 +272,14 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
     rf.encoder_mps = f.sensor.belt_speed_encoder_mps;
     const auto perception0 = Clock::now();
     if (slot.processed) {
+      double wall_ms = 0.0;
       try {
-        if (stack.events) {
-          rf.dut = stack.events->Exchange(f.sensor);
-        } else {
-          rf.detected = loop.pipeline().Detect(f.sensor);
-        }
+        wall_ms = stack.Run(loop.pipeline(), f.sensor, &rf);
       } catch (const perception::DutError& e) {
+        if (progress) std::fprintf(stderr, "\n");
         throw IncompleteRun(e.what(), loop.Partial());
       }
-      if (stack.measured) {
-        slot.t_event =
-            device.Complete(t, stack.events ? rf.dut.wall_ms : stack.detector->last_wall_ms());
-      }
+      if (stack.measured) slot.t_event = device.Complete(t, wall_ms);
       rf.truth.objects = f.truth.objects;
     }
     rf.processed = slot.processed;
@@ -298,6 +307,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
   }
   pass.targets = rig.world().targets();
   BenchRunResult r = loop.Finish(pass);
+  r.client_wall_ms = std::move(stack.walls_ms);
   r.timing.physics_s = rig.timing().physics_s;
   r.timing.render_s = rig.timing().render_s;
   r.timing.perception_s = perception_s;

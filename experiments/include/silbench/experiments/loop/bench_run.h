@@ -85,6 +85,10 @@ struct BenchRunResult {
   RunTiming timing;
   std::string renderer;  // the GL renderer that drew the frames
   std::string stack;     // the stack as its label says: "builtin" or "external:<client name>"
+  // An external stack's wall time per frame it answered (the measured run's), from the frame's
+  // first byte written to its reply read: wall time, for the report only unless
+  // perception.external.timing is measured.
+  std::vector<double> client_wall_ms;
 };
 
 // A pass that stopped on a fault of an external stack (perception::DutError): what() is the
