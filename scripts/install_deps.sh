@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libbullet-dev          # physics
-  libosmesa6-dev libgl-dev  # offscreen OpenGL (llvmpipe) and its headers
+  libosmesa6-dev libgl-dev libegl-dev libegl-mesa0  # offscreen OpenGL: OSMesa and EGL (llvmpipe)
   libtinygltf-dev        # glTF 2.0 assets
   libglm-dev libeigen3-dev
   libyaml-cpp-dev        # scene files

@@ -3,7 +3,10 @@ add_library(silbench_sim
   src/physics/bench_world.cc
   src/physics/cluster_config.cc
   src/physics/litchi_cluster.cc
+  src/render/gl_context.cc
+  src/render/gl_api.cc
   src/render/osmesa_context.cc
+  src/render/egl_context.cc
   src/render/gltf_asset.cc
   src/render/renderer.cc
   src/render/sensor_noise.cc
@@ -17,9 +20,9 @@ add_library(silbench_sim
   src/litchi_rig.cc
   src/orchard.cc)
 target_include_directories(silbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Bullet, GL/OSMesa, GLM and tinygltf are private: no public header names them. The scene files
+# Bullet, GL/OSMesa/EGL, GLM and tinygltf are private: no public header names them. The scene files
 # are read in experiments/ (scene/), which fills each module's own config.
 target_link_libraries(silbench_sim
   PUBLIC silbench_core
-  PRIVATE silbench_warnings PkgConfig::BULLET PkgConfig::OSMESA glm::glm TinyGLTF::TinyGLTF
+  PRIVATE silbench_warnings PkgConfig::BULLET PkgConfig::OSMESA PkgConfig::EGL glm::glm TinyGLTF::TinyGLTF
           nlohmann_json::nlohmann_json)

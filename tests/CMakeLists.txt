@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(silbench_tests
   physics_test.cc
   render_test.cc
+  gl_backend_test.cc
   scene_loader_test.cc
   gltf_loader_test.cc
   cli_test.cc

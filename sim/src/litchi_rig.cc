@@ -62,11 +62,12 @@ struct LitchiRig::Impl {
   Impl(const LitchiRigConfig& c, std::uint64_t seed, render::Renderer* shared_stereo,
        render::Renderer* shared_rgbd)
       : config(c),
-        own_stereo(shared_stereo
-                       ? nullptr
-                       : std::make_unique<render::Renderer>(c.stereo.width, c.stereo.height)),
+        own_stereo(shared_stereo ? nullptr
+                                 : std::make_unique<render::Renderer>(
+                                       c.stereo.width, c.stereo.height, c.gl_backend)),
         own_rgbd(shared_rgbd ? nullptr
-                             : std::make_unique<render::Renderer>(c.rgbd.width, c.rgbd.height)),
+                             : std::make_unique<render::Renderer>(c.rgbd.width, c.rgbd.height,
+                                                                  c.gl_backend)),
         stereo_renderer(shared_stereo ? *shared_stereo : *own_stereo),
         rgbd_renderer(shared_rgbd ? *shared_rgbd : *own_rgbd),
         stereo_noise(StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),

@@ -145,7 +145,8 @@ struct TubeBenchRig::Impl {
         render_camera{render::PinholeRenderIntrinsics(camera.intrinsics), camera.X_WC},
         own_renderer(shared ? nullptr
                             : std::make_unique<render::Renderer>(render_camera.intrinsics.width,
-                                                                 render_camera.intrinsics.height)),
+                                                                 render_camera.intrinsics.height,
+                                                                 c.gl_backend)),
         renderer(shared ? *shared : *own_renderer) {
     if (renderer.width() != render_camera.intrinsics.width ||
         renderer.height() != render_camera.intrinsics.height) {

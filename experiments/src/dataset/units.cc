@@ -225,7 +225,8 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
   const TubeBenchConfig c = RandomizeTube(scene.tube, unit_seed, &used);
   if (!renderers->tube) {
     const sim::RenderSize size = sim::TubeBenchRenderSize(c.rig.camera);
-    renderers->tube = std::make_unique<sim::render::Renderer>(size.width, size.height);
+    renderers->tube =
+        std::make_unique<sim::render::Renderer>(size.width, size.height, c.rig.gl_backend);
   }
   sim::TubeBenchRig rig(c.rig, c.seed, renderers->tube.get());
   double setup_s = Since(t0), render_s = 0.0, write_s = 0.0;
@@ -374,10 +375,10 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     LitchiBenchConfig c = RandomizeLitchi(base, view_seed, u.centre, &look, &used);
     c.seed = view_seed;
     if (!renderers->stereo) {
-      renderers->stereo =
-          std::make_unique<sim::render::Renderer>(c.rig.stereo.width, c.rig.stereo.height);
-      renderers->rgbd =
-          std::make_unique<sim::render::Renderer>(c.rig.rgbd.width, c.rig.rgbd.height);
+      renderers->stereo = std::make_unique<sim::render::Renderer>(
+          c.rig.stereo.width, c.rig.stereo.height, c.rig.gl_backend);
+      renderers->rgbd = std::make_unique<sim::render::Renderer>(c.rig.rgbd.width, c.rig.rgbd.height,
+                                                                c.rig.gl_backend);
     }
     sim::LitchiRig rig(c.rig, c.seed, renderers->stereo.get(), renderers->rgbd.get());
     (*unit_meta)["renderer"] = rig.RendererDescription();

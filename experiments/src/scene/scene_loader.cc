@@ -46,6 +46,15 @@ void ReadLighting(YamlReader& r, const YAML::Node& n, sim::LightingConfig* l) {
               Flag("shadows", &l->shadows)});
 }
 
+// render: which OpenGL backend draws the frames (the pixels are the same on llvmpipe either way).
+void ReadRender(YamlReader& r, const YAML::Node& n, sim::render::GlBackend* backend) {
+  ReadFields(r, n, "render",
+             {Pick("backend", backend,
+                   {{"auto", sim::render::GlBackend::kAuto},
+                    {"osmesa", sim::render::GlBackend::kOsMesa},
+                    {"egl", sim::render::GlBackend::kEgl}})});
+}
+
 void ReadDepth(YamlReader& r, const YAML::Node& n, const std::string& p,
                sim::render::DepthNoiseConfig* d) {
   ReadFields(r, n, p,
@@ -415,12 +424,13 @@ void ReadTubeScene(YamlReader& r, const YAML::Node& root, TubeBenchConfig* c,
                    std::string* assets_dir) {
   r.ExpectMap(root, "",
               {"seed", "assets_dir", "physics", "belt", "encoder", "targets", "beam_sensor",
-               "camera", "lighting", "scenery", "perception", "dataset"});
+               "camera", "lighting", "scenery", "render", "perception", "dataset"});
   ReadSeed(r, root, &c->seed);
   r.String(root, "", "assets_dir", assets_dir);
   ReadWorld(r, root, &c->rig.world);
   if (const YAML::Node n = root["camera"]) ReadCamera(r, n, &c->rig.camera);
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);
+  if (const YAML::Node n = root["render"]) ReadRender(r, n, &c->rig.gl_backend);
   if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
   if (const YAML::Node n = root["perception"]) ReadPerception(r, n, c);
   if (const YAML::Node n = root["scenery"]) {
@@ -661,10 +671,10 @@ void ReadFruitTrack(YamlReader& r, const YAML::Node& n, FruitTrackConfig* k) {
 
 void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c,
                      std::string* assets_dir) {
-  r.ExpectMap(
-      root, "",
-      {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo", "rgbd",
-       "lighting", "background_color", "picking", "preposition", "fruit_track", "dataset"});
+  r.ExpectMap(root, "",
+              {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo",
+               "rgbd", "lighting", "render", "background_color", "picking", "preposition",
+               "fruit_track", "dataset"});
   ReadSeed(r, root, &c->seed);
   r.String(root, "", "assets_dir", assets_dir);
   r.Vector3(root, "", "background_color", &c->rig.background_color);
@@ -710,6 +720,7 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
     if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "rgbd.depth", &k.depth);
   }
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);
+  if (const YAML::Node n = root["render"]) ReadRender(r, n, &c->rig.gl_backend);
   if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
   if (const YAML::Node n = root["picking"]) ReadPicking(r, n, c);
   if (const YAML::Node n = root["preposition"]) ReadPreposition(r, n, &c->preposition);

@@ -2,7 +2,7 @@
 #include <vector>
 
 #include "gl.h"
-#include "silbench/sim/render/gl_context.h"
+#include "gl_backends.h"
 
 namespace silbench::sim::render {
 namespace {
@@ -40,6 +40,12 @@ class OsMesaContext final : public GlContext {
     }
   }
 
+  void* ProcAddress(const char* name) const override {
+    return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
+  }
+
+  std::string BackendName() const override { return "osmesa"; }
+
   std::string Description() const override {
     const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
@@ -54,12 +60,6 @@ class OsMesaContext final : public GlContext {
 
 }  // namespace
 
-std::unique_ptr<GlContext> CreateGlContext(GlBackend backend) {
-  switch (backend) {
-    case GlBackend::kOsMesa:
-      return std::make_unique<OsMesaContext>();
-  }
-  throw std::runtime_error("unknown GL backend");
-}
+std::unique_ptr<GlContext> CreateOsMesaContext() { return std::make_unique<OsMesaContext>(); }
 
 }  // namespace silbench::sim::render

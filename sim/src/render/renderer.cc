@@ -7,7 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "gl.h"
+#include "gl_api.h"
 #include "silbench/core/errors.h"
 #include "silbench/sim/render/gl_context.h"
 
@@ -86,15 +86,15 @@ layout(location = 0) out vec4 o_color;
 void main() { o_color = vec4(u_factor, 1.0); }
 )";
 
-GLuint Compile(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
+GLuint Compile(const GlApi& gl, GLenum type, const char* src) {
+  GLuint s = gl.CreateShader(type);
+  gl.ShaderSource(s, 1, &src, nullptr);
+  gl.CompileShader(s);
   GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
   if (!ok) {
     char log[2048];
-    glGetShaderInfoLog(s, sizeof(log), nullptr, log);
+    gl.GetShaderInfoLog(s, sizeof(log), nullptr, log);
     throw std::runtime_error(std::string("GL shader compile failed: ") + log);
   }
   return s;
@@ -121,18 +121,18 @@ struct GpuAsset {
   Eigen::Vector3d lo{0.0, 0.0, 0.0}, hi{0.0, 0.0, 0.0};  // bounds of the vertices, asset frame
 };
 
-GLuint Link(const char* vertex, const char* fragment) {
-  const GLuint vs = Compile(GL_VERTEX_SHADER, vertex);
-  const GLuint fs = Compile(GL_FRAGMENT_SHADER, fragment);
-  const GLuint program = glCreateProgram();
-  glAttachShader(program, vs);
-  glAttachShader(program, fs);
-  glLinkProgram(program);
+GLuint Link(const GlApi& gl, const char* vertex, const char* fragment) {
+  const GLuint vs = Compile(gl, GL_VERTEX_SHADER, vertex);
+  const GLuint fs = Compile(gl, GL_FRAGMENT_SHADER, fragment);
+  const GLuint program = gl.CreateProgram();
+  gl.AttachShader(program, vs);
+  gl.AttachShader(program, fs);
+  gl.LinkProgram(program);
   GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  gl.GetProgramiv(program, GL_LINK_STATUS, &ok);
   if (!ok) throw std::runtime_error("GL program link failed");
-  glDeleteShader(vs);
-  glDeleteShader(fs);
+  gl.DeleteShader(vs);
+  gl.DeleteShader(fs);
   return program;
 }
 
@@ -166,6 +166,7 @@ struct Renderer::Impl {
   int width;
   int height;
   std::unique_ptr<GlContext> context;
+  GlApi gl;  // the context's entry points
   GLuint program = 0;
   GLuint shadow_program = 0;
   GLint us_model = -1, us_shadow = -1, us_vp = -1, us_plane = -1, us_bounds = -1, us_count = -1,
@@ -189,28 +190,29 @@ struct Renderer::Impl {
   Lighting static_lighting;
   std::vector<DrawItem> static_items;
 
-  Impl(int w, int h) : width(w), height(h), context(CreateGlContext()) {
-    program = Link(kVertexShader, kFragmentShader);
-    shadow_program = Link(kShadowVertexShader, kShadowFragmentShader);
-    us_model = glGetUniformLocation(shadow_program, "u_model");
-    us_shadow = glGetUniformLocation(shadow_program, "u_shadow");
-    us_vp = glGetUniformLocation(shadow_program, "u_view_projection");
-    us_plane = glGetUniformLocation(shadow_program, "u_plane");
-    us_bounds = glGetUniformLocation(shadow_program, "u_bounds");
-    us_count = glGetUniformLocation(shadow_program, "u_bound_count");
-    us_factor = glGetUniformLocation(shadow_program, "u_factor");
-    u_model = glGetUniformLocation(program, "u_model");
-    u_vp = glGetUniformLocation(program, "u_view_projection");
-    u_nm = glGetUniformLocation(program, "u_normal_matrix");
-    u_uv_scale = glGetUniformLocation(program, "u_uv_scale");
-    u_uv_offset = glGetUniformLocation(program, "u_uv_offset");
-    u_base = glGetUniformLocation(program, "u_base_color");
-    u_has_tex = glGetUniformLocation(program, "u_has_texture");
-    u_tex = glGetUniformLocation(program, "u_texture");
-    u_sun = glGetUniformLocation(program, "u_to_sun_W");
-    u_sun_color = glGetUniformLocation(program, "u_sun_color");
-    u_ambient = glGetUniformLocation(program, "u_ambient");
-    u_id = glGetUniformLocation(program, "u_instance_id");
+  Impl(int w, int h, GlBackend backend)
+      : width(w), height(h), context(CreateGlContext(backend)), gl(LoadGlApi(*context)) {
+    program = Link(gl, kVertexShader, kFragmentShader);
+    shadow_program = Link(gl, kShadowVertexShader, kShadowFragmentShader);
+    us_model = gl.GetUniformLocation(shadow_program, "u_model");
+    us_shadow = gl.GetUniformLocation(shadow_program, "u_shadow");
+    us_vp = gl.GetUniformLocation(shadow_program, "u_view_projection");
+    us_plane = gl.GetUniformLocation(shadow_program, "u_plane");
+    us_bounds = gl.GetUniformLocation(shadow_program, "u_bounds");
+    us_count = gl.GetUniformLocation(shadow_program, "u_bound_count");
+    us_factor = gl.GetUniformLocation(shadow_program, "u_factor");
+    u_model = gl.GetUniformLocation(program, "u_model");
+    u_vp = gl.GetUniformLocation(program, "u_view_projection");
+    u_nm = gl.GetUniformLocation(program, "u_normal_matrix");
+    u_uv_scale = gl.GetUniformLocation(program, "u_uv_scale");
+    u_uv_offset = gl.GetUniformLocation(program, "u_uv_offset");
+    u_base = gl.GetUniformLocation(program, "u_base_color");
+    u_has_tex = gl.GetUniformLocation(program, "u_has_texture");
+    u_tex = gl.GetUniformLocation(program, "u_texture");
+    u_sun = gl.GetUniformLocation(program, "u_to_sun_W");
+    u_sun_color = gl.GetUniformLocation(program, "u_sun_color");
+    u_ambient = gl.GetUniformLocation(program, "u_ambient");
+    u_id = gl.GetUniformLocation(program, "u_instance_id");
 
     GLuint rbs[3];
     MakeFramebuffer(&static_fbo, static_rbs);
@@ -218,66 +220,67 @@ struct Renderer::Impl {
     color_rb = rbs[0];
     id_rb = rbs[1];
     depth_rb = rbs[2];
-    glViewport(0, 0, w, h);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glDisable(GL_CULL_FACE);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.Viewport(0, 0, w, h);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LESS);
+    gl.Disable(GL_CULL_FACE);
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     GLint major = 0, minor = 0;
-    glGetIntegerv(GL_MAJOR_VERSION, &major);
-    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    gl.GetIntegerv(GL_MAJOR_VERSION, &major);
+    gl.GetIntegerv(GL_MINOR_VERSION, &minor);
     has_copy_image = major > 4 || (major == 4 && minor >= 3);
     GLint extensions = 0;
-    glGetIntegerv(GL_NUM_EXTENSIONS, &extensions);
+    gl.GetIntegerv(GL_NUM_EXTENSIONS, &extensions);
     for (GLint i = 0; i < extensions && !has_copy_image; ++i) {
       const auto* name =
-          reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, static_cast<GLuint>(i)));
+          reinterpret_cast<const char*>(gl.GetStringi(GL_EXTENSIONS, static_cast<GLuint>(i)));
       has_copy_image = name && std::string(name) == "GL_ARB_copy_image";
     }
   }
 
   // Colour (RGBA8), instance id (R16UI) and float depth, rendered to together.
   void MakeFramebuffer(GLuint* fb, GLuint rbs[3]) const {
-    glGenFramebuffers(1, fb);
-    glBindFramebuffer(GL_FRAMEBUFFER, *fb);
-    glGenRenderbuffers(3, rbs);
+    gl.GenFramebuffers(1, fb);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, *fb);
+    gl.GenRenderbuffers(3, rbs);
     const GLenum formats[3] = {GL_RGBA8, GL_R16UI, GL_DEPTH_COMPONENT32F};
     const GLenum points[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_DEPTH_ATTACHMENT};
     for (int i = 0; i < 3; ++i) {
-      glBindRenderbuffer(GL_RENDERBUFFER, rbs[i]);
-      glRenderbufferStorage(GL_RENDERBUFFER, formats[i], width, height);
-      glFramebufferRenderbuffer(GL_FRAMEBUFFER, points[i], GL_RENDERBUFFER, rbs[i]);
+      gl.BindRenderbuffer(GL_RENDERBUFFER, rbs[i]);
+      gl.RenderbufferStorage(GL_RENDERBUFFER, formats[i], width, height);
+      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, points[i], GL_RENDERBUFFER, rbs[i]);
     }
     const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glDrawBuffers(2, bufs);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    gl.DrawBuffers(2, bufs);
+    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       throw std::runtime_error("GL framebuffer incomplete");
     }
   }
 
   ~Impl() {
     ClearAssets();  // makes the context current
-    glDeleteRenderbuffers(1, &color_rb);
-    glDeleteRenderbuffers(1, &id_rb);
-    glDeleteRenderbuffers(1, &depth_rb);
-    glDeleteFramebuffers(1, &fbo);
-    glDeleteRenderbuffers(3, static_rbs);
-    glDeleteFramebuffers(1, &static_fbo);
-    glDeleteProgram(program);
-    glDeleteProgram(shadow_program);
+    gl.DeleteRenderbuffers(1, &color_rb);
+    gl.DeleteRenderbuffers(1, &id_rb);
+    gl.DeleteRenderbuffers(1, &depth_rb);
+    gl.DeleteFramebuffers(1, &fbo);
+    gl.DeleteRenderbuffers(3, static_rbs);
+    gl.DeleteFramebuffers(1, &static_fbo);
+    gl.DeleteProgram(program);
+    gl.DeleteProgram(shadow_program);
   }
 
   void ClearAssets() {
     context->MakeCurrent();
     for (GpuAsset& a : assets) {
       for (GpuPrimitive& p : a.primitives) {
-        glDeleteVertexArrays(1, &p.vao);
-        glDeleteBuffers(1, &p.vbo);
-        glDeleteBuffers(1, &p.ebo);
+        gl.DeleteVertexArrays(1, &p.vao);
+        gl.DeleteBuffers(1, &p.vbo);
+        gl.DeleteBuffers(1, &p.ebo);
       }
     }
-    if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
+    if (!textures.empty())
+      gl.DeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
     assets.clear();
     textures.clear();
     static_valid = false;
@@ -289,15 +292,15 @@ struct Renderer::Impl {
     const int tex_base = static_cast<int>(textures.size());
     for (const TextureImage& t : asset.textures) {
       GLuint tex = 0;
-      glGenTextures(1, &tex);
-      glBindTexture(GL_TEXTURE_2D, tex);
-      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-                   t.rgba.data());
-      glGenerateMipmap(GL_TEXTURE_2D);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+      gl.GenTextures(1, &tex);
+      gl.BindTexture(GL_TEXTURE_2D, tex);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                    t.rgba.data());
+      gl.GenerateMipmap(GL_TEXTURE_2D);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
       textures.push_back(tex);
     }
     GpuAsset gpu;
@@ -324,27 +327,27 @@ struct Renderer::Impl {
         interleaved[8 * i + 7] = p.uvs[2 * i + 1];
       }
       GpuPrimitive g;
-      glGenVertexArrays(1, &g.vao);
-      glBindVertexArray(g.vao);
-      glGenBuffers(1, &g.vbo);
-      glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
-                   interleaved.data(), GL_STATIC_DRAW);
-      glGenBuffers(1, &g.ebo);
-      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
-      glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                   static_cast<GLsizeiptr>(p.indices.size() * sizeof(std::uint32_t)),
-                   p.indices.data(), GL_STATIC_DRAW);
+      gl.GenVertexArrays(1, &g.vao);
+      gl.BindVertexArray(g.vao);
+      gl.GenBuffers(1, &g.vbo);
+      gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
+      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
+                    interleaved.data(), GL_STATIC_DRAW);
+      gl.GenBuffers(1, &g.ebo);
+      gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+      gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                    static_cast<GLsizeiptr>(p.indices.size() * sizeof(std::uint32_t)),
+                    p.indices.data(), GL_STATIC_DRAW);
       const GLsizei stride = 8 * sizeof(float);
-      glEnableVertexAttribArray(0);
-      glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
-      glEnableVertexAttribArray(1);
-      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                            reinterpret_cast<void*>(3 * sizeof(float)));
-      glEnableVertexAttribArray(2);
-      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
-                            reinterpret_cast<void*>(6 * sizeof(float)));
-      glBindVertexArray(0);
+      gl.EnableVertexAttribArray(0);
+      gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
+      gl.EnableVertexAttribArray(1);
+      gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<void*>(3 * sizeof(float)));
+      gl.EnableVertexAttribArray(2);
+      gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<void*>(6 * sizeof(float)));
+      gl.BindVertexArray(0);
       g.index_count = static_cast<GLsizei>(p.indices.size());
       g.base_color = p.base_color;
       g.texture = p.texture < 0 ? -1 : tex_base + p.texture;
@@ -374,9 +377,9 @@ struct Renderer::Impl {
     const GLfloat black[] = {0.0f, 0.0f, 0.0f, 1.0f};
     const GLuint zero[] = {0, 0, 0, 0};
     const GLfloat far_depth = 1.0f;
-    glClearBufferfv(GL_COLOR, 0, black);
-    glClearBufferuiv(GL_COLOR, 1, zero);
-    glClearBufferfv(GL_DEPTH, 0, &far_depth);
+    gl.ClearBufferfv(GL_COLOR, 0, black);
+    gl.ClearBufferuiv(GL_COLOR, 1, zero);
+    gl.ClearBufferfv(GL_DEPTH, 0, &far_depth);
   }
 
   static bool SameItems(const std::vector<DrawItem>& a, const std::vector<DrawItem>& b) {
@@ -408,62 +411,62 @@ struct Renderer::Impl {
       const GLuint dst[3] = {color_rb, id_rb, depth_rb};
       for (int i = 0; i < 3; ++i) {
         if (i == 1 && !with_ids) continue;
-        glCopyImageSubData(static_rbs[i], GL_RENDERBUFFER, 0, 0, y0, 0, dst[i], GL_RENDERBUFFER, 0,
-                           0, y0, 0, width, rows, 1);
+        gl.CopyImageSubData(static_rbs[i], GL_RENDERBUFFER, 0, 0, y0, 0, dst[i], GL_RENDERBUFFER, 0,
+                            0, y0, 0, width, rows, 1);
       }
-      glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-      glDrawBuffers(2, with_ids ? both : only0);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+      gl.DrawBuffers(2, with_ids ? both : only0);
       return;
     }
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, static_fbo);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
     const GLenum only1[] = {GL_NONE, GL_COLOR_ATTACHMENT1};
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glDrawBuffers(2, only0);
-    glBlitFramebuffer(0, y0, width, y0 + rows, 0, y0, width, y0 + rows,
-                      GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl.DrawBuffers(2, only0);
+    gl.BlitFramebuffer(0, y0, width, y0 + rows, 0, y0, width, y0 + rows,
+                       GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
     if (with_ids) {
-      glReadBuffer(GL_COLOR_ATTACHMENT1);
-      glDrawBuffers(2, only1);
-      glBlitFramebuffer(0, y0, width, y0 + rows, 0, y0, width, y0 + rows, GL_COLOR_BUFFER_BIT,
-                        GL_NEAREST);
-      glDrawBuffers(2, both);
+      gl.ReadBuffer(GL_COLOR_ATTACHMENT1);
+      gl.DrawBuffers(2, only1);
+      gl.BlitFramebuffer(0, y0, width, y0 + rows, 0, y0, width, y0 + rows, GL_COLOR_BUFFER_BIT,
+                         GL_NEAREST);
+      gl.DrawBuffers(2, both);
     }
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
   }
 
   void Draw(const Eigen::Matrix4d& view_projection, const std::vector<DrawItem>& items,
             const Lighting& light) {
     const glm::mat4 vp = ToGlm(view_projection);
-    glUseProgram(program);
-    glUniformMatrix4fv(u_vp, 1, GL_FALSE, glm::value_ptr(vp));
+    gl.UseProgram(program);
+    gl.UniformMatrix4fv(u_vp, 1, GL_FALSE, glm::value_ptr(vp));
     const Eigen::Vector3f to_sun = -light.sun_direction_W.normalized();
-    glUniform3f(u_sun, to_sun.x(), to_sun.y(), to_sun.z());
-    glUniform3f(u_sun_color, light.sun_color.x(), light.sun_color.y(), light.sun_color.z());
-    glUniform3f(u_ambient, light.ambient.x(), light.ambient.y(), light.ambient.z());
-    glUniform1i(u_tex, 0);
-    glActiveTexture(GL_TEXTURE0);
+    gl.Uniform3f(u_sun, to_sun.x(), to_sun.y(), to_sun.z());
+    gl.Uniform3f(u_sun_color, light.sun_color.x(), light.sun_color.y(), light.sun_color.z());
+    gl.Uniform3f(u_ambient, light.ambient.x(), light.ambient.y(), light.ambient.z());
+    gl.Uniform1i(u_tex, 0);
+    gl.ActiveTexture(GL_TEXTURE0);
     for (const DrawItem& item : items) {
       SILBENCH_THROW_UNLESS(item.asset >= 0 && static_cast<std::size_t>(item.asset) < assets.size(),
                             "bad asset handle " + std::to_string(item.asset));
       const glm::mat4 model = ToGlm(item.X_WA);
       const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(model)));
-      glUniformMatrix4fv(u_model, 1, GL_FALSE, glm::value_ptr(model));
-      glUniformMatrix3fv(u_nm, 1, GL_FALSE, glm::value_ptr(normal_matrix));
-      glUniform2f(u_uv_scale, item.uv_scale.x(), item.uv_scale.y());
-      glUniform2f(u_uv_offset, item.uv_offset.x(), item.uv_offset.y());
-      glUniform1ui(u_id, item.instance_id);
+      gl.UniformMatrix4fv(u_model, 1, GL_FALSE, glm::value_ptr(model));
+      gl.UniformMatrix3fv(u_nm, 1, GL_FALSE, glm::value_ptr(normal_matrix));
+      gl.Uniform2f(u_uv_scale, item.uv_scale.x(), item.uv_scale.y());
+      gl.Uniform2f(u_uv_offset, item.uv_offset.x(), item.uv_offset.y());
+      gl.Uniform1ui(u_id, item.instance_id);
       for (const GpuPrimitive& p : assets[static_cast<std::size_t>(item.asset)].primitives) {
-        glUniform4f(u_base, p.base_color[0] * item.color.x(), p.base_color[1] * item.color.y(),
-                    p.base_color[2] * item.color.z(), p.base_color[3]);
-        glUniform1i(u_has_tex, p.texture >= 0 ? 1 : 0);
+        gl.Uniform4f(u_base, p.base_color[0] * item.color.x(), p.base_color[1] * item.color.y(),
+                     p.base_color[2] * item.color.z(), p.base_color[3]);
+        gl.Uniform1i(u_has_tex, p.texture >= 0 ? 1 : 0);
         if (p.texture >= 0)
-          glBindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.texture)]);
-        glBindVertexArray(p.vao);
-        glDrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
+          gl.BindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.texture)]);
+        gl.BindVertexArray(p.vao);
+        gl.DrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
       }
     }
-    glBindVertexArray(0);
+    gl.BindVertexArray(0);
   }
 
   // The casters' shadows over what is drawn: colour only (ids and depth stay), depth-tested
@@ -474,52 +477,52 @@ struct Renderer::Impl {
     if (light.shadow_receivers.empty()) return;
     const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
     const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
-    glDrawBuffers(2, only0);
-    glUseProgram(shadow_program);
+    gl.DrawBuffers(2, only0);
+    gl.UseProgram(shadow_program);
     const glm::mat4 vp = ToGlm(view_projection);
-    glUniformMatrix4fv(us_vp, 1, GL_FALSE, glm::value_ptr(vp));
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_ZERO, GL_SRC_COLOR);
-    glDepthMask(GL_FALSE);
-    glDepthFunc(GL_LEQUAL);
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(-1.0f, -4.0f);
-    glEnable(GL_CULL_FACE);
-    glCullFace(GL_FRONT);  // the projection's vertical flip mirrors the winding
-    for (int i = 0; i < 7; ++i) glEnable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
+    gl.UniformMatrix4fv(us_vp, 1, GL_FALSE, glm::value_ptr(vp));
+    gl.Enable(GL_BLEND);
+    gl.BlendFunc(GL_ZERO, GL_SRC_COLOR);
+    gl.DepthMask(GL_FALSE);
+    gl.DepthFunc(GL_LEQUAL);
+    gl.Enable(GL_POLYGON_OFFSET_FILL);
+    gl.PolygonOffset(-1.0f, -4.0f);
+    gl.Enable(GL_CULL_FACE);
+    gl.CullFace(GL_FRONT);  // the projection's vertical flip mirrors the winding
+    for (int i = 0; i < 7; ++i) gl.Enable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
     for (const ShadowReceiver& r : light.shadow_receivers) {
       SILBENCH_THROW_UNLESS(r.bounds.size() <= 6, "a shadow receiver has at most 6 bounds");
       const Eigen::Vector3f factor = ShadowFactor(light, r.plane.head<3>());
       if (factor == Eigen::Vector3f::Ones() || std::abs(r.plane.head<3>().dot(l)) < 1e-6) continue;
       const glm::mat4 flatten = ToGlm(FlattenOnto(r.plane, l));
-      glUniformMatrix4fv(us_shadow, 1, GL_FALSE, glm::value_ptr(flatten));
-      glUniform4f(us_plane, static_cast<float>(r.plane.x()), static_cast<float>(r.plane.y()),
-                  static_cast<float>(r.plane.z()), static_cast<float>(r.plane.w()));
+      gl.UniformMatrix4fv(us_shadow, 1, GL_FALSE, glm::value_ptr(flatten));
+      gl.Uniform4f(us_plane, static_cast<float>(r.plane.x()), static_cast<float>(r.plane.y()),
+                   static_cast<float>(r.plane.z()), static_cast<float>(r.plane.w()));
       float bounds[24] = {};
       for (std::size_t b = 0; b < r.bounds.size(); ++b) {
         for (int c = 0; c < 4; ++c)
           bounds[4 * b + static_cast<std::size_t>(c)] = static_cast<float>(r.bounds[b][c]);
       }
-      glUniform4fv(us_bounds, 6, bounds);
-      glUniform1i(us_count, static_cast<GLint>(r.bounds.size()));
-      glUniform3f(us_factor, factor.x(), factor.y(), factor.z());
+      gl.Uniform4fv(us_bounds, 6, bounds);
+      gl.Uniform1i(us_count, static_cast<GLint>(r.bounds.size()));
+      gl.Uniform3f(us_factor, factor.x(), factor.y(), factor.z());
       for (const DrawItem& item : items) {
         if (!item.casts_shadow || item.is_static) continue;
         const glm::mat4 model = ToGlm(item.X_WA);
-        glUniformMatrix4fv(us_model, 1, GL_FALSE, glm::value_ptr(model));
+        gl.UniformMatrix4fv(us_model, 1, GL_FALSE, glm::value_ptr(model));
         for (const GpuPrimitive& p : assets.at(static_cast<std::size_t>(item.asset)).primitives) {
-          glBindVertexArray(p.vao);
-          glDrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
+          gl.BindVertexArray(p.vao);
+          gl.DrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
         }
       }
     }
-    for (int i = 0; i < 7; ++i) glDisable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_POLYGON_OFFSET_FILL);
-    glDepthFunc(GL_LESS);
-    glDepthMask(GL_TRUE);
-    glDisable(GL_BLEND);
-    glBindVertexArray(0);
+    for (int i = 0; i < 7; ++i) gl.Disable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
+    gl.Disable(GL_CULL_FACE);
+    gl.Disable(GL_POLYGON_OFFSET_FILL);
+    gl.DepthFunc(GL_LESS);
+    gl.DepthMask(GL_TRUE);
+    gl.Disable(GL_BLEND);
+    gl.BindVertexArray(0);
   }
 
   RowBand DynamicRows(const CameraModel& camera, double n, const std::vector<DrawItem>& items,
@@ -573,8 +576,8 @@ struct Renderer::Impl {
     context->MakeCurrent();
     if (band) {
       // Image row r is framebuffer row r (the projection flips the image).
-      glEnable(GL_SCISSOR_TEST);
-      glScissor(0, req.rows.begin, width, req.rows.end - req.rows.begin);
+      gl.Enable(GL_SCISSOR_TEST);
+      gl.Scissor(0, req.rows.begin, width, req.rows.end - req.rows.begin);
     }
     // GL eye frame (x right, y up, z back) from the OpenCV camera frame.
     Eigen::Matrix4d eye_from_camera = Eigen::Matrix4d::Identity();
@@ -587,16 +590,16 @@ struct Renderer::Impl {
     std::vector<DrawItem> dynamics;
     for (const DrawItem& item : items) (item.is_static ? statics : dynamics).push_back(item);
     if (statics.empty()) {
-      glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
       Clear();
     } else {
       if (!static_valid || vp != static_vp || !SameItems(statics, static_items) ||
           !SameLighting(light, static_lighting)) {
-        glDisable(GL_SCISSOR_TEST);  // the cached layer is always whole
-        glBindFramebuffer(GL_FRAMEBUFFER, static_fbo);
+        gl.Disable(GL_SCISSOR_TEST);  // the cached layer is always whole
+        gl.BindFramebuffer(GL_FRAMEBUFFER, static_fbo);
         Clear();
         Draw(vp, statics, light);
-        if (band) glEnable(GL_SCISSOR_TEST);
+        if (band) gl.Enable(GL_SCISSOR_TEST);
         static_valid = true;
         static_vp = vp;
         static_items = statics;
@@ -607,28 +610,28 @@ struct Renderer::Impl {
     Draw(vp, dynamics, light);
     if (req.rgb) DrawShadows(vp, dynamics, light);
     const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glDrawBuffers(2, both);
+    gl.DrawBuffers(2, both);
 
     if (band) {
-      glDisable(GL_SCISSOR_TEST);
-      glReadBuffer(GL_COLOR_ATTACHMENT0);
-      glReadPixels(0, req.rows.begin, width, req.rows.end - req.rows.begin, GL_RGB,
-                   GL_UNSIGNED_BYTE, &out->rgb.data[out->rgb.Index(0, req.rows.begin)]);
+      gl.Disable(GL_SCISSOR_TEST);
+      gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+      gl.ReadPixels(0, req.rows.begin, width, req.rows.end - req.rows.begin, GL_RGB,
+                    GL_UNSIGNED_BYTE, &out->rgb.data[out->rgb.Index(0, req.rows.begin)]);
     } else if (req.rgb) {
       if (out->rgb.width != width || out->rgb.height != height || out->rgb.channels != 3) {
         out->rgb = ImageRgb8(width, height, 3);
       }
-      glReadBuffer(GL_COLOR_ATTACHMENT0);
-      glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data.data());
+      gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+      gl.ReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data.data());
     }
     if (req.ids) {
       out->ids = IdImage(width, height, 1);
-      glReadBuffer(GL_COLOR_ATTACHMENT1);
-      glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out->ids.data.data());
+      gl.ReadBuffer(GL_COLOR_ATTACHMENT1);
+      gl.ReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out->ids.data.data());
     }
     if (req.depth) {
       depth_buffer.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
-      glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth_buffer.data());
+      gl.ReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth_buffer.data());
       out->depth = DepthImage(width, height, 1);
       // Window depth d in [0, 1] to camera z: z = f n / (f - d (f - n)); the far plane (d = 1)
       // means nothing was drawn. Float is exact to microns here, and vectorises.
@@ -643,12 +646,13 @@ struct Renderer::Impl {
         dst[i] = d < 1.0f ? z : 0.0f;
       }
     }
-    const GLenum err = glGetError();
+    const GLenum err = gl.GetError();
     SILBENCH_THROW_UNLESS(err == GL_NO_ERROR, "GL error " + std::to_string(err));
   }
 };
 
-Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>(width, height)) {}
+Renderer::Renderer(int width, int height, GlBackend backend)
+    : impl_(std::make_unique<Impl>(width, height, backend)) {}
 Renderer::~Renderer() = default;
 int Renderer::AddAsset(const Asset& asset) { return impl_->AddAsset(asset); }
 void Renderer::ClearAssets() { impl_->ClearAssets(); }

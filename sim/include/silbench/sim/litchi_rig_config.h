@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "silbench/sim/render/gl_context.h"
 #include "silbench/sim/render/sensor_noise.h"
 #include "silbench/sim/stage_config.h"
 
@@ -62,7 +63,8 @@ struct LitchiRigConfig {
   StereoRigConfig stereo;
   LitchiRgbdConfig rgbd;
   LightingConfig lighting;
-  Eigen::Vector3d background_color{0.78, 0.80, 0.82};  // a backdrop behind the cluster
+  render::GlBackend gl_backend = render::GlBackend::kAuto;  // render.backend
+  Eigen::Vector3d background_color{0.78, 0.80, 0.82};       // a backdrop behind the cluster
   std::vector<PropConfig> props;  // static extras (the dataset randomiser's distractors, leaves)
   // Non-zero: seeded procedural textures (render/procedural_texture.h) for the fruits and for the
   // boxes (backdrop, props); set by the dataset randomiser, no scene-file key.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "silbench/sim/physics/bench_world_config.h"
+#include "silbench/sim/render/gl_context.h"
 #include "silbench/sim/render/imager.h"
 #include "silbench/sim/render/sensor_noise.h"
 #include "silbench/sim/stage_config.h"
@@ -73,6 +74,7 @@ struct TubeBenchRigConfig {
   CameraConfig camera;
   LightingConfig lighting;
   SceneryConfig scenery;
+  render::GlBackend gl_backend = render::GlBackend::kAuto;  // render.backend
 
   void Validate() const;  // the world's keys, camera.*, lighting.*, scenery.*
 };

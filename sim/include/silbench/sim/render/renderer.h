@@ -14,6 +14,7 @@
 
 #include "silbench/core/camera_model.h"
 #include "silbench/core/image.h"
+#include "silbench/sim/render/gl_context.h"
 #include "silbench/sim/render/gltf_asset.h"
 
 namespace silbench::sim::render {
@@ -73,7 +74,8 @@ struct RenderOutput {
 
 class Renderer {
  public:
-  Renderer(int width, int height);
+  // backend: kAuto picks EGL on a GPU, OSMesa otherwise (gl_context.h).
+  Renderer(int width, int height, GlBackend backend = GlBackend::kAuto);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
