@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "silbench/sim/render/gltf_asset.h"
 #include "silbench/sim/render/imager.h"
@@ -351,6 +354,51 @@ TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
   }
 }
 
+// Frames that draw, read and warp again only the rows that changed are byte for byte the frames
+// drawn whole: odd and even blur sub-frame counts, with and without the lens, with shadows, and an
+// auto exposure that changes every frame (each change redraws the static layer: a whole frame),
+// and a last tube leaving the view (the rows it left must be drawn again, though nothing moves
+// there any more).
+TEST(RgbdCameraTest, RowUpdatesGiveTheBytesOfWholeFrames) {
+  const std::vector<std::vector<std::string>> cases = {
+      {"belt.speed=0.7", "targets.count=1", "targets.first_x=0.15"},
+      {"belt.speed=0.5"},
+      {"belt.speed=0.3", "camera.blur_subframes=4"},
+      {"belt.speed=0.7", "camera.lens_distortion=false", "lighting.shadows=true"},
+      {"belt.speed=0.5", "camera.motion_blur=false", "camera.auto_exposure.tolerance=0"},
+      {"belt.speed=0.7", "camera.auto_exposure.tolerance=0"}};
+  for (const std::vector<std::string>& extra : cases) {
+    std::vector<std::string> o = {"targets.first_x=-0.9", "targets.spacing=0.5"};
+    o.insert(o.end(), extra.begin(), extra.end());  // a later first_x replaces the first
+    const experiments::TubeBenchConfig c = LoadBench(o);
+    TubeBenchRig rows(c.rig, c.seed);
+    TubeBenchRig whole(c.rig, c.seed);
+    whole.DrawWholeFrames(true);
+    std::string label;
+    for (const std::string& e : extra) label += e + " ";
+    int with_tube = 0;
+    std::set<double> exposures;
+    for (int i = 0; i < 14; ++i) {
+      const RigFrame a = rows.NextFrame();
+      const RigFrame b = whole.NextFrame();
+      ASSERT_TRUE(SameFrame(a, b)) << label << "frame " << i;
+      EXPECT_EQ(a.sensor.exposure_s, b.sensor.exposure_s);
+      with_tube += !a.truth.objects.empty();
+      exposures.insert(a.sensor.exposure_s);
+    }
+    const bool leaves = label.find("count=1") != std::string::npos;
+    if (leaves) {
+      EXPECT_GT(with_tube, 1) << label;
+      EXPECT_LT(with_tube, 12) << label << "the tube should leave the view";
+    } else {
+      EXPECT_GE(with_tube, 10) << label;
+    }
+    if (label.find("tolerance=0") != std::string::npos) {
+      EXPECT_GE(exposures.size(), 3u) << label << "the exposure should keep changing";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace silbench::sim
 
@@ -533,6 +581,50 @@ TEST(RendererTest, RowBandRenderMatchesTheWholeFrame) {
           << "frame " << frame << " row " << y;
     }
   }
+}
+
+// A band renders depth and ids too, into the rows of full-size images; with
+// whole_if_static_redrawn a changed static layer (new lighting) makes it a whole frame.
+TEST(RendererTest, RowBandOfAllImagesAndWholeFrameWhenTheStaticLayerChanges) {
+  const Asset box = ProjectAsset("box.gltf");
+  const CameraModel cam = SmallCamera({0.3, -2, 0.6}, {0, 0, 0.3});
+  Renderer r(320, 240);
+  const int box_a = r.AddAsset(box);
+  auto items_at = [&](double x) {
+    std::vector<DrawItem> items(2);
+    items[0].asset = box_a;  // moving box
+    items[0].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(0.1, 0.1, 0.3).asDiagonal();
+    items[0].X_WA.block<3, 1>(0, 3) = Eigen::Vector3d(x, 0, 0.18);
+    items[0].instance_id = 2;
+    items[1].asset = box_a;  // wall, static
+    items[1].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(6, 0.1, 3).asDiagonal();
+    items[1].X_WA(1, 3) = 1.0;
+    items[1].is_static = true;
+    return items;
+  };
+  Lighting light;
+  RenderOutput part, whole;
+  EXPECT_EQ(r.Render(cam, 0.05, 20, items_at(-0.3), light, {}, &part).end, 240);
+  const std::vector<DrawItem> next = items_at(-0.25);
+  const RowBand band = r.DynamicRows(cam, 0.05, next);
+  ASSERT_GT(band.end - band.begin, 10);
+  RenderRequest req{true, true, true, band};
+  req.whole_if_static_redrawn = true;
+  const RowBand drawn = r.Render(cam, 0.05, 20, next, light, req, &part);
+  EXPECT_EQ(drawn.begin, band.begin);
+  EXPECT_EQ(drawn.end, band.end);
+  r.Render(cam, 0.05, 20, next, light, {}, &whole);
+  EXPECT_TRUE(part.rgb.data == whole.rgb.data);
+  EXPECT_TRUE(part.depth.data == whole.depth.data);
+  EXPECT_TRUE(part.ids.data == whole.ids.data);
+  // Brighter light: the static layer is drawn anew, and so is the whole frame.
+  light.ambient *= 1.5f;
+  const RowBand again = r.Render(cam, 0.05, 20, items_at(-0.2), light, req, &part);
+  EXPECT_EQ(again.begin, 0);
+  EXPECT_EQ(again.end, 240);
+  r.Render(cam, 0.05, 20, items_at(-0.2), light, {}, &whole);
+  EXPECT_TRUE(part.rgb.data == whole.rgb.data);
+  EXPECT_TRUE(part.ids.data == whole.ids.data);
 }
 
 }  // namespace

@@ -36,6 +36,13 @@ Eigen::Matrix4d BoxAt(const Eigen::Vector3d& center, const Eigen::Vector3d& size
 }
 
 // Area and bounding box of the convex hull of 2D points (Andrew's monotone chain).
+// The smallest band holding both (an empty band adds nothing).
+render::RowBand Hull(const render::RowBand& a, const render::RowBand& b) {
+  if (a.end <= a.begin) return b;
+  if (b.end <= b.begin) return a;
+  return {std::min(a.begin, b.begin), std::max(a.end, b.end)};
+}
+
 double HullArea(std::vector<Eigen::Vector2d> p) {
   if (p.size() < 3) return 0.0;
   std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -100,7 +107,11 @@ struct TubeBenchRig::Impl {
   CameraModel camera;         // what the camera reports: the lens's intrinsics, distortion too
   CameraModel render_camera;  // the pinhole the renderer draws (padded under distortion)
   std::unique_ptr<render::LensWarp> warp;  // pinhole render -> lens image; null without distortion
-  render::RenderOutput pinhole_out;        // the render before the warp (reused)
+  render::RenderOutput pinhole_out;        // the render before the warp (kept between frames)
+  render::RenderOutput lens_out;           // the lens image before the noise (kept likewise)
+  // The rows where pinhole_out differs from the static scenery (none: no frame drawn yet).
+  std::optional<render::RowBand> moved_last;
+  bool whole_frames = false;  // DrawWholeFrames
   std::unique_ptr<render::Renderer> own_renderer;
   render::Renderer& renderer;
   render::Lighting lighting;
@@ -453,50 +464,72 @@ struct TubeBenchRig::Impl {
                                    shutter ? set.exposure_s : longest);
   }
 
-  // Averages n sub-frames across [t0, t0 + exposure] into out->rgb, which already holds the
-  // capture-time render when n is odd (it is the middle sub-frame). Only the belt and the tubes
-  // move, and they stay inside a band of rows: one sub-frame is drawn whole, the others only
-  // there (rows outside the band are the same in every sub-frame, so their average is exact).
-  void BlurInto(int n, SimTime t0, SimTime exposure, std::vector<render::DrawItem> items_c,
-                const render::Lighting& light, render::RenderOutput* out) {
-    const CameraConfig& cc = config.camera;
-    const int width = render_camera.intrinsics.width, height = render_camera.intrinsics.height;
-    const int mid = n % 2 == 1 ? n / 2 : -1;
-    std::vector<std::vector<render::DrawItem>> sub_items;
+  // The sub-frames of an exposure [t0, t0 + exposure]: their items (the capture's own as the
+  // middle one when n is odd) and the band of rows their moving items and shadows stay in.
+  struct Subframes {
+    std::vector<std::vector<render::DrawItem>> items;
+    render::RowBand band{0, 0};
+    int mid = -1;
+  };
+  Subframes PlanSubframes(int n, SimTime t0, SimTime exposure,
+                          std::vector<render::DrawItem> items_c, const render::Lighting& light) {
+    const int height = render_camera.intrinsics.height;
+    Subframes s;
+    s.mid = n % 2 == 1 ? n / 2 : -1;
     render::RowBand band{height, 0};
     for (int i = 0; i < n; ++i) {
       const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
       std::size_t tris = 0;
-      sub_items.push_back(i == mid ? std::move(items_c) : Items(At(t), &tris));
+      s.items.push_back(i == s.mid ? std::move(items_c) : Items(At(t), &tris));
       const render::RowBand r =
-          renderer.DynamicRows(render_camera, cc.near, sub_items.back(), light);
+          renderer.DynamicRows(render_camera, config.camera.near, s.items.back(), light);
       if (r.end > r.begin) {
         band.begin = std::min(band.begin, r.begin);
         band.end = std::max(band.end, r.end);
       }
     }
-    if (band.end <= band.begin) band = {0, 0};
+    if (band.end > band.begin) s.band = band;
+    return s;
+  }
+
+  // Averages the sub-frames into out->rgb, which already holds the capture-time render in
+  // `fresh` when n is odd (it is the middle sub-frame). Only the belt and the tubes move, and
+  // they stay inside the band: the other sub-frames are drawn only there (rows outside it are
+  // the same in every sub-frame, so their average is exact). Without a middle sub-frame the
+  // first is drawn over all of `fresh` (the rows this frame brings up to date).
+  void BlurInto(const Subframes& s, const render::RowBand& fresh, const render::Lighting& light,
+                render::RenderOutput* out) {
+    const CameraConfig& cc = config.camera;
+    const int width = render_camera.intrinsics.width, height = render_camera.intrinsics.height;
+    const int n = static_cast<int>(s.items.size());
+    const render::RowBand& band = s.band;
     const std::size_t row_bytes = static_cast<std::size_t>(width) * 3;
     const std::size_t first = static_cast<std::size_t>(band.begin) * row_bytes;
     const std::size_t count = static_cast<std::size_t>(band.end - band.begin) * row_bytes;
     render::RenderOutput& sub = blur_scratch;
     if (sub.rgb.width != width || sub.rgb.height != height) sub.rgb = ImageRgb8(width, height, 3);
+    if (out->rgb.width != width || out->rgb.height != height)
+      out->rgb = ImageRgb8(width, height, 3);
     render::RenderRequest rgb_only{true, false, false, {}};
     std::vector<std::uint16_t>& acc = blur_acc;  // up to 64 sub-frames of 8 bits fit
     acc.assign(count, 0);
     for (int i = 0; i < n; ++i) {
       const ImageRgb8* image = &out->rgb;
-      if (i != mid) {
-        // Without a middle sub-frame the first is drawn whole.
-        rgb_only.rows = mid < 0 && i == 0 ? render::RowBand{} : band;
-        renderer.Render(render_camera, cc.near, cc.far, sub_items[static_cast<std::size_t>(i)],
-                        light, rgb_only, &sub);
+      if (i != s.mid) {
+        rgb_only.rows = s.mid < 0 && i == 0 ? fresh : band;
+        renderer.Render(render_camera, cc.near, cc.far, s.items[static_cast<std::size_t>(i)], light,
+                        rgb_only, &sub);
         image = &sub.rgb;
+      }
+      if (s.mid < 0 && i == 0) {  // rows outside the band: any sub-frame's
+        const std::size_t f = static_cast<std::size_t>(fresh.begin) * row_bytes;
+        std::copy_n(sub.rgb.data.begin() + static_cast<std::ptrdiff_t>(f),
+                    static_cast<std::size_t>(fresh.end - fresh.begin) * row_bytes,
+                    out->rgb.data.begin() + static_cast<std::ptrdiff_t>(f));
       }
       const std::uint8_t* src = image->data.data() + first;
       for (std::size_t j = 0; j < count; ++j) acc[j] = static_cast<std::uint16_t>(acc[j] + src[j]);
     }
-    if (mid < 0) out->rgb = sub.rgb;  // rows outside the band: any sub-frame's
     const float inv_n = 1.0f / static_cast<float>(n);
     std::uint8_t* dst = out->rgb.data.data() + first;
     for (std::size_t j = 0; j < count; ++j) {
@@ -536,19 +569,38 @@ struct TubeBenchRig::Impl {
     light.sun_color *= scale;
     light.ambient *= scale;
     const BenchSnapshot at_c = At(t_c);
-    render::RenderOutput out;
     const int n = blur ? SubframeCount(setting.exposure_s) : 1;
+    std::vector<render::DrawItem> items_c = Items(at_c, &last_triangles);
+    // Rows that differ from the static scenery this frame: where the moving items are at the
+    // capture and in every sub-frame. The frame's images are kept from the last one and only the
+    // rows that changed since (what moved then or moves now) are drawn, read and warped again;
+    // the renderer draws the whole frame when its static layer changed (a new exposure).
+    const render::RowBand moved_c = renderer.DynamicRows(render_camera, cc.near, items_c, light);
+    Subframes subframes;
+    if (blur) subframes = PlanSubframes(n, t0, t_exp, items_c, light);
+    const int height = render_camera.intrinsics.height;
+    const render::RowBand moved = Hull(moved_c, subframes.band);
     render::RenderRequest req;
     req.rgb = !blur || n % 2 == 1;
-    std::vector<render::DrawItem> items_c = Items(at_c, &last_triangles);
-    render::RenderOutput& drawn = warp ? pinhole_out : out;
-    renderer.Render(render_camera, cc.near, cc.far, items_c, light, req, &drawn);
-    if (blur) BlurInto(n, t0, t_exp, std::move(items_c), light, &drawn);
+    if (moved_last && !whole_frames) req.rows = Hull(moved, *moved_last);  // else the whole frame
+    req.whole_if_static_redrawn = true;
+    render::RenderOutput& drawn = pinhole_out;
+    const render::RowBand fresh =
+        renderer.Render(render_camera, cc.near, cc.far, items_c, light, req, &drawn);
+    if (blur) BlurInto(subframes, fresh, light, &drawn);
+    moved_last = moved;
+    render::RenderOutput& seen = warp ? lens_out : pinhole_out;
     if (warp) {  // the lens forms the image the sensor sees
-      warp->Rgb(drawn.rgb, &out.rgb);
-      warp->Depth(drawn.depth, &out.depth);
-      warp->Ids(drawn.ids, &out.ids);
+      int b = 0, e = -1;
+      if (fresh.begin != 0 || fresh.end != height)
+        warp->RowsReading(fresh.begin, fresh.end, &b, &e);
+      warp->Rgb(drawn.rgb, &lens_out.rgb, b, e);
+      warp->Depth(drawn.depth, &lens_out.depth, b, e);
+      warp->Ids(drawn.ids, &lens_out.ids, b, e);
     }
+    render::RenderOutput out;
+    out.rgb = seen.rgb;
+    out.depth = seen.depth;
     exposure =
         render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
                              config.lighting.illuminance_lux, setting, render::MeanLevel(out.rgb));
@@ -566,7 +618,7 @@ struct TubeBenchRig::Impl {
         &out.depth);
     frame.sensor.rgb = std::move(out.rgb);
     frame.sensor.depth = std::move(out.depth);
-    frame.truth = Truth(at_c, std::move(out.ids));
+    frame.truth = Truth(at_c, seen.ids);
     timing.render_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall1).count();
     return frame;
@@ -578,6 +630,7 @@ TubeBenchRig::TubeBenchRig(const TubeBenchRigConfig& config, std::uint64_t seed,
     : impl_(std::make_unique<Impl>(RequireValid(config, "TubeBenchRigConfig"), seed, shared)) {}
 TubeBenchRig::~TubeBenchRig() = default;
 RigFrame TubeBenchRig::NextFrame() { return impl_->Next(); }
+void TubeBenchRig::DrawWholeFrames(bool whole) { impl_->whole_frames = whole; }
 SimTime TubeBenchRig::FrameTime(std::int64_t index) const { return impl_->FrameTime(index); }
 std::int64_t TubeBenchRig::next_frame_index() const { return impl_->next_frame; }
 const CameraModel& TubeBenchRig::camera() const { return impl_->camera; }

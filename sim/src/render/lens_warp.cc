@@ -60,7 +60,11 @@ LensWarp::LensWarp(const CameraIntrinsics& lens, const CameraIntrinsics& pinhole
   top_left_.resize(n);
   weights_.resize(n);
   nearest_.resize(n);
+  src_row_lo_.assign(static_cast<std::size_t>(height_), pinhole.height);
+  src_row_hi_.assign(static_cast<std::size_t>(height_), -1);
   for (int v = 0; v < height_; ++v) {
+    std::int32_t& lo = src_row_lo_[static_cast<std::size_t>(v)];
+    std::int32_t& hi = src_row_hi_[static_cast<std::size_t>(v)];
     for (int u = 0; u < width_; ++u) {
       const Eigen::Vector2d p = PinholePixel(lens, u, v, pinhole.cx, pinhole.cy);
       const double x = std::clamp(p.x(), 0.0, pinhole.width - 1.001);
@@ -76,16 +80,46 @@ LensWarp::LensWarp(const CameraIntrinsics& lens, const CameraIntrinsics& pinhole
                      static_cast<std::uint16_t>(fx * fy)};
       nearest_[i] =
           static_cast<int>(std::lround(y)) * src_width_ + static_cast<int>(std::lround(x));
+      lo = std::min(lo, y0);
+      hi = std::max(hi, y0 + 1);  // the bilinear footprint's lower row (and the nearest's)
     }
   }
 }
 
-void LensWarp::Rgb(const ImageRgb8& pinhole, ImageRgb8* lens) const {
+namespace {
+
+// The pixel range [first, last) of lens rows [row_begin, row_end) (-1: to the last row).
+void PixelRange(int width, int height, int row_begin, int row_end, std::size_t* first,
+                std::size_t* last) {
+  const int e = row_end < 0 ? height : std::min(row_end, height);
+  const int b = std::clamp(row_begin, 0, e);
+  *first = static_cast<std::size_t>(b) * static_cast<std::size_t>(width);
+  *last = static_cast<std::size_t>(e) * static_cast<std::size_t>(width);
+}
+
+}  // namespace
+
+void LensWarp::RowsReading(int src_begin, int src_end, int* begin, int* end) const {
+  *begin = height_;
+  *end = 0;
+  for (int v = 0; v < height_; ++v) {
+    const std::size_t r = static_cast<std::size_t>(v);
+    if (src_row_hi_[r] >= src_begin && src_row_lo_[r] < src_end) {
+      *begin = std::min(*begin, v);
+      *end = v + 1;
+    }
+  }
+  if (*end <= *begin) *begin = *end = 0;
+}
+
+void LensWarp::Rgb(const ImageRgb8& pinhole, ImageRgb8* lens, int row_begin, int row_end) const {
   if (lens->width != width_ || lens->height != height_) *lens = ImageRgb8(width_, height_, 3);
   const std::uint8_t* s = pinhole.data.data();
   std::uint8_t* d = lens->data.data();
   const std::size_t row = static_cast<std::size_t>(src_width_) * 3;
-  for (std::size_t i = 0; i < top_left_.size(); ++i) {
+  std::size_t first = 0, last = 0;
+  PixelRange(width_, height_, row_begin, row_end, &first, &last);
+  for (std::size_t i = first; i < last; ++i) {
     const std::uint8_t* a = s + static_cast<std::size_t>(top_left_[i]) * 3;
     const std::uint8_t* b = a + row;
     const std::array<std::uint16_t, 4>& w = weights_[i];
@@ -97,16 +131,21 @@ void LensWarp::Rgb(const ImageRgb8& pinhole, ImageRgb8* lens) const {
   }
 }
 
-void LensWarp::Depth(const DepthImage& pinhole, DepthImage* lens) const {
+void LensWarp::Depth(const DepthImage& pinhole, DepthImage* lens, int row_begin,
+                     int row_end) const {
   if (lens->width != width_ || lens->height != height_) *lens = DepthImage(width_, height_, 1);
-  for (std::size_t i = 0; i < nearest_.size(); ++i) {
+  std::size_t first = 0, last = 0;
+  PixelRange(width_, height_, row_begin, row_end, &first, &last);
+  for (std::size_t i = first; i < last; ++i) {
     lens->data[i] = pinhole.data[static_cast<std::size_t>(nearest_[i])];
   }
 }
 
-void LensWarp::Ids(const IdImage& pinhole, IdImage* lens) const {
+void LensWarp::Ids(const IdImage& pinhole, IdImage* lens, int row_begin, int row_end) const {
   if (lens->width != width_ || lens->height != height_) *lens = IdImage(width_, height_, 1);
-  for (std::size_t i = 0; i < nearest_.size(); ++i) {
+  std::size_t first = 0, last = 0;
+  PixelRange(width_, height_, row_begin, row_end, &first, &last);
+  for (std::size_t i = first; i < last; ++i) {
     lens->data[i] = pinhole.data[static_cast<std::size_t>(nearest_[i])];
   }
 }

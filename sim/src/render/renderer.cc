@@ -180,6 +180,7 @@ struct Renderer::Impl {
   GLint u_model = -1, u_vp = -1, u_nm = -1, u_uv_scale = -1, u_uv_offset = -1, u_base = -1,
         u_has_tex = -1, u_tex = -1, u_sun = -1, u_sun_color = -1, u_ambient = -1, u_id = -1;
   std::vector<float> depth_buffer;
+  std::vector<std::uint8_t> rgba_buffer;  // colour read-backs (ReadRgb)
 
   // The static layer: an FBO like the main one, and what it was drawn with.
   GLuint static_fbo = 0;
@@ -563,22 +564,40 @@ struct Renderer::Impl {
     return {std::clamp(b, 0, height), std::clamp(e, 0, height)};
   }
 
-  void Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
-              const Lighting& light, const RenderRequest& req, RenderOutput* out) {
+  // Rows [y0, y0 + rows) of the colour attachment into the same rows of *rgb. Read as RGBA (the
+  // attachment's own layout: a plain copy in llvmpipe, where GL_RGB goes through a per-pixel
+  // format conversion that cost more than the read) and packed here.
+  void ReadRgb(int y0, int rows, ImageRgb8* rgb) {
+    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(rows);
+    rgba_buffer.resize(4 * n);
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl.ReadPixels(0, y0, width, rows, GL_RGBA, GL_UNSIGNED_BYTE, rgba_buffer.data());
+    const std::uint8_t* src = rgba_buffer.data();
+    std::uint8_t* dst = &rgb->data[rgb->Index(0, y0)];
+    for (std::size_t i = 0; i < n; ++i) {
+      dst[3 * i] = src[4 * i];
+      dst[3 * i + 1] = src[4 * i + 1];
+      dst[3 * i + 2] = src[4 * i + 2];
+    }
+  }
+
+  RowBand Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
+                 const Lighting& light, const RenderRequest& req, RenderOutput* out) {
     SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
                           "camera size differs from the renderer's");
-    const bool band = req.rows.end >= 0;
-    SILBENCH_THROW_UNLESS(!band || (req.rgb && !req.depth && !req.ids && out->rgb.width == width &&
-                                    out->rgb.height == height && req.rows.begin >= 0 &&
-                                    req.rows.begin <= req.rows.end && req.rows.end <= height),
-                          "a row band renders RGB only, into a full-size image");
-    if (band && req.rows.begin == req.rows.end) return;
-    context->MakeCurrent();
+    bool band = req.rows.end >= 0;
     if (band) {
-      // Image row r is framebuffer row r (the projection flips the image).
-      gl.Enable(GL_SCISSOR_TEST);
-      gl.Scissor(0, req.rows.begin, width, req.rows.end - req.rows.begin);
+      SILBENCH_THROW_UNLESS(
+          req.rows.begin >= 0 && req.rows.begin <= req.rows.end && req.rows.end <= height,
+          "a row band lies inside the image");
+      SILBENCH_THROW_UNLESS(
+          (!req.rgb ||
+           (out->rgb.width == width && out->rgb.height == height && out->rgb.channels == 3)) &&
+              (!req.depth || (out->depth.width == width && out->depth.height == height)) &&
+              (!req.ids || (out->ids.width == width && out->ids.height == height)),
+          "a row band renders into full-size images");
     }
+    context->MakeCurrent();
     // GL eye frame (x right, y up, z back) from the OpenCV camera frame.
     Eigen::Matrix4d eye_from_camera = Eigen::Matrix4d::Identity();
     eye_from_camera(1, 1) = -1.0;
@@ -589,58 +608,70 @@ struct Renderer::Impl {
     std::vector<DrawItem> statics;
     std::vector<DrawItem> dynamics;
     for (const DrawItem& item : items) (item.is_static ? statics : dynamics).push_back(item);
+    const bool redraw_static = !statics.empty() && (!static_valid || vp != static_vp ||
+                                                    !SameItems(statics, static_items) ||
+                                                    !SameLighting(light, static_lighting));
+    if (band && redraw_static && req.whole_if_static_redrawn) band = false;
+    const RowBand rows = band ? req.rows : RowBand{0, height};
+    if (rows.begin == rows.end) return rows;
+    if (redraw_static) {
+      gl.Disable(GL_SCISSOR_TEST);  // the cached layer is always whole
+      gl.BindFramebuffer(GL_FRAMEBUFFER, static_fbo);
+      Clear();
+      Draw(vp, statics, light);
+      static_valid = true;
+      static_vp = vp;
+      static_items = statics;
+      static_lighting = light;
+    }
+    if (band) {
+      // Image row r is framebuffer row r (the projection flips the image).
+      gl.Enable(GL_SCISSOR_TEST);
+      gl.Scissor(0, rows.begin, width, rows.end - rows.begin);
+    }
     if (statics.empty()) {
       gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
       Clear();
     } else {
-      if (!static_valid || vp != static_vp || !SameItems(statics, static_items) ||
-          !SameLighting(light, static_lighting)) {
-        gl.Disable(GL_SCISSOR_TEST);  // the cached layer is always whole
-        gl.BindFramebuffer(GL_FRAMEBUFFER, static_fbo);
-        Clear();
-        Draw(vp, statics, light);
-        if (band) gl.Enable(GL_SCISSOR_TEST);
-        static_valid = true;
-        static_vp = vp;
-        static_items = statics;
-        static_lighting = light;
-      }
-      CopyStaticLayer(req.ids, req.rows);
+      CopyStaticLayer(req.ids, band ? rows : RowBand{});
     }
     Draw(vp, dynamics, light);
     if (req.rgb) DrawShadows(vp, dynamics, light);
     const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     gl.DrawBuffers(2, both);
+    if (band) gl.Disable(GL_SCISSOR_TEST);
 
-    if (band) {
-      gl.Disable(GL_SCISSOR_TEST);
-      gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
-      gl.ReadPixels(0, req.rows.begin, width, req.rows.end - req.rows.begin, GL_RGB,
-                    GL_UNSIGNED_BYTE, &out->rgb.data[out->rgb.Index(0, req.rows.begin)]);
-    } else if (req.rgb) {
+    const int count = rows.end - rows.begin;
+    const std::size_t first =
+        static_cast<std::size_t>(rows.begin) * static_cast<std::size_t>(width);
+    const std::size_t pixels = static_cast<std::size_t>(count) * static_cast<std::size_t>(width);
+    if (req.rgb) {
       if (out->rgb.width != width || out->rgb.height != height || out->rgb.channels != 3) {
         out->rgb = ImageRgb8(width, height, 3);
       }
-      gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
-      gl.ReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data.data());
+      ReadRgb(rows.begin, count, &out->rgb);
     }
     if (req.ids) {
-      out->ids = IdImage(width, height, 1);
+      if (out->ids.width != width || out->ids.height != height)
+        out->ids = IdImage(width, height, 1);
       gl.ReadBuffer(GL_COLOR_ATTACHMENT1);
-      gl.ReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out->ids.data.data());
+      gl.ReadPixels(0, rows.begin, width, count, GL_RED_INTEGER, GL_UNSIGNED_SHORT,
+                    out->ids.data.data() + first);
     }
     if (req.depth) {
-      depth_buffer.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
-      gl.ReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth_buffer.data());
-      out->depth = DepthImage(width, height, 1);
+      if (out->depth.width != width || out->depth.height != height) {
+        out->depth = DepthImage(width, height, 1);
+      }
+      depth_buffer.resize(pixels);
+      gl.ReadPixels(0, rows.begin, width, count, GL_DEPTH_COMPONENT, GL_FLOAT, depth_buffer.data());
       // Window depth d in [0, 1] to camera z: z = f n / (f - d (f - n)); the far plane (d = 1)
       // means nothing was drawn. Float is exact to microns here, and vectorises.
       const auto fn = static_cast<float>(f * n);
       const auto ff = static_cast<float>(f);
       const auto span = static_cast<float>(f - n);
       const float* src = depth_buffer.data();
-      float* dst = out->depth.data.data();
-      for (std::size_t i = 0; i < depth_buffer.size(); ++i) {
+      float* dst = out->depth.data.data() + first;
+      for (std::size_t i = 0; i < pixels; ++i) {
         const float d = src[i];
         const float z = fn / (ff - d * span);
         dst[i] = d < 1.0f ? z : 0.0f;
@@ -648,6 +679,7 @@ struct Renderer::Impl {
     }
     const GLenum err = gl.GetError();
     SILBENCH_THROW_UNLESS(err == GL_NO_ERROR, "GL error " + std::to_string(err));
+    return rows;
   }
 };
 
@@ -656,10 +688,10 @@ Renderer::Renderer(int width, int height, GlBackend backend)
 Renderer::~Renderer() = default;
 int Renderer::AddAsset(const Asset& asset) { return impl_->AddAsset(asset); }
 void Renderer::ClearAssets() { impl_->ClearAssets(); }
-void Renderer::Render(const CameraModel& camera, double near, double far,
-                      const std::vector<DrawItem>& items, const Lighting& lighting,
-                      const RenderRequest& request, RenderOutput* out) {
-  impl_->Render(camera, near, far, items, lighting, request, out);
+RowBand Renderer::Render(const CameraModel& camera, double near, double far,
+                         const std::vector<DrawItem>& items, const Lighting& lighting,
+                         const RenderRequest& request, RenderOutput* out) {
+  return impl_->Render(camera, near, far, items, lighting, request, out);
 }
 RowBand Renderer::DynamicRows(const CameraModel& camera, double near,
                               const std::vector<DrawItem>& items, const Lighting& lighting) const {

@@ -75,6 +75,11 @@ class TubeBenchRig {
   // Simulates up to the end of the next frame's exposure and renders it.
   RigFrame NextFrame();
 
+  // Each frame keeps the last one's images and draws, reads and warps again only the rows that
+  // changed (where something moved then or moves now); with `whole`, every frame is drawn whole
+  // instead: the same bytes, slower (the reference the row updates are tested against).
+  void DrawWholeFrames(bool whole);
+
   SimTime FrameTime(std::int64_t index) const;
   std::int64_t next_frame_index() const;
   const CameraModel& camera() const;

@@ -26,9 +26,16 @@ class LensWarp {
   // The lens image from the pinhole render: bilinear for colour; nearest for depth and ids (a
   // depth or an id is not blended across an edge). A pinhole's camera-frame depth is the lens
   // image's: the same ray meets the same point.
-  void Rgb(const ImageRgb8& pinhole, ImageRgb8* lens) const;
-  void Depth(const DepthImage& pinhole, DepthImage* lens) const;
-  void Ids(const IdImage& pinhole, IdImage* lens) const;
+  // Only lens rows [row_begin, row_end) are written when row_end >= 0 (the others keep what
+  // they held); the whole image otherwise.
+  void Rgb(const ImageRgb8& pinhole, ImageRgb8* lens, int row_begin = 0, int row_end = -1) const;
+  void Depth(const DepthImage& pinhole, DepthImage* lens, int row_begin = 0,
+             int row_end = -1) const;
+  void Ids(const IdImage& pinhole, IdImage* lens, int row_begin = 0, int row_end = -1) const;
+
+  // The lens rows [*begin, *end) that read any of the pinhole rows [src_begin, src_end): the
+  // rows to warp again when only those pinhole rows changed ({0, 0} for an empty source).
+  void RowsReading(int src_begin, int src_end, int* begin, int* end) const;
 
  private:
   int width_ = 0, height_ = 0, src_width_ = 0;
@@ -37,6 +44,8 @@ class LensWarp {
   // 1/128 px steps, summing to 2^14.
   std::vector<std::array<std::uint16_t, 4>> weights_;
   std::vector<std::int32_t> nearest_;  // source pixel index of the nearest sample
+  // Per lens row, the first and last pinhole row any of its samples reads.
+  std::vector<std::int32_t> src_row_lo_, src_row_hi_;
 };
 
 }  // namespace silbench::sim::render

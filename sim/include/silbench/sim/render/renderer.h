@@ -61,9 +61,14 @@ struct RenderRequest {
   bool rgb = true;
   bool depth = true;
   bool ids = true;
-  // With a band (RGB only): only these rows are drawn and read into the full-size out->rgb; its
-  // other rows keep what they held. For blur sub-frames, whose moving items stay in a band.
+  // With a band: only these rows are drawn and read into the full-size out images the request
+  // names; their other rows keep what they held. For blur sub-frames, whose moving items stay in
+  // a band, and for frames that change only where something moves.
   RowBand rows;
+  // With a band: when the cached static layer had to be drawn anew (the camera, the lighting or
+  // the static items changed), the whole frame is drawn and read instead, since rows outside the
+  // band would hold the old scenery. Render's result says which happened.
+  bool whole_if_static_redrawn = false;
 };
 
 struct RenderOutput {
@@ -86,10 +91,11 @@ class Renderer {
   // context and its compiled shaders: a renderer reused for a new scene draws as a new one.
   void ClearAssets();
 
-  // Draws `items` seen by `camera` (its intrinsics must match the renderer's size).
-  void Render(const CameraModel& camera, double near, double far,
-              const std::vector<DrawItem>& items, const Lighting& lighting,
-              const RenderRequest& request, RenderOutput* out);
+  // Draws `items` seen by `camera` (its intrinsics must match the renderer's size). Returns the
+  // rows drawn and read: the request's band, or {0, height} for a whole frame.
+  RowBand Render(const CameraModel& camera, double near, double far,
+                 const std::vector<DrawItem>& items, const Lighting& lighting,
+                 const RenderRequest& request, RenderOutput* out);
 
   // The image rows that the non-static items and their shadows may cover (conservative: their
   // bounding boxes' projections, and those of the boxes' shadows on the receivers, plus a
