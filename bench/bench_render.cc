@@ -76,11 +76,20 @@ int main(int argc, char** argv) {
           config.pipeline, silbench::experiments::PipelineCameraOf(config.rig.camera));
       rig.NextFrame();  // warm-up: shaders, first physics span up to the first frame
       std::vector<double> ms;
+      const silbench::sim::RigTiming before = rig.timing();
+      double detect_s = 0.0, decide_s = 0.0;
       const auto start = std::chrono::steady_clock::now();
       for (int i = 0; i < frames; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         const silbench::sim::RigFrame f = rig.NextFrame();
-        if (with_perception) pipeline.Process(f.sensor, f.sensor.t_capture);
+        if (with_perception) {
+          const auto d0 = std::chrono::steady_clock::now();
+          const silbench::perception::DetectedFrame seen = pipeline.Detect(f.sensor);
+          const auto d1 = std::chrono::steady_clock::now();
+          pipeline.Decide(seen, f.sensor.t_capture);
+          detect_s += std::chrono::duration<double>(d1 - d0).count();
+          decide_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - d1).count();
+        }
         const auto t1 = std::chrono::steady_clock::now();
         ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         if (f.sensor.rgb.empty()) return 1;
@@ -91,6 +100,17 @@ int main(int argc, char** argv) {
       std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
                   std::strcmp(blur, "true") == 0 ? "on" : "off", rig.BlurSubframes(), frames,
                   s.mean, s.p50, s.p90, s.p99, s.max, frames / wall);
+      const silbench::sim::RigTiming& t = rig.timing();
+      const double per = 1e3 / frames;
+      std::fprintf(stderr,
+                   "  mean ms per frame: physics %.2f | capture draw + read %.2f | blur "
+                   "sub-frames %.2f | lens warp + copies %.2f | exposure + noise %.2f | truth "
+                   "%.2f | detector %.2f | tracker + PTA %.2f; %lld of the frames drawn whole\n",
+                   per * (t.physics_s - before.physics_s), per * (t.capture_s - before.capture_s),
+                   per * (t.blur_s - before.blur_s), per * (t.lens_s - before.lens_s),
+                   per * (t.noise_s - before.noise_s), per * (t.truth_s - before.truth_s),
+                   per * detect_s, per * decide_s,
+                   static_cast<long long>(t.whole_frames - before.whole_frames));
       if (std::strcmp(blur, "false") == 0) {
         std::fprintf(stderr, "renderer: %s; %zu triangles in the last frame\n",
                      rig.RendererDescription().c_str(), rig.SceneTriangleCount());

@@ -97,6 +97,8 @@ lighting:
   sun_color: [0.85, 0.82, 0.78]
   ambient: [0.35, 0.36, 0.38]
 background_color: [0.78, 0.80, 0.82]
+render:
+  backend: auto                  # OpenGL: auto (EGL on a GPU, else OSMesa), osmesa or egl (docs/rendering.md)
 
 picking:                       # the paper gives no constants; these are ours
   # The pixel constants below (circle_radius, hough_*, min_corner_distance, min_region_area) are

@@ -124,6 +124,9 @@ scenery:
   wall_color: [0.72, 0.74, 0.76]
   box_asset: box.gltf
 
+render:
+  backend: auto                # OpenGL: auto (EGL on a GPU, else OSMesa), osmesa or egl (docs/rendering.md)
+
 perception:                    # the stack under test and the edge device running it
   stack: external              # builtin (detector, tracker, trigger below) or external
   external:                    # the device under test as a process (docs/dut_protocol.md)

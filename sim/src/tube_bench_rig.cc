@@ -504,36 +504,48 @@ struct TubeBenchRig::Impl {
     const int n = static_cast<int>(s.items.size());
     const render::RowBand& band = s.band;
     const std::size_t row_bytes = static_cast<std::size_t>(width) * 3;
-    const std::size_t first = static_cast<std::size_t>(band.begin) * row_bytes;
-    const std::size_t count = static_cast<std::size_t>(band.end - band.begin) * row_bytes;
+    const std::size_t pixels =
+        static_cast<std::size_t>(band.end - band.begin) * static_cast<std::size_t>(width);
     render::RenderOutput& sub = blur_scratch;
     if (sub.rgb.width != width || sub.rgb.height != height) sub.rgb = ImageRgb8(width, height, 3);
     if (out->rgb.width != width || out->rgb.height != height)
       out->rgb = ImageRgb8(width, height, 3);
-    render::RenderRequest rgb_only{true, false, false, {}};
-    std::vector<std::uint16_t>& acc = blur_acc;  // up to 64 sub-frames of 8 bits fit
-    acc.assign(count, 0);
-    for (int i = 0; i < n; ++i) {
-      const ImageRgb8* image = &out->rgb;
-      if (i != s.mid) {
-        rgb_only.rows = s.mid < 0 && i == 0 ? fresh : band;
-        renderer.Render(render_camera, cc.near, cc.far, s.items[static_cast<std::size_t>(i)], light,
-                        rgb_only, &sub);
-        image = &sub.rgb;
+    std::uint8_t* band_rgb =
+        out->rgb.data.data() + static_cast<std::size_t>(band.begin) * row_bytes;
+    std::vector<std::uint16_t>& acc = blur_acc;  // RGBA sums; up to 64 sub-frames of 8 bits fit
+    acc.assign(4 * pixels, 0);
+    const auto add_rgb = [&](const ImageRgb8& image) {
+      const std::uint8_t* src =
+          image.data.data() + static_cast<std::size_t>(band.begin) * row_bytes;
+      for (std::size_t i = 0; i < pixels; ++i) {
+        for (std::size_t c = 0; c < 3; ++c) {
+          acc[4 * i + c] = static_cast<std::uint16_t>(acc[4 * i + c] + src[3 * i + c]);
+        }
       }
-      if (s.mid < 0 && i == 0) {  // rows outside the band: any sub-frame's
+    };
+    for (int i = 0; i < n; ++i) {
+      const std::vector<render::DrawItem>& items = s.items[static_cast<std::size_t>(i)];
+      if (i == s.mid) {
+        add_rgb(out->rgb);  // the capture render
+      } else if (s.mid < 0 && i == 0) {
+        // Drawn over the fresh rows: outside the band they are any sub-frame's.
+        renderer.Render(render_camera, cc.near, cc.far, items, light,
+                        render::RenderRequest{true, false, false, fresh}, &sub);
         const std::size_t f = static_cast<std::size_t>(fresh.begin) * row_bytes;
         std::copy_n(sub.rgb.data.begin() + static_cast<std::ptrdiff_t>(f),
                     static_cast<std::size_t>(fresh.end - fresh.begin) * row_bytes,
                     out->rgb.data.begin() + static_cast<std::ptrdiff_t>(f));
+        add_rgb(sub.rgb);
+      } else {
+        renderer.RenderAccumulate(render_camera, cc.near, cc.far, items, light, band, &acc);
       }
-      const std::uint8_t* src = image->data.data() + first;
-      for (std::size_t j = 0; j < count; ++j) acc[j] = static_cast<std::uint16_t>(acc[j] + src[j]);
     }
     const float inv_n = 1.0f / static_cast<float>(n);
-    std::uint8_t* dst = out->rgb.data.data() + first;
-    for (std::size_t j = 0; j < count; ++j) {
-      dst[j] = static_cast<std::uint8_t>(static_cast<float>(acc[j]) * inv_n + 0.5f);
+    for (std::size_t i = 0; i < pixels; ++i) {
+      for (std::size_t c = 0; c < 3; ++c) {
+        band_rgb[3 * i + c] =
+            static_cast<std::uint8_t>(static_cast<float>(acc[4 * i + c]) * inv_n + 0.5f);
+      }
     }
   }
 
@@ -587,7 +599,10 @@ struct TubeBenchRig::Impl {
     render::RenderOutput& drawn = pinhole_out;
     const render::RowBand fresh =
         renderer.Render(render_camera, cc.near, cc.far, items_c, light, req, &drawn);
+    const auto wall2 = std::chrono::steady_clock::now();
+    timing.whole_frames += fresh.begin == 0 && fresh.end == height;
     if (blur) BlurInto(subframes, fresh, light, &drawn);
+    const auto wall3 = std::chrono::steady_clock::now();
     moved_last = moved;
     render::RenderOutput& seen = warp ? lens_out : pinhole_out;
     if (warp) {  // the lens forms the image the sensor sees
@@ -601,6 +616,7 @@ struct TubeBenchRig::Impl {
     render::RenderOutput out;
     out.rgb = seen.rgb;
     out.depth = seen.depth;
+    const auto wall4 = std::chrono::steady_clock::now();
     exposure =
         render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
                              config.lighting.illuminance_lux, setting, render::MeanLevel(out.rgb));
@@ -618,9 +634,16 @@ struct TubeBenchRig::Impl {
         &out.depth);
     frame.sensor.rgb = std::move(out.rgb);
     frame.sensor.depth = std::move(out.depth);
+    const auto wall5 = std::chrono::steady_clock::now();
     frame.truth = Truth(at_c, seen.ids);
-    timing.render_s +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall1).count();
+    const auto wall6 = std::chrono::steady_clock::now();
+    const auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+    timing.capture_s += s(wall1, wall2);
+    timing.blur_s += s(wall2, wall3);
+    timing.lens_s += s(wall3, wall4);
+    timing.noise_s += s(wall4, wall5);
+    timing.truth_s += s(wall5, wall6);
+    timing.render_s += s(wall1, wall6);
     return frame;
   }
 };

@@ -581,17 +581,22 @@ struct Renderer::Impl {
     }
   }
 
+  // With `acc` (a band, RGB only): the band's RGBA values are added into *acc instead of read.
   RowBand Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
-                 const Lighting& light, const RenderRequest& req, RenderOutput* out) {
+                 const Lighting& light, const RenderRequest& req, RenderOutput* out,
+                 std::vector<std::uint16_t>* acc = nullptr) {
     SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
                           "camera size differs from the renderer's");
     bool band = req.rows.end >= 0;
+    SILBENCH_THROW_UNLESS(acc == nullptr || (band && req.rgb && !req.depth && !req.ids &&
+                                             !req.whole_if_static_redrawn),
+                          "accumulating renders an RGB band only");
     if (band) {
       SILBENCH_THROW_UNLESS(
           req.rows.begin >= 0 && req.rows.begin <= req.rows.end && req.rows.end <= height,
           "a row band lies inside the image");
       SILBENCH_THROW_UNLESS(
-          (!req.rgb ||
+          (!req.rgb || acc != nullptr ||
            (out->rgb.width == width && out->rgb.height == height && out->rgb.channels == 3)) &&
               (!req.depth || (out->depth.width == width && out->depth.height == height)) &&
               (!req.ids || (out->ids.width == width && out->ids.height == height)),
@@ -645,7 +650,17 @@ struct Renderer::Impl {
     const std::size_t first =
         static_cast<std::size_t>(rows.begin) * static_cast<std::size_t>(width);
     const std::size_t pixels = static_cast<std::size_t>(count) * static_cast<std::size_t>(width);
-    if (req.rgb) {
+    if (acc != nullptr) {
+      SILBENCH_THROW_UNLESS(acc->size() == 4 * pixels, "the accumulator holds the band's RGBA");
+      rgba_buffer.resize(4 * pixels);
+      gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+      gl.ReadPixels(0, rows.begin, width, count, GL_RGBA, GL_UNSIGNED_BYTE, rgba_buffer.data());
+      const std::uint8_t* src = rgba_buffer.data();
+      std::uint16_t* sum = acc->data();
+      for (std::size_t i = 0; i < 4 * pixels; ++i) {
+        sum[i] = static_cast<std::uint16_t>(sum[i] + src[i]);
+      }
+    } else if (req.rgb) {
       if (out->rgb.width != width || out->rgb.height != height || out->rgb.channels != 3) {
         out->rgb = ImageRgb8(width, height, 3);
       }
@@ -692,6 +707,12 @@ RowBand Renderer::Render(const CameraModel& camera, double near, double far,
                          const std::vector<DrawItem>& items, const Lighting& lighting,
                          const RenderRequest& request, RenderOutput* out) {
   return impl_->Render(camera, near, far, items, lighting, request, out);
+}
+void Renderer::RenderAccumulate(const CameraModel& camera, double near, double far,
+                                const std::vector<DrawItem>& items, const Lighting& lighting,
+                                const RowBand& rows, std::vector<std::uint16_t>* rgba_sum) {
+  impl_->Render(camera, near, far, items, lighting, RenderRequest{true, false, false, rows},
+                nullptr, rgba_sum);
 }
 RowBand Renderer::DynamicRows(const CameraModel& camera, double near,
                               const std::vector<DrawItem>& items, const Lighting& lighting) const {

@@ -46,6 +46,13 @@ struct FrameTruth {
 struct RigTiming {
   double physics_s = 0.0;  // stepping the world up to each frame's exposure
   double render_s = 0.0;   // drawing (all blur sub-frames), sensor noise, ground truth
+  // render_s in parts:
+  double capture_s = 0.0;         // planning the bands, the capture-time draw and its read-back
+  double blur_s = 0.0;            // the other blur sub-frames: draws, read-backs, the average
+  double lens_s = 0.0;            // the lens warp and the frame's copies of the images
+  double noise_s = 0.0;           // auto exposure metering, imager and depth noise
+  double truth_s = 0.0;           // ground-truth boxes and visible fractions
+  std::int64_t whole_frames = 0;  // frames drawn whole (the first, and each new exposure)
 };
 
 struct RigFrame {

@@ -97,6 +97,13 @@ class Renderer {
                  const std::vector<DrawItem>& items, const Lighting& lighting,
                  const RenderRequest& request, RenderOutput* out);
 
+  // Draws RGB in the band `rows` as Render does and adds each pixel's R, G, B, A (A is 255) into
+  // *rgba_sum (4 per pixel, from the band's first row; its size must be that) instead of reading
+  // them into an image: blur sub-frames summed without unpacking each.
+  void RenderAccumulate(const CameraModel& camera, double near, double far,
+                        const std::vector<DrawItem>& items, const Lighting& lighting,
+                        const RowBand& rows, std::vector<std::uint16_t>* rgba_sum);
+
   // The image rows that the non-static items and their shadows may cover (conservative: their
   // bounding boxes' projections, and those of the boxes' shadows on the receivers, plus a
   // margin); {0, 0} when there is none.
