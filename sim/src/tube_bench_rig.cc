@@ -5,6 +5,8 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <optional>
 
 #include "silbench/core/config_error.h"
@@ -36,6 +38,31 @@ Eigen::Matrix4d BoxAt(const Eigen::Vector3d& center, const Eigen::Vector3d& size
 }
 
 // Area and bounding box of the convex hull of 2D points (Andrew's monotone chain).
+bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
+}
+
+// A lens warp for the intrinsics, from the last few built in this process: building one
+// undistorts every pixel (tens of milliseconds), and the rigs of a worker (a sweep's passes, a
+// dataset's units) mostly share their camera. A LensWarp is immutable once built.
+std::shared_ptr<const render::LensWarp> SharedLensWarp(const CameraIntrinsics& lens,
+                                                       const CameraIntrinsics& pinhole) {
+  struct Entry {
+    CameraIntrinsics lens, pinhole;
+    std::shared_ptr<const render::LensWarp> warp;
+  };
+  static std::mutex mutex;
+  static std::deque<Entry> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const Entry& e : cache) {
+    if (SameIntrinsics(e.lens, lens) && SameIntrinsics(e.pinhole, pinhole)) return e.warp;
+  }
+  if (cache.size() >= 4) cache.pop_front();
+  cache.push_back({lens, pinhole, std::make_shared<const render::LensWarp>(lens, pinhole)});
+  return cache.back().warp;
+}
+
 // The smallest band holding both (an empty band adds nothing).
 render::RowBand Hull(const render::RowBand& a, const render::RowBand& b) {
   if (a.end <= a.begin) return b;
@@ -106,9 +133,10 @@ struct TubeBenchRig::Impl {
   BenchWorld world;
   CameraModel camera;         // what the camera reports: the lens's intrinsics, distortion too
   CameraModel render_camera;  // the pinhole the renderer draws (padded under distortion)
-  std::unique_ptr<render::LensWarp> warp;  // pinhole render -> lens image; null without distortion
-  render::RenderOutput pinhole_out;        // the render before the warp (kept between frames)
-  render::RenderOutput lens_out;           // the lens image before the noise (kept likewise)
+  // Pinhole render -> lens image; null without distortion. Shared by rigs of the same camera.
+  std::shared_ptr<const render::LensWarp> warp;
+  render::RenderOutput pinhole_out;  // the render before the warp (kept between frames)
+  render::RenderOutput lens_out;     // the lens image before the noise (kept likewise)
   // The rows where pinhole_out differs from the static scenery (none: no frame drawn yet).
   std::optional<render::RowBand> moved_last;
   bool whole_frames = false;  // DrawWholeFrames
@@ -165,7 +193,7 @@ struct TubeBenchRig::Impl {
     }
     if (shared) renderer.ClearAssets();
     if (camera.intrinsics.HasDistortion()) {
-      warp = std::make_unique<render::LensWarp>(camera.intrinsics, render_camera.intrinsics);
+      warp = SharedLensWarp(camera.intrinsics, render_camera.intrinsics);
     }
     lighting = ToRenderLighting(c.lighting);
     if (c.lighting.shadows) lighting.shadow_receivers = ShadowReceivers(c);
