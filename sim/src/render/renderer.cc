@@ -1,11 +1,13 @@
 #include "silbench/sim/render/renderer.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "gl_api.h"
 #include "silbench/core/errors.h"
@@ -158,6 +160,60 @@ Eigen::Vector3f ShadowFactor(const Lighting& light, const Eigen::Vector3d& norma
     f[c] = lit > 0.0f ? light.ambient[c] / lit : 1.0f;
   }
   return f;
+}
+
+// The convex hull of points that lie on a plane (normal `normal`), as a polygon in order.
+std::vector<Eigen::Vector3d> HullOnPlane(const std::vector<Eigen::Vector3d>& points,
+                                         const Eigen::Vector3d& normal) {
+  const Eigen::Vector3d nz = normal.normalized();
+  const Eigen::Vector3d u = nz.unitOrthogonal();
+  const Eigen::Vector3d w = nz.cross(u);
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector3d>> p;
+  for (const Eigen::Vector3d& q : points) p.push_back({{q.dot(u), q.dot(w)}, q});
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
+    return a.first.x() < b.first.x() || (a.first.x() == b.first.x() && a.first.y() < b.first.y());
+  });
+  if (p.size() < 3) {
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& q : p) out.push_back(q.second);
+    return out;
+  }
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<std::size_t> hull;  // Andrew's monotone chain
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::size_t start = hull.size();
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      const std::size_t i = pass == 0 ? j : p.size() - 1 - j;
+      while (hull.size() >= start + 2 &&
+             cross(p[hull[hull.size() - 2]].first, p[hull.back()].first, p[i].first) <= 0.0) {
+        hull.pop_back();
+      }
+      hull.push_back(i);
+    }
+    hull.pop_back();  // the chain's last point starts the other chain
+  }
+  std::vector<Eigen::Vector3d> out;
+  for (const std::size_t i : hull) out.push_back(p[i].second);
+  if (out.empty()) out.push_back(p.front().second);  // all points the same
+  return out;
+}
+
+// The part of a convex polygon where bound.xyz . p + bound.w >= 0 (Sutherland-Hodgman).
+std::vector<Eigen::Vector3d> ClipToHalfSpace(const std::vector<Eigen::Vector3d>& polygon,
+                                             const Eigen::Vector4d& bound) {
+  std::vector<Eigen::Vector3d> out;
+  const auto f = [&](const Eigen::Vector3d& p) { return bound.head<3>().dot(p) + bound.w(); };
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    const Eigen::Vector3d& a = polygon[i];
+    const Eigen::Vector3d& b = polygon[(i + 1) % polygon.size()];
+    const double fa = f(a), fb = f(b);
+    if (fa >= 0.0) out.push_back(a);
+    if ((fa >= 0.0) != (fb >= 0.0)) out.push_back(a + (b - a) * (fa / (fa - fb)));
+  }
+  return out;
 }
 
 }  // namespace
@@ -528,37 +584,63 @@ struct Renderer::Impl {
 
   RowBand DynamicRows(const CameraModel& camera, double n, const std::vector<DrawItem>& items,
                       const Lighting& light) {
-    const Eigen::Matrix4d X_CW = camera.X_WC.inverse().matrix();
+    const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
     const CameraIntrinsics& k = camera.intrinsics;
-    double v_lo = std::numeric_limits<double>::infinity(), v_hi = -v_lo;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    double v_lo = kInf, v_hi = -kInf;
+    bool anywhere = false;
+    // The rows of a convex region given by its vertices (its projection lies within theirs);
+    // a region wholly above or below the image adds none.
+    const auto add = [&](const std::vector<Eigen::Vector3d>& points) {
+      double lo = kInf, hi = -kInf;
+      for (const Eigen::Vector3d& p : points) {
+        const Eigen::Vector3d pc = X_CW * p;
+        if (pc.z() <= n) {
+          anywhere = true;  // reaches the near plane: anywhere
+          return;
+        }
+        const double v = k.fy * pc.y() / pc.z() + k.cy;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      if (hi < -3.0 || lo > height + 3.0) return;
+      v_lo = std::min(v_lo, lo);
+      v_hi = std::max(v_hi, hi);
+    };
+    const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
     for (const DrawItem& item : items) {
       if (item.is_static) continue;
       const GpuAsset& a = assets.at(static_cast<std::size_t>(item.asset));
       if (!(a.lo.x() <= a.hi.x())) continue;  // no vertices
-      // The box, and its shadow on each receiver when it casts one.
-      std::vector<Eigen::Matrix4d> maps{Eigen::Matrix4d::Identity()};
-      if (item.casts_shadow) {
-        const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
-        for (const ShadowReceiver& r : light.shadow_receivers) {
-          if (std::abs(r.plane.head<3>().dot(l)) >= 1e-6) maps.push_back(FlattenOnto(r.plane, l));
-        }
+      std::vector<Eigen::Vector4d> corners;
+      for (int c = 0; c < 8; ++c) {
+        corners.push_back(item.X_WA * Eigen::Vector4d((c & 1) ? a.hi.x() : a.lo.x(),
+                                                      (c & 2) ? a.hi.y() : a.lo.y(),
+                                                      (c & 4) ? a.hi.z() : a.lo.z(), 1.0));
       }
-      for (const Eigen::Matrix4d& map : maps) {
-        for (int c = 0; c < 8; ++c) {
-          const Eigen::Vector4d corner((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
-                                       (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
-          Eigen::Vector4d pw = map * (item.X_WA * corner);
-          pw /= pw.w();
-          const Eigen::Vector4d pc = X_CW * pw;
-          if (pc.z() <= n) return {0, height};  // reaches the near plane: anywhere
-          const double v = k.fy * pc.y() / pc.z() + k.cy;
-          v_lo = std::min(v_lo, v);
-          v_hi = std::max(v_hi, v);
+      std::vector<Eigen::Vector3d> box;
+      for (const Eigen::Vector4d& c : corners) box.push_back(c.head<3>() / c.w());
+      add(box);
+      if (!item.casts_shadow) continue;
+      // Its shadow on each receiver: the box flattened along the sun (a parallel projection, so
+      // the hull of the flattened corners holds the flattened item), cut to the receiver's
+      // bounds as the shadow shader's clip distances cut it.
+      for (const ShadowReceiver& r : light.shadow_receivers) {
+        if (std::abs(r.plane.head<3>().dot(l)) < 1e-6) continue;
+        const Eigen::Matrix4d flatten = FlattenOnto(r.plane, l);
+        std::vector<Eigen::Vector3d> flat;
+        for (const Eigen::Vector4d& c : corners) {
+          const Eigen::Vector4d q = flatten * c;
+          flat.push_back(q.head<3>() / q.w());
         }
+        std::vector<Eigen::Vector3d> region = HullOnPlane(flat, r.plane.head<3>());
+        for (const Eigen::Vector4d& bound : r.bounds) region = ClipToHalfSpace(region, bound);
+        if (!region.empty()) add(region);
       }
     }
+    if (anywhere) return {0, height};
     if (!(v_lo <= v_hi)) return {0, 0};
-    // A box's projection bounds the projection of what is inside it; two rows of margin.
+    // Two rows of margin for the rasteriser's rounding.
     const int b = static_cast<int>(std::floor(std::max(v_lo, -1.0e6))) - 2;
     const int e = static_cast<int>(std::ceil(std::min(v_hi, 1.0e6))) + 3;
     return {std::clamp(b, 0, height), std::clamp(e, 0, height)};

@@ -83,8 +83,9 @@ class TubeBenchRig {
   RigFrame NextFrame();
 
   // Each frame keeps the last one's images and draws, reads and warps again only the rows that
-  // changed (where something moved then or moves now); with `whole`, every frame is drawn whole
-  // instead: the same bytes, slower (the reference the row updates are tested against).
+  // changed (where something moved then or moves now); with `whole`, every frame and every blur
+  // sub-frame is drawn whole instead: the same bytes, slower (the reference the row updates and
+  // the sub-frames' row bands are tested against).
   void DrawWholeFrames(bool whole);
 
   SimTime FrameTime(std::int64_t index) const;
