@@ -618,8 +618,8 @@ struct TubeBenchRig::Impl {
     const render::RowBand moved_c = renderer.DynamicRows(render_camera, cc.near, items_c, light);
     Subframes subframes;
     if (blur) subframes = PlanSubframes(n, t0, t_exp, items_c, light);
-    if (blur && whole_frames) subframes.band = {0, render_camera.intrinsics.height};
     const int height = render_camera.intrinsics.height;
+    if (blur && whole_frames) subframes.band = {0, height};
     const render::RowBand moved = Hull(moved_c, subframes.band);
     render::RenderRequest req;
     req.rgb = !blur || n % 2 == 1;

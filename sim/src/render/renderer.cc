@@ -800,7 +800,10 @@ RowBand Renderer::DynamicRows(const CameraModel& camera, double near,
                               const std::vector<DrawItem>& items, const Lighting& lighting) const {
   return impl_->DynamicRows(camera, near, items, lighting);
 }
-std::string Renderer::Description() const { return impl_->context->Description(); }
+std::string Renderer::Description() const {
+  impl_->context->MakeCurrent();  // glGetString answers for the current context
+  return impl_->context->Description();
+}
 int Renderer::width() const { return impl_->width; }
 int Renderer::height() const { return impl_->height; }
 
