@@ -61,6 +61,7 @@ add_library(silbench_experiments
   src/report/error_budget.cc
   src/report/trace_plot.cc
   src/sweep/experiment.cc
+  src/sweep/slurm.cc
   src/sweep/sweep.cc
   src/workers/worker_pool.cc)
 add_dependencies(silbench_experiments silbench_build_info)
@@ -82,6 +83,7 @@ add_executable(silbench
   src/cli/main.cc
   src/cli/command.cc
   src/cli/scene_args.cc
+  src/cli/slurm_args.cc
   src/cli/render_command.cc
   src/cli/run_command.cc
   src/cli/sweep_command.cc

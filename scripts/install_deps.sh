@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package SILBench needs to build, test and run. Idempotent and
 # non-interactive: it does nothing when all packages are present.
+#   --slurm   also Slurm and munge, for the test that runs `silbench sweep --slurm` against a
+#             real single-node cluster (tests/slurm/slurm_sweep_test.sh; CI uses it). SILBench
+#             itself needs no Slurm.
 set -euo pipefail
 
 packages=(
@@ -20,6 +23,12 @@ packages=(
   # and the tests that build ONNX graphs
   python3-numpy python3-onnx python3-opencv python3-torch python3-torchvision
 )
+for arg in "$@"; do
+  case "$arg" in
+    --slurm) packages+=(slurm-wlm munge) ;;
+    *) echo "install_deps: unknown option '$arg' (allowed: --slurm)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

@@ -18,6 +18,7 @@ add_executable(silbench_tests
   bench_loop_test.cc
   regression_test.cc
   experiment_test.cc
+  slurm_test.cc
   sweep_test.cc
   litchi_cluster_test.cc
   stereo_test.cc
@@ -79,3 +80,10 @@ add_test(NAME FuzzLoaders
          COMMAND silbench_fuzz_loaders --source-dir ${PROJECT_SOURCE_DIR}
                  --work ${PROJECT_BINARY_DIR}/test_scratch/fuzz_loaders --seed 1 --cases 5000)
 set_tests_properties(FuzzLoaders PROPERTIES TIMEOUT 600)
+
+# `silbench sweep --slurm` against a real single-node Slurm it starts and stops itself (munged,
+# slurmctld, slurmd); skipped, saying why, without Slurm (apt-get install slurm-wlm munge) or root.
+add_test(NAME SlurmSweepEndToEnd
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh $<TARGET_FILE:silbench>
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_scratch/slurm_end_to_end)
+set_tests_properties(SlurmSweepEndToEnd PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS slurm)

@@ -481,10 +481,11 @@ std::unique_ptr<Evaluator> MakeSimulateEvaluator(const Experiment& e, const Cali
   return std::make_unique<SimulateEvaluator>(e, o, cells, cache_path);
 }
 
-CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opts,
-                                std::ostream& log) {
-  const auto t0 = Clock::now();
-  CalibrateOptions o = opts;
+namespace {
+
+// Checks the options, matches the cells to the reference table and creates (or resumes) the
+// output folder: what every calibration does first.
+CalibrationResults Prepare(const Experiment& e, CalibrateOptions& o) {
   const std::string ref_path = o.reference_path.empty() ? e.reference_path : o.reference_path;
   if (ref_path.empty()) {
     throw InputError("--reference", "--reference", 0,
@@ -503,8 +504,80 @@ CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opt
   r.cells = MatchCells(e, rows, ref_path, o.quick);
   r.replayed = std::all_of(o.fit.begin(), o.fit.end(),
                            [](const FitKey& k) { return ActsAfterDetector(k.key); });
+  for (int c : o.cells) {
+    const bool matched = std::any_of(r.cells.begin(), r.cells.end(),
+                                     [c](const MatchedCell& m) { return m.cell->index == c; });
+    if (!matched) {
+      throw InputError("--cells", "--cells", 0,
+                       "cell " + std::to_string(c) + " is not one matched to the reference table");
+    }
+  }
+  if (o.record_only && !r.replayed) {
+    throw InputError("--record-only", "--record-only", 0,
+                     "nothing to record: a fitted key acts before the detector, so every "
+                     "evaluation runs the cells");
+  }
   if (o.max_evals == 0) o.max_evals = static_cast<int>(o.fit.size()) * (r.replayed ? 60 : 20);
   PrepareDir(o.out_dir, Fingerprint(e, o));
+  return r;
+}
+
+// The matched cells whose recording is not there yet.
+std::vector<const MatchedCell*> Unrecorded(const CalibrateOptions& o,
+                                           const std::vector<MatchedCell>& cells) {
+  std::vector<const MatchedCell*> missing;
+  for (const MatchedCell& c : cells) {
+    if (!fs::exists(RecordingPath(o.out_dir, *c.cell))) missing.push_back(&c);
+  }
+  return missing;
+}
+
+}  // namespace
+
+CalibrationPlan PlanCalibration(const Experiment& e, const CalibrateOptions& opts) {
+  CalibrateOptions o = opts;
+  const CalibrationResults r = Prepare(e, o);
+  CalibrationPlan plan;
+  plan.replayed = r.replayed;
+  plan.cells = static_cast<int>(r.cells.size());
+  if (r.replayed) {
+    for (const MatchedCell* c : Unrecorded(o, r.cells)) plan.unrecorded.push_back(c->cell->index);
+  }
+  return plan;
+}
+
+CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opts,
+                                std::ostream& log) {
+  const auto t0 = Clock::now();
+  CalibrateOptions o = opts;
+  CalibrationResults r = Prepare(e, o);
+  if (o.record_only) {
+    std::vector<MatchedCell> mine;
+    for (const MatchedCell& c : r.cells) {
+      if (o.cells.empty() || std::count(o.cells.begin(), o.cells.end(), c.cell->index)) {
+        mine.push_back(c);
+      }
+    }
+    RecordCells(e, o, mine, log);
+    CalibrateOutcome out;
+    out.replayed = true;
+    out.wall_s = Since(t0);
+    return out;
+  }
+  if (o.require_recordings && r.replayed) {
+    const std::vector<const MatchedCell*> missing = Unrecorded(o, r.cells);
+    for (const MatchedCell* c : missing) {
+      const std::string more = o.describe_missing ? o.describe_missing(*c->cell).text : "";
+      log << "cell " << c->cell->index << " (" << c->cell->key << ") has no recording"
+          << (more.empty() ? "" : ": " + more) << "\n";
+    }
+    if (!missing.empty()) {
+      throw std::runtime_error(std::to_string(missing.size()) + " of " +
+                               std::to_string(r.cells.size()) +
+                               " cells have no recording, so nothing was fitted; run the same "
+                               "command again to submit only those");
+    }
+  }
 
   std::unique_ptr<Evaluator> ev;
   if (r.replayed) {

@@ -1,8 +1,10 @@
 // silbench calibrate: fit scene keys to a reference table, write calibrated.yaml and a report.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/command.h"
+#include "cli/slurm_args.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/calibrate/calibrate.h"
 #include "silbench/experiments/sweep/experiment.h"
@@ -42,6 +44,11 @@ class CalibrateCommand final : public Command {
     sub->add_option("--bootstrap", options_.bootstrap,
                     "Refits on bootstrap resamples of the cells, for the fitted values'\n"
                     "uncertainty (0..1000; default 20)");
+    sub->add_flag("--record-only", options_.record_only,
+                  "Record the cells (all, or --cells) and stop: what the array tasks of\n"
+                  "--slurm run")
+        ->group("What the array jobs run");
+    slurm_.AddTo(sub, "fit", "calibrated.yaml", nullptr)->excludes("--record-only");
   }
 
   int Run(bool tty) override {
@@ -53,8 +60,18 @@ class CalibrateCommand final : public Command {
     if (!set_file_.empty()) experiments::AddSetFile(set_file_, &experiment);
     options_.progress = true;
     options_.progress_tty = tty;
+    options_.cells = slurm_.Cells();
+    if (slurm_.slurm) return Submit(experiment, tty);
+    if (!slurm_.slurm_tasks.empty()) {
+      options_.require_recordings = true;
+      options_.describe_missing = slurm_.Describe();
+    }
     const experiments::CalibrateOutcome out =
         experiments::RunCalibration(experiment, options_, std::cerr);
+    if (options_.record_only) {
+      std::cout << "recorded; the fit is left to a run without --record-only\n";
+      return 0;
+    }
     std::fprintf(stderr,
                  "calibrated in %.0f s: %d evaluations (%s), objective %.4g (uncalibrated %.4g)\n",
                  out.wall_s, out.evaluations, out.replayed ? "replayed" : "full runs",
@@ -65,9 +82,52 @@ class CalibrateCommand final : public Command {
   }
 
  private:
+  // --slurm: the cells without a recording as an array job (--record-only), then the fit.
+  int Submit(const experiments::Experiment& experiment, bool tty) {
+    namespace fs = std::filesystem;
+    experiments::SlurmJobs jobs;
+    jobs.cwd = fs::current_path().string();
+    const std::string out_abs = (fs::path(jobs.cwd) / options_.out_dir).lexically_normal().string();
+    const std::string sbatch = experiments::CheckSlurm(slurm_.options, out_abs);
+    const experiments::CalibrationPlan plan = experiments::PlanCalibration(experiment, options_);
+    using experiments::ShellQuote;
+    std::string fit;
+    for (const std::string& f : fit_) fit += (fit.empty() ? "" : ",") + f;
+    std::string cal = "calibrate " + ShellQuote(experiment_) + " --out " +
+                      ShellQuote(options_.out_dir) + " --fit " + ShellQuote(fit);
+    if (!options_.reference_path.empty())
+      cal += " --reference " + ShellQuote(options_.reference_path);
+    for (const std::string& s : options_.set) cal += " --set " + ShellQuote(s);
+    if (!set_file_.empty()) cal += " --set-file " + ShellQuote(set_file_);
+    if (options_.quick) cal += " --quick";
+    if (options_.max_evals > 0) cal += " --max-evals " + std::to_string(options_.max_evals);
+    cal += " --bootstrap " + std::to_string(options_.bootstrap);
+    jobs.tool = "calibrate";
+    jobs.job_name = "silbench-calibrate-" + experiment.name;
+    jobs.silbench = SelfPath();
+    jobs.cells_command = cal + " --record-only --cells \"$cells\" --jobs \"$cpus\"";
+    jobs.final_command = cal +
+                         " --slurm-tasks \"$cells_txt\" ${array_job:+--slurm-array-job "
+                         "\"$array_job\"} --jobs \"$cpus\"";
+    jobs.final_name = "fit";
+    jobs.final_what =
+        "The fit, run after the array job (its id as $1) on the recordings; when one is\n"
+        "# missing it names the cell with its array task's state and fits nothing (exit 1).";
+    jobs.final_uses_task_cpus = true;
+    jobs.result = options_.out_dir + "/calibrated.yaml";
+    slurm_.options.progress = tty;
+    if (!plan.replayed) {
+      std::cout << "every evaluation runs the cells (a fitted key acts before the detector): "
+                   "submitting the fit alone, on cpus-per-task workers\n";
+    }
+    return experiments::SubmitSlurmJobs(jobs, plan.unrecorded, plan.cells, out_abs, sbatch,
+                                        slurm_.options, std::cout);
+  }
+
   std::string experiment_;
   std::vector<std::string> fit_;
   std::string set_file_;
+  SlurmArgs slurm_;
   experiments::CalibrateOptions options_;
 };
 

@@ -1,10 +1,13 @@
 // silbench sweep: every cell of an experiment file, resumable, then the report.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/command.h"
+#include "cli/slurm_args.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/sweep/experiment.h"
+#include "silbench/experiments/sweep/slurm.h"
 #include "silbench/experiments/sweep/sweep.h"
 
 namespace silbench::cli {
@@ -42,15 +45,50 @@ class SweepCommand final : public Command {
                     "I/N: run only the cells with index % N == I (one task of an array job,\n"
                     "e.g. Slurm's $SLURM_ARRAY_TASK_ID/N); the report is written by whichever\n"
                     "run finds every cell finished");
+
+    auto* merge = sub->add_flag("--merge", options_.merge_only,
+                                "Run no cell: write the report when every cell is there, else\n"
+                                "name the missing cells and exit 1")
+                      ->group("What the array jobs run");
+    sub->add_flag("--no-report", no_report_,
+                  "Leave the report to a later --merge even when every cell is there")
+        ->group("What the array jobs run");
+    CLI::Option* slurm = slurm_.AddTo(sub, "merge", "the report", merge);
+    slurm->excludes(sub->get_option("--shard"));
+    slurm->excludes(merge);
   }
 
   int Run(bool tty) override {
     if (!shard_.empty()) ParseShard(shard_, &options_);
+    options_.cells = slurm_.Cells();
+    options_.write_report = !no_report_;
     experiments::Experiment experiment = experiments::LoadExperiment(experiment_);
     if (!set_file_.empty()) experiments::AddSetFile(set_file_, &experiment);
     options_.progress = tty;
+    if (slurm_.slurm) {
+      experiments::SweepInvocation inv;
+      inv.silbench = SelfPath();
+      inv.cwd = std::filesystem::current_path().string();
+      inv.experiment = experiment_;
+      inv.out_dir = options_.out_dir;
+      inv.quick = options_.quick;
+      inv.set_file = set_file_;
+      slurm_.options.progress = tty;
+      return experiments::SubmitSweep(experiment, options_, inv, slurm_.options, std::cout,
+                                      std::cerr);
+    }
     const experiments::SweepOutcome outcome =
-        experiments::RunSweep(experiment, options_, std::cerr);
+        experiments::RunSweep(experiment, options_, std::cerr, slurm_.Describe());
+    if (options_.merge_only) {
+      if (!outcome.report_written) {
+        std::cerr << "run the same `silbench sweep` command again to run (or, with --slurm, "
+                     "submit) only the missing cells\n";
+        return kExitFailure;
+      }
+      std::cout << "merged " << outcome.cells << " cells; report: " << options_.out_dir
+                << "/report.html (results.csv, regression.json, plots/)\n";
+      return 0;
+    }
     const auto& tm = outcome.timing;
     const double busy = tm.physics_s + tm.render_s + tm.perception_s;
     if (outcome.ran > 0 && busy > 0.0) {
@@ -69,6 +107,8 @@ class SweepCommand final : public Command {
     if (outcome.report_written) {
       std::cout << "report: " << options_.out_dir << "/report.html (results.csv, "
                 << "regression.json, plots/)\n";
+    } else if (!options_.write_report) {
+      std::cout << "cells done; the report is left to `--merge`\n";
     } else {
       std::cout << "shard done; the report is written once every cell has finished\n";
     }
@@ -79,6 +119,8 @@ class SweepCommand final : public Command {
   std::string experiment_;
   std::string shard_;
   std::string set_file_;
+  bool no_report_ = false;
+  SlurmArgs slurm_;
   experiments::SweepOptions options_;
 };
 
@@ -90,7 +132,8 @@ class SweepCommand final : public Command {
      "Resumable: finished cells are kept under DIR/cells; run the same command again to\n"
      "finish an interrupted sweep. When every cell is there, writes DIR/results.csv (one row\n"
      "per cell), regression.json (the T(d, v) model), plots/*.png, report.html and\n"
-     "MANIFEST.sha256.",
+     "MANIFEST.sha256.\n"
+     "On a cluster, --slurm submits the cells as an array job and the report as a merge job.",
      [](CLI::App* sub) { return std::make_unique<SweepCommand>(sub); }});
 
 }  // namespace

@@ -622,14 +622,18 @@ std::string ReportHtml(const Experiment& e, const std::vector<CellData>& cells, 
   return h.str();
 }
 
-// MANIFEST.sha256, in sha256sum's format, of every file but itself.
+// MANIFEST.sha256, in sha256sum's format, of every result file: not itself, not the temporary
+// files (names starting with '.') and not slurm/ (the job scripts and logs of `--slurm`, which
+// differ from one submission to the next while the results do not).
 void WriteManifest(const fs::path& out) {
-  // MANIFEST.sha256, in sha256sum's format, of every file but itself.
   std::vector<std::string> files;
   for (const auto& entry : fs::recursive_directory_iterator(out)) {
     if (!entry.is_regular_file()) continue;
     const std::string rel = fs::relative(entry.path(), out).generic_string();
-    if (rel == "MANIFEST.sha256" || rel[0] == '.' || rel.find("/.") != std::string::npos) continue;
+    if (rel == "MANIFEST.sha256" || rel[0] == '.' || rel.find("/.") != std::string::npos ||
+        rel.rfind("slurm/", 0) == 0) {
+      continue;
+    }
     files.push_back(rel);
   }
   std::sort(files.begin(), files.end());

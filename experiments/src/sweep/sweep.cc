@@ -253,9 +253,8 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
   }
 }
 
-}  // namespace
-
-SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& log) {
+// Throws InputError for options out of range.
+void CheckOptions(const Experiment& e, const SweepOptions& o) {
   if (o.jobs < 0 || o.jobs > 256) {
     throw InputError("--jobs", "--jobs", 0,
                      "must be in [1, 256] (0: one per core), got " + std::to_string(o.jobs));
@@ -265,9 +264,83 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
                      "expected I/N with 0 <= I < N, got " + std::to_string(o.shard_index) + "/" +
                          std::to_string(o.shard_count));
   }
+  for (int c : o.cells) {
+    if (c < 0 || c >= static_cast<int>(e.cells.size())) {
+      throw InputError("--cells", "--cells", 0,
+                       "cell " + std::to_string(c) + " is not in the experiment (cells 0.." +
+                           std::to_string(e.cells.size() - 1) + ")");
+    }
+  }
+}
+
+// Whether this invocation runs `cell` (its shard, its --cells).
+bool Selected(const SweepOptions& o, const ExperimentCell& cell) {
+  if (cell.index % o.shard_count != o.shard_index) return false;
+  return o.cells.empty() || std::count(o.cells.begin(), o.cells.end(), cell.index) > 0;
+}
+
+// Whether the cell has finished: its folder, renamed into place whole, holds its cell.json.
+bool Finished(const fs::path& cells_dir, const ExperimentCell& cell) {
+  return fs::exists(cells_dir / cell.slug / "cell.json");
+}
+
+// merge_only: the report when every cell is there; otherwise each missing cell on `log`. A cell
+// whose run ended well but is not (yet) visible, as on NFS with attribute caching, is looked for
+// again for up to a minute.
+SweepOutcome Merge(const Experiment& e, const SweepOptions& o, std::ostream& log,
+                   const DescribeMissingCell& describe) {
+  const fs::path cells_dir = fs::path(o.out_dir) / "cells";
+  SweepOutcome outcome;
+  outcome.cells = static_cast<int>(e.cells.size());
+  std::vector<const ExperimentCell*> missing;
+  for (int attempt = 0;; ++attempt) {
+    missing.clear();
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(cells_dir, ec)) (void)entry;  // revalidate
+    for (const ExperimentCell& cell : e.cells) {
+      if (!Finished(cells_dir, cell)) missing.push_back(&cell);
+    }
+    bool expected = false;
+    for (const ExperimentCell* cell : missing) expected |= describe && describe(*cell).ran_ok;
+    if (!expected || attempt >= 30) break;
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+  }
+  outcome.missing = static_cast<int>(missing.size());
+  outcome.skipped = outcome.cells - outcome.missing;
+  if (missing.empty()) {
+    WriteSweepReport(e, o.out_dir, o.quick);
+    outcome.report_written = true;
+    return outcome;
+  }
+  for (const ExperimentCell* cell : missing) {
+    log << "cell " << cell->index << " (" << cell->key << ") is missing";
+    const std::string more = describe ? describe(*cell).text : std::string();
+    log << (more.empty() ? "" : ": " + more) << "\n";
+  }
+  log << missing.size() << " of " << e.cells.size()
+      << " cells are missing, so no report was written\n";
+  return outcome;
+}
+
+}  // namespace
+
+std::vector<const ExperimentCell*> PrepareSweep(const Experiment& e, const SweepOptions& o) {
+  CheckOptions(e, o);
+  PrepareOutputDir(e, o, Fingerprint(e, o.quick));
+  const fs::path cells_dir = fs::path(o.out_dir) / "cells";
+  std::vector<const ExperimentCell*> pending;
+  for (const ExperimentCell& cell : e.cells) {
+    if (Selected(o, cell) && !Finished(cells_dir, cell)) pending.push_back(&cell);
+  }
+  return pending;
+}
+
+SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& log,
+                      const DescribeMissingCell& describe) {
+  CheckOptions(e, o);
   const int jobs = o.jobs == 0 ? AvailableCores() : o.jobs;
-  const std::string fingerprint = Fingerprint(e, o.quick);
-  PrepareOutputDir(e, o, fingerprint);
+  PrepareOutputDir(e, o, Fingerprint(e, o.quick));
+  if (o.merge_only) return Merge(e, o, log, describe);
   const fs::path cells_dir = fs::path(o.out_dir) / "cells";
 
   SweepOutcome outcome;
@@ -275,9 +348,9 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
   std::vector<double> expected_frames;  // per pending cell, for the time-left estimate
   double pending_frames = 0.0;
   for (const ExperimentCell& cell : e.cells) {
-    if (cell.index % o.shard_count != o.shard_index) continue;
+    if (!Selected(o, cell)) continue;
     ++outcome.cells;
-    if (fs::exists(cells_dir / cell.slug / "cell.json")) {
+    if (Finished(cells_dir, cell)) {
       ++outcome.skipped;
       continue;
     }
@@ -289,7 +362,8 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
       << (o.shard_count > 1
               ? " in shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)
               : std::string())
-      << ", " << outcome.skipped << " already done, " << pending.size() << " to run on "
+      << (o.cells.empty() ? std::string() : " of those given (--cells)") << ", " << outcome.skipped
+      << " already done, " << pending.size() << " to run on "
       << std::min<std::size_t>(static_cast<std::size_t>(jobs),
                                std::max<std::size_t>(1, pending.size()))
       << " worker(s), " << (o.quick ? e.quick_targets : e.targets) << " targets per cell"
@@ -340,7 +414,7 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
   // A cell failed when its worker said so or when its folder is not there (said here).
   for (std::size_t i = 0; i < pending.size(); ++i) {
     const bool reported = std::count(ran.failed.begin(), ran.failed.end(), static_cast<int>(i));
-    const bool there = fs::exists(cells_dir / pending[i]->slug / "cell.json");
+    const bool there = Finished(cells_dir, *pending[i]);
     if (!there && !reported) log << "cell " << pending[i]->key << " failed (no cell.json)\n";
     if (there && !reported) ++outcome.ran;
   }
@@ -352,8 +426,8 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
   outcome.timing.perception_s = static_cast<double>(counters->perception_ns.load()) * 1e-9;
 
   // The report needs every cell of the experiment, whichever shard ran it.
-  bool all = outcome.failed == 0;
-  for (const ExperimentCell& cell : e.cells) all &= fs::exists(cells_dir / cell.slug / "cell.json");
+  bool all = outcome.failed == 0 && o.write_report;
+  for (const ExperimentCell& cell : e.cells) all &= Finished(cells_dir, cell);
   if (all) {
     WriteSweepReport(e, o.out_dir, o.quick);
     outcome.report_written = true;

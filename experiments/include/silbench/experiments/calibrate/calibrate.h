@@ -28,11 +28,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
 #include "silbench/experiments/sweep/experiment.h"
+#include "silbench/experiments/sweep/sweep.h"
 
 namespace silbench::experiments {
 
@@ -61,7 +63,24 @@ struct CalibrateOptions {
   bool progress = false;
   // With progress: true rewrites one line on a terminal; false prints a line every 30 s (logs).
   bool progress_tty = true;
+  // Array jobs (--slurm): record only these cells (experiment cell indices) and stop...
+  bool record_only = false;
+  std::vector<int> cells;
+  // ...then, in the fit job, refuse to start while a recording is missing: each missing cell is
+  // named on the log with what `describe_missing` knows of its run (its array task's state).
+  bool require_recordings = false;
+  std::function<MissingCellInfo(const ExperimentCell&)> describe_missing;
 };
+
+// What a calibration of these options has to do, found after checking the options and creating
+// (or resuming) the output folder: whether it replays recordings, and the cells (experiment cell
+// indices) whose recording is missing.
+struct CalibrationPlan {
+  bool replayed = false;
+  std::vector<int> unrecorded;
+  int cells = 0;  // matched to the reference table
+};
+CalibrationPlan PlanCalibration(const Experiment& experiment, const CalibrateOptions& options);
 
 struct CellScore {
   int triggered = 0, total = 0, measured = 0;
