@@ -79,9 +79,10 @@ TEST(SlurmTest, DryRunScriptsRunAsSlurmWouldGiveTheLocalSweepsBytes) {
       << log;
 
   const std::string out = scratch + "/cluster";
-  const std::string submit = kTiny + " --out " + out +
-                             " --slurm --dry-run --slurm-opt partition=lab "
-                             "--slurm-opt cpus-per-task=2 --slurm-setup 'echo setup ran'";
+  const std::string submit =
+      kTiny + " --out " + out +
+      " --slurm --dry-run --slurm-opt partition=lab "
+      "--slurm-opt cpus-per-task=2 --slurm-setup 'echo setup ran $UNSET_HERE'";
   ASSERT_EQ(FakeSlurmSweep(fake, submit + " --array-size 4", &log), 0) << log;
   EXPECT_NE(log.find("9 of 9 cells on 4 array tasks"), std::string::npos) << log;
   EXPECT_NE(log.find("sbatch --dependency=afterany:$id"), std::string::npos) << log;
@@ -106,6 +107,9 @@ TEST(SlurmTest, DryRunScriptsRunAsSlurmWouldGiveTheLocalSweepsBytes) {
     EXPECT_NE(log.find("cells done"), std::string::npos) << log;
   }
   EXPECT_FALSE(fs::exists(out + "/report.html"));
+  // A task with no line in cells.txt (an --array edited by hand) runs nothing.
+  EXPECT_EQ(RunTask(fake, sub1, 4, &log), 1) << log;
+  EXPECT_NE(log.find("array task 4 has no line in cells.txt"), std::string::npos) << log;
   EXPECT_EQ(Shell("FAKE_SLURM=" + fake + " PATH=" + kFakeSlurm + ":/usr/bin:/bin bash " +
                       (sub1 / "merge.sbatch").string() + " 41",
                   &log),
@@ -125,7 +129,17 @@ TEST(SlurmTest, DryRunScriptsRunAsSlurmWouldGiveTheLocalSweepsBytes) {
   const fs::path sub2 = fs::path(out) / "slurm" / "submit-2";
   EXPECT_EQ(Read((sub2 / "cells.txt").string()), "3\n7\n");
   for (int t = 0; t < 2; ++t) ASSERT_EQ(RunTask(fake, sub2, t, &log), 0) << log;
-  ASSERT_EQ(Shell("bash " + (sub2 / "merge.sbatch").string(), &log), 0) << log;
+  // A cell whose task ended well but which the merge cannot see yet (NFS attribute caching)
+  // is looked for again: here it arrives three seconds late.
+  const std::string late = "targets.tube.diameter=0.10__belt.speed=0.7";  // cell 7
+  fs::rename(fs::path(out) / "cells" / late, fs::path(scratch) / late);
+  std::ofstream(fake + "/state") << "COMPLETED|0:0\n";
+  ASSERT_EQ(Shell("(sleep 3; mv " + scratch + "/" + late + " " + out +
+                      "/cells/) & FAKE_SLURM=" + fake + " PATH=" + kFakeSlurm +
+                      ":/usr/bin:/bin bash " + (sub2 / "merge.sbatch").string() + " 42",
+                  &log),
+            0)
+      << log;
   EXPECT_NE(log.find("merged 9 cells"), std::string::npos) << log;
 
   const auto local = Results(scratch + "/local"), cluster = Results(out);
@@ -171,11 +185,27 @@ TEST(SlurmTest, SubmitsTheArrayThenItsMergeAndRefusesWhileTheyRun) {
   EXPECT_FALSE(fs::exists(fs::path(out) / "slurm" / "submit-2"));
   fs::remove(fake + "/queue");
 
+  // A controller that does not answer cannot say whether they still run: refused too.
+  std::ofstream(fake + "/controller_down") << "";
+  EXPECT_EQ(FakeSlurmSweep(fake, kTiny + " --out " + out + " --slurm", &log), 2) << log;
+  EXPECT_NE(log.find("squeue did not answer"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "slurm" / "submit-2"));
+  fs::remove(fake + "/controller_down");
+
   // sbatch refuses: its message is shown and no submission folder is left behind.
-  std::ofstream(fake + "/sbatch_fails") << "";
+  std::ofstream(fake + "/sbatch_fails_from") << "1";
   EXPECT_EQ(FakeSlurmSweep(fake, kTiny + " --out " + out + " --slurm", &log), 1) << log;
   EXPECT_NE(log.find("Invalid partition name specified"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(fs::path(out) / "slurm" / "submit-2"));
+
+  // The array is queued but its merge is refused: the array is cancelled again, and said so.
+  fs::remove(fake + "/calls");
+  fs::remove(fake + "/log");
+  std::ofstream(fake + "/sbatch_fails_from") << "2";
+  EXPECT_EQ(FakeSlurmSweep(fake, kTiny + " --out " + out + " --slurm", &log), 1) << log;
+  EXPECT_NE(log.find("cancelled array job 103 again, so nothing is left queued"), std::string::npos)
+      << log;
+  EXPECT_NE(Read(fake + "/log").find("scancel 103\n"), std::string::npos) << Read(fake + "/log");
 }
 
 TEST(SlurmTest, WithoutSbatchOrWithBadOptionsItExitsTwoAndWritesNothing) {
@@ -206,6 +236,18 @@ TEST(SlurmTest, WithoutSbatchOrWithBadOptionsItExitsTwoAndWritesNothing) {
       {"--slurm-opt partition=x", "requires --slurm"},
       {"--cells 0,99", "cell 99 is not in the experiment (cells 0..8)"},
       {"--cells 0,x", "expected comma-separated cell indices"},
+      {"--cells ''", "no cell given"},
+      {"--slurm --slurm-opt arr=0-3", "'arr' (--array) is set by silbench"},
+      {"--slurm --slurm-opt dep=afterok:1", "(--dependency) is set by silbench"},
+      {"--slurm --slurm-opt clusters=other", "'clusters' is set by silbench"},
+      {"--slurm --slurm-opt 'comment=my sweep'", "cannot carry"},
+      {"--slurm --slurm-opt partition=a#b", "cannot carry"},
+      {"--slurm --slurm-opt cpus-per-task=abc", "cpus-per-task: must be a whole number"},
+      {"--slurm --slurm-opt cpus-per-task=300", "cpus-per-task: must be a whole number"},
+      {"--slurm --cells 0", "excludes"},
+      {"--slurm --no-report", "excludes"},
+      {"--slurm --jobs 2", "excludes"},
+      {"--slurm --dry-run --wait", "cannot go with --dry-run"},
   };
   for (const auto& [args, message] : bad) {
     EXPECT_EQ(FakeSlurmSweep(fake, kTiny + " --out " + out + " " + args, &log), 2) << args << log;
@@ -213,6 +255,16 @@ TEST(SlurmTest, WithoutSbatchOrWithBadOptionsItExitsTwoAndWritesNothing) {
     EXPECT_FALSE(fs::exists(out)) << args;
   }
   EXPECT_FALSE(fs::exists(fake + "/log")) << "something was submitted";
+  // An output path that #SBATCH --output cannot carry.
+  EXPECT_EQ(FakeSlurmSweep(fake, kTiny + " --out '" + scratch + "/a b' --slurm", &log), 2) << log;
+  EXPECT_NE(log.find("holds a blank"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(scratch + "/a b"));
+  // A repeatable option takes one value each time: EXPERIMENT after it is still EXPERIMENT.
+  EXPECT_EQ(
+      FakeSlurmSweep(
+          fake, "--slurm --slurm-opt partition=x " + kTiny + " --out " + out + " --dry-run", &log),
+      0)
+      << log;
 }
 
 const std::string kTinyCalibrate = SourceDir() + "/tests/data/sweeps/tiny_calibrate.yaml";

@@ -10,7 +10,8 @@
 #   3. calibrates tests/data/sweeps/tiny_calibrate.yaml locally and through --slurm --wait
 #      (recordings on the array, the fit after it): the same fit.json and calibrated.yaml;
 # and stops every daemon it started, whatever happens. Skips (exit 77, saying why) where Slurm
-# or munge is not installed (Debian: apt-get install slurm-wlm munge) or it is not run as root.
+# or munge is not installed (Debian: apt-get install slurm-wlm munge) or it is not run as root;
+# fails instead where SILBENCH_REQUIRE_SLURM is set.
 #
 # Usage: slurm_sweep_test.sh SILBENCH SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -19,7 +20,12 @@ src=$2
 work=$3
 exp=$src/tests/data/sweeps/slurm.yaml
 
+# SILBENCH_REQUIRE_SLURM=1 (CI, which installs Slurm) turns a skip into a failure.
 skip() {
+  if [ -n "${SILBENCH_REQUIRE_SLURM:-}" ]; then
+    echo "FAILED: SILBENCH_REQUIRE_SLURM is set, but: $*"
+    exit 1
+  fi
   echo "SKIPPED: $*"
   exit 77
 }

@@ -48,7 +48,8 @@ class CalibrateCommand final : public Command {
                   "Record the cells (all, or --cells) and stop: what the array tasks of\n"
                   "--slurm run")
         ->group("What the array jobs run");
-    slurm_.AddTo(sub, "fit", "calibrated.yaml", nullptr)->excludes("--record-only");
+    CLI::Option* slurm = slurm_.AddTo(sub, "fit", "calibrated.yaml", nullptr);
+    for (const char* other : {"--record-only", "--jobs"}) slurm->excludes(sub->get_option(other));
   }
 
   int Run(bool tty) override {
@@ -115,13 +116,14 @@ class CalibrateCommand final : public Command {
         "# missing it names the cell with its array task's state and fits nothing (exit 1).";
     jobs.final_uses_task_cpus = true;
     jobs.result = options_.out_dir + "/calibrated.yaml";
+    jobs.result_path = out_abs + "/calibrated.yaml";
     slurm_.options.progress = tty;
     if (!plan.replayed) {
       std::cout << "every evaluation runs the cells (a fitted key acts before the detector): "
                    "submitting the fit alone, on cpus-per-task workers\n";
     }
     return experiments::SubmitSlurmJobs(jobs, plan.unrecorded, plan.cells, out_abs, sbatch,
-                                        slurm_.options, std::cout);
+                                        slurm_.options, std::cout, std::cerr);
   }
 
   std::string experiment_;

@@ -22,10 +22,12 @@ CLI::Option* SlurmArgs::AddTo(CLI::App* cmd, const std::string& final_job,
                   "KEY=VALUE or KEY: an sbatch option for both jobs (repeatable), e.g.\n"
                   "partition=compute, time=00:30:00, account=lab, cpus-per-task=4 (default 1),\n"
                   "mem-per-cpu=2G")
+      ->allow_extra_args(false)
       ->needs(flag)
       ->group(cluster);
   cmd->add_option("--slurm-setup", options.setup,
                   "A shell line both jobs run first (repeatable), e.g. 'module load opencv'")
+      ->allow_extra_args(false)
       ->needs(flag)
       ->group(cluster);
   cmd->add_option("--array-size", options.array_size,
@@ -44,15 +46,18 @@ CLI::Option* SlurmArgs::AddTo(CLI::App* cmd, const std::string& final_job,
       ->group(cluster);
 
   const char* internals = "What the array jobs run";
-  cmd->add_option("--cells", cells,
-                  "Only these cell indices (comma-separated; the cell numbers of results.csv)")
-      ->group(internals);
+  cells_option = cmd->add_option("--cells", cells,
+                                 "Only these cell indices (comma-separated; the cell numbers of "
+                                 "results.csv)")
+                     ->group(internals);
+  flag->excludes(cells_option);
   CLI::Option* tasks = cmd->add_option("--slurm-tasks", slurm_tasks,
                                        "A submission's cells.txt, to name each missing cell's "
                                        "array task")
                            ->check(CLI::ExistingFile)
                            ->group(internals);
   if (needs) tasks->needs(needs);
+  flag->excludes(tasks);
   cmd->add_option("--slurm-array-job", slurm_array_job,
                   "With --slurm-tasks: the array job's id, to report each task's Slurm state")
       ->needs(tasks)
@@ -62,7 +67,12 @@ CLI::Option* SlurmArgs::AddTo(CLI::App* cmd, const std::string& final_job,
 
 std::vector<int> SlurmArgs::Cells() const {
   std::vector<int> out;
-  if (cells.empty()) return out;
+  if (cells.empty()) {
+    if (cells_option && cells_option->count() > 0) {
+      throw InputError("--cells", "--cells", 0, "no cell given (an empty list)");
+    }
+    return out;
+  }
   std::stringstream ss(cells);
   std::string item;
   while (std::getline(ss, item, ',')) {

@@ -17,6 +17,7 @@ struct SlurmArgs {
   std::string cells;            // --cells
   std::string slurm_tasks;      // --slurm-tasks: a submission's cells.txt
   std::string slurm_array_job;  // --slurm-array-job
+  CLI::Option* cells_option = nullptr;
 
   // Adds the options; `final_job` names what runs after the array ("merge", "fit"), `needs` is
   // the option --slurm-tasks needs (e.g. --merge; null: none). Returns the --slurm flag.

@@ -54,8 +54,11 @@ class SweepCommand final : public Command {
                   "Leave the report to a later --merge even when every cell is there")
         ->group("What the array jobs run");
     CLI::Option* slurm = slurm_.AddTo(sub, "merge", "the report", merge);
-    slurm->excludes(sub->get_option("--shard"));
-    slurm->excludes(merge);
+    // An array task's workers are its cpus-per-task (--slurm-opt), its share of the cells and
+    // the report the merge's.
+    for (const char* other : {"--shard", "--merge", "--no-report", "--jobs"}) {
+      slurm->excludes(sub->get_option(other));
+    }
   }
 
   int Run(bool tty) override {

@@ -145,16 +145,21 @@ struct SbatchOption {
   std::string Line() const { return "#SBATCH --" + key + (has_value ? "=" + value : ""); }
 };
 
-// --slurm-opt KEY[=VALUE]: long sbatch option names only, none of those silbench sets itself.
+// --slurm-opt KEY[=VALUE]: long sbatch option names only, none of those silbench sets itself,
+// nor an abbreviation of one (sbatch takes unique prefixes: "arr" is --array), and values that
+// an #SBATCH line carries as they are (sbatch splits those lines at blanks, ends them at '#').
 std::vector<SbatchOption> ParseSbatchOptions(const std::vector<std::string>& given) {
   static const std::map<std::string, std::string> kOwn = {
       {"array", "use --array-size"},
       {"output", "the logs go to OUT/slurm/submit-<K>/"},
       {"error", "the logs go to OUT/slurm/submit-<K>/"},
-      {"dependency", "the merge job's dependency is set by silbench"},
+      {"dependency", "the final job's dependency is set by silbench"},
       {"parsable", "silbench reads the job ids itself"},
       {"wrap", "silbench writes the job scripts"},
-      {"wait", "use --wait"}};
+      {"wait", "use --wait"},
+      {"clusters",
+       "submit from a login node of the cluster that is to run the jobs: the "
+       "queries that follow them ask the local cluster"}};
   std::vector<SbatchOption> opts;
   for (const std::string& g : given) {
     SbatchOption o;
@@ -176,13 +181,28 @@ std::vector<SbatchOption> ParseSbatchOptions(const std::vector<std::string>& giv
                            "': expected KEY=VALUE or KEY with sbatch's long option name, e.g. "
                            "partition=compute, time=01:00:00 or exclusive");
     }
-    if (const auto own = kOwn.find(o.key); own != kOwn.end()) {
-      throw InputError("--slurm-opt", "--slurm-opt", 0,
-                       "'" + o.key + "' is set by silbench (" + own->second + ")");
+    for (const auto& [name, why] : kOwn) {
+      if (name.rfind(o.key, 0) == 0) {
+        throw InputError("--slurm-opt", "--slurm-opt", 0,
+                         "'" + o.key + "'" + (o.key == name ? "" : " (--" + name + ")") +
+                             " is set by silbench (" + why + ")");
+      }
     }
-    if (o.value.find_first_of("\n\r") != std::string::npos) {
+    if (o.value.find_first_of(" \t\n\r#'\"\\") != std::string::npos) {
       throw InputError("--slurm-opt", "--slurm-opt", 0,
-                       "'" + o.key + "': the value holds a newline");
+                       "'" + g +
+                           "': the value holds a blank, '#', a quote or a backslash, which an "
+                           "#SBATCH line cannot carry");
+    }
+    if (o.key == "cpus-per-task") {
+      char* end = nullptr;
+      const long n = std::strtol(o.value.c_str(), &end, 10);
+      if (o.value.empty() || *end != '\0' || n < 1 || n > 256) {
+        throw InputError("--slurm-opt", "--slurm-opt", 0,
+                         "cpus-per-task: must be a whole number in [1, 256] (the worker "
+                         "processes of a task), got '" +
+                             o.value + "'");
+      }
     }
     opts.push_back(o);
   }
@@ -198,11 +218,11 @@ const SbatchOption* Find(const std::vector<SbatchOption>& opts, const std::strin
 
 // A path Slurm's #SBATCH lines and file name patterns carry as it is.
 void CheckSlurmPath(const std::string& what, const std::string& path) {
-  if (path.find_first_of(" \t\n\r'\"\\%") != std::string::npos) {
+  if (path.find_first_of(" \t\n\r'\"\\%#") != std::string::npos) {
     throw InputError("--slurm", "--slurm", 0,
                      what + " '" + path +
-                         "' holds a space, quote, backslash or '%', which sbatch's #SBATCH lines "
-                         "and log name patterns cannot carry; choose another");
+                         "' holds a blank, quote, backslash, '#' or '%', which sbatch's #SBATCH "
+                         "lines and log name patterns cannot carry; choose another");
   }
 }
 
@@ -212,7 +232,7 @@ void CheckSlurmPath(const std::string& what, const std::string& path) {
 std::vector<std::string> Queued(const std::vector<std::string>& jobs, bool* answered = nullptr) {
   std::string list;
   for (const std::string& j : jobs) list += (list.empty() ? "" : ",") + j;
-  const ProgramResult r = RunProgram({"squeue", "-h", "-j", list, "-o", "%i %T"});
+  const ProgramResult r = RunProgram({"squeue", "--noheader", "--jobs=" + list, "--format=%i %T"});
   std::vector<std::string> lines;
   if (answered) *answered = r.status == 0 || r.err.find("Invalid job id") != std::string::npos;
   if (r.status != 0) return lines;  // "Invalid job id specified": all of them have ended
@@ -242,12 +262,23 @@ void CheckNoActiveSubmission(const fs::path& slurm_dir) {
     } catch (const std::exception&) {
       continue;  // not ours, or half-written by a submission that died: nothing to wait for
     }
-    if (ids.empty() || Queued(ids).empty()) continue;
+    if (ids.empty()) continue;
     std::string spaced, commas;
     for (const std::string& id : ids) {
       spaced += (spaced.empty() ? "" : " ") + id;
       commas += (commas.empty() ? "" : ",") + id;
     }
+    bool answered = false;
+    const bool queued = !Queued(ids, &answered).empty();
+    if (!answered) {
+      throw InputError("--slurm", "--slurm", 0,
+                       "squeue did not answer, so whether " + entry.path().filename().string() +
+                           " of this folder (jobs " + spaced +
+                           ") is still queued cannot be told; submitting now could run its cells "
+                           "twice: try again when `squeue -j " +
+                           commas + "` answers");
+    }
+    if (!queued) continue;
     throw InputError("--slurm", "--slurm", 0,
                      entry.path().filename().string() + " of this folder (jobs " + spaced +
                          ") is still queued or running: wait for its merge job to end (squeue -j " +
@@ -287,11 +318,17 @@ std::string JobName(const SlurmJobs& jobs, const std::vector<SbatchOption>& opts
   return name;
 }
 
-// The lines both scripts end with: the user's set-up, this folder, silbench.
-std::string Run(const SlurmJobs& jobs, const SlurmOptions& s, const std::string& args) {
-  std::string r;
+// The user's set-up lines, under `set -eo pipefail` only (module and conda scripts read unset
+// variables), then -u for the rest.
+std::string Setup(const SlurmOptions& s) {
+  std::string r = "set -eo pipefail\n";
   for (const std::string& line : s.setup) r += line + "\n";
-  r += "cpus=${SLURM_CPUS_PER_TASK:-1}\n";
+  return r + "set -u\n";
+}
+
+// The lines both scripts end with: the thread settings, this folder, silbench.
+std::string Run(const SlurmJobs& jobs, const std::string& args) {
+  std::string r = "cpus=${SLURM_CPUS_PER_TASK:-1}\n";
   r += "# One worker process per CPU of the job, each on one thread (llvmpipe, OpenCV, OpenMP).\n";
   r += "export LP_NUM_THREADS=0 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1\n";
   r += "cd " + ShellQuote(jobs.cwd) + "\n";
@@ -309,11 +346,14 @@ std::string ArrayScript(const SlurmJobs& jobs, const SlurmOptions& s,
   for (const SbatchOption& opt : opts) {
     if (opt.key != "job-name") o << opt.Line() << "\n";
   }
-  o << "set -euo pipefail\n";
+  o << Setup(s);
   o << "cells=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" "
     << ShellQuote((sub / "cells.txt").string()) << ")\n";
+  o << "if [ -z \"$cells\" ]; then\n"
+    << "  echo \"silbench: array task $SLURM_ARRAY_TASK_ID has no line in cells.txt\" >&2\n"
+    << "  exit 1\nfi\n";
   o << "echo \"silbench: array task $SLURM_ARRAY_TASK_ID on $(hostname): cells $cells\"\n";
-  o << Run(jobs, s, jobs.cells_command);
+  o << Run(jobs, jobs.cells_command);
   return o.str();
 }
 
@@ -332,10 +372,10 @@ std::string FinalScript(const SlurmJobs& jobs, const SlurmOptions& s,
     }
     o << opt.Line() << "\n";
   }
-  o << "set -euo pipefail\n";
+  o << Setup(s);
   o << "cells_txt=" << ShellQuote((sub / "cells.txt").string()) << "\n";
   o << "array_job=${1:-}  # the array job's id, for its tasks' states\n";
-  o << Run(jobs, s, jobs.final_command);
+  o << Run(jobs, jobs.final_command);
   return o.str();
 }
 
@@ -344,23 +384,38 @@ void WriteScript(const fs::path& path, const std::string& text) {
   ::chmod(path.c_str(), 0755);
 }
 
-// sbatch --parsable ARGS...: the job id ("123", from "123" or "123;cluster"); throws with
-// sbatch's own message when it refuses.
+// sbatch refused (`queued` false), or exited 0 without a job id that could be read (`queued`
+// true: a site's wrapper may have queued it all the same).
+struct SbatchError : std::runtime_error {
+  SbatchError(const std::string& what, bool maybe_queued)
+      : std::runtime_error(what), queued(maybe_queued) {}
+  bool queued;
+};
+
+// sbatch --parsable ARGS...: the job id ("123", from the last line "123" or "123;cluster").
 std::string Sbatch(const std::string& sbatch, std::vector<std::string> args) {
   args.insert(args.begin(), {sbatch, "--parsable"});
   const ProgramResult r = RunProgram(args);
-  std::string id = Trim(r.out);
+  std::string id, line;
+  std::stringstream lines(r.out);
+  while (std::getline(lines, line)) {
+    if (!Trim(line).empty()) id = Trim(line);
+  }
   id = id.substr(0, id.find(';'));
   const bool numeric = !id.empty() && std::all_of(id.begin(), id.end(), [](char c) {
     return std::isdigit(static_cast<unsigned char>(c));
   });
-  if (r.status != 0 || !numeric) {
-    std::string cmd;
-    for (const std::string& a : args) cmd += (cmd.empty() ? "" : " ") + a;
-    throw std::runtime_error(cmd + " failed (exit " + std::to_string(r.status) +
-                             "): " + Trim(r.err + r.out));
+  if (r.status == 0 && numeric) return id;
+  std::string cmd;
+  for (const std::string& a : args) cmd += (cmd.empty() ? "" : " ") + a;
+  if (r.status == 0) {
+    throw SbatchError(cmd + " exited 0 but printed no job id ('" + Trim(r.out) +
+                          "'): the job may be queued all the same; look with squeue and "
+                          "scancel it before submitting again",
+                      true);
   }
-  return id;
+  throw SbatchError(cmd + " failed (exit " + std::to_string(r.status) + "): " + Trim(r.err + r.out),
+                    false);
 }
 
 // Counts the array's tasks in squeue's lines ("12_3", "12_[4-8,10]", "12_[0-99%4]").
@@ -383,8 +438,10 @@ int CountTasks(const std::string& id) {
 
 // --wait: squeue until both jobs have left the queue, with a progress line; then the final
 // job's verdict and its log.
+// The progress lines go to `log` (stderr, the terminal `progress` was decided on).
 int Follow(const std::string& array_job, const std::string& final_job, int tasks,
-           const fs::path& final_log, const SlurmOptions& s, std::ostream& out) {
+           const fs::path& final_log, const SlurmJobs& jobs, fs::file_time_type submitted,
+           const SlurmOptions& s, std::ostream& out, std::ostream& log) {
   std::string last;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> ids = {final_job};
@@ -419,17 +476,23 @@ int Follow(const std::string& array_job, const std::string& final_job, int tasks
     }
     now << final_what << ": " << final_state;
     if (s.progress) {
-      out << "\r" << now.str() << " (" << seconds << " s)   " << std::flush;
+      log << "\r" << now.str() << " (" << seconds << " s)   " << std::flush;
     } else if (now.str() != last) {
-      out << now.str() << " (" << seconds << " s)\n" << std::flush;
+      log << now.str() << " (" << seconds << " s)\n" << std::flush;
     }
     last = now.str();
     if (final_state == "done" && running + pending == 0) break;
     std::this_thread::sleep_for(std::chrono::seconds(std::max(1, s.poll_s)));
   }
-  if (s.progress) out << "\n";
+  if (s.progress) log << "\n";
   bool ok = false;
-  const std::string state = SlurmJobState(final_job, &ok);
+  std::string state = SlurmJobState(final_job, &ok);
+  if (state.rfind("unknown", 0) == 0) {
+    // No accounting and past MinJobAge: judge by what the final job writes.
+    std::error_code ec;
+    ok = fs::exists(jobs.result_path, ec) && fs::last_write_time(jobs.result_path, ec) >= submitted;
+    state += ok ? "; it wrote " + jobs.result_path : "; " + jobs.result_path + " was not written";
+  }
   out << final_what << ": " << state << "; its log, " << final_log.string() << ":\n";
   std::error_code ec;
   if (fs::exists(final_log, ec)) out << io::ReadFile(final_log.string());
@@ -522,6 +585,10 @@ std::string CheckSlurm(const SlurmOptions& s, const std::string& out_abs) {
       throw InputError("--slurm-setup", "--slurm-setup", 0, "one shell line each, no newlines");
     }
   }
+  if (s.wait && s.dry_run) {
+    throw InputError("--wait", "--wait", 0,
+                     "--wait follows the jobs submitted, so it cannot go with --dry-run");
+  }
   std::string sbatch;
   if (!s.dry_run) {
     sbatch = FindOnPath("sbatch");
@@ -539,8 +606,8 @@ std::string CheckSlurm(const SlurmOptions& s, const std::string& out_abs) {
 
 int SubmitSlurmJobs(const SlurmJobs& jobs, const std::vector<int>& cells, int total_cells,
                     const std::string& out_abs, const std::string& sbatch, const SlurmOptions& s,
-                    std::ostream& out) {
-  CheckSlurmPath("silbench", jobs.silbench);
+                    std::ostream& out, std::ostream& log) {
+  const fs::file_time_type submitted = fs::file_time_type::clock::now();
   const std::vector<SbatchOption> opts = ParseSbatchOptions(s.sbatch);
   const int n = static_cast<int>(cells.size());
   const int tasks = std::min(s.array_size > 0 ? s.array_size : kMaxArrayTasks, n);
@@ -579,9 +646,9 @@ int SubmitSlurmJobs(const SlurmJobs& jobs, const std::vector<int>& cells, int to
   if (tasks > 0) {
     try {
       array_job = Sbatch(sbatch, {array_script.string()});
-    } catch (const std::exception&) {
+    } catch (const SbatchError& e) {
       std::error_code ec;
-      fs::remove_all(sub, ec);  // nothing was submitted: leave no trace
+      if (!e.queued) fs::remove_all(sub, ec);  // nothing was submitted: leave no trace
       throw;
     }
     ids["array_job"] = array_job;
@@ -594,14 +661,20 @@ int SubmitSlurmJobs(const SlurmJobs& jobs, const std::vector<int>& cells, int to
     final_job = tasks > 0 ? Sbatch(sbatch, {"--dependency=afterany:" + array_job,
                                             final_script.string(), array_job})
                           : Sbatch(sbatch, {final_script.string()});
-  } catch (const std::exception&) {
-    std::error_code ec;
-    if (tasks > 0) {
-      RunProgram({"scancel", array_job});  // an array without its final job would be half-done
-    } else {
-      fs::remove_all(sub, ec);
+  } catch (const SbatchError& e) {
+    if (tasks == 0) {
+      std::error_code ec;
+      if (!e.queued) fs::remove_all(sub, ec);
+      throw;
     }
-    throw;
+    // An array without its final job would be left half-done: cancel it, and say how that went.
+    const ProgramResult cancel = RunProgram({"scancel", array_job});
+    throw std::runtime_error(
+        std::string(e.what()) + "; " +
+        (cancel.status == 0
+             ? "cancelled array job " + array_job + " again, so nothing is left queued"
+             : "and cancelling array job " + array_job + " failed too (" +
+                   Trim(cancel.err + cancel.out) + "): run `scancel " + array_job + "` yourself"));
   }
   ids[jobs.final_name + "_job"] = final_job;
   io::WriteFileAtomic((sub / "jobs.json").string(), ids.dump(2) + "\n");
@@ -623,7 +696,7 @@ int SubmitSlurmJobs(const SlurmJobs& jobs, const std::vector<int>& cells, int to
          "only those\n"
       << std::flush;
   if (!s.wait) return 0;
-  return Follow(array_job, final_job, tasks, final_log, s, out);
+  return Follow(array_job, final_job, tasks, final_log, jobs, submitted, s, out, log);
 }
 
 int SubmitSweep(const Experiment& e, const SweepOptions& o, const SweepInvocation& inv,
@@ -636,7 +709,7 @@ int SubmitSweep(const Experiment& e, const SweepOptions& o, const SweepInvocatio
     if (!fs::exists(fs::path(inv.out_dir) / "report.html", ec)) {
       SweepOptions merge = o;
       merge.merge_only = true;
-      RunSweep(e, merge, log);
+      if (!RunSweep(e, merge, log).report_written) return 1;  // said why on `log`
       out << "every cell had finished: wrote the report here\n";
     } else {
       out << "nothing to submit: every cell has finished\n";
@@ -663,7 +736,9 @@ int SubmitSweep(const Experiment& e, const SweepOptions& o, const SweepInvocatio
       "The merge, run after the array job (its id as $1): the report once every cell\n"
       "# is there, otherwise each missing cell with its array task's state (exit 1).";
   jobs.result = inv.out_dir + "/report.html";
-  return SubmitSlurmJobs(jobs, cells, static_cast<int>(e.cells.size()), out_abs, sbatch, s, out);
+  jobs.result_path = out_abs + "/report.html";
+  return SubmitSlurmJobs(jobs, cells, static_cast<int>(e.cells.size()), out_abs, sbatch, s, out,
+                         log);
 }
 
 }  // namespace silbench::experiments

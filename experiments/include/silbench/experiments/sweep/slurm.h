@@ -63,6 +63,7 @@ struct SlurmJobs {
   std::string final_what;             // its scripts' header line
   bool final_uses_task_cpus = false;  // the user's cpus-per-task for the final job too
   std::string result;                 // what the final job writes, for the message
+  std::string result_path;            // the same, absolute: --wait's verdict without sacct
 };
 
 // Checks the Slurm options, finds sbatch on PATH (not with dry_run) and refuses while an earlier
@@ -74,7 +75,7 @@ std::string CheckSlurm(const SlurmOptions& slurm, const std::string& out_abs);
 // to follow them. Returns 0, or with `wait` the final job's verdict.
 int SubmitSlurmJobs(const SlurmJobs& jobs, const std::vector<int>& cells, int total_cells,
                     const std::string& out_abs, const std::string& sbatch,
-                    const SlurmOptions& slurm, std::ostream& out);
+                    const SlurmOptions& slurm, std::ostream& out, std::ostream& log);
 
 std::string ShellQuote(const std::string& word);  // one word for bash, single-quoted
 
