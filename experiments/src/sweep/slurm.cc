@@ -281,8 +281,8 @@ void CheckNoActiveSubmission(const fs::path& slurm_dir) {
     if (!queued) continue;
     throw InputError("--slurm", "--slurm", 0,
                      entry.path().filename().string() + " of this folder (jobs " + spaced +
-                         ") is still queued or running: wait for its merge job to end (squeue -j " +
-                         commas + "), or cancel it (scancel " + spaced + "), then submit again");
+                         ") is still queued or running: wait for it to end (squeue -j " + commas +
+                         "), or cancel it (scancel " + spaced + "), then submit again");
   }
 }
 
