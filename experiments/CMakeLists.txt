@@ -19,7 +19,9 @@ add_library(silbench_bench
   src/dataset/dataset_config.cc
   src/loop/bench_run.cc
   src/loop/edge_device.cc
+  src/loop/litchi_scoring.cc
   src/loop/picking_truth.cc
+  src/loop/stereo_rig_calibration.cc
   src/loop/trigger_scoring.cc
   src/loop/truth_association.cc
   src/metrics/detection_metrics.cc
@@ -45,6 +47,7 @@ add_library(silbench_experiments
   src/dataset/plan.cc
   src/dataset/randomize.cc
   src/dataset/units.cc
+  src/formats/litchi_formats.cc
   src/formats/run_formats.cc
   src/formats/run_readers.cc
   src/jobs/evaluate_job.cc

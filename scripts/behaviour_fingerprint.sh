@@ -30,6 +30,12 @@ quick="--quick"
 "$bin" track "$out/run/detections.csv" --scene scenes/tube_bench.yaml --out "$out/track" \
   > "$out/track.log" 2>&1
 "$bin" picking scenes/litchi_bench.yaml --clusters 6 --out "$out/picking" > "$out/picking.log" 2>&1
+"$bin" preposition scenes/litchi_orchard.yaml --views 1 --out "$out/preposition" \
+  > "$out/preposition.log" 2>&1
+"$bin" fruit-track scenes/litchi_orchard.yaml --sequences 1 --set fruit_track.fps=3 \
+  --out "$out/fruit_track" > "$out/fruit_track.log" 2>&1
+"$bin" dataset scenes/litchi_orchard.yaml --images 2 --out "$out/dataset_orchard" --jobs 2 \
+  > "$out/dataset_orchard.log" 2>&1
 "$bin" dataset scenes/tube_bench.yaml --images 48 --out "$out/dataset_tube" --jobs 2 \
   > "$out/dataset_tube.log" 2>&1
 "$bin" dataset scenes/litchi_bench.yaml --images 8 --out "$out/dataset_litchi" --jobs 2 \
@@ -40,8 +46,11 @@ sha256sum table5/results.csv table5/regression.json \
   run/summary.json run/targets.csv run/trace.csv run/tracks.csv run/detections.csv \
   run/frames.csv run/events.csv run/trace.png \
   track/tracks.csv track/events.csv track/mot/track.txt \
-  picking/clusters.csv picking/summary.json
-# The manifests list every file's SHA-256, and the commit they were made by (left out here).
-for d in dataset_tube dataset_litchi; do
-  echo "$(grep -v '"git_commit"' "$d/manifest.json" | sha256sum | cut -d' ' -f1)  $d/manifest.json (without git_commit)"
+  picking/clusters.csv picking/summary.json \
+  preposition/clusters.csv preposition/fruits.csv fruit_track/sequences.csv \
+  fruit_track/thresholds.csv
+# These list the commit they were made by (left out here); the manifests list every file's SHA-256.
+for f in preposition/summary.json fruit_track/summary.json dataset_tube/manifest.json \
+         dataset_litchi/manifest.json dataset_orchard/manifest.json; do
+  echo "$(grep -v '"git_commit"' "$f" | sha256sum | cut -d' ' -f1)  $f (without git_commit)"
 done

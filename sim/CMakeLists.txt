@@ -18,7 +18,9 @@ add_library(silbench_sim
   src/tube_bench_rig.cc
   src/litchi_rig_config.cc
   src/litchi_rig.cc
-  src/orchard.cc)
+  src/orchard.cc
+  src/litchi_stage.cc
+  src/physics_engine.cc)
 target_include_directories(silbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Bullet, GL/OSMesa/EGL, GLM and tinygltf are private: no public header names them. The scene files
 # are read in experiments/ (scene/), which fills each module's own config.

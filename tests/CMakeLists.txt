@@ -31,6 +31,7 @@ add_executable(silbench_tests
   box_pairing_test.cc
   fruit_instances_test.cc
   contour_normals_test.cc
+  statistics_test.cc
   dataset_test.cc
   track_test.cc
   check_test.cc

@@ -57,12 +57,27 @@ TEST(OutputDirTest, AFolderThatCannotTakeTheOutputIsRefusedFirst) {
   const std::string base = ScratchDir("output_dir_refused");
   std::ofstream(base + "/file") << "x";
   EXPECT_THROW(CheckOutputDirUsable(base + "/file"), InputError);
-  EXPECT_THROW(CheckOutputDirUsable(base + "/missing/out"), InputError);
+  // A file where a parent folder should be.
+  EXPECT_THROW(CheckOutputDirUsable(base + "/file/out"), InputError);
   fs::create_directories(base + "/full");
   std::ofstream(base + "/full/x") << "x";
   EXPECT_THROW(CheckOutputDirUsable(base + "/full"), InputError);
   EXPECT_NO_THROW(CheckOutputDirUsable(base + "/new"));
   EXPECT_FALSE(fs::exists(base + "/new"));
+}
+
+// `--out out/run1` in a fresh clone: the missing parents are made, the folder itself is not.
+TEST(OutputDirTest, MissingParentFoldersAreCreated) {
+  const std::string base = ScratchDir("output_dir_parents");
+  EXPECT_NO_THROW(CheckOutputDirUsable(base + "/a/b/out"));
+  EXPECT_TRUE(fs::is_directory(base + "/a/b"));
+  EXPECT_FALSE(fs::exists(base + "/a/b/out"));
+  {
+    StagedOutputDir out(base + "/c/d/out");
+    out.WriteText("x.txt", "x");
+    out.Commit();
+  }
+  EXPECT_TRUE(fs::exists(base + "/c/d/out/x.txt"));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "silbench/experiments/formats/litchi_formats.h"
 #include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/io/output_dir.h"
 #include "test_util.h"
@@ -115,14 +116,6 @@ TEST(PickingJobTest, PixelConstantsScaleWithEachCamerasView) {
   EXPECT_DOUBLE_EQ(k.roi_width, def.picking.method.roi_width);       // nor fractions
 }
 
-TEST(PickingJobTest, QuantilesAreLinearBetweenOrderStatistics) {
-  EXPECT_EQ(experiments::Quantile({}, 0.5), 0.0);
-  EXPECT_EQ(experiments::Quantile({3.0}, 0.9), 3.0);
-  EXPECT_DOUBLE_EQ(experiments::Quantile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);  // numpy: 2.5
-  EXPECT_DOUBLE_EQ(experiments::Quantile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 0.9), 9.1);
-  EXPECT_DOUBLE_EQ(experiments::Quantile({1.0, 2.0}, 1.0), 2.0);
-}
-
 // The fault-tolerant cut on a constructed main stem (vertical, branch at z = 1.0 m, fork at
 // 0.9 m, P' 15 mm above it): the jaws (r1 = 10 mm) pick it anywhere on the stem, the second
 // cut's 10 mm shear towards P' recovers a point up to 20 mm off, nothing further.
@@ -211,7 +204,7 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
       "normals found %d/6, R2 %d/6\n",
       kh_found, kh_r2, kh_matched ? kh_err / kh_matched : 0.0, mid_r2, nv_found, nv_r2);
   // The instance-mask method finds a point and a type on every cluster (its figures over 20
-  // clusters are in the README).
+  // clusters are in docs/commands/picking.md).
   EXPECT_EQ(nv_found, 6);
   EXPECT_EQ(nv_typed, 6);
   EXPECT_GE(kh_found, 4);

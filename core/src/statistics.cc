@@ -4,6 +4,42 @@
 #include <cmath>
 
 namespace silbench {
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+double Max(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+namespace {
+double SumOfSquares(const std::vector<double>& v, double mean) {
+  double sum2 = 0;
+  for (double x : v) sum2 += (x - mean) * (x - mean);
+  return sum2;
+}
+}  // namespace
+
+double Std(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::sqrt(SumOfSquares(v, Mean(v)) / static_cast<double>(v.size()));
+}
+
+double SampleStd(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  return std::sqrt(SumOfSquares(v, Mean(v)) / static_cast<double>(v.size() - 1));
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double at = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(at));
+  if (i + 1 >= v.size()) return v.back();
+  return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
+}
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;

@@ -32,10 +32,7 @@ void CheckOutputDirUsable(const std::string& target) {
           "'" + target + "' exists and is not empty; choose a new folder or remove it");
     }
   }
-  const fs::path parent = fs::absolute(fs::path(target), ec).parent_path();
-  if (!fs::is_directory(parent, ec)) {
-    throw InputError("--out", "--out", 0, "parent folder '" + parent.string() + "' does not exist");
-  }
+  const fs::path parent = MakeParentFolders(target);
   RemoveStaleStaging(target);
   // The output is staged beside the target and renamed into place: a mount point cannot be
   // replaced, and the parent must take a new folder.
@@ -54,6 +51,18 @@ void CheckOutputDirUsable(const std::string& target) {
                      "cannot create folders in '" + parent.string() + "': " + std::strerror(errno));
   }
   ::rmdir(probe.c_str());
+}
+
+std::filesystem::path MakeParentFolders(const std::string& target) {
+  std::error_code ec;
+  const fs::path parent = fs::absolute(fs::path(target), ec).lexically_normal().parent_path();
+  fs::create_directories(parent, ec);
+  if (ec || !fs::is_directory(parent)) {
+    throw InputError("--out", "--out", 0,
+                     "cannot create the parent folder '" + parent.string() +
+                         "': " + (ec ? ec.message() : "a file of that name is in the way"));
+  }
+  return parent;
 }
 
 std::string StagingPath(const std::string& target) {

@@ -15,6 +15,7 @@
 #include "silbench/core/errors.h"
 #include "silbench/experiments/jobs/fruit_track_job.h"
 #include "silbench/experiments/jobs/picking_job.h"
+#include "silbench/experiments/loop/litchi_scoring.h"
 #include "silbench/experiments/jobs/preposition_job.h"
 #include "silbench/experiments/jobs/run_job.h"
 #include "silbench/experiments/scene/scene_loader.h"

@@ -43,7 +43,7 @@ class CheckCommand final : public Command {
      "(picking), compare its metrics with an expectations file (bounds, or a baseline with\n"
      "tolerances; per cell or overall) and print a table. Writes DIR/check.json and, with\n"
      "--junit, JUnit XML. Exit 0: every expectation holds; 1: one fails; 2: bad input.\n"
-     "The project's own: experiments/expectations/ (README, \"silbench check\").",
+     "The project's own: experiments/expectations/ (docs/commands/check.md).",
      [](CLI::App* sub) { return std::make_unique<CheckCommand>(sub); }});
 
 }  // namespace

@@ -51,7 +51,7 @@ class DatasetCommand final : public Command {
     {50, "dataset",
      "Generate labelled synthetic training images from either bench (tube: class tube;\n"
      "litchi: fruit and cluster, optionally stem), with domain randomisation and the trunk\n"
-     "paper's augmentations (the scene's dataset: section; README, \"silbench dataset\").\n"
+     "paper's augmentations (the scene's dataset: section; docs/commands/dataset.md).\n"
      "Writes the YOLO/Ultralytics layout (images/, labels/, data.yaml), masks/ (uint16\n"
      "instance ids), depth/ (uint16 mm), annotations/instances_SPLIT.json (COCO, RLE masks),\n"
      "meta/NAME.json (intrinsics, X_WC, visibility, randomisation used), MOTChallenge\n"

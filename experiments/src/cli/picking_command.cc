@@ -3,6 +3,7 @@
 
 #include "cli/command.h"
 #include "cli/scene_args.h"
+#include "silbench/experiments/formats/litchi_formats.h"
 #include "silbench/experiments/jobs/picking_job.h"
 #include "silbench/io/output_dir.h"
 

@@ -18,7 +18,7 @@
 #include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
-#include "silbench/sim/physics/bench_world.h"
+#include "silbench/sim/physics_engine.h"
 
 namespace silbench::experiments {
 namespace {

@@ -19,7 +19,7 @@
 #include "silbench/experiments/dataset/dataset.h"
 #include "silbench/experiments/dataset/dataset_labels.h"
 #include "silbench/io/output_dir.h"
-#include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/litchi_stage.h"
 #include "silbench/sim/render/renderer.h"
 
 namespace silbench::experiments::dataset_detail {

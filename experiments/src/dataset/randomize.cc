@@ -1,4 +1,4 @@
-// Domain randomisation of a dataset unit's scene (README, "silbench dataset"): lighting, colours,
+// Domain randomisation of a dataset unit's scene (docs/commands/dataset.md): lighting, colours,
 // textures, belt speed, tube sizes and places, camera pose, distractors, occluders, noise.
 #include <algorithm>
 #include <cmath>

@@ -14,7 +14,7 @@
 #include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/orchard.h"
-#include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/litchi_stage.h"
 #include "silbench/sim/tube_bench_rig.h"
 
 namespace silbench::experiments::dataset_detail {
@@ -275,39 +275,21 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
   (*unit_meta)["timing"] = {{"setup_s", setup_s}, {"render_s", render_s}, {"write_s", write_s}};
 }
 
-// The settled clusters of one litchi unit: the lab's one, or an orchard tree's.
+// The settled clusters of one litchi unit (the lab's one, or an orchard tree's) and the centre
+// of all their fruits.
 struct LitchiUnitScene {
-  bool orchard = false;
-  sim::OrchardSpec tree;  // orchard: its scenery (its clusters are `specs`)
-  std::vector<sim::ClusterSpec> specs;
-  std::vector<sim::SettleResult> settle;
-  std::vector<sim::ClusterSnapshot> poses;
-  std::vector<sim::ClusterTruth> truths;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // of all the fruits
-  bool all_settled = true;
+  std::unique_ptr<sim::LitchiStage> stage;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
 };
 
 LitchiUnitScene SettleLitchiUnit(const LitchiBenchConfig& base, std::uint64_t unit_seed) {
   LitchiUnitScene u;
-  u.orchard = base.orchard.enabled;
-  std::vector<std::uint64_t> seeds;
-  if (u.orchard) {
-    u.tree = sim::GenerateOrchard(base.orchard, base.world.cluster, unit_seed);
-    u.specs = u.tree.clusters;
-    seeds = u.tree.cluster_seeds;
-  } else {
-    u.specs = {sim::GenerateCluster(base.world.cluster, unit_seed)};
-    seeds = {unit_seed};
-  }
+  u.stage = std::make_unique<sim::LitchiStage>(base.world, base.orchard, unit_seed);
+  u.stage->Settle();
   std::size_t fruits = 0;
-  for (std::size_t i = 0; i < u.specs.size(); ++i) {
-    sim::ClusterWorld world(base.world, u.specs[i], seeds[i]);
-    u.settle.push_back(world.Settle());
-    u.poses.push_back(world.Snapshot());
-    u.truths.push_back(world.Truth());
-    u.all_settled = u.all_settled && u.settle.back().settled;
-    for (const Eigen::Vector3d& p : u.truths.back().fruit_centres) u.centre += p;
-    fruits += u.truths.back().fruit_centres.size();
+  for (const sim::ClusterTruth& t : u.stage->truths()) {
+    for (const Eigen::Vector3d& p : t.fruit_centres) u.centre += p;
+    fruits += t.fruit_centres.size();
   }
   u.centre /= static_cast<double>(std::max<std::size_t>(1, fruits));
   return u;
@@ -317,7 +299,7 @@ LitchiUnitScene SettleLitchiUnit(const LitchiBenchConfig& base, std::uint64_t un
 // (class 1: its fruits' pixels) and, with the stem class, its stems (class 2).
 void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::ClusterViewTruth& vt,
                       const LitchiBenchConfig& config, View* v) {
-  const sim::ClusterTruth& truth = u.truths[c];
+  const sim::ClusterTruth& truth = u.stage->truths()[c];
   LabelObject cluster;
   cluster.class_id = 1;
   for (const sim::FruitView& fv : vt.fruits) {
@@ -331,10 +313,10 @@ void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::Cluste
     v->objects.push_back(fruit);
     json t = {{"fruit", fv.fruit},
               {"center_W", Vec(truth.fruit_centres[static_cast<std::size_t>(fv.fruit)])},
-              {"diameter_m", u.specs[c].fruits[static_cast<std::size_t>(fv.fruit)].diameter}};
-    if (u.orchard) {
+              {"diameter_m", u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].diameter}};
+    if (u.stage->orchard()) {
       t["cluster"] = c;
-      t["mature"] = u.specs[c].fruits[static_cast<std::size_t>(fv.fruit)].mature;
+      t["mature"] = u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].mature;
     }
     v->truth.push_back(t);
   }
@@ -343,14 +325,14 @@ void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::Cluste
             {"picking_px", {vt.picking_px.x(), vt.picking_px.y()}},
             {"picking_in_image", vt.picking_in_image},
             {"scene_type", std::string(1, MidlineTruthOf(vt, config).type)}};
-  if (u.orchard) t["cluster"] = c;
+  if (u.stage->orchard()) t["cluster"] = c;
   v->truth.push_back(t);
   if (config.dataset.stem_class) {
     LabelObject stem;
     stem.class_id = 2;
     stem.ids = {static_cast<std::uint16_t>(sim::kStemInstanceId + c)};
     v->objects.push_back(stem);
-    v->truth.push_back(u.orchard ? json{{"cluster", c}} : json::object());
+    v->truth.push_back(u.stage->orchard() ? json{{"cluster", c}} : json::object());
   }
 }
 
@@ -371,7 +353,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     const std::uint64_t view_seed =
         StreamSeed(unit_seed, kRandomizeStream, static_cast<std::uint64_t>(r));
     json used;
-    std::vector<sim::ClusterSpec> look = u.specs;
+    std::vector<sim::ClusterSpec> look = u.stage->specs();
     LitchiBenchConfig c = RandomizeLitchi(base, view_seed, u.centre, &look, &used);
     c.seed = view_seed;
     if (!renderers->stereo) {
@@ -383,9 +365,9 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     sim::LitchiRig rig(c.rig, c.seed, renderers->stereo.get(), renderers->rgbd.get());
     (*unit_meta)["renderer"] = rig.RendererDescription();
     sim::LitchiScene ls;
-    ls.orchard = u.orchard ? &u.tree : nullptr;
+    ls.orchard = u.stage->orchard() ? &u.stage->tree() : nullptr;
     for (std::size_t i = 0; i < look.size(); ++i)
-      ls.clusters.push_back({&look[i], &u.poses[i], &u.truths[i]});
+      ls.clusters.push_back({&look[i], &u.stage->poses()[i], &u.stage->truths()[i]});
     View v;
     std::vector<sim::ClusterViewTruth> clusters;
     if (d.camera == DatasetCamera::kRgbd) {
@@ -408,15 +390,15 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     for (std::size_t i = 0; i < clusters.size(); ++i) AddClusterLabels(u, i, clusters[i], c, &v);
     render_s += Since(t0);  // the rig's set-up included
     t0 = std::chrono::steady_clock::now();
-    if (u.orchard) {
-      v.info = {{"tree", unit}, {"clusters", u.specs.size()}};
+    if (u.stage->orchard()) {
+      v.info = {{"tree", unit}, {"clusters", u.stage->specs().size()}};
     } else {
       v.info = {{"cluster", unit}};
     }
     v.info["view"] = r;
     v.info["camera_name"] = DatasetCameraName(d.camera);
-    v.info["settled"] = u.all_settled;
-    if (!u.orchard) v.info["settle_time_s"] = SimTimeToSeconds(u.settle.front().time);
+    v.info["settled"] = u.stage->all_settled();
+    if (!u.stage->orchard()) v.info["settle_time_s"] = SimTimeToSeconds(u.stage->settle().front().time);
     v.info["randomization"] = used;
     EmitRender(scene, plan, unit, r, v, images - r * per_render, files, nullptr, unit_meta);
     write_s += Since(t0);

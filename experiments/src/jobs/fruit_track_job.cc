@@ -16,7 +16,6 @@
 #include "silbench/core/sensor_frame.h"
 #include "silbench/experiments/build_info.h"
 #include "silbench/experiments/formats/run_formats.h"
-#include "silbench/experiments/jobs/picking_job.h"
 #include "silbench/experiments/report/plot.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
@@ -25,7 +24,7 @@
 #include "silbench/perception/picking/fruit_detector.h"
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/orchard.h"
-#include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/litchi_stage.h"
 
 namespace silbench::experiments {
 namespace {
@@ -202,36 +201,19 @@ SequenceData RunSequence(const LitchiBenchConfig& config, int index, sim::Litchi
   SequenceData s;
   s.info.sequence = index;
   s.info.seed = StreamSeed(config.seed, kFruitTrackStream, static_cast<std::uint64_t>(index));
-  const sim::OrchardSpec tree =
-      sim::GenerateOrchard(config.orchard, config.world.cluster, s.info.seed);
-  const std::size_t n = tree.clusters.size();
-  std::vector<std::unique_ptr<sim::ClusterWorld>> worlds;
-  std::vector<SimTime> t0;
-  for (std::size_t c = 0; c < n; ++c) {
-    worlds.push_back(
-        std::make_unique<sim::ClusterWorld>(config.world, tree.clusters[c], tree.cluster_seeds[c]));
-    s.info.settled += worlds.back()->Settle().settled;
-    worlds.back()->Breeze(k.breeze, k.breeze_time);
-    t0.push_back(worlds.back()->time());
-  }
-  s.info.clusters = static_cast<int>(n);
+  sim::LitchiStage stage(config.world, config.orchard, s.info.seed);
+  for (const sim::SettleResult& r : stage.Settle()) s.info.settled += r.settled;
+  stage.Breeze(k.breeze, k.breeze_time);
+  const sim::OrchardSpec& tree = stage.tree();
+  s.info.clusters = stage.cluster_count();
   const int frames = FrameCount(k);
   s.info.frames = frames;
   const Eigen::Vector3d& centre = config.orchard.crown_centre;
   std::vector<char> seen_fruit(sim::kStemInstanceId, 0);
   for (int i = 0; i < frames; ++i) {
     const double t = i / k.fps;
-    std::vector<sim::ClusterSnapshot> poses;
-    std::vector<sim::ClusterTruth> truths;
-    for (std::size_t c = 0; c < n; ++c) {
-      worlds[c]->StepTo(t0[c] + SecondsToSimTime(t));
-      poses.push_back(worlds[c]->Snapshot());
-      truths.push_back(worlds[c]->Truth());
-    }
-    sim::LitchiScene scene;
-    scene.orchard = &tree;
-    for (std::size_t c = 0; c < n; ++c)
-      scene.clusters.push_back({&tree.clusters[c], &poses[c], &truths[c]});
+    stage.AdvanceTo(SecondsToSimTime(t));
+    const sim::LitchiScene scene = stage.Scene();
     rig->SetRgbdPosition(
         {centre.x() + k.span.min + k.speed * t, centre.y() - k.distance, k.height});
     const sim::RgbdFrame f = rig->RenderRgbd(

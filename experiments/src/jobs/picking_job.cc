@@ -14,7 +14,11 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
+#include "silbench/core/statistics.h"
+#include "silbench/experiments/formats/litchi_formats.h"
+#include "silbench/experiments/loop/litchi_scoring.h"
 #include "silbench/experiments/loop/picking_truth.h"
+#include "silbench/experiments/loop/stereo_rig_calibration.h"
 #include "silbench/experiments/report/picking_draw.h"
 #include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
@@ -24,13 +28,12 @@
 #include "silbench/perception/picking/structure_depth.h"
 #include "silbench/perception/stereo/sgbm_matcher.h"
 #include "silbench/sim/litchi_rig.h"
-#include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/litchi_stage.h"
 
 namespace silbench::experiments {
 namespace {
 
 constexpr std::uint64_t kPickingStream = 0x7069636b;      // "pick"
-constexpr std::uint64_t kCalibrationStream = 0x63616c69;  // "cali"
 
 // The RGB-D path (paper 001): the point's depth from the structure it lies on (never from the
 // background behind a point in the air: structure_depth.h), back-projected.
@@ -47,252 +50,7 @@ perception::StructureDepth RgbdPoint(const sim::RgbdFrame& f, const perception::
   return d;
 }
 
-std::string Csv(const std::vector<PickingRecord>& rows) {
-  std::ostringstream o;
-  o << "cluster,seed,fruits,settled,settle_time_s,type,deviation_deg,method,found,failure,pred_u,"
-       "pred_v,true_u,true_v,err_px,stereo_matched,pred_x,pred_y,pred_z,true_x,true_y,true_z,"
-       "err_m,within_r1,within_r2,cut,rgbd_found,rgbd_err_m,rgbd_depth_source,pred_type\n";
-  char buf[1024];
-  for (const PickingRecord& r : rows) {
-    std::snprintf(buf, sizeof(buf),
-                  "%d,%llu,%d,%d,%.3f,%c,%.2f,%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%.5f,"
-                  "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%.5f,%s,%s\n",
-                  r.cluster, static_cast<unsigned long long>(r.seed), r.fruits, r.settled,
-                  r.settle_time_s, r.type, r.deviation_deg, perception::PickingMethodName(r.method),
-                  r.found, r.failure.empty() ? "" : ("\"" + r.failure + "\"").c_str(), r.pred_u,
-                  r.pred_v, r.true_u, r.true_v, r.err_px, r.stereo_matched, r.pred_x, r.pred_y,
-                  r.pred_z, r.true_x, r.true_y, r.true_z, r.err_m, r.within_r1, r.within_r2, r.cut,
-                  r.rgbd_found, r.rgbd_err_m, perception::DepthSourceName(r.rgbd_depth_source),
-                  r.pred_type ? std::string(1, r.pred_type).c_str() : "");
-    o << buf;
-  }
-  return o.str();
-}
-
 }  // namespace
-
-std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> ByMethod(
-    const std::vector<PickingRecord>& records) {
-  std::vector<std::pair<std::string, std::vector<const PickingRecord*>>> out;
-  for (const PickingRecord& r : records) {
-    const std::string name = perception::PickingMethodName(r.method);
-    auto it = std::find_if(out.begin(), out.end(), [&](const auto& m) { return m.first == name; });
-    if (it == out.end()) it = out.insert(out.end(), {name, {}});
-    it->second.push_back(&r);
-  }
-  return out;
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double at = q * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(at));
-  if (i + 1 >= v.size()) return v.back();
-  return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
-}
-
-double Mean(const std::vector<double>& v) {
-  double sum = 0;
-  for (double x : v) sum += x;
-  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
-}
-
-double Max(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
-}
-
-double Std(const std::vector<double>& v) {
-  const double m = Mean(v);
-  double sum2 = 0;
-  for (double x : v) sum2 += (x - m) * (x - m);
-  return v.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(v.size()));
-}
-
-namespace {
-
-double DistanceToPolyline(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line) {
-  double best = line.empty() ? INFINITY : (p - line.front()).norm();
-  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
-    const Eigen::Vector3d ab = line[i + 1] - line[i];
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0.0 ? std::clamp((p - line[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (line[i] + t * ab - p).norm());
-  }
-  return best;
-}
-
-}  // namespace
-
-int FaultTolerantCut(const Eigen::Vector3d& p, const Eigen::Vector3d& p_true,
-                     const std::vector<Eigen::Vector3d>& main_stem,
-                     const PickingScoringConfig& scoring) {
-  if (DistanceToPolyline(p, main_stem) <= scoring.r1) return 1;
-  const Eigen::Vector3d to = p_true - p;
-  if (scoring.second_cut_stroke <= 0.0 || to.norm() <= 0.0) return 0;
-  // The shear sampled every 0.25 mm (the distance is then within 0.125 mm of the exact one).
-  const Eigen::Vector3d dir = to.normalized();
-  const int steps = std::max(1, static_cast<int>(std::ceil(scoring.second_cut_stroke / 2.5e-4)));
-  for (int i = 1; i <= steps; ++i) {
-    const Eigen::Vector3d q = p + dir * (scoring.second_cut_stroke * i / steps);
-    if (DistanceToPolyline(q, main_stem) <= scoring.r1) return 2;
-  }
-  return 0;
-}
-
-std::vector<std::pair<std::string, double>> PickingMethodMetrics(
-    const std::vector<const PickingRecord*>& rs) {
-  std::vector<double> px, m, rel, rgbd;
-  int in1 = 0, in2 = 0, typed = 0, typed_right = 0, first_cut = 0, two_cuts = 0;
-  for (const PickingRecord* r : rs) {
-    if (r->pred_type) {
-      ++typed;
-      typed_right += r->pred_type == r->type;
-    }
-    if (r->found) px.push_back(r->err_px);
-    if (r->stereo_matched) {
-      m.push_back(r->err_m);
-      // Relative to the true point's distance from the left camera.
-      rel.push_back(r->err_m / std::max(1e-9, r->true_range_m));
-    }
-    in1 += r->within_r1;
-    in2 += r->within_r2;
-    first_cut += r->cut == 1;
-    two_cuts += r->cut >= 1;
-    if (r->rgbd_found) rgbd.push_back(r->rgbd_err_m);
-  }
-  const double n = static_cast<double>(std::max<std::size_t>(1, rs.size()));
-  return {{"found_rate", static_cast<double>(px.size()) / n},
-          {"stereo_matched_rate", static_cast<double>(m.size()) / n},
-          {"success_r1", in1 / n},
-          {"success_r2", in2 / n},
-          // The fault-tolerant cut: picked by the first cut at P, by it or the second one.
-          {"picked_first_cut", first_cut / n},
-          {"picked_two_cuts", two_cuts / n},
-          {"err_px_mean", Mean(px)},
-          {"err_px_median", Quantile(px, 0.5)},
-          {"err_px_p90", Quantile(px, 0.9)},
-          {"err_px_max", Max(px)},
-          {"err_m_mean", Mean(m)},
-          {"err_m_median", Quantile(m, 0.5)},
-          {"err_m_p90", Quantile(m, 0.9)},
-          {"err_m_max", Max(m)},
-          {"err_m_std", Std(m)},
-          {"rel_err_mean", Mean(rel)},
-          {"rel_err_max", Max(rel)},
-          {"rgbd_found_rate", static_cast<double>(rgbd.size()) / n},
-          {"rgbd_err_m_mean", Mean(rgbd)},
-          {"rgbd_err_m_median", Quantile(rgbd, 0.5)},
-          {"rgbd_err_m_p90", Quantile(rgbd, 0.9)},
-          {"rgbd_err_m_max", Max(rgbd)},
-          // The methods that classify the scene (normals): how often as the truth (NaN: none).
-          {"type_accuracy", typed ? static_cast<double>(typed_right) / typed : NAN}};
-}
-
-namespace {
-
-std::vector<double> LocatedErrors(const std::vector<FruitRecord>& fruits, double lo, double hi) {
-  std::vector<double> e;
-  for (const FruitRecord& f : fruits)
-    if (f.located && f.true_range_m >= lo && f.true_range_m < hi) e.push_back(f.err_m);
-  return e;
-}
-
-}  // namespace
-
-std::vector<std::pair<std::string, double>> FruitMetrics(const FruitLocalisation& l) {
-  const std::vector<double> e = LocatedErrors(l.fruits, 0.0, 1e300);
-  const double n = static_cast<double>(std::max<std::size_t>(1, l.fruits.size()));
-  int visible = 0, visible_located = 0;
-  for (const FruitRecord& f : l.fruits) {
-    if (f.visible_fraction < 0.5) continue;
-    ++visible;
-    visible_located += f.located;
-  }
-  return {
-      {"fruit_located_rate", static_cast<double>(e.size()) / n},
-      {"fruit_located_rate_visible", static_cast<double>(visible_located) / std::max(1, visible)},
-      {"fruit_false_per_cluster", static_cast<double>(l.false_fruits) / std::max(1, l.clusters)},
-      {"fruit_err_m_mean", Mean(e)},
-      {"fruit_err_m_median", Quantile(e, 0.5)},
-      {"fruit_err_m_p90", Quantile(e, 0.9)},
-      {"fruit_err_m_max", Max(e)}};
-}
-
-std::string FruitLocalisationJson(const FruitLocalisation& fruits) {
-  nlohmann::ordered_json f = {{"fruits", fruits.fruits.size()},
-                              {"false_fruits", fruits.false_fruits}};
-  for (const auto& [k, v] : FruitMetrics(fruits)) f[k] = v;
-  // By the true distance from the RGB-D camera, in 0.5 m bins (those with fruits).
-  nlohmann::ordered_json bins = nlohmann::ordered_json::array();
-  for (int b = 0; b < 40; ++b) {
-    const double lo = 0.5 * b, hi = lo + 0.5;
-    int total = 0;
-    for (const FruitRecord& r : fruits.fruits) total += r.true_range_m >= lo && r.true_range_m < hi;
-    if (total == 0) continue;
-    const std::vector<double> e = LocatedErrors(fruits.fruits, lo, hi);
-    bins.push_back({{"range_m", {lo, hi}},
-                    {"fruits", total},
-                    {"located", e.size()},
-                    {"err_m_mean", Mean(e)},
-                    {"err_m_median", Quantile(e, 0.5)},
-                    {"err_m_max", Max(e)}});
-  }
-  f["by_distance"] = bins;
-  return f.dump();
-}
-
-PickingOverall SummariseClusters(const std::vector<PickingRecord>& records) {
-  PickingOverall o;
-  const auto methods = ByMethod(records);
-  if (methods.empty()) return o;
-  int settled = 0, type_b = 0;
-  for (const PickingRecord* r : methods.front().second) {
-    ++o.clusters;
-    settled += r->settled;
-    type_b += r->type == 'B';
-  }
-  o.settled = o.clusters ? static_cast<double>(settled) / o.clusters : 0.0;
-  o.type_b_fraction = o.clusters ? static_cast<double>(type_b) / o.clusters : 0.0;
-  return o;
-}
-
-std::string PickingSummaryJson(const LitchiBenchConfig& config,
-                               const std::vector<PickingRecord>& records,
-                               const perception::StereoCalibration* calibration,
-                               const FruitLocalisation* fruits) {
-  nlohmann::ordered_json j;
-  j["scene"] = config.source_file;
-  j["seed"] = config.seed;
-  j["r1_m"] = config.scoring.r1;
-  j["r2_m"] = config.scoring.r2;
-  const PickingOverall overall = SummariseClusters(records);
-  j["clusters"] = overall.clusters;
-  j["settled"] = overall.settled;
-  j["type_b_fraction"] = overall.type_b_fraction;
-  nlohmann::ordered_json cal = {
-      {"source", perception::StereoCalibrationSourceName(config.picking.stereo_calibration)}};
-  if (calibration) {
-    cal["views"] = calibration->views;
-    cal["views_used"] = calibration->views_used;
-    cal["rms_px"] = calibration->rms_px;
-    cal["left_rms_px"] = calibration->left_rms_px;
-    cal["right_rms_px"] = calibration->right_rms_px;
-    cal["baseline_m"] = calibration->baseline_m();
-    cal["left_fx_px"] = calibration->left.fx;
-  }
-  j["stereo_calibration"] = cal;
-  nlohmann::ordered_json methods = nlohmann::ordered_json::object();
-  for (const auto& [name, rs] : ByMethod(records)) {
-    nlohmann::ordered_json m = nlohmann::ordered_json::object();
-    for (const auto& [k, v] : PickingMethodMetrics(rs)) m[k] = v;
-    methods[name] = m;
-  }
-  j["methods"] = methods;
-  if (fruits)
-    j["fruit_localisation"] = nlohmann::ordered_json::parse(FruitLocalisationJson(*fruits));
-  return j.dump(2) + "\n";
-}
 
 std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& text) {
   using perception::PickingMethod;
@@ -372,33 +130,14 @@ struct ClusterShot {
   perception::ClusterSegmentation left_segmentation, rgbd_segmentation;
 };
 
-}  // namespace
-
-perception::StereoCalibration CalibrateStereoRig(const LitchiBenchConfig& config,
-                                                 sim::LitchiRig* rig) {
-  const sim::CalibrationTargetConfig& t = config.rig.stereo.calibration;
-  const auto views = rig->RenderCalibrationViews(StreamSeed(config.seed, kCalibrationStream));
-  try {
-    return perception::CalibrateStereo({t.inner_cols, t.inner_rows, t.square_m}, views);
-  } catch (const std::runtime_error& e) {
-    throw InputError(config.source_file, "stereo.calibration", 0,
-                     std::string(e.what()) +
-                         ": the board must fill the view better (distance_m, square_m, "
-                         "max_tilt_deg), or set picking.stereo_calibration: nominal");
-  }
-}
-
-namespace {
-
 ClusterShot Shoot(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig) {
   ClusterShot s;
-  s.spec = sim::GenerateCluster(config.world.cluster, seed);
-  sim::ClusterWorld world(config.world, s.spec, seed);
-  s.settle = world.Settle();
-  const sim::ClusterSnapshot pose = world.Snapshot();
-  s.truth = world.Truth();
-  s.stereo = rig->RenderStereo(s.spec, pose, s.truth, seed);
-  s.rgbd = rig->RenderRgbd(s.spec, pose, s.truth, seed);
+  sim::LitchiStage stage(config.world, seed);
+  s.settle = stage.Settle().front();
+  s.spec = stage.specs().front();
+  s.truth = stage.truths().front();
+  s.stereo = rig->RenderStereo(stage.Scene(), seed);
+  s.rgbd = rig->RenderRgbd(stage.Scene(), seed);
   return s;
 }
 
@@ -477,7 +216,7 @@ int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
   const sim::RgbdFrame& f = shot.rgbd;
   const perception::ClusterSegmentation& seg = shot.rgbd_segmentation;
   std::vector<perception::FruitInstance> found;
-  if (seg.found) found = RedFruits(f.rgb, seg.fruit_regions, stack.config.fruit_split);
+  if (seg.found) found = perception::RedFruits(f.rgb, seg.fruit_regions, stack.config.fruit_split);
   std::vector<TrueFruit> truth;
   for (std::size_t t = 0; t < shot.truth.fruit_centres.size(); ++t) {
     TrueFruit k{c, static_cast<int>(t), shot.truth.fruit_centres[t], 0.0};
@@ -487,97 +226,6 @@ int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
   }
   return ScoreFruitInstances(f, found, truth, stack.config.fruit_radius_offset, out);
 }
-
-}  // namespace
-
-double FruitSplitReferenceDistance() {
-  return sim::ClusterConfig{}.anchor.y() - sim::LitchiRgbdConfig{}.position.y();
-}
-
-std::vector<perception::FruitInstance> RedFruits(const ImageRgb8& rgb,
-                                                 const Image<std::uint8_t>& regions,
-                                                 const perception::FruitSplitConfig& split) {
-  std::vector<perception::FruitInstance> found;
-  for (perception::FruitInstance& k : perception::SplitFruits(regions, split)) {
-    if (perception::IsRedFruit(rgb, k, split.max_hue_deg)) found.push_back(std::move(k));
-  }
-  return found;
-}
-
-int ScoreFruitInstances(const sim::RgbdFrame& f,
-                        const std::vector<perception::FruitInstance>& found,
-                        const std::vector<TrueFruit>& truth, double radius_offset,
-                        std::vector<FruitRecord>* out) {
-  struct Candidate {
-    double px;
-    std::size_t instance, fruit;
-  };
-  std::vector<Candidate> cands;
-  const std::size_t n = truth.size();
-  for (std::size_t t = 0; t < n; ++t) {
-    const auto uv = f.camera.ProjectWorld(truth[t].centre_W);
-    if (!uv) continue;
-    for (std::size_t i = 0; i < found.size(); ++i) {
-      const double d = (*uv - found[i].centre).norm();
-      if (d <= found[i].radius_px) cands.push_back({d, i, t});
-    }
-  }
-  std::stable_sort(cands.begin(), cands.end(),
-                   [](const Candidate& a, const Candidate& b) { return a.px < b.px; });
-  std::vector<int> of_fruit(n, -1), of_instance(found.size(), -1);
-  for (const Candidate& k : cands) {
-    if (of_fruit[k.fruit] >= 0 || of_instance[k.instance] >= 0) continue;
-    of_fruit[k.fruit] = static_cast<int>(k.instance);
-    of_instance[k.instance] = static_cast<int>(k.fruit);
-  }
-  const Eigen::Vector3d eye = f.camera.X_WC.translation();
-  for (std::size_t t = 0; t < n; ++t) {
-    FruitRecord r;
-    r.cluster = truth[t].cluster;
-    r.fruit = truth[t].fruit;
-    const Eigen::Vector3d& centre = truth[t].centre_W;
-    r.true_x = centre.x();
-    r.true_y = centre.y();
-    r.true_z = centre.z();
-    r.true_range_m = (centre - eye).norm();
-    r.visible_fraction = truth[t].visible_fraction;
-    if (of_fruit[t] >= 0) {
-      const perception::FruitCentre located =
-          perception::LocateFruit(f.depth, found[static_cast<std::size_t>(of_fruit[t])],
-                                  f.camera.intrinsics, radius_offset);
-      if (located.valid) {
-        const Eigen::Vector3d p = f.camera.X_WC * located.camera;
-        r.located = true;
-        r.pred_x = p.x();
-        r.pred_y = p.y();
-        r.pred_z = p.z();
-        r.err_m = (p - centre).norm();
-      }
-    }
-    out->push_back(r);
-  }
-  return static_cast<int>(std::count(of_instance.begin(), of_instance.end(), -1));
-}
-
-std::string FruitCsv(const std::vector<FruitRecord>& rows) {
-  const bool views =
-      std::any_of(rows.begin(), rows.end(), [](const FruitRecord& r) { return r.view >= 0; });
-  std::ostringstream o;
-  o << (views ? "view," : "")
-    << "cluster,fruit,true_x,true_y,true_z,true_range_m,visible_fraction,located,pred_x,pred_y,"
-       "pred_z,err_m\n";
-  char buf[512];
-  for (const FruitRecord& r : rows) {
-    if (views) o << r.view << ',';
-    std::snprintf(buf, sizeof(buf), "%d,%d,%.5f,%.5f,%.5f,%.5f,%.4f,%d,%.5f,%.5f,%.5f,%.5f\n",
-                  r.cluster, r.fruit, r.true_x, r.true_y, r.true_z, r.true_range_m,
-                  r.visible_fraction, r.located, r.pred_x, r.pred_y, r.pred_z, r.err_m);
-    o << buf;
-  }
-  return o.str();
-}
-
-namespace {
 
 PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_t seed,
                             const ClusterShot& shot) {
@@ -600,10 +248,6 @@ PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_
   base.deviation_deg = mid.deviation_deg;
   return base;
 }
-
-}  // namespace
-
-namespace {
 
 // One cluster's results: its rows (one per method) and its fruits.
 struct ClusterResult {
@@ -869,7 +513,7 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
     ++fruits.clusters;
   }
   if (out) {
-    out->WriteText("clusters.csv", Csv(rows));
+    out->WriteText("clusters.csv", PickingCsv(rows));
     out->WriteText("fruits.csv", FruitCsv(fruits.fruits));
     out->WriteText("summary.json", PickingSummaryJson(config, rows, calibration, &fruits));
     out->Commit();

@@ -14,7 +14,10 @@
 #include "silbench/core/random.h"
 #include "silbench/core/sensor_frame.h"
 #include "silbench/experiments/build_info.h"
-#include "silbench/experiments/jobs/picking_job.h"
+#include "silbench/core/statistics.h"
+#include "silbench/experiments/formats/litchi_formats.h"
+#include "silbench/experiments/loop/litchi_scoring.h"
+#include "silbench/experiments/loop/stereo_rig_calibration.h"
 #include "silbench/experiments/report/picking_draw.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
@@ -25,7 +28,7 @@
 #include "silbench/perception/stereo/stereo_calibration.h"
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/orchard.h"
-#include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/litchi_stage.h"
 #include "silbench/sim/render/renderer.h"
 
 namespace silbench::experiments {
@@ -35,10 +38,7 @@ constexpr std::uint64_t kPrepositionStream = 0x70726570;  // "prep"
 
 // One view: the tree, its settled clusters and the stereo frame.
 struct TreeShot {
-  sim::OrchardSpec tree;
-  std::vector<sim::SettleResult> settle;
-  std::vector<sim::ClusterSnapshot> poses;
-  std::vector<sim::ClusterTruth> truths;
+  std::unique_ptr<sim::LitchiStage> stage;  // the tree and its settled clusters
   sim::StereoFrame stereo;
   sim::RgbdFrame rgbd;  // with preposition.rgbd
 };
@@ -46,20 +46,10 @@ struct TreeShot {
 TreeShot ShootTree(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig,
                    bool rgbd) {
   TreeShot s;
-  s.tree = sim::GenerateOrchard(config.orchard, config.world.cluster, seed);
-  const std::size_t n = s.tree.clusters.size();
-  for (std::size_t c = 0; c < n; ++c) {
-    sim::ClusterWorld world(config.world, s.tree.clusters[c], s.tree.cluster_seeds[c]);
-    s.settle.push_back(world.Settle());
-    s.poses.push_back(world.Snapshot());
-    s.truths.push_back(world.Truth());
-  }
-  sim::LitchiScene scene;
-  scene.orchard = &s.tree;
-  for (std::size_t c = 0; c < n; ++c)
-    scene.clusters.push_back({&s.tree.clusters[c], &s.poses[c], &s.truths[c]});
-  s.stereo = rig->RenderStereo(scene, seed);
-  if (rgbd) s.rgbd = rig->RenderRgbd(scene, seed);
+  s.stage = std::make_unique<sim::LitchiStage>(config.world, config.orchard, seed);
+  s.stage->Settle();
+  s.stereo = rig->RenderStereo(s.stage->Scene(), seed);
+  if (rgbd) s.rgbd = rig->RenderRgbd(s.stage->Scene(), seed);
   return s;
 }
 
@@ -78,14 +68,14 @@ int LocateTreeFruits(const LitchiBenchConfig& config, const TreeShot& shot, doub
   const perception::FruitSplitConfig split =
       config.picking.fruit_split.Scaled(FruitSplitReferenceDistance() / distance);
   std::vector<TrueFruit> truth;
-  for (std::size_t c = 0; c < shot.truths.size(); ++c) {
-    for (std::size_t t = 0; t < shot.truths[c].fruit_centres.size(); ++t) {
-      truth.push_back({static_cast<int>(c), static_cast<int>(t), shot.truths[c].fruit_centres[t],
+  for (std::size_t c = 0; c < shot.stage->truths().size(); ++c) {
+    for (std::size_t t = 0; t < shot.stage->truths()[c].fruit_centres.size(); ++t) {
+      truth.push_back({static_cast<int>(c), static_cast<int>(t), shot.stage->truths()[c].fruit_centres[t],
                        f.clusters[c].fruits[t].visible_fraction});
     }
   }
   const std::size_t first = out->size();
-  const int false_fruits = ScoreFruitInstances(f, RedFruits(f.rgb, regions, split), truth,
+  const int false_fruits = ScoreFruitInstances(f, perception::RedFruits(f.rgb, regions, split), truth,
                                                config.picking.fruit_radius_offset, out);
   for (std::size_t i = first; i < out->size(); ++i) (*out)[i].view = view;
   return false_fruits;
@@ -220,7 +210,7 @@ std::vector<PrepositionRecord> ScoreView(const LitchiBenchConfig& config, int vi
     r.view = view;
     r.cluster = static_cast<int>(c);
     r.fruits = static_cast<int>(lt.fruits.size());
-    r.settled = shot.settle[c].settled;
+    r.settled = shot.stage->settle()[c].settled;
     r.in_left = true;
     r.in_right = f.right_clusters[c].cluster_visible;
     double visible = 0.0, area = 0.0;
@@ -449,7 +439,7 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
     const TreeShot shot = ShootTree(config, seed, &rig, config.preposition.rgbd);
     if (config.preposition.rgbd) {
       fruits.false_fruits += LocateTreeFruits(config, shot, distance, v, &fruits.fruits);
-      fruits.clusters += static_cast<int>(shot.truths.size());
+      fruits.clusters += static_cast<int>(shot.stage->truths().size());
     }
     std::pair<ImageRgb8, ImageRgb8> rect;
     if (rectifier) rect = rectifier->Rectify(shot.stereo.left, shot.stereo.right);

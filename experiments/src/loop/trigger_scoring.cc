@@ -4,23 +4,16 @@
 #include <cmath>
 #include <map>
 
+#include "silbench/core/statistics.h"
 #include "silbench/experiments/loop/truth_association.h"
 
 namespace silbench::experiments {
 namespace {
 
 struct Stats {
-  double mean = 0.0, std = 0.0;
+  double mean = 0.0, std = 0.0;  // std: the sample's (over n - 1)
 };
-Stats MeanStd(const std::vector<double>& v) {
-  Stats s;
-  if (v.empty()) return s;
-  for (double x : v) s.mean += x;
-  s.mean /= static_cast<double>(v.size());
-  for (double x : v) s.std += (x - s.mean) * (x - s.mean);
-  s.std = v.size() > 1 ? std::sqrt(s.std / static_cast<double>(v.size() - 1)) : 0.0;
-  return s;
-}
+Stats MeanStd(const std::vector<double>& v) { return {Mean(v), SampleStd(v)}; }
 
 // The laser pulse that starts within [lead crossing - 2 ms, trail crossing + 20 ms].
 void FindLaserPulse(const sim::TargetTruth& gt,

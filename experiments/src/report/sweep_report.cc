@@ -20,7 +20,7 @@
 #include "silbench/experiments/sweep/sweep.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
-#include "silbench/sim/physics/bench_world.h"
+#include "silbench/sim/physics_engine.h"
 
 namespace silbench::experiments {
 namespace {

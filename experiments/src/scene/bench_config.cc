@@ -258,4 +258,8 @@ void LitchiBenchConfig::Validate() const {
   ValidateSection("dataset", dataset);
 }
 
+double FruitSplitReferenceDistance() {
+  return sim::ClusterConfig{}.anchor.y() - sim::LitchiRgbdConfig{}.position.y();
+}
+
 }  // namespace silbench::experiments

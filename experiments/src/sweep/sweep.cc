@@ -223,11 +223,7 @@ void PrepareOutputDir(const Experiment& e, const SweepOptions& o, const std::str
                            "new folder");
     }
   } else {
-    const fs::path parent = fs::absolute(out, ec).parent_path();
-    if (!fs::is_directory(parent, ec)) {
-      throw InputError("--out", "--out", 0,
-                       "parent folder '" + parent.string() + "' does not exist");
-    }
+    io::MakeParentFolders(o.out_dir);
   }
   (void)e;
   // sweep.json first, then cells/: a folder holding anything else always has its sweep.json.

@@ -177,4 +177,13 @@ FruitCentre LocateFruit(const Image<float>& depth, const FruitInstance& fruit,
   return out;
 }
 
+std::vector<FruitInstance> RedFruits(const ImageRgb8& rgb, const Image<std::uint8_t>& region,
+                                     const FruitSplitConfig& split) {
+  std::vector<FruitInstance> found;
+  for (FruitInstance& k : SplitFruits(region, split)) {
+    if (IsRedFruit(rgb, k, split.max_hue_deg)) found.push_back(std::move(k));
+  }
+  return found;
+}
+
 }  // namespace silbench::perception

@@ -487,9 +487,4 @@ Eigen::Vector3d BenchWorld::TargetVelocity(int id) const {
   return Eigen::Vector3d::Zero();
 }
 
-std::string PhysicsEngineVersion() {
-  const int v = btGetVersion();
-  return "Bullet " + std::to_string(v / 100) + "." + std::to_string(v % 100);
-}
-
 }  // namespace silbench::sim

@@ -1,10 +1,21 @@
-// Statistics the metrics and the perception methods share: the normal distribution's quantile
-// function and the Shapiro-Wilk test of normality.
+// Statistics the metrics and the perception methods share: sample summaries, the normal
+// distribution's quantile function and the Shapiro-Wilk test of normality.
 #pragma once
 
 #include <vector>
 
 namespace silbench {
+
+// Mean, largest value and standard deviation of v (population: over n; sample: over n - 1,
+// 0 for fewer than two values); 0 for no values.
+double Mean(const std::vector<double>& v);
+double Max(const std::vector<double>& v);
+double Std(const std::vector<double>& v);
+double SampleStd(const std::vector<double>& v);
+
+// The q-quantile of v (0 <= q <= 1), linear between order statistics (numpy's default); 0 for
+// no values.
+double Quantile(std::vector<double> v, double q);
 
 // The standard normal distribution's cumulative distribution and its inverse (0 < p < 1;
 // Acklam's rational approximation refined by one Halley step, about 1e-15 relative).

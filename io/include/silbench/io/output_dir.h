@@ -3,6 +3,7 @@
 // kill) the staging folder is removed by the destructor or left as "<out>.partial-<pid>".
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 namespace silbench::io {
@@ -33,8 +34,12 @@ class StagedOutputDir {
 
 // Checks that `target` could be used as an output folder before any work starts: empty or
 // absent, not a mount point, its parent able to take the staging folder (tried with a folder
-// made and removed at once). Removes what killed runs left (RemoveStaleStaging).
+// made and removed at once). Creates missing parent folders (MakeParentFolders) and removes what
+// killed runs left (RemoveStaleStaging).
 void CheckOutputDirUsable(const std::string& target);
+// Creates the folders above `target` that do not exist yet (`--out out/run1` in a fresh clone);
+// InputError (key --out) when one cannot be made. Returns the parent folder.
+std::filesystem::path MakeParentFolders(const std::string& target);
 // "<target>.partial-<pid>": this process's staging folder for `target`.
 std::string StagingPath(const std::string& target);
 // Removes "<target>.partial-<pid>" folders whose process no longer runs on this machine (a

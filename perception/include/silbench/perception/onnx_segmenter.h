@@ -11,7 +11,7 @@
 // per class (OnnxDetector's rules). An instance's mask is sigmoid(coefficients . prototypes),
 // sampled bilinearly at each image pixel's centre inside its box, at or above mask_threshold (as
 // Ultralytics' process_mask: the masks upsampled, cropped to the box, thresholded at 0.5).
-// Stock Ultralytics exports do not load in OpenCV 4.6 as written (README: "Your own detector"); the
+// Stock Ultralytics exports do not load in OpenCV 4.6 as written (docs/onnx_detector.md); the
 // detection converter tools/onnx_for_opencv.py is untested on seg exports.
 //
 // The net is loaded once; Segment() runs it (not thread-safe: one segmenter per thread).

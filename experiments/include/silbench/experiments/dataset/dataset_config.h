@@ -1,6 +1,6 @@
 // The `dataset:` section of a scene file (either bench): what `silbench dataset` renders, how it
 // randomises the scene per sequence (domain randomisation) and which image augmentations of the
-// trunk paper (§2.1.1) it applies. Plain aggregates with defaults; see README "Datasets".
+// trunk paper (§2.1.1) it applies. Plain aggregates with defaults; see docs/commands/dataset.md.
 #pragma once
 
 #include <string>

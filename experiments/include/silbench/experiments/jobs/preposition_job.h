@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/jobs/picking_job.h"
+#include "silbench/experiments/loop/litchi_scoring.h"
 #include "silbench/experiments/scene/litchi_bench_config.h"
 
 namespace silbench::experiments {

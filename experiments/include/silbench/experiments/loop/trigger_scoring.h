@@ -12,7 +12,7 @@
 
 #include "silbench/core/sim_time.h"
 #include "silbench/perception/pta_trigger.h"
-#include "silbench/sim/physics/bench_world.h"
+#include "silbench/sim/tube_bench_rig.h"
 
 namespace silbench::experiments {
 

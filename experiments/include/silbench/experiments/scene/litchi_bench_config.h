@@ -15,8 +15,7 @@
 #include "silbench/perception/picking/picking_config.h"
 #include "silbench/perception/stereo/box_pairing.h"
 #include "silbench/sim/litchi_rig_config.h"
-#include "silbench/sim/orchard.h"
-#include "silbench/sim/physics/cluster_config.h"
+#include "silbench/sim/orchard.h"  // OrchardConfig, and ClusterWorldConfig with it
 
 namespace silbench::experiments {
 
@@ -133,5 +132,9 @@ struct SceneDepthRange {
   double fx_baseline = 0;  // px m
 };
 SceneDepthRange DepthRangeOf(const LitchiBenchConfig& config);
+
+// The lab's RGB-D view distance, which picking.fruit_* pixel constants are for (the default
+// scene's camera 0.6 m in front of the cluster's anchor), m.
+double FruitSplitReferenceDistance();
 
 }  // namespace silbench::experiments

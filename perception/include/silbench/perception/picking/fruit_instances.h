@@ -48,6 +48,11 @@ std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
 // most `max_hue_deg` (the saturation split of the picking paper also takes green leaves).
 bool IsRedFruit(const ImageRgb8& rgb, const FruitInstance& fruit, double max_hue_deg);
 
+// The fruit instances of `region` (a binary mask of fruit pixels): SplitFruits, then only the
+// red ones (IsRedFruit with split.max_hue_deg).
+std::vector<FruitInstance> RedFruits(const ImageRgb8& rgb, const Image<std::uint8_t>& region,
+                                     const FruitSplitConfig& split);
+
 struct FruitCentre {
   bool valid = false;
   Eigen::Vector3d camera = Eigen::Vector3d::Zero();  // m, camera frame (OpenCV axes)

@@ -10,7 +10,7 @@
 // lines in the ROI above a (a line running past a counts with its part above it), the longest one's
 // slope K; (9) the line through a with slope K; (10) Canny edges of the binarised stem, and the
 // intersection with the smallest image y as the picking point. The paper gives no values for the
-// constants; every one is configurable and the defaults are ours (README).
+// constants; every one is configurable and the defaults are ours (docs/commands/picking.md).
 //
 // MidlinePicker is the simple rule the gravity effect is measured against: P on the vertical
 // mid-line of the cluster box, `height_fraction` x H above its top (paper 001 puts P between

@@ -99,7 +99,4 @@ class BenchWorld {
   std::unique_ptr<Impl> impl_;
 };
 
-// The physics engine and its version, e.g. "Bullet 3.24" (for reports).
-std::string PhysicsEngineVersion();
-
 }  // namespace silbench::sim
