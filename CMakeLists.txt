@@ -57,7 +57,7 @@ if(SILBENCH_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(SILBENCH_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
+  add_subdirectory(benchmarks)
 endif()
 
 # The module layering of shared/ARCHITECTURE.md is checked on every build: a forbidden include

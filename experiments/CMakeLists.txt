@@ -7,12 +7,14 @@ add_custom_target(silbench_build_info
   BYPRODUCTS ${SILBENCH_BUILD_INFO_CC}
   COMMENT "Recording the git commit")
 
-# The benches as a library without the CLI's code (bench/ links it): the scene schema (scene
+# The benches as a library without the CLI's code (benchmarks/ links it): the scene schema (scene
 # files -> bench configs composed of each module's own config), the closed loops with their
 # scoring, and the detection and tracking metrics (COCO AP, CLEAR, IDF1, HOTA).
 add_library(silbench_bench
   src/scene/yaml_reader.cc
   src/scene/scene_loader.cc
+  src/scene/tube_bench_schema.cc
+  src/scene/litchi_bench_schema.cc
   src/scene/error_source_schema.cc
   src/scene/set_file.cc
   src/scene/bench_config.cc
@@ -30,14 +32,16 @@ target_include_directories(silbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(silbench_bench
   PUBLIC silbench_core silbench_sim silbench_perception
-  PRIVATE silbench_warnings yaml-cpp)
+  PRIVATE silbench_warnings silbench_io yaml-cpp)
 
 add_library(silbench_experiments
   ${SILBENCH_BUILD_INFO_CC}
   src/build_info.cc
   src/calibrate/calibrate.cc
+  src/calibrate/calibrate_evaluators.cc
   src/calibrate/calibrate_fit.cc
   src/calibrate/calibrate_html.cc
+  src/calibrate/calibrate_record.cc
   src/calibrate/calibrate_report.cc
   src/calibrate/recording_io.cc
   src/check/check_job.cc
@@ -60,12 +64,18 @@ add_library(silbench_experiments
   src/report/picking_draw.cc
   src/report/plot.cc
   src/report/regression.cc
-  src/report/sweep_report.cc
-  src/report/error_budget.cc
   src/report/trace_plot.cc
+  src/sweep/error_budget.cc
   src/sweep/experiment.cc
   src/sweep/slurm.cc
+  src/sweep/slurm_programs.cc
+  src/sweep/slurm_queue.cc
+  src/sweep/slurm_scripts.cc
   src/sweep/sweep.cc
+  src/sweep/sweep_plots.cc
+  src/sweep/sweep_regression.cc
+  src/sweep/sweep_report.cc
+  src/sweep/sweep_tables.cc
   src/workers/worker_pool.cc)
 add_dependencies(silbench_experiments silbench_build_info)
 set_source_files_properties(src/build_info.cc PROPERTIES

@@ -19,6 +19,7 @@ packages=(
   libopencv-dev          # perception (imgproc)
   libnlopt-dev           # silbench calibrate's derivative-free optimisers
   libgtest-dev libbenchmark-dev
+  universal-ctags        # tests/check_sizes.sh: the function-length limit
   # Debian's python (/usr/bin/python3) for tools/: the ONNX converter, the detector training,
   # and the tests that build ONNX graphs
   python3-numpy python3-onnx python3-opencv python3-torch python3-torchvision

@@ -9,6 +9,10 @@ add_library(silbench_sim
   src/render/egl_context.cc
   src/render/gltf_asset.cc
   src/render/renderer.cc
+  src/render/gpu_asset.cc
+  src/render/shadows.cc
+  src/render/motion_blur.cc
+  src/render/gltf_validation.cc
   src/render/sensor_noise.cc
   src/render/imager.cc
   src/render/lens_warp.cc
@@ -16,6 +20,7 @@ add_library(silbench_sim
   src/stage_config.cc
   src/tube_bench_rig_config.cc
   src/tube_bench_rig.cc
+  src/tube_bench_truth.cc
   src/litchi_rig_config.cc
   src/litchi_rig.cc
   src/orchard.cc

@@ -2,45 +2,49 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(silbench_tests
-  physics_test.cc
-  render_test.cc
-  gl_backend_test.cc
-  scene_loader_test.cc
-  gltf_loader_test.cc
-  cli_test.cc
-  perception_test.cc
-  detector_test.cc
-  detector_error_model_test.cc
-  onnx_detector_test.cc
-  onnx_segmenter_test.cc
-  metrics_test.cc
-  evaluate_test.cc
-  bench_loop_test.cc
-  regression_test.cc
-  experiment_test.cc
-  slurm_test.cc
-  sweep_test.cc
-  litchi_cluster_test.cc
-  stereo_test.cc
-  stereo_calibration_test.cc
-  picking_test.cc
-  picking_job_test.cc
-  preposition_test.cc
-  fruit_track_test.cc
-  structure_depth_test.cc
-  box_pairing_test.cc
-  fruit_instances_test.cc
-  contour_normals_test.cc
-  statistics_test.cc
-  dataset_test.cc
-  track_test.cc
-  check_test.cc
-  worker_pool_test.cc
-  calibrate_test.cc
-  output_dir_test.cc
-  tracker_compat_test.cc
-  dut_test.cc
-  dut_run_test.cc)
+  core/statistics_test.cc
+  io/output_dir_test.cc
+  io/progress_line_test.cc
+  sim/physics_test.cc
+  sim/render_test.cc
+  sim/gl_backend_test.cc
+  sim/gltf_loader_test.cc
+  sim/litchi_cluster_test.cc
+  sim/litchi_stage_test.cc
+  perception/perception_test.cc
+  perception/detector_test.cc
+  perception/detector_error_model_test.cc
+  perception/onnx_detector_test.cc
+  perception/onnx_segmenter_test.cc
+  perception/stereo_test.cc
+  perception/stereo_calibration_test.cc
+  perception/picking_test.cc
+  perception/structure_depth_test.cc
+  perception/box_pairing_test.cc
+  perception/fruit_instances_test.cc
+  perception/contour_normals_test.cc
+  perception/tracker_compat_test.cc
+  perception/dut_test.cc
+  experiments/scene_loader_test.cc
+  experiments/cli_test.cc
+  experiments/metrics_test.cc
+  experiments/evaluate_test.cc
+  experiments/bench_loop_test.cc
+  experiments/regression_test.cc
+  experiments/experiment_test.cc
+  experiments/slurm_test.cc
+  experiments/sweep_test.cc
+  experiments/picking_job_test.cc
+  experiments/preposition_test.cc
+  experiments/fruit_track_test.cc
+  experiments/dataset_test.cc
+  experiments/track_test.cc
+  experiments/check_test.cc
+  experiments/worker_pool_test.cc
+  experiments/calibrate_test.cc
+  experiments/dut_run_test.cc)
+# The suites mirror the modules (tests/<module>/); test_util.h is shared by all.
+target_include_directories(silbench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(silbench_tests PRIVATE
   SILBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SILBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
   SILBENCH_CLI="$<TARGET_FILE:silbench>" SILBENCH_PYTHON="${SILBENCH_PYTHON}")
@@ -67,6 +71,9 @@ set_tests_properties(OnnxForOpencvConverter PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 # The module layering of ARCHITECTURE.md (tests/check_layering.cmake says which rule is which).
 add_test(NAME ModuleLayering
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+# No file over 600 lines and no function over 100 outside tests/ (ARCHITECTURE.md, "Rules").
+add_test(NAME SourceSizeLimits
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_sizes.sh ${PROJECT_SOURCE_DIR})
 # assets/ is exactly what tools/make_assets.cc writes.
 add_test(NAME AssetsAreReproducible
          COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:silbench_make_assets>
@@ -74,7 +81,7 @@ add_test(NAME AssetsAreReproducible
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_assets.cmake)
 # The loaders under mutation (fuzz_loaders.cc): a short seeded budget here, a long run in
 # BENCHMARKS.md.
-add_executable(silbench_fuzz_loaders fuzz_loaders.cc)
+add_executable(silbench_fuzz_loaders experiments/fuzz_loaders.cc)
 target_link_libraries(silbench_fuzz_loaders PRIVATE silbench_experiments silbench_sim silbench_core
                       silbench_warnings nlohmann_json::nlohmann_json)
 add_test(NAME FuzzLoaders

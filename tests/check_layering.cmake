@@ -1,9 +1,9 @@
 # Fails when a module includes a module it must not depend on (ARCHITECTURE.md, "Layers"):
 #   core/ includes no other module; io/, sim/ and perception/ include only core/ (and themselves);
 #   sim's physics/ and render/ are its leaves: each includes only itself and core/ (never a rig's
-#   or the scene's config); tools/ never includes experiments/; bench/ includes of experiments/
-#   only its scene library (scene/); Bullet, GL/OSMesa, GLM, tinygltf and yaml-cpp appear in no
-#   public header.
+#   or the scene's config); tools/ never includes experiments/; benchmarks/ includes of experiments/
+#   only its scene library (scene/); experiments' rooms include only the rooms below them and
+#   never sim/physics/; Bullet, GL/OSMesa, GLM, tinygltf and yaml-cpp appear in no public header.
 set(violations "")
 
 # Every `#include "silbench/..."` of the files under `dir` must match `allowed_regex`.
@@ -32,8 +32,54 @@ foreach(part physics render)
              "sim/${part} includes only itself and core, never a rig's or the scene's config")
 endforeach()
 check_only(tools "^silbench/(core|io|sim|perception)/" "tools never include experiments")
-check_only(bench "^silbench/(core|io|sim|perception|experiments/scene)/"
+check_only(benchmarks "^silbench/(core|io|sim|perception|experiments/scene)/"
            "bench links the modules and the scene library, not the CLI's code")
+
+# The rooms inside experiments/ (ARCHITECTURE.md, "Rooms"), lowest first: a room includes only
+# the rooms listed for it (and itself, and the top-level build_info.h). scene/ composes the
+# configs of the rooms it reads into (the scene's dataset: section, the edge device), and takes
+# nothing else from them. A job never includes another job: jobs/X_job.* include of jobs/ only
+# jobs/X_job.h.
+function(check_room room allowed_rooms)
+  set(pattern "^silbench/(core|io|sim|perception)/|^silbench/experiments/build_info\\.h$")
+  foreach(r ${room} ${allowed_rooms})
+    string(APPEND pattern "|^silbench/experiments/${r}/")
+  endforeach()
+  foreach(extra ${ARGN})
+    string(APPEND pattern "|^silbench/experiments/${extra}$")
+  endforeach()
+  set(all_allowed ${allowed_rooms} ${ARGN})
+  string(REPLACE ";" ", " allowed_text "${all_allowed}")
+  set(what "experiments/${room} may include of experiments/ only: ${allowed_text}")
+  check_only(experiments/include/silbench/experiments/${room} "${pattern}" "${what}")
+  check_only(experiments/src/${room} "${pattern}" "${what}")
+  set(violations "${violations}" PARENT_SCOPE)
+endfunction()
+check_room(metrics "")
+check_room(workers "")
+check_room(scene "" dataset/dataset_config.h loop/edge_device.h)
+check_room(loop "scene;metrics")
+check_room(formats "scene;loop;metrics")
+check_room(report "scene;loop;metrics;formats")
+check_room(sweep "scene;loop;metrics;formats;report;workers")
+check_room(calibrate "scene;loop;metrics;formats;report;sweep;workers")
+check_room(dataset "scene;loop;metrics;formats;report;workers")
+check_room(jobs "scene;loop;metrics;formats;report;workers")
+check_room(check "scene;loop;metrics;formats;report;sweep;jobs;workers")
+file(GLOB_RECURSE job_files "${SOURCE_DIR}/experiments/src/jobs/*.cc"
+     "${SOURCE_DIR}/experiments/include/silbench/experiments/jobs/*.h")
+foreach(f ${job_files})
+  get_filename_component(stem "${f}" NAME_WE)
+  file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"silbench/experiments/jobs/")
+  foreach(l ${lines})
+    if(NOT l MATCHES "\"silbench/experiments/jobs/${stem}\\.h\"")
+      list(APPEND violations "${f}: ${l}  (a job never includes another job)")
+    endif()
+  endforeach()
+endforeach()
+# Nothing of experiments/ reaches into sim's physics: the rigs and the litchi stage own it.
+check_only(experiments "^silbench/(core|io|perception|experiments)/|^silbench/sim/[a-z_]+\\.h$|^silbench/sim/render/"
+           "experiments/ reaches sim through its rigs and stage (sim/*.h), never sim/physics/")
 
 # Third-party types stay inside: no public header of any module names them.
 foreach(mod core io sim perception experiments)

@@ -18,11 +18,12 @@
 #include <vector>
 
 #include "silbench/core/random.h"
+#include "silbench/core/units.h"
 #include "silbench/io/png_io.h"
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using silbench::kPi;
 
 struct Mesh {
   std::vector<float> pos, nrm, uv;

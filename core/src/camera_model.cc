@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "silbench/core/errors.h"
+#include "silbench/core/units.h"
 
 namespace silbench {
 
@@ -49,7 +50,6 @@ Eigen::Vector2d Undistort(const std::array<double, 5>& d, const Eigen::Vector2d&
 }
 
 CameraIntrinsics IntrinsicsFromHfov(int width, int height, double hfov_deg) {
-  constexpr double kPi = 3.14159265358979323846;
   CameraIntrinsics k;
   k.width = width;
   k.height = height;

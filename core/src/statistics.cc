@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "silbench/core/units.h"
+
 namespace silbench {
 
 double Mean(const std::vector<double>& v) {
@@ -41,8 +43,6 @@ double Quantile(std::vector<double> v, double q) {
   return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
 }
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double Poly(const double* c, int n, double x) {
   double r = 0.0;

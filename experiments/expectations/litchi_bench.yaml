@@ -2,7 +2,7 @@
 #   silbench check scenes/litchi_bench.yaml --expect experiments/expectations/litchi_bench.yaml --out DIR
 # Six seeded clusters; the K-means/Harris method found 5/6, 3/6 within R2 (20 mm), mean 3D error
 # 20.9 mm when this file was written (5/6, 4/6, 19.0 mm since stems and fruits collide;
-# tests/picking_job_test.cc holds the same bounds).
+# tests/experiments/picking_job_test.cc holds the same bounds).
 clusters: 6
 checks:
   - {metric: found_rate, cell: kmeans_harris, min: 0.66}

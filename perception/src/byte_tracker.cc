@@ -51,6 +51,107 @@ Track Born(const Detection& d, int id, std::int64_t frame) {
   return tr;
 }
 
+// The reference's score split: strictly above track_thresh is high, strictly between the two
+// thresholds low.
+void SplitByScoreReference(const std::vector<Detection>& detections, const ByteTrackConfig& config,
+                           std::vector<const Detection*>* high,
+                           std::vector<const Detection*>* low) {
+  for (const Detection& d : detections) {
+    if (d.score > config.track_thresh)
+      high->push_back(&d);
+    else if (d.score > config.low_thresh && d.score < config.track_thresh)
+      low->push_back(&d);
+  }
+}
+
+// The reference's ageing: a lost track more than max_lost frames old is removed (its id joins
+// removed_now) but stays in the list this frame.
+void AgeLostReference(std::int64_t frame, std::int64_t max_lost, std::vector<Track>* lost,
+                      std::vector<int>* removed_now) {
+  for (Track& tr : *lost) {
+    if (frame - tr.last_frame > max_lost) {
+      tr.state = TrackState::kRemoved;
+      removed_now->push_back(tr.id);
+    }
+  }
+}
+
+// tracked: the tracked ones in order, the newborns, the lost ones found again; their ids into
+// *in_tracked.
+std::vector<Track> NextTrackedReference(const std::vector<Track>& tracked,
+                                        const std::vector<Track>& born,
+                                        const std::vector<Track>& lost, std::set<int>* in_tracked) {
+  std::vector<Track> next_tracked;
+  for (const Track& tr : tracked) {
+    if (tr.state == TrackState::kTracked) next_tracked.push_back(tr);
+  }
+  for (const Track& tr : born) next_tracked.push_back(tr);
+  for (const Track& tr : next_tracked) in_tracked->insert(tr.id);
+  for (const Track& tr : lost) {
+    if (tr.state == TrackState::kTracked && !in_tracked->count(tr.id)) {
+      next_tracked.push_back(tr);
+      in_tracked->insert(tr.id);
+    }
+  }
+  return next_tracked;
+}
+
+// lost: the old lost ones not found again, then the newly lost, less every id removed before
+// this frame; this frame's removals join the removed ids afterwards.
+std::vector<Track> NextLostReference(const std::vector<Track>& tracked,
+                                     const std::vector<Track>& lost,
+                                     const std::vector<int>& newly_lost,
+                                     const std::set<int>& in_tracked,
+                                     const std::set<int>& removed_ids) {
+  std::vector<Track> next_lost;
+  for (const Track& tr : lost) {
+    if (!in_tracked.count(tr.id) && !removed_ids.count(tr.id)) next_lost.push_back(tr);
+  }
+  for (int id : newly_lost) {
+    for (const Track& tr : tracked) {
+      if (tr.id == id && !removed_ids.count(id)) next_lost.push_back(tr);
+    }
+  }
+  return next_lost;
+}
+
+// Duplicates, pair by pair on the lists as they are: the younger goes, the tracked one on a tie.
+// The survivors become *tracked and *lost.
+void DropDuplicatesReference(const std::vector<Track>& next_tracked,
+                             const std::vector<Track>& next_lost, std::vector<Track>* tracked,
+                             std::vector<Track>* lost) {
+  std::vector<bool> drop_a(next_tracked.size(), false), drop_b(next_lost.size(), false);
+  for (std::size_t p = 0; p < next_tracked.size(); ++p) {
+    for (std::size_t q = 0; q < next_lost.size(); ++q) {
+      if (1.0 - IoUPlusOne(next_tracked[p].kalman_box, next_lost[q].kalman_box) >= 0.15) continue;
+      const std::int64_t age_p = next_tracked[p].last_frame - next_tracked[p].start_frame;
+      const std::int64_t age_q = next_lost[q].last_frame - next_lost[q].start_frame;
+      if (age_p > age_q)
+        drop_b[q] = true;
+      else
+        drop_a[p] = true;
+    }
+  }
+  tracked->clear();
+  lost->clear();
+  for (std::size_t p = 0; p < next_tracked.size(); ++p) {
+    if (!drop_a[p]) tracked->push_back(next_tracked[p]);
+  }
+  for (std::size_t q = 0; q < next_lost.size(); ++q) {
+    if (!drop_b[q]) lost->push_back(next_lost[q]);
+  }
+}
+
+// The tracks of state kTracked, by id.
+std::vector<Track> ActiveById(const std::vector<Track>& tracks) {
+  std::vector<Track> out;
+  for (const Track& tr : tracks) {
+    if (tr.state == TrackState::kTracked) out.push_back(tr);
+  }
+  std::sort(out.begin(), out.end(), [](const Track& a, const Track& b) { return a.id < b.id; });
+  return out;
+}
+
 }  // namespace
 
 double IoUPlusOne(const Box& a, const Box& b) {
@@ -217,12 +318,7 @@ std::vector<Track> ByteTracker::UpdateReference(const std::vector<Detection>& de
   ++frame_;
   started_ = true;
   std::vector<const Detection*> high, low;
-  for (const Detection& d : detections) {
-    if (d.score > config_.track_thresh)
-      high.push_back(&d);
-    else if (d.score > config_.low_thresh && d.score < config_.track_thresh)
-      low.push_back(&d);
-  }
+  SplitByScoreReference(detections, config_, &high, &low);
   std::vector<Track*> unconfirmed, pool;
   Pools(&unconfirmed, &pool);
   Predict(pool, 1.0);  // the unconfirmed are not predicted
@@ -262,64 +358,14 @@ std::vector<Track> ByteTracker::UpdateReference(const std::vector<Detection>& de
   }
   // Age the lost list as it was (newly lost tracks are not aged this frame).
   const auto max_lost = static_cast<std::int64_t>(config_.frame_rate / 30.0 * config_.track_buffer);
-  for (Track& tr : lost_) {
-    if (frame_ - tr.last_frame > max_lost) {
-      tr.state = TrackState::kRemoved;
-      removed_now.push_back(tr.id);
-    }
-  }
-  // tracked: the tracked ones in order, the newborns, the lost ones found again.
-  std::vector<Track> next_tracked, next_lost;
-  for (Track& tr : tracked_) {
-    if (tr.state == TrackState::kTracked) next_tracked.push_back(tr);
-  }
-  for (Track& tr : born) next_tracked.push_back(tr);
+  AgeLostReference(frame_, max_lost, &lost_, &removed_now);
   std::set<int> in_tracked;
-  for (const Track& tr : next_tracked) in_tracked.insert(tr.id);
-  for (Track& tr : lost_) {
-    if (tr.state == TrackState::kTracked && !in_tracked.count(tr.id)) {
-      next_tracked.push_back(tr);
-      in_tracked.insert(tr.id);
-    }
-  }
-  // lost: the old lost ones not found again, then the newly lost, less every id removed before
-  // this frame; this frame's removals join the removed ids afterwards.
-  for (Track& tr : lost_) {
-    if (!in_tracked.count(tr.id) && !removed_ids_.count(tr.id)) next_lost.push_back(tr);
-  }
-  for (int id : newly_lost) {
-    for (Track& tr : tracked_) {
-      if (tr.id == id && !removed_ids_.count(id)) next_lost.push_back(tr);
-    }
-  }
+  const std::vector<Track> next_tracked = NextTrackedReference(tracked_, born, lost_, &in_tracked);
+  const std::vector<Track> next_lost =
+      NextLostReference(tracked_, lost_, newly_lost, in_tracked, removed_ids_);
   removed_ids_.insert(removed_now.begin(), removed_now.end());
-  // Duplicates, pair by pair on the lists as they are: the younger goes, the tracked one on a tie.
-  std::vector<bool> drop_a(next_tracked.size(), false), drop_b(next_lost.size(), false);
-  for (std::size_t p = 0; p < next_tracked.size(); ++p) {
-    for (std::size_t q = 0; q < next_lost.size(); ++q) {
-      if (1.0 - IoUPlusOne(next_tracked[p].kalman_box, next_lost[q].kalman_box) >= 0.15) continue;
-      const std::int64_t age_p = next_tracked[p].last_frame - next_tracked[p].start_frame;
-      const std::int64_t age_q = next_lost[q].last_frame - next_lost[q].start_frame;
-      if (age_p > age_q)
-        drop_b[q] = true;
-      else
-        drop_a[p] = true;
-    }
-  }
-  tracked_.clear();
-  lost_.clear();
-  for (std::size_t p = 0; p < next_tracked.size(); ++p) {
-    if (!drop_a[p]) tracked_.push_back(next_tracked[p]);
-  }
-  for (std::size_t q = 0; q < next_lost.size(); ++q) {
-    if (!drop_b[q]) lost_.push_back(next_lost[q]);
-  }
-  std::vector<Track> out;
-  for (const Track& tr : tracked_) {
-    if (tr.state == TrackState::kTracked) out.push_back(tr);
-  }
-  std::sort(out.begin(), out.end(), [](const Track& a, const Track& b) { return a.id < b.id; });
-  return out;
+  DropDuplicatesReference(next_tracked, next_lost, &tracked_, &lost_);
+  return ActiveById(tracked_);
 }
 
 }  // namespace silbench::perception

@@ -9,6 +9,7 @@
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
+#include "silbench/core/units.h"
 #include "silbench/sim/render/gltf_asset.h"
 #include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
@@ -18,7 +19,6 @@
 namespace silbench::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kStereoErrorStream = 0x63616c65;  // "cale"
 
 // Unit-cylinder (z from -0.5 to 0.5, diameter 1) placed from a to b with diameter d.

@@ -9,11 +9,11 @@ struct LitchiStage::Impl {
   explicit Impl(const ClusterWorldConfig& w) : world_config(w) {}
   const ClusterWorldConfig world_config;
   bool orchard = false;
-  OrchardSpec tree;                     // orchard: the scenery (its clusters are `specs` too)
+  OrchardSpec tree;  // orchard: the scenery (its clusters are `specs` too)
   std::vector<ClusterSpec> specs;
-  std::vector<std::uint64_t> seeds;     // each cluster's world seed
+  std::vector<std::uint64_t> seeds;  // each cluster's world seed
   std::vector<std::unique_ptr<ClusterWorld>> worlds;
-  std::vector<SimTime> t0;              // when each settled
+  std::vector<SimTime> t0;  // when each settled
   std::vector<SettleResult> settle;
   std::vector<ClusterSnapshot> poses;
   std::vector<ClusterTruth> truths;

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 
 #include "silbench/core/config_error.h"
+#include "silbench/core/units.h"
 
 namespace silbench::sim {
 
@@ -23,7 +24,7 @@ const char* PropAssetName(PropShape shape) {
 }
 
 Eigen::Matrix4d PropMatrix(const PropConfig& prop) {
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  constexpr double kDeg = kPi / 180.0;
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(prop.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(prop.pitch_deg * kDeg, Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 
+#include "render/motion_blur.h"
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
@@ -19,6 +20,7 @@
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
 #include "stage_lighting.h"
+#include "tube_bench_truth.h"
 
 namespace silbench::sim {
 namespace {
@@ -37,7 +39,6 @@ Eigen::Matrix4d BoxAt(const Eigen::Vector3d& center, const Eigen::Vector3d& size
   return Scaled(X, size);
 }
 
-// Area and bounding box of the convex hull of 2D points (Andrew's monotone chain).
 bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
          a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
@@ -68,34 +69,6 @@ render::RowBand Hull(const render::RowBand& a, const render::RowBand& b) {
   if (a.end <= a.begin) return b;
   if (b.end <= b.begin) return a;
   return {std::min(a.begin, b.begin), std::max(a.end, b.end)};
-}
-
-double HullArea(std::vector<Eigen::Vector2d> p) {
-  if (p.size() < 3) return 0.0;
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  double area = 0.0;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const Eigen::Vector2d& a = h[i];
-    const Eigen::Vector2d& b = h[(i + 1) % h.size()];
-    area += a.x() * b.y() - b.x() * a.y();
-  }
-  return 0.5 * std::abs(area);
 }
 
 // Where the tubes' shadows fall: the belt's top (within the belt), the wall's face and the
@@ -163,8 +136,7 @@ struct TubeBenchRig::Impl {
   render::ExposureSetting exposure;
   bool metered = false;
   RigTiming timing;
-  render::RenderOutput blur_scratch;  // reused across frames
-  std::vector<std::uint16_t> blur_acc;
+  render::BlurScratch blur_scratch;  // reused across frames
 
   static CameraIntrinsics LensIntrinsics(const CameraConfig& cc) {
     CameraIntrinsics k = IntrinsicsFromHfov(cc.width, cc.height, cc.hfov_deg);
@@ -236,17 +208,14 @@ struct TubeBenchRig::Impl {
   int SubframeCount(double exposure_s) const {
     const CameraConfig& cc = config.camera;
     const BeltConfig& b = config.world.belt;
-    double z_min = 1e9;
+    std::vector<Eigen::Vector3d> corners;
     for (int i = 0; i < 8; ++i) {
-      const Eigen::Vector3d corner((i & 1 ? 0.5 : -0.5) * b.length, (i & 2 ? 0.5 : -0.5) * b.width,
-                                   b.top_z - (i & 4 ? b.thickness : 0.0));
-      z_min = std::min(z_min, (camera.X_WC.inverse() * corner).z());
+      corners.emplace_back((i & 1 ? 0.5 : -0.5) * b.length, (i & 2 ? 0.5 : -0.5) * b.width,
+                           b.top_z - (i & 4 ? b.thickness : 0.0));
     }
-    z_min = std::max(z_min, 0.1);
     const double v_max = b.speed + b.ripple_amplitude;
-    const double blur_px = v_max * exposure_s * camera.intrinsics.fx / z_min;
-    const int n = static_cast<int>(std::ceil(blur_px / cc.blur_max_step_px));
-    return std::clamp(n, 1, cc.blur_subframes);
+    return render::BlurSubframeCount(camera, corners, v_max, exposure_s, cc.blur_max_step_px,
+                                     cc.blur_subframes);
   }
 
   SimTime FrameTime(std::int64_t i) const {
@@ -383,73 +352,16 @@ struct TubeBenchRig::Impl {
     return items;
   }
 
-  // The lens image pixel of a camera-frame point. Beyond the image's corner (1.2 x its radius,
-  // as CameraConfig::Validate checks the lens to) the polynomial model folds back and would put
-  // far points inside the image: there the pinhole's pixel (outside the image too) stands in.
-  std::optional<Eigen::Vector2d> ProjectLens(const Eigen::Vector3d& p_C) const {
-    if (!(p_C.z() > config.camera.near)) return std::nullopt;
-    const CameraIntrinsics& k = camera.intrinsics;
-    const Eigen::Vector2d x(p_C.x() / p_C.z(), p_C.y() / p_C.z());
-    const double r_corner = std::hypot(0.5 * k.width / k.fx, 0.5 * k.height / k.fy);
-    if (x.squaredNorm() <= 1.44 * r_corner * r_corner) return camera.ProjectCamera(p_C, 0.0);
-    return Eigen::Vector2d(k.fx * x.x() + k.cx, k.fy * x.y() + k.cy);
-  }
-
   FrameTruth Truth(const BenchSnapshot& s, IdImage ids) const {
     FrameTruth truth;
     truth.targets = s.targets;
     truth.belt_position = s.belt_position;
     truth.belt_speed = s.belt_speed;
-    const CameraIntrinsics& k = camera.intrinsics;
-    const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
     for (const TargetPose& p : s.targets) {
       const TargetSpec& spec = Spec(p.id);
-      const Eigen::Matrix4d M = TubeMatrix(p, spec);
-      std::vector<Eigen::Vector2d> px;
-      bool behind = false;
-      for (const Eigen::Vector3d& v : tube_vertices) {
-        const Eigen::Vector3d p_C = X_CW * (M * v.homogeneous()).head<3>();
-        const auto uv = ProjectLens(p_C);
-        if (!uv) {
-          behind = true;
-          break;
-        }
-        px.push_back(*uv);
-      }
-      if (behind || px.empty()) continue;
-      double x0 = px[0].x(), x1 = x0, y0 = px[0].y(), y1 = y0;
-      for (const auto& q : px) {
-        x0 = std::min(x0, q.x());
-        x1 = std::max(x1, q.x());
-        y0 = std::min(y0, q.y());
-        y1 = std::max(y1, q.y());
-      }
-      // Pixel-edge coordinates: pixel u covers [u - 0.5, u + 0.5].
-      x0 += 0.5;
-      x1 += 0.5;
-      y0 += 0.5;
-      y1 += 0.5;
-      if (x1 <= 0 || y1 <= 0 || x0 >= k.width || y0 >= k.height) continue;
-      ObjectTruth o;
-      o.id = p.id;
-      o.diameter = spec.diameter;
-      o.bbox_px = {std::clamp(x0, 0.0, double(k.width)), std::clamp(y0, 0.0, double(k.height)),
-                   std::clamp(x1, 0.0, double(k.width)), std::clamp(y1, 0.0, double(k.height))};
-      o.center_W = p.X_WT.translation();
-      const double area = HullArea(px);
-      // Visible pixels: the silhouette lies inside the box, so only the box is scanned.
-      int visible = 0;
-      const int bx0 = static_cast<int>(o.bbox_px[0]), by0 = static_cast<int>(o.bbox_px[1]);
-      const int bx1 = std::min(k.width, static_cast<int>(std::ceil(o.bbox_px[2])));
-      const int by1 = std::min(k.height, static_cast<int>(std::ceil(o.bbox_px[3])));
-      for (int y = by0; y < by1; ++y) {
-        const std::uint16_t* row = &ids.data[ids.Index(0, y)];
-        for (int x = bx0; x < bx1; ++x) visible += row[x] == p.id;
-      }
-      o.visible_pixels = visible;
-      o.silhouette_area_px = area;
-      o.visible_fraction = area > 0 ? std::min(1.0, visible / area) : 0.0;
-      truth.objects.push_back(o);
+      const std::optional<ObjectTruth> o = TubeTruth(
+          p, spec.diameter, TubeMatrix(p, spec), tube_vertices, camera, config.camera.near, ids);
+      if (o) truth.objects.push_back(*o);
     }
     truth.ids = std::move(ids);
     return truth;
@@ -492,21 +404,18 @@ struct TubeBenchRig::Impl {
                                    shutter ? set.exposure_s : longest);
   }
 
-  // The sub-frames of an exposure [t0, t0 + exposure]: their items (the capture's own as the
-  // middle one when n is odd) and the band of rows their moving items and shadows stay in.
-  struct Subframes {
-    std::vector<std::vector<render::DrawItem>> items;
-    render::RowBand band{0, 0};
-    int mid = -1;
-  };
-  Subframes PlanSubframes(int n, SimTime t0, SimTime exposure,
-                          std::vector<render::DrawItem> items_c, const render::Lighting& light) {
+  // The sub-frames of an exposure [t0, t0 + exposure] (render/motion_blur.h): their items (the
+  // capture's own as the middle one when n is odd) and the band of rows their moving items and
+  // shadows stay in.
+  render::SubframePlan PlanSubframes(int n, SimTime t0, SimTime exposure,
+                                     std::vector<render::DrawItem> items_c,
+                                     const render::Lighting& light) {
     const int height = render_camera.intrinsics.height;
-    Subframes s;
+    render::SubframePlan s;
     s.mid = n % 2 == 1 ? n / 2 : -1;
     render::RowBand band{height, 0};
     for (int i = 0; i < n; ++i) {
-      const SimTime t = t0 + (exposure * (2 * i + 1)) / (2 * n);
+      const SimTime t = render::SubframeTime(t0, exposure, i, n);
       std::size_t tris = 0;
       s.items.push_back(i == s.mid ? std::move(items_c) : Items(At(t), &tris));
       const render::RowBand r =
@@ -518,63 +427,6 @@ struct TubeBenchRig::Impl {
     }
     if (band.end > band.begin) s.band = band;
     return s;
-  }
-
-  // Averages the sub-frames into out->rgb, which already holds the capture-time render in
-  // `fresh` when n is odd (it is the middle sub-frame). Only the belt and the tubes move, and
-  // they stay inside the band: the other sub-frames are drawn only there (rows outside it are
-  // the same in every sub-frame, so their average is exact). Without a middle sub-frame the
-  // first is drawn over all of `fresh` (the rows this frame brings up to date).
-  void BlurInto(const Subframes& s, const render::RowBand& fresh, const render::Lighting& light,
-                render::RenderOutput* out) {
-    const CameraConfig& cc = config.camera;
-    const int width = render_camera.intrinsics.width, height = render_camera.intrinsics.height;
-    const int n = static_cast<int>(s.items.size());
-    const render::RowBand& band = s.band;
-    const std::size_t row_bytes = static_cast<std::size_t>(width) * 3;
-    const std::size_t pixels =
-        static_cast<std::size_t>(band.end - band.begin) * static_cast<std::size_t>(width);
-    render::RenderOutput& sub = blur_scratch;
-    if (sub.rgb.width != width || sub.rgb.height != height) sub.rgb = ImageRgb8(width, height, 3);
-    if (out->rgb.width != width || out->rgb.height != height)
-      out->rgb = ImageRgb8(width, height, 3);
-    std::uint8_t* band_rgb =
-        out->rgb.data.data() + static_cast<std::size_t>(band.begin) * row_bytes;
-    std::vector<std::uint16_t>& acc = blur_acc;  // RGBA sums; up to 64 sub-frames of 8 bits fit
-    acc.assign(4 * pixels, 0);
-    const auto add_rgb = [&](const ImageRgb8& image) {
-      const std::uint8_t* src =
-          image.data.data() + static_cast<std::size_t>(band.begin) * row_bytes;
-      for (std::size_t i = 0; i < pixels; ++i) {
-        for (std::size_t c = 0; c < 3; ++c) {
-          acc[4 * i + c] = static_cast<std::uint16_t>(acc[4 * i + c] + src[3 * i + c]);
-        }
-      }
-    };
-    for (int i = 0; i < n; ++i) {
-      const std::vector<render::DrawItem>& items = s.items[static_cast<std::size_t>(i)];
-      if (i == s.mid) {
-        add_rgb(out->rgb);  // the capture render
-      } else if (s.mid < 0 && i == 0) {
-        // Drawn over the fresh rows: outside the band they are any sub-frame's.
-        renderer.Render(render_camera, cc.near, cc.far, items, light,
-                        render::RenderRequest{true, false, false, fresh}, &sub);
-        const std::size_t f = static_cast<std::size_t>(fresh.begin) * row_bytes;
-        std::copy_n(sub.rgb.data.begin() + static_cast<std::ptrdiff_t>(f),
-                    static_cast<std::size_t>(fresh.end - fresh.begin) * row_bytes,
-                    out->rgb.data.begin() + static_cast<std::ptrdiff_t>(f));
-        add_rgb(sub.rgb);
-      } else {
-        renderer.RenderAccumulate(render_camera, cc.near, cc.far, items, light, band, &acc);
-      }
-    }
-    const float inv_n = 1.0f / static_cast<float>(n);
-    for (std::size_t i = 0; i < pixels; ++i) {
-      for (std::size_t c = 0; c < 3; ++c) {
-        band_rgb[3 * i + c] =
-            static_cast<std::uint8_t>(static_cast<float>(acc[4 * i + c]) * inv_n + 0.5f);
-      }
-    }
   }
 
   RigFrame Next() {
@@ -616,7 +468,7 @@ struct TubeBenchRig::Impl {
     // rows that changed since (what moved then or moves now) are drawn, read and warped again;
     // the renderer draws the whole frame when its static layer changed (a new exposure).
     const render::RowBand moved_c = renderer.DynamicRows(render_camera, cc.near, items_c, light);
-    Subframes subframes;
+    render::SubframePlan subframes;
     if (blur) subframes = PlanSubframes(n, t0, t_exp, items_c, light);
     const int height = render_camera.intrinsics.height;
     if (blur && whole_frames) subframes.band = {0, height};
@@ -630,7 +482,9 @@ struct TubeBenchRig::Impl {
         renderer.Render(render_camera, cc.near, cc.far, items_c, light, req, &drawn);
     const auto wall2 = std::chrono::steady_clock::now();
     timing.whole_frames += fresh.begin == 0 && fresh.end == height;
-    if (blur) BlurInto(subframes, fresh, light, &drawn);
+    if (blur)
+      render::BlurInto(renderer, render_camera, cc.near, cc.far, subframes, fresh, light,
+                       &blur_scratch, &drawn);
     const auto wall3 = std::chrono::steady_clock::now();
     moved_last = moved;
     render::RenderOutput& seen = warp ? lens_out : pinhole_out;

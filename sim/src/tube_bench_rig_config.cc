@@ -6,6 +6,7 @@
 #include <string>
 
 #include "silbench/core/config_error.h"
+#include "silbench/core/units.h"
 
 namespace silbench::sim {
 
@@ -45,7 +46,7 @@ void CameraConfig::Validate() const {
     // The radial map r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) must rise over the image (out to
     // 1.2 x its corner), or rays would fold back and the image could not be formed.
     const double half_w = 0.5 * width, half_h = 0.5 * height;
-    const double fx = half_w / std::tan(0.5 * hfov_deg * 3.14159265358979323846 / 180.0);
+    const double fx = half_w / std::tan(0.5 * hfov_deg * kPi / 180.0);
     const double r_corner = std::hypot(half_w, half_h) / fx;
     const double k1 = distortion[0], k2 = distortion[1], k3 = distortion[4];
     for (int i = 1; i <= 100; ++i) {

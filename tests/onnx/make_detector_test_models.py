@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the small ONNX graphs tests/onnx_detector_test.cc decodes (python3-onnx's helper API).
+"""Writes the small ONNX graphs tests/perception/onnx_detector_test.cc decodes (python3-onnx's helper API).
 
 Each graph has the input `images` [1, 3, 64, 64] and emits boxes the test knows: anchor j's box
 is centred at (j + 0.5, 32.5) with w = h = 8 input pixels; class 0's score of anchor j is the red

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the small instance-segmentation graph tests/onnx_segmenter_test.cc decodes, in the
+"""Writes the small instance-segmentation graph tests/perception/onnx_segmenter_test.cc decodes, in the
 Ultralytics YOLOv8-seg / YOLO11-seg layout (python3-onnx's helper API).
 
 Input `images` [1, 3, 64, 64]. Outputs:

@@ -1,64 +1,36 @@
-// silbench calibrate: the cells matched to the reference, the output folder, the recordings, the
-// two evaluators and the run that ties them together.
+// silbench calibrate: the cells matched to the reference, the output folder, and the run that
+// ties the recordings (calibrate_record.cc), the evaluators (calibrate_evaluators.cc), the fits
+// (calibrate_fit.cc) and the outputs (calibrate_report.cc) together.
 #include "silbench/experiments/calibrate/calibrate.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
-#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "calibrate/calibrate_internal.h"
 #include "calibrate/recording_io.h"
 #include "silbench/core/errors.h"
+#include "silbench/core/parse.h"
 #include "silbench/core/random.h"
 #include "silbench/experiments/build_info.h"
-#include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
+#include "silbench/io/progress_line.h"
 
 namespace silbench::experiments {
-namespace {
-
-namespace fs = std::filesystem;
-using json = nlohmann::ordered_json;
-using Clock = std::chrono::steady_clock;
-
-constexpr const char* kErrorModel = "perception.detector.error_model.";
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-// The progress of a long run on stderr: one line rewritten on a terminal, a line every 30 s in
-// a log (nohup, a batch job).
-class ProgressLine {
- public:
-  explicit ProgressLine(const CalibrateOptions& o) : tty_(o.progress_tty) {}
-  template <typename... Args>
-  void Print(const char* format, Args... args) {
-    if (!tty_ && printed_ && Since(last_) < 30.0) return;
-    if (tty_) std::fputs("\r", stderr);
-    std::fprintf(stderr, format, args...);
-    std::fputs(tty_ ? "   " : "\n", stderr);
-    std::fflush(stderr);
-    last_ = Clock::now();
-    printed_ = true;
-  }
-  void End() {
-    if (tty_ && printed_) std::fputs("\n", stderr);
-  }
-
- private:
-  bool tty_;
-  bool printed_ = false;
-  Clock::time_point last_ = Clock::now();
-};
 
 std::string Exact(double v) {
   char buf[40];
@@ -76,6 +48,13 @@ std::string Duration(double s) {
   }
   return buf;
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+constexpr const char* kErrorModel = "perception.detector.error_model.";
 
 // The reference rows, each matched to the one cell of its diameter and speed.
 std::vector<MatchedCell> MatchCells(const Experiment& e, const std::vector<ReferenceRow>& rows,
@@ -154,206 +133,6 @@ void PrepareDir(const std::string& dir, const json& fingerprint) {
   fs::create_directories(fs::path(dir) / "recordings");
   io::WriteFileAtomic(file.string(), text);
 }
-
-bool SameScores(const RunSummary& a, const RunSummary& b) {
-  return a.triggered == b.triggered && a.total == b.total && a.measured == b.measured &&
-         a.err_mean_m == b.err_mean_m && a.t_mean_s == b.t_mean_s &&
-         a.false_triggers == b.false_triggers && a.mota == b.mota;
-}
-
-struct RecordCounters {
-  std::atomic<std::int64_t> frames{0};
-};
-
-// One cell in a worker: run it recording, check that a replay of the written bytes gives the
-// run's scores, write the recording atomically.
-void RecordCell(const Experiment& e, const CalibrateOptions& o, const ExperimentCell& cell,
-                const std::string& path, RecordCounters* counters) {
-  const TubeBenchConfig config = ConfigForCell(e, cell, o.quick, o.set);
-  BenchRecording rec;
-  BenchRunOptions ro;
-  ro.on_any_frame = [counters] { counters->frames.fetch_add(1, std::memory_order_relaxed); };
-  const BenchRunResult live = RunBench(config, ro, &rec);
-  const std::string bytes = EncodeRecording(rec);
-  const BenchRunResult replay = ReplayBench(config, DecodeRecording(bytes, path));
-  if (!SameScores(live.summary, replay.summary)) {
-    throw std::logic_error("the replay of cell " + cell.key + " differs from its run");
-  }
-  io::WriteFileAtomic(path, bytes);
-}
-
-std::string RecordingPath(const std::string& dir, const ExperimentCell& cell) {
-  return (fs::path(dir) / "recordings" / (cell.slug + ".cbor")).string();
-}
-
-// Records the cells that have no recording yet, on the worker processes.
-void RecordCells(const Experiment& e, const CalibrateOptions& o,
-                 const std::vector<MatchedCell>& cells, std::ostream& log) {
-  std::vector<const ExperimentCell*> pending;
-  for (const MatchedCell& c : cells) {
-    if (!fs::exists(RecordingPath(o.out_dir, *c.cell))) pending.push_back(c.cell);
-  }
-  if (pending.empty()) return;
-  SharedBlock<RecordCounters> counters;
-  WorkerPoolOptions pool;
-  pool.workers =
-      std::min<int>(o.jobs > 0 ? o.jobs : AvailableCores(), static_cast<int>(pending.size()));
-  pool.stop_on_failure = true;
-  pool.name = [&](int t) { return "cell " + pending[static_cast<std::size_t>(t)]->key; };
-  int done = 0;
-  pool.on_done = [&](int) { ++done; };
-  pool.on_failure = [&](int t, const std::string& how) {
-    log << "cell " << pending[static_cast<std::size_t>(t)]->key << " failed (" << how << ")\n";
-  };
-  const auto t0 = Clock::now();
-  ProgressLine line(o);
-  if (o.progress) {
-    pool.on_tick = [&] {
-      line.Print("calibrate: recording the cells, %d/%zu done, %lld frames, %s", done,
-                 pending.size(), static_cast<long long>(counters->frames.load()),
-                 Duration(Since(t0)).c_str());
-    };
-  }
-  const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(pending.size()), pool, [&](int t) {
-    const ExperimentCell& cell = *pending[static_cast<std::size_t>(t)];
-    RecordCell(e, o, cell, RecordingPath(o.out_dir, cell), counters.get());
-  });
-  line.End();
-  if (!ran.failed.empty()) {
-    throw std::runtime_error(std::to_string(ran.failed.size()) +
-                             " cell(s) failed to record; run the same command again to retry");
-  }
-}
-
-// Scores of `n` cells computed by `score(i)` on up to `jobs` worker processes (0: one per core);
-// the scores reach the parent through shared memory.
-std::vector<CellScore> ScoreInWorkers(std::size_t n, int jobs,
-                                      const std::function<std::string(std::size_t)>& name,
-                                      const std::function<CellScore(std::size_t)>& score) {
-  void* memory = MapSharedMemory(n * sizeof(CellScore));
-  auto* shared = new (memory) CellScore[n];
-  WorkerPoolOptions pool;
-  pool.workers = std::min<int>(jobs > 0 ? jobs : AvailableCores(), static_cast<int>(n));
-  pool.stop_on_failure = true;
-  pool.name = [&](int t) { return name(static_cast<std::size_t>(t)); };
-  const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(n), pool, [&](int t) {
-    shared[static_cast<std::size_t>(t)] = score(static_cast<std::size_t>(t));
-  });
-  std::vector<CellScore> out(shared, shared + n);
-  UnmapSharedMemory(memory, n * sizeof(CellScore));
-  if (!ran.failed.empty()) throw std::runtime_error("a cell's run failed; see above");
-  return out;
-}
-
-class ReplayEvaluator final : public Evaluator {
- public:
-  ReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
-                  const std::vector<MatchedCell>& cells, std::vector<BenchRecording> recordings)
-      : e_(e), o_(o), cells_(cells), recordings_(std::move(recordings)) {}
-
-  std::vector<CellScore> Uncalibrated() override { return Run(o_.set); }
-
- protected:
-  std::vector<CellScore> Compute(const std::vector<double>& x) override {
-    return Run(EvaluationOverrides(o_, x));
-  }
-
- private:
-  // In this process when one evaluation is quick (forking costs more), else on the worker
-  // processes (forked with the recordings in memory). The scores are the same either way.
-  std::vector<CellScore> Run(const std::vector<std::string>& overrides) {
-    auto score = [&](std::size_t i) {
-      const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
-      return ScoreOf(ReplayBench(config, recordings_[i]).summary);
-    };
-    if (o_.jobs == 1 || AvailableCores() == 1 || serial_s_ < 0.5) {
-      const auto t0 = Clock::now();
-      std::vector<CellScore> out;
-      for (std::size_t i = 0; i < cells_.size(); ++i) out.push_back(score(i));
-      if (serial_s_ < 0.0) serial_s_ = Since(t0);
-      return out;
-    }
-    return ScoreInWorkers(
-        cells_.size(), o_.jobs, [&](std::size_t i) { return "cell " + cells_[i].cell->key; },
-        score);
-  }
-
-  const Experiment& e_;
-  const CalibrateOptions& o_;
-  const std::vector<MatchedCell>& cells_;
-  std::vector<BenchRecording> recordings_;
-  double serial_s_ = -1.0;  // the first evaluation's time in this process
-};
-
-// Full runs of every cell per evaluation; each cell's score goes to the parent through shared
-// memory and into the cache file.
-class SimulateEvaluator final : public Evaluator {
- public:
-  SimulateEvaluator(const Experiment& e, const CalibrateOptions& o,
-                    const std::vector<MatchedCell>& cells, std::string cache_path)
-      : e_(e), o_(o), cells_(cells), cache_path_(std::move(cache_path)) {
-    std::ifstream in(cache_path_);
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream ss(line);
-      std::string key;
-      std::size_t cell = 0;
-      CellScore s;
-      char sep = 0;
-      if (!std::getline(ss, key, ',')) continue;
-      if (!(ss >> cell >> sep >> s.triggered >> sep >> s.total >> sep >> s.measured >> sep >>
-            s.ptrig >> sep >> s.err_m >> sep >> s.t_s) ||
-          cell >= cells_.size()) {
-        continue;  // a torn last line of an interrupted run
-      }
-      auto& row = cache_[key];
-      row.resize(cells_.size());
-      row[cell] = s;
-      ++have_[key];
-    }
-  }
-
-  std::vector<CellScore> Uncalibrated() override { return Run("uncalibrated", o_.set); }
-
- protected:
-  std::vector<CellScore> Compute(const std::vector<double>& x) override {
-    std::string key;  // the keys with their values: a fit of other keys never reads these
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      key += (i ? " " : "") + o_.fit[i].key + "=" + Exact(x[i]);
-    }
-    return Run(key, EvaluationOverrides(o_, x));
-  }
-
- private:
-  std::vector<CellScore> Run(const std::string& key, const std::vector<std::string>& overrides) {
-    if (have_[key] == static_cast<int>(cells_.size())) return cache_[key];
-    const std::size_t n = cells_.size();
-    const std::vector<CellScore> out = ScoreInWorkers(
-        n, o_.jobs, [&](std::size_t i) { return "cell " + cells_[i].cell->key; },
-        [&](std::size_t i) {
-          const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
-          return ScoreOf(RunBench(config).summary);
-        });
-    std::ostringstream lines;
-    for (std::size_t i = 0; i < n; ++i) {
-      const CellScore& s = out[i];
-      lines << key << ',' << i << ',' << s.triggered << ',' << s.total << ',' << s.measured << ','
-            << Exact(s.ptrig) << ',' << Exact(s.err_m) << ',' << Exact(s.t_s) << '\n';
-    }
-    std::ofstream(cache_path_, std::ios::app) << lines.str();
-    io::FsyncFile(cache_path_);
-    cache_[key] = out;
-    have_[key] = static_cast<int>(n);
-    return out;
-  }
-
-  const Experiment& e_;
-  const CalibrateOptions& o_;
-  const std::vector<MatchedCell>& cells_;
-  std::string cache_path_;
-  std::map<std::string, std::vector<CellScore>> cache_;
-  std::map<std::string, int> have_;
-};
 
 std::vector<double> BootstrapWeights(std::size_t n, int b) {
   std::vector<double> w(n, 0.0);
@@ -439,16 +218,16 @@ FitKey ParseFitKey(const std::string& spec) {
   }
   const std::string range = spec.substr(eq + 1);
   const auto colon = range.find(':');
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument("no colon");
-    std::size_t a = 0, b = 0;
-    k.lo = std::stod(range.substr(0, colon), &a);
-    k.hi = std::stod(range.substr(colon + 1), &b);
-    if (a != colon || b != range.size() - colon - 1) throw std::invalid_argument("junk");
-  } catch (const std::exception&) {
+  const std::optional<double> lo =
+      colon == std::string::npos ? std::nullopt : ParseDouble(range.substr(0, colon));
+  const std::optional<double> hi =
+      colon == std::string::npos ? std::nullopt : ParseDouble(range.substr(colon + 1));
+  if (!lo || !hi) {
     throw InputError("--fit", k.key, 0,
                      "expected a range LO:HI, e.g. -0.3:0.1, got '" + range + "'");
   }
+  k.lo = *lo;
+  k.hi = *hi;
   if (!(std::isfinite(k.lo) && std::isfinite(k.hi) && k.lo < k.hi)) {
     throw InputError("--fit", k.key, 0, "the range needs LO < HI, both finite");
   }
@@ -463,22 +242,6 @@ std::vector<std::string> EvaluationOverrides(const CalibrateOptions& o,
   if (error_model) out.push_back(std::string(kErrorModel) + "enabled=true");
   for (std::size_t i = 0; i < o.fit.size(); ++i) out.push_back(o.fit[i].key + "=" + Exact(x[i]));
   return out;
-}
-
-CellScore ScoreOf(const RunSummary& s) {
-  return {s.triggered, s.total, s.measured, s.ptrig, s.err_mean_m, s.t_mean_s};
-}
-
-std::unique_ptr<Evaluator> MakeReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
-                                               const std::vector<MatchedCell>& cells,
-                                               std::vector<BenchRecording> recordings) {
-  return std::make_unique<ReplayEvaluator>(e, o, cells, std::move(recordings));
-}
-
-std::unique_ptr<Evaluator> MakeSimulateEvaluator(const Experiment& e, const CalibrateOptions& o,
-                                                 const std::vector<MatchedCell>& cells,
-                                                 const std::string& cache_path) {
-  return std::make_unique<SimulateEvaluator>(e, o, cells, cache_path);
 }
 
 namespace {
@@ -520,16 +283,6 @@ CalibrationResults Prepare(const Experiment& e, CalibrateOptions& o) {
   if (o.max_evals == 0) o.max_evals = static_cast<int>(o.fit.size()) * (r.replayed ? 60 : 20);
   PrepareDir(o.out_dir, Fingerprint(e, o));
   return r;
-}
-
-// The matched cells whose recording is not there yet.
-std::vector<const MatchedCell*> Unrecorded(const CalibrateOptions& o,
-                                           const std::vector<MatchedCell>& cells) {
-  std::vector<const MatchedCell*> missing;
-  for (const MatchedCell& c : cells) {
-    if (!fs::exists(RecordingPath(o.out_dir, *c.cell))) missing.push_back(&c);
-  }
-  return missing;
 }
 
 }  // namespace
@@ -600,7 +353,7 @@ CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opt
       o.max_evals +
       (r.replayed ? (o.bootstrap + static_cast<int>(r.cells.size())) * refit_evals : 0);
   const auto fit0 = Clock::now();
-  ProgressLine line(o);
+  io::ProgressLine line(o.progress, o.progress_tty);
   auto progress = [&](const char* stage, int done, double best) {
     if (!o.progress) return;
     const int evals = ev->evaluations();

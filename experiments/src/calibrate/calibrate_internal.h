@@ -1,8 +1,12 @@
-// The parts of silbench calibrate (calibrate/calibrate.h): the cells matched to the reference,
-// the evaluators (replay or full runs), the fits and the outputs.
+// The parts of silbench calibrate (calibrate/calibrate.h): the cells matched to the reference
+// and the run (calibrate.cc), the recordings of the cells (calibrate_record.cc), the evaluators
+// (replay or full runs: calibrate_evaluators.cc), the fits and the outputs.
 #pragma once
 
+#include <chrono>
+#include <cstdio>
 #include <functional>
+#include <iosfwd>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,6 +23,23 @@ struct MatchedCell {
   const ExperimentCell* cell = nullptr;
   ReferenceRow ref;
 };
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0);  // seconds
+std::string Exact(double v);         // %.17g: the exact double
+std::string Duration(double s);      // "2m05s", "42s"
+
+// The recording of a cell: recordings/<slug>.cbor in the output folder `dir`.
+std::string RecordingPath(const std::string& dir, const ExperimentCell& cell);
+
+// Records the cells that have no recording yet, on the worker processes.
+void RecordCells(const Experiment& e, const CalibrateOptions& o,
+                 const std::vector<MatchedCell>& cells, std::ostream& log);
+
+// The matched cells whose recording is not there yet.
+std::vector<const MatchedCell*> Unrecorded(const CalibrateOptions& o,
+                                           const std::vector<MatchedCell>& cells);
 
 // Candidate values of the fitted keys -> the matched cells' scores. Every result is kept, so an
 // evaluation is never repeated and refits can look back at what was evaluated.

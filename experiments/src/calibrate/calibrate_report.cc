@@ -78,13 +78,10 @@ json DelayFit(const std::vector<MatchedCell>& cells, const std::vector<CellScore
     if (scores && (*scores)[i].measured == 0) continue;
     samples.push_back({cells[i].ref.d_cm / 100.0, cells[i].ref.v_mps, t});
   }
-  try {
-    const QuadraticFit f = FitQuadraticDelay(samples);
-    return {
-        {"r2", f.r2}, {"pearson_d", f.pearson_d}, {"pearson_v", f.pearson_v}, {"cells", f.samples}};
-  } catch (const std::invalid_argument& e) {
-    return {{"reason", e.what()}};
-  }
+  const QuadraticFit f = FitQuadraticDelay(samples);
+  if (!f.fitted) return {{"reason", f.reason}};
+  return {
+      {"r2", f.r2}, {"pearson_d", f.pearson_d}, {"pearson_v", f.pearson_v}, {"cells", f.samples}};
 }
 
 json ScoreJson(const CellScore& s) {

@@ -18,6 +18,7 @@
 #include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
+#include "silbench/io/progress_line.h"
 #include "silbench/sim/physics_engine.h"
 
 namespace silbench::experiments {
@@ -117,15 +118,19 @@ void RunUnits(const DatasetScene& scene, const Plan& plan, int jobs, const Datas
   pool.on_failure = [&](int unit, const std::string& how) {
     if (failure.empty()) failure = "unit " + std::to_string(unit) + " failed (" + how + ")";
   };
-  if (o.progress) {
+  io::ProgressLine progress(o.progress);
+  if (progress.enabled()) {
     pool.on_tick = [&] {
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       const double done = static_cast<double>(images->load());
       const double rate = done / std::max(wall, 1e-9);
-      std::fprintf(stderr, "\rdataset: %.0f/%d images, %.1f images/s", done, o.images, rate);
-      if (rate > 0.0) std::fprintf(stderr, ", about %.0f s left   ", (o.images - done) / rate);
-      std::fflush(stderr);
+      if (rate > 0.0) {
+        progress.Print("dataset: %.0f/%d images, %.1f images/s, about %.0f s left", done, o.images,
+                       rate, (o.images - done) / rate);
+      } else {
+        progress.Print("dataset: %.0f/%d images, %.1f images/s", done, o.images, rate);
+      }
     };
   }
   try {
@@ -134,7 +139,7 @@ void RunUnits(const DatasetScene& scene, const Plan& plan, int jobs, const Datas
   } catch (const std::exception& e) {  // the pool itself failed (fork, waitpid)
     throw std::runtime_error(std::string(e.what()) + "; nothing was written to " + o.out_dir);
   }
-  if (o.progress) std::fprintf(stderr, "\n");
+  progress.End();
   for (int u = 0; u < plan.units && failure.empty(); ++u) {
     if (!fs::exists(root / WorkFile(u))) failure = "unit " + std::to_string(u) + " is missing";
   }

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "silbench/core/units.h"
+
 namespace silbench::experiments {
 
 const char* LabelStatusName(LabelStatus s) {
@@ -162,7 +164,7 @@ void MotionBlur(ImageRgb8* image, double length_px, double angle_deg) {
   const int n = std::max(1, static_cast<int>(std::lround(length_px)));
   const int size = n | 1;  // odd, centred
   cv::Mat kernel = cv::Mat::zeros(size, size, CV_32F);
-  const double a = angle_deg * 3.14159265358979323846 / 180.0;
+  const double a = angle_deg * kPi / 180.0;
   const double c = 0.5 * (size - 1);
   // n samples along the line, each spread bilinearly over its four pixels.
   for (int i = 0; i < n; ++i) {

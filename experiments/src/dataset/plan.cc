@@ -1,10 +1,12 @@
 // How a dataset is cut into units and splits, and what its files are called.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "dataset/dataset_internal.h"
 #include "silbench/core/errors.h"
+#include "silbench/core/parse.h"
 #include "silbench/core/random.h"
 
 namespace silbench::experiments {
@@ -111,15 +113,10 @@ std::vector<double> ParseSplit(const std::string& text) {
                           ": '" + text + "'");
   };
   while (std::getline(ss, part, ',')) {
-    try {
-      std::size_t used = 0;
-      const double x = std::stod(part, &used);
-      if (used != part.size()) throw std::invalid_argument("junk");
-      if (!std::isfinite(x) || x < 0.0 || x > 1.0) throw bad("each in [0, 1]");
-      v.push_back(x);
-    } catch (const std::logic_error&) {
-      throw bad("not a number");
-    }
+    const std::optional<double> x = ParseDouble(part);
+    if (!x) throw bad("not a number");
+    if (!std::isfinite(*x) || *x < 0.0 || *x > 1.0) throw bad("each in [0, 1]");
+    v.push_back(*x);
   }
   if (v.size() != 3) throw bad("three values");
   if (std::abs(v[0] + v[1] + v[2] - 1.0) > 1e-6) throw bad("they must sum to 1");

@@ -5,11 +5,10 @@
 
 #include "dataset/dataset_internal.h"
 #include "silbench/core/random.h"
+#include "silbench/core/units.h"
 
 namespace silbench::experiments::dataset_detail {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Vector3d RandomColor(Rng& rng, const Range& value) {
   return Eigen::Vector3d(rng.U(value), rng.U(value), rng.U(value));

@@ -13,8 +13,8 @@
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
-#include "silbench/sim/orchard.h"
 #include "silbench/sim/litchi_stage.h"
+#include "silbench/sim/orchard.h"
 #include "silbench/sim/tube_bench_rig.h"
 
 namespace silbench::experiments::dataset_detail {
@@ -311,9 +311,10 @@ void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::Cluste
     cluster.ids.push_back(fruit.ids[0]);
     cluster.full_area_px += fv.projected_area_px;
     v->objects.push_back(fruit);
-    json t = {{"fruit", fv.fruit},
-              {"center_W", Vec(truth.fruit_centres[static_cast<std::size_t>(fv.fruit)])},
-              {"diameter_m", u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].diameter}};
+    json t = {
+        {"fruit", fv.fruit},
+        {"center_W", Vec(truth.fruit_centres[static_cast<std::size_t>(fv.fruit)])},
+        {"diameter_m", u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].diameter}};
     if (u.stage->orchard()) {
       t["cluster"] = c;
       t["mature"] = u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].mature;
@@ -398,7 +399,8 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     v.info["view"] = r;
     v.info["camera_name"] = DatasetCameraName(d.camera);
     v.info["settled"] = u.stage->all_settled();
-    if (!u.stage->orchard()) v.info["settle_time_s"] = SimTimeToSeconds(u.stage->settle().front().time);
+    if (!u.stage->orchard())
+      v.info["settle_time_s"] = SimTimeToSeconds(u.stage->settle().front().time);
     v.info["randomization"] = used;
     EmitRender(scene, plan, unit, r, v, images - r * per_render, files, nullptr, unit_meta);
     write_s += Since(t0);

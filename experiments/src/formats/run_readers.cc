@@ -2,9 +2,11 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "silbench/core/errors.h"
+#include "silbench/core/parse.h"
 #include "silbench/experiments/formats/run_formats.h"
 
 namespace silbench::experiments {
@@ -20,17 +22,15 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 }
 
 double Number(const std::string& path, int line, const std::string& cell, const char* what) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(cell, &used);
-    while (used < cell.size() && std::isspace(static_cast<unsigned char>(cell[used]))) ++used;
-    // std::stod also reads hexadecimal ("0x10"), which no log writes.
-    const bool hex = cell.find_first_of("xX") != std::string::npos;
-    if (used != cell.size() || !std::isfinite(v) || hex) throw std::invalid_argument("junk");
-    return v;
-  } catch (const std::logic_error&) {
+  std::size_t end = cell.size();
+  while (end > 0 && std::isspace(static_cast<unsigned char>(cell[end - 1]))) --end;
+  const std::optional<double> v = ParseDouble(cell.substr(0, end));
+  // std::stod also reads hexadecimal ("0x10"), which no log writes.
+  const bool hex = cell.find_first_of("xX") != std::string::npos;
+  if (!v || !std::isfinite(*v) || hex) {
     throw InputError(path, what, line, "expected a number, got '" + cell + "'");
   }
+  return *v;
 }
 
 std::int64_t WholeNumber(const std::string& path, int line, const std::string& cell,

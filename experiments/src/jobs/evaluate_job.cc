@@ -16,6 +16,7 @@
 #include "silbench/experiments/report/plot.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
+#include "silbench/io/progress_line.h"
 #include "silbench/perception/detector_config.h"
 #include "silbench/perception/trigger_pipeline.h"
 
@@ -213,9 +214,9 @@ struct SplitDetections {
 };
 
 SplitDetections DetectSplit(const std::vector<CocoImage>& images, const fs::path& root,
-                            const EvaluateOptions& o, bool depth, perception::Detector& detector,
-                            std::ostream& log) {
+                            const EvaluateOptions& o, bool depth, perception::Detector& detector) {
   SplitDetections out;
+  io::ProgressLine progress(o.progress);
   for (std::size_t i = 0; i < images.size(); ++i) {
     const CocoImage& im = images[i];
     const fs::path image = root / "images" / o.split / im.file;
@@ -232,11 +233,11 @@ SplitDetections DetectSplit(const std::vector<CocoImage>& images, const fs::path
     }
     out.by_file[FileId(image.string())] = i;
     out.scored.push_back(std::move(d));
-    if (o.progress && (i % 20 == 0 || i + 1 == images.size())) {
-      log << "\revaluate: " << i + 1 << "/" << images.size() << " images" << std::flush;
+    if (i % 20 == 0 || i + 1 == images.size()) {
+      progress.Print("evaluate: %zu/%zu images", i + 1, images.size());
     }
   }
-  if (o.progress) log << "\n";
+  progress.End();
   return out;
 }
 
@@ -408,7 +409,7 @@ EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOpti
   const std::string label = perception::DetectorLabel(dc);
 
   EvaluateOutcome out;
-  const SplitDetections found = DetectSplit(images, root, o, depth, *detector, log);
+  const SplitDetections found = DetectSplit(images, root, o, depth, *detector);
   out.detection = EvaluateDetections(found.scored);
   out.buckets = BucketMetrics(images, found.scored, o.buckets);
 

@@ -19,12 +19,13 @@
 #include "silbench/experiments/report/plot.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
+#include "silbench/io/progress_line.h"
 #include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/detector_error_model.h"
 #include "silbench/perception/picking/fruit_detector.h"
 #include "silbench/sim/litchi_rig.h"
-#include "silbench/sim/orchard.h"
 #include "silbench/sim/litchi_stage.h"
+#include "silbench/sim/orchard.h"
 
 namespace silbench::experiments {
 namespace {
@@ -387,10 +388,7 @@ ImageRgb8 ThresholdPlot(const FruitTrackResult& r) {
   return DrawLineChart(chart);
 }
 
-}  // namespace
-
-FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTrackJobOptions& o,
-                                  std::ostream& log) {
+void CheckFruitTrackInputs(const LitchiBenchConfig& config, const FruitTrackJobOptions& o) {
   if (o.sequences < 1 || o.sequences > 1000) {
     throw InputError("--sequences", "--sequences", 0,
                      "must be in [1, 1000], got " + std::to_string(o.sequences));
@@ -400,6 +398,88 @@ FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTr
                      "the fruit tracking needs an orchard: section (a tree of clusters), as in "
                      "scenes/litchi_orchard.yaml");
   }
+}
+
+// The sequences' tracking counts: all, ripe, half-mature; per score threshold BYTE and SORT.
+struct FruitTrackCounts {
+  explicit FruitTrackCounts(std::size_t thresholds) : byte(thresholds), sort(thresholds) {}
+  std::vector<TrackingCounts> ripe, half, all;
+  std::vector<std::vector<TrackingCounts>> byte, sort;
+};
+
+// One sequence scored: its line (ByteTrack's counts over every class); its counts into *counts.
+FruitTrackSequence ScoreSequence(const SequenceData& s, const FruitTrackConfig& k,
+                                 const perception::ByteTrackConfig& paper,
+                                 FruitTrackCounts* counts) {
+  FruitTrackSequence info = s.info;
+  info.byte = CountTracking(Scored(s.frames, s.tracks, -1));
+  counts->all.push_back(info.byte);
+  counts->ripe.push_back(CountTracking(
+      Scored(s.frames, RunTracker(s.frames, paper, perception::kRipeFruit, k.min_box_area),
+             perception::kRipeFruit)));
+  counts->half.push_back(CountTracking(
+      Scored(s.frames, RunTracker(s.frames, paper, perception::kHalfMatureFruit, k.min_box_area),
+             perception::kHalfMatureFruit)));
+  for (std::size_t i = 0; i < k.score_thresholds.size(); ++i) {
+    const double score = k.score_thresholds[i];
+    counts->byte[i].push_back(CountTracking(
+        Scored(s.frames, RunTracker(s.frames, TrackerAt(k, score, true), -1, k.min_box_area), -1)));
+    counts->sort[i].push_back(CountTracking(Scored(
+        s.frames, RunTracker(s.frames, TrackerAt(k, score, false), -1, k.min_box_area), -1)));
+  }
+  return info;
+}
+
+// The sequence `seq` in MOTChallenge's layout: mot/gt/ (seqinfo, gt, det) and mot/trackers/.
+void WriteSequenceMot(const LitchiBenchConfig& config, const std::string& seq,
+                      const SequenceData& s, io::StagedOutputDir* out) {
+  const FruitTrackConfig& k = config.fruit_track;
+  const std::string gt = std::string("mot/gt/") + kBenchmark + "/" + seq;
+  std::filesystem::create_directories(out->Path(gt + "/gt"));
+  std::filesystem::create_directories(out->Path(gt + "/det"));
+  std::filesystem::create_directories(
+      out->Path(std::string("mot/trackers/") + kBenchmark + "/bytetrack/data"));
+  const sim::LitchiRgbdConfig& cam = config.rig.rgbd;
+  out->WriteText(gt + "/seqinfo.ini", MotSeqinfo(seq, k.fps, s.info.frames, cam.width, cam.height));
+  out->WriteText(gt + "/gt/gt.txt", MotGroundTruthText(TruthByFrame(s.frames)));
+  out->WriteText(gt + "/det/det.txt", DetText(s.frames));
+  out->WriteText(std::string("mot/trackers/") + kBenchmark + "/bytetrack/data/" + seq + ".txt",
+                 MotTrackerText(ByFrame(s.tracks)));
+}
+
+// The seqmap of `sequences` sequences: "name", then seq_000, seq_001, ... one a line.
+std::string SeqmapText(int sequences) {
+  std::string names = "name\n";
+  for (int q = 0; q < sequences; ++q) {
+    char seq[32];
+    std::snprintf(seq, sizeof(seq), "seq_%03d\n", q);
+    names += seq;
+  }
+  return names;
+}
+
+// The run's files beside the sequences' (the seqmap, summary, tables, plot), then the commit.
+void WriteFruitTrackFiles(const LitchiBenchConfig& config, const FruitTrackJobOptions& o,
+                          const FruitTrackResult& r, io::StagedOutputDir* out, std::ostream& log) {
+  std::filesystem::create_directories(out->Path("mot/gt/seqmaps"));
+  out->WriteText(std::string("mot/gt/seqmaps/") + kBenchmark + ".txt", SeqmapText(o.sequences));
+  out->WriteText("summary.json", FruitTrackSummaryJson(config, r));
+  out->WriteText("table3.md", Table3(r));
+  out->WriteText("table4.md", Table4(config, r));
+  out->WriteText("thresholds.csv", ThresholdCsv(r));
+  out->WriteText("sequences.csv", SequenceCsv(r));
+  io::WritePngRgb8(out->Path("table3.png"), ThresholdPlot(r));
+  out->Commit();
+  log << "wrote " << o.out_dir
+      << "/summary.json, table3.md, table4.md, thresholds.csv, sequences.csv, table3.png, mot/"
+      << (o.images ? ", images/" : "") << "\n";
+}
+
+}  // namespace
+
+FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTrackJobOptions& o,
+                                  std::ostream& log) {
+  CheckFruitTrackInputs(config, o);
   const FruitTrackConfig& k = config.fruit_track;
   std::unique_ptr<io::StagedOutputDir> out;
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
@@ -409,10 +489,8 @@ FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTr
       << " fps, camera " << k.distance << " m from the crown at " << k.speed << " m/s), detector "
       << detector->Name() << "\n";
   FruitTrackResult r;
-  std::vector<TrackingCounts> ripe, half, all;
-  std::vector<std::vector<TrackingCounts>> byte(k.score_thresholds.size()),
-      sort(k.score_thresholds.size());
-  const auto wall0 = std::chrono::steady_clock::now();
+  FruitTrackCounts counts(k.score_thresholds.size());
+  io::ProgressLine progress(o.progress);
   for (int q = 0; q < o.sequences; ++q) {
     char seq[32];
     std::snprintf(seq, sizeof(seq), "seq_%03d", q);
@@ -421,76 +499,21 @@ FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTr
     const perception::ByteTrackConfig paper = TrackerAt(k, k.tracker.track_thresh, true);
     const SequenceData s =
         RunSequence(config, q, &rig, *detector, paper, out && o.images ? out.get() : nullptr);
-    const auto& tracks = s.tracks;
-    FruitTrackSequence info = s.info;
-    info.byte = CountTracking(Scored(s.frames, tracks, -1));
-    all.push_back(info.byte);
-    ripe.push_back(CountTracking(
-        Scored(s.frames, RunTracker(s.frames, paper, perception::kRipeFruit, k.min_box_area),
-               perception::kRipeFruit)));
-    half.push_back(CountTracking(
-        Scored(s.frames, RunTracker(s.frames, paper, perception::kHalfMatureFruit, k.min_box_area),
-               perception::kHalfMatureFruit)));
-    for (std::size_t i = 0; i < k.score_thresholds.size(); ++i) {
-      const double score = k.score_thresholds[i];
-      byte[i].push_back(CountTracking(Scored(
-          s.frames, RunTracker(s.frames, TrackerAt(k, score, true), -1, k.min_box_area), -1)));
-      sort[i].push_back(CountTracking(Scored(
-          s.frames, RunTracker(s.frames, TrackerAt(k, score, false), -1, k.min_box_area), -1)));
-    }
-    if (out) {
-      const std::string gt = std::string("mot/gt/") + kBenchmark + "/" + seq;
-      std::filesystem::create_directories(out->Path(gt + "/gt"));
-      std::filesystem::create_directories(out->Path(gt + "/det"));
-      std::filesystem::create_directories(
-          out->Path(std::string("mot/trackers/") + kBenchmark + "/bytetrack/data"));
-      const sim::LitchiRgbdConfig& cam = config.rig.rgbd;
-      out->WriteText(gt + "/seqinfo.ini",
-                     MotSeqinfo(seq, k.fps, s.info.frames, cam.width, cam.height));
-      out->WriteText(gt + "/gt/gt.txt", MotGroundTruthText(TruthByFrame(s.frames)));
-      out->WriteText(gt + "/det/det.txt", DetText(s.frames));
-      out->WriteText(std::string("mot/trackers/") + kBenchmark + "/bytetrack/data/" + seq + ".txt",
-                     MotTrackerText(ByFrame(tracks)));
-    }
+    const FruitTrackSequence info = ScoreSequence(s, k, paper, &counts);
+    if (out) WriteSequenceMot(config, seq, s, out.get());
     r.sequences.push_back(info);
-    if (o.progress) {
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr, "\rfruit-track: %d/%d sequences, %.1f s/sequence   ", q + 1, o.sequences,
-                   wall / (q + 1));
-      std::fflush(stderr);
-    }
+    progress.Print("fruit-track: %d/%d sequences, %.1f s/sequence", q + 1, o.sequences,
+                   progress.elapsed_s() / (q + 1));
   }
-  if (o.progress) std::fprintf(stderr, "\n");
-  r.all = TrackingMetricsOf(all);
-  r.ripe = TrackingMetricsOf(ripe);
-  r.half_mature = TrackingMetricsOf(half);
+  progress.End();
+  r.all = TrackingMetricsOf(counts.all);
+  r.ripe = TrackingMetricsOf(counts.ripe);
+  r.half_mature = TrackingMetricsOf(counts.half);
   for (std::size_t i = 0; i < k.score_thresholds.size(); ++i) {
-    r.thresholds.push_back(
-        {k.score_thresholds[i], TrackingMetricsOf(byte[i]), TrackingMetricsOf(sort[i])});
+    r.thresholds.push_back({k.score_thresholds[i], TrackingMetricsOf(counts.byte[i]),
+                            TrackingMetricsOf(counts.sort[i])});
   }
-  if (out) {
-    std::filesystem::create_directories(out->Path("mot/gt/seqmaps"));
-    out->WriteText(std::string("mot/gt/seqmaps/") + kBenchmark + ".txt", [&] {
-      std::string names = "name\n";
-      for (int q = 0; q < o.sequences; ++q) {
-        char seq[32];
-        std::snprintf(seq, sizeof(seq), "seq_%03d\n", q);
-        names += seq;
-      }
-      return names;
-    }());
-    out->WriteText("summary.json", FruitTrackSummaryJson(config, r));
-    out->WriteText("table3.md", Table3(r));
-    out->WriteText("table4.md", Table4(config, r));
-    out->WriteText("thresholds.csv", ThresholdCsv(r));
-    out->WriteText("sequences.csv", SequenceCsv(r));
-    io::WritePngRgb8(out->Path("table3.png"), ThresholdPlot(r));
-    out->Commit();
-    log << "wrote " << o.out_dir
-        << "/summary.json, table3.md, table4.md, thresholds.csv, sequences.csv, table3.png, mot/"
-        << (o.images ? ", images/" : "") << "\n";
-  }
+  if (out) WriteFruitTrackFiles(config, o, r, out.get(), log);
   return r;
 }
 

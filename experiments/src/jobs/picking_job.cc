@@ -23,6 +23,7 @@
 #include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
+#include "silbench/io/progress_line.h"
 #include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
 #include "silbench/perception/picking/structure_depth.h"
@@ -33,7 +34,7 @@
 namespace silbench::experiments {
 namespace {
 
-constexpr std::uint64_t kPickingStream = 0x7069636b;      // "pick"
+constexpr std::uint64_t kPickingStream = 0x7069636b;  // "pick"
 
 // The RGB-D path (paper 001): the point's depth from the structure it lies on (never from the
 // background behind a point in the air: structure_depth.h), back-projected.
@@ -405,7 +406,6 @@ std::vector<ClusterResult> RunClustersInWorkers(
   std::unique_ptr<PickingStack> stack;  // each worker's own, made on first use
   std::unique_ptr<sim::LitchiRig> rig;
   SharedBlock<std::atomic<int>> done;
-  const auto wall0 = std::chrono::steady_clock::now();
   WorkerPoolOptions pool;
   pool.workers = jobs;
   pool.stop_on_failure = true;
@@ -414,13 +414,11 @@ std::vector<ClusterResult> RunClustersInWorkers(
   pool.on_failure = [&](int c, const std::string& how) {
     if (failure.empty()) failure = "cluster " + std::to_string(c) + " failed (" + how + ")";
   };
-  if (o.progress) {
+  io::ProgressLine progress(o.progress);
+  if (progress.enabled()) {
     pool.on_tick = [&] {
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr, "\rpicking: %d/%d clusters, %.2f clusters/s   ", done->load(),
-                   o.clusters, done->load() / std::max(wall, 1e-9));
-      std::fflush(stderr);
+      progress.Print("picking: %d/%d clusters, %.2f clusters/s", done->load(), o.clusters,
+                     done->load() / std::max(progress.elapsed_s(), 1e-9));
     };
   }
   RunWorkerPool(o.clusters, pool, [&](int c) {
@@ -434,7 +432,7 @@ std::vector<ClusterResult> RunClustersInWorkers(
     io::WriteFileAtomic((work / (std::to_string(c) + ".json")).string(), ToJson(r).dump());
     done->fetch_add(1);
   });
-  if (o.progress) std::fprintf(stderr, "\n");
+  progress.End();
   std::vector<ClusterResult> results;
   for (int c = 0; c < o.clusters && failure.empty(); ++c) {
     const std::filesystem::path f = work / (std::to_string(c) + ".json");
@@ -490,19 +488,14 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
   if (parallel) {
     results = RunClustersInWorkers(config, o, methods, calibration, jobs, out.get());
   } else {
-    const auto wall0 = std::chrono::steady_clock::now();
+    io::ProgressLine progress(o.progress);
     for (int c = 0; c < o.clusters; ++c) {
       results.push_back(RunCluster(config, stack, methods, c, rig.get(),
                                    out && o.images ? out->Path(ImageName(c)) : ""));
-      if (o.progress) {
-        const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-        std::fprintf(stderr, "\rpicking: %d/%d clusters, %.2f clusters/s   ", c + 1, o.clusters,
-                     (c + 1) / std::max(wall, 1e-9));
-        std::fflush(stderr);
-      }
+      progress.Print("picking: %d/%d clusters, %.2f clusters/s", c + 1, o.clusters,
+                     (c + 1) / std::max(progress.elapsed_s(), 1e-9));
     }
-    if (o.progress) std::fprintf(stderr, "\n");
+    progress.End();
   }
   std::vector<PickingRecord> rows;
   FruitLocalisation fruits;

@@ -13,22 +13,23 @@
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/core/sensor_frame.h"
-#include "silbench/experiments/build_info.h"
 #include "silbench/core/statistics.h"
+#include "silbench/experiments/build_info.h"
 #include "silbench/experiments/formats/litchi_formats.h"
 #include "silbench/experiments/loop/litchi_scoring.h"
 #include "silbench/experiments/loop/stereo_rig_calibration.h"
 #include "silbench/experiments/report/picking_draw.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
+#include "silbench/io/progress_line.h"
 #include "silbench/perception/detector.h"
 #include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
 #include "silbench/perception/stereo/box_pairing.h"
 #include "silbench/perception/stereo/stereo_calibration.h"
 #include "silbench/sim/litchi_rig.h"
-#include "silbench/sim/orchard.h"
 #include "silbench/sim/litchi_stage.h"
+#include "silbench/sim/orchard.h"
 #include "silbench/sim/render/renderer.h"
 
 namespace silbench::experiments {
@@ -70,13 +71,14 @@ int LocateTreeFruits(const LitchiBenchConfig& config, const TreeShot& shot, doub
   std::vector<TrueFruit> truth;
   for (std::size_t c = 0; c < shot.stage->truths().size(); ++c) {
     for (std::size_t t = 0; t < shot.stage->truths()[c].fruit_centres.size(); ++t) {
-      truth.push_back({static_cast<int>(c), static_cast<int>(t), shot.stage->truths()[c].fruit_centres[t],
+      truth.push_back({static_cast<int>(c), static_cast<int>(t),
+                       shot.stage->truths()[c].fruit_centres[t],
                        f.clusters[c].fruits[t].visible_fraction});
     }
   }
   const std::size_t first = out->size();
-  const int false_fruits = ScoreFruitInstances(f, perception::RedFruits(f.rgb, regions, split), truth,
-                                               config.picking.fruit_radius_offset, out);
+  const int false_fruits = ScoreFruitInstances(f, perception::RedFruits(f.rgb, regions, split),
+                                               truth, config.picking.fruit_radius_offset, out);
   for (std::size_t i = first; i < out->size(); ++i) (*out)[i].view = view;
   return false_fruits;
 }
@@ -429,7 +431,7 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
       perception::MakeDetector(config.preposition.detector);
   std::vector<PrepositionRecord> rows;
   FruitLocalisation fruits;
-  const auto wall0 = std::chrono::steady_clock::now();
+  io::ProgressLine progress(o.progress);
   for (int v = 0; v < o.views; ++v) {
     const std::uint64_t seed = StreamSeed(config.seed, kPrepositionStream, v);
     sim::LitchiRigConfig rig_config = config.rig;
@@ -457,15 +459,10 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
       io::WritePngRgb8(out->Path(name), DrawView(shot, left, lb, pairing, view_rows));
     }
     rows.insert(rows.end(), view_rows.begin(), view_rows.end());
-    if (o.progress) {
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr, "\rpreposition: %d/%d views, %.1f s/view   ", v + 1, o.views,
-                   wall / (v + 1));
-      std::fflush(stderr);
-    }
+    progress.Print("preposition: %d/%d views, %.1f s/view", v + 1, o.views,
+                   progress.elapsed_s() / (v + 1));
   }
-  if (o.progress) std::fprintf(stderr, "\n");
+  progress.End();
   const FruitLocalisation* located = config.preposition.rgbd ? &fruits : nullptr;
   if (out) {
     out->WriteText("clusters.csv", Csv(rows));

@@ -12,6 +12,7 @@
 #include "silbench/core/errors.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
+#include "silbench/io/progress_line.h"
 #include "silbench/sim/tube_bench_rig.h"
 
 namespace silbench::experiments {
@@ -79,7 +80,7 @@ void RunRenderJob(const TubeBenchConfig& config, const RenderJobOptions& options
 
   std::ostringstream trajectory;
   trajectory << "time_ns,id,x_m,y_m,z_m\n" << std::setprecision(9);
-  const auto wall_start = std::chrono::steady_clock::now();
+  io::ProgressLine progress(options.progress);
   for (int i = 0; i < options.frames; ++i) {
     const sim::RigFrame f = rig.NextFrame();
     io::WritePngRgb8(out.Path(FrameName(f.sensor.index, "_rgb.png")), f.sensor.rgb);
@@ -92,15 +93,11 @@ void RunRenderJob(const TubeBenchConfig& config, const RenderJobOptions& options
       trajectory << f.sensor.t_capture << ',' << p.id << ',' << c.x() << ',' << c.y() << ','
                  << c.z() << '\n';
     }
-    if (options.progress) {
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-      std::fprintf(stderr, "\rrender: frame %d/%d  %.1f frames/s   ", i + 1, options.frames,
+    const double wall = progress.elapsed_s();
+    progress.Print("render: frame %d/%d  %.1f frames/s", i + 1, options.frames,
                    wall > 0 ? (i + 1) / wall : 0.0);
-      std::fflush(stderr);
-    }
   }
-  if (options.progress) std::fprintf(stderr, "\n");
+  progress.End();
 
   const sim::BenchWorld& world = rig.world();
   std::ostringstream beams;

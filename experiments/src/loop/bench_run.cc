@@ -12,6 +12,7 @@
 #include "silbench/experiments/loop/edge_device.h"
 #include "silbench/experiments/loop/truth_association.h"
 #include "silbench/experiments/metrics/tracking_metrics.h"
+#include "silbench/io/progress_line.h"
 #include "silbench/perception/trigger_pipeline.h"
 
 namespace silbench::experiments {
@@ -53,13 +54,13 @@ class PassEnd {
   SimTime cap_ = 0;
 };
 
-void PrintProgress(const char* label, SimTime t, const sim::BenchWorld& world,
-                   std::size_t scheduled, std::int64_t frames, double wall_s) {
+void PrintProgress(io::ProgressLine* line, const char* label, SimTime t,
+                   const sim::BenchWorld& world, std::size_t scheduled, std::int64_t frames,
+                   double wall_s) {
   int passed = 0;
   for (const sim::TargetTruth& gt : world.targets()) passed += gt.trail_cross_time >= 0;
-  std::fprintf(stderr, "\r%s: t = %.1f s, %d/%zu targets passed, %.0f frames/s   ", label,
-               SimTimeToSeconds(t), passed, scheduled, frames / std::max(wall_s, 1e-9));
-  std::fflush(stderr);
+  line->Print("%s: t = %.1f s, %d/%zu targets passed, %.0f frames/s", label, SimTimeToSeconds(t),
+              passed, scheduled, frames / std::max(wall_s, 1e-9));
 }
 
 // Keeps what the device put out for one processed frame.
@@ -261,6 +262,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
   double perception_s = 0.0;
   std::int64_t frames = 0;
   const auto wall0 = Clock::now();
+  io::ProgressLine line(progress);
   pass.start = rig.FrameTime(0);
   while (true) {
     const sim::RigFrame f = rig.NextFrame();
@@ -276,7 +278,7 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
       try {
         wall_ms = stack.Run(loop.pipeline(), f.sensor, &rf);
       } catch (const perception::DutError& e) {
-        if (progress) std::fprintf(stderr, "\n");
+        line.End();
         throw IncompleteRun(e.what(), loop.Partial());
       }
       if (stack.measured) slot.t_event = device.Complete(t, wall_ms);
@@ -294,11 +296,11 @@ BenchRunResult Simulate(const TubeBenchConfig& config,
                          loop.pta_high()});
     }
     if (progress && frames % 30 == 0) {
-      PrintProgress(label, t, rig.world(), schedule.size(), frames, Since(wall0));
+      PrintProgress(&line, label, t, rig.world(), schedule.size(), frames, Since(wall0));
     }
     if (pass_end.Reached(rig.world(), t)) break;
   }
-  if (progress) std::fprintf(stderr, "\n");
+  line.End();
   pass.renderer = rig.RendererDescription();
   pass.stack = stack.Name();
   pass.end = rig.world().time();

@@ -2,10 +2,11 @@
 
 #include <cmath>
 
+#include "silbench/core/units.h"
+
 namespace silbench::experiments {
 
 MidlineTruth MidlineTruthOf(const sim::ClusterViewTruth& v, const LitchiBenchConfig& config) {
-  constexpr double kPi = 3.14159265358979323846;
   MidlineTruth m;
   const double bw = v.box_px[2] - v.box_px[0], bh = v.box_px[3] - v.box_px[1];
   m.midline_px = Eigen::Vector2d(0.5 * (v.box_px[0] + v.box_px[2]),

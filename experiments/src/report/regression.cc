@@ -29,7 +29,11 @@ double Pearson(const std::vector<double>& x, const std::vector<double>& y) {
 
 QuadraticFit FitQuadraticDelay(const std::vector<DelaySample>& samples) {
   const auto n = static_cast<Eigen::Index>(samples.size());
-  if (n < 6) throw std::invalid_argument("the quadratic delay model needs at least 6 samples");
+  QuadraticFit fit;
+  if (n < 6) {
+    fit.reason = "the quadratic delay model needs at least 6 samples";
+    return fit;
+  }
   Eigen::MatrixXd A(n, 6);
   Eigen::VectorXd t(n);
   std::vector<double> ds, vs, ts;
@@ -43,11 +47,11 @@ QuadraticFit FitQuadraticDelay(const std::vector<DelaySample>& samples) {
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
   if (qr.rank() < 6) {
-    throw std::invalid_argument(
-        "the quadratic delay model needs three or more distinct d and v values");
+    fit.reason = "the quadratic delay model needs three or more distinct d and v values";
+    return fit;
   }
   const Eigen::VectorXd b = qr.solve(t);
-  QuadraticFit fit;
+  fit.fitted = true;
   for (int k = 0; k < 6; ++k) fit.b[static_cast<std::size_t>(k)] = b[k];
   const double mean = t.mean();
   const double ss_tot = (t.array() - mean).square().sum();

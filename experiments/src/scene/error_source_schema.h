@@ -1,6 +1,6 @@
 // The scene keys of the error sources (docs/error_sources.md): the tube camera's auto exposure
-// and imager, and the detector error model. Private to the scene loader (scene_loader.cc reads
-// the rest of the schema).
+// and imager, and the detector error model. Private to the scene loader (scene_loader.cc and the
+// benches' schema files read the rest).
 #pragma once
 
 #include "silbench/perception/detector_error_model.h"

@@ -5,11 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "scene/yaml_reader.h"
 #include "silbench/core/errors.h"
+#include "silbench/core/parse.h"
 #include "silbench/core/random.h"
 #include "silbench/experiments/scene/scene_loader.h"
 
@@ -74,15 +76,10 @@ std::string SceneKey(const YamlReader& r, const YAML::Node& k, const std::string
 // A value's identity (0.3 and 0.30 are the same value): a number by its double, anything else
 // by its text.
 std::string CanonicalValue(const std::string& a) {
-  try {
-    std::size_t used = 0;
-    const double x = std::stod(a, &used);
-    if (used == a.size()) {
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "#%.17g", x);
-      return buf;
-    }
-  } catch (const std::exception&) {
+  if (const std::optional<double> x = ParseDouble(a)) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "#%.17g", *x);
+    return buf;
   }
   return "$" + a;
 }
@@ -142,14 +139,12 @@ std::vector<ReferenceRow> ReadReferenceTable(const std::string& path) {
     for (int i = 0; i < 7; ++i) {
       const std::size_t at = column[kColumns[i]];
       if (at >= fields.size()) throw InputError(path, kColumns[i], n, "missing value");
-      try {
-        std::size_t used = 0;
-        v[i] = std::stod(fields[at], &used);
-        if (used != fields[at].size() || !std::isfinite(v[i])) throw std::invalid_argument("");
-      } catch (const std::exception&) {
+      const std::optional<double> x = ParseDouble(fields[at]);
+      if (!x || !std::isfinite(*x)) {
         throw InputError(path, kColumns[i], n,
                          "expected a finite number, got '" + fields[at] + "'");
       }
+      v[i] = *x;
     }
     rows.push_back({v[0], v[1], static_cast<int>(v[2]), static_cast<int>(v[3]), v[4], v[5], v[6]});
   }

@@ -21,11 +21,12 @@
 #include "silbench/core/errors.h"
 #include "silbench/experiments/build_info.h"
 #include "silbench/experiments/formats/run_formats.h"
-#include "silbench/experiments/report/sweep_report.h"
 #include "silbench/experiments/report/trace_plot.h"
+#include "silbench/experiments/sweep/sweep_report.h"
 #include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
+#include "silbench/io/progress_line.h"
 
 namespace silbench::experiments {
 namespace {
@@ -378,13 +379,14 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
     ++finished;
     done_frames += expected_frames[static_cast<std::size_t>(task)];
   };
+  io::ProgressLine progress(o.progress);
   pool.on_failure = [&](int task, const std::string& how) {
     ++finished;
     done_frames += expected_frames[static_cast<std::size_t>(task)];
-    if (o.progress) std::fprintf(stderr, "\n");
+    progress.End();
     log << "cell " << pending[static_cast<std::size_t>(task)]->key << " failed (" << how << ")\n";
   };
-  if (o.progress) {
+  if (progress.enabled()) {
     pool.on_tick = [&] {
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -392,21 +394,18 @@ SweepOutcome RunSweep(const Experiment& e, const SweepOptions& o, std::ostream& 
       const double fps = frames / std::max(wall, 1e-9);
       const double left = std::max(0.0, pending_frames - std::max(frames, done_frames));
       const std::size_t left_cells = pending.size() - static_cast<std::size_t>(finished);
-      std::fprintf(stderr, "\rsweep: %d/%d cells done, %zu running, %.0f frames, %.0f frames/s",
-                   outcome.skipped + finished, outcome.cells,
-                   std::min(left_cells, static_cast<std::size_t>(jobs)), frames, fps);
-      if (fps > 0.0 && frames > 0.0) {
-        std::fprintf(stderr, ", about %s left   ", Duration(left / fps).c_str());
-      } else {
-        std::fprintf(stderr, "%20s", "");
-      }
-      std::fflush(stderr);
+      const std::string eta =
+          fps > 0.0 && frames > 0.0 ? ", about " + Duration(left / fps) + " left" : "";
+      progress.Print("sweep: %d/%d cells done, %zu running, %.0f frames, %.0f frames/s%s",
+                     outcome.skipped + finished, outcome.cells,
+                     std::min(left_cells, static_cast<std::size_t>(jobs)), frames, fps,
+                     eta.c_str());
     };
   }
   const WorkerPoolResult ran = RunWorkerPool(static_cast<int>(pending.size()), pool, [&](int task) {
     RunCell(e, *pending[static_cast<std::size_t>(task)], o.quick, cells_dir, counters.get());
   });
-  if (o.progress && !pending.empty()) std::fprintf(stderr, "\n");
+  progress.End();
   // A cell failed when its worker said so or when its folder is not there (said here).
   for (std::size_t i = 0; i < pending.size(); ++i) {
     const bool reported = std::count(ran.failed.begin(), ran.failed.end(), static_cast<int>(i));

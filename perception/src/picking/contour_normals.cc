@@ -5,11 +5,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "silbench/core/config_error.h"
+#include "silbench/core/units.h"
 
 namespace silbench::perception {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "silbench/core/config_error.h"
+#include "silbench/core/units.h"
 
 namespace silbench::perception {
 namespace {
@@ -85,7 +86,7 @@ std::vector<Detection> FruitDetector::Detect(const SensorFrame& frame) const {
       // The disc of the box's longer side: a fruit cut by a leaf or the border keeps its
       // diameter on one side, so the fraction is how much of it shows.
       const double side = std::max(x1 - x0 + 1, y1 - y0 + 1);
-      const double disc = 0.25 * 3.14159265358979323846 * side * side;
+      const double disc = 0.25 * kPi * side * side;
       const double score =
           std::clamp(static_cast<double>(coloured) / area * std::min(1.0, area / disc), 0.0, 1.0);
       if (score < c.min_score) continue;

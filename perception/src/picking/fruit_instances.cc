@@ -7,6 +7,106 @@
 #include "silbench/core/config_error.h"
 
 namespace silbench::perception {
+namespace {
+
+// One maximum of the distance (a component of the peaks): its centre and depth in image
+// pixels, and its first pixel's index in the image (the order of equals).
+struct Seed {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0;
+  int count = 0, first = 0;
+};
+
+// The seeds of the peaks' components 1..n-1 (`labels` and `dist` cover `roi` of an image
+// `stride` pixels wide), deepest first, the first in the image first among equals.
+std::vector<Seed> Seeds(const cv::Mat& labels, int n, const cv::Mat& dist, const cv::Rect& roi,
+                        int stride) {
+  const int ox = roi.x, oy = roi.y;
+  const int w = roi.width, h = roi.height;
+  std::vector<Seed> seeds(static_cast<std::size_t>(std::max(0, n - 1)));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l == 0) continue;
+      Seed& s = seeds[static_cast<std::size_t>(l - 1)];
+      if (s.count == 0) s.first = (y + oy) * stride + x + ox;
+      s.centre += Eigen::Vector2d(x + ox, y + oy);
+      s.radius = std::max(s.radius, static_cast<double>(dist.at<float>(y, x)));
+      ++s.count;
+    }
+  for (Seed& s : seeds) s.centre /= s.count;
+  std::stable_sort(seeds.begin(), seeds.end(), [](const Seed& a, const Seed& b) {
+    return a.radius > b.radius || (a.radius == b.radius && a.first < b.first);
+  });
+  return seeds;
+}
+
+// The shallowest point of the region on the segment between two maxima (`dist` covers `roi`).
+double Saddle(const cv::Mat& dist, const cv::Rect& roi, const Eigen::Vector2d& a,
+              const Eigen::Vector2d& b) {
+  const int ox = roi.x, oy = roi.y;
+  const int w = roi.width, h = roi.height;
+  const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm())));
+  float lowest = 1e30f;
+  for (int i = 0; i <= steps; ++i) {
+    const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / steps);
+    const int x = std::clamp(static_cast<int>(std::lround(p.x())) - ox, 0, w - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(p.y())) - oy, 0, h - 1);
+    lowest = std::min(lowest, dist.at<float>(y, x));
+  }
+  return static_cast<double>(lowest);
+}
+
+// Maxima of one fruit (plateau pieces, a ridge broken by a notch) are within the separation
+// or joined by a saddle nearly as deep as the shallower of them; two fruits meet at a narrow
+// waist (the chord where their outlines cross). The deepest maximum stands for the fruit.
+std::vector<Seed> MergeSeeds(const std::vector<Seed>& seeds, const cv::Mat& dist,
+                             const cv::Rect& roi, const FruitSplitConfig& c) {
+  std::vector<Seed> kept;
+  for (const Seed& s : seeds) {
+    bool same = false;
+    for (const Seed& k : kept) {
+      same |=
+          (k.centre - s.centre).norm() < c.min_separation_px ||
+          Saddle(dist, roi, k.centre, s.centre) >= c.merge_saddle * std::min(k.radius, s.radius);
+    }
+    if (!same && static_cast<int>(kept.size()) < c.max_fruits) kept.push_back(s);
+  }
+  return kept;
+}
+
+// Each region pixel (`binary` covers `roi` of a width x height image) goes to the fruit it lies
+// deepest in (radius less distance to the centre; the first of equals): out[k]'s pixels and box.
+void AssignPixels(const cv::Mat& binary, const cv::Rect& roi, int width, int height,
+                  const std::vector<Seed>& kept, std::vector<FruitInstance>* out) {
+  const int ox = roi.x, oy = roi.y, stride = width;
+  const int w = roi.width, h = roi.height;
+  std::vector<int> x0(kept.size(), width), y0(kept.size(), height), x1(kept.size(), -1),
+      y1(kept.size(), -1);
+  for (int y = oy; y < oy + h; ++y)
+    for (int x = ox; x < ox + w; ++x) {
+      if (!binary.at<std::uint8_t>(y - oy, x - ox)) continue;
+      std::size_t best = 0;
+      double depth = -1e300;
+      for (std::size_t k = 0; k < kept.size(); ++k) {
+        const double d = kept[k].radius - (Eigen::Vector2d(x, y) - kept[k].centre).norm();
+        if (d > depth) {
+          depth = d;
+          best = k;
+        }
+      }
+      (*out)[best].pixels.push_back(y * stride + x);
+      x0[best] = std::min(x0[best], x);
+      y0[best] = std::min(y0[best], y);
+      x1[best] = std::max(x1[best], x);
+      y1[best] = std::max(y1[best], y);
+    }
+  for (std::size_t k = 0; k < out->size(); ++k) {
+    (*out)[k].box = {x0[k], y0[k], x1[k] - x0[k] + 1, y1[k] - y0[k] + 1};
+  }
+}
+
+}  // namespace
 
 FruitSplitConfig FruitSplitConfig::Scaled(double scale) const {
   FruitSplitConfig out = *this;
@@ -37,8 +137,6 @@ std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
   const int r = static_cast<int>(std::ceil(c.min_separation_px));
   const cv::Rect roi = (bounds + cv::Size(2 * r + 4, 2 * r + 4) - cv::Point(r + 2, r + 2)) &
                        cv::Rect(0, 0, region.width, region.height);
-  const int ox = roi.x, oy = roi.y, stride = region.width;
-  const int w = roi.width, h = roi.height;
   cv::Mat binary = full(roi) != 0;
   cv::Mat dist;
   cv::distanceTransform(binary, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
@@ -49,79 +147,15 @@ std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
   cv::Mat peaks = (dist >= dilated) & (dist >= c.min_radius_px);
   cv::Mat labels;
   const int n = cv::connectedComponents(peaks, labels, 8, CV_32S);
-  struct Seed {
-    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    double radius = 0;
-    int count = 0, first = 0;
-  };
-  std::vector<Seed> seeds(static_cast<std::size_t>(std::max(0, n - 1)));
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const int l = labels.at<int>(y, x);
-      if (l == 0) continue;
-      Seed& s = seeds[static_cast<std::size_t>(l - 1)];
-      if (s.count == 0) s.first = (y + oy) * stride + x + ox;
-      s.centre += Eigen::Vector2d(x + ox, y + oy);
-      s.radius = std::max(s.radius, static_cast<double>(dist.at<float>(y, x)));
-      ++s.count;
-    }
-  for (Seed& s : seeds) s.centre /= s.count;
-  std::stable_sort(seeds.begin(), seeds.end(), [](const Seed& a, const Seed& b) {
-    return a.radius > b.radius || (a.radius == b.radius && a.first < b.first);
-  });
-  // The shallowest point of the region on the segment between two maxima.
-  auto saddle = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm())));
-    float lowest = 1e30f;
-    for (int i = 0; i <= steps; ++i) {
-      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / steps);
-      const int x = std::clamp(static_cast<int>(std::lround(p.x())) - ox, 0, w - 1);
-      const int y = std::clamp(static_cast<int>(std::lround(p.y())) - oy, 0, h - 1);
-      lowest = std::min(lowest, dist.at<float>(y, x));
-    }
-    return static_cast<double>(lowest);
-  };
-  // Maxima of one fruit (plateau pieces, a ridge broken by a notch) are within the separation
-  // or joined by a saddle nearly as deep as the shallower of them; two fruits meet at a narrow
-  // waist (the chord where their outlines cross). The deepest maximum stands for the fruit.
-  std::vector<Seed> kept;
-  for (const Seed& s : seeds) {
-    bool same = false;
-    for (const Seed& k : kept) {
-      same |= (k.centre - s.centre).norm() < c.min_separation_px ||
-              saddle(k.centre, s.centre) >= c.merge_saddle * std::min(k.radius, s.radius);
-    }
-    if (!same && static_cast<int>(kept.size()) < c.max_fruits) kept.push_back(s);
-  }
+  const std::vector<Seed> kept =
+      MergeSeeds(Seeds(labels, n, dist, roi, region.width), dist, roi, c);
   out.resize(kept.size());
   for (std::size_t k = 0; k < kept.size(); ++k) {
     out[k].centre = kept[k].centre;
     out[k].radius_px = kept[k].radius;
   }
   if (kept.empty()) return out;
-  std::vector<int> x0(kept.size(), region.width), y0(kept.size(), region.height),
-      x1(kept.size(), -1), y1(kept.size(), -1);
-  for (int y = oy; y < oy + h; ++y)
-    for (int x = ox; x < ox + w; ++x) {
-      if (!binary.at<std::uint8_t>(y - oy, x - ox)) continue;
-      std::size_t best = 0;
-      double depth = -1e300;
-      for (std::size_t k = 0; k < kept.size(); ++k) {
-        const double d = kept[k].radius - (Eigen::Vector2d(x, y) - kept[k].centre).norm();
-        if (d > depth) {
-          depth = d;
-          best = k;
-        }
-      }
-      out[best].pixels.push_back(y * stride + x);
-      x0[best] = std::min(x0[best], x);
-      y0[best] = std::min(y0[best], y);
-      x1[best] = std::max(x1[best], x);
-      y1[best] = std::max(y1[best], y);
-    }
-  for (std::size_t k = 0; k < out.size(); ++k) {
-    out[k].box = {x0[k], y0[k], x1[k] - x0[k] + 1, y1[k] - y0[k] + 1};
-  }
+  AssignPixels(binary, roi, region.width, region.height, kept, &out);
   return out;
 }
 

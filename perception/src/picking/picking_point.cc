@@ -76,6 +76,95 @@ Image<std::uint8_t> ToImage(const cv::Mat& m) {
   return im;
 }
 
+// The stem ROI above the rectangle, centred on the centroid (clipped to the image).
+cv::Rect StemRoi(const ClusterSegmentation& seg, const KmeansHarrisConfig& c, int width,
+                 int height) {
+  const int rw = std::max(1, static_cast<int>(std::lround(c.roi_width * seg.box.width)));
+  const int rh = std::max(1, static_cast<int>(std::lround(c.roi_height * seg.box.height)));
+  cv::Rect roi(static_cast<int>(std::lround(seg.centroid.x() - 0.5 * rw)), seg.box.y - rh, rw, rh);
+  roi &= cv::Rect(0, 0, width, height);
+  return roi;
+}
+
+// The stem is darker than what is behind it.
+cv::Mat StemMask(const cv::Mat& grey, const KmeansHarrisConfig& c) {
+  cv::Mat stem;
+  if (c.stem_threshold < 0) {
+    cv::threshold(grey, stem, 0, 255, cv::THRESH_BINARY_INV | cv::THRESH_OTSU);
+  } else {
+    cv::threshold(grey, stem, c.stem_threshold, 255, cv::THRESH_BINARY_INV);
+  }
+  return stem;
+}
+
+// Circle-distance function: stem pixels within R of each corner; the index of the corner with
+// the most (the first of equals). Every corner joins r->corners in image pixels.
+int BestCorner(const std::vector<cv::Point2f>& corners, const cv::Mat& stem, double circle_radius,
+               const cv::Rect& roi, PickingResult* r) {
+  const int rad = static_cast<int>(std::ceil(circle_radius));
+  int best = -1, best_count = -1;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const cv::Point2f& p = corners[i];
+    r->corners.emplace_back(p.x + roi.x, p.y + roi.y);
+    int count = 0;
+    for (int y = std::max(0, static_cast<int>(p.y) - rad);
+         y <= std::min(stem.rows - 1, static_cast<int>(p.y) + rad); ++y) {
+      const std::uint8_t* row = stem.ptr<std::uint8_t>(y);
+      for (int x = std::max(0, static_cast<int>(p.x) - rad);
+           x <= std::min(stem.cols - 1, static_cast<int>(p.x) + rad); ++x) {
+        const double dx = x - p.x, dy = y - p.y;
+        if (row[x] && dx * dx + dy * dy <= circle_radius * circle_radius) ++count;
+      }
+    }
+    if (count > best_count) {
+      best_count = count;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+// The longest of `lines` above the corner `a` and at least `min_length` long, into *line; its
+// length, or -1 when there is none.
+double LongestLineAbove(const std::vector<cv::Vec4i>& lines, const cv::Point2f& a,
+                        double min_length, cv::Vec4i* line) {
+  double longest = -1.0;
+  for (cv::Vec4i l : lines) {
+    // The part of the line above the corner (a line that runs past it is cut there).
+    if (l[1] >= a.y && l[3] >= a.y) continue;
+    if (l[1] >= a.y || l[3] >= a.y) {
+      if (l[1] >= a.y) l = cv::Vec4i(l[2], l[3], l[0], l[1]);  // (x0, y0) above
+      const double cut = std::floor(a.y) - 1.0;
+      const double t = (cut - l[1]) / static_cast<double>(l[3] - l[1]);
+      l[2] = static_cast<int>(std::lround(l[0] + t * (l[2] - l[0])));
+      l[3] = static_cast<int>(cut);
+    }
+    const double len = std::hypot(l[2] - l[0], l[3] - l[1]);
+    if (len >= min_length && len > longest) {
+      longest = len;
+      *line = l;
+    }
+  }
+  return longest;
+}
+
+// Intersections of the line through `start` (direction `dir`) with the stem's edges; the one
+// with the smallest y into *top. false when the line meets none.
+bool TopEdgeOnLine(const cv::Mat& edges, const Eigen::Vector2d& start, const Eigen::Vector2d& dir,
+                   Eigen::Vector2d* top) {
+  bool hit = false;
+  for (double t = 0.0;; t += 0.5) {
+    const Eigen::Vector2d p = start + t * dir;
+    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+    if (x < 0 || y < 0 || x >= edges.cols || y >= edges.rows) break;
+    if (edges.at<std::uint8_t>(y, x) && (!hit || p.y() < top->y())) {
+      *top = p;
+      hit = true;
+    }
+  }
+  return hit;
+}
+
 }  // namespace
 
 Image<std::uint8_t> ColourFruitRegions(const ImageRgb8& rgb,
@@ -196,11 +285,7 @@ PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb, const ClusterSegmen
   const KmeansHarrisConfig& c = config_;
   PickingResult r;
   if (!StartFrom(seg, &r)) return r;
-  // The stem ROI above the rectangle, centred on the centroid.
-  const int rw = std::max(1, static_cast<int>(std::lround(c.roi_width * seg.box.width)));
-  const int rh = std::max(1, static_cast<int>(std::lround(c.roi_height * seg.box.height)));
-  cv::Rect roi(static_cast<int>(std::lround(seg.centroid.x() - 0.5 * rw)), seg.box.y - rh, rw, rh);
-  roi &= cv::Rect(0, 0, rgb.width, rgb.height);
+  const cv::Rect roi = StemRoi(seg, c, rgb.width, rgb.height);
   r.roi = {roi.x, roi.y, roi.width, roi.height};
   if (roi.width < 3 || roi.height < 3) {
     r.failure = "stem ROI outside the image";
@@ -208,13 +293,7 @@ PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb, const ClusterSegmen
   }
   cv::Mat grey;
   cv::cvtColor(Wrap(rgb)(roi), grey, cv::COLOR_RGB2GRAY);
-  // The stem is darker than what is behind it.
-  cv::Mat stem;
-  if (c.stem_threshold < 0) {
-    cv::threshold(grey, stem, 0, 255, cv::THRESH_BINARY_INV | cv::THRESH_OTSU);
-  } else {
-    cv::threshold(grey, stem, c.stem_threshold, 255, cv::THRESH_BINARY_INV);
-  }
+  const cv::Mat stem = StemMask(grey, c);
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(grey, corners, c.max_corners, c.harris_quality, c.min_corner_distance,
                           cv::noArray(), c.harris_block, c.harris_aperture, true, c.harris_k);
@@ -222,27 +301,7 @@ PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb, const ClusterSegmen
     r.failure = "no Harris corner in the stem ROI";
     return r;
   }
-  // Circle-distance function: stem pixels within R of each corner.
-  const int rad = static_cast<int>(std::ceil(c.circle_radius));
-  int best = -1, best_count = -1;
-  for (std::size_t i = 0; i < corners.size(); ++i) {
-    const cv::Point2f& p = corners[i];
-    r.corners.emplace_back(p.x + roi.x, p.y + roi.y);
-    int count = 0;
-    for (int y = std::max(0, static_cast<int>(p.y) - rad);
-         y <= std::min(stem.rows - 1, static_cast<int>(p.y) + rad); ++y) {
-      const std::uint8_t* row = stem.ptr<std::uint8_t>(y);
-      for (int x = std::max(0, static_cast<int>(p.x) - rad);
-           x <= std::min(stem.cols - 1, static_cast<int>(p.x) + rad); ++x) {
-        const double dx = x - p.x, dy = y - p.y;
-        if (row[x] && dx * dx + dy * dy <= c.circle_radius * c.circle_radius) ++count;
-      }
-    }
-    if (count > best_count) {
-      best_count = count;
-      best = static_cast<int>(i);
-    }
-  }
+  const int best = BestCorner(corners, stem, c.circle_radius, roi, &r);
   const cv::Point2f a = corners[static_cast<std::size_t>(best)];
   r.corner = Eigen::Vector2d(a.x + roi.x, a.y + roi.y);
   // Hough lines of the stem's edges, above the corner; the longest gives the slope.
@@ -251,24 +310,8 @@ PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb, const ClusterSegmen
   std::vector<cv::Vec4i> lines;
   cv::HoughLinesP(edges, lines, c.hough_rho, c.hough_theta_deg * CV_PI / 180.0, c.hough_threshold,
                   c.hough_min_length, c.hough_max_gap);
-  double longest = -1.0;
   cv::Vec4i line;
-  for (cv::Vec4i l : lines) {
-    // The part of the line above the corner (a line that runs past it is cut there).
-    if (l[1] >= a.y && l[3] >= a.y) continue;
-    if (l[1] >= a.y || l[3] >= a.y) {
-      if (l[1] >= a.y) l = cv::Vec4i(l[2], l[3], l[0], l[1]);  // (x0, y0) above
-      const double cut = std::floor(a.y) - 1.0;
-      const double t = (cut - l[1]) / static_cast<double>(l[3] - l[1]);
-      l[2] = static_cast<int>(std::lround(l[0] + t * (l[2] - l[0])));
-      l[3] = static_cast<int>(cut);
-    }
-    const double len = std::hypot(l[2] - l[0], l[3] - l[1]);
-    if (len >= c.hough_min_length && len > longest) {
-      longest = len;
-      line = l;
-    }
-  }
+  const double longest = LongestLineAbove(lines, a, c.hough_min_length, &line);
   if (longest < 0) {
     r.failure = "no Hough line above the corner";
     return r;
@@ -279,20 +322,8 @@ PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb, const ClusterSegmen
   dir.normalize();
   r.slope = std::abs(dir.x()) > 1e-12 ? dir.y() / dir.x() : INFINITY;
   if (dir.y() > 0) dir = -dir;  // walk upwards from the corner
-  // Intersections of the line through a with the stem's edges; the one with the smallest y.
-  bool hit = false;
   Eigen::Vector2d top(0, 0);
-  const Eigen::Vector2d start(a.x, a.y);
-  for (double t = 0.0;; t += 0.5) {
-    const Eigen::Vector2d p = start + t * dir;
-    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
-    if (x < 0 || y < 0 || x >= edges.cols || y >= edges.rows) break;
-    if (edges.at<std::uint8_t>(y, x) && (!hit || p.y() < top.y())) {
-      top = p;
-      hit = true;
-    }
-  }
-  if (!hit) {
+  if (!TopEdgeOnLine(edges, Eigen::Vector2d(a.x, a.y), dir, &top)) {
     r.failure = "the line through the corner meets no stem edge";
     return r;
   }

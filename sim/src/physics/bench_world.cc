@@ -13,11 +13,11 @@
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
+#include "silbench/core/units.h"
 
 namespace silbench::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kGroupStatic = 1;
 constexpr int kGroupTarget = 2;
 

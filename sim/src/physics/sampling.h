@@ -8,11 +8,12 @@
 #include <cstdint>
 #include <random>
 
+#include "silbench/core/units.h"
 #include "silbench/sim/physics/physics_config.h"
 
 namespace silbench::sim::detail {
 
-constexpr double kPi = 3.14159265358979323846;
+using silbench::kPi;
 
 inline double Deg(double d) { return d * kPi / 180.0; }
 

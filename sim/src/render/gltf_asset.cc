@@ -3,235 +3,20 @@
 #include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "gltf_validation.h"
 #include "silbench/core/errors.h"
 
 namespace silbench::sim::render {
 namespace {
 
 namespace fs = std::filesystem;
-
-[[noreturn]] void Fail(const std::string& path, const std::string& key, const std::string& msg,
-                       int line = 0) {
-  throw InputError(path, key, line, msg);
-}
-
-// RFC 3986 scheme: ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ) ":" (also catches "C:").
-bool HasScheme(const std::string& uri) {
-  if (uri.empty() || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;
-  for (char ch : uri) {
-    if (ch == ':') return true;
-    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '+' && ch != '-' && ch != '.') {
-      return false;
-    }
-  }
-  return false;
-}
-
-// A URI must be a plain relative path inside the asset's folder.
-void CheckUri(const std::string& path, const std::string& key, const std::string& uri) {
-  if (uri.empty()) Fail(path, key, "empty uri");
-  if (HasScheme(uri)) {
-    Fail(path, key,
-         "URI schemes are not allowed (got '" + uri.substr(0, 40) + "'); use a relative file name");
-  }
-  if (uri[0] == '/' || uri[0] == '\\')
-    Fail(path, key, "absolute paths are not allowed: '" + uri + "'");
-  if (uri.find("..") != std::string::npos) Fail(path, key, "'..' is not allowed in '" + uri + "'");
-  if (uri.find('%') != std::string::npos) Fail(path, key, "percent-encoded URIs are not allowed");
-}
-
-int LineOfOffset(const std::string& text, std::size_t offset) {
-  int line = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) line += text[i] == '\n';
-  return line;
-}
-
-// Refuses JSON nested deeper than `max_depth` arrays and objects (tinygltf converts `extras`
-// recursively, so a deep file would overflow the stack), scanning the text itself.
-void CheckNesting(const std::string& path, const std::string& text, std::size_t max_depth) {
-  std::size_t depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > max_depth) {
-        Fail(path, "",
-             "JSON nested deeper than " + std::to_string(max_depth) + " arrays and objects",
-             LineOfOffset(text, i));
-      }
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
-    }
-  }
-}
-
-// A non-negative integer member `name` of `o` (`fallback` when absent).
-std::uint64_t Count(const std::string& path, const nlohmann::json& o, const std::string& key,
-                    const char* name, std::uint64_t fallback) {
-  if (!o.contains(name)) return fallback;
-  if (!o[name].is_number_unsigned()) Fail(path, key + "." + name, "must be a non-negative integer");
-  return o[name].get<std::uint64_t>();
-}
-
-// The array member `name` of the glTF (empty when absent), each element an object.
-const nlohmann::json& Objects(const std::string& path, const nlohmann::json& j, const char* name) {
-  static const nlohmann::json empty = nlohmann::json::array();
-  if (!j.contains(name)) return empty;
-  const nlohmann::json& a = j[name];
-  if (!a.is_array()) Fail(path, name, "must be an array");
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!a[i].is_object())
-      Fail(path, std::string(name) + "[" + std::to_string(i) + "]", "must be an object");
-  }
-  return a;
-}
-
-// Every bufferView inside its buffer, every accessor inside its bufferView, every image's
-// bufferView in range: tinygltf decodes images from bufferViews without a bounds check.
-void CheckViews(const std::string& path, const nlohmann::json& j) {
-  const nlohmann::json& buffers = Objects(path, j, "buffers");
-  const nlohmann::json& views = Objects(path, j, "bufferViews");
-  std::vector<std::uint64_t> view_length;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const std::string key = "bufferViews[" + std::to_string(i) + "]";
-    const auto& v = views[i];
-    if (!v.contains("buffer")) Fail(path, key + ".buffer", "missing");
-    const std::uint64_t b = Count(path, v, key, "buffer", 0);
-    if (b >= buffers.size()) {
-      Fail(path, key + ".buffer",
-           "buffer " + std::to_string(b) + " out of range (" + std::to_string(buffers.size()) +
-               " buffers)");
-    }
-    const std::uint64_t offset = Count(path, v, key, "byteOffset", 0);
-    if (!v.contains("byteLength")) Fail(path, key + ".byteLength", "missing");
-    const std::uint64_t length = Count(path, v, key, "byteLength", 0);
-    const std::uint64_t buffer_length = buffers[b]["byteLength"].get<std::uint64_t>();
-    if (offset > buffer_length || length > buffer_length - offset) {
-      Fail(path, key,
-           "byteOffset " + std::to_string(offset) + " + byteLength " + std::to_string(length) +
-               " lies past the end of its buffer (buffers[" + std::to_string(b) + "], " +
-               std::to_string(buffer_length) + " bytes)");
-    }
-    const std::uint64_t stride = Count(path, v, key, "byteStride", 0);
-    if (stride != 0 && (stride < 4 || stride > 252))
-      Fail(path, key + ".byteStride", "must be 4..252");
-    view_length.push_back(length);
-  }
-  const nlohmann::json& accessors = Objects(path, j, "accessors");
-  for (std::size_t i = 0; i < accessors.size(); ++i) {
-    const std::string key = "accessors[" + std::to_string(i) + "]";
-    const auto& a = accessors[i];
-    if (!a.contains("bufferView")) continue;  // all zeros (or sparse: refused when read)
-    const std::uint64_t v = Count(path, a, key, "bufferView", 0);
-    if (v >= views.size()) Fail(path, key + ".bufferView", "out of range");
-    if (Count(path, a, key, "byteOffset", 0) > view_length[v])
-      Fail(path, key + ".byteOffset", "lies past the end of its bufferView");
-    const std::uint64_t count = Count(path, a, key, "count", 0);
-    if (count > view_length[v]) {
-      Fail(path, key + ".count",
-           "count " + std::to_string(count) + " extends past the end of its bufferView (" +
-               std::to_string(view_length[v]) + " bytes)");
-    }
-  }
-  const nlohmann::json& images = Objects(path, j, "images");
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    const std::string key = "images[" + std::to_string(i) + "]";
-    const auto& im = images[i];
-    if (im.contains("bufferView")) {
-      if (Count(path, im, key, "bufferView", 0) >= views.size())
-        Fail(path, key + ".bufferView", "out of range");
-      if (im.contains("uri")) Fail(path, key, "has both a uri and a bufferView");
-    } else if (!im.contains("uri")) {
-      Fail(path, key, "needs a uri or a bufferView");
-    }
-  }
-}
-
-// Checks the JSON before tinygltf touches any file it names.
-void PreValidate(const std::string& path, const std::string& text, const GltfLimits& limits) {
-  CheckNesting(path, text, limits.max_json_depth);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    Fail(path, "", std::string("invalid JSON: ") + e.what(), LineOfOffset(text, e.byte));
-  } catch (const nlohmann::json::exception& e) {
-    // A number beyond double's range (1E584) is out_of_range, not a parse_error.
-    Fail(path, "", std::string("invalid JSON: ") + e.what());
-  }
-  if (!j.is_object()) Fail(path, "", "a glTF file must be a JSON object");
-  const fs::path dir = fs::path(path).parent_path();
-  std::size_t total = 0;
-  if (j.contains("buffers")) {
-    if (!j["buffers"].is_array()) Fail(path, "buffers", "must be an array");
-    for (std::size_t i = 0; i < j["buffers"].size(); ++i) {
-      const auto& b = j["buffers"][i];
-      const std::string key = "buffers[" + std::to_string(i) + "]";
-      if (!b.is_object()) Fail(path, key, "must be an object");
-      if (!b.contains("byteLength") || !b["byteLength"].is_number_unsigned()) {
-        Fail(path, key + ".byteLength", "must be a non-negative integer");
-      }
-      const auto len = b["byteLength"].get<std::uint64_t>();
-      if (len > limits.max_buffer_bytes) {
-        Fail(path, key + ".byteLength",
-             "buffer of " + std::to_string(len) + " bytes exceeds the limit of " +
-                 std::to_string(limits.max_buffer_bytes));
-      }
-      total += static_cast<std::size_t>(len);
-      if (total > limits.max_total_bytes) Fail(path, key, "buffers exceed the total size limit");
-      if (!b.contains("uri") || !b["uri"].is_string())
-        Fail(path, key + ".uri", "a .gltf buffer needs a uri");
-      const std::string uri = b["uri"].get<std::string>();
-      CheckUri(path, key + ".uri", uri);
-      std::error_code ec;
-      const fs::path file = dir / uri;
-      if (!fs::is_regular_file(file, ec))
-        Fail(path, key + ".uri", "file not found: " + file.string());
-      const auto size = fs::file_size(file, ec);
-      if (ec || size < len) {
-        Fail(path, key + ".uri",
-             "file " + file.string() + " has " + std::to_string(size) + " bytes, byteLength says " +
-                 std::to_string(len));
-      }
-    }
-  }
-  if (j.contains("images")) {
-    if (!j["images"].is_array()) Fail(path, "images", "must be an array");
-    for (std::size_t i = 0; i < j["images"].size(); ++i) {
-      const auto& im = j["images"][i];
-      const std::string key = "images[" + std::to_string(i) + "]";
-      if (!im.is_object()) Fail(path, key, "must be an object");
-      if (im.contains("uri")) {
-        if (!im["uri"].is_string()) Fail(path, key + ".uri", "must be a string");
-        const std::string uri = im["uri"].get<std::string>();
-        CheckUri(path, key + ".uri", uri);
-        std::error_code ec;
-        const fs::path file = dir / uri;
-        if (!fs::is_regular_file(file, ec))
-          Fail(path, key + ".uri", "file not found: " + file.string());
-        if (fs::file_size(file, ec) > limits.max_buffer_bytes)
-          Fail(path, key + ".uri", "image file too large");
-      }
-    }
-  }
-  CheckViews(path, j);
-}
 
 struct AccessorView {
   const unsigned char* data = nullptr;
@@ -275,35 +60,35 @@ std::size_t ComponentCount(int type) {
 AccessorView View(const std::string& path, const tinygltf::Model& m, int index,
                   const std::string& key) {
   if (index < 0 || static_cast<std::size_t>(index) >= m.accessors.size()) {
-    Fail(path, key, "accessor index " + std::to_string(index) + " out of range");
+    FailGltf(path, key, "accessor index " + std::to_string(index) + " out of range");
   }
   const tinygltf::Accessor& a = m.accessors[static_cast<std::size_t>(index)];
   const std::string akey = "accessors[" + std::to_string(index) + "]";
-  if (a.sparse.isSparse) Fail(path, akey, "sparse accessors are not supported");
+  if (a.sparse.isSparse) FailGltf(path, akey, "sparse accessors are not supported");
   if (a.bufferView < 0 || static_cast<std::size_t>(a.bufferView) >= m.bufferViews.size()) {
-    Fail(path, akey + ".bufferView", "missing or out of range");
+    FailGltf(path, akey + ".bufferView", "missing or out of range");
   }
   const tinygltf::BufferView& bv = m.bufferViews[static_cast<std::size_t>(a.bufferView)];
   if (bv.buffer < 0 || static_cast<std::size_t>(bv.buffer) >= m.buffers.size()) {
-    Fail(path, "bufferViews[" + std::to_string(a.bufferView) + "].buffer", "out of range");
+    FailGltf(path, "bufferViews[" + std::to_string(a.bufferView) + "].buffer", "out of range");
   }
   const tinygltf::Buffer& buf = m.buffers[static_cast<std::size_t>(bv.buffer)];
   const std::size_t csize = ComponentSize(a.componentType);
   const std::size_t ccount = ComponentCount(a.type);
-  if (csize == 0 || ccount == 0) Fail(path, akey, "unsupported componentType or type");
+  if (csize == 0 || ccount == 0) FailGltf(path, akey, "unsupported componentType or type");
   const std::size_t elem = csize * ccount;
   const std::size_t stride = bv.byteStride == 0 ? elem : bv.byteStride;
-  if (stride < elem) Fail(path, akey, "byteStride smaller than the element");
+  if (stride < elem) FailGltf(path, akey, "byteStride smaller than the element");
   if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset) {
-    Fail(path, "bufferViews[" + std::to_string(a.bufferView) + "]",
-         "extends past the end of its buffer");
+    FailGltf(path, "bufferViews[" + std::to_string(a.bufferView) + "]",
+             "extends past the end of its buffer");
   }
   if (a.count > 0) {
     const std::size_t need = a.byteOffset + stride * (a.count - 1) + elem;
     if (a.byteOffset > bv.byteLength || need > bv.byteLength ||
         (a.count - 1) > bv.byteLength / stride) {
-      Fail(path, akey,
-           "count " + std::to_string(a.count) + " extends past the end of its bufferView");
+      FailGltf(path, akey,
+               "count " + std::to_string(a.count) + " extends past the end of its bufferView");
     }
   }
   AccessorView v;
@@ -318,8 +103,8 @@ AccessorView View(const std::string& path, const tinygltf::Model& m, int index,
 std::vector<float> ReadFloats(const std::string& path, const AccessorView& v, int want_type,
                               const std::string& key) {
   if (v.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT || v.type != want_type) {
-    Fail(path, key,
-         "expected float " + std::string(want_type == TINYGLTF_TYPE_VEC3 ? "VEC3" : "VEC2"));
+    FailGltf(path, key,
+             "expected float " + std::string(want_type == TINYGLTF_TYPE_VEC3 ? "VEC3" : "VEC2"));
   }
   const std::size_t n = ComponentCount(want_type);
   std::vector<float> out(v.count * n);
@@ -327,7 +112,7 @@ std::vector<float> ReadFloats(const std::string& path, const AccessorView& v, in
     std::memcpy(&out[i * n], v.data + i * v.stride, n * sizeof(float));
   }
   for (float f : out) {
-    if (!std::isfinite(f)) Fail(path, key, "contains a non-finite value");
+    if (!std::isfinite(f)) FailGltf(path, key, "contains a non-finite value");
   }
   return out;
 }
@@ -360,16 +145,17 @@ class Flattener {
 
   void Node(int index, const Eigen::Matrix4d& parent, int depth) {
     if (index < 0 || static_cast<std::size_t>(index) >= m_.nodes.size()) {
-      Fail(path_, "nodes", "node index " + std::to_string(index) + " out of range");
+      FailGltf(path_, "nodes", "node index " + std::to_string(index) + " out of range");
     }
-    if (depth > 32) Fail(path_, "nodes", "node hierarchy deeper than 32 (a cycle?)");
+    if (depth > 32) FailGltf(path_, "nodes", "node hierarchy deeper than 32 (a cycle?)");
     const tinygltf::Node& n = m_.nodes[static_cast<std::size_t>(index)];
     const Eigen::Matrix4d M = parent * NodeMatrix(n);
     const std::string key = "nodes[" + std::to_string(index) + "]";
-    if (!M.allFinite()) Fail(path_, key, "non-finite transform");
+    if (!M.allFinite()) FailGltf(path_, key, "non-finite transform");
     const double det = M.topLeftCorner<3, 3>().determinant();
     if (n.mesh >= 0 && !(std::abs(det) >= 1e-18)) {
-      Fail(path_, key, "singular transform (a zero scale?): determinant " + std::to_string(det));
+      FailGltf(path_, key,
+               "singular transform (a zero scale?): determinant " + std::to_string(det));
     }
     if (n.mesh >= 0) Mesh(n.mesh, M);
     for (int child : n.children) Node(child, M, depth + 1);
@@ -378,7 +164,7 @@ class Flattener {
  private:
   void Mesh(int index, const Eigen::Matrix4d& M) {
     if (static_cast<std::size_t>(index) >= m_.meshes.size()) {
-      Fail(path_, "meshes", "mesh index " + std::to_string(index) + " out of range");
+      FailGltf(path_, "meshes", "mesh index " + std::to_string(index) + " out of range");
     }
     const tinygltf::Mesh& mesh = m_.meshes[static_cast<std::size_t>(index)];
     const Eigen::Matrix3d N = M.topLeftCorner<3, 3>().inverse().transpose();
@@ -387,31 +173,33 @@ class Flattener {
       const std::string key =
           "meshes[" + std::to_string(index) + "].primitives[" + std::to_string(p) + "]";
       if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1)
-        Fail(path_, key + ".mode", "only triangles are supported");
+        FailGltf(path_, key + ".mode", "only triangles are supported");
       auto pos_it = prim.attributes.find("POSITION");
-      if (pos_it == prim.attributes.end()) Fail(path_, key, "has no POSITION attribute");
+      if (pos_it == prim.attributes.end()) FailGltf(path_, key, "has no POSITION attribute");
       MeshPrimitive out;
       const std::vector<float> pos =
           ReadFloats(path_, View(path_, m_, pos_it->second, key + ".POSITION"), TINYGLTF_TYPE_VEC3,
                      key + ".POSITION");
       const std::size_t nv = pos.size() / 3;
       vertices_ += nv;
-      if (vertices_ > limits_.max_vertices) Fail(path_, key, "too many vertices");
+      if (vertices_ > limits_.max_vertices) FailGltf(path_, key, "too many vertices");
       std::vector<float> nrm;
       if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
         nrm = ReadFloats(path_, View(path_, m_, it->second, key + ".NORMAL"), TINYGLTF_TYPE_VEC3,
                          key + ".NORMAL");
-        if (nrm.size() != pos.size()) Fail(path_, key + ".NORMAL", "count differs from POSITION");
+        if (nrm.size() != pos.size())
+          FailGltf(path_, key + ".NORMAL", "count differs from POSITION");
       }
       std::vector<float> uv(nv * 2, 0.0f);
       if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
         uv = ReadFloats(path_, View(path_, m_, it->second, key + ".TEXCOORD_0"), TINYGLTF_TYPE_VEC2,
                         key + ".TEXCOORD_0");
-        if (uv.size() != nv * 2) Fail(path_, key + ".TEXCOORD_0", "count differs from POSITION");
+        if (uv.size() != nv * 2)
+          FailGltf(path_, key + ".TEXCOORD_0", "count differs from POSITION");
       }
       if (prim.indices >= 0) {
         const AccessorView iv = View(path_, m_, prim.indices, key + ".indices");
-        if (iv.type != TINYGLTF_TYPE_SCALAR) Fail(path_, key + ".indices", "must be SCALAR");
+        if (iv.type != TINYGLTF_TYPE_SCALAR) FailGltf(path_, key + ".indices", "must be SCALAR");
         out.indices.resize(iv.count);
         for (std::size_t i = 0; i < iv.count; ++i) {
           const unsigned char* d = iv.data + i * iv.stride;
@@ -430,11 +218,11 @@ class Flattener {
               std::memcpy(&v, d, 4);
               break;
             default:
-              Fail(path_, key + ".indices", "must be unsigned byte, short or int");
+              FailGltf(path_, key + ".indices", "must be unsigned byte, short or int");
           }
           if (v >= nv)
-            Fail(path_, key + ".indices",
-                 "index " + std::to_string(v) + " >= vertex count " + std::to_string(nv));
+            FailGltf(path_, key + ".indices",
+                     "index " + std::to_string(v) + " >= vertex count " + std::to_string(nv));
           out.indices[i] = v;
         }
       } else {
@@ -442,9 +230,9 @@ class Flattener {
         for (std::size_t i = 0; i < nv; ++i) out.indices[i] = static_cast<std::uint32_t>(i);
       }
       if (out.indices.size() % 3 != 0)
-        Fail(path_, key + ".indices", "count is not a multiple of 3");
+        FailGltf(path_, key + ".indices", "count is not a multiple of 3");
       triangles_ += out.indices.size() / 3;
-      if (triangles_ > limits_.max_triangles) Fail(path_, key, "too many triangles");
+      if (triangles_ > limits_.max_triangles) FailGltf(path_, key, "too many triangles");
       if (nrm.empty()) nrm = FlatNormals(pos, out.indices);
       out.positions.resize(pos.size());
       out.normals.resize(pos.size());
@@ -454,9 +242,10 @@ class Flattener {
         Eigen::Vector3d q = N * Eigen::Vector3d(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
         if (q.norm() > 1e-12) q.normalize();
         if (!(p.head<3>().cwiseAbs().maxCoeff() <= kMaxCoordinate)) {
-          Fail(path_, key + ".POSITION",
-               "vertex " + std::to_string(i) + " lies beyond " + std::to_string(kMaxCoordinate) +
-                   " m of the asset's origin after its node transforms (a huge scale?)");
+          FailGltf(path_, key + ".POSITION",
+                   "vertex " + std::to_string(i) + " lies beyond " +
+                       std::to_string(kMaxCoordinate) +
+                       " m of the asset's origin after its node transforms (a huge scale?)");
         }
         for (int c = 0; c < 3; ++c) {
           out.positions[3 * i + static_cast<std::size_t>(c)] = static_cast<float>(p[c]);
@@ -487,15 +276,15 @@ class Flattener {
   void Material(int index, const std::string& key, MeshPrimitive* out) {
     if (index < 0) return;
     if (static_cast<std::size_t>(index) >= m_.materials.size())
-      Fail(path_, key + ".material", "out of range");
+      FailGltf(path_, key + ".material", "out of range");
     const tinygltf::Material& mat = m_.materials[static_cast<std::size_t>(index)];
     const auto& f = mat.pbrMetallicRoughness.baseColorFactor;
     if (f.size() == 4) {
       for (int c = 0; c < 4; ++c) {
         const double v = f[static_cast<std::size_t>(c)];
         if (!std::isfinite(v) || v < 0.0 || v > 1.0) {
-          Fail(path_, "materials[" + std::to_string(index) + "].baseColorFactor",
-               "values must be in [0, 1]");
+          FailGltf(path_, "materials[" + std::to_string(index) + "].baseColorFactor",
+                   "values must be in [0, 1]");
         }
         out->base_color[c] = static_cast<float>(v);
       }
@@ -503,10 +292,10 @@ class Flattener {
     const int tex = mat.pbrMetallicRoughness.baseColorTexture.index;
     if (tex < 0) return;
     if (static_cast<std::size_t>(tex) >= m_.textures.size())
-      Fail(path_, "textures", "texture index out of range");
+      FailGltf(path_, "textures", "texture index out of range");
     const int src = m_.textures[static_cast<std::size_t>(tex)].source;
     if (src < 0 || static_cast<std::size_t>(src) >= m_.images.size())
-      Fail(path_, "textures", "image index out of range");
+      FailGltf(path_, "textures", "image index out of range");
     auto cached = image_slots_.find(src);
     if (cached != image_slots_.end()) {
       out->texture = cached->second;
@@ -515,12 +304,12 @@ class Flattener {
     const tinygltf::Image& im = m_.images[static_cast<std::size_t>(src)];
     const std::string ikey = "images[" + std::to_string(src) + "]";
     if (im.width <= 0 || im.height <= 0 || im.bits != 8 || im.component < 1 || im.component > 4) {
-      Fail(path_, ikey, "must decode to an 8-bit image");
+      FailGltf(path_, ikey, "must decode to an 8-bit image");
     }
     const std::size_t px = static_cast<std::size_t>(im.width) * static_cast<std::size_t>(im.height);
-    if (px > limits_.max_image_pixels) Fail(path_, ikey, "image too large");
+    if (px > limits_.max_image_pixels) FailGltf(path_, ikey, "image too large");
     if (im.image.size() != px * static_cast<std::size_t>(im.component))
-      Fail(path_, ikey, "decoded size mismatch");
+      FailGltf(path_, ikey, "decoded size mismatch");
     TextureImage t;
     t.width = im.width;
     t.height = im.height;
@@ -562,15 +351,15 @@ std::size_t Asset::TriangleCount() const {
 
 Asset LoadGltfAsset(const std::string& path, const GltfLimits& limits) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) Fail(path, "", "asset file not found");
+  if (!fs::is_regular_file(path, ec)) FailGltf(path, "", "asset file not found");
   if (fs::path(path).extension() != ".gltf")
-    Fail(path, "", "only .gltf (JSON) assets are supported");
-  if (fs::file_size(path, ec) > limits.max_file_bytes) Fail(path, "", "file too large");
+    FailGltf(path, "", "only .gltf (JSON) assets are supported");
+  if (fs::file_size(path, ec) > limits.max_file_bytes) FailGltf(path, "", "file too large");
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  PreValidate(path, text, limits);
+  PreValidateGltf(path, text, limits);
 
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
@@ -579,10 +368,10 @@ Asset LoadGltfAsset(const std::string& path, const GltfLimits& limits) {
   const std::string base = fs::path(path).parent_path().string();
   const bool ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(),
                                              static_cast<unsigned int>(text.size()), base);
-  if (!ok) Fail(path, "", "tinygltf: " + (err.empty() ? std::string("cannot load") : err));
+  if (!ok) FailGltf(path, "", "tinygltf: " + (err.empty() ? std::string("cannot load") : err));
   for (std::size_t i = 0; i < model.buffers.size(); ++i) {
     if (model.buffers[i].data.size() > limits.max_buffer_bytes)
-      Fail(path, "buffers", "buffer too large");
+      FailGltf(path, "buffers", "buffer too large");
   }
 
   Asset asset;
@@ -598,7 +387,7 @@ Asset LoadGltfAsset(const std::string& path, const GltfLimits& limits) {
     for (std::size_t i = 0; i < model.nodes.size(); ++i) roots.push_back(static_cast<int>(i));
   }
   for (int r : roots) flat.Node(r, Eigen::Matrix4d::Identity(), 0);
-  if (asset.primitives.empty()) Fail(path, "meshes", "the asset contains no triangles");
+  if (asset.primitives.empty()) FailGltf(path, "meshes", "the asset contains no triangles");
   return asset;
 }
 

@@ -4,11 +4,10 @@
 #include <cmath>
 
 #include "silbench/core/random.h"
+#include "silbench/core/units.h"
 
 namespace silbench::sim::render {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Uniform in [0, 1) from a hash.
 double Hash01(std::uint64_t h) { return static_cast<double>(Mix64(h) >> 11) * 0x1.0p-53; }

@@ -10,6 +10,9 @@
 #include <utility>
 
 #include "gl_api.h"
+#include "gl_program.h"
+#include "gpu_asset.h"
+#include "shadows.h"
 #include "silbench/core/errors.h"
 #include "silbench/sim/render/gl_context.h"
 
@@ -58,164 +61,6 @@ void main() {
 }
 )";
 
-// Shadows: each caster flattened onto a receiver plane along the sun (u_shadow), clipped to the
-// receiver's bounds and to the caster's part on the lit side; the colour attachment is multiplied
-// by the receiver's shadow factor ambient / (ambient + sun * lambert).
-constexpr const char* kShadowVertexShader = R"(#version 330 core
-layout(location = 0) in vec3 a_position;
-uniform mat4 u_model;
-uniform mat4 u_shadow;
-uniform mat4 u_view_projection;
-uniform vec4 u_plane;
-uniform vec4 u_bounds[6];
-uniform int u_bound_count;
-out float gl_ClipDistance[7];
-void main() {
-  vec4 world = u_model * vec4(a_position, 1.0);
-  vec4 flat_h = u_shadow * world;
-  vec3 p = flat_h.xyz / flat_h.w;
-  for (int i = 0; i < 6; ++i) {
-    gl_ClipDistance[i] = i < u_bound_count ? dot(u_bounds[i].xyz, p) + u_bounds[i].w : 1.0;
-  }
-  gl_ClipDistance[6] = dot(u_plane.xyz, world.xyz / world.w) + u_plane.w;
-  gl_Position = u_view_projection * vec4(p, 1.0);
-}
-)";
-
-constexpr const char* kShadowFragmentShader = R"(#version 330 core
-uniform vec3 u_factor;
-layout(location = 0) out vec4 o_color;
-void main() { o_color = vec4(u_factor, 1.0); }
-)";
-
-GLuint Compile(const GlApi& gl, GLenum type, const char* src) {
-  GLuint s = gl.CreateShader(type);
-  gl.ShaderSource(s, 1, &src, nullptr);
-  gl.CompileShader(s);
-  GLint ok = 0;
-  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    gl.GetShaderInfoLog(s, sizeof(log), nullptr, log);
-    throw std::runtime_error(std::string("GL shader compile failed: ") + log);
-  }
-  return s;
-}
-
-glm::mat4 ToGlm(const Eigen::Matrix4d& m) {
-  glm::mat4 g(1.0f);
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) g[c][r] = static_cast<float>(m(r, c));
-  return g;
-}
-
-struct GpuPrimitive {
-  GLuint vao = 0;
-  GLuint vbo = 0;
-  GLuint ebo = 0;
-  GLsizei index_count = 0;
-  Eigen::Vector4f base_color;
-  int texture = -1;  // index into Impl::textures
-};
-
-struct GpuAsset {
-  std::vector<GpuPrimitive> primitives;
-  Eigen::Vector3d lo{0.0, 0.0, 0.0}, hi{0.0, 0.0, 0.0};  // bounds of the vertices, asset frame
-};
-
-GLuint Link(const GlApi& gl, const char* vertex, const char* fragment) {
-  const GLuint vs = Compile(gl, GL_VERTEX_SHADER, vertex);
-  const GLuint fs = Compile(gl, GL_FRAGMENT_SHADER, fragment);
-  const GLuint program = gl.CreateProgram();
-  gl.AttachShader(program, vs);
-  gl.AttachShader(program, fs);
-  gl.LinkProgram(program);
-  GLint ok = 0;
-  gl.GetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("GL program link failed");
-  gl.DeleteShader(vs);
-  gl.DeleteShader(fs);
-  return program;
-}
-
-// The projection of points onto the plane n . p + w = 0 along the direction l (homogeneous).
-Eigen::Matrix4d FlattenOnto(const Eigen::Vector4d& plane, const Eigen::Vector3d& l) {
-  const Eigen::Vector3d n = plane.head<3>();
-  const double nl = n.dot(l);
-  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
-  m.topLeftCorner<3, 3>() = nl * Eigen::Matrix3d::Identity() - l * n.transpose();
-  m.topRightCorner<3, 1>() = -plane.w() * l;
-  m(3, 3) = nl;
-  return m;
-}
-
-// The sun's share of a receiver's light taken away: ambient / (ambient + sun * lambert), per
-// channel; 1 where the receiver faces away from the sun (no shadow to draw).
-Eigen::Vector3f ShadowFactor(const Lighting& light, const Eigen::Vector3d& normal) {
-  const Eigen::Vector3f to_sun = -light.sun_direction_W.normalized();
-  const float lambert = std::max(0.0f, normal.cast<float>().normalized().dot(to_sun));
-  Eigen::Vector3f f;
-  for (int c = 0; c < 3; ++c) {
-    const float lit = light.ambient[c] + light.sun_color[c] * lambert;
-    f[c] = lit > 0.0f ? light.ambient[c] / lit : 1.0f;
-  }
-  return f;
-}
-
-// The convex hull of points that lie on a plane (normal `normal`), as a polygon in order.
-std::vector<Eigen::Vector3d> HullOnPlane(const std::vector<Eigen::Vector3d>& points,
-                                         const Eigen::Vector3d& normal) {
-  const Eigen::Vector3d nz = normal.normalized();
-  const Eigen::Vector3d u = nz.unitOrthogonal();
-  const Eigen::Vector3d w = nz.cross(u);
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector3d>> p;
-  for (const Eigen::Vector3d& q : points) p.push_back({{q.dot(u), q.dot(w)}, q});
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-    return a.first.x() < b.first.x() || (a.first.x() == b.first.x() && a.first.y() < b.first.y());
-  });
-  if (p.size() < 3) {
-    std::vector<Eigen::Vector3d> out;
-    for (const auto& q : p) out.push_back(q.second);
-    return out;
-  }
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
-                        const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<std::size_t> hull;  // Andrew's monotone chain
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::size_t start = hull.size();
-    for (std::size_t j = 0; j < p.size(); ++j) {
-      const std::size_t i = pass == 0 ? j : p.size() - 1 - j;
-      while (hull.size() >= start + 2 &&
-             cross(p[hull[hull.size() - 2]].first, p[hull.back()].first, p[i].first) <= 0.0) {
-        hull.pop_back();
-      }
-      hull.push_back(i);
-    }
-    hull.pop_back();  // the chain's last point starts the other chain
-  }
-  std::vector<Eigen::Vector3d> out;
-  for (const std::size_t i : hull) out.push_back(p[i].second);
-  if (out.empty()) out.push_back(p.front().second);  // all points the same
-  return out;
-}
-
-// The part of a convex polygon where bound.xyz . p + bound.w >= 0 (Sutherland-Hodgman).
-std::vector<Eigen::Vector3d> ClipToHalfSpace(const std::vector<Eigen::Vector3d>& polygon,
-                                             const Eigen::Vector4d& bound) {
-  std::vector<Eigen::Vector3d> out;
-  const auto f = [&](const Eigen::Vector3d& p) { return bound.head<3>().dot(p) + bound.w(); };
-  for (std::size_t i = 0; i < polygon.size(); ++i) {
-    const Eigen::Vector3d& a = polygon[i];
-    const Eigen::Vector3d& b = polygon[(i + 1) % polygon.size()];
-    const double fa = f(a), fb = f(b);
-    if (fa >= 0.0) out.push_back(a);
-    if ((fa >= 0.0) != (fb >= 0.0)) out.push_back(a + (b - a) * (fa / (fa - fb)));
-  }
-  return out;
-}
-
 }  // namespace
 
 struct Renderer::Impl {
@@ -224,9 +69,7 @@ struct Renderer::Impl {
   std::unique_ptr<GlContext> context;
   GlApi gl;  // the context's entry points
   GLuint program = 0;
-  GLuint shadow_program = 0;
-  GLint us_model = -1, us_shadow = -1, us_vp = -1, us_plane = -1, us_bounds = -1, us_count = -1,
-        us_factor = -1;
+  ShadowPass shadows;
   GLuint fbo = 0;
   GLuint color_rb = 0;
   GLuint id_rb = 0;
@@ -249,15 +92,8 @@ struct Renderer::Impl {
 
   Impl(int w, int h, GlBackend backend)
       : width(w), height(h), context(CreateGlContext(backend)), gl(LoadGlApi(*context)) {
-    program = Link(gl, kVertexShader, kFragmentShader);
-    shadow_program = Link(gl, kShadowVertexShader, kShadowFragmentShader);
-    us_model = gl.GetUniformLocation(shadow_program, "u_model");
-    us_shadow = gl.GetUniformLocation(shadow_program, "u_shadow");
-    us_vp = gl.GetUniformLocation(shadow_program, "u_view_projection");
-    us_plane = gl.GetUniformLocation(shadow_program, "u_plane");
-    us_bounds = gl.GetUniformLocation(shadow_program, "u_bounds");
-    us_count = gl.GetUniformLocation(shadow_program, "u_bound_count");
-    us_factor = gl.GetUniformLocation(shadow_program, "u_factor");
+    program = LinkProgram(gl, kVertexShader, kFragmentShader);
+    shadows = ShadowPass(gl);
     u_model = gl.GetUniformLocation(program, "u_model");
     u_vp = gl.GetUniformLocation(program, "u_view_projection");
     u_nm = gl.GetUniformLocation(program, "u_normal_matrix");
@@ -324,7 +160,7 @@ struct Renderer::Impl {
     gl.DeleteRenderbuffers(3, static_rbs);
     gl.DeleteFramebuffers(1, &static_fbo);
     gl.DeleteProgram(program);
-    gl.DeleteProgram(shadow_program);
+    gl.DeleteProgram(shadows.program());
   }
 
   void ClearAssets() {
@@ -346,71 +182,7 @@ struct Renderer::Impl {
 
   int AddAsset(const Asset& asset) {
     context->MakeCurrent();
-    const int tex_base = static_cast<int>(textures.size());
-    for (const TextureImage& t : asset.textures) {
-      GLuint tex = 0;
-      gl.GenTextures(1, &tex);
-      gl.BindTexture(GL_TEXTURE_2D, tex);
-      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-                    t.rgba.data());
-      gl.GenerateMipmap(GL_TEXTURE_2D);
-      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-      textures.push_back(tex);
-    }
-    GpuAsset gpu;
-    gpu.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-    gpu.hi = -gpu.lo;
-    for (const MeshPrimitive& p : asset.primitives) {
-      for (std::size_t i = 0; i + 2 < p.positions.size(); i += 3) {
-        const Eigen::Vector3d v(p.positions[i], p.positions[i + 1], p.positions[i + 2]);
-        gpu.lo = gpu.lo.cwiseMin(v);
-        gpu.hi = gpu.hi.cwiseMax(v);
-      }
-    }
-    for (const MeshPrimitive& p : asset.primitives) {
-      const std::size_t nv = p.positions.size() / 3;
-      std::vector<float> interleaved(nv * 8);
-      for (std::size_t i = 0; i < nv; ++i) {
-        for (int c = 0; c < 3; ++c) {
-          interleaved[8 * i + static_cast<std::size_t>(c)] =
-              p.positions[3 * i + static_cast<std::size_t>(c)];
-          interleaved[8 * i + 3 + static_cast<std::size_t>(c)] =
-              p.normals[3 * i + static_cast<std::size_t>(c)];
-        }
-        interleaved[8 * i + 6] = p.uvs[2 * i];
-        interleaved[8 * i + 7] = p.uvs[2 * i + 1];
-      }
-      GpuPrimitive g;
-      gl.GenVertexArrays(1, &g.vao);
-      gl.BindVertexArray(g.vao);
-      gl.GenBuffers(1, &g.vbo);
-      gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
-      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
-                    interleaved.data(), GL_STATIC_DRAW);
-      gl.GenBuffers(1, &g.ebo);
-      gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
-      gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
-                    static_cast<GLsizeiptr>(p.indices.size() * sizeof(std::uint32_t)),
-                    p.indices.data(), GL_STATIC_DRAW);
-      const GLsizei stride = 8 * sizeof(float);
-      gl.EnableVertexAttribArray(0);
-      gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
-      gl.EnableVertexAttribArray(1);
-      gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                             reinterpret_cast<void*>(3 * sizeof(float)));
-      gl.EnableVertexAttribArray(2);
-      gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
-                             reinterpret_cast<void*>(6 * sizeof(float)));
-      gl.BindVertexArray(0);
-      g.index_count = static_cast<GLsizei>(p.indices.size());
-      g.base_color = p.base_color;
-      g.texture = p.texture < 0 ? -1 : tex_base + p.texture;
-      gpu.primitives.push_back(g);
-    }
-    assets.push_back(std::move(gpu));
+    assets.push_back(UploadAsset(gl, asset, &textures));
     return static_cast<int>(assets.size()) - 1;
   }
 
@@ -526,62 +298,6 @@ struct Renderer::Impl {
     gl.BindVertexArray(0);
   }
 
-  // The casters' shadows over what is drawn: colour only (ids and depth stay), depth-tested
-  // against the frame so that what stands in front of a shadow hides it. Back faces of the
-  // flattened casters are culled: a convex caster darkens each shadow pixel once.
-  void DrawShadows(const Eigen::Matrix4d& view_projection, const std::vector<DrawItem>& items,
-                   const Lighting& light) {
-    if (light.shadow_receivers.empty()) return;
-    const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
-    const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
-    gl.DrawBuffers(2, only0);
-    gl.UseProgram(shadow_program);
-    const glm::mat4 vp = ToGlm(view_projection);
-    gl.UniformMatrix4fv(us_vp, 1, GL_FALSE, glm::value_ptr(vp));
-    gl.Enable(GL_BLEND);
-    gl.BlendFunc(GL_ZERO, GL_SRC_COLOR);
-    gl.DepthMask(GL_FALSE);
-    gl.DepthFunc(GL_LEQUAL);
-    gl.Enable(GL_POLYGON_OFFSET_FILL);
-    gl.PolygonOffset(-1.0f, -4.0f);
-    gl.Enable(GL_CULL_FACE);
-    gl.CullFace(GL_FRONT);  // the projection's vertical flip mirrors the winding
-    for (int i = 0; i < 7; ++i) gl.Enable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
-    for (const ShadowReceiver& r : light.shadow_receivers) {
-      SILBENCH_THROW_UNLESS(r.bounds.size() <= 6, "a shadow receiver has at most 6 bounds");
-      const Eigen::Vector3f factor = ShadowFactor(light, r.plane.head<3>());
-      if (factor == Eigen::Vector3f::Ones() || std::abs(r.plane.head<3>().dot(l)) < 1e-6) continue;
-      const glm::mat4 flatten = ToGlm(FlattenOnto(r.plane, l));
-      gl.UniformMatrix4fv(us_shadow, 1, GL_FALSE, glm::value_ptr(flatten));
-      gl.Uniform4f(us_plane, static_cast<float>(r.plane.x()), static_cast<float>(r.plane.y()),
-                   static_cast<float>(r.plane.z()), static_cast<float>(r.plane.w()));
-      float bounds[24] = {};
-      for (std::size_t b = 0; b < r.bounds.size(); ++b) {
-        for (int c = 0; c < 4; ++c)
-          bounds[4 * b + static_cast<std::size_t>(c)] = static_cast<float>(r.bounds[b][c]);
-      }
-      gl.Uniform4fv(us_bounds, 6, bounds);
-      gl.Uniform1i(us_count, static_cast<GLint>(r.bounds.size()));
-      gl.Uniform3f(us_factor, factor.x(), factor.y(), factor.z());
-      for (const DrawItem& item : items) {
-        if (!item.casts_shadow || item.is_static) continue;
-        const glm::mat4 model = ToGlm(item.X_WA);
-        gl.UniformMatrix4fv(us_model, 1, GL_FALSE, glm::value_ptr(model));
-        for (const GpuPrimitive& p : assets.at(static_cast<std::size_t>(item.asset)).primitives) {
-          gl.BindVertexArray(p.vao);
-          gl.DrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
-        }
-      }
-    }
-    for (int i = 0; i < 7; ++i) gl.Disable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));
-    gl.Disable(GL_CULL_FACE);
-    gl.Disable(GL_POLYGON_OFFSET_FILL);
-    gl.DepthFunc(GL_LESS);
-    gl.DepthMask(GL_TRUE);
-    gl.Disable(GL_BLEND);
-    gl.BindVertexArray(0);
-  }
-
   RowBand DynamicRows(const CameraModel& camera, double n, const std::vector<DrawItem>& items,
                       const Lighting& light) {
     const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
@@ -622,19 +338,9 @@ struct Renderer::Impl {
       for (const Eigen::Vector4d& c : corners) box.push_back(c.head<3>() / c.w());
       add(box);
       if (!item.casts_shadow) continue;
-      // Its shadow on each receiver: the box flattened along the sun (a parallel projection, so
-      // the hull of the flattened corners holds the flattened item), cut to the receiver's
-      // bounds as the shadow shader's clip distances cut it.
+      // Its shadow on each receiver (shadows.h).
       for (const ShadowReceiver& r : light.shadow_receivers) {
-        if (std::abs(r.plane.head<3>().dot(l)) < 1e-6) continue;
-        const Eigen::Matrix4d flatten = FlattenOnto(r.plane, l);
-        std::vector<Eigen::Vector3d> flat;
-        for (const Eigen::Vector4d& c : corners) {
-          const Eigen::Vector4d q = flatten * c;
-          flat.push_back(q.head<3>() / q.w());
-        }
-        std::vector<Eigen::Vector3d> region = HullOnPlane(flat, r.plane.head<3>());
-        for (const Eigen::Vector4d& bound : r.bounds) region = ClipToHalfSpace(region, bound);
+        const std::vector<Eigen::Vector3d> region = ShadowRegion(corners, r, l);
         if (!region.empty()) add(region);
       }
     }
@@ -663,13 +369,11 @@ struct Renderer::Impl {
     }
   }
 
-  // With `acc` (a band, RGB only): the band's RGBA values are added into *acc instead of read.
-  RowBand Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
-                 const Lighting& light, const RenderRequest& req, RenderOutput* out,
-                 std::vector<std::uint16_t>* acc = nullptr) {
-    SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
-                          "camera size differs from the renderer's");
-    bool band = req.rows.end >= 0;
+  // The request's preconditions: an accumulation renders an RGB band only; a band lies inside
+  // the image and renders into full-size images.
+  void CheckRequest(const RenderRequest& req, const RenderOutput* out,
+                    const std::vector<std::uint16_t>* acc) const {
+    const bool band = req.rows.end >= 0;
     SILBENCH_THROW_UNLESS(acc == nullptr || (band && req.rgb && !req.depth && !req.ids &&
                                              !req.whole_if_static_redrawn),
                           "accumulating renders an RGB band only");
@@ -684,50 +388,57 @@ struct Renderer::Impl {
               (!req.ids || (out->ids.width == width && out->ids.height == height)),
           "a row band renders into full-size images");
     }
-    context->MakeCurrent();
+  }
+
+  // World -> GL clip coordinates for `camera`, near and far planes n and f (metres).
+  Eigen::Matrix4d ViewProjection(const CameraModel& camera, double n, double f) const {
     // GL eye frame (x right, y up, z back) from the OpenCV camera frame.
     Eigen::Matrix4d eye_from_camera = Eigen::Matrix4d::Identity();
     eye_from_camera(1, 1) = -1.0;
     eye_from_camera(2, 2) = -1.0;
     const Eigen::Matrix4d view = eye_from_camera * camera.X_WC.inverse().matrix();
-    const Eigen::Matrix4d vp = Projection(camera.intrinsics, n, f) * view;
+    return Projection(camera.intrinsics, n, f) * view;
+  }
 
-    std::vector<DrawItem> statics;
-    std::vector<DrawItem> dynamics;
-    for (const DrawItem& item : items) (item.is_static ? statics : dynamics).push_back(item);
-    const bool redraw_static = !statics.empty() && (!static_valid || vp != static_vp ||
-                                                    !SameItems(statics, static_items) ||
-                                                    !SameLighting(light, static_lighting));
-    if (band && redraw_static && req.whole_if_static_redrawn) band = false;
-    const RowBand rows = band ? req.rows : RowBand{0, height};
-    if (rows.begin == rows.end) return rows;
-    if (redraw_static) {
-      gl.Disable(GL_SCISSOR_TEST);  // the cached layer is always whole
-      gl.BindFramebuffer(GL_FRAMEBUFFER, static_fbo);
-      Clear();
-      Draw(vp, statics, light);
-      static_valid = true;
-      static_vp = vp;
-      static_items = statics;
-      static_lighting = light;
-    }
+  // Draws the static items into the cached layer (always whole) and keeps what it was drawn with.
+  void RedrawStaticLayer(const Eigen::Matrix4d& vp, const std::vector<DrawItem>& statics,
+                         const Lighting& light) {
+    gl.Disable(GL_SCISSOR_TEST);  // the cached layer is always whole
+    gl.BindFramebuffer(GL_FRAMEBUFFER, static_fbo);
+    Clear();
+    Draw(vp, statics, light);
+    static_valid = true;
+    static_vp = vp;
+    static_items = statics;
+    static_lighting = light;
+  }
+
+  // The frame in the main framebuffer: the static layer copied (a cleared frame without one), the
+  // moving items drawn over it and, for colour, their shadows; with `band`, only `rows`.
+  void DrawFrame(const Eigen::Matrix4d& vp, bool has_statics, const std::vector<DrawItem>& dynamics,
+                 const Lighting& light, const RenderRequest& req, bool band, const RowBand& rows) {
     if (band) {
       // Image row r is framebuffer row r (the projection flips the image).
       gl.Enable(GL_SCISSOR_TEST);
       gl.Scissor(0, rows.begin, width, rows.end - rows.begin);
     }
-    if (statics.empty()) {
+    if (!has_statics) {
       gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
       Clear();
     } else {
       CopyStaticLayer(req.ids, band ? rows : RowBand{});
     }
     Draw(vp, dynamics, light);
-    if (req.rgb) DrawShadows(vp, dynamics, light);
+    if (req.rgb) shadows.Draw(gl, vp, dynamics, light, assets);
     const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     gl.DrawBuffers(2, both);
     if (band) gl.Disable(GL_SCISSOR_TEST);
+  }
 
+  // Reads `rows` of what the request names into *out (with `acc`: adds their RGBA into *acc);
+  // depth is linearised with the near and far planes n and f.
+  void ReadBack(const RowBand& rows, double n, double f, const RenderRequest& req,
+                RenderOutput* out, std::vector<std::uint16_t>* acc) {
     const int count = rows.end - rows.begin;
     const std::size_t first =
         static_cast<std::size_t>(rows.begin) * static_cast<std::size_t>(width);
@@ -774,6 +485,31 @@ struct Renderer::Impl {
         dst[i] = d < 1.0f ? z : 0.0f;
       }
     }
+  }
+
+  // With `acc` (a band, RGB only): the band's RGBA values are added into *acc instead of read.
+  RowBand Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
+                 const Lighting& light, const RenderRequest& req, RenderOutput* out,
+                 std::vector<std::uint16_t>* acc = nullptr) {
+    SILBENCH_THROW_UNLESS(camera.intrinsics.width == width && camera.intrinsics.height == height,
+                          "camera size differs from the renderer's");
+    bool band = req.rows.end >= 0;
+    CheckRequest(req, out, acc);
+    context->MakeCurrent();
+    const Eigen::Matrix4d vp = ViewProjection(camera, n, f);
+
+    std::vector<DrawItem> statics;
+    std::vector<DrawItem> dynamics;
+    for (const DrawItem& item : items) (item.is_static ? statics : dynamics).push_back(item);
+    const bool redraw_static = !statics.empty() && (!static_valid || vp != static_vp ||
+                                                    !SameItems(statics, static_items) ||
+                                                    !SameLighting(light, static_lighting));
+    if (band && redraw_static && req.whole_if_static_redrawn) band = false;
+    const RowBand rows = band ? req.rows : RowBand{0, height};
+    if (rows.begin == rows.end) return rows;
+    if (redraw_static) RedrawStaticLayer(vp, statics, light);
+    DrawFrame(vp, !statics.empty(), dynamics, light, req, band, rows);
+    ReadBack(rows, n, f, req, out, acc);
     const GLenum err = gl.GetError();
     SILBENCH_THROW_UNLESS(err == GL_NO_ERROR, "GL error " + std::to_string(err));
     return rows;

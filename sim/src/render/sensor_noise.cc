@@ -7,6 +7,7 @@
 
 #include "silbench/core/config_error.h"
 #include "silbench/core/random.h"
+#include "silbench/core/units.h"
 
 namespace silbench::sim::render {
 
@@ -32,7 +33,7 @@ double NormalQuantile(double p) {
   double x = 0.0;
   for (int i = 0; i < 60; ++i) {
     const double cdf = 0.5 * std::erfc(-x / std::sqrt(2.0));
-    const double pdf = std::exp(-0.5 * x * x) / std::sqrt(2.0 * 3.14159265358979323846);
+    const double pdf = std::exp(-0.5 * x * x) / std::sqrt(2.0 * kPi);
     const double step = (cdf - p) / std::max(pdf, 1e-300);
     x -= std::clamp(step, -1.0, 1.0);
     if (std::abs(step) < 1e-12) break;
@@ -73,7 +74,7 @@ const float* GaussianTable() {
 }
 
 double DepthFocalPx(const DepthNoiseConfig& config, int width) {
-  return 0.5 * width / std::tan(0.5 * config.hfov_deg * 3.14159265358979323846 / 180.0);
+  return 0.5 * width / std::tan(0.5 * config.hfov_deg * kPi / 180.0);
 }
 
 void ApplyDepthNoise(const DepthNoiseConfig& config, const float* gaussian, DepthImage* depth) {

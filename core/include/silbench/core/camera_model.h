@@ -10,6 +10,7 @@
 
 namespace silbench {
 
+// Intrinsics of a width x height image in pixels; a plain aggregate, not validated here.
 struct CameraIntrinsics {
   int width = 0;
   int height = 0;
@@ -29,11 +30,14 @@ struct CameraIntrinsics {
 };
 
 // Normalised image point (X/Z, Y/Z) -> its distorted normalised point.
+// d is (k1, k2, p1, p2, k3); checks nothing.
 Eigen::Vector2d Distort(const std::array<double, 5>& d, const Eigen::Vector2d& x);
 // The inverse of Distort, by fixed-point iteration as OpenCV's undistortPoints (converges for
 // the moderate distortion of real lenses inside their field of view).
+// Never throws: after 50 iterations without convergence it returns the last iterate.
 Eigen::Vector2d Undistort(const std::array<double, 5>& d, const Eigen::Vector2d& x_distorted);
 
+// Intrinsics plus the pose X_WC of the camera frame C (x right, y down, z forward) in world W.
 struct CameraModel {
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
@@ -47,6 +51,7 @@ struct CameraModel {
     return Eigen::Vector2d(intrinsics.fx * x.x() + intrinsics.cx,
                            intrinsics.fy * x.y() + intrinsics.cy);
   }
+  // Projects a point p_W given in the world frame, through X_WC; nullopt as ProjectCamera.
   std::optional<Eigen::Vector2d> ProjectWorld(const Eigen::Vector3d& p_W,
                                               double min_z = 1e-6) const {
     return ProjectCamera(X_WC.inverse() * p_W, min_z);
@@ -55,10 +60,12 @@ struct CameraModel {
 
 // Builds X_WC for a camera at p_WC looking at p_W_target with the world direction `up_W`
 // pointing up in the image.
+// Throws std::logic_error when up_W is parallel to the view direction (or p_W_target == p_WC).
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_W_target,
                          const Eigen::Vector3d& up_W);
 
 // Square-pixel intrinsics from a horizontal field of view, principal point at the image centre.
+// That centre is ((width - 1) / 2, (height - 1) / 2). Checks nothing: hfov_deg in (0, 180).
 CameraIntrinsics IntrinsicsFromHfov(int width, int height, double hfov_deg);
 
 }  // namespace silbench

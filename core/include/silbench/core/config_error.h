@@ -79,6 +79,7 @@ void Positive(const std::string& key, double v, double hi);            // finite
 void Color(const std::string& key, const Eigen::Vector3d& rgb);        // each in [0, 1]
 void Vector(const std::string& key, const Eigen::Vector3d& v, double bound);     // |v_i| <= bound
 void RangeWithin(const std::string& key, const Range& r, double lo, double hi);  // lo<=min<=max<=hi
+// v not empty: ConfigError(key, "must name " + what) otherwise.
 void NonEmpty(const std::string& key, const std::string& v, const char* what);
 }  // namespace check
 

@@ -7,6 +7,8 @@
 
 namespace silbench {
 
+// Sizes in pixels; nothing is checked: negative sizes are not refused, and at()/Index() do no
+// bounds checks (a pixel outside [0, width) x [0, height) is undefined behaviour).
 template <typename T>
 struct Image {
   int width = 0;

@@ -10,6 +10,7 @@
 
 namespace silbench {
 
+// A plain aggregate that nothing validates; depth is empty when the camera gives none.
 struct SensorFrame {
   std::int64_t index = 0;
   SimTime t_capture = 0;  // mid-exposure time on the simulation clock

@@ -11,6 +11,8 @@ namespace silbench::io {
 class StagedOutputDir {
  public:
   // Throws InputError (key "--out") when `target` exists and is not an empty folder.
+  // Also for CheckOutputDirUsable's other refusals; std::filesystem::filesystem_error when the
+  // staging folder cannot be made.
   explicit StagedOutputDir(std::string target);
   ~StagedOutputDir();
   StagedOutputDir(const StagedOutputDir&) = delete;
@@ -20,6 +22,7 @@ class StagedOutputDir {
   std::string Path(const std::string& name) const;
   // Writes `text` to the file `name` inside the staging folder; throws on failure.
   void WriteText(const std::string& name, const std::string& text) const;
+  // Renames the staging folder to `target`; std::filesystem::filesystem_error when that fails.
   void Commit();
   // For a run that stopped half-way: writes `reason` to INCOMPLETE in the staging folder and
   // renames it to "<target>.incomplete" (replacing an older one), never to `target`, so nothing
@@ -36,6 +39,7 @@ class StagedOutputDir {
 // absent, not a mount point, its parent able to take the staging folder (tried with a folder
 // made and removed at once). Creates missing parent folders (MakeParentFolders) and removes what
 // killed runs left (RemoveStaleStaging).
+// Throws InputError (key --out) saying which is wrong.
 void CheckOutputDirUsable(const std::string& target);
 // Creates the folders above `target` that do not exist yet (`--out out/run1` in a fresh clone);
 // InputError (key --out) when one cannot be made. Returns the parent folder.
@@ -44,6 +48,7 @@ std::filesystem::path MakeParentFolders(const std::string& target);
 std::string StagingPath(const std::string& target);
 // Removes "<target>.partial-<pid>" folders whose process no longer runs on this machine (a
 // killed run's staging); returns how many.
+// A folder that cannot be removed is skipped.
 int RemoveStaleStaging(const std::string& target);
 
 // Durable files. WriteFileSynced writes and fsyncs `path`; WriteFileAtomic writes a temporary
@@ -51,6 +56,7 @@ int RemoveStaleStaging(const std::string& target);
 // old file or the new one, never a part. Both throw std::runtime_error naming the file.
 void WriteFileSynced(const std::string& path, const std::string& bytes);
 void WriteFileAtomic(const std::string& path, const std::string& bytes);
+// fsync a folder (after a rename in it) or a file; std::runtime_error naming it on failure.
 void FsyncDir(const std::string& dir);
 void FsyncFile(const std::string& path);
 // The whole file; throws std::runtime_error naming it when it cannot be read.

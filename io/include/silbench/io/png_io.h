@@ -9,11 +9,14 @@
 
 namespace silbench::io {
 
+// Throw std::logic_error unless the image has 3 (RGB) or 1 (grey) channels, and
+// std::runtime_error naming the file when it cannot be written.
 void WritePngRgb8(const std::string& path, const ImageRgb8& image);
 void WritePngGray16(const std::string& path, const Image<std::uint16_t>& image);
 
 // The same PNGs as bytes in memory, compressed with libdeflate (level 1, SUB filter) instead of
 // libpng + zlib: several times faster, files about as small; for bulk output (datasets).
+// std::logic_error for a wrong channel count, as the writers above.
 std::string EncodePngRgb8(const ImageRgb8& image);
 std::string EncodePngGray16(const Image<std::uint16_t>& image);
 

@@ -54,10 +54,13 @@ struct Track {
 
 class ByteTracker {
  public:
+  // Throws ConfigError (config.Validate()) for an invalid config.
   explicit ByteTracker(const ByteTrackConfig& config = {});
 
   // Feeds one frame's detections; returns the tracks output for it (tracked and activated),
   // ascending id.
+  // `t` is the frame's capture time; a t that does not advance counts as one frame. kReference
+  // ignores t and steps one frame per call.
   std::vector<Track> Update(const std::vector<Detection>& detections, SimTime t);
 
   const std::vector<Track>& lost_tracks() const { return lost_; }
@@ -82,6 +85,7 @@ class ByteTracker {
 // IoU with the +1-pixel convention of the reference's cython_bbox (x1, y1 inclusive).
 double IoUPlusOne(const Box& a, const Box& b);
 
+// Box <-> the filter's (x, y, a, h) in pixels; a box's height is taken as at least 1e-9 px.
 Box BoxFromState(const KalmanBoxState& s);
 Eigen::Vector4d MeasurementFromBox(const Box& b);
 

@@ -37,6 +37,7 @@ struct ClassicalDetectorConfig {
 
 // The pixels within the config's HSV range (the hue wrapping through 0 when hue_min > hue_max),
 // before any morphology: 255 in range, 0 out.
+// std::invalid_argument for an empty or non-RGB image.
 Image<std::uint8_t> ColourMask(const ImageRgb8& rgb, const ClassicalDetectorConfig& config);
 
 // A pixel's membership of the config's colour range (OpenCV H 0..180, S and V 0..255): 0 outside
@@ -47,7 +48,10 @@ double ColourMembership(double hue, double sat, double val, const ClassicalDetec
 
 class ClassicalDetector final : public Detector {
  public:
+  // Throws ConfigError (config.Validate()) for an invalid config.
   explicit ClassicalDetector(const ClassicalDetectorConfig& config = {});
+  // Boxes sorted by x0 then y0; std::invalid_argument for an empty or non-RGB frame. The depth
+  // used for gating, when present, must be the rgb's size (not checked).
   std::vector<Detection> Detect(const SensorFrame& frame) const override;
   std::string Name() const override { return "classical_hsv"; }
   const ClassicalDetectorConfig& config() const { return config_; }

@@ -18,6 +18,7 @@ struct Box {
   double cy() const { return 0.5 * (y0 + y1); }
 };
 
+// Intersection over union; 0 when the boxes do not overlap (so never 0 / 0).
 inline double IoU(const Box& a, const Box& b) {
   const double iw = std::min(a.x1, b.x1) - std::max(a.x0, b.x0);
   const double ih = std::min(a.y1, b.y1) - std::max(a.y0, b.y0);

@@ -14,6 +14,8 @@ namespace silbench::perception {
 class Detector {
  public:
   virtual ~Detector() = default;
+  // Boxes in `frame`'s pixels. The built-in detectors throw std::invalid_argument for a frame
+  // without RGB pixels; ExternalDetector throws DutError on any fault of its process.
   virtual std::vector<Detection> Detect(const SensorFrame& frame) const = 0;
   virtual std::string Name() const = 0;
 };

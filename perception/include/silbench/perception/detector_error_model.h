@@ -62,6 +62,7 @@ struct DetectorErrorModelConfig {
 // The unit-variance drift process at capture time t (seconds) for a correlation time of
 // `period_s`: value noise over knots k * period_s, each an independent normal drawn from
 // (seed, k), blended with smoothstep weights and renormalised to unit variance.
+// period_s must be positive (not checked).
 double ScoreDrift(std::uint64_t seed, double t_s, double period_s);
 
 // Blur length in pixels that the camera's report implies for a box (0 when the frame carries no
@@ -83,6 +84,7 @@ struct DetectedFrame {
 DetectedFrame DescribeDetections(const SensorFrame& frame, std::vector<Detection> detections);
 
 // The detections as the modelled detector would have given them (unchanged when disabled).
+// `config` must be valid; these do not check it.
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& config,
                                            std::uint64_t seed, const DetectedFrame& frame);
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& config,

@@ -18,6 +18,7 @@ class FrameUndistorter {
   FrameUndistorter& operator=(const FrameUndistorter&) = delete;
 
   // The frame as an ideal pinhole would have seen it (a copy of `frame` when it has no distortion).
+  // rgb and depth (when present) must be the intrinsics' width x height; not checked.
   SensorFrame Undistort(const SensorFrame& frame);
 
  private:

@@ -20,6 +20,7 @@ class KalmanBoxFilter {
 
   // measurement = (x, y, a, h)
   static KalmanBoxState Initiate(const Eigen::Vector4d& measurement);
+  // dt in frames. Neither call checks its input (a zero height zeroes the position noise).
   static void Predict(KalmanBoxState* state, double dt = 1.0);
   static void Update(KalmanBoxState* state, const Eigen::Vector4d& measurement);
 };

@@ -17,10 +17,12 @@ struct Assignment {
 
 // cost[r][c] for rows x cols (every row has `cols` entries); rows or cols may be 0 (so the
 // column count is passed explicitly).
+// Throws std::invalid_argument for cols < 0 or a row whose size is not cols.
 Assignment SolveAssignment(const std::vector<std::vector<double>>& cost, int cols,
                            double cost_limit);
 
 // Minimum-cost perfect assignment of a square matrix; returns the column of each row.
+// Throws std::invalid_argument when a row's size is not the row count.
 std::vector<int> HungarianSquare(const std::vector<std::vector<double>>& cost);
 
 }  // namespace silbench::perception

@@ -51,6 +51,7 @@ struct InputTransform {
   int resized_width = 0, resized_height = 0;
   int pad_left = 0, pad_top = 0, pad_right = 0, pad_bottom = 0;  // border added after resizing
 };
+// Sizes in pixels; std::logic_error unless width, height and input_size are positive.
 InputTransform InputTransformFor(int width, int height, int input_size, ResizeMode mode);
 
 // A box in input pixels back to image pixels, clipped to [0, width] x [0, height].
@@ -67,6 +68,7 @@ OutputLayout OutputLayoutOf(const std::vector<int>& dims, YoloLayout wanted);
 
 // The detections of one output tensor (row-major, as OutputLayoutOf described it), mapped to
 // image pixels, before NMS.
+// `data` must hold the whole tensor; its size is not checked.
 std::vector<Detection> DecodeYoloOutput(const float* data, const OutputLayout& layout,
                                         const OnnxDetectorConfig& config, const InputTransform& t,
                                         int width, int height);
@@ -85,11 +87,14 @@ class OnnxDetector final : public Detector {
   // InputError naming the model file: unreadable, not ONNX, an op OpenCV cannot import, a
   // forward that fails at input_size, an output of no known layout, a kept class id the model
   // does not have. `config` must be valid.
+  // An invalid config is a bug: std::logic_error (RequireValid).
   explicit OnnxDetector(const OnnxDetectorConfig& config);
   ~OnnxDetector() override;
   OnnxDetector(const OnnxDetector&) = delete;
   OnnxDetector& operator=(const OnnxDetector&) = delete;
 
+  // Boxes by decreasing score, in image pixels; std::invalid_argument for an empty or non-RGB
+  // frame.
   std::vector<Detection> Detect(const SensorFrame& frame) const override;
   std::string Name() const override;
   const OutputLayout& layout() const { return layout_; }

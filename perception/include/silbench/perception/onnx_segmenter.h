@@ -50,12 +50,14 @@ class OnnxSegmenter {
   // unreadable, not ONNX, an op OpenCV cannot import, a forward that fails at input_size, no
   // prototype output [1, M, H, W] or no detection output [1, 4 + C + M, N] with C >= 1, a kept
   // class id the model does not have. `config` must be valid.
+  // An invalid config is a bug: std::logic_error (RequireValid).
   explicit OnnxSegmenter(const OnnxSegmenterConfig& config);
   ~OnnxSegmenter();
   OnnxSegmenter(const OnnxSegmenter&) = delete;
   OnnxSegmenter& operator=(const OnnxSegmenter&) = delete;
 
   // The instances by decreasing score (those whose mask holds no pixel are left out).
+  // std::invalid_argument for an empty or non-RGB image.
   std::vector<SegmentedInstance> Segment(const ImageRgb8& rgb) const;
 
   int num_classes() const { return num_classes_; }

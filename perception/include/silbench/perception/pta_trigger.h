@@ -69,8 +69,11 @@ bool LineTouchesBox(const TriggerLine& line, const Box& box);
 
 class PtaTrigger {
  public:
+  // `line` in image pixels, not checked here (TriggerConfig refuses A == B; such a line never
+  // fires).
   explicit PtaTrigger(const TriggerLine& line);
 
+  // `tracks`: this frame's boxes in pixels, any order; events and edges are stamped `t`.
   PtaOutput Update(const std::vector<TrackBox>& tracks, SimTime t);
 
   bool signal() const { return !high_.empty(); }

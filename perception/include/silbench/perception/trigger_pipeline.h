@@ -39,6 +39,7 @@ struct TriggerConfig {
   TrackBoxSource box = TrackBoxSource::kKalman;
 
   void Validate() const;  // ConfigError: line, line[i]
+  // `line` when it has four values, else CentreVerticalLine(width, height); pixels.
   TriggerLine LineFor(int width, int height) const;
 };
 
@@ -81,6 +82,8 @@ class TriggerPipeline {
   TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,
                   std::shared_ptr<Detector> detector = nullptr, std::uint64_t seed = 0);
 
+  // Detect passes on the detector's exceptions (std::invalid_argument for a frame without RGB,
+  // DutError from an external detector); Decide and Track throw nothing of their own.
   PipelineOutput Process(const SensorFrame& frame, SimTime t_event);
   DetectedFrame Detect(const SensorFrame& frame);
   PipelineOutput Decide(const DetectedFrame& detected, SimTime t_event);

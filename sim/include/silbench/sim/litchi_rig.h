@@ -98,6 +98,8 @@ class LitchiRig {
   // file on failure) and creates the renderers; `seed` draws the noise banks. With shared
   // renderers (sizes of the stereo and RGB-D cameras) it draws with them, clearing their assets
   // first; they must outlive the rig.
+  // std::logic_error for an invalid config (RequireValid) or a shared renderer of another size;
+  // std::runtime_error when no GL context can be made.
   LitchiRig(const LitchiRigConfig& config, std::uint64_t seed, render::Renderer* stereo = nullptr,
             render::Renderer* rgbd = nullptr);
   ~LitchiRig();
@@ -125,6 +127,7 @@ class LitchiRig {
   CameraModel RgbdCamera() const;
   // Moves the RGB-D camera (still looking along +y) for the views that follow: a camera on a
   // platform driving along the row.
+  // position_W in metres, not checked.
   void SetRgbdPosition(const Eigen::Vector3d& position_W);
   std::size_t LastTriangleCount() const;
   std::string RendererDescription() const;

@@ -45,9 +45,11 @@ struct StereoRigConfig {
   CalibrationTargetConfig calibration;
   double rgb_noise_std = 2.0;  // DN
 
+  // ConfigError: position, width, ..., rgb_noise_std, calibration.*
   void Validate() const;
 };
 
+// The RGB-D camera: its centre in the world (m), looking along +y; size in px, hfov in degrees.
 struct LitchiRgbdConfig {
   Eigen::Vector3d position{0.0, -0.6, 1.30};
   int width = 1280, height = 720;
@@ -55,6 +57,7 @@ struct LitchiRgbdConfig {
   double rgb_noise_std = 2.0;
   render::DepthNoiseConfig depth{true, 0.050, 87.0, 0.08, 0.001, 0.28, 10.0, 0.05};
 
+  // ConfigError: position, width, height, hfov_deg, ..., depth.*
   void Validate() const;
 };
 
@@ -71,6 +74,7 @@ struct LitchiRigConfig {
   std::uint64_t fruit_texture_variant = 0;
   std::uint64_t background_texture_variant = 0;
 
+  // assets_dir, props and the texture variants are not checked.
   void Validate() const;  // stereo.*, rgbd.*, lighting.*, background_color
 };
 

@@ -40,16 +40,18 @@ class LitchiStage {
   // (std::logic_error otherwise).
   const std::vector<SettleResult>& Settle();
   // From now on a breeze blows on every cluster (ClusterWorld::Breeze). After Settle.
+  // Before Settle, this, AdvanceTo, all_settled and Scene throw std::logic_error.
   void Breeze(double force_std, double time_s);
   // Steps every cluster to `since_settled` after its own settling time and takes the poses and
   // truths of that instant (a video frame). After Settle; time only moves forward.
+  // (An earlier `since_settled` steps nothing and keeps the current poses.)
   void AdvanceTo(SimTime since_settled);
 
-  bool orchard() const;                // an orchard tree, not the lab's one cluster
-  const OrchardSpec& tree() const;     // the orchard's scenery (empty in the lab)
+  bool orchard() const;             // an orchard tree, not the lab's one cluster
+  const OrchardSpec& tree() const;  // the orchard's scenery (empty in the lab)
   int cluster_count() const;
   const std::vector<ClusterSpec>& specs() const;
-  const std::vector<SettleResult>& settle() const;   // empty before Settle
+  const std::vector<SettleResult>& settle() const;    // empty before Settle
   const std::vector<ClusterSnapshot>& poses() const;  // the current instant's
   const std::vector<ClusterTruth>& truths() const;    // the current instant's
   bool all_settled() const;  // every cluster settled within its time limit (after Settle)

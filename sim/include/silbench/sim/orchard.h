@@ -71,11 +71,13 @@ OrchardSpec GenerateOrchard(const OrchardConfig& orchard, const ClusterConfig& c
                             std::uint64_t seed);
 
 // ConfigError (orchard.anchors) when two listed anchors are closer than `spacing`.
+// `spacing` in metres.
 void CheckAnchorSpacing(const OrchardConfig& orchard, double spacing);
 
 // How many clusters `spacing` apart the crown surely holds: its lattice of that pitch (cells per
 // axis x, y, z), which generation falls back to when random placement packs itself in. The
 // listed anchors' count when they are listed.
+// `spacing` in metres, positive (not checked).
 Eigen::Vector3i OrchardLattice(const OrchardConfig& orchard, double spacing);
 int OrchardCapacity(const OrchardConfig& orchard, double spacing);
 

@@ -65,6 +65,7 @@ struct RigFrame {
 struct RenderSize {
   int width = 0, height = 0;
 };
+// std::invalid_argument when the distortion needs a render over 8192 px (PinholeRenderIntrinsics).
 RenderSize TubeBenchRenderSize(const CameraConfig& camera);
 
 class TubeBenchRig {
@@ -73,6 +74,8 @@ class TubeBenchRig {
   // is the run's (physics streams, sensor noise). With `shared` (its size must be the camera's)
   // it draws with that renderer, clearing its assets first; it must outlive the rig. Saves a GL
   // context and shader compilation per rig.
+  // std::logic_error for an invalid config (RequireValid) or a shared renderer whose size is not
+  // TubeBenchRenderSize; std::runtime_error without GL.
   TubeBenchRig(const TubeBenchRigConfig& config, std::uint64_t seed,
                render::Renderer* shared = nullptr);
   ~TubeBenchRig();

@@ -56,6 +56,8 @@ struct CameraConfig {
   void Validate() const;  // ConfigError: position, width, ..., imager.*, depth.baseline
 };
 
+// No Validate() of its own: TubeBenchRigConfig checks its colours, wall_y and box_asset under
+// scenery.* (props are not checked).
 struct SceneryConfig {
   bool floor = true;
   Eigen::Vector3d floor_color{0.45, 0.44, 0.42};

@@ -80,6 +80,7 @@ struct CalibrationPlan {
   std::vector<int> unrecorded;
   int cells = 0;  // matched to the reference table
 };
+// InputError for bad options, as RunCalibration's.
 CalibrationPlan PlanCalibration(const Experiment& experiment, const CalibrateOptions& options);
 
 struct CellScore {

@@ -41,6 +41,7 @@ struct CheckOptions {
 
 // Returns 0 when every expectation holds, 1 when any fails. InputError for bad input (a
 // malformed expectations file names the key and line) before anything runs.
+// std::runtime_error when an experiment's sweep had failed cells.
 int RunCheck(const CheckOptions& options, std::ostream& out);
 
 }  // namespace silbench::experiments

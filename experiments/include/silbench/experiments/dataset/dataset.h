@@ -55,6 +55,8 @@ struct DatasetOutcome {
 std::vector<double> ParseSplit(const std::string& text);
 
 // Writes the dataset into options.out_dir (new or empty; it appears complete or not at all).
+// InputError for bad options (--images, --jobs, --split, --out) before anything is written;
+// std::runtime_error when a unit or the worker pool fails (nothing is written then).
 DatasetOutcome RunDataset(const DatasetScene& scene, const DatasetOptions& options,
                           std::ostream& log);
 

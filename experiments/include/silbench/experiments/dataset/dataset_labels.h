@@ -43,6 +43,7 @@ struct LabelPolicy {
 
 // One Label per object, in the objects' order: an object without visible pixels is kOccluded;
 // one below the thresholds is kLowVisibility (dropped) or kFlagged (kept).
+// std::logic_error when one instance id is listed by more than three objects.
 std::vector<Label> MakeLabels(const IdImage& mask, const std::vector<LabelObject>& objects,
                               const LabelPolicy& policy);
 
@@ -66,6 +67,7 @@ void Brightness(ImageRgb8* image, double factor);
 void Sharpen(ImageRgb8* image, double strength);
 // Paints the rectangles into the image and clears them in the mask (what they hide is no
 // longer visible, so labels made from the mask afterwards follow).
+// Rectangles are clipped to the image; the mask must be the image's size (not checked).
 void CopyCut(ImageRgb8* image, IdImage* mask, const std::vector<CutRect>& rects);
 
 }  // namespace silbench::experiments

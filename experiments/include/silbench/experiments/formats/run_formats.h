@@ -20,6 +20,7 @@ std::string SummaryJson(const BenchRunResult& result, const TubeBenchConfig& con
 
 // trace.csv: the oscilloscope, both signals and the encoder speed on one time base, sampled at
 // rate_hz from the first frame to the end of the run.
+// rate_hz must be positive (not checked).
 std::string TraceCsv(const BenchRunResult& result, double rate_hz);
 
 // targets.csv's text: one row per target (ids, pulses in ns, L1, L2, Err, T, centre offset).

@@ -30,6 +30,8 @@ struct PickingJobOptions {
 // Runs the clusters and returns their records; writes the outputs when out_dir is set (and, with
 // `fruits`, hands back the fruit localisation). Throws InputError for bad options before anything
 // is written.
+// std::runtime_error when a worker fails (the stereo calibration or a cluster); nothing is written
+// then.
 std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
                                          const PickingJobOptions& options, std::ostream& log,
                                          FruitLocalisation* fruits = nullptr);

@@ -20,6 +20,8 @@ struct RunJobOptions {
 };
 
 // Throws InputError for bad input before anything is written.
+// IncompleteRun when an external stack faults mid-run (its partial CSVs are then kept in
+// "<out_dir>.incomplete").
 BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& options,
                            std::ostream& log);
 

@@ -143,6 +143,9 @@ struct BenchRecording {
 
 // Runs calibration passes (config.calibration) and then the measured run of `config`; with
 // `recording`, also keeps what ReplayBench needs.
+// IncompleteRun when an external stack faults in a pass; DutError when its process cannot be
+// started; InputError from an ONNX model that does not load; std::logic_error for an invalid rig
+// config (RequireValid).
 BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& options = {},
                         BenchRecording* recording = nullptr);
 
@@ -150,6 +153,7 @@ BenchRunResult RunBench(const TubeBenchConfig& config, const BenchRunOptions& op
 // from `config` at most in the detector error model, the tracker and the trigger
 // (perception.detector.error_model.*, perception.tracker.*, perception.trigger.*): the same
 // summary and records, byte for byte, without simulating or rendering. Timing is zero.
+// That the configs differ only there is not checked here (silbench calibrate checks its keys).
 BenchRunResult ReplayBench(const TubeBenchConfig& config, const BenchRecording& recording);
 
 }  // namespace silbench::experiments

@@ -27,6 +27,7 @@ struct DeviceSlot {
 
 class EdgeDevice {
  public:
+  // `config` must be valid; it is not checked here (the scene loader validates it).
   EdgeDevice(const EdgeDeviceConfig& config, std::uint64_t run_seed);
   DeviceSlot Schedule(SimTime t_capture);  // draws the frame's processing time
 
@@ -34,6 +35,7 @@ class EdgeDevice {
   // is idle at its capture; its results are out after the external process's wall time, and the
   // frames captured until then are dropped (the device is busy). The budget does not apply.
   bool Idle(SimTime t_capture) const { return t_capture >= busy_until_; }
+  // wall_ms: the process's wall time for the frame, in milliseconds; not checked.
   SimTime Complete(SimTime t_capture, double wall_ms);  // the results' time; busy until then
 
  private:

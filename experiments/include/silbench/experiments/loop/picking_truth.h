@@ -18,6 +18,8 @@ struct MidlineTruth {
   char type = 'A';
 };
 
+// In the view's image pixels (the cluster's true box, P' projected); deviation_deg with y up.
+// Throws nothing.
 MidlineTruth MidlineTruthOf(const sim::ClusterViewTruth& view, const LitchiBenchConfig& config);
 
 }  // namespace silbench::experiments

@@ -15,6 +15,8 @@ namespace silbench::experiments {
 
 class TrackTruthAssociator {
  public:
+  // One processed frame: the truth's projected boxes against the tracks' Kalman boxes, both in
+  // image pixels. Throws nothing.
   void Observe(const sim::FrameTruth& truth, const std::vector<perception::Track>& tracks);
 
   // The track matched to `target_id` in the most frames (-1: none; ties: the lowest id).

@@ -52,6 +52,7 @@ struct DetectionMetrics {
 // The IoU thresholds 0.50, 0.55, ... 0.95, as COCOeval computes them.
 std::vector<double> CocoIouThresholds();
 
+// Boxes in each image's pixels; max_detections >= 0 (not checked). Throws nothing.
 DetectionMetrics EvaluateDetections(const std::vector<ImageDetections>& images,
                                     int max_detections = 100);
 

@@ -28,6 +28,7 @@ struct LineChart {
   std::vector<double> x_ticks;      // explicit ticks (empty: automatic)
 };
 
+// width x height px; points with a non-finite x or y are skipped.
 ImageRgb8 DrawLineChart(const LineChart& chart, int width = 720, int height = 480);
 
 struct ContourPoint {
@@ -49,6 +50,7 @@ ImageRgb8 DrawContourChart(const ContourChart& chart, int width = 720, int heigh
 Rgb SeriesColor(int i);
 
 // "Nice" tick positions covering [lo, hi] (about `count` of them, steps of 1, 2 or 5 x 10^k).
+// An empty range (hi <= lo) is widened by 10 % of |lo| (by 1 when lo is 0) each way first.
 std::vector<double> NiceTicks(double lo, double hi, int count = 6);
 
 }  // namespace silbench::experiments

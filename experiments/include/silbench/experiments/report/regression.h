@@ -17,6 +17,9 @@ struct DelaySample {
 };
 
 struct QuadraticFit {
+  // false: the samples cannot be fitted, `reason` says why (b, r2, ... are then 0).
+  bool fitted = false;
+  std::string reason;
   std::array<double, 6> b{};  // b0 .. b5 as above
   double r2 = 0.0;
   double pearson_d = 0.0;  // correlation of d with T
@@ -28,8 +31,8 @@ struct QuadraticFit {
   }
 };
 
-// Throws std::invalid_argument when there are fewer than 6 samples or the design is singular
-// (fewer than three distinct values of d or of v).
+// Not fitted (a fit that may legitimately fail says so in its value) when there are fewer than
+// 6 samples or the design is singular (fewer than three distinct values of d or of v).
 QuadraticFit FitQuadraticDelay(const std::vector<DelaySample>& samples);
 
 // Pearson correlation coefficient; 0 when either series is constant.

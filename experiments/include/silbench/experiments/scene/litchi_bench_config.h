@@ -31,6 +31,7 @@ struct PickingScoringConfig {
   // moving `second_cut_stroke` (the paper's D_end) at the angle beta from P towards P'.
   double second_cut_stroke = 0.010;  // m; R2 - R1 by default
 
+  // ConfigError: r1, r2, type_b_offset, second_cut_stroke
   void Validate() const;
 };
 
@@ -119,6 +120,8 @@ struct LitchiBenchConfig {
   // at the cluster's anchor looks on each camera than on the reference view the pixel constants
   // are for (the default stereo camera, fx 3636 px, at 1 m: a 35 mm fruit is 127 px across);
   // else pixel_scale for both.
+  // ConfigError(cluster.anchor) with `auto` when the anchor is not at least 0.05 m in front of both
+  // cameras.
   void ResolvePixelScales();
   void Validate() const;  // ConfigError with the scene file's key
 };

@@ -44,6 +44,7 @@ struct SetFileEntry {
   std::string key, value;
   int line = 0;
 };
+// InputError as AddSetFile's.
 std::vector<SetFileEntry> ReadSetFile(const std::string& path);
 
 // A tube trigger-bench scene.
@@ -56,6 +57,7 @@ TubeBenchConfig LoadSceneFromString(const std::string& yaml_text, const std::str
 
 enum class Bench { kTube, kLitchi };
 // Which bench a scene file describes: its `bench` key (litchi), the tube bench without one.
+// Any other word is the tube bench here; InputError when the file is unreadable or not YAML.
 Bench SceneBench(const std::string& path);
 
 // A litchi picking-bench scene (bench: litchi), with the same error reporting and overrides.

@@ -21,6 +21,7 @@ struct CalibrationConfig {  // the scene's perception.calibration section
   int passes = 3;           // 0 = none
   double speed = 0.3;       // m/s, the known speed
 
+  // ConfigError: passes, speed
   void Validate() const;
 };
 
@@ -35,6 +36,7 @@ struct TubeBenchConfig {
 
   void Validate() const;  // ConfigError with the scene file's key ("perception.tracker.low_thresh")
   // dataset.frame_stride against camera.fps (what `silbench dataset` needs of the two).
+  // ConfigError(dataset.frame_stride) when it does not divide fps or exceeds it.
   void ValidateDatasetRate() const;
 };
 

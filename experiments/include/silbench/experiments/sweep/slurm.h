@@ -73,6 +73,8 @@ std::string CheckSlurm(const SlurmOptions& slurm, const std::string& out_abs);
 
 // Writes OUT/slurm/submit-<K>/ for `cells` and submits it (unless dry_run); prints the ids and how
 // to follow them. Returns 0, or with `wait` the final job's verdict.
+// std::runtime_error saying what sbatch answered when a submission fails (an array left without its
+// final job is cancelled).
 int SubmitSlurmJobs(const SlurmJobs& jobs, const std::vector<int>& cells, int total_cells,
                     const std::string& out_abs, const std::string& sbatch,
                     const SlurmOptions& slurm, std::ostream& out, std::ostream& log);

@@ -70,6 +70,7 @@ SweepOutcome RunSweep(const Experiment& experiment, const SweepOptions& options,
 
 // Checks the options, creates or resumes the output folder (sweep.json) and returns the cells of
 // this invocation (shard, `cells`) that have not finished: what `--slurm` submits.
+// InputError as RunSweep's for bad options or a folder that holds another experiment.
 std::vector<const ExperimentCell*> PrepareSweep(const Experiment& experiment,
                                                 const SweepOptions& options);
 

@@ -42,9 +42,12 @@ struct WorkerPoolResult {
 
 // Runs `run(task)` in the workers for every task, returns when all are done or failed (or,
 // with stop_on_failure, when the running ones have finished after a failure).
+// tasks <= 0 runs nothing. std::runtime_error when fork, waitpid or mmap fails, or when workers
+// keep dying before they take a task.
 WorkerPoolResult RunWorkerPool(int tasks, const WorkerPoolOptions& options,
                                const std::function<void(int task)>& run);
 
+// std::runtime_error when mmap fails.
 void* MapSharedMemory(std::size_t bytes);  // anonymous, shared with the processes forked later
 void UnmapSharedMemory(void* memory, std::size_t bytes);
 

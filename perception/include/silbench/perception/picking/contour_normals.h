@@ -71,6 +71,7 @@ struct NormalsPickingResult {
 };
 
 // `fruits`: the cluster's instances (SplitFruits of its mask); `cluster_box`: its box.
+// `width`: the image's, in px (the instances' pixel stride). Throws nothing: !found says why.
 NormalsPickingResult NormalsPickingPoint(const std::vector<FruitInstance>& fruits, int width,
                                          const PixelRect& cluster_box, const NormalsConfig& config);
 
@@ -81,8 +82,10 @@ class NormalsPicker {
  public:
   // `instances`: a segmenter's masks instead of the classical split (its instances whose centre
   // lies in the cluster's box), or null; not owned, used from Find.
+  // Throws ConfigError for an invalid `normals` (segmentation and split are not checked here).
   NormalsPicker(const KmeansHarrisConfig& segmentation, const FruitSplitConfig& split,
                 const NormalsConfig& normals, const OnnxSegmenter* instances = nullptr);
+  // `rgb`: a non-empty 3-channel image (not checked); failures come back as !found.
   PickingResult Find(const ImageRgb8& rgb, NormalsPickingResult* details = nullptr) const;
   // With the image's SegmentCluster(rgb, segmentation) already made.
   PickingResult Find(const ImageRgb8& rgb, const ClusterSegmentation& seg,

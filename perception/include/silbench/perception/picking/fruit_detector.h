@@ -39,8 +39,10 @@ struct FruitDetectorConfig {
 
 class FruitDetector final : public Detector {
  public:
+  // Throws ConfigError (config.Validate()) for an invalid config.
   explicit FruitDetector(const FruitDetectorConfig& config);
   // Boxes in raster order of their fruit's centre, ripe before half-mature.
+  // std::invalid_argument for an empty or non-RGB frame.
   std::vector<Detection> Detect(const SensorFrame& frame) const override;
   std::string Name() const override { return "classical_fruits"; }
   const FruitDetectorConfig& config() const { return config_; }

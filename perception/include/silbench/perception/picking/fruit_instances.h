@@ -41,11 +41,13 @@ struct FruitInstance {
 };
 
 // Instances in order of decreasing radius (ties: raster order of the centre).
+// `region`: non-zero on fruit pixels; an empty or all-zero region gives none.
 std::vector<FruitInstance> SplitFruits(const Image<std::uint8_t>& region,
                                        const FruitSplitConfig& config);
 
 // Whether the instance is fruit-coloured: the median of its pixels' hue distance from red is at
 // most `max_hue_deg` (the saturation split of the picking paper also takes green leaves).
+// `rgb` is the image the pixels index; false when none of them lies inside it.
 bool IsRedFruit(const ImageRgb8& rgb, const FruitInstance& fruit, double max_hue_deg);
 
 // The fruit instances of `region` (a binary mask of fruit pixels): SplitFruits, then only the
@@ -62,6 +64,7 @@ struct FruitCentre {
 // The fruit's centre: the median depth of its own pixels within `window_fraction` of its radius
 // around its centre (all its pixels when none there have depth), plus `radius_offset` (the
 // surface seen is a radius in front of the centre), back-projected through the disc's centre.
+// depth in metres (0 = none), the size of the instance's image; invalid when no pixel has depth.
 FruitCentre LocateFruit(const Image<float>& depth, const FruitInstance& fruit,
                         const CameraIntrinsics& intrinsics, double radius_offset,
                         double window_fraction = 0.5);

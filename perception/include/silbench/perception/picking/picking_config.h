@@ -45,6 +45,7 @@ struct PickingConfig {
   double stereo_pixel_scale = 1.0;
   double rgbd_pixel_scale = 1.0;
 
+  // ConfigError with the picking section's keys (sgbm_p1, fruit_min_radius_px, pixel_scale, ...).
   void Validate() const;
 };
 

@@ -85,15 +85,20 @@ struct ClusterSegmentation {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
 };
 
+// `rgb`: a non-empty 3-channel image (not checked); found is false when no region reaches
+// min_region_area.
 ClusterSegmentation SegmentCluster(const ImageRgb8& rgb, const KmeansHarrisConfig& config);
 
 // The fruit regions of a colour range instead (the orchard's red, where leaves and sky defeat
 // the saturation split): the in-range pixels (ColourMask), closed by 3 px, holes filled.
+// std::invalid_argument for an empty or non-RGB image (ColourMask's).
 Image<std::uint8_t> ColourFruitRegions(const ImageRgb8& rgb, const ClassicalDetectorConfig& colour);
 
 class KmeansHarrisPicker {
  public:
+  // `config` is not checked here (PickingConfig::Validate is).
   explicit KmeansHarrisPicker(const KmeansHarrisConfig& config);
+  // `rgb` as SegmentCluster takes it; a step that finds nothing gives !found and `failure`.
   PickingResult Find(const ImageRgb8& rgb) const;
   // With the image's SegmentCluster(rgb, config) already made (shared by the methods).
   PickingResult Find(const ImageRgb8& rgb, const ClusterSegmentation& seg) const;
@@ -104,6 +109,7 @@ class KmeansHarrisPicker {
 
 class MidlinePicker {
  public:
+  // std::invalid_argument unless height_fraction is in [0, 3] (box heights above the box).
   MidlinePicker(const KmeansHarrisConfig& segmentation, double height_fraction = 0.75);
   PickingResult Find(const ImageRgb8& rgb) const;
   PickingResult Find(const ClusterSegmentation& seg) const;

@@ -21,6 +21,7 @@ namespace silbench::perception {
 enum class DepthSource { kNone, kFruit, kStem, kCluster };
 const char* DepthSourceName(DepthSource source);  // none, fruit, stem, cluster
 
+// No Validate(): the picking job fills it from PickingConfig, which checks those fields.
 struct StructureDepthConfig {
   int window = 3;                       // px, half-size of the window read at the point
   double fruit_radius_offset = 0.0175;  // m, added to depth on the fruit region
@@ -36,6 +37,7 @@ struct StructureDepth {
 
 // `depth`: metres, 0 = no measurement; `region`: non-zero on the cluster's fruit region (the
 // segmentation), the same size. Invalid when the region has no depth at all.
+// Also invalid (not thrown) when depth and region differ in size; `px` in pixels of both.
 StructureDepth DepthOnStructure(const Image<float>& depth, const Image<std::uint8_t>& region,
                                 const Eigen::Vector2d& px, const StructureDepthConfig& config);
 

@@ -44,10 +44,12 @@ struct DisparityMap {
 
 class SgbmMatcher {
  public:
+  // Throws ConfigError (config.Validate()) for an invalid config.
   explicit SgbmMatcher(const SgbmConfig& config);
   // Matches rows [y0, y1) of the pair, for left-image columns [x0, x1) (the right image is read
   // from x0 - max disparity); x1 = -1 or y1 = -1 means to the image's end. Columns too close to
   // the left edge for the disparity range come back unmatched.
+  // std::invalid_argument when the images differ in size; both must be 3-channel RGB (not checked).
   DisparityMap Match(const ImageRgb8& left, const ImageRgb8& right, int x0 = 0, int y0 = 0,
                      int x1 = -1, int y1 = -1) const;
   const SgbmConfig& config() const { return config_; }
@@ -63,6 +65,7 @@ struct DisparitySamplingConfig {
   double min_fraction = 0.5;  // of the window's pixels that must have matched
   double max_spread = 2.0;    // px, median absolute deviation allowed
 
+  // ConfigError naming the field
   void Validate() const;
 };
 
@@ -79,6 +82,7 @@ DisparitySample DisparityAt(const DisparityMap& map, const Eigen::Vector2d& px, 
                             double min_fraction = 0.5, double max_spread = 2.0);
 
 // The world point seen at left pixel `px` with disparity `d` (> 0): Z = fx B / d.
+// `baseline` in metres; returns p_W through left.X_WC. d <= 0 is not refused.
 Eigen::Vector3d Triangulate(const CameraModel& left, double baseline, const Eigen::Vector2d& px,
                             double d);
 

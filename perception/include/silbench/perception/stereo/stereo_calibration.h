@@ -60,6 +60,7 @@ class StereoRectifier {
   StereoRectifier(const StereoRectifier&) = delete;
   StereoRectifier& operator=(const StereoRectifier&) = delete;
 
+  // The images must be RGB of the calibration's size (not checked).
   std::pair<ImageRgb8, ImageRgb8> Rectify(const ImageRgb8& left, const ImageRgb8& right) const;
   Eigen::Vector2d ToRectified(const Eigen::Vector2d& left_px) const;
   // p_C of the left camera for rectified left pixel `px` and disparity `d` (> 0) in px.

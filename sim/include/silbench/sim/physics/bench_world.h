@@ -92,6 +92,7 @@ class BenchWorld {
   const std::vector<TargetTruth>& targets() const;  // every scheduled tube, in id order
 
   // True instantaneous linear velocity of a target (Bullet's, for diagnostics; it chatters).
+  // m/s, world frame; zero for an id that is not on the belt now.
   Eigen::Vector3d TargetVelocity(int id) const;
 
  private:

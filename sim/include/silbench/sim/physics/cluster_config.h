@@ -93,6 +93,7 @@ struct SettleConfig {
   int coarse_iterations = 20;
   double refine_energy = 2.5e-4;  // J, 50 x kinetic_energy
 
+  // ConfigError: max_time, kinetic_energy, ..., refine_energy
   void Validate() const;
 };
 

@@ -66,6 +66,7 @@ struct ClusterSpec {
 
 // The cluster a seed gives (pure: the same config and seed give the same spec). Fruits do not
 // overlap in the grown shape.
+// `config` must be valid; it is not checked here (ClusterWorld checks the spec's values).
 ClusterSpec GenerateCluster(const ClusterConfig& config, std::uint64_t seed);
 
 // The pose of everything at one instant.
@@ -108,6 +109,7 @@ class ClusterWorld {
   // From now on a breeze blows: Ornstein-Uhlenbeck gusts of `force_std` N (horizontal, per
   // fruit, correlated over `time_s`), the air's damping back on every body and the full solver
   // iterations (a settled cluster that sways in a video). 0 N stops it (the damping stays).
+  // std::invalid_argument unless force_std >= 0 and time_s > 0, both finite.
   void Breeze(double force_std, double time_s);
 
   SimTime time() const;
@@ -123,6 +125,7 @@ class ClusterWorld {
 
 // The point `distance` above `fork` along the polyline (which runs from the anchor to the fork);
 // the anchor if the polyline is shorter.
+// The origin for an empty polyline.
 Eigen::Vector3d PointAboveFork(const std::vector<Eigen::Vector3d>& polyline, double distance);
 
 }  // namespace silbench::sim

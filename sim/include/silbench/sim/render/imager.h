@@ -60,6 +60,7 @@ struct ExposureSetting {
 };
 
 // Electrons per second a pixel collects from a rendered value of 1.0.
+// These functions trust their configs (validated by the rig's); none of them throws.
 double WhiteElectronRate(const ImagerConfig& imager, double illuminance_lux);
 
 // The factor that turns the rendered value into the 8-bit level (before clipping).
@@ -95,6 +96,7 @@ std::array<std::uint16_t, 256> NoiseSigmaQ8(const ImagerConfig& imager, double g
 // Adds sigma[level] * z to every sample (z: one standard-normal draw per sample, x 4096, from
 // NoiseBank::GaussianQ12), rounded to whole DN and clamped to 0..255. Fixed point throughout:
 // the noise is exact to 1/256 DN of sigma and 1/4096 of z, and the same on every machine.
+// `z_q12` must hold rgb->data.size() values (not checked).
 void ApplyImagerNoise(const std::array<std::uint16_t, 256>& sigma_q8, const std::int16_t* z_q12,
                       ImageRgb8* rgb);
 

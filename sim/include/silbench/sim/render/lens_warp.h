@@ -22,12 +22,16 @@ CameraIntrinsics PinholeRenderIntrinsics(const CameraIntrinsics& lens);
 
 class LensWarp {
  public:
+  // `pinhole`: PinholeRenderIntrinsics(lens), or any render covering the lens's rays (not
+  // checked; rays outside it read its border pixels).
   LensWarp(const CameraIntrinsics& lens, const CameraIntrinsics& pinhole);
   // The lens image from the pinhole render: bilinear for colour; nearest for depth and ids (a
   // depth or an id is not blended across an edge). A pinhole's camera-frame depth is the lens
   // image's: the same ray meets the same point.
   // Only lens rows [row_begin, row_end) are written when row_end >= 0 (the others keep what
   // they held); the whole image otherwise.
+  // `pinhole` must have the pinhole intrinsics' size (not checked); `lens` is reallocated at the
+  // lens size when its size differs.
   void Rgb(const ImageRgb8& pinhole, ImageRgb8* lens, int row_begin = 0, int row_end = -1) const;
   void Depth(const DepthImage& pinhole, DepthImage* lens, int row_begin = 0,
              int row_end = -1) const;

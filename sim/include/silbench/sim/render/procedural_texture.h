@@ -10,6 +10,7 @@
 namespace silbench::sim::render {
 
 // A size x size RGBA texture (tileable), the same bytes for the same variant.
+// size > 0 (not checked).
 TextureImage ProceduralTexture(std::uint64_t variant, int size = 128);
 
 // Gives every primitive of `asset` the texture of `variant` (replacing its own, or adding one to

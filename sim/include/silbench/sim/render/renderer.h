@@ -80,6 +80,8 @@ struct RenderOutput {
 class Renderer {
  public:
   // backend: kAuto picks EGL on a GPU, OSMesa otherwise (gl_context.h).
+  // Size in px. Throws std::runtime_error when no context can be made, a GL entry point is missing
+  // or the framebuffer is incomplete.
   Renderer(int width, int height, GlBackend backend = GlBackend::kAuto);
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -93,6 +95,8 @@ class Renderer {
 
   // Draws `items` seen by `camera` (its intrinsics must match the renderer's size). Returns the
   // rows drawn and read: the request's band, or {0, height} for a whole frame.
+  // near, far in m. std::logic_error for a camera of another size, an item's unknown asset handle,
+  // a band outside the image or out images not full-size for a band, or a GL error.
   RowBand Render(const CameraModel& camera, double near, double far,
                  const std::vector<DrawItem>& items, const Lighting& lighting,
                  const RenderRequest& request, RenderOutput* out);
@@ -100,6 +104,7 @@ class Renderer {
   // Draws RGB in the band `rows` as Render does and adds each pixel's R, G, B, A (A is 255) into
   // *rgba_sum (4 per pixel, from the band's first row; its size must be that) instead of reading
   // them into an image: blur sub-frames summed without unpacking each.
+  // std::logic_error as Render's, and when *rgba_sum's size is not 4 x the band's pixels.
   void RenderAccumulate(const CameraModel& camera, double near, double far,
                         const std::vector<DrawItem>& items, const Lighting& lighting,
                         const RowBand& rows, std::vector<std::uint16_t>* rgba_sum);

@@ -42,6 +42,7 @@ class NoiseBank {
   // `q12` also the draws in fixed point (x 4096, int16) for ApplyImagerNoise.
   NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn, bool q12 = false);
   // n contiguous samples for a frame; n <= size / 2.
+  // std::logic_error otherwise, and from GaussianQ12 when the bank was built without q12.
   const float* Gaussian(std::uint64_t frame_seed, std::size_t n) const;
   const std::int8_t* RgbDn(std::uint64_t frame_seed, std::size_t n) const;
   const std::int16_t* GaussianQ12(std::uint64_t frame_seed, std::size_t n) const;
@@ -55,9 +56,11 @@ class NoiseBank {
 
 // Applies range limits, and when config.enabled, edge invalidation, noise and quantisation.
 // `gaussian` holds one standard-normal sample per pixel (unused when noise is off).
+// Depth in metres, 0 = invalid. Neither the config nor the sample count is checked here.
 void ApplyDepthNoise(const DepthNoiseConfig& config, const float* gaussian, DepthImage* depth);
 
 // Adds per-sample noise in whole DN (one value per channel sample) and clamps to 0..255.
+// `dn` must hold rgb->data.size() values (not checked).
 void ApplyRgbNoise(const std::int8_t* dn, ImageRgb8* rgb);
 
 }  // namespace silbench::sim::render

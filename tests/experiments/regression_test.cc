@@ -19,6 +19,8 @@ TEST(RegressionTest, RecoversKnownCoefficientsExactly) {
       samples.push_back({d, v, t});
     }
   const QuadraticFit fit = FitQuadraticDelay(samples);
+  ASSERT_TRUE(fit.fitted);
+  EXPECT_TRUE(fit.reason.empty());
   for (int k = 0; k < 6; ++k)
     EXPECT_NEAR(fit.b[static_cast<std::size_t>(k)], b[static_cast<std::size_t>(k)], 1e-9)
         << "b" << k;
@@ -50,11 +52,17 @@ TEST(RegressionTest, PearsonMatchesHandValues) {
 }
 
 TEST(RegressionTest, RejectsDesignsThatCannotBeFitted) {
-  EXPECT_THROW(FitQuadraticDelay({{0.04, 0.3, 0.1}}), std::invalid_argument);
+  const QuadraticFit one = FitQuadraticDelay({{0.04, 0.3, 0.1}});
+  EXPECT_FALSE(one.fitted);
+  EXPECT_EQ(one.reason, "the quadratic delay model needs at least 6 samples");
   std::vector<DelaySample> two_speeds;
   for (double d : {0.04, 0.07, 0.10})
     for (double v : {0.3, 0.5}) two_speeds.push_back({d, v, d + v});
-  EXPECT_THROW(FitQuadraticDelay(two_speeds), std::invalid_argument);
+  const QuadraticFit singular = FitQuadraticDelay(two_speeds);
+  EXPECT_FALSE(singular.fitted);
+  EXPECT_EQ(singular.reason,
+            "the quadratic delay model needs three or more distinct d and v values");
+  EXPECT_EQ(singular.r2, 0.0);
 }
 
 }  // namespace

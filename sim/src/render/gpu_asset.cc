@@ -1,0 +1,76 @@
+#include "gpu_asset.h"
+
+#include <cstdint>
+#include <limits>
+
+namespace silbench::sim::render {
+
+GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures) {
+  const int tex_base = static_cast<int>(textures->size());
+  for (const TextureImage& t : asset.textures) {
+    GLuint tex = 0;
+    gl.GenTextures(1, &tex);
+    gl.BindTexture(GL_TEXTURE_2D, tex);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                  t.rgba.data());
+    gl.GenerateMipmap(GL_TEXTURE_2D);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    textures->push_back(tex);
+  }
+  GpuAsset gpu;
+  gpu.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  gpu.hi = -gpu.lo;
+  for (const MeshPrimitive& p : asset.primitives) {
+    for (std::size_t i = 0; i + 2 < p.positions.size(); i += 3) {
+      const Eigen::Vector3d v(p.positions[i], p.positions[i + 1], p.positions[i + 2]);
+      gpu.lo = gpu.lo.cwiseMin(v);
+      gpu.hi = gpu.hi.cwiseMax(v);
+    }
+  }
+  for (const MeshPrimitive& p : asset.primitives) {
+    const std::size_t nv = p.positions.size() / 3;
+    std::vector<float> interleaved(nv * 8);
+    for (std::size_t i = 0; i < nv; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        interleaved[8 * i + static_cast<std::size_t>(c)] =
+            p.positions[3 * i + static_cast<std::size_t>(c)];
+        interleaved[8 * i + 3 + static_cast<std::size_t>(c)] =
+            p.normals[3 * i + static_cast<std::size_t>(c)];
+      }
+      interleaved[8 * i + 6] = p.uvs[2 * i];
+      interleaved[8 * i + 7] = p.uvs[2 * i + 1];
+    }
+    GpuPrimitive g;
+    gl.GenVertexArrays(1, &g.vao);
+    gl.BindVertexArray(g.vao);
+    gl.GenBuffers(1, &g.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
+                  interleaved.data(), GL_STATIC_DRAW);
+    gl.GenBuffers(1, &g.ebo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                  static_cast<GLsizeiptr>(p.indices.size() * sizeof(std::uint32_t)),
+                  p.indices.data(), GL_STATIC_DRAW);
+    const GLsizei stride = 8 * sizeof(float);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                           reinterpret_cast<void*>(3 * sizeof(float)));
+    gl.EnableVertexAttribArray(2);
+    gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                           reinterpret_cast<void*>(6 * sizeof(float)));
+    gl.BindVertexArray(0);
+    g.index_count = static_cast<GLsizei>(p.indices.size());
+    g.base_color = p.base_color;
+    g.texture = p.texture < 0 ? -1 : tex_base + p.texture;
+    gpu.primitives.push_back(g);
+  }
+  return gpu;
+}
+
+}  // namespace silbench::sim::render

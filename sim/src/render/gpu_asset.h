@@ -1,0 +1,34 @@
+// An Asset (gltf_asset.h) uploaded to a GL context: its textures (RGBA8, mipmapped, repeating)
+// and, per primitive, a vertex array of interleaved position, normal (3 floats each) and uv
+// (2 floats) with its triangle indices, base colour and texture; and the bounds of the asset's
+// vertices (asset frame, metres), for the rows its draws may cover. The context must be current.
+// Private to sim/render.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "gl_api.h"
+#include "silbench/sim/render/gltf_asset.h"
+
+namespace silbench::sim::render {
+
+struct GpuPrimitive {
+  GLuint vao = 0;
+  GLuint vbo = 0;
+  GLuint ebo = 0;
+  GLsizei index_count = 0;
+  Eigen::Vector4f base_color;
+  int texture = -1;  // index into Renderer::Impl::textures
+};
+
+struct GpuAsset {
+  std::vector<GpuPrimitive> primitives;
+  Eigen::Vector3d lo{0.0, 0.0, 0.0}, hi{0.0, 0.0, 0.0};  // bounds of the vertices, asset frame
+};
+
+// Uploads `asset`: its textures are appended to *textures (the renderer's list, shared by every
+// asset) and its primitives name them by their index there.
+GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures);
+
+}  // namespace silbench::sim::render

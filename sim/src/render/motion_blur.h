@@ -1,0 +1,53 @@
+// Motion blur: a frame's colour exposure drawn as sub-frames spread over the exposure window and
+// averaged. The rig poses each sub-frame's items (it steps physics and interpolates between its
+// snapshots) and finds the band of rows they move in (TubeBenchRig::Impl::PlanSubframes); this
+// file holds the rest: how many sub-frames an exposure needs, when each one is, and their average.
+// Inputs: the renderer and the pinhole camera it draws with (near and far planes, metres), each
+// sub-frame's draw list, the band of rows that differ between sub-frames, the lighting. Output:
+// the average's RGB in those rows of the frame's image (8 bits, rounded), the other rows as drawn.
+// Private to sim.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "silbench/core/camera_model.h"
+#include "silbench/core/sim_time.h"
+#include "silbench/sim/render/renderer.h"
+
+namespace silbench::sim::render {
+
+// The sub-frames of an exposure [t0, t0 + exposure]: their items (the capture's own as the
+// middle one when n is odd) and the band of rows their moving items and shadows stay in.
+struct SubframePlan {
+  std::vector<std::vector<DrawItem>> items;
+  RowBand band{0, 0};
+  int mid = -1;
+};
+
+// Sub-frames for an exposure of exposure_s seconds: a surface inside the box with corners
+// `box_W` (world, metres) moving at up to speed_mps may move at most max_step_px in `camera`'s
+// image between two of them; from 1 to max_subframes.
+int BlurSubframeCount(const CameraModel& camera, const std::vector<Eigen::Vector3d>& box_W,
+                      double speed_mps, double exposure_s, double max_step_px, int max_subframes);
+
+// The time of sub-frame i of n in the exposure [t0, t0 + exposure]: the middle of its n-th.
+SimTime SubframeTime(SimTime t0, SimTime exposure, int i, int n);
+
+// What the average reuses from frame to frame (contents meaningless between calls).
+struct BlurScratch {
+  RenderOutput subframe;                // a sub-frame drawn over the fresh rows
+  std::vector<std::uint16_t> rgba_sum;  // the band's RGBA sums
+};
+
+// Averages the sub-frames into out->rgb, which already holds the capture-time render in
+// `fresh` when n is odd (it is the middle sub-frame). Only the belt and the tubes move, and
+// they stay inside the band: the other sub-frames are drawn only there (rows outside it are
+// the same in every sub-frame, so their average is exact). Without a middle sub-frame the
+// first is drawn over all of `fresh` (the rows this frame brings up to date).
+void BlurInto(Renderer& renderer, const CameraModel& camera, double near, double far,
+              const SubframePlan& s, const RowBand& fresh, const Lighting& light,
+              BlurScratch* scratch, RenderOutput* out);
+
+}  // namespace silbench::sim::render
