@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(silbench_tests
   core/statistics_test.cc
+  core/subprocess_test.cc
   io/output_dir_test.cc
   io/progress_line_test.cc
   sim/physics_test.cc

@@ -37,7 +37,8 @@ check_only(benchmarks "^silbench/(core|io|sim|perception|experiments/scene)/"
 
 # The rooms inside experiments/ (ARCHITECTURE.md, "Rooms"), lowest first: a room includes only
 # the rooms listed for it (and itself, and the top-level build_info.h). scene/ composes the
-# configs of the rooms it reads into (the scene's dataset: section, the edge device), and takes
+# configs of the rooms it reads into (the scene's dataset: section, the edge device) and the
+# metrics room below it (the scoring: section's thresholds), and takes
 # nothing else from them. A job never includes another job: jobs/X_job.* include of jobs/ only
 # jobs/X_job.h.
 function(check_room room allowed_rooms)
@@ -57,7 +58,7 @@ function(check_room room allowed_rooms)
 endfunction()
 check_room(metrics "")
 check_room(workers "")
-check_room(scene "" dataset/dataset_config.h loop/edge_device.h)
+check_room(scene "metrics" dataset/dataset_config.h loop/edge_device.h)
 check_room(loop "scene;metrics")
 check_room(formats "scene;loop;metrics")
 check_room(report "scene;loop;metrics;formats")

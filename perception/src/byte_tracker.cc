@@ -186,7 +186,8 @@ void ByteTrackConfig::Validate() const {
   check::Positive("frame_rate", frame_rate, 10000.0);
 }
 
-ByteTracker::ByteTracker(const ByteTrackConfig& config) : config_(config) { config_.Validate(); }
+ByteTracker::ByteTracker(const ByteTrackConfig& config)
+    : config_(RequireValid(config, "ByteTrackConfig")) {}
 
 void ByteTracker::Predict(std::vector<Track*>& tracks, double dt) {
   for (Track* t : tracks) {

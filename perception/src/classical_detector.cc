@@ -84,9 +84,8 @@ void ClassicalDetectorConfig::Validate() const {
   InRange("max_depth", max_depth, min_depth, 100.0);
 }
 
-ClassicalDetector::ClassicalDetector(const ClassicalDetectorConfig& config) : config_(config) {
-  config_.Validate();
-}
+ClassicalDetector::ClassicalDetector(const ClassicalDetectorConfig& config)
+    : config_(RequireValid(config, "ClassicalDetectorConfig")) {}
 
 std::vector<Detection> ClassicalDetector::Detect(const SensorFrame& frame) const {
   const ClassicalDetectorConfig& c = config_;

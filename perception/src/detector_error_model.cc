@@ -110,12 +110,14 @@ DetectedFrame DescribeDetections(const SensorFrame& frame, std::vector<Detection
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, std::uint64_t seed,
                                            const SensorFrame& frame,
                                            std::vector<Detection> detections) {
+  RequireValid(c, "DetectorErrorModelConfig");
   if (!c.enabled) return detections;
   return ApplyDetectorErrors(c, seed, DescribeDetections(frame, std::move(detections)));
 }
 
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& c, std::uint64_t seed,
                                            const DetectedFrame& frame) {
+  RequireValid(c, "DetectorErrorModelConfig");
   if (!c.enabled) return frame.detections;
   Draws draw(StreamSeed(seed, 0x64657465 /* "dete" */, static_cast<std::uint64_t>(frame.index)));
   const double w_img = frame.width, h_img = frame.height;

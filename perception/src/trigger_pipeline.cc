@@ -10,6 +10,13 @@ ByteTrackConfig AtFrameRate(ByteTrackConfig tracker, double fps) {
   return tracker;
 }
 
+// `given`, or the detector config.detector chooses.
+std::shared_ptr<Detector> DetectorOf(const TriggerPipelineConfig& config,
+                                     std::shared_ptr<Detector> given) {
+  if (given) return given;
+  return MakeDetector(config.detector);
+}
+
 }  // namespace
 
 const char* TrackBoxSourceName(TrackBoxSource source) {
@@ -41,7 +48,7 @@ void TriggerPipelineConfig::Validate() const {
 
 TriggerPipeline::TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,
                                  std::shared_ptr<Detector> detector, std::uint64_t seed)
-    : detector_(detector ? std::move(detector) : MakeDetector(config.detector)),
+    : detector_(DetectorOf(RequireValid(config, "TriggerPipelineConfig"), std::move(detector))),
       undistorter_(config.undistort ? std::make_unique<FrameUndistorter>() : nullptr),
       error_model_(config.detector.error_model),
       seed_(seed),

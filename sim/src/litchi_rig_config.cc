@@ -46,6 +46,10 @@ void LitchiRigConfig::Validate() const {
   ValidateSection("rgbd", rgbd);
   ValidateSection("lighting", lighting);
   check::Color("background_color", background_color);
+  if (props.size() > 256) throw ConfigError("props", "at most 256 props");
+  for (std::size_t i = 0; i < props.size(); ++i) {
+    ValidateSection("props[" + std::to_string(i) + "]", props[i]);
+  }
 }
 
 }  // namespace silbench::sim

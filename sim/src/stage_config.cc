@@ -19,6 +19,14 @@ void LightingConfig::Validate() const {
   check::InRange("illuminance_lux", illuminance_lux, 0.1, 2.0e5);
 }
 
+void PropConfig::Validate() const {
+  check::Vector("position", position, 100.0);
+  for (int i = 0; i < 3; ++i) check::Positive("size[" + std::to_string(i) + "]", size[i], 100.0);
+  check::InRange("yaw_deg", yaw_deg, -360.0, 360.0);
+  check::InRange("pitch_deg", pitch_deg, -360.0, 360.0);
+  check::Color("color", color);
+}
+
 const char* PropAssetName(PropShape shape) {
   return shape == PropShape::kLeaf ? "leaf.gltf" : "box.gltf";
 }

@@ -80,6 +80,14 @@ void TubeBenchRigConfig::Validate() const {
   check::Color("scenery.wall_color", scenery.wall_color);
   InRange("scenery.wall_y", scenery.wall_y, 0.5 * world.belt.width + 0.01, 100.0);
   check::NonEmpty("scenery.box_asset", scenery.box_asset, "a glTF file");
+  if (scenery.props.size() > 256) throw ConfigError("scenery.props", "at most 256 props");
+  for (std::size_t i = 0; i < scenery.props.size(); ++i) {
+    if (scenery.props[i].shape != PropShape::kBox) {
+      throw ConfigError("scenery.props[" + std::to_string(i) + "]",
+                        "the tube bench's props are boxes");
+    }
+    ValidateSection("scenery.props[" + std::to_string(i) + "]", scenery.props[i]);
+  }
 }
 
 }  // namespace silbench::sim

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/formats/run_formats.h"
 #include "silbench/experiments/loop/bench_run.h"
@@ -195,6 +196,14 @@ TEST(DutScoringTest, MeasuredTimingKeepsTheDeviceBusyForTheClientsWallTime) {
   EXPECT_EQ(device.Complete(1'000'000'000, 50.0), 1'050'000'000);
   EXPECT_FALSE(device.Idle(1'033'333'333));  // the next frame: still busy
   EXPECT_TRUE(device.Idle(1'066'666'667));
+}
+
+// The device refuses an invalid config as a bug of its caller (the loader validates first).
+TEST(DutScoringTest, AnInvalidDeviceConfigIsRefusedAsABug) {
+  EdgeDeviceConfig c;
+  c.jitter_ms = 3.0 * c.latency_ms;  // at most twice the latency
+  const std::string what = silbench::testing::RefusedAsBug([&] { EdgeDevice device(c, 1); });
+  EXPECT_EQ(what.rfind("invalid EdgeDeviceConfig: jitter_ms:", 0), 0u) << what;
 }
 
 TEST(DutRunTest, ACrashingClientLeavesAnIncompleteFolderNamingTheFrame) {

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/core/sensor_frame.h"
 #include "silbench/experiments/formats/run_formats.h"
 #include "silbench/experiments/jobs/fruit_track_job.h"
@@ -78,6 +79,11 @@ TEST(FruitDetectorTest, WholeFruitsScoreNearOneAHalfHiddenOneNearAHalfAndClasses
   // Without the half-mature class the yellow fruit is not found.
   config.half_mature_enabled = false;
   EXPECT_EQ(perception::FruitDetector(config).Detect(frame).size(), 2u);
+  // An invalid config is a bug of the caller (the job checks the split it scales first).
+  config.split.min_radius_px = 0.3;
+  const std::string what =
+      testing::RefusedAsBug([&] { const perception::FruitDetector refused(config); });
+  EXPECT_EQ(what.rfind("invalid FruitDetectorConfig: min_radius_px:", 0), 0u) << what;
 }
 
 TEST(FruitTrackTest, ASettledClusterSwaysOnceABreezeBlowsAndStaysStillWithout) {
@@ -119,6 +125,9 @@ TEST(FruitTrackTest, BadInputExitsTwoAndWritesNothing) {
       {"--set fruit_track.tracker.track_buffr=3", "fruit_track.tracker.track_buffr"},
       {"--set fruit_track.detector.half_mature.hue_min=200", "fruit_track.detector.half_mature"},
       {"--set fruit_track.detector.kind=onnx", "fruit_track.detector"},
+      // The split scaled to 10 m (0.6 / 10 of picking.fruit_*): 5 px -> 0.3 px.
+      {"--set fruit_track.distance=10",
+       "key 'fruit_track.distance': picking.fruit_min_radius_px: must be in [0.5, 1000], got 0.3"},
       {"--sequences 0", "--sequences"}};
   for (const auto& [args, message] : cases) {
     std::string log;

@@ -61,6 +61,12 @@ TEST(PickingJobTest, BadInputExitsTwoAndWritesNothing) {
   std::string log;
   EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --clusters 0", &log), 2) << log;
   EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --method best", &log), 2) << log;
+  // Valid as written, out of range once scaled to a camera's view (3 px x 40 > 100 px).
+  EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --set picking.pixel_scale=40", &log), 2);
+  EXPECT_NE(log.find("key 'picking.pixel_scale': the stereo camera's pixel scale 40 takes "
+                     "picking.normals_contour_step_px out of range: must be in [1, 100], got 120"),
+            std::string::npos)
+      << log;
   EXPECT_EQ(Picking(kScene + " --out " + dir + "/out --set cluster.fruits_max=99", &log), 2) << log;
   EXPECT_NE(log.find("--set cluster.fruits_max=99"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir + "/out"));

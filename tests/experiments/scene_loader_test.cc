@@ -113,6 +113,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"complex_key.yaml", "", 3, "YAML complex key"},
         BadScene{"up_parallel.yaml", "camera.up", 4, "parallel to the viewing direction"},
         BadScene{"deep_flow.yaml", "", 2, "nested deeper than 64"},
+        BadScene{"prop_zero_size.yaml", "scenery.props[0].size[1]", 3, "(0, 100]"},
+        BadScene{"prop_shape_on_tube.yaml", "scenery.props[0].shape", 3, "unknown key"},
+        BadScene{"negative_texture_variant.yaml", "belt.texture_variant", 2, "[0, 1844"},
+        BadScene{"scoring_out_of_range.yaml", "scoring.min_visible_fraction", 2, "[0, 1]"},
         BadScene{
             "deep_blocks.yaml",
             "camera.k0.k1.k2.k3.k4.k5.k6.k7.k8.k9.k10.k11.k12.k13.k14.k15.k16.k17.k18.k19.k20.k21."
@@ -123,6 +127,32 @@ INSTANTIATE_TEST_SUITE_P(
       std::string n = info.param.file;
       return n.substr(0, n.find('.'));
     });
+
+// The keys the dataset randomiser sets (issue 33, point 6) are scene keys: props, texture
+// variants, and the closed loop's own distractor thresholds (never the dataset's).
+TEST(SceneLoaderTest, PropsTextureVariantsAndScoringAreSceneKeys) {
+  const TubeBenchConfig c = silbench::testing::LoadBench(
+      {"scenery.props=[{position: [0.1, 0.6, 0.2], size: [0.2, 0.3, 0.4], yaw_deg: 30, color: "
+       "[0.2, 0.3, 0.4]}]",
+       "belt.texture_variant=18446744073709551615", "targets.texture_variant=7",
+       "scoring.min_visible_pixels=40", "dataset.min_visible_pixels=3"});
+  ASSERT_EQ(c.rig.scenery.props.size(), 1u);
+  EXPECT_EQ(c.rig.scenery.props[0].size.z(), 0.4);
+  EXPECT_EQ(c.rig.scenery.props[0].yaw_deg, 30.0);
+  EXPECT_EQ(c.rig.scenery.props[0].color.y(), 0.3);
+  EXPECT_EQ(c.rig.world.belt.texture_variant, 18446744073709551615ull);
+  EXPECT_EQ(c.rig.world.targets.texture_variant, 7u);
+  EXPECT_EQ(c.scoring.min_visible_pixels, 40);
+  EXPECT_EQ(c.scoring.min_visible_fraction, 0.1);
+  EXPECT_EQ(c.dataset.min_visible_pixels, 3);
+  SceneLoadOptions o;
+  o.overrides = {"props=[{shape: leaf, position: [0, 0.4, 1.2], size: [0.1, 0.05, 1]}]",
+                 "fruit_texture_variant=5"};
+  const LitchiBenchConfig l = LoadLitchiScene(SourceDir() + "/scenes/litchi_bench.yaml", o);
+  ASSERT_EQ(l.rig.props.size(), 1u);
+  EXPECT_EQ(l.rig.props[0].shape, sim::PropShape::kLeaf);
+  EXPECT_EQ(l.rig.fruit_texture_variant, 5u);
+}
 
 // dataset.frame_stride must divide camera.fps only where a dataset is made (issue 15: `run
 // --set camera.fps=25` was refused for the dataset section's sake).
@@ -147,7 +177,7 @@ TEST(BadSceneCorpusTest, EveryFileIsListed) {
        std::filesystem::directory_iterator(SourceDir() + "/tests/data/bad_scenes")) {
     files += e.path().extension() == ".yaml";
   }
-  EXPECT_EQ(files, 26);
+  EXPECT_EQ(files, 30);
 }
 
 }  // namespace

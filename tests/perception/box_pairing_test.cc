@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/core/config_error.h"
 
 namespace silbench::perception {
@@ -268,6 +269,11 @@ TEST(BoxPairingTest, ConfigIsValidated) {
   c = {};
   c.max_disparity = 0;
   EXPECT_THROW(c.Validate(), ConfigError);
+  // The pairing refuses it as a bug of its caller (the loader validates first), before it looks
+  // at the images.
+  const std::string what =
+      silbench::testing::RefusedAsBug([&] { PairBoxes(ImageRgb8{}, ImageRgb8{}, {}, {}, c); });
+  EXPECT_EQ(what.rfind("invalid BoxPairingConfig: max_disparity:", 0), 0u) << what;
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <vector>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/core/config_error.h"
 #include "silbench/core/statistics.h"
 
@@ -108,6 +109,24 @@ TEST(ContourNormalsTest, TooFewNormalsIsAFailureNotAPoint) {
   EXPECT_NO_THROW(c.Validate());
   c.min_angle_deg = 100;
   EXPECT_THROW(c.Validate(), ConfigError);
+}
+
+// The picker refuses each of its three configs as a bug of its caller (the loader validates
+// first).
+TEST(ContourNormalsTest, AnInvalidConfigIsRefusedAsABug) {
+  using silbench::testing::RefusedAsBug;
+  NormalsConfig normals;
+  normals.min_angle_deg = 100;
+  std::string what = RefusedAsBug([&] { NormalsPicker picker({}, {}, normals); });
+  EXPECT_EQ(what.rfind("invalid NormalsConfig: min_angle_deg:", 0), 0u) << what;
+  FruitSplitConfig split;
+  split.max_fruits = 0;
+  what = RefusedAsBug([&] { NormalsPicker picker({}, split, {}); });
+  EXPECT_EQ(what.rfind("invalid FruitSplitConfig: max_fruits:", 0), 0u) << what;
+  KmeansHarrisConfig segmentation;
+  segmentation.kmeans_iterations = 0;
+  what = RefusedAsBug([&] { NormalsPicker picker(segmentation, {}, {}); });
+  EXPECT_EQ(what.rfind("invalid KmeansHarrisConfig: kmeans_iterations:", 0), 0u) << what;
 }
 
 }  // namespace

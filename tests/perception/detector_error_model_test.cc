@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/core/config_error.h"
 
 namespace silbench::perception {
@@ -86,6 +87,20 @@ TEST(DetectorErrorModelTest, ConfidenceFallsWithTheBlurAndIsJittered) {
   c.score_noise = 0.0;
   c.score_per_blur_px = 1.0;  // clamped at 0, not negative
   EXPECT_DOUBLE_EQ(ApplyDetectorErrors(c, 1, Frame(0), OneBox()).at(0).score, 0.0);
+}
+
+// An invalid config is a bug of the caller (the loader and TriggerPipeline validate it), refused
+// by both forms, enabled or not.
+TEST(DetectorErrorModelTest, AnInvalidConfigIsRefusedAsABug) {
+  using silbench::testing::RefusedAsBug;
+  DetectorErrorModelConfig c;
+  c.miss = 1.5;
+  std::string what = RefusedAsBug([&] { ApplyDetectorErrors(c, 1, Frame(0), OneBox()); });
+  EXPECT_EQ(what.rfind("invalid DetectorErrorModelConfig: miss:", 0), 0u) << what;
+  c.enabled = true;
+  const DetectedFrame described = DescribeDetections(Frame(0), OneBox());
+  what = RefusedAsBug([&] { ApplyDetectorErrors(c, 1, described); });
+  EXPECT_EQ(what.rfind("invalid DetectorErrorModelConfig: miss:", 0), 0u) << what;
 }
 
 // The drift: unit variance at every phase between its knots, correlated over its period and

@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/perception/classical_detector.h"
 #include "silbench/perception/detector_config.h"
 #include "silbench/sim/tube_bench_rig.h"
@@ -13,6 +14,7 @@ namespace silbench::perception {
 namespace {
 
 using silbench::testing::LoadBench;
+using silbench::testing::RefusedAsBug;
 
 Box Gt(const sim::ObjectTruth& o) {
   return Box{o.bbox_px[0], o.bbox_px[1], o.bbox_px[2], o.bbox_px[3]};
@@ -90,7 +92,8 @@ TEST(ClassicalDetectorTest, EmptyBeltGivesNothingAndBadConfigIsRejected) {
   EXPECT_TRUE(ClassicalDetector().Detect(rig.NextFrame().sensor).empty());
   ClassicalDetectorConfig bad;
   bad.sat_min = 300;
-  EXPECT_THROW(ClassicalDetector{bad}, std::invalid_argument);
+  const std::string what = RefusedAsBug([&] { ClassicalDetector detector(bad); });
+  EXPECT_EQ(what.rfind("invalid ClassicalDetectorConfig: sat_min:", 0), 0u) << what;
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/experiments/loop/bench_run.h"
 #include "silbench/experiments/loop/edge_device.h"
 #include "silbench/perception/external/external_stack.h"
@@ -194,6 +195,20 @@ TEST(DutClientTest, AProgramThatCannotStartIsNamed) {
     EXPECT_NE(std::string(e.what()).find("cannot start '/nonexistent/stack'"), std::string::npos)
         << e.what();
   }
+}
+
+// An invalid config is a bug of the caller (the loader validates first): refused before any
+// process is started, by the client and by the detector built on it.
+TEST(DutClientTest, AnInvalidConfigIsRefusedAsABug) {
+  using silbench::testing::RefusedAsBug;
+  ExternalStackConfig c = ClientConfig(ExternalMode::kDetections);
+  c.timeout_ms = 0;
+  std::string what = RefusedAsBug([&] { DutClient client(c, Session()); });
+  EXPECT_EQ(what.rfind("invalid ExternalStackConfig: timeout_ms:", 0), 0u) << what;
+  c = ClientConfig(ExternalMode::kDetections);
+  c.command = {};
+  what = RefusedAsBug([&] { ExternalDetector detector(c, Session()); });
+  EXPECT_EQ(what.rfind("invalid ExternalStackConfig: command:", 0), 0u) << what;
 }
 
 }  // namespace

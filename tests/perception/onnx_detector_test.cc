@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/core/errors.h"
 #include "silbench/perception/detector_config.h"
 #include "test_util.h"
@@ -215,6 +216,16 @@ TEST(OnnxDetectorTest, ConfigRanges) {
   EXPECT_THROW(d.Validate(), ConfigError);  // no model
   d.onnx.model = "m.onnx";
   EXPECT_NO_THROW(d.Validate());
+}
+
+// The constructor refuses an invalid config as a bug (the loader validates first), before it
+// looks for the model.
+TEST(OnnxDetectorTest, AnInvalidConfigIsRefusedAsABug) {
+  OnnxDetectorConfig c;
+  c.model = "no_such_model.onnx";
+  c.conf_thresh = 1.5;
+  const std::string what = silbench::testing::RefusedAsBug([&] { OnnxDetector detector(c); });
+  EXPECT_EQ(what.rfind("invalid OnnxDetectorConfig: conf_thresh:", 0), 0u) << what;
 }
 
 // The scene's perception.detector keys choose and configure the ONNX detector.

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/core/errors.h"
 #include "silbench/perception/picking/contour_normals.h"
 #include "test_util.h"
@@ -122,6 +123,9 @@ TEST(OnnxSegmenterTest, ADetectorWithoutPrototypesIsRejectedNamingTheModel) {
   c.net.classes = {};
   c.mask_threshold = 1.0;
   EXPECT_THROW(c.Validate(), ConfigError);
+  // The constructor refuses it as a bug (the loader validates first), before loading the model.
+  const std::string what = silbench::testing::RefusedAsBug([&] { OnnxSegmenter seg(c); });
+  EXPECT_EQ(what.rfind("invalid OnnxSegmenterConfig: mask_threshold:", 0), 0u) << what;
 }
 
 // The normals method on its instance masks from the segmenter instead of the classical split:

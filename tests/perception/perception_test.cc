@@ -1,5 +1,6 @@
 // perception/: the assignment solver against brute force, the Kalman filter against hand-computed
-// values, ByteTrack replays (recorded detections in, expected ids out) and the PTA conventions.
+// values, ByteTrack replays (recorded detections in, expected ids out), the PTA conventions and
+// the trigger pipeline's refusal of an invalid config.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,13 +8,17 @@
 #include <limits>
 #include <random>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/perception/byte_tracker.h"
 #include "silbench/perception/kalman_box_filter.h"
 #include "silbench/perception/linear_assignment.h"
 #include "silbench/perception/pta_trigger.h"
+#include "silbench/perception/trigger_pipeline.h"
 
 namespace silbench::perception {
 namespace {
+
+using silbench::testing::RefusedAsBug;
 
 // ---------- assignment ----------
 
@@ -176,6 +181,14 @@ TEST(ByteTrackTest, DroppedFramesArePredictedAcross) {
   EXPECT_EQ(tracker.frame_index(), k + 1);
 }
 
+// The constructor refuses an invalid config as a bug of its caller (the loader validates first).
+TEST(ByteTrackTest, AnInvalidConfigIsRefusedAsABug) {
+  ByteTrackConfig c;
+  c.low_thresh = 0.7;  // above track_thresh
+  const std::string what = RefusedAsBug([&] { ByteTracker tracker(c); });
+  EXPECT_EQ(what.rfind("invalid ByteTrackConfig: low_thresh:", 0), 0u) << what;
+}
+
 // ---------- PTA ----------
 
 const TriggerLine kLine{Eigen::Vector2d(20, 0), Eigen::Vector2d(20, 100)};
@@ -236,6 +249,25 @@ TEST(PtaTest, LineTouchesBoxIsClosed) {
   EXPECT_TRUE(LineTouchesBox(kLine, Box{10, 40, 20, 60}));  // right edge on the line
   EXPECT_FALSE(LineTouchesBox(kLine, Box{21, 40, 30, 60}));
   EXPECT_FALSE(LineTouchesBox(kLine, Box{10, 101, 30, 120}));  // below the segment's end
+}
+
+// ---------- the pipeline ----------
+
+// The whole config is checked on construction, the trigger's too (a line whose A == B never
+// fires) and config.detector even when a detector is given.
+TEST(TriggerPipelineTest, AnInvalidConfigIsRefusedAsABug) {
+  const PipelineCamera camera{30.0, 640, 480};
+  TriggerPipelineConfig c;
+  c.trigger.line = {100, 50, 100, 50};
+  std::string what = RefusedAsBug([&] { TriggerPipeline pipeline(c, camera); });
+  EXPECT_EQ(what.rfind("invalid TriggerPipelineConfig: trigger.line:", 0), 0u) << what;
+  c.trigger.line = {};
+  c.detector.classical.min_score = 2.0;
+  const std::shared_ptr<Detector> given = MakeDetector(DetectorConfig{});
+  what = RefusedAsBug([&] { TriggerPipeline pipeline(c, camera, given); });
+  EXPECT_EQ(what.rfind("invalid TriggerPipelineConfig: detector.min_score:", 0), 0u) << what;
+  c.detector.classical.min_score = 0.05;
+  EXPECT_NO_THROW(TriggerPipeline(c, camera, given));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/perception/picking/picking_point.h"
 
 namespace silbench::perception {
@@ -91,6 +92,21 @@ TEST(PickingTest, NothingToFindIsAFailureNotAPoint) {
   const PickingResult r = KmeansHarrisPicker(KmeansHarrisConfig{}).Find(grey);
   EXPECT_FALSE(r.found);
   EXPECT_EQ(r.failure, "no fruit region");
+}
+
+// Both pickers refuse an invalid config as a bug of their caller (PickingConfig::Validate, in
+// the loader, holds the values they are built from); the mid-line rule its height fraction too.
+TEST(PickingTest, AnInvalidConfigIsRefusedAsABug) {
+  using silbench::testing::RefusedAsBug;
+  KmeansHarrisConfig bad;
+  bad.harris_aperture = 4;
+  std::string what = RefusedAsBug([&] { KmeansHarrisPicker picker(bad); });
+  EXPECT_EQ(what.rfind("invalid KmeansHarrisConfig: harris_aperture:", 0), 0u) << what;
+  what = RefusedAsBug([&] { MidlinePicker picker(bad, 0.75); });
+  EXPECT_EQ(what.rfind("invalid KmeansHarrisConfig: harris_aperture:", 0), 0u) << what;
+  what = RefusedAsBug([&] { MidlinePicker picker(KmeansHarrisConfig{}, 3.5); });
+  EXPECT_NE(what.find("height_fraction 3.5, not in [0, 3]"), std::string::npos) << what;
+  EXPECT_NO_THROW(MidlinePicker(KmeansHarrisConfig{}, 3.0));
 }
 
 }  // namespace

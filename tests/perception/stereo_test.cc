@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "perception/refused_as_bug.h"
 #include "silbench/perception/stereo/sgbm_matcher.h"
 #include "silbench/sim/render/gltf_asset.h"
 #include "silbench/sim/render/renderer.h"
@@ -124,6 +125,14 @@ TEST(StereoTest, DisparityAtNeedsSupportAndAgreement) {
   EXPECT_NEAR(p.y(), kF * kB / 400.0, 1e-12);
   EXPECT_NEAR(p.x(), 0.0, 1e-12);
   EXPECT_NEAR(p.z(), 1.0, 1e-12);
+}
+
+// The constructor refuses an invalid config as a bug of its caller (the loader validates first).
+TEST(StereoTest, AnInvalidSgbmConfigIsRefusedAsABug) {
+  SgbmConfig c;
+  c.num_disparities = 100;  // not a multiple of 16
+  const std::string what = testing::RefusedAsBug([&] { SgbmMatcher matcher(c); });
+  EXPECT_EQ(what.rfind("invalid SgbmConfig: num_disparities:", 0), 0u) << what;
 }
 
 }  // namespace

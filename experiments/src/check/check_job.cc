@@ -54,21 +54,9 @@ void NoRunSamples(std::map<std::string, double>* m) {
 
 // The run's metrics by the names of summary.json (kRunMetrics).
 std::map<std::string, double> RunMetrics(const RunSummary& s) {
-  std::map<std::string, double> m = {{"ptrig", s.ptrig},
-                                     {"triggered", s.triggered},
-                                     {"total", s.total},
-                                     {"measured", s.measured},
-                                     {"err_mean_m", s.err_mean_m},
-                                     {"err_std_m", s.err_std_m},
-                                     {"t_mean_s", s.t_mean_s},
-                                     {"t_std_s", s.t_std_s},
-                                     {"centre_offset_mean_m", s.centre_offset_mean_m},
-                                     {"centre_offset_std_m", s.centre_offset_std_m},
-                                     {"calibration_latency_s", s.calibration_latency_s},
-                                     {"false_triggers", s.false_triggers},
-                                     {"id_switches", s.id_switches},
-                                     {"frames", static_cast<double>(s.frames)},
-                                     {"frames_dropped", static_cast<double>(s.frames_dropped)}};
+  std::map<std::string, double> m;
+  VisitTriggerSummary(s,
+                      [&m](const char* name, auto value) { m[name] = static_cast<double>(value); });
   if (s.tracks_scored) {  // not for a stack that reports no tracks (events mode)
     for (const auto& [name, value] : TrackingSummaryValues(s)) m[name] = value;
   }

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "scene/yaml_reader.h"
+#include "silbench/experiments/loop/trigger_scoring.h"
 #include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::experiments {
@@ -130,29 +131,14 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
 
 }  // namespace
 
-const std::vector<std::string> kRunMetrics = {"ptrig",
-                                              "triggered",
-                                              "total",
-                                              "measured",
-                                              "err_mean_m",
-                                              "err_std_m",
-                                              "t_mean_s",
-                                              "t_std_s",
-                                              "centre_offset_mean_m",
-                                              "centre_offset_std_m",
-                                              "calibration_latency_s",
-                                              "false_triggers",
-                                              "id_switches",
-                                              "frames",
-                                              "frames_dropped",
-                                              "mota",
-                                              "motp",
-                                              "idf1",
-                                              "mot_idsw",
-                                              "hota",
-                                              "deta",
-                                              "assa",
-                                              "loca"};
+// summary.json's names: the trigger scores, then the tracker's.
+const std::vector<std::string> kRunMetrics = [] {
+  std::vector<std::string> names;
+  const RunSummary none;
+  VisitTriggerSummary(none, [&names](const char* name, auto) { names.push_back(name); });
+  for (const auto& [name, value] : TrackingSummaryValues(none)) names.push_back(name);
+  return names;
+}();
 const std::vector<std::string> kPickingMetrics = {
     "found_rate",       "stereo_matched_rate", "success_r1",      "success_r2",
     "picked_first_cut", "picked_two_cuts",     "err_px_mean",     "err_px_median",

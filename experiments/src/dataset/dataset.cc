@@ -9,6 +9,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 
 #include "dataset/dataset_internal.h"
@@ -109,18 +110,15 @@ void RunUnits(const DatasetScene& scene, const Plan& plan, int jobs, const Datas
   SharedBlock<std::atomic<std::int64_t>> images;
   const auto wall0 = std::chrono::steady_clock::now();
   WorkerRenderers renderers;  // each worker's own copy, made on first use
-  WorkerPoolOptions pool;
-  pool.workers = jobs;
-  pool.stop_on_failure = true;  // the workers already running finish their unit and stop
-  pool.poll_ms = 20;
-  pool.name = [](int unit) { return "unit " + std::to_string(unit); };
-  std::string failure;
-  pool.on_failure = [&](int unit, const std::string& how) {
-    if (failure.empty()) failure = "unit " + std::to_string(unit) + " failed (" + how + ")";
-  };
+  FileTasks tasks;
+  tasks.tasks = plan.units;
+  tasks.workers = jobs;
+  tasks.poll_ms = 20;
+  tasks.noun = "unit";
+  tasks.file = [&root](int unit) { return (root / WorkFile(unit)).string(); };
   io::ProgressLine progress(o.progress);
   if (progress.enabled()) {
-    pool.on_tick = [&] {
+    tasks.on_tick = [&] {
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       const double done = static_cast<double>(images->load());
@@ -133,16 +131,14 @@ void RunUnits(const DatasetScene& scene, const Plan& plan, int jobs, const Datas
       }
     };
   }
+  std::string failure;
   try {
-    RunWorkerPool(plan.units, pool,
-                  [&](int unit) { RunUnit(scene, plan, unit, root, images.get(), &renderers); });
+    failure = RunFileTasks(
+        tasks, [&](int unit) { RunUnit(scene, plan, unit, root, images.get(), &renderers); });
   } catch (const std::exception& e) {  // the pool itself failed (fork, waitpid)
     throw std::runtime_error(std::string(e.what()) + "; nothing was written to " + o.out_dir);
   }
   progress.End();
-  for (int u = 0; u < plan.units && failure.empty(); ++u) {
-    if (!fs::exists(root / WorkFile(u))) failure = "unit " + std::to_string(u) + " is missing";
-  }
   if (!failure.empty()) throw std::runtime_error(failure + "; nothing was written to " + o.out_dir);
 }
 
@@ -260,12 +256,18 @@ DatasetScene LoadDatasetScene(const std::string& path, const std::vector<std::st
   load.overrides = overrides;
   load.seed = seed;
   load.for_dataset = true;
-  s.litchi = SceneBench(path) == Bench::kLitchi;
+  s.litchi = SceneBench(path) == Bench::kLitchi;  // InputError for a file that is no scene
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in) throw InputError(path, "", 0, "cannot read the scene file");
+  s.text = text.str();
+  const fs::path dir = fs::path(path).parent_path();
+  s.base_dir = dir.empty() ? "." : dir.string();
   if (s.litchi) {
-    s.litchi_config = LoadLitchiScene(path, load);
-
+    s.litchi_config = LoadLitchiSceneFromString(s.text, path, s.base_dir, load);
   } else {
-    s.tube = LoadScene(path, load);
+    s.tube = LoadSceneFromString(s.text, path, s.base_dir, load);
   }
   return s;
 }

@@ -45,12 +45,14 @@ struct Rng {
 
 inline json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-// One unit's scene on the tube bench: the randomisation of the sequence (what was drawn goes to
-// *used, for the metadata).
-TubeBenchConfig RandomizeTube(const TubeBenchConfig& base, std::uint64_t unit_seed, json* used);
-// One view of a litchi cluster (or of an orchard tree's): lighting, backdrop, camera positions,
-// noise, colours (of the fruits in *specs too), props.
-LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t view_seed,
+// One unit's scene on the tube bench: the scene file loaded with the command's --set values and
+// the sequence's draws as more of them, under the unit's seed (what was drawn goes to *used:
+// `set`, the scene keys and values; `drawn`, the choices behind them, for the metadata).
+// std::runtime_error naming the seed and the key when the scene refuses a draw.
+TubeBenchConfig RandomizeTube(const DatasetScene& scene, std::uint64_t unit_seed, json* used);
+// One view of a litchi cluster (or of an orchard tree's), as RandomizeTube: lighting, backdrop,
+// camera positions, noise, props; the fruits' colours are jittered in *specs (not scene keys).
+LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_seed,
                                   const Eigen::Vector3d& cluster_centre,
                                   std::vector<sim::ClusterSpec>* specs, json* used);
 

@@ -1,11 +1,16 @@
 // Domain randomisation of a dataset unit's scene (docs/commands/dataset.md): lighting, colours,
-// textures, belt speed, tube sizes and places, camera pose, distractors, occluders, noise.
+// textures, belt speed, tube sizes and places, camera pose, distractors, occluders, noise. Each
+// draw becomes a scene key and its value (`belt.speed=0.43`), and the unit's scene is the scene
+// file loaded with them after the command's own --set values: the path sweeps and calibrate use,
+// so a draw is checked, reported and named as a scene file names it.
 #include <algorithm>
 #include <cmath>
 
 #include "dataset/dataset_internal.h"
+#include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/core/units.h"
+#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::experiments::dataset_detail {
 namespace {
@@ -20,9 +25,29 @@ Eigen::Vector3d Jitter(const Eigen::Vector3d& c, double j, Rng& rng) {
   return out;
 }
 
+// A JSON value as YAML flow text the scene loader reads back to the same numbers (JSON's
+// shortest round-trip form of each double).
+std::string YamlFlow(const json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  std::string out;
+  if (v.is_array()) {
+    for (const json& item : v) out += (out.empty() ? "" : ", ") + YamlFlow(item);
+    return "[" + out + "]";
+  }
+  if (v.is_object()) {
+    for (const auto& [key, item] : v.items()) {
+      out += (out.empty() ? "" : ", ") + key + ": " + YamlFlow(item);
+    }
+    return "{" + out + "}";
+  }
+  return v.dump();
+}
+
 // Sunny, cloudy or back-lit; `towards_camera` is the direction from the targets to the camera.
-sim::LightingConfig DrawLighting(const LightRandomization& z, const Eigen::Vector3d& towards_camera,
-                                 Rng& rng, json* used) {
+// The whole lighting section (illuminance and shadows at their defaults); the mode and factors
+// drawn go to *drawn.
+json DrawLighting(const LightRandomization& z, const Eigen::Vector3d& towards_camera, Rng& rng,
+                  json* drawn) {
   const LightMode mode = z.modes[static_cast<std::size_t>(rng.I(0, int(z.modes.size()) - 1))];
   const double k = rng.U(z.intensity), w = rng.U(z.warmth);
   Eigen::Vector3d dir;
@@ -45,20 +70,19 @@ sim::LightingConfig DrawLighting(const LightRandomization& z, const Eigen::Vecto
     sun = 1.1;
     ambient = 0.22;
   }
-  sim::LightingConfig l;
-  l.sun_direction = dir.normalized();
+  const sim::LightingConfig defaults;
   const Eigen::Vector3d tint(1.0 + w, 1.0, 1.0 - w);
-  l.sun_color = ((sun * k) * tint).cwiseMin(4.0);  // the scene's limit
-  l.ambient = Eigen::Vector3d::Constant(ambient * k)
-                  .cwiseProduct(Eigen::Vector3d(1.0 + 0.3 * w, 1.0, 1.0 - 0.3 * w))
-                  .cwiseMin(4.0);
-  *used = {{"mode", LightModeName(mode)},
-           {"intensity", k},
-           {"warmth", w},
-           {"sun_direction", Vec(l.sun_direction)},
-           {"sun_color", Vec(l.sun_color)},
-           {"ambient", Vec(l.ambient)}};
-  return l;
+  const Eigen::Vector3d sun_color = ((sun * k) * tint).cwiseMin(4.0);  // the scene's limit
+  const Eigen::Vector3d ambient_color =
+      Eigen::Vector3d::Constant(ambient * k)
+          .cwiseProduct(Eigen::Vector3d(1.0 + 0.3 * w, 1.0, 1.0 - 0.3 * w))
+          .cwiseMin(4.0);
+  *drawn = {{"mode", LightModeName(mode)}, {"intensity", k}, {"warmth", w}};
+  return {{"sun_direction", Vec(dir.normalized())},
+          {"sun_color", Vec(sun_color)},
+          {"ambient", Vec(ambient_color)},
+          {"illuminance_lux", defaults.illuminance_lux},
+          {"shadows", defaults.shadows}};
 }
 
 // A non-zero procedural texture variant with probability p, else 0 (the asset's texture).
@@ -68,13 +92,26 @@ std::uint64_t TextureVariant(Rng& rng, double p) {
   return use ? v : 0;
 }
 
-json PropJson(const sim::PropConfig& p) {
-  return {{"asset", sim::PropAssetName(p.shape)},
-          {"position", Vec(p.position)},
-          {"size", Vec(p.size)},
-          {"yaw_deg", p.yaw_deg},
-          {"pitch_deg", p.pitch_deg},
-          {"color", Vec(p.color)}};
+// A prop as the scene keys scenery.props[i] / props[i] write it.
+json PropJson(const sim::PropConfig& p, bool shape) {
+  json j = {{"position", Vec(p.position)},
+            {"size", Vec(p.size)},
+            {"yaw_deg", p.yaw_deg},
+            {"pitch_deg", p.pitch_deg},
+            {"color", Vec(p.color)}};
+  if (shape) j["shape"] = p.shape == sim::PropShape::kLeaf ? "leaf" : "box";
+  return j;
+}
+
+json PropsJson(const std::vector<sim::PropConfig>& props, bool shape) {
+  json list = json::array();
+  for (const sim::PropConfig& p : props) list.push_back(PropJson(p, shape));
+  return list;
+}
+
+json TubeJson(const sim::TargetSpec& t) {
+  return {{"x", t.x},           {"y", t.y},       {"diameter", t.diameter},
+          {"height", t.height}, {"mass", t.mass}, {"color", Vec(t.color)}};
 }
 
 // Belt travel at time t of a smoothstep ramp to speed v over ramp_time T.
@@ -85,73 +122,84 @@ double Travel(double t, double v, double T) {
   return v * T * (u * u * u - 0.5 * u * u * u * u);
 }
 
-// The tubes of a sequence: those that pass through the view while it is recorded.
-void PlaceTubes(const TubeBenchConfig& base, const DatasetRandomization& z, Rng& rng,
-                TubeBenchConfig* out, json* used) {
-  TubeBenchConfig& c = *out;
-  json& u = *used;
+// What the unit's camera and belt are after the draws before the tubes and props.
+struct UnitRig {
+  double fps = 0.0, speed = 0.0;
+  Eigen::Vector3d position, look_at;
+};
+
+// The tubes of a sequence: those that pass through the view while it is recorded; the
+// targets.* keys.
+void PlaceTubes(const TubeBenchConfig& base, const UnitRig& u, Rng& rng, json* set) {
   const DatasetConfig& d = base.dataset;
+  const DatasetRandomization& z = d.randomize;
+  const sim::BeltConfig& belt = base.rig.world.belt;
+  const sim::CameraConfig& cam = base.rig.camera;
   if (z.targets.enabled) {
-    const double fps = c.rig.camera.fps;
-    const double t0 = c.rig.camera.first_frame_time;
-    const double t1 = t0 + (d.frames_per_sequence - 1) / fps;
-    const double s0 = Travel(t0, c.rig.world.belt.speed, c.rig.world.belt.ramp_time);
-    const double s1 = Travel(t1, c.rig.world.belt.speed, c.rig.world.belt.ramp_time);
-    const double dist = std::max(0.2, std::abs(c.rig.camera.position.y()));
-    const double half = dist * std::tan(0.5 * c.rig.camera.hfov_deg * kPi / 180.0) + 0.2;
-    const double lo = std::max(-half - s1, -0.5 * c.rig.world.belt.length + 0.2);
-    const double hi = std::min(half - s0, 0.5 * c.rig.world.belt.length - 0.2);
-    c.rig.world.targets.list.clear();
+    const double t0 = cam.first_frame_time;
+    const double t1 = t0 + (d.frames_per_sequence - 1) / u.fps;
+    const double s0 = Travel(t0, u.speed, belt.ramp_time);
+    const double s1 = Travel(t1, u.speed, belt.ramp_time);
+    const double dist = std::max(0.2, std::abs(u.position.y()));
+    const double half = dist * std::tan(0.5 * cam.hfov_deg * kPi / 180.0) + 0.2;
+    const double lo = std::max(-half - s1, -0.5 * belt.length + 0.2);
+    const double hi = std::min(half - s0, 0.5 * belt.length - 0.2);
+    std::vector<sim::TargetSpec> list;
     double x = lo + rng.U(0.0, z.targets.spacing.max);
     double prev_d = 0.0;
-    while (x <= hi && c.rig.world.targets.list.size() < 60) {
+    while (x <= hi && list.size() < 60) {
       sim::TargetSpec t = base.rig.world.targets.tube;
-      t.diameter = std::min(rng.U(z.targets.diameter), c.rig.world.belt.width - 0.02);
+      t.diameter = std::min(rng.U(z.targets.diameter), belt.width - 0.02);
       x += 0.5 * (prev_d + t.diameter);
       if (x > hi) break;
       t.x = x;
-      const double room = std::max(0.0, 0.5 * c.rig.world.belt.width - 0.5 * t.diameter - 0.01);
+      const double room = std::max(0.0, 0.5 * belt.width - 0.5 * t.diameter - 0.01);
       const double lat = std::min(z.targets.lateral, room);
       t.y = rng.U(-lat, lat);
       if (z.colors.enabled) t.color = Jitter(t.color, z.colors.target_jitter, rng);
-      c.rig.world.targets.list.push_back(t);
+      list.push_back(t);
       prev_d = t.diameter;
       x += rng.U(z.targets.spacing);
     }
-    if (c.rig.world.targets.list.empty()) {
+    if (list.empty()) {
       sim::TargetSpec t = base.rig.world.targets.tube;
       t.x = 0.5 * (lo + hi);
-      c.rig.world.targets.list.push_back(t);
+      list.push_back(t);
     }
     json tubes = json::array();
-    for (const sim::TargetSpec& t : c.rig.world.targets.list) {
-      tubes.push_back({{"x", t.x}, {"y", t.y}, {"diameter", t.diameter}, {"color", Vec(t.color)}});
-    }
-    u["targets"] = tubes;
+    for (const sim::TargetSpec& t : list) tubes.push_back(TubeJson(t));
+    (*set)["targets.list"] = tubes;
   } else if (z.colors.enabled) {
-    sim::TargetSpec& tube = c.rig.world.targets.tube;
-    tube.color = Jitter(tube.color, z.colors.target_jitter, rng);
-    for (sim::TargetSpec& t : c.rig.world.targets.list)
-      t.color = Jitter(t.color, z.colors.target_jitter, rng);
+    (*set)["targets.tube.color"] =
+        Vec(Jitter(base.rig.world.targets.tube.color, z.colors.target_jitter, rng));
+    if (!base.rig.world.targets.list.empty()) {
+      json tubes = json::array();
+      for (sim::TargetSpec t : base.rig.world.targets.list) {
+        t.color = Jitter(t.color, z.colors.target_jitter, rng);
+        tubes.push_back(TubeJson(t));
+      }
+      (*set)["targets.list"] = tubes;
+    }
   }
 }
 
-// Distractor boxes beside and behind the belt, occluding posts in front of it.
-json AddTubeProps(const DatasetRandomization& z, Rng& rng, TubeBenchConfig* out) {
-  TubeBenchConfig& c = *out;
-  json props = json::array();
+// Distractor boxes beside and behind the belt, occluding posts in front of it (after the scene's
+// own props): scenery.props.
+void AddTubeProps(const TubeBenchConfig& base, const UnitRig& u, Rng& rng, json* set) {
+  const DatasetRandomization& z = base.dataset.randomize;
+  const sim::TubeBenchRigConfig& rig = base.rig;
+  std::vector<sim::PropConfig> props = rig.scenery.props;
   if (z.distractors.enabled) {
     const int n = rng.I(z.distractors.min, z.distractors.max);
     for (int i = 0; i < n; ++i) {
       sim::PropConfig p;
       p.size = Eigen::Vector3d(rng.U(0.1, 0.5), rng.U(0.1, 0.4), rng.U(0.1, 0.7));
-      const double y_lo = 0.5 * c.rig.world.belt.width + 0.1 + 0.5 * p.size.y();
-      const double y_hi = std::max(y_lo, c.rig.scenery.wall_y - 0.05 - 0.5 * p.size.y());
+      const double y_lo = 0.5 * rig.world.belt.width + 0.1 + 0.5 * p.size.y();
+      const double y_hi = std::max(y_lo, rig.scenery.wall_y - 0.05 - 0.5 * p.size.y());
       p.position = Eigen::Vector3d(rng.U(-1.5, 1.5), rng.U(y_lo, y_hi), 0.5 * p.size.z());
       p.yaw_deg = rng.U(0.0, 90.0);
       p.color = RandomColor(rng, z.colors.background_value);
-      c.rig.scenery.props.push_back(p);
-      props.push_back(PropJson(p));
+      props.push_back(p);
     }
   }
   if (z.occluders.enabled) {
@@ -162,145 +210,148 @@ json AddTubeProps(const DatasetRandomization& z, Rng& rng, TubeBenchConfig* out)
       const double w = rng.U(0.02, 0.07);
       p.size = Eigen::Vector3d(w, w, 2.0);
       const double f = rng.U(0.3, 0.7);
-      const sim::CameraConfig& cam = c.rig.camera;
-      const Eigen::Vector3d along = cam.position + f * (cam.look_at - cam.position);
+      const Eigen::Vector3d along = u.position + f * (u.look_at - u.position);
       const double half =
-          f * std::abs(cam.position.y()) * std::tan(0.5 * cam.hfov_deg * kPi / 180.0);
+          f * std::abs(u.position.y()) * std::tan(0.5 * rig.camera.hfov_deg * kPi / 180.0);
       p.position = Eigen::Vector3d(along.x() + rng.U(-half, half), along.y(), 1.0);
       p.color = RandomColor(rng, Range{0.15, 0.55});
-      c.rig.scenery.props.push_back(p);
-      props.push_back(PropJson(p));
+      props.push_back(p);
     }
   }
-  return props;
+  if (props.size() != rig.scenery.props.size()) (*set)["scenery.props"] = PropsJson(props, false);
+}
+
+// The scene loader's options for a unit: the command's, then the draws, each as --set key=value.
+SceneLoadOptions UnitLoadOptions(const DatasetScene& scene, const json& set, std::uint64_t seed) {
+  SceneLoadOptions load;
+  load.overrides = scene.overrides;
+  for (const auto& [key, value] : set.items())
+    load.overrides.push_back(key + "=" + YamlFlow(value));
+  load.seed = seed;
+  load.for_dataset = true;
+  return load;
+}
+
+// A draw the scene refuses: the unit's seed, the key and why.
+[[noreturn]] void RefuseDraw(const char* what, std::uint64_t seed, const InputError& e) {
+  throw std::runtime_error(std::string("the randomised scene of ") + what + " " +
+                           std::to_string(seed) + " is invalid at " + e.key() + ": " + e.message() +
+                           " (narrow the dataset.randomize ranges)");
 }
 
 }  // namespace
 
-// One unit's scene on the tube bench: the randomisation of the sequence.
-TubeBenchConfig RandomizeTube(const TubeBenchConfig& base, std::uint64_t unit_seed, json* used) {
-  TubeBenchConfig c = base;
-  c.seed = unit_seed;
+TubeBenchConfig RandomizeTube(const DatasetScene& scene, std::uint64_t unit_seed, json* used) {
+  const TubeBenchConfig& base = scene.tube;
   const DatasetConfig& d = base.dataset;
   const DatasetRandomization& z = d.randomize;
+  const sim::CameraConfig& cam = base.rig.camera;
   Rng rng(StreamSeed(unit_seed, kRandomizeStream));
-  c.rig.camera.fps =
-      base.rig.camera.fps / d.frame_stride;  // the unit's camera runs at the dataset rate
-  c.dataset.frame_stride = 1;
-  json& u = *used;
-  if (z.belt_speed.enabled) c.rig.world.belt.speed = rng.U(z.belt_speed.speed);
-  u["belt_speed"] = c.rig.world.belt.speed;
+  json set = json::object(), drawn = json::object();
+  const double fps = cam.fps / d.frame_stride;  // the unit's camera runs at the dataset rate
+  set["camera.fps"] = fps;
+  set["dataset.frame_stride"] = 1;
+  double speed = base.rig.world.belt.speed;
+  if (z.belt_speed.enabled) set["belt.speed"] = speed = rng.U(z.belt_speed.speed);
   if (z.sensor_noise.enabled) {
-    c.rig.camera.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
-    c.rig.camera.depth.subpixel = rng.U(z.sensor_noise.depth_subpixel);
-    c.rig.camera.exposure_ms =
-        std::min({rng.U(z.sensor_noise.exposure_ms), 1000.0 / c.rig.camera.fps,
-                  2000.0 * c.rig.camera.first_frame_time});
+    set["camera.rgb_noise_std"] = rng.U(z.sensor_noise.rgb_std);
+    set["camera.depth.subpixel"] = rng.U(z.sensor_noise.depth_subpixel);
+    set["camera.exposure_ms"] =
+        std::min({rng.U(z.sensor_noise.exposure_ms), 1000.0 / fps, 2000.0 * cam.first_frame_time});
     // The drawn exposure holds; the camera's auto exposure sets the gain (so a short exposure
     // is a noisy one, as on the sensor).
-    if (c.rig.camera.exposure_mode == sim::render::ExposureMode::kAuto) {
-      c.rig.camera.exposure_mode = sim::render::ExposureMode::kShutterPriority;
+    if (cam.exposure_mode == sim::render::ExposureMode::kAuto) {
+      set["camera.exposure_mode"] = "shutter_priority";
     }
   }
-  u["sensor"] = {{"rgb_noise_std", c.rig.camera.rgb_noise_std},
-                 {"depth_subpixel", c.rig.camera.depth.subpixel},
-                 {"exposure_ms", c.rig.camera.exposure_ms}};
+  Eigen::Vector3d position = cam.position, look_at = cam.look_at;
   if (z.camera_pose.enabled) {
     const double p = z.camera_pose.position, l = z.camera_pose.look_at;
-    c.rig.camera.position += Eigen::Vector3d(rng.U(-p, p), rng.U(-p, p), rng.U(-p, p));
-    c.rig.camera.look_at += Eigen::Vector3d(rng.U(-l, l), rng.U(-l, l), rng.U(-l, l));
+    position += Eigen::Vector3d(rng.U(-p, p), rng.U(-p, p), rng.U(-p, p));
+    look_at += Eigen::Vector3d(rng.U(-l, l), rng.U(-l, l), rng.U(-l, l));
+    set["camera.position"] = Vec(position);
+    set["camera.look_at"] = Vec(look_at);
   }
-  u["camera"] = {{"position", Vec(c.rig.camera.position)}, {"look_at", Vec(c.rig.camera.look_at)}};
   if (z.lighting.enabled) {
-    c.rig.lighting =
-        DrawLighting(z.lighting, (c.rig.camera.position - c.rig.camera.look_at).normalized(), rng,
-                     &u["lighting"]);
+    set["lighting"] =
+        DrawLighting(z.lighting, (position - look_at).normalized(), rng, &drawn["lighting"]);
   }
   if (z.colors.enabled && z.colors.background) {
-    c.rig.world.belt.color = RandomColor(rng, z.colors.background_value);
-    c.rig.world.belt.frame_color = RandomColor(rng, z.colors.background_value);
-    c.rig.scenery.floor_color = RandomColor(rng, z.colors.background_value);
-    c.rig.scenery.wall_color = RandomColor(rng, z.colors.background_value);
-    u["colors"] = {{"belt", Vec(c.rig.world.belt.color)},
-                   {"frame", Vec(c.rig.world.belt.frame_color)},
-                   {"floor", Vec(c.rig.scenery.floor_color)},
-                   {"wall", Vec(c.rig.scenery.wall_color)}};
+    set["belt.color"] = Vec(RandomColor(rng, z.colors.background_value));
+    set["belt.frame_color"] = Vec(RandomColor(rng, z.colors.background_value));
+    set["scenery.floor_color"] = Vec(RandomColor(rng, z.colors.background_value));
+    set["scenery.wall_color"] = Vec(RandomColor(rng, z.colors.background_value));
   }
   if (z.textures.enabled) {
-    c.rig.world.belt.texture_tile =
-        std::min(100.0, c.rig.world.belt.texture_tile * rng.U(z.textures.scale));
+    set["belt.texture_tile"] =
+        std::min(100.0, base.rig.world.belt.texture_tile * rng.U(z.textures.scale));
     // A procedural texture (or, a quarter of the time, the asset's own) per surface kind.
-    c.rig.world.belt.texture_variant = TextureVariant(rng, 0.75);
-    c.rig.world.targets.texture_variant = TextureVariant(rng, 0.75);
-    c.rig.scenery.texture_variant = TextureVariant(rng, 0.75);
+    set["belt.texture_variant"] = TextureVariant(rng, 0.75);
+    set["targets.texture_variant"] = TextureVariant(rng, 0.75);
+    set["scenery.texture_variant"] = TextureVariant(rng, 0.75);
   }
-  u["textures"] = {{"belt_texture_tile", c.rig.world.belt.texture_tile},
-                   {"belt_variant", c.rig.world.belt.texture_variant},
-                   {"tube_variant", c.rig.world.targets.texture_variant},
-                   {"box_variant", c.rig.scenery.texture_variant}};
-
-  PlaceTubes(base, z, rng, &c, &u);
-  u["props"] = AddTubeProps(z, rng, &c);
+  const UnitRig unit{fps, speed, position, look_at};
+  PlaceTubes(base, unit, rng, &set);
+  AddTubeProps(base, unit, rng, &set);
+  *used = {{"set", set}, {"drawn", drawn}};
   try {
-    c.Validate();
-  } catch (const ConfigError& e) {
-    throw std::runtime_error("the randomised scene of unit seed " + std::to_string(unit_seed) +
-                             " is invalid at " + e.key() + ": " + e.message() +
-                             " (narrow the dataset.randomize ranges)");
+    return LoadSceneFromString(scene.text, scene.path, scene.base_dir,
+                               UnitLoadOptions(scene, set, unit_seed));
+  } catch (const InputError& e) {
+    RefuseDraw("unit seed", unit_seed, e);
   }
-  return c;
 }
 
-// One view of a litchi cluster: lighting, backdrop, camera positions, noise, colours, props.
-LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t view_seed,
+LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_seed,
                                   const Eigen::Vector3d& cluster_centre,
                                   std::vector<sim::ClusterSpec>* specs, json* used) {
-  LitchiBenchConfig c = base;
+  const LitchiBenchConfig& base = scene.litchi_config;
+  const sim::LitchiRigConfig& rig = base.rig;
   const DatasetConfig& d = base.dataset;
   const DatasetRandomization& z = d.randomize;
   Rng rng(StreamSeed(view_seed, kRandomizeStream));
-  json& u = *used;
+  json set = json::object(), drawn = json::object();
   if (z.sensor_noise.enabled) {
-    c.rig.stereo.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
-    c.rig.rgbd.rgb_noise_std = rng.U(z.sensor_noise.rgb_std);
-    c.rig.rgbd.depth.subpixel = rng.U(z.sensor_noise.depth_subpixel);
+    set["stereo.rgb_noise_std"] = rng.U(z.sensor_noise.rgb_std);
+    set["rgbd.rgb_noise_std"] = rng.U(z.sensor_noise.rgb_std);
+    set["rgbd.depth.subpixel"] = rng.U(z.sensor_noise.depth_subpixel);
   }
-  u["sensor"] = {{"stereo_rgb_noise_std", c.rig.stereo.rgb_noise_std},
-                 {"rgbd_rgb_noise_std", c.rig.rgbd.rgb_noise_std},
-                 {"rgbd_depth_subpixel", c.rig.rgbd.depth.subpixel}};
+  Eigen::Vector3d stereo = rig.stereo.position, rgbd = rig.rgbd.position;
   if (z.camera_pose.enabled) {
     const double p = z.camera_pose.position;
     const Eigen::Vector3d shift(rng.U(-p, p), rng.U(-p, p), rng.U(-p, p));
-    c.rig.stereo.position += shift;
-    c.rig.rgbd.position += shift;
+    stereo += shift;
+    rgbd += shift;
+    set["stereo.position"] = Vec(stereo);
+    set["rgbd.position"] = Vec(rgbd);
   }
-  u["camera"] = {{"stereo_position", Vec(c.rig.stereo.position)},
-                 {"rgbd_position", Vec(c.rig.rgbd.position)}};
-  const Eigen::Vector3d cam =
-      d.camera == DatasetCamera::kRgbd ? c.rig.rgbd.position
-      : d.camera == DatasetCamera::kRight
-          ? c.rig.stereo.position + Eigen::Vector3d(c.rig.stereo.baseline, 0, 0)
-          : c.rig.stereo.position;
+  const Eigen::Vector3d cam = d.camera == DatasetCamera::kRgbd ? rgbd
+                              : d.camera == DatasetCamera::kRight
+                                  ? stereo + Eigen::Vector3d(rig.stereo.baseline, 0, 0)
+                                  : stereo;
   if (z.lighting.enabled) {
-    c.rig.lighting =
-        DrawLighting(z.lighting, (cam - cluster_centre).normalized(), rng, &u["lighting"]);
+    set["lighting"] =
+        DrawLighting(z.lighting, (cam - cluster_centre).normalized(), rng, &drawn["lighting"]);
   }
   if (z.textures.enabled) {
-    c.rig.fruit_texture_variant = TextureVariant(rng, 0.5);
-    c.rig.background_texture_variant = TextureVariant(rng, 0.75);
+    set["fruit_texture_variant"] = TextureVariant(rng, 0.5);
+    set["background_texture_variant"] = TextureVariant(rng, 0.75);
   }
-  u["textures"] = {{"fruit_variant", c.rig.fruit_texture_variant},
-                   {"background_variant", c.rig.background_texture_variant}};
   if (z.colors.enabled) {
-    for (sim::ClusterSpec& spec : *specs)
-      for (sim::FruitSpec& f : spec.fruits) f.color = Jitter(f.color, z.colors.target_jitter, rng);
-    if (z.colors.background) c.rig.background_color = RandomColor(rng, z.colors.background_value);
+    // The fruits' colours are the clusters' (generated from the seed), not a scene key.
     json fruits = json::array();
-    for (const sim::ClusterSpec& spec : *specs)
-      for (const sim::FruitSpec& f : spec.fruits) fruits.push_back(Vec(f.color));
-    u["colors"] = {{"fruits", fruits}, {"background", Vec(c.rig.background_color)}};
+    for (sim::ClusterSpec& spec : *specs) {
+      for (sim::FruitSpec& f : spec.fruits) {
+        f.color = Jitter(f.color, z.colors.target_jitter, rng);
+        fruits.push_back(Vec(f.color));
+      }
+    }
+    drawn["fruit_colors"] = fruits;
+    if (z.colors.background) {
+      set["background_color"] = Vec(RandomColor(rng, z.colors.background_value));
+    }
   }
-  json props = json::array();
+  std::vector<sim::PropConfig> props = rig.props;
   if (z.distractors.enabled) {
     const int n = rng.I(z.distractors.min, z.distractors.max);
     for (int i = 0; i < n; ++i) {
@@ -310,8 +361,7 @@ LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t v
           cluster_centre + Eigen::Vector3d(rng.U(-0.6, 0.6), rng.U(0.25, 0.85), rng.U(-0.6, 0.3));
       p.yaw_deg = rng.U(0.0, 90.0);
       p.color = RandomColor(rng, z.colors.background_value);
-      c.rig.props.push_back(p);
-      props.push_back(PropJson(p));
+      props.push_back(p);
     }
   }
   if (z.occluders.enabled) {
@@ -328,18 +378,17 @@ LitchiBenchConfig RandomizeLitchi(const LitchiBenchConfig& base, std::uint64_t v
       p.yaw_deg = rng.U(-30.0, 30.0);
       p.pitch_deg = rng.U(60.0, 120.0);
       p.color = Jitter(base.world.cluster.leaf_color, 0.2, rng);
-      c.rig.props.push_back(p);
-      props.push_back(PropJson(p));
+      props.push_back(p);
     }
   }
-  u["props"] = props;
+  if (props.size() != rig.props.size()) set["props"] = PropsJson(props, true);
+  *used = {{"set", set}, {"drawn", drawn}};
   try {
-    c.Validate();
-  } catch (const ConfigError& e) {
-    throw std::runtime_error("the randomised scene of view seed " + std::to_string(view_seed) +
-                             " is invalid at " + e.key() + ": " + e.message() +
-                             " (narrow the dataset.randomize ranges)");
+    return LoadLitchiSceneFromString(scene.text, scene.path, scene.base_dir,
+                                     UnitLoadOptions(scene, set, view_seed));
+  } catch (const InputError& e) {
+    RefuseDraw("view seed", view_seed, e);
   }
-  return c;
 }
+
 }  // namespace silbench::experiments::dataset_detail

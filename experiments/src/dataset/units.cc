@@ -222,7 +222,7 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
                  UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
   auto t0 = std::chrono::steady_clock::now();
   json used;
-  const TubeBenchConfig c = RandomizeTube(scene.tube, unit_seed, &used);
+  const TubeBenchConfig c = RandomizeTube(scene, unit_seed, &used);
   if (!renderers->tube) {
     const sim::RenderSize size = sim::TubeBenchRenderSize(c.rig.camera);
     renderers->tube =
@@ -355,8 +355,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
         StreamSeed(unit_seed, kRandomizeStream, static_cast<std::uint64_t>(r));
     json used;
     std::vector<sim::ClusterSpec> look = u.stage->specs();
-    LitchiBenchConfig c = RandomizeLitchi(base, view_seed, u.centre, &look, &used);
-    c.seed = view_seed;
+    const LitchiBenchConfig c = RandomizeLitchi(scene, view_seed, u.centre, &look, &used);
     if (!renderers->stereo) {
       renderers->stereo = std::make_unique<sim::render::Renderer>(
           c.rig.stereo.width, c.rig.stereo.height, c.rig.gl_backend);

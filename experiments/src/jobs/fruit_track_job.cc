@@ -92,12 +92,16 @@ void TruthBoxes(const sim::RgbdFrame& f, const sim::OrchardSpec& tree, double mi
   }
 }
 
-std::unique_ptr<perception::Detector> MakeFruitDetector(const LitchiBenchConfig& config) {
+std::unique_ptr<perception::Detector> MakeFruitDetector(const LitchiBenchConfig& config) try {
   const FruitTrackConfig& k = config.fruit_track;
   if (k.detector.kind == perception::DetectorKind::kOnnx)
     return perception::MakeDetector(k.detector);
-  return std::make_unique<perception::FruitDetector>(
-      k.ClassicalFruits(config.picking.fruit_split, FruitSplitReferenceDistance() / k.distance));
+  const perception::FruitDetectorConfig c =
+      k.ClassicalFruits(config.picking.fruit_split, FruitSplitReferenceDistance() / k.distance);
+  ValidatePrefixed("picking.fruit_", c.split);  // scaled to the distance; the loader: unscaled
+  return std::make_unique<perception::FruitDetector>(c);
+} catch (const ConfigError& e) {
+  throw InputError(config.source_file, "fruit_track.distance", 0, e.what());
 }
 
 ImageRgb8 DrawFrame(const ImageRgb8& rgb, const FrameRecord& frame,

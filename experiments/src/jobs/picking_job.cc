@@ -11,7 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
+#include <utility>
 
+#include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/core/statistics.h"
@@ -68,18 +70,50 @@ std::vector<perception::PickingMethod> ParsePickingMethods(const std::string& te
 
 namespace {
 
+// The methods' configs with their pixel constants scaled to one camera's view of the cluster
+// (`scale`: its picking.*_pixel_scale). The fruit split's constants are for the RGB-D camera's
+// view (picking.rgbd_pixel_scale).
+struct ScaledMethods {
+  ScaledMethods(const perception::PickingConfig& c, double scale)
+      : method(c.method.Scaled(scale)),
+        split(c.fruit_split.Scaled(scale / c.rgbd_pixel_scale)),
+        normals(c.normals.Scaled(scale)) {}
+  const perception::KmeansHarrisConfig method;
+  const perception::FruitSplitConfig split;
+  const perception::NormalsConfig normals;
+};
+
+// PickingConfig::Validate (the scene loader) checks the constants unscaled; scaled to a camera's
+// view they must stay in range too: InputError naming picking.pixel_scale otherwise.
+void CheckScaledMethods(const LitchiBenchConfig& config) {
+  const perception::PickingConfig& c = config.picking;
+  const std::pair<const char*, double> cameras[] = {{"stereo", c.stereo_pixel_scale},
+                                                    {"RGB-D", c.rgbd_pixel_scale}};
+  for (const auto& [camera, scale] : cameras) {
+    const ScaledMethods m(c, scale);
+    try {
+      m.method.Validate();
+      ValidatePrefixed("fruit_", m.split);
+      ValidatePrefixed("normals_", m.normals);
+    } catch (const ConfigError& e) {
+      throw InputError(config.source_file, "picking.pixel_scale", 0,
+                       std::string("the ") + camera + " camera's pixel scale " +
+                           check::Number(scale) + " takes picking." + e.key() +
+                           " out of range: " + e.message());
+    }
+  }
+}
+
 // The picking methods for one camera, their pixel constants scaled to its view of the cluster.
 struct CameraPickers {
-  // The fruit split's constants are for the RGB-D camera's view (picking.rgbd_pixel_scale).
   CameraPickers(const perception::PickingConfig& c, double scale,
                 const perception::OnnxSegmenter* segmenter)
-      : method(c.method.Scaled(scale)),
-        kmeans(method),
-        midline(method, c.midline_height),
-        normals(method, c.fruit_split.Scaled(scale / c.rgbd_pixel_scale), c.normals.Scaled(scale),
-                segmenter) {}
+      : scaled(c, scale),
+        kmeans(scaled.method),
+        midline(scaled.method, c.midline_height),
+        normals(scaled.method, scaled.split, scaled.normals, segmenter) {}
   perception::ClusterSegmentation Segment(const ImageRgb8& rgb) const {
-    return perception::SegmentCluster(rgb, method);
+    return perception::SegmentCluster(rgb, scaled.method);
   }
   // `seg`: Segment(rgb), made once for all the methods.
   perception::PickingResult Find(perception::PickingMethod m, const ImageRgb8& rgb,
@@ -93,7 +127,7 @@ struct CameraPickers {
         return kmeans.Find(rgb, seg);
     }
   }
-  const perception::KmeansHarrisConfig method;
+  const ScaledMethods scaled;
   const perception::KmeansHarrisPicker kmeans;
   const perception::MidlinePicker midline;
   const perception::NormalsPicker normals;
@@ -406,22 +440,19 @@ std::vector<ClusterResult> RunClustersInWorkers(
   std::unique_ptr<PickingStack> stack;  // each worker's own, made on first use
   std::unique_ptr<sim::LitchiRig> rig;
   SharedBlock<std::atomic<int>> done;
-  WorkerPoolOptions pool;
-  pool.workers = jobs;
-  pool.stop_on_failure = true;
-  pool.name = [](int c) { return "cluster " + std::to_string(c); };
-  std::string failure;
-  pool.on_failure = [&](int c, const std::string& how) {
-    if (failure.empty()) failure = "cluster " + std::to_string(c) + " failed (" + how + ")";
-  };
+  FileTasks tasks;
+  tasks.tasks = o.clusters;
+  tasks.workers = jobs;
+  tasks.noun = "cluster";
+  tasks.file = [&work](int c) { return (work / (std::to_string(c) + ".json")).string(); };
   io::ProgressLine progress(o.progress);
   if (progress.enabled()) {
-    pool.on_tick = [&] {
+    tasks.on_tick = [&] {
       progress.Print("picking: %d/%d clusters, %.2f clusters/s", done->load(), o.clusters,
                      done->load() / std::max(progress.elapsed_s(), 1e-9));
     };
   }
-  RunWorkerPool(o.clusters, pool, [&](int c) {
+  const std::string failure = RunFileTasks(tasks, [&](int c) {
     if (!stack) {
       stack = std::make_unique<PickingStack>(config.picking);
       if (k) stack->rectifier = std::make_unique<perception::StereoRectifier>(*k);
@@ -429,16 +460,15 @@ std::vector<ClusterResult> RunClustersInWorkers(
     }
     const ClusterResult r =
         RunCluster(config, *stack, methods, c, rig.get(), o.images ? out->Path(ImageName(c)) : "");
-    io::WriteFileAtomic((work / (std::to_string(c) + ".json")).string(), ToJson(r).dump());
+    io::WriteFileAtomic(tasks.file(c), ToJson(r).dump());
     done->fetch_add(1);
   });
   progress.End();
   std::vector<ClusterResult> results;
-  for (int c = 0; c < o.clusters && failure.empty(); ++c) {
-    const std::filesystem::path f = work / (std::to_string(c) + ".json");
-    if (!std::filesystem::exists(f)) failure = "cluster " + std::to_string(c) + " is missing";
-    if (failure.empty())
-      results.push_back(FromJson(nlohmann::json::parse(io::ReadFile(f.string()))));
+  if (failure.empty()) {
+    for (int c = 0; c < o.clusters; ++c) {
+      results.push_back(FromJson(nlohmann::json::parse(io::ReadFile(tasks.file(c)))));
+    }
   }
   std::filesystem::remove_all(work);
   if (!failure.empty()) throw std::runtime_error(failure + "; nothing was written to " + o.out_dir);
@@ -464,6 +494,7 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
                      "an orchard: section); an orchard scene runs with silbench preposition");
   }
   const std::vector<perception::PickingMethod> methods = ParsePickingMethods(o.method);
+  CheckScaledMethods(config);
   std::unique_ptr<io::StagedOutputDir> out;
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
   if (out && o.images) std::filesystem::create_directories(out->Path("images"));

@@ -78,18 +78,17 @@ void Record(const RecordedFrame& f, const perception::PipelineOutput& out, bool*
 }
 
 // One processed frame as MOTChallenge scores it (1-based frame numbers): the targets in view
-// (those too little visible to label, by the dataset's thresholds, are distractors) and the
-// tracks' Kalman boxes.
+// (those too little visible, by the scene's scoring thresholds, are distractors) and the tracks'
+// Kalman boxes.
 void RecordMot(std::int64_t index, const sim::FrameTruth& truth,
-               const std::vector<perception::Track>& tracks, const DatasetConfig& labels,
+               const std::vector<perception::Track>& tracks, const DistractorThresholds& labels,
                BenchRunResult* r) {
   std::vector<MotBox>& gt = r->mot_truth[index + 1];
   for (const sim::ObjectTruth& o : truth.objects) {
     MotBox b;
     b.id = o.id;
     b.box = {o.bbox_px[0], o.bbox_px[1], o.bbox_px[2], o.bbox_px[3]};
-    b.distractor = o.visible_fraction < labels.min_visible_fraction ||
-                   o.visible_pixels < labels.min_visible_pixels;
+    b.distractor = labels.IsDistractor(o.visible_fraction, o.visible_pixels);
     b.visibility = o.visible_fraction;
     gt.push_back(b);
   }
@@ -128,7 +127,7 @@ class PassLoop {
   PassLoop(const TubeBenchConfig& config, std::shared_ptr<perception::Detector> detector)
       : pipeline_(config.pipeline, PipelineCameraOf(config.rig.camera), std::move(detector),
                   config.seed),
-        labels_(config.dataset),
+        labels_(config.scoring),
         events_(IsEventsStack(config.pipeline)) {}
 
   perception::TriggerPipeline& pipeline() { return pipeline_; }
@@ -177,7 +176,7 @@ class PassLoop {
 
  private:
   perception::TriggerPipeline pipeline_;
-  DatasetConfig labels_;
+  DistractorThresholds labels_;
   TrackTruthAssociator association_;
   BenchRunResult r_;
   bool pta_high_ = false;

@@ -19,7 +19,7 @@ void EdgeDeviceConfig::Validate() const {
 }
 
 EdgeDevice::EdgeDevice(const EdgeDeviceConfig& config, std::uint64_t run_seed)
-    : config_(config),
+    : config_(RequireValid(config, "EdgeDeviceConfig")),
       rng_(StreamSeed(run_seed, kDeviceStream)),
       jitter_(-0.5 * config.jitter_ms, 0.5 * config.jitter_ms) {}
 

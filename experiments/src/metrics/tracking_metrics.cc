@@ -227,6 +227,11 @@ void CountHota(const std::vector<Step>& steps, int num_gt, int num_tr, TrackingC
 
 }  // namespace
 
+void DistractorThresholds::Validate() const {
+  check::InRange("min_visible_fraction", min_visible_fraction, 0.0, 1.0);
+  check::InRange("min_visible_pixels", min_visible_pixels, 1, 1 << 24);
+}
+
 MotSequence MotSequenceOf(const MotFrameBoxes& truth, const MotFrameBoxes& tracks) {
   std::map<std::int64_t, MotFrame> frames;
   for (const auto& [f, boxes] : truth) frames[f].truth = boxes;

@@ -25,6 +25,7 @@ void TubeBenchConfig::Validate() const {
   ValidateSection("perception", pipeline);
   ValidateSection("perception.device", device);
   ValidateSection("perception.calibration", calibration);
+  ValidateSection("scoring", scoring);
   ValidateSection("dataset", dataset);
   if (dataset.camera != DatasetCamera::kRgbd) {
     throw ConfigError("dataset.camera", std::string("must be one of rgbd, got '") +

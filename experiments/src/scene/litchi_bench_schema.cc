@@ -238,13 +238,19 @@ void ReadFruitTrack(YamlReader& r, const YAML::Node& n, FruitTrackConfig* k) {
 
 void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c,
                      std::string* assets_dir) {
-  r.ExpectMap(root, "",
-              {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo",
-               "rgbd", "lighting", "render", "background_color", "picking", "preposition",
-               "fruit_track", "dataset"});
+  r.ExpectMap(
+      root, "",
+      {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo", "rgbd",
+       "lighting", "render", "background_color", "fruit_texture_variant",
+       "background_texture_variant", "props", "picking", "preposition", "fruit_track", "dataset"});
   ReadSeed(r, root, &c->seed);
   r.String(root, "", "assets_dir", assets_dir);
   r.Vector3(root, "", "background_color", &c->rig.background_color);
+  for (const Field& f : {Variant("fruit_texture_variant", &c->rig.fruit_texture_variant),
+                         Variant("background_texture_variant", &c->rig.background_texture_variant),
+                         Props("props", &c->rig.props, true)}) {
+    f.read(r, root, "");
+  }
   if (const YAML::Node n = root["physics"]) {
     sim::PhysicsConfig& p = c->world.physics;
     ReadFields(r, n, "physics", {Num("rate_hz", &p.rate_hz), Num("gravity", &p.gravity)});

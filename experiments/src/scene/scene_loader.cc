@@ -116,6 +116,33 @@ void ReadLighting(YamlReader& r, const YAML::Node& n, sim::LightingConfig* l) {
               Flag("shadows", &l->shadows)});
 }
 
+// A list of static props: each {[shape: box | leaf,] position, size, yaw_deg, pitch_deg, color}.
+Field Props(const char* name, std::vector<sim::PropConfig>* out, bool shapes) {
+  return {
+      name, [name, out, shapes](YamlReader& r, const YAML::Node& m, const std::string& p) {
+        const YAML::Node list = m[name];
+        if (!list) return;
+        const std::string key = YamlReader::Join(p, name);
+        if (!list.IsSequence()) r.Fail(key, YamlReader::LineOf(list), "expected a list of props");
+        out->clear();
+        for (std::size_t i = 0; i < list.size(); ++i) {
+          const std::string k = key + "[" + std::to_string(i) + "]";
+          r.NoteLine(k, YamlReader::LineOf(list[i]));
+          sim::PropConfig prop;
+          std::vector<Field> fields{Vec("position", &prop.position), Vec("size", &prop.size),
+                                    Num("yaw_deg", &prop.yaw_deg),
+                                    Num("pitch_deg", &prop.pitch_deg), Vec("color", &prop.color)};
+          if (shapes) {
+            fields.insert(fields.begin(),
+                          Pick("shape", &prop.shape,
+                               {{"box", sim::PropShape::kBox}, {"leaf", sim::PropShape::kLeaf}}));
+          }
+          ReadFields(r, list[i], k, fields);
+          out->push_back(prop);
+        }
+      }};
+}
+
 // render: which OpenGL backend draws the frames (the pixels are the same on llvmpipe either way).
 void ReadRender(YamlReader& r, const YAML::Node& n, sim::render::GlBackend* backend) {
   ReadFields(r, n, "render",
@@ -435,31 +462,8 @@ std::string BaseDirOf(const std::string& path) {
   return base.empty() ? "." : base.string();
 }
 
-}  // namespace
-
-TubeBenchConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
-                                    const std::string& base_dir, const SceneLoadOptions& options) {
-  return Build(ParseYamlText(yaml_text, display_name), display_name, base_dir, options);
-}
-
-TubeBenchConfig LoadScene(const std::string& path, const SceneLoadOptions& options) {
-  return Build(ParseYamlFile(path, "scene file"), path, BaseDirOf(path), options);
-}
-
-Bench SceneBench(const std::string& path) {
-  const YAML::Node root = ParseYamlFile(path, "scene file");
-  if (root && root.IsMap() && root["bench"]) {
-    try {
-      return root["bench"].as<std::string>() == "litchi" ? Bench::kLitchi : Bench::kTube;
-    } catch (const YAML::Exception&) {
-      throw InputError(path, "bench", YamlReader::LineOf(root["bench"]), "expected a word");
-    }
-  }
-  return Bench::kTube;
-}
-
-LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options) {
-  YAML::Node root = ParseYamlFile(path, "scene file");
+LitchiBenchConfig BuildLitchi(YAML::Node root, const std::string& path, const std::string& base_dir,
+                              const SceneLoadOptions& options) {
   CheckIsMap(root, path);
   YamlReader reader(path, ApplyOverrides(root, options), options.override_origins);
   std::string bench;
@@ -474,12 +478,12 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
   ReadLitchiScene(reader, root, &config, &assets_dir);
   if (options.seed) config.seed = *options.seed;
   config.source_file = path;
-  config.rig.assets_dir = AssetsDir(options, BaseDirOf(path), assets_dir);
-  ResolveModelPath(reader, BaseDirOf(path), "preposition.detector.model", "",
+  config.rig.assets_dir = AssetsDir(options, base_dir, assets_dir);
+  ResolveModelPath(reader, base_dir, "preposition.detector.model", "",
                    &config.preposition.detector.onnx.model);
-  ResolveModelPath(reader, BaseDirOf(path), "picking.segmenter.model", "",
+  ResolveModelPath(reader, base_dir, "picking.segmenter.model", "",
                    &config.picking.segmenter.net.model);
-  ResolveModelPath(reader, BaseDirOf(path), "fruit_track.detector.model", "",
+  ResolveModelPath(reader, base_dir, "fruit_track.detector.model", "",
                    &config.fruit_track.detector.onnx.model);
   try {
     config.ResolveDisparityRange();
@@ -508,6 +512,40 @@ LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOption
     }
   }
   return config;
+}
+
+}  // namespace
+
+TubeBenchConfig LoadSceneFromString(const std::string& yaml_text, const std::string& display_name,
+                                    const std::string& base_dir, const SceneLoadOptions& options) {
+  return Build(ParseYamlText(yaml_text, display_name), display_name, base_dir, options);
+}
+
+TubeBenchConfig LoadScene(const std::string& path, const SceneLoadOptions& options) {
+  return Build(ParseYamlFile(path, "scene file"), path, BaseDirOf(path), options);
+}
+
+Bench SceneBench(const std::string& path) {
+  const YAML::Node root = ParseYamlFile(path, "scene file");
+  if (root && root.IsMap() && root["bench"]) {
+    try {
+      return root["bench"].as<std::string>() == "litchi" ? Bench::kLitchi : Bench::kTube;
+    } catch (const YAML::Exception&) {
+      throw InputError(path, "bench", YamlReader::LineOf(root["bench"]), "expected a word");
+    }
+  }
+  return Bench::kTube;
+}
+
+LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options) {
+  return BuildLitchi(ParseYamlFile(path, "scene file"), path, BaseDirOf(path), options);
+}
+
+LitchiBenchConfig LoadLitchiSceneFromString(const std::string& yaml_text,
+                                            const std::string& display_name,
+                                            const std::string& base_dir,
+                                            const SceneLoadOptions& options) {
+  return BuildLitchi(ParseYamlText(yaml_text, display_name), display_name, base_dir, options);
 }
 
 }  // namespace silbench::experiments

@@ -16,6 +16,9 @@ namespace silbench::experiments::scene_schema {
 
 // Sections both benches read (scene_loader.cc).
 void ReadLighting(YamlReader& r, const YAML::Node& n, sim::LightingConfig* l);
+// `name`: a list of {position, size, yaw_deg, pitch_deg, color}, with `shapes` also
+// shape: box | leaf (the tube bench's scenery.props are boxes; the litchi bench's props either).
+Field Props(const char* name, std::vector<sim::PropConfig>* out, bool shapes);
 void ReadRender(YamlReader& r, const YAML::Node& n, sim::render::GlBackend* backend);
 void ReadDepth(YamlReader& r, const YAML::Node& n, const std::string& p,
                sim::render::DepthNoiseConfig* d);

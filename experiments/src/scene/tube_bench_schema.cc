@@ -43,7 +43,7 @@ void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) 
          Num("ripple_amplitude", &b.ripple_amplitude), Num("ripple_frequency", &b.ripple_frequency),
          Num("friction", &b.friction), Num("restitution", &b.restitution), Vec("color", &b.color),
          Vec("frame_color", &b.frame_color), Text("asset", &b.asset),
-         Num("texture_tile", &b.texture_tile)});
+         Num("texture_tile", &b.texture_tile), Variant("texture_variant", &b.texture_variant)});
   }
   if (const YAML::Node n = root["encoder"]) {
     ReadFields(
@@ -55,7 +55,7 @@ void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) 
     ReadFields(r, n, "targets",
                {Int("count", &t.count), Num("spacing", &t.spacing), Num("first_x", &t.first_x),
                 Num("spacing_jitter", &t.spacing_jitter), Num("friction", &t.friction),
-                Text("asset", &t.asset)},
+                Text("asset", &t.asset), Variant("texture_variant", &t.texture_variant)},
                {"tube", "list"});
     if (const YAML::Node tube = n["tube"]) ReadTube(r, tube, "targets.tube", &t.tube, false);
     if (const YAML::Node list = n["list"]) {
@@ -192,13 +192,18 @@ void ReadTubeScene(YamlReader& r, const YAML::Node& root, TubeBenchConfig* c,
                    std::string* assets_dir) {
   r.ExpectMap(root, "",
               {"seed", "assets_dir", "physics", "belt", "encoder", "targets", "beam_sensor",
-               "camera", "lighting", "scenery", "render", "perception", "dataset"});
+               "camera", "lighting", "scenery", "render", "perception", "scoring", "dataset"});
   ReadSeed(r, root, &c->seed);
   r.String(root, "", "assets_dir", assets_dir);
   ReadWorld(r, root, &c->rig.world);
   if (const YAML::Node n = root["camera"]) ReadCamera(r, n, &c->rig.camera);
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);
   if (const YAML::Node n = root["render"]) ReadRender(r, n, &c->rig.gl_backend);
+  if (const YAML::Node n = root["scoring"]) {
+    ReadFields(r, n, "scoring",
+               {Num("min_visible_fraction", &c->scoring.min_visible_fraction),
+                Int("min_visible_pixels", &c->scoring.min_visible_pixels)});
+  }
   if (const YAML::Node n = root["dataset"]) ReadDataset(r, n, &c->dataset);
   if (const YAML::Node n = root["perception"]) ReadPerception(r, n, c);
   if (const YAML::Node n = root["scenery"]) {
@@ -206,7 +211,8 @@ void ReadTubeScene(YamlReader& r, const YAML::Node& root, TubeBenchConfig* c,
     ReadFields(r, n, "scenery",
                {Flag("floor", &s.floor), Vec("floor_color", &s.floor_color), Flag("wall", &s.wall),
                 Num("wall_y", &s.wall_y), Vec("wall_color", &s.wall_color),
-                Text("box_asset", &s.box_asset)});
+                Text("box_asset", &s.box_asset), Variant("texture_variant", &s.texture_variant),
+                Props("props", &s.props, false)});
   }
 }
 

@@ -176,6 +176,20 @@ Field Coefficients(const char* name, std::array<double, 5>* out) {
             r.Numbers(m, p, name, out->data(), 5);
           }};
 }
+Field Variant(const char* name, std::uint64_t* out) {
+  return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            const YAML::Node n = m[name];
+            if (!n) return;
+            const char* what = "an integer in [0, 18446744073709551615]";
+            if (n.IsScalar() && !n.Scalar().empty() && n.Scalar()[0] == '-') {
+              r.Fail(YamlReader::Join(p, name), YamlReader::LineOf(n),
+                     std::string("expected ") + what + ", got '" + n.Scalar() + "'");
+            }
+            unsigned long long v = 0;
+            r.Scalar(m, p, name, &v, what);
+            *out = v;
+          }};
+}
 Field Span(const char* name, Range* out) {
   return {name, [name, out](YamlReader& r, const YAML::Node& m, const std::string& p) {
             r.RangeOf(m, p, name, out);

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -121,6 +122,8 @@ Field Flag(const char* name, bool* out);
 Field Vec(const char* name, Eigen::Vector3d* out);
 Field Span(const char* name, Range* out);
 Field Coefficients(const char* name, std::array<double, 5>* out);  // [k1, k2, p1, p2, k3]
+// A procedural texture variant: an integer in [0, 2^64 - 1] (0: the asset's own texture).
+Field Variant(const char* name, std::uint64_t* out);
 template <typename E>
 Field Pick(const char* name, E* out, std::vector<std::pair<const char*, E>> choices) {
   return {name, [name, out, choices](YamlReader& r, const YAML::Node& m, const std::string& p) {

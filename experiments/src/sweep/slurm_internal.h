@@ -9,21 +9,23 @@
 #include <string>
 #include <vector>
 
+#include "silbench/core/subprocess.h"
 #include "silbench/experiments/sweep/slurm.h"
 
 namespace silbench::experiments {
 
-// slurm_programs.cc
+// `name`'s full path on PATH, or "" when it is not there (core/subprocess.h).
+using silbench::FindOnPath;
 
-// `name`'s full path on PATH, or "" when it is not there.
-std::string FindOnPath(const std::string& name);
+// slurm_programs.cc
 
 struct ProgramResult {
   int status = -1;  // exit status; -1: it could not be started or died of a signal
   std::string out, err;
 };
 
-// Runs argv[0] (looked up on PATH) with its output captured; stdin is /dev/null.
+// Runs argv[0] (looked up on PATH) to its end with its output captured; stdin is /dev/null. A
+// program that cannot be started gives status 127 and "cannot run NAME: WHY\n" as its err.
 ProgramResult RunProgram(const std::vector<std::string>& argv);
 
 std::string Trim(std::string s);  // without the blanks at either end

@@ -105,22 +105,9 @@ json CellJson(const Experiment& e, const ExperimentCell& cell, const TubeBenchCo
   j["d_m"] = c.rig.world.targets.tube.diameter;
   j["v_mps"] = c.rig.world.belt.speed;
   const RunSummary& s = r.summary;
-  j["summary"] = {{"triggered", s.triggered},
-                  {"total", s.total},
-                  {"ptrig", s.ptrig},
-                  {"err_mean_m", s.err_mean_m},
-                  {"err_std_m", s.err_std_m},
-                  {"t_mean_s", s.t_mean_s},
-                  {"t_std_s", s.t_std_s},
-                  {"centre_offset_mean_m", s.centre_offset_mean_m},
-                  {"centre_offset_std_m", s.centre_offset_std_m},
-                  {"measured", s.measured},
-                  {"calibration_latency_s", s.calibration_latency_s},
-                  {"calibration_targets", s.calibration_targets},
-                  {"false_triggers", s.false_triggers},
-                  {"id_switches", s.id_switches},
-                  {"frames", s.frames},
-                  {"frames_dropped", s.frames_dropped}};
+  json summary = json::object();  // sorted by name, as every cell file's keys
+  VisitTriggerSummary(s, [&summary](const char* name, auto value) { summary[name] = value; });
+  j["summary"] = summary;
   // A stack that reports no tracks (events mode) has no tracking scores: left out (empty).
   if (s.tracks_scored) {
     for (const auto& [name, value] : TrackingSummaryValues(s)) j["summary"][name] = value;

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <new>
 #include <opencv2/core.hpp>
@@ -180,6 +181,27 @@ int AvailableCores() {
 std::string DescribeExit(int status) {
   return WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
                              : "exit " + std::to_string(WEXITSTATUS(status));
+}
+
+std::string RunFileTasks(const FileTasks& t, const std::function<void(int task)>& run) {
+  WorkerPoolOptions pool;
+  pool.workers = t.workers;
+  pool.stop_on_failure = true;  // the workers already running finish their task and stop
+  pool.poll_ms = t.poll_ms;
+  pool.name = [&t](int task) { return t.noun + " " + std::to_string(task); };
+  std::string failure;
+  pool.on_failure = [&](int task, const std::string& how) {
+    if (failure.empty()) failure = t.noun + " " + std::to_string(task) + " failed (" + how + ")";
+  };
+  pool.on_tick = t.on_tick;
+  RunWorkerPool(t.tasks, pool, run);
+  for (int task = 0; task < t.tasks && failure.empty(); ++task) {
+    std::error_code ec;
+    if (!std::filesystem::exists(t.file(task), ec)) {
+      failure = t.noun + " " + std::to_string(task) + " is missing";
+    }
+  }
+  return failure;
 }
 
 }  // namespace silbench::experiments

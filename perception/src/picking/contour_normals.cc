@@ -165,9 +165,10 @@ NormalsPickingResult NormalsPickingPoint(const std::vector<FruitInstance>& fruit
 
 NormalsPicker::NormalsPicker(const KmeansHarrisConfig& segmentation, const FruitSplitConfig& split,
                              const NormalsConfig& normals, const OnnxSegmenter* instances)
-    : segmentation_(segmentation), split_(split), normals_(normals), instances_(instances) {
-  normals_.Validate();
-}
+    : segmentation_(RequireValid(segmentation, "KmeansHarrisConfig")),
+      split_(RequireValid(split, "FruitSplitConfig")),
+      normals_(RequireValid(normals, "NormalsConfig")),
+      instances_(instances) {}
 
 PickingResult NormalsPicker::Find(const ImageRgb8& rgb, NormalsPickingResult* details) const {
   return Find(rgb, SegmentCluster(rgb, segmentation_), details);

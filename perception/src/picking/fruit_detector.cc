@@ -46,9 +46,8 @@ void FruitDetectorConfig::Validate() const {
   split.Validate();
 }
 
-FruitDetector::FruitDetector(const FruitDetectorConfig& config) : config_(config) {
-  config_.Validate();
-}
+FruitDetector::FruitDetector(const FruitDetectorConfig& config)
+    : config_(RequireValid(config, "FruitDetectorConfig")) {}
 
 std::vector<Detection> FruitDetector::Detect(const SensorFrame& frame) const {
   const ImageRgb8& im = frame.rgb;

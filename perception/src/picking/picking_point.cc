@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "silbench/core/config_error.h"
+#include "silbench/core/errors.h"
 
 namespace silbench::perception {
 namespace {
@@ -275,7 +276,8 @@ void KmeansHarrisConfig::Validate() const {
   InRange("canny_high", canny_high, canny_low, 1000.0);
 }
 
-KmeansHarrisPicker::KmeansHarrisPicker(const KmeansHarrisConfig& config) : config_(config) {}
+KmeansHarrisPicker::KmeansHarrisPicker(const KmeansHarrisConfig& config)
+    : config_(RequireValid(config, "KmeansHarrisConfig")) {}
 
 PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb) const {
   return Find(rgb, SegmentCluster(rgb, config_));
@@ -333,10 +335,11 @@ PickingResult KmeansHarrisPicker::Find(const ImageRgb8& rgb, const ClusterSegmen
 }
 
 MidlinePicker::MidlinePicker(const KmeansHarrisConfig& segmentation, double height_fraction)
-    : segmentation_(segmentation), height_fraction_(height_fraction) {
-  if (!(height_fraction >= 0.0 && height_fraction <= 3.0)) {
-    throw std::invalid_argument("midline height fraction must be in [0, 3]");
-  }
+    : segmentation_(RequireValid(segmentation, "KmeansHarrisConfig")),
+      height_fraction_(height_fraction) {
+  // PickingConfig::Validate holds midline_height, where the fraction comes from, to [0, 3].
+  SILBENCH_THROW_UNLESS(height_fraction >= 0.0 && height_fraction <= 3.0,
+                        "height_fraction " + check::Number(height_fraction) + ", not in [0, 3]");
 }
 
 PickingResult MidlinePicker::Find(const ImageRgb8& rgb) const {

@@ -220,6 +220,7 @@ double ParabolaVertex(double s_minus, double s_zero, double s_plus) {
 PairingResult PairBoxes(const ImageRgb8& left, const ImageRgb8& right,
                         const std::vector<Box>& left_boxes, const std::vector<Box>& right_boxes,
                         const BoxPairingConfig& c) {
+  RequireValid(c, "BoxPairingConfig");
   const cv::Mat gl = GreyOf(left), gr = GreyOf(right);
   Pairing p{gl, gr, left_boxes, right_boxes, c, gl.cols, gl.rows, {}};
   std::vector<Candidate> cands = p.FirstMatches();

@@ -59,7 +59,7 @@ float DisparityMap::At(int x, int y) const {
   return disparity.at(u, v);
 }
 
-SgbmMatcher::SgbmMatcher(const SgbmConfig& config) : config_(config) { config_.Validate(); }
+SgbmMatcher::SgbmMatcher(const SgbmConfig& config) : config_(RequireValid(config, "SgbmConfig")) {}
 
 DisparityMap SgbmMatcher::Match(const ImageRgb8& left, const ImageRgb8& right, int x0, int y0,
                                 int x1, int y1) const {

@@ -54,7 +54,7 @@ struct Track {
 
 class ByteTracker {
  public:
-  // Throws ConfigError (config.Validate()) for an invalid config.
+  // An invalid config is a bug: std::logic_error (RequireValid).
   explicit ByteTracker(const ByteTrackConfig& config = {});
 
   // Feeds one frame's detections; returns the tracks output for it (tracked and activated),

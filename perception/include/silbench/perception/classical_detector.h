@@ -48,7 +48,7 @@ double ColourMembership(double hue, double sat, double val, const ClassicalDetec
 
 class ClassicalDetector final : public Detector {
  public:
-  // Throws ConfigError (config.Validate()) for an invalid config.
+  // An invalid config is a bug: std::logic_error (RequireValid).
   explicit ClassicalDetector(const ClassicalDetectorConfig& config = {});
   // Boxes sorted by x0 then y0; std::invalid_argument for an empty or non-RGB frame. The depth
   // used for gating, when present, must be the rgb's size (not checked).

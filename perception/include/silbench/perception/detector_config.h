@@ -29,7 +29,7 @@ struct DetectorConfig {
 std::string DetectorLabel(const DetectorConfig& config);
 
 // The detector `config` chooses (InputError from an ONNX model that does not load).
-// An invalid config: ConfigError from the classical detector, std::logic_error from the ONNX one.
+// An invalid config of the chosen kind is a bug: std::logic_error (the detector's RequireValid).
 std::unique_ptr<Detector> MakeDetector(const DetectorConfig& config);
 
 }  // namespace silbench::perception

@@ -84,7 +84,7 @@ struct DetectedFrame {
 DetectedFrame DescribeDetections(const SensorFrame& frame, std::vector<Detection> detections);
 
 // The detections as the modelled detector would have given them (unchanged when disabled).
-// `config` must be valid; these do not check it.
+// An invalid config is a bug: std::logic_error (RequireValid).
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& config,
                                            std::uint64_t seed, const DetectedFrame& frame);
 std::vector<Detection> ApplyDetectorErrors(const DetectorErrorModelConfig& config,

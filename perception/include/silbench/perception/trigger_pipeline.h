@@ -74,10 +74,10 @@ struct PipelineOutput {
 
 class TriggerPipeline {
  public:
-  // `config` must be valid (the constructors of the stages throw ConfigError otherwise). The
-  // detector is `detector` when given (one loaded model shared by the passes of a run, used by
-  // one pipeline at a time), else built from config.detector (an ONNX detector loads its model:
-  // InputError when it does not load).
+  // An invalid config (config.detector included) is a bug: std::logic_error (RequireValid).
+  // The detector is `detector` when given (one loaded model shared by the passes of a run, used
+  // by one pipeline at a time), else built from config.detector (an ONNX detector loads its
+  // model: InputError when it does not load).
   // `seed` draws the detector error model's errors (config.detector.error_model), per frame.
   TriggerPipeline(const TriggerPipelineConfig& config, const PipelineCamera& camera,
                   std::shared_ptr<Detector> detector = nullptr, std::uint64_t seed = 0);

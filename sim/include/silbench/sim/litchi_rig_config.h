@@ -70,11 +70,11 @@ struct LitchiRigConfig {
   Eigen::Vector3d background_color{0.78, 0.80, 0.82};       // a backdrop behind the cluster
   std::vector<PropConfig> props;  // static extras (the dataset randomiser's distractors, leaves)
   // Non-zero: seeded procedural textures (render/procedural_texture.h) for the fruits and for the
-  // boxes (backdrop, props); set by the dataset randomiser, no scene-file key.
+  // boxes (backdrop, props); the scene keys fruit_texture_variant, background_texture_variant.
   std::uint64_t fruit_texture_variant = 0;
   std::uint64_t background_texture_variant = 0;
 
-  // assets_dir, props and the texture variants are not checked.
+  // assets_dir and the texture variants are not checked; props each as PropConfig::Validate.
   void Validate() const;  // stereo.*, rgbd.*, lighting.*, background_color
 };
 

@@ -36,6 +36,10 @@ struct PropConfig {
   double yaw_deg = 0.0;                                // about z
   double pitch_deg = 0.0;                              // about the rotated x
   Eigen::Vector3d color{0.5, 0.5, 0.5};
+
+  // ConfigError: position (|x| <= 100 m), size (each in (0, 100] m), yaw_deg and pitch_deg
+  // (within +-360), color (each in [0, 1]).
+  void Validate() const;
 };
 constexpr int kPropInstanceId = 4000;
 // Asset frame -> world of a prop: translate(position) * Rz(yaw) * Rx(pitch) * scale(size).

@@ -57,7 +57,7 @@ struct CameraConfig {
 };
 
 // No Validate() of its own: TubeBenchRigConfig checks its colours, wall_y and box_asset under
-// scenery.* (props are not checked).
+// scenery.* (props: each as PropConfig::Validate).
 struct SceneryConfig {
   bool floor = true;
   Eigen::Vector3d floor_color{0.45, 0.44, 0.42};

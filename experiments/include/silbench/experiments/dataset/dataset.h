@@ -23,6 +23,8 @@ namespace silbench::experiments {
 
 struct DatasetScene {
   std::string path;                    // the scene file as given on the command line
+  std::string text;                    // its bytes, read once (each unit reloads them)
+  std::string base_dir;                // its folder (relative names in it resolve there)
   std::vector<std::string> overrides;  // --set key=value, in order
   bool litchi = false;
   TubeBenchConfig tube;

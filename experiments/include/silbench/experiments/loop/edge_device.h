@@ -27,7 +27,7 @@ struct DeviceSlot {
 
 class EdgeDevice {
  public:
-  // `config` must be valid; it is not checked here (the scene loader validates it).
+  // An invalid config is a bug: std::logic_error (RequireValid).
   EdgeDevice(const EdgeDeviceConfig& config, std::uint64_t run_seed);
   DeviceSlot Schedule(SimTime t_capture);  // draws the frame's processing time
 

@@ -56,6 +56,31 @@ struct RunSummary {
   bool tracks_scored = true;  // false for a stack that reports no tracks (events mode)
 };
 
+// The trigger scores of a summary by their names in summary.json, a sweep's cells and
+// `silbench check`, in summary.json's order: visit(name, value) for each, the counts as
+// integers (ptrig, triggered, total, measured, err_mean_m, err_std_m, t_mean_s, t_std_s,
+// centre_offset_mean_m, centre_offset_std_m, calibration_latency_s, calibration_targets,
+// false_triggers, id_switches, frames, frames_dropped).
+template <typename Visit>
+void VisitTriggerSummary(const RunSummary& s, Visit&& visit) {
+  visit("ptrig", s.ptrig);
+  visit("triggered", s.triggered);
+  visit("total", s.total);
+  visit("measured", s.measured);
+  visit("err_mean_m", s.err_mean_m);
+  visit("err_std_m", s.err_std_m);
+  visit("t_mean_s", s.t_mean_s);
+  visit("t_std_s", s.t_std_s);
+  visit("centre_offset_mean_m", s.centre_offset_mean_m);
+  visit("centre_offset_std_m", s.centre_offset_std_m);
+  visit("calibration_latency_s", s.calibration_latency_s);
+  visit("calibration_targets", s.calibration_targets);
+  visit("false_triggers", s.false_triggers);
+  visit("id_switches", s.id_switches);
+  visit("frames", s.frames);
+  visit("frames_dropped", s.frames_dropped);
+}
+
 // The tracking metrics of a summary by their names in summary.json, results.csv and the
 // regression gate (mota, motp, idf1, mot_idsw, hota, deta, assa, loca), in that order.
 std::vector<std::pair<const char*, double>> TrackingSummaryValues(const RunSummary& s);

@@ -16,6 +16,7 @@
 #include <map>
 #include <vector>
 
+#include "silbench/core/config_error.h"
 #include "silbench/perception/detection.h"
 
 namespace silbench::experiments {
@@ -26,6 +27,20 @@ struct MotBox {
   bool distractor = false;  // truth only
   double score = 1.0;       // tracks: the track's score (written to files, not scored)
   double visibility = 1.0;  // truth: the visible fraction (written to files, not scored)
+};
+
+// Which true targets the tracker scoring marks as distractors: too little of them visible (the
+// visible share of the full projected silhouette, the part outside the image counting as hidden,
+// below min_visible_fraction, or fewer visible pixels than min_visible_pixels). A tube scene's
+// `scoring:` section; the defaults are the dataset labels' (dataset.min_visible_*).
+struct DistractorThresholds {
+  double min_visible_fraction = 0.1;  // [0, 1]
+  int min_visible_pixels = 16;        // [1, 2^24]
+
+  void Validate() const;  // ConfigError: min_visible_fraction, min_visible_pixels
+  bool IsDistractor(double visible_fraction, int visible_pixels) const {
+    return visible_fraction < min_visible_fraction || visible_pixels < min_visible_pixels;
+  }
 };
 
 struct MotFrame {

@@ -62,5 +62,10 @@ Bench SceneBench(const std::string& path);
 
 // A litchi picking-bench scene (bench: litchi), with the same error reporting and overrides.
 LitchiBenchConfig LoadLitchiScene(const std::string& path, const SceneLoadOptions& options = {});
+// The same from YAML text, as if it were the file `display_name` in the folder `base_dir`.
+LitchiBenchConfig LoadLitchiSceneFromString(const std::string& yaml_text,
+                                            const std::string& display_name,
+                                            const std::string& base_dir,
+                                            const SceneLoadOptions& options = {});
 
 }  // namespace silbench::experiments

@@ -1,6 +1,7 @@
 // Everything a tube trigger bench scene says, composed of the configs each module owns: the rig
 // (sim: world, camera, lighting, lab), the perception stack under test (perception), the edge
-// device that runs it, the calibration passes, and what `silbench dataset` makes of the scene.
+// device that runs it, the calibration passes, which targets the tracker scoring leaves out, and
+// what `silbench dataset` makes of the scene (the loop never reads the dataset section).
 // Built once by the scene loader (scene_loader.h) and validated there; immutable afterwards.
 // A sweep cell or a dataset unit copies it and changes its own copy.
 #pragma once
@@ -10,6 +11,7 @@
 
 #include "silbench/experiments/dataset/dataset_config.h"
 #include "silbench/experiments/loop/edge_device.h"
+#include "silbench/experiments/metrics/tracking_metrics.h"
 #include "silbench/perception/trigger_pipeline.h"
 #include "silbench/sim/tube_bench_rig_config.h"
 
@@ -32,7 +34,8 @@ struct TubeBenchConfig {
   perception::TriggerPipelineConfig pipeline;  // perception.detector, .tracker, .trigger
   EdgeDeviceConfig device;                     // perception.device
   CalibrationConfig calibration;               // perception.calibration
-  DatasetConfig dataset;
+  DistractorThresholds scoring;                // scoring: the closed loop's MOT scoring
+  DatasetConfig dataset;                       // dataset: what `silbench dataset` makes of it
 
   void Validate() const;  // ConfigError with the scene file's key ("perception.tracker.low_thresh")
   // dataset.frame_stride against camera.fps (what `silbench dataset` needs of the two).

@@ -47,6 +47,21 @@ struct WorkerPoolResult {
 WorkerPoolResult RunWorkerPool(int tasks, const WorkerPoolOptions& options,
                                const std::function<void(int task)>& run);
 
+// A job's parallel part whose tasks each leave a file behind (a dataset's units, the picking
+// job's clusters): tasks named "<noun> <task>" on `workers` processes, stopping at the first
+// failure.
+struct FileTasks {
+  int tasks = 0;
+  int workers = 1;
+  int poll_ms = 50;
+  std::string noun;                           // "unit", "cluster"
+  std::function<std::string(int task)> file;  // the path task `task` leaves when it succeeds
+  std::function<void()> on_tick;              // progress, about once a second (may be empty)
+};
+// "" when every task ran and left its file, else the first failure: "<noun> 3 failed (exit 1)"
+// or "<noun> 3 is missing". std::runtime_error as RunWorkerPool's.
+std::string RunFileTasks(const FileTasks& tasks, const std::function<void(int task)>& run);
+
 // std::runtime_error when mmap fails.
 void* MapSharedMemory(std::size_t bytes);  // anonymous, shared with the processes forked later
 void UnmapSharedMemory(void* memory, std::size_t bytes);

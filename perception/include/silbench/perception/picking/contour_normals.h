@@ -82,7 +82,7 @@ class NormalsPicker {
  public:
   // `instances`: a segmenter's masks instead of the classical split (its instances whose centre
   // lies in the cluster's box), or null; not owned, used from Find.
-  // Throws ConfigError for an invalid `normals` (segmentation and split are not checked here).
+  // An invalid segmentation, split or normals config is a bug: std::logic_error (RequireValid).
   NormalsPicker(const KmeansHarrisConfig& segmentation, const FruitSplitConfig& split,
                 const NormalsConfig& normals, const OnnxSegmenter* instances = nullptr);
   // `rgb`: a non-empty 3-channel image (not checked); failures come back as !found.

@@ -39,7 +39,7 @@ struct FruitDetectorConfig {
 
 class FruitDetector final : public Detector {
  public:
-  // Throws ConfigError (config.Validate()) for an invalid config.
+  // An invalid config is a bug: std::logic_error (RequireValid).
   explicit FruitDetector(const FruitDetectorConfig& config);
   // Boxes in raster order of their fruit's centre, ripe before half-mature.
   // std::invalid_argument for an empty or non-RGB frame.

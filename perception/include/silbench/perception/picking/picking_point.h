@@ -96,7 +96,7 @@ Image<std::uint8_t> ColourFruitRegions(const ImageRgb8& rgb, const ClassicalDete
 
 class KmeansHarrisPicker {
  public:
-  // `config` is not checked here (PickingConfig::Validate is).
+  // An invalid config is a bug: std::logic_error (RequireValid).
   explicit KmeansHarrisPicker(const KmeansHarrisConfig& config);
   // `rgb` as SegmentCluster takes it; a step that finds nothing gives !found and `failure`.
   PickingResult Find(const ImageRgb8& rgb) const;
@@ -109,7 +109,7 @@ class KmeansHarrisPicker {
 
 class MidlinePicker {
  public:
-  // std::invalid_argument unless height_fraction is in [0, 3] (box heights above the box).
+  // An invalid segmentation or a height_fraction outside [0, 3] is a bug: std::logic_error.
   MidlinePicker(const KmeansHarrisConfig& segmentation, double height_fraction = 0.75);
   PickingResult Find(const ImageRgb8& rgb) const;
   PickingResult Find(const ClusterSegmentation& seg) const;

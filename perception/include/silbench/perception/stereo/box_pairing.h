@@ -62,8 +62,9 @@ struct PairingResult {
   std::vector<PairingRejection> rejected;
 };
 
-// Boxes in each image's pixels; the images a non-empty RGB rectified pair of one size. Neither
-// they nor `config` are checked here; each unpaired left box is in `rejected` with the reason.
+// Boxes in each image's pixels; the images a non-empty RGB rectified pair of one size (not
+// checked); each unpaired left box is in `rejected` with the reason.
+// An invalid config is a bug: std::logic_error (RequireValid).
 PairingResult PairBoxes(const ImageRgb8& left, const ImageRgb8& right,
                         const std::vector<Box>& left_boxes, const std::vector<Box>& right_boxes,
                         const BoxPairingConfig& config);

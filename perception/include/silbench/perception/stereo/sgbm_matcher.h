@@ -44,7 +44,7 @@ struct DisparityMap {
 
 class SgbmMatcher {
  public:
-  // Throws ConfigError (config.Validate()) for an invalid config.
+  // An invalid config is a bug: std::logic_error (RequireValid).
   explicit SgbmMatcher(const SgbmConfig& config);
   // Matches rows [y0, y1) of the pair, for left-image columns [x0, x1) (the right image is read
   // from x0 - max disparity); x1 = -1 or y1 = -1 means to the image's end. Columns too close to

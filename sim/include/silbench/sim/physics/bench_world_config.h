@@ -30,7 +30,7 @@ struct BeltConfig {
   std::string asset = "belt.gltf";
   double texture_tile = 0.25;  // m of belt per texture repeat
   // Non-zero: a seeded procedural texture instead of the asset's (render/procedural_texture.h);
-  // set by the dataset randomiser, no scene-file key.
+  // the scene key belt.texture_variant (the dataset randomiser sets it per sequence).
   std::uint64_t texture_variant = 0;
 };
 

@@ -1,0 +1,2 @@
+belt:
+  texture_variant: -3

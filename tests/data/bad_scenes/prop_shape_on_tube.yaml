@@ -1,0 +1,3 @@
+scenery:
+  props:
+    - {shape: leaf, position: [0, 0.5, 0.2]}

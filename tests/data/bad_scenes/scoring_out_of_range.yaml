@@ -1,0 +1,2 @@
+scoring:
+  min_visible_fraction: 1.5
