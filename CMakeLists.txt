@@ -12,6 +12,7 @@ option(SILBENCH_WERROR "Treat compiler warnings as errors (CI turns this on)" OF
 option(SILBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SILBENCH_BUILD_TESTS "Build the tests" ON)
 option(SILBENCH_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(SILBENCH_PCH "Precompile the third-party headers most files parse (Eigen, OpenCV, json, gtest)" ON)
 # Debian's interpreter (python3-onnx, -numpy, -opencv, -torch): the tools and the tests that build
 # ONNX graphs run with it, not with whatever python3 comes first on PATH.
 set(SILBENCH_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with Debian's python3-* packages")
@@ -27,6 +28,15 @@ if(SILBENCH_SANITIZE)
   target_compile_options(silbench_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(silbench_warnings INTERFACE -fsanitize=address,undefined)
 endif()
+
+# A target's precompiled header of third-party headers (they never change between builds; parsing
+# them is most of a file's compile time). SILBENCH_PCH=OFF builds without (the figures in
+# BENCHMARKS.md, "CI time", compare the two).
+function(silbench_precompile target)
+  if(SILBENCH_PCH)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
@@ -49,6 +59,7 @@ add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(perception)
+add_subdirectory(bench)
 add_subdirectory(experiments)
 add_subdirectory(tools)
 

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "frame_stats.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/perception/detector_config.h"
 #include "silbench/sim/tube_bench_rig.h"
 
@@ -42,10 +42,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    silbench::experiments::SceneLoadOptions o;
+    silbench::bench::SceneLoadOptions o;
     o.overrides = sets;
-    const silbench::experiments::TubeBenchConfig config =
-        silbench::experiments::LoadScene(scene, o);
+    const silbench::bench::TubeBenchConfig config = silbench::bench::LoadScene(scene, o);
     silbench::sim::TubeBenchRig rig(config.rig, config.seed);
     std::vector<silbench::SensorFrame> shots;
     for (int i = 0; i < frames; ++i) shots.push_back(rig.NextFrame().sensor);
@@ -59,7 +58,7 @@ int main(int argc, char** argv) {
       ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
-    const silbench::bench::FrameStats s = silbench::bench::Summarise(ms);
+    const silbench::benchmarks::FrameStats s = silbench::benchmarks::Summarise(ms);
     std::printf(
         "| detector | frame | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms | boxes/frame "
         "|\n");

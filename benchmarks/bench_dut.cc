@@ -72,8 +72,9 @@ int main(int argc, char** argv) {
     depth_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  std::fprintf(stderr, "depth to uint16 mm alone: %.3f ms mean\n", bench::Summarise(depth_ms).mean);
-  const bench::FrameStats s = bench::Summarise(ms);
+  std::fprintf(stderr, "depth to uint16 mm alone: %.3f ms mean\n",
+               benchmarks::Summarise(depth_ms).mean);
+  const benchmarks::FrameStats s = benchmarks::Summarise(ms);
   std::printf(
       "| client | frame | MB/frame | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "frame_stats.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/perception/trigger_pipeline.h"
 #include "silbench/sim/tube_bench_rig.h"
 
@@ -70,14 +70,13 @@ std::optional<int> ParseOptions(int argc, char** argv, Options* o) {
 int BenchBlurMode(const Options& opt, const char* blur) {
   const int frames = opt.frames;
   const bool with_perception = opt.with_perception;
-  silbench::experiments::SceneLoadOptions o;
+  silbench::bench::SceneLoadOptions o;
   o.overrides = opt.sets;
   o.overrides.push_back(std::string("camera.motion_blur=") + blur);
-  const silbench::experiments::TubeBenchConfig config =
-      silbench::experiments::LoadScene(opt.scene, o);
+  const silbench::bench::TubeBenchConfig config = silbench::bench::LoadScene(opt.scene, o);
   silbench::sim::TubeBenchRig rig(config.rig, config.seed);
   silbench::perception::TriggerPipeline pipeline(
-      config.pipeline, silbench::experiments::PipelineCameraOf(config.rig.camera));
+      config.pipeline, silbench::bench::PipelineCameraOf(config.rig.camera));
   rig.NextFrame();  // warm-up: shaders, first physics span up to the first frame
   std::vector<double> ms;
   const silbench::sim::RigTiming before = rig.timing();
@@ -100,7 +99,7 @@ int BenchBlurMode(const Options& opt, const char* blur) {
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const silbench::bench::FrameStats s = silbench::bench::Summarise(ms);
+  const silbench::benchmarks::FrameStats s = silbench::benchmarks::Summarise(ms);
   std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
               std::strcmp(blur, "true") == 0 ? "on" : "off", rig.BlurSubframes(), frames, s.mean,
               s.p50, s.p90, s.p99, s.max, frames / wall);

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <vector>
 
-namespace silbench::bench {
+namespace silbench::benchmarks {
 
 struct FrameStats {
   double mean, p50, p90, p99, max;
@@ -22,4 +22,4 @@ inline FrameStats Summarise(std::vector<double> ms) {
   return {sum / ms.size(), pct(0.5), pct(0.9), pct(0.99), ms.back()};
 }
 
-}  // namespace silbench::bench
+}  // namespace silbench::benchmarks

@@ -7,33 +7,6 @@ add_custom_target(silbench_build_info
   BYPRODUCTS ${SILBENCH_BUILD_INFO_CC}
   COMMENT "Recording the git commit")
 
-# The benches as a library without the CLI's code (benchmarks/ links it): the scene schema (scene
-# files -> bench configs composed of each module's own config), the closed loops with their
-# scoring, and the detection and tracking metrics (COCO AP, CLEAR, IDF1, HOTA).
-add_library(silbench_bench
-  src/scene/yaml_reader.cc
-  src/scene/scene_loader.cc
-  src/scene/tube_bench_schema.cc
-  src/scene/litchi_bench_schema.cc
-  src/scene/error_source_schema.cc
-  src/scene/set_file.cc
-  src/scene/bench_config.cc
-  src/dataset/dataset_config.cc
-  src/loop/bench_run.cc
-  src/loop/edge_device.cc
-  src/loop/litchi_scoring.cc
-  src/loop/picking_truth.cc
-  src/loop/stereo_rig_calibration.cc
-  src/loop/trigger_scoring.cc
-  src/loop/truth_association.cc
-  src/metrics/detection_metrics.cc
-  src/metrics/tracking_metrics.cc)
-target_include_directories(silbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(silbench_bench
-  PUBLIC silbench_core silbench_sim silbench_perception
-  PRIVATE silbench_warnings silbench_io yaml-cpp)
-
 add_library(silbench_experiments
   ${SILBENCH_BUILD_INFO_CC}
   src/build_info.cc
@@ -56,6 +29,7 @@ add_library(silbench_experiments
   src/formats/run_readers.cc
   src/jobs/evaluate_job.cc
   src/jobs/fruit_track_job.cc
+  src/jobs/fruit_track_tables.cc
   src/jobs/picking_job.cc
   src/jobs/preposition_job.cc
   src/jobs/render_job.cc
@@ -80,15 +54,17 @@ add_library(silbench_experiments
 add_dependencies(silbench_experiments silbench_build_info)
 set_source_files_properties(src/build_info.cc PROPERTIES
   COMPILE_DEFINITIONS SILBENCH_VERSION="${PROJECT_VERSION}")
+# bench/src: the one strict YAML reader (scene/yaml_reader.h), which experiment and expectations
+# files use too; private to the two modules (yaml-cpp stays out of public headers).
 target_include_directories(silbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/bench/src)
 target_link_libraries(silbench_experiments
   PUBLIC silbench_core silbench_io silbench_bench silbench_sim silbench_perception
   PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc yaml-cpp
           NLopt::nlopt)
 target_include_directories(silbench_experiments SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # nlohmann/json is a large header most of these files include: parse it once.
-target_precompile_headers(silbench_experiments PRIVATE <nlohmann/json.hpp>)
+silbench_precompile(silbench_experiments <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry>)
 
 # The CLI: one file per subcommand, each registering itself (src/cli/command.h). Object files of
 # an executable are always linked, so the registrations run.

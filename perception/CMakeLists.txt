@@ -27,4 +27,5 @@ target_include_directories(silbench_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(silbench_perception
   PUBLIC silbench_core
   PRIVATE silbench_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_calib3d opencv_dnn)
+silbench_precompile(silbench_perception <Eigen/Core> <opencv2/core.hpp> <opencv2/imgproc.hpp>)
 target_include_directories(silbench_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

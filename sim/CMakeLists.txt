@@ -33,3 +33,4 @@ target_link_libraries(silbench_sim
   PUBLIC silbench_core
   PRIVATE silbench_warnings PkgConfig::BULLET PkgConfig::OSMESA PkgConfig::EGL glm::glm TinyGLTF::TinyGLTF
           nlohmann_json::nlohmann_json)
+silbench_precompile(silbench_sim <Eigen/Core> <Eigen/Geometry> <string> <vector>)

@@ -26,9 +26,9 @@ add_executable(silbench_tests
   perception/contour_normals_test.cc
   perception/tracker_compat_test.cc
   perception/dut_test.cc
-  experiments/scene_loader_test.cc
+  bench/scene_loader_test.cc
   experiments/cli_test.cc
-  experiments/metrics_test.cc
+  bench/metrics_test.cc
   experiments/evaluate_test.cc
   experiments/bench_loop_test.cc
   experiments/regression_test.cc
@@ -55,7 +55,7 @@ target_link_libraries(silbench_tests PRIVATE silbench_experiments silbench_sim s
 # OpenCV is the outside reference some tests compare with (projectPoints for the lens model).
 target_include_directories(silbench_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(silbench_tests silbench silbench_make_assets)
-target_precompile_headers(silbench_tests PRIVATE <gtest/gtest.h>)
+silbench_precompile(silbench_tests <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry>)
 gtest_discover_tests(silbench_tests DISCOVERY_TIMEOUT 60)
 
 # tools/onnx_for_opencv.py on torch-built heads of the Ultralytics structure at every opset 11..17,

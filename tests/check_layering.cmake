@@ -1,9 +1,10 @@
 # Fails when a module includes a module it must not depend on (ARCHITECTURE.md, "Layers"):
 #   core/ includes no other module; io/, sim/ and perception/ include only core/ (and themselves);
 #   sim's physics/ and render/ are its leaves: each includes only itself and core/ (never a rig's
-#   or the scene's config); tools/ never includes experiments/; benchmarks/ includes of experiments/
-#   only its scene library (scene/); experiments' rooms include only the rooms below them and
-#   never sim/physics/; Bullet, GL/OSMesa, GLM, tinygltf and yaml-cpp appear in no public header.
+#   or the scene's config); bench/ includes core, io, sim (never sim/physics/) and perception, never
+#   experiments/; tools/ never includes bench/ or experiments/; benchmarks/ include the modules
+#   and bench/, never experiments/; the rooms of bench/ and of experiments/ include only the rooms
+#   below them; Bullet, GL/OSMesa, GLM, tinygltf and yaml-cpp appear in no public header.
 set(violations "")
 
 # Every `#include "silbench/..."` of the files under `dir` must match `allowed_regex`.
@@ -31,42 +32,47 @@ foreach(part physics render)
   check_only(sim/src/${part} "^silbench/(core|sim/${part})/"
              "sim/${part} includes only itself and core, never a rig's or the scene's config")
 endforeach()
-check_only(tools "^silbench/(core|io|sim|perception)/" "tools never include experiments")
-check_only(benchmarks "^silbench/(core|io|sim|perception|experiments/scene)/"
-           "bench links the modules and the scene library, not the CLI's code")
+check_only(tools "^silbench/(core|io|sim|perception)/" "tools never include bench or experiments")
+check_only(bench "^silbench/(core|io|perception|bench)/|^silbench/sim/[a-z_]+\\.h$|^silbench/sim/render/"
+           "bench reaches sim through its rigs and stage (sim/*.h), never sim/physics/, and never experiments")
+check_only(benchmarks "^silbench/(core|io|sim|perception|bench)/"
+           "benchmarks link the modules and the bench library, not the CLI's code")
 
-# The rooms inside experiments/ (ARCHITECTURE.md, "Rooms"), lowest first: a room includes only
-# the rooms listed for it (and itself, and the top-level build_info.h). scene/ composes the
-# configs of the rooms it reads into (the scene's dataset: section, the edge device) and the
-# metrics room below it (the scoring: section's thresholds), and takes
-# nothing else from them. A job never includes another job: jobs/X_job.* include of jobs/ only
+# The rooms inside bench/ and experiments/ (ARCHITECTURE.md, "Rooms"), lowest first: a room
+# includes only the rooms of its module listed for it (and itself; experiments' rooms also the top-level
+# build_info.h and all of bench/, the module below). bench's scene/ composes the edge device's
+# config (loop/edge_device.h) and the metrics' distractor thresholds, and takes nothing else from
+# the rooms above it. A job never includes another job: jobs/X_job.* include of jobs/ only
 # jobs/X_job.h.
-function(check_room room allowed_rooms)
-  set(pattern "^silbench/(core|io|sim|perception)/|^silbench/experiments/build_info\\.h$")
+function(check_room module room allowed_rooms)
+  set(pattern "^silbench/(core|io|sim|perception)/")
+  if(module STREQUAL "experiments")
+    string(APPEND pattern "|^silbench/bench/|^silbench/experiments/build_info\\.h$")
+  endif()
   foreach(r ${room} ${allowed_rooms})
-    string(APPEND pattern "|^silbench/experiments/${r}/")
+    string(APPEND pattern "|^silbench/${module}/${r}/")
   endforeach()
   foreach(extra ${ARGN})
-    string(APPEND pattern "|^silbench/experiments/${extra}$")
+    string(APPEND pattern "|^silbench/${module}/${extra}$")
   endforeach()
   set(all_allowed ${allowed_rooms} ${ARGN})
   string(REPLACE ";" ", " allowed_text "${all_allowed}")
-  set(what "experiments/${room} may include of experiments/ only: ${allowed_text}")
-  check_only(experiments/include/silbench/experiments/${room} "${pattern}" "${what}")
-  check_only(experiments/src/${room} "${pattern}" "${what}")
+  set(what "${module}/${room} may include of ${module}/ only: ${allowed_text}")
+  check_only(${module}/include/silbench/${module}/${room} "${pattern}" "${what}")
+  check_only(${module}/src/${room} "${pattern}" "${what}")
   set(violations "${violations}" PARENT_SCOPE)
 endfunction()
-check_room(metrics "")
-check_room(workers "")
-check_room(scene "metrics" dataset/dataset_config.h loop/edge_device.h)
-check_room(loop "scene;metrics")
-check_room(formats "scene;loop;metrics")
-check_room(report "scene;loop;metrics;formats")
-check_room(sweep "scene;loop;metrics;formats;report;workers")
-check_room(calibrate "scene;loop;metrics;formats;report;sweep;workers")
-check_room(dataset "scene;loop;metrics;formats;report;workers")
-check_room(jobs "scene;loop;metrics;formats;report;workers")
-check_room(check "scene;loop;metrics;formats;report;sweep;jobs;workers")
+check_room(bench metrics "")
+check_room(bench scene "metrics" loop/edge_device.h)
+check_room(bench loop "scene;metrics")
+check_room(experiments workers "")
+check_room(experiments formats "")
+check_room(experiments report "formats")
+check_room(experiments sweep "formats;report;workers")
+check_room(experiments calibrate "formats;report;sweep;workers")
+check_room(experiments dataset "formats;report;workers")
+check_room(experiments jobs "formats;report;workers")
+check_room(experiments check "formats;report;sweep;jobs;workers")
 file(GLOB_RECURSE job_files "${SOURCE_DIR}/experiments/src/jobs/*.cc"
      "${SOURCE_DIR}/experiments/include/silbench/experiments/jobs/*.h")
 foreach(f ${job_files})
@@ -79,11 +85,11 @@ foreach(f ${job_files})
   endforeach()
 endforeach()
 # Nothing of experiments/ reaches into sim's physics: the rigs and the litchi stage own it.
-check_only(experiments "^silbench/(core|io|perception|experiments)/|^silbench/sim/[a-z_]+\\.h$|^silbench/sim/render/"
+check_only(experiments "^silbench/(core|io|perception|bench|experiments)/|^silbench/sim/[a-z_]+\\.h$|^silbench/sim/render/"
            "experiments/ reaches sim through its rigs and stage (sim/*.h), never sim/physics/")
 
 # Third-party types stay inside: no public header of any module names them.
-foreach(mod core io sim perception experiments)
+foreach(mod core io sim perception bench experiments)
   file(GLOB_RECURSE headers "${SOURCE_DIR}/${mod}/include/*.h")
   foreach(f ${headers})
     file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include")

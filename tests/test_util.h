@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/bench/scene/scene_loader.h"
 
 namespace silbench::testing {
 
@@ -20,10 +20,10 @@ inline std::string SourceDir() { return SILBENCH_SOURCE_DIR; }
 inline std::string BuildDir() { return SILBENCH_BINARY_DIR; }
 inline std::string BenchScene() { return SourceDir() + "/scenes/tube_bench.yaml"; }
 
-inline experiments::TubeBenchConfig LoadBench(const std::vector<std::string>& overrides = {}) {
-  experiments::SceneLoadOptions o;
+inline silbench::bench::TubeBenchConfig LoadBench(const std::vector<std::string>& overrides = {}) {
+  silbench::bench::SceneLoadOptions o;
   o.overrides = overrides;
-  return experiments::LoadScene(BenchScene(), o);
+  return silbench::bench::LoadScene(BenchScene(), o);
 }
 
 // The whole file ("" when it cannot be read).

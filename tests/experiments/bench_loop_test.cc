@@ -2,8 +2,8 @@
 // v = 0.5 m/s triggers every tube without false triggers, with a small Err, deterministically.
 #include <gtest/gtest.h>
 
+#include "silbench/bench/loop/bench_run.h"
 #include "silbench/experiments/formats/run_formats.h"
-#include "silbench/experiments/loop/bench_run.h"
 #include "silbench/experiments/report/trace_plot.h"
 #include "silbench/perception/classical_detector.h"
 #include "silbench/perception/trigger_pipeline.h"
@@ -14,7 +14,7 @@ namespace {
 
 using silbench::testing::LoadBench;
 
-TubeBenchConfig Cell() {
+bench::TubeBenchConfig Cell() {
   // Tubes closer than on the bench (0.8 m instead of 1.5 m) to keep the test short.
   return LoadBench({"targets.tube.diameter=0.07", "belt.speed=0.5", "targets.count=5",
                     "targets.spacing=0.8", "perception.calibration.passes=2",
@@ -22,13 +22,13 @@ TubeBenchConfig Cell() {
 }
 
 TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
-  const TubeBenchConfig c = Cell();
+  const bench::TubeBenchConfig c = Cell();
   ASSERT_TRUE(c.rig.camera.motion_blur);
   ASSERT_TRUE(c.rig.camera.depth.enabled);
   ASSERT_TRUE(c.rig.camera.imager.noise);
   ASSERT_EQ(c.rig.camera.exposure_mode, sim::render::ExposureMode::kAuto);
-  const BenchRunResult r = RunBench(c);
-  const RunSummary& s = r.summary;
+  const bench::BenchRunResult r = bench::RunBench(c);
+  const bench::RunSummary& s = r.summary;
   EXPECT_EQ(s.total, 5);
   EXPECT_EQ(s.triggered, 5);
   EXPECT_DOUBLE_EQ(s.ptrig, 1.0);
@@ -43,7 +43,7 @@ TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
   EXPECT_GT(s.calibration_latency_s, 0.0325 - 0.02);
   EXPECT_LT(s.calibration_latency_s, 0.0325 + 1.0 / 30.0);
   EXPECT_LT(std::abs(s.centre_offset_mean_m), 0.02);
-  for (const TargetRecord& t : r.targets) {
+  for (const bench::TargetRecord& t : r.targets) {
     EXPECT_NEAR(t.l1_m, 0.07, 0.003) << "laser length of tube " << t.id;
     EXPECT_NEAR(t.v_mps, 0.5, 0.005);
   }
@@ -62,11 +62,11 @@ TEST(BenchLoopTest, SevenCentimetresAtHalfAMetrePerSecond) {
 }
 
 TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
-  TubeBenchConfig c = Cell();
+  bench::TubeBenchConfig c = Cell();
   c.rig.world.targets.count = 2;
   c.calibration.passes = 0;
-  const BenchRunResult a = RunBench(c);
-  const BenchRunResult b = RunBench(c);
+  const bench::BenchRunResult a = bench::RunBench(c);
+  const bench::BenchRunResult b = bench::RunBench(c);
   EXPECT_EQ(SummaryJson(a, c), SummaryJson(b, c)) << "summary.json must be byte-identical";
   EXPECT_EQ(a.summary.err_mean_m, b.summary.err_mean_m);
   EXPECT_EQ(a.summary.frames, b.summary.frames);
@@ -79,7 +79,7 @@ TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
   // Processing time 33.3 +- 2 ms against a 33.3 ms budget: about half the frames are dropped.
   c.device.latency_ms = 33.3;
   c.device.jitter_ms = 4.0;
-  const BenchRunResult d = RunBench(c);
+  const bench::BenchRunResult d = bench::RunBench(c);
   EXPECT_GT(d.summary.frames_dropped, d.summary.frames / 4);
   EXPECT_LT(d.summary.frames_dropped, 3 * d.summary.frames / 4);
 }
@@ -88,7 +88,7 @@ TEST(BenchLoopTest, SameSeedSameResultsAndAnOverloadedDeviceDropsFrames) {
 // says nothing gets perception's defaults, the tracker runs at the camera's rate and the default
 // trigger line is the vertical through the image centre.
 TEST(BenchLoopTest, SceneDefaultsAgreeWithPerceptionDefaults) {
-  const TubeBenchConfig c;
+  const bench::TubeBenchConfig c;
   const perception::ClassicalDetectorConfig d;
   EXPECT_EQ(c.pipeline.detector.classical.hue_min, d.hue_min);
   EXPECT_EQ(c.pipeline.detector.classical.hue_max, d.hue_max);
@@ -107,7 +107,7 @@ TEST(BenchLoopTest, SceneDefaultsAgreeWithPerceptionDefaults) {
   EXPECT_EQ(mapped.match_thresh, t.match_thresh);
   EXPECT_EQ(mapped.second_match_thresh, t.second_match_thresh);
   EXPECT_EQ(mapped.track_buffer, t.track_buffer);
-  const perception::TriggerPipeline pipeline(c.pipeline, PipelineCameraOf(c.rig.camera));
+  const perception::TriggerPipeline pipeline(c.pipeline, bench::PipelineCameraOf(c.rig.camera));
   const perception::TriggerLine& line = pipeline.line();
   EXPECT_EQ(line.a.x(), 424.0);
   EXPECT_EQ(line.b.y(), 480.0);

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "silbench/bench/loop/bench_run.h"
 #include "silbench/core/errors.h"
-#include "silbench/experiments/loop/bench_run.h"
 #include "test_util.h"
 
 namespace silbench::experiments {
@@ -36,7 +36,7 @@ int Cli(const std::string& args, std::string* output) {
                                          output);
 }
 
-void ExpectSameRun(const BenchRunResult& a, const BenchRunResult& b) {
+void ExpectSameRun(const bench::BenchRunResult& a, const bench::BenchRunResult& b) {
   EXPECT_EQ(a.summary.triggered, b.summary.triggered);
   EXPECT_EQ(a.summary.total, b.summary.total);
   EXPECT_EQ(a.summary.measured, b.summary.measured);
@@ -63,10 +63,10 @@ void ExpectSameRun(const BenchRunResult& a, const BenchRunResult& b) {
 TEST(CalibrateTest, ReplayOfARecordingGivesWhatAFullRunGives) {
   const Experiment e = LoadExperiment(kTinyCalibrate);
   const ExperimentCell& cell = e.cells.at(1);  // 7 cm at 0.9 m/s: blur, so the blur terms act
-  BenchRecording rec;
-  const BenchRunResult plain = RunBench(ConfigForCell(e, cell, false), {}, &rec);
+  bench::BenchRecording rec;
+  const bench::BenchRunResult plain = bench::RunBench(ConfigForCell(e, cell, false), {}, &rec);
   ASSERT_GT(plain.summary.measured, 0);
-  ExpectSameRun(ReplayBench(ConfigForCell(e, cell, false), rec), plain);
+  ExpectSameRun(bench::ReplayBench(ConfigForCell(e, cell, false), rec), plain);
   // Another error model, tracker and trigger box: the replay is the full run of that config.
   const std::vector<std::string> other = {Key("enabled=true"),
                                           Key("bias_x=-0.2"),
@@ -76,9 +76,9 @@ TEST(CalibrateTest, ReplayOfARecordingGivesWhatAFullRunGives) {
                                           Key("false_positives=0.3"),
                                           "perception.tracker.track_buffer=10",
                                           "perception.trigger.box=detection"};
-  const TubeBenchConfig changed = ConfigForCell(e, cell, false, other);
-  const BenchRunResult full = RunBench(changed);
-  const BenchRunResult replay = ReplayBench(changed, rec);
+  const bench::TubeBenchConfig changed = ConfigForCell(e, cell, false, other);
+  const bench::BenchRunResult full = bench::RunBench(changed);
+  const bench::BenchRunResult replay = bench::ReplayBench(changed, rec);
   ExpectSameRun(replay, full);
   EXPECT_NE(full.summary.err_mean_m, plain.summary.err_mean_m);  // the model acted
 }
@@ -239,17 +239,17 @@ TEST(SetFileTest, ErrorsNameTheFileKeyAndLine) {
     std::ofstream(dir + "/" + name) << text;
     return dir + "/" + name;
   };
-  SceneLoadOptions load;
-  AddSetFile(
+  bench::SceneLoadOptions load;
+  bench::AddSetFile(
       write("ok.yaml", "# fitted\nset:\n  belt.speed: 0.4\n  camera.distortion: [0, 0, 0, 0, 0]\n"),
       &load);
-  const TubeBenchConfig c = LoadScene(silbench::testing::BenchScene(), load);
+  const bench::TubeBenchConfig c = bench::LoadScene(silbench::testing::BenchScene(), load);
   EXPECT_DOUBLE_EQ(c.rig.world.belt.speed, 0.4);
   auto error_of = [&](const std::string& name, const std::string& text) -> InputError {
     try {
-      SceneLoadOptions o;
-      AddSetFile(write(name, text), &o);
-      (void)LoadScene(silbench::testing::BenchScene(), o);
+      bench::SceneLoadOptions o;
+      bench::AddSetFile(write(name, text), &o);
+      (void)bench::LoadScene(silbench::testing::BenchScene(), o);
     } catch (const InputError& e) {
       return e;
     }
@@ -271,11 +271,11 @@ TEST(SetFileTest, ErrorsNameTheFileKeyAndLine) {
 // The committed Table 5 calibration is a set-file the default bench accepts (a renamed or
 // narrowed error-model key would break every user who starts from it).
 TEST(SetFileTest, TheCommittedTable5CalibrationLoads) {
-  SceneLoadOptions load;
-  AddSetFile(
+  bench::SceneLoadOptions load;
+  bench::AddSetFile(
       silbench::testing::SourceDir() + "/experiments/calibration/trunk_seek_table5/calibrated.yaml",
       &load);
-  const TubeBenchConfig c = LoadScene(silbench::testing::BenchScene(), load);
+  const bench::TubeBenchConfig c = bench::LoadScene(silbench::testing::BenchScene(), load);
   const auto& m = c.pipeline.detector.error_model;
   EXPECT_TRUE(m.enabled);
   EXPECT_GT(m.bias_x, 0.0);

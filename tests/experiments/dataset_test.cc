@@ -247,7 +247,7 @@ TEST(DatasetTest, TubeDrawsAreSceneKeysThatReloadTheUnit) {
   for (const auto& [key, value] : set.items()) {
     overrides.push_back(key + "=" + (value.is_string() ? value.get<std::string>() : value.dump()));
   }
-  const TubeBenchConfig c = silbench::testing::LoadBench(overrides);
+  const bench::TubeBenchConfig c = silbench::testing::LoadBench(overrides);
   EXPECT_EQ(c.rig.world.belt.speed, set["belt.speed"].get<double>());
   ASSERT_EQ(c.rig.world.targets.list.size(), set["targets.list"].size());
   EXPECT_EQ(c.rig.world.targets.list[0].x, set["targets.list"][0]["x"].get<double>());
@@ -562,8 +562,8 @@ TEST(DatasetLabelsTest, CocoRleStrings) {
 
 // A renderer reused for a new rig (as dataset workers do) draws exactly what a fresh one draws.
 TEST(DatasetTest, ReusedRendererDrawsLikeANewOne) {
-  TubeBenchConfig a = silbench::testing::LoadBench({"belt.speed=0.3"});
-  TubeBenchConfig b = silbench::testing::LoadBench({"belt.speed=0.7", "scenery.wall_y=1.2"});
+  bench::TubeBenchConfig a = silbench::testing::LoadBench({"belt.speed=0.3"});
+  bench::TubeBenchConfig b = silbench::testing::LoadBench({"belt.speed=0.7", "scenery.wall_y=1.2"});
   b.rig.scenery.texture_variant = 99;
   b.rig.world.targets.texture_variant = 5;
   const sim::RenderSize size = sim::TubeBenchRenderSize(a.rig.camera);

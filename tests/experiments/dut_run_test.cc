@@ -9,11 +9,11 @@
 #include <sstream>
 
 #include "perception/refused_as_bug.h"
+#include "silbench/bench/loop/bench_run.h"
+#include "silbench/bench/loop/edge_device.h"
+#include "silbench/bench/loop/trigger_scoring.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/formats/run_formats.h"
-#include "silbench/experiments/loop/bench_run.h"
-#include "silbench/experiments/loop/edge_device.h"
-#include "silbench/experiments/loop/trigger_scoring.h"
 #include "test_util.h"
 
 namespace silbench::experiments {
@@ -30,10 +30,10 @@ const std::vector<std::string> kShort = {"targets.count=3", "targets.spacing=0.8
                                          "perception.calibration.passes=1",
                                          "perception.calibration.speed=0.5"};
 
-TubeBenchConfig Load(const std::string& scene, std::vector<std::string> overrides = {}) {
-  SceneLoadOptions o;
+bench::TubeBenchConfig Load(const std::string& scene, std::vector<std::string> overrides = {}) {
+  bench::SceneLoadOptions o;
   o.overrides = std::move(overrides);
-  return LoadScene(scene, o);
+  return bench::LoadScene(scene, o);
 }
 
 std::vector<std::string> With(std::vector<std::string> a, const std::vector<std::string>& b) {
@@ -65,7 +65,7 @@ TEST(DutSceneTest, TheExternalScenesAreTheDefaultBenchWithAClient) {
   ASSERT_FALSE(bench.empty());
   EXPECT_EQ(WithoutExternal(ReadText(ExternalScene())), bench);
   EXPECT_EQ(WithoutExternal(ReadText(EventsScene())), bench);
-  const TubeBenchConfig d = Load(ExternalScene());
+  const bench::TubeBenchConfig d = Load(ExternalScene());
   EXPECT_EQ(d.pipeline.stack, perception::PerceptionStack::kExternal);
   EXPECT_EQ(d.pipeline.external.mode, perception::ExternalMode::kDetections);
   EXPECT_EQ(d.pipeline.external.working_dir,
@@ -103,10 +103,10 @@ TEST(DutSceneTest, BadExternalKeysAreNamed) {
 // exactly here; the tolerance stated in docs/dut_protocol.md (equal Ptrig, Err within 1 mm) is
 // for other builds.
 TEST(DutRunTest, ThePythonOnnxClientTriggersAsTheSameModelInProcessRunAfterRun) {
-  const BenchRunResult ext = RunBench(Load(ExternalScene(), kShort));
-  const BenchRunResult again = RunBench(Load(ExternalScene(), kShort));
-  const BenchRunResult in = RunBench(Load(SourceDir() + "/scenes/tube_bench.yaml",
-                                          With(kShort, {"perception.detector.kind=onnx"})));
+  const bench::BenchRunResult ext = bench::RunBench(Load(ExternalScene(), kShort));
+  const bench::BenchRunResult again = bench::RunBench(Load(ExternalScene(), kShort));
+  const bench::BenchRunResult in = bench::RunBench(Load(
+      SourceDir() + "/scenes/tube_bench.yaml", With(kShort, {"perception.detector.kind=onnx"})));
   EXPECT_EQ(ext.stack, "external:onnx_detections.py");
   EXPECT_EQ(ext.summary.total, 3);
   EXPECT_EQ(ext.summary.ptrig, in.summary.ptrig);
@@ -122,9 +122,9 @@ TEST(DutRunTest, ThePythonOnnxClientTriggersAsTheSameModelInProcessRunAfterRun) 
 }
 
 TEST(DutRunTest, AnEventsModeStackIsScoredAgainstTheLaser) {
-  const TubeBenchConfig config = Load(EventsScene(), kShort);
-  const BenchRunResult r = RunBench(config);
-  const RunSummary& s = r.summary;
+  const bench::TubeBenchConfig config = Load(EventsScene(), kShort);
+  const bench::BenchRunResult r = bench::RunBench(config);
+  const bench::RunSummary& s = r.summary;
   EXPECT_EQ(r.stack, "external:line_crossing_events.py");
   EXPECT_FALSE(s.tracks_scored);
   EXPECT_EQ(s.total, 3);
@@ -137,7 +137,7 @@ TEST(DutRunTest, AnEventsModeStackIsScoredAgainstTheLaser) {
   EXPECT_GT(s.calibration_latency_s, 0.0);
   EXPECT_LT(s.calibration_latency_s, 0.1);
   EXPECT_EQ(r.pta.size(), 6u);  // three pulses
-  for (const TargetRecord& t : r.targets) {
+  for (const bench::TargetRecord& t : r.targets) {
     EXPECT_TRUE(t.triggered) << t.id;
     EXPECT_GT(t.pta_rise, t.laser_rise) << t.id;  // after the device's latency
     EXPECT_NEAR(t.l2_m, 0.07, 0.02) << t.id;
@@ -163,7 +163,7 @@ TEST(DutScoringTest, SignalPulsesAndTriggersGoToTheNearestTargetTheRestAreFalse)
     truth[i].trail_cross_time = ms(1200 + 3000 * i);
   }
   truth[2].lead_cross_time = truth[2].trail_cross_time = -1;  // never reached the beams
-  PassSignals s;
+  bench::PassSignals s;
   s.end = ms(10000);
   s.encoder = {{0, 0.5}};
   s.laser = {{ms(1005), true}, {ms(1205), false}, {ms(4005), true}, {ms(4205), false}};
@@ -173,7 +173,7 @@ TEST(DutScoringTest, SignalPulsesAndTriggersGoToTheNearestTargetTheRestAreFalse)
   const Eigen::Vector2d at(424.0, 240.0);
   s.triggers = {{ms(1150), 7, at}, {ms(1160), 7, at}, {ms(4100), 9, at}, {ms(8000), 1, at}};
   int false_triggers = -1;
-  const std::vector<TargetRecord> r = ScoreTargetsBySignal(truth, s, &false_triggers);
+  const std::vector<bench::TargetRecord> r = bench::ScoreTargetsBySignal(truth, s, &false_triggers);
   ASSERT_EQ(r.size(), 3u);
   EXPECT_EQ(r[0].pta_rise, ms(1040));
   EXPECT_EQ(r[0].pta_fall, ms(1260));
@@ -191,7 +191,7 @@ TEST(DutScoringTest, SignalPulsesAndTriggersGoToTheNearestTargetTheRestAreFalse)
 }
 
 TEST(DutScoringTest, MeasuredTimingKeepsTheDeviceBusyForTheClientsWallTime) {
-  EdgeDevice device(EdgeDeviceConfig{}, 1);
+  bench::EdgeDevice device(bench::EdgeDeviceConfig{}, 1);
   EXPECT_TRUE(device.Idle(0));
   EXPECT_EQ(device.Complete(1'000'000'000, 50.0), 1'050'000'000);
   EXPECT_FALSE(device.Idle(1'033'333'333));  // the next frame: still busy
@@ -200,9 +200,9 @@ TEST(DutScoringTest, MeasuredTimingKeepsTheDeviceBusyForTheClientsWallTime) {
 
 // The device refuses an invalid config as a bug of its caller (the loader validates first).
 TEST(DutScoringTest, AnInvalidDeviceConfigIsRefusedAsABug) {
-  EdgeDeviceConfig c;
+  bench::EdgeDeviceConfig c;
   c.jitter_ms = 3.0 * c.latency_ms;  // at most twice the latency
-  const std::string what = silbench::testing::RefusedAsBug([&] { EdgeDevice device(c, 1); });
+  const std::string what = silbench::testing::RefusedAsBug([&] { bench::EdgeDevice device(c, 1); });
   EXPECT_EQ(what.rfind("invalid EdgeDeviceConfig: jitter_ms:", 0), 0u) << what;
 }
 

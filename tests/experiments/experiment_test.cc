@@ -33,7 +33,7 @@ TEST(ExperimentTest, Table5IsThePapersGrid) {
   ASSERT_EQ(e.reference.size(), 9u);
   EXPECT_DOUBLE_EQ(e.reference[8].err_cm, 2.37);
 
-  const experiments::TubeBenchConfig c = experiments::ConfigForCell(e, e.cells[5], false);
+  const silbench::bench::TubeBenchConfig c = experiments::ConfigForCell(e, e.cells[5], false);
   EXPECT_DOUBLE_EQ(c.rig.world.targets.tube.diameter, 0.07);
   EXPECT_DOUBLE_EQ(c.rig.world.belt.speed, 0.7);
   EXPECT_DOUBLE_EQ(c.rig.world.targets.spacing, 1.5);
@@ -68,7 +68,7 @@ TEST(ExperimentTest, Table5DetectorsPairsTheDetectorsOnTable5sSeeds) {
     EXPECT_EQ(e.cells[i + 9].seed, t5.cells[i].seed) << i;
     EXPECT_NE(e.cells[i].slug, e.cells[i + 9].slug);
   }
-  const experiments::TubeBenchConfig c = experiments::ConfigForCell(e, e.cells[9], false);
+  const silbench::bench::TubeBenchConfig c = experiments::ConfigForCell(e, e.cells[9], false);
   EXPECT_EQ(c.pipeline.detector.kind, perception::DetectorKind::kOnnx);
 }
 

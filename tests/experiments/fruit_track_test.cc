@@ -10,10 +10,10 @@
 #include <sstream>
 
 #include "perception/refused_as_bug.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/sensor_frame.h"
 #include "silbench/experiments/formats/run_formats.h"
 #include "silbench/experiments/jobs/fruit_track_job.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/perception/picking/fruit_detector.h"
 #include "silbench/sim/physics/litchi_cluster.h"
 #include "test_util.h"
@@ -148,9 +148,9 @@ const char* kShortDrive = " --sequences 1 --set fruit_track.span=[-0.15,0.15]";
 TEST(FruitTrackTest, TheFruitsOfATreeAreFollowedPastItAndTheOutputsRepeatByteForByte) {
   const std::string dir = ScratchDir("fruit_track_run");
   // The same drive in this process and by the command line.
-  experiments::SceneLoadOptions o;
+  silbench::bench::SceneLoadOptions o;
   o.overrides = {"fruit_track.span=[-0.15,0.15]"};
-  const auto config = experiments::LoadLitchiScene(kOrchard, o);
+  const auto config = silbench::bench::LoadLitchiScene(kOrchard, o);
   experiments::FruitTrackJobOptions opt;
   opt.sequences = 1;
   opt.out_dir = dir + "/a";
@@ -170,7 +170,7 @@ TEST(FruitTrackTest, TheFruitsOfATreeAreFollowedPastItAndTheOutputsRepeatByteFor
       experiments::ReadMotSeqinfo(dir + "/a/mot/gt/SILBENCH-fruit/seq_000/seqinfo.ini");
   EXPECT_EQ(info.length, 31);
   EXPECT_EQ(info.fps, 15.0);
-  const experiments::MotFrameBoxes gt =
+  const silbench::bench::MotFrameBoxes gt =
       experiments::ReadMotGroundTruth(dir + "/a/mot/gt/SILBENCH-fruit/seq_000/gt/gt.txt");
   EXPECT_EQ(gt.size(), 31u);
 

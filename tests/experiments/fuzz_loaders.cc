@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/sim/render/gltf_asset.h"
 
 namespace fs = std::filesystem;
@@ -277,12 +277,12 @@ int main(int argc, char** argv) {
       if (gltf) {
         (void)silbench::sim::render::LoadGltfAsset(path);
       } else {
-        silbench::experiments::SceneLoadOptions o;
+        silbench::bench::SceneLoadOptions o;
         o.assets_dir = work + "/assets";
-        if (silbench::experiments::SceneBench(path) == silbench::experiments::Bench::kLitchi)
-          (void)silbench::experiments::LoadLitchiScene(path, o);
+        if (silbench::bench::SceneBench(path) == silbench::bench::Bench::kLitchi)
+          (void)silbench::bench::LoadLitchiScene(path, o);
         else
-          (void)silbench::experiments::LoadScene(path, o);
+          (void)silbench::bench::LoadScene(path, o);
       }
     } catch (const InputError& e) {
       ++refused;

@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/experiments/formats/litchi_formats.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/io/output_dir.h"
 #include "test_util.h"
 
@@ -77,10 +77,10 @@ TEST(PickingJobTest, BadInputExitsTwoAndWritesNothing) {
 // that is set is kept.
 TEST(PickingJobTest, DisparityRangeFollowsTheScenesDepths) {
   for (const char* y : {"-1.0", "-3.0", "-2.2"}) {
-    experiments::SceneLoadOptions load;
+    silbench::bench::SceneLoadOptions load;
     load.overrides = {std::string("stereo.position=[-0.055,") + y + ",1.30]"};
-    const experiments::LitchiBenchConfig c = experiments::LoadLitchiScene(kScene, load);
-    const experiments::SceneDepthRange r = experiments::DepthRangeOf(c);
+    const silbench::bench::LitchiBenchConfig c = silbench::bench::LoadLitchiScene(kScene, load);
+    const silbench::bench::SceneDepthRange r = silbench::bench::DepthRangeOf(c);
     const perception::SgbmConfig& g = c.picking.sgbm;
     EXPECT_LE(g.min_disparity, r.Disparity(r.far_m)) << y;
     EXPECT_GT(g.min_disparity + 16, r.Disparity(r.far_m)) << y;
@@ -88,12 +88,12 @@ TEST(PickingJobTest, DisparityRangeFollowsTheScenesDepths) {
     EXPECT_LT(g.min_disparity + g.num_disparities - 16, r.Disparity(r.near_m)) << y;
     EXPECT_EQ(g.num_disparities % 16, 0) << y;
   }
-  const experiments::LitchiBenchConfig def = experiments::LoadLitchiScene(kScene);
+  const silbench::bench::LitchiBenchConfig def = silbench::bench::LoadLitchiScene(kScene);
   EXPECT_EQ(def.picking.sgbm.min_disparity, 320);  // 0.77..1.23 m: 325..519 px
   EXPECT_EQ(def.picking.sgbm.num_disparities, 208);
-  experiments::SceneLoadOptions set;
+  silbench::bench::SceneLoadOptions set;
   set.overrides = {"picking.sgbm_min_disparity=256", "picking.sgbm_num_disparities=256"};
-  const experiments::LitchiBenchConfig c = experiments::LoadLitchiScene(kScene, set);
+  const silbench::bench::LitchiBenchConfig c = silbench::bench::LoadLitchiScene(kScene, set);
   EXPECT_EQ(c.picking.sgbm.min_disparity, 256);
   EXPECT_EQ(c.picking.sgbm.num_disparities, 256);
 }
@@ -102,15 +102,15 @@ TEST(PickingJobTest, DisparityRangeFollowsTheScenesDepths) {
 // them to each camera's view (1 for the default stereo rig, fx 931 px at 0.6 m for the RGB-D
 // camera, a third for the rig at 3 m); a number is taken for both.
 TEST(PickingJobTest, PixelConstantsScaleWithEachCamerasView) {
-  const experiments::LitchiBenchConfig def = experiments::LoadLitchiScene(kScene);
+  const silbench::bench::LitchiBenchConfig def = silbench::bench::LoadLitchiScene(kScene);
   EXPECT_DOUBLE_EQ(def.picking.stereo_pixel_scale, 1.0);
   EXPECT_NEAR(def.picking.rgbd_pixel_scale, 931.2 / 0.6 / 3636.0, 1e-3);
-  experiments::SceneLoadOptions far;
+  silbench::bench::SceneLoadOptions far;
   far.overrides = {"stereo.position=[-0.055,-3.0,1.30]"};
-  EXPECT_NEAR(experiments::LoadLitchiScene(kScene, far).picking.stereo_pixel_scale, 1.0 / 3.0,
+  EXPECT_NEAR(silbench::bench::LoadLitchiScene(kScene, far).picking.stereo_pixel_scale, 1.0 / 3.0,
               1e-12);
   far.overrides.push_back("picking.pixel_scale=1");
-  const experiments::LitchiBenchConfig one = experiments::LoadLitchiScene(kScene, far);
+  const silbench::bench::LitchiBenchConfig one = silbench::bench::LoadLitchiScene(kScene, far);
   EXPECT_EQ(one.picking.stereo_pixel_scale, 1.0);
   EXPECT_EQ(one.picking.rgbd_pixel_scale, 1.0);
   const perception::KmeansHarrisConfig k = def.picking.method.Scaled(0.5);
@@ -128,21 +128,21 @@ TEST(PickingJobTest, PixelConstantsScaleWithEachCamerasView) {
 TEST(PickingJobTest, FaultTolerantCutClosesOnTheMainStemFirstOrSecondTime) {
   const std::vector<Eigen::Vector3d> stem = {{0, 0, 1.0}, {0, 0, 0.95}, {0, 0, 0.9}};
   const Eigen::Vector3d truth(0, 0, 0.915);
-  experiments::PickingScoringConfig s;
+  silbench::bench::PickingScoringConfig s;
   ASSERT_DOUBLE_EQ(s.r1, 0.010);
   ASSERT_DOUBLE_EQ(s.second_cut_stroke, 0.010);
-  using experiments::FaultTolerantCut;
-  EXPECT_EQ(FaultTolerantCut({0.005, 0, 0.96}, truth, stem, s), 1);  // 45 mm above P', on it
-  EXPECT_EQ(FaultTolerantCut({0, 0.009, 0.915}, truth, stem, s), 1);
-  EXPECT_EQ(FaultTolerantCut({0.015, 0, 0.915}, truth, stem, s), 2);  // 15 mm off
-  EXPECT_EQ(FaultTolerantCut({0.0195, 0, 0.915}, truth, stem, s), 2);
-  EXPECT_EQ(FaultTolerantCut({0.0215, 0, 0.915}, truth, stem, s), 0);
-  EXPECT_EQ(FaultTolerantCut({0, 0, 0.885}, truth, stem, s), 2);  // below the fork: a stalk
-  EXPECT_EQ(FaultTolerantCut({0.03, 0, 0.915}, truth, stem, s), 0);
+  using silbench::bench::FaultTolerantCut;
+  EXPECT_EQ(bench::FaultTolerantCut({0.005, 0, 0.96}, truth, stem, s), 1);  // 45 mm above P', on it
+  EXPECT_EQ(bench::FaultTolerantCut({0, 0.009, 0.915}, truth, stem, s), 1);
+  EXPECT_EQ(bench::FaultTolerantCut({0.015, 0, 0.915}, truth, stem, s), 2);  // 15 mm off
+  EXPECT_EQ(bench::FaultTolerantCut({0.0195, 0, 0.915}, truth, stem, s), 2);
+  EXPECT_EQ(bench::FaultTolerantCut({0.0215, 0, 0.915}, truth, stem, s), 0);
+  EXPECT_EQ(bench::FaultTolerantCut({0, 0, 0.885}, truth, stem, s), 2);  // below the fork: a stalk
+  EXPECT_EQ(bench::FaultTolerantCut({0.03, 0, 0.915}, truth, stem, s), 0);
   s.second_cut_stroke = 0.0;
-  EXPECT_EQ(FaultTolerantCut({0.015, 0, 0.915}, truth, stem, s), 0);
+  EXPECT_EQ(bench::FaultTolerantCut({0.015, 0, 0.915}, truth, stem, s), 0);
   s.second_cut_stroke = 0.025;
-  EXPECT_EQ(FaultTolerantCut({0.03, 0, 0.915}, truth, stem, s), 2);
+  EXPECT_EQ(bench::FaultTolerantCut({0.03, 0, 0.915}, truth, stem, s), 2);
 }
 
 // The same seed gives the same files, in one process or on two workers (each cluster's result
@@ -173,11 +173,11 @@ TEST(PickingJobTest, SameSeedGivesIdenticalFiles) {
 // 2026-12-18: 5/6, 4/6, 19.0 mm; mid-line 3/6). The bounds leave room for one cluster to change
 // its outcome (and 9 mm on the mean).
 TEST(PickingJobTest, RegressionOverSixSeededClusters) {
-  const experiments::LitchiBenchConfig config = experiments::LoadLitchiScene(kScene);
+  const silbench::bench::LitchiBenchConfig config = silbench::bench::LoadLitchiScene(kScene);
   experiments::PickingJobOptions o;
   o.clusters = 6;
   std::ostringstream log;
-  experiments::FruitLocalisation fruits;
+  silbench::bench::FruitLocalisation fruits;
   const auto rows = experiments::RunPickingJob(config, o, log, &fruits);
   ASSERT_EQ(rows.size(), 18u);  // three methods
   int kh_found = 0, kh_r2 = 0, mid_r2 = 0, kh_matched = 0, nv_found = 0, nv_r2 = 0, nv_typed = 0;
@@ -227,7 +227,7 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
   // false fruits per cluster, median error 1.6 mm, p90 20 mm (an instance holding two fruits
   // takes the nearer one's depth).
   std::map<std::string, double> f;
-  for (const auto& [k, v] : experiments::FruitMetrics(fruits)) f[k] = v;
+  for (const auto& [k, v] : silbench::bench::FruitMetrics(fruits)) f[k] = v;
   std::printf(
       "fruits %zu: located %.3f (visible %.3f), false/cluster %.2f, err median %.4f m, "
       "p90 %.4f m\n",
@@ -250,9 +250,9 @@ TEST(PickingJobTest, RegressionOverSixSeededClusters) {
 // lab's procedure measures it (its RMS and baseline go into summary.json), so its 3D errors
 // are several times smaller.
 TEST(PickingJobTest, CalibrationByProcedureMeasuresTheMountingError) {
-  experiments::SceneLoadOptions load;
+  silbench::bench::SceneLoadOptions load;
   load.overrides = {"stereo.error_rotation_deg=0.5"};
-  experiments::LitchiBenchConfig config = experiments::LoadLitchiScene(kScene, load);
+  silbench::bench::LitchiBenchConfig config = silbench::bench::LoadLitchiScene(kScene, load);
   ASSERT_EQ(config.picking.stereo_calibration, perception::StereoCalibrationSource::kProcedure);
   experiments::PickingJobOptions o;
   o.clusters = 2;

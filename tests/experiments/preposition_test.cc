@@ -10,9 +10,9 @@
 #include <set>
 #include <sstream>
 
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/config_error.h"
 #include "silbench/experiments/jobs/preposition_job.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/sim/litchi_rig.h"
 #include "silbench/sim/orchard.h"
 #include "test_util.h"
@@ -28,14 +28,14 @@ using silbench::testing::SourceDir;
 
 const std::string kOrchard = SourceDir() + "/scenes/litchi_orchard.yaml";
 
-experiments::LitchiBenchConfig LoadOrchard(const std::vector<std::string>& overrides = {}) {
-  experiments::SceneLoadOptions o;
+silbench::bench::LitchiBenchConfig LoadOrchard(const std::vector<std::string>& overrides = {}) {
+  silbench::bench::SceneLoadOptions o;
   o.overrides = overrides;
-  return experiments::LoadLitchiScene(kOrchard, o);
+  return silbench::bench::LoadLitchiScene(kOrchard, o);
 }
 
 TEST(OrchardTest, TreesRepeatByTheirSeedAndClustersKeepTwoReachesApart) {
-  const experiments::LitchiBenchConfig c = LoadOrchard();
+  const silbench::bench::LitchiBenchConfig c = LoadOrchard();
   const double spacing = 2.0 * c.world.cluster.Reach();
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     const sim::OrchardSpec a = sim::GenerateOrchard(c.orchard, c.world.cluster, seed);
@@ -65,7 +65,7 @@ TEST(OrchardTest, TreesRepeatByTheirSeedAndClustersKeepTwoReachesApart) {
 }
 
 TEST(OrchardTest, PaniclesBranchAlongTheRachisAndSomeFruitsAreHalfMature) {
-  const experiments::LitchiBenchConfig c = LoadOrchard();
+  const silbench::bench::LitchiBenchConfig c = LoadOrchard();
   int half_mature = 0, fruits = 0, more_stalks = 0;
   for (std::uint64_t seed = 1; seed <= 30; ++seed) {
     const sim::ClusterSpec s = sim::GenerateCluster(c.world.cluster, seed);
@@ -81,14 +81,14 @@ TEST(OrchardTest, PaniclesBranchAlongTheRachisAndSomeFruitsAreHalfMature) {
   EXPECT_GT(half_mature, 0.05 * fruits);
   EXPECT_LT(half_mature, 0.30 * fruits);
   // The lab bench's clusters keep their single fork and ripe fruit (their seeds' shapes too).
-  experiments::SceneLoadOptions o;
-  const auto lab = experiments::LoadLitchiScene(SourceDir() + "/scenes/litchi_bench.yaml", o);
+  silbench::bench::SceneLoadOptions o;
+  const auto lab = silbench::bench::LoadLitchiScene(SourceDir() + "/scenes/litchi_bench.yaml", o);
   for (const sim::FruitSpec& f : sim::GenerateCluster(lab.world.cluster, 3).fruits)
     EXPECT_TRUE(f.mature);
 }
 
 TEST(OrchardTest, EachClusterOfASceneIsDrawnUnderItsOwnIds) {
-  const experiments::LitchiBenchConfig c =
+  const silbench::bench::LitchiBenchConfig c =
       LoadOrchard({"orchard.clusters=3", "orchard.compound_leaves=10"});
   const sim::OrchardSpec tree = sim::GenerateOrchard(c.orchard, c.world.cluster, 5);
   std::vector<sim::ClusterSnapshot> poses;
@@ -171,13 +171,13 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   ASSERT_EQ(Preposition(args + " --out " + dir + "/b"), 0);
   for (const char* f : {"clusters.csv", "table3.md", "fruits.csv"})
     EXPECT_EQ(ReadText(dir + "/a/" + f), ReadText(dir + "/b/" + f)) << f;
-  experiments::SceneLoadOptions o;
+  silbench::bench::SceneLoadOptions o;
   o.overrides = {"picking.stereo_calibration=nominal"};
-  const auto config = experiments::LoadLitchiScene(kOrchard, o);
+  const auto config = silbench::bench::LoadLitchiScene(kOrchard, o);
   experiments::PrepositionJobOptions opt;
   opt.views = 1;
   std::ostringstream log;
-  experiments::FruitLocalisation fruits;
+  silbench::bench::FruitLocalisation fruits;
   const auto rows = experiments::RunPrepositionJob(config, opt, log, &fruits);
   std::map<std::string, double> m;
   for (const auto& [k, v] : experiments::PrepositionMetrics(rows)) m[k] = v;
@@ -194,7 +194,7 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   // The RGB-D camera 2.1 m from the crown (the middle of 1.0-3.2 m for one view): fruits
   // located one by one at their own depth, over every cluster of the tree.
   std::map<std::string, double> f;
-  for (const auto& [k, v] : experiments::FruitMetrics(fruits)) f[k] = v;
+  for (const auto& [k, v] : silbench::bench::FruitMetrics(fruits)) f[k] = v;
   EXPECT_GT(fruits.fruits.size(), 20u);
   EXPECT_GT(f["fruit_located_rate_visible"], 0.25);
   EXPECT_LT(f["fruit_err_m_median"], 0.02);

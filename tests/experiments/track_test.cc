@@ -145,16 +145,16 @@ TEST(TrackTest, GroundTruthClassesAndBadRows) {
                                     << "1,3,201,11,20,20,0,1,1\n"     // zero-marked: dropped
                                     << "1,4,301,11,20,20,1,3,1\n";    // another class: dropped
   }
-  const MotFrameBoxes gt = ReadMotGroundTruth(base + "/gt.txt");
+  const bench::MotFrameBoxes gt = ReadMotGroundTruth(base + "/gt.txt");
   ASSERT_EQ(gt.size(), 1u);
   ASSERT_EQ(gt.at(1).size(), 2u);
   EXPECT_FALSE(gt.at(1)[0].distractor);
   EXPECT_TRUE(gt.at(1)[1].distractor);
   EXPECT_DOUBLE_EQ(gt.at(1)[0].box.x0, 10.0);  // 1-based pixels
   // Tracks on the target and on the distractor: perfect, the distractor's track removed.
-  MotFrameBoxes tracks;
+  bench::MotFrameBoxes tracks;
   tracks[1] = {{7, gt.at(1)[0].box}, {8, gt.at(1)[1].box}};
-  const TrackingMetrics m = EvaluateTracking(MotSequenceOf(gt, tracks));
+  const bench::TrackingMetrics m = bench::EvaluateTracking(bench::MotSequenceOf(gt, tracks));
   EXPECT_DOUBLE_EQ(m.mota, 1.0);
   EXPECT_EQ(m.counts.tracker_dets, 1);
   for (const auto& [row, why] :
@@ -242,11 +242,11 @@ TEST(TrackTest, FrameNumbersAreBoundedWholeNumbers) {
 // A box of any size is written as one whole row (issue 15: a 200-byte buffer cut a huge box's
 // row and the next row ran into it).
 TEST(TrackTest, MotRowsOfHugeBoxesAreWrittenWhole) {
-  MotFrameBoxes frames;
-  MotBox huge;
+  bench::MotFrameBoxes frames;
+  bench::MotBox huge;
   huge.id = 1;
   huge.box = {-1e300, 0.0, 1e300, 1e300};
-  MotBox small;
+  bench::MotBox small;
   small.id = 2;
   small.box = {10.0, 20.0, 30.0, 60.0};
   frames[1] = {huge, small};

@@ -27,7 +27,7 @@ void ExpectEveryTubeFound(const std::vector<std::string>& detector_keys) {
     std::vector<std::string> keys = {std::string("targets.tube.diameter=") + d, "belt.speed=0.7",
                                      "targets.first_x=-1.3"};
     keys.insert(keys.end(), detector_keys.begin(), detector_keys.end());
-    const experiments::TubeBenchConfig c = LoadBench(keys);
+    const silbench::bench::TubeBenchConfig c = LoadBench(keys);
     sim::TubeBenchRig rig(c.rig, c.seed);
     const std::unique_ptr<Detector> detector = MakeDetector(c.pipeline.detector);
     int checked = 0;
@@ -74,7 +74,7 @@ TEST(ClassicalDetectorTest, ConfidenceDropsWithMotionBlur) {
     std::vector<std::string> all = {"targets.first_x=-1.4", "camera.first_frame_time=3.0",
                                     "targets.count=1", "lighting.shadows=false"};
     all.insert(all.end(), o.begin(), o.end());
-    const experiments::TubeBenchConfig c = LoadBench(all);
+    const silbench::bench::TubeBenchConfig c = LoadBench(all);
     sim::TubeBenchRig rig(c.rig, c.seed);
     const auto dets = ClassicalDetector().Detect(rig.NextFrame().sensor);
     EXPECT_EQ(dets.size(), 1u);
@@ -87,7 +87,7 @@ TEST(ClassicalDetectorTest, ConfidenceDropsWithMotionBlur) {
 }
 
 TEST(ClassicalDetectorTest, EmptyBeltGivesNothingAndBadConfigIsRejected) {
-  const experiments::TubeBenchConfig c = LoadBench({"targets.count=0"});
+  const silbench::bench::TubeBenchConfig c = LoadBench({"targets.count=0"});
   sim::TubeBenchRig rig(c.rig, c.seed);
   EXPECT_TRUE(ClassicalDetector().Detect(rig.NextFrame().sensor).empty());
   ClassicalDetectorConfig bad;

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "perception/refused_as_bug.h"
-#include "silbench/experiments/loop/bench_run.h"
-#include "silbench/experiments/loop/edge_device.h"
+#include "silbench/bench/loop/bench_run.h"
+#include "silbench/bench/loop/edge_device.h"
 #include "silbench/perception/external/external_stack.h"
 #include "test_util.h"
 

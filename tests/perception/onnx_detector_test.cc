@@ -231,7 +231,7 @@ TEST(OnnxDetectorTest, AnInvalidConfigIsRefusedAsABug) {
 // The scene's perception.detector keys choose and configure the ONNX detector.
 TEST(OnnxSceneTest, SceneKeysChooseTheModel) {
   const std::string dir = TestModels();
-  const experiments::TubeBenchConfig c = silbench::testing::LoadBench(
+  const silbench::bench::TubeBenchConfig c = silbench::testing::LoadBench(
       {"perception.detector.kind=onnx", "perception.detector.model=" + dir + "/v8_pixels.onnx",
        "perception.detector.input_size=64", "perception.detector.classes=[1]",
        "perception.detector.resize=stretch", "perception.detector.conf_thresh=0.3"});
@@ -244,9 +244,9 @@ TEST(OnnxSceneTest, SceneKeysChooseTheModel) {
   EXPECT_EQ(MakeDetector(d)->Name(), "onnx:v8_pixels.onnx");
 
   // In the file, a relative model path is relative to the scene file's folder.
-  experiments::SceneLoadOptions o;
+  silbench::bench::SceneLoadOptions o;
   o.assets_dir = SourceDir() + "/assets";
-  const experiments::TubeBenchConfig f = experiments::LoadSceneFromString(
+  const silbench::bench::TubeBenchConfig f = silbench::bench::LoadSceneFromString(
       "perception:\n  detector:\n    kind: onnx\n    model: v8_pixels.onnx\n    input_size: 64\n",
       "inline.yaml", dir, o);
   EXPECT_EQ(f.pipeline.detector.onnx.model, dir + "/v8_pixels.onnx");

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
 #include "test_util.h"
@@ -18,11 +18,11 @@
 namespace silbench {
 namespace {
 
-experiments::LitchiBenchConfig Litchi(const std::vector<std::string>& overrides) {
-  experiments::SceneLoadOptions o;
+silbench::bench::LitchiBenchConfig Litchi(const std::vector<std::string>& overrides) {
+  silbench::bench::SceneLoadOptions o;
   o.overrides = overrides;
-  return experiments::LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml",
-                                      o);
+  return silbench::bench::LoadLitchiScene(
+      silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml", o);
 }
 
 perception::CheckerboardConfig BoardOf(const sim::CalibrationTargetConfig& t) {
@@ -30,7 +30,7 @@ perception::CheckerboardConfig BoardOf(const sim::CalibrationTargetConfig& t) {
 }
 
 TEST(StereoCalibrationTest, ProcedureRecoversTheRigWithinItsResidual) {
-  const experiments::LitchiBenchConfig c = Litchi({"stereo.error_rotation_deg=0.5"});
+  const silbench::bench::LitchiBenchConfig c = Litchi({"stereo.error_rotation_deg=0.5"});
   sim::LitchiRig rig(c.rig, c.seed);
   const auto views = rig.RenderCalibrationViews(7);
   ASSERT_EQ(views.size(), static_cast<std::size_t>(c.rig.stereo.calibration.poses));

@@ -70,7 +70,7 @@ bool SameFrame(const RigFrame& a, const RigFrame& b) {
 // frame by frame and interleaved in one process: on llvmpipe the bytes are the same.
 TEST(GlBackendTest, EglOnLlvmpipeRendersTheBytesOfOsMesa) {
   if (render::EglGpuAvailable()) GTEST_SKIP() << "a GPU draws other pixels than llvmpipe";
-  experiments::TubeBenchConfig c = LoadBench({"targets.first_x=-0.9", "lighting.shadows=true"});
+  silbench::bench::TubeBenchConfig c = LoadBench({"targets.first_x=-0.9", "lighting.shadows=true"});
   c.rig.gl_backend = render::GlBackend::kOsMesa;
   TubeBenchRig osmesa(c.rig, c.seed);
   c.rig.gl_backend = render::GlBackend::kEgl;

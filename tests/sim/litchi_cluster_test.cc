@@ -211,7 +211,7 @@ TEST(LitchiClusterTest, SolverIterationsAreCheckedAgainstEachOther) {
 }  // namespace
 }  // namespace silbench::sim
 
-#include "silbench/experiments/loop/picking_truth.h"
+#include "silbench/bench/loop/picking_truth.h"
 #include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
 #include "test_util.h"
@@ -219,14 +219,14 @@ TEST(LitchiClusterTest, SolverIterationsAreCheckedAgainstEachOther) {
 namespace silbench::sim {
 namespace {
 
-experiments::LitchiBenchConfig WithAssets() {
-  experiments::LitchiBenchConfig c;
+silbench::bench::LitchiBenchConfig WithAssets() {
+  silbench::bench::LitchiBenchConfig c;
   c.rig.assets_dir = silbench::testing::SourceDir() + "/assets";
   return c;
 }
 
 TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
-  const experiments::LitchiBenchConfig c = WithAssets();
+  const silbench::bench::LitchiBenchConfig c = WithAssets();
   const ClusterSpec spec = GenerateCluster(c.world.cluster, 3);
   ClusterWorld world(c.world, spec, c.seed);
   ASSERT_TRUE(world.Settle().settled);
@@ -255,7 +255,7 @@ TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
               40.0);
   EXPECT_NEAR(t.box_px[1], s.right_truth.box_px[1], 1.0);  // rectified: same rows
   // The mid-line point is above the box on its mid-line; the type follows P''s offset from it.
-  const experiments::MidlineTruth m = experiments::MidlineTruthOf(t, c);
+  const silbench::bench::MidlineTruth m = silbench::bench::MidlineTruthOf(t, c);
   EXPECT_NEAR(m.midline_px.x(), 0.5 * (t.box_px[0] + t.box_px[2]), 1e-9);
   EXPECT_LT(m.midline_px.y(), t.box_px[1]);
   EXPECT_EQ(m.type, std::abs(t.picking_px.x() - m.midline_px.x()) >
@@ -277,7 +277,7 @@ TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
 }  // namespace
 }  // namespace silbench::sim
 
-#include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/bench/scene/scene_loader.h"
 
 namespace silbench::experiments {
 namespace {
@@ -289,9 +289,9 @@ using sim::SettleResult;
 
 // scenes/litchi_bench.yaml says its values are the defaults: it must load to the default config.
 TEST(LitchiSceneTest, SceneFileHoldsTheDefaults) {
-  const LitchiBenchConfig f =
-      LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml");
-  const LitchiBenchConfig d;
+  const bench::LitchiBenchConfig f =
+      bench::LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml");
+  const bench::LitchiBenchConfig d;
   EXPECT_EQ(f.world.cluster.anchor, d.world.cluster.anchor);
   EXPECT_EQ(f.world.cluster.fruit_mass.min, d.world.cluster.fruit_mass.min);
   EXPECT_EQ(f.world.cluster.stalk_length.max, d.world.cluster.stalk_length.max);
@@ -307,21 +307,22 @@ TEST(LitchiSceneTest, SceneFileHoldsTheDefaults) {
   EXPECT_EQ(f.picking.sgbm.p2, d.picking.sgbm.p2);
   EXPECT_EQ(f.scoring.r2, d.scoring.r2);
   // Overrides reach the config, and a tube scene is told apart.
-  SceneLoadOptions o;
+  bench::SceneLoadOptions o;
   o.overrides = {"picking.r2=0.03", "cluster.fruits_max=9"};
-  const LitchiBenchConfig g =
-      LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml", o);
+  const bench::LitchiBenchConfig g =
+      bench::LoadLitchiScene(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml", o);
   EXPECT_EQ(g.scoring.r2, 0.03);
   EXPECT_EQ(g.world.cluster.fruits_max, 9);
-  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml"),
-            Bench::kLitchi);
-  EXPECT_EQ(SceneBench(silbench::testing::SourceDir() + "/scenes/tube_bench.yaml"), Bench::kTube);
+  EXPECT_EQ(bench::SceneBench(silbench::testing::SourceDir() + "/scenes/litchi_bench.yaml"),
+            bench::Bench::kLitchi);
+  EXPECT_EQ(bench::SceneBench(silbench::testing::SourceDir() + "/scenes/tube_bench.yaml"),
+            bench::Bench::kTube);
 }
 
 // Wind gusts move the cluster; once they stop it still settles.
 TEST(LitchiClusterTest, WindSwingsItAndItSettlesAfter) {
-  LitchiBenchConfig calm;
-  LitchiBenchConfig windy = calm;
+  bench::LitchiBenchConfig calm;
+  bench::LitchiBenchConfig windy = calm;
   windy.world.settle.wind_force = 0.02;  // N per fruit
   windy.world.settle.wind_until = 1.5;
   const ClusterSpec spec = GenerateCluster(calm.world.cluster, 2);

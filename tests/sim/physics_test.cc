@@ -23,7 +23,7 @@ double CentreX(const BenchWorld& w, int id) {
 // After the ramp a tube moves with the belt: displacement over 1 s equals belt travel within 1 %.
 TEST(BeltTest, TubeSpeedEqualsBeltSpeedAfterRamp) {
   for (const char* speed : {"0.3", "0.5", "0.7", "1.0"}) {
-    const experiments::TubeBenchConfig c =
+    const silbench::bench::TubeBenchConfig c =
         LoadBench({std::string("belt.speed=") + speed, "targets.first_x=-2.2", "targets.count=1"});
     BenchWorld w(c.rig.world, c.seed);
     w.AdvanceTo(SecondsToSimTime(c.rig.world.belt.ramp_time + 0.2));
@@ -40,7 +40,7 @@ TEST(BeltTest, TubeSpeedEqualsBeltSpeedAfterRamp) {
 
 // The tube stays upright and on its lane while carried.
 TEST(BeltTest, TubeStaysUpright) {
-  const experiments::TubeBenchConfig c = LoadBench(
+  const silbench::bench::TubeBenchConfig c = LoadBench(
       {"belt.speed=1.0", "targets.first_x=-2.2", "targets.count=1", "targets.tube.diameter=0.04"});
   BenchWorld w(c.rig.world, c.seed);
   w.AdvanceTo(SecondsToSimTime(3.5));
@@ -54,7 +54,7 @@ TEST(BeltTest, TubeStaysUpright) {
 TEST(BeamTest, PulseDurationTimesSpeedEqualsDiameter) {
   for (const char* d : {"0.04", "0.07", "0.10"}) {
     for (const char* v : {"0.3", "0.7"}) {
-      const experiments::TubeBenchConfig c =
+      const silbench::bench::TubeBenchConfig c =
           LoadBench({std::string("targets.tube.diameter=") + d, std::string("belt.speed=") + v,
                      "targets.first_x=-1.5", "targets.count=2", "beam_sensor.x=0.5"});
       BenchWorld w(c.rig.world, c.seed);
@@ -81,7 +81,7 @@ TEST(BeamTest, PulseDurationTimesSpeedEqualsDiameter) {
 }
 
 TEST(EncoderTest, ReadsBeltSpeedWithinResolution) {
-  const experiments::TubeBenchConfig c = LoadBench({"belt.speed=0.7"});
+  const silbench::bench::TubeBenchConfig c = LoadBench({"belt.speed=0.7"});
   BenchWorld w(c.rig.world, c.seed);
   w.AdvanceTo(SecondsToSimTime(3.0));
   const double resolution =
@@ -92,7 +92,7 @@ TEST(EncoderTest, ReadsBeltSpeedWithinResolution) {
 }
 
 TEST(DeterminismTest, SameSeedSameBeamsAndPoses) {
-  const experiments::TubeBenchConfig c =
+  const silbench::bench::TubeBenchConfig c =
       LoadBench({"belt.speed=0.7", "belt.ripple_amplitude=0.01"});
   BenchWorld a(c.rig.world, c.seed);
   BenchWorld b(c.rig.world, c.seed);
@@ -112,7 +112,7 @@ TEST(DeterminismTest, SameSeedSameBeamsAndPoses) {
 }
 
 TEST(DeterminismTest, DifferentSeedChangesJitter) {
-  experiments::TubeBenchConfig c = LoadBench();
+  silbench::bench::TubeBenchConfig c = LoadBench();
   BenchWorld a(c.rig.world, c.seed);
   c.seed = 2;
   BenchWorld b(c.rig.world, c.seed);

@@ -21,7 +21,7 @@ namespace {
 using silbench::testing::LoadBench;
 
 // A scene with one tube in view at the first frame and no noise or blur.
-experiments::TubeBenchConfig CleanScene(std::vector<std::string> extra = {}) {
+silbench::bench::TubeBenchConfig CleanScene(std::vector<std::string> extra = {}) {
   std::vector<std::string> o = {"camera.depth.noise=false", "camera.imager.noise=false",
                                 "camera.motion_blur=false", "targets.first_x=-1.4",
                                 "belt.speed=0.5",           "camera.first_frame_time=3.0"};
@@ -50,7 +50,8 @@ std::optional<double> RayCylinderZ(const CameraModel& cam, double u, double v,
 
 TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
   for (const char* d : {"0.04", "0.10"}) {
-    const experiments::TubeBenchConfig c = CleanScene({std::string("targets.tube.diameter=") + d});
+    const silbench::bench::TubeBenchConfig c =
+        CleanScene({std::string("targets.tube.diameter=") + d});
     TubeBenchRig rig(c.rig, c.seed);
     const RigFrame f = rig.NextFrame();
     ASSERT_FALSE(f.truth.objects.empty());
@@ -68,7 +69,7 @@ TEST(RgbdCameraTest, DepthAtTubeFrontEqualsTrueDistance) {
 }
 
 TEST(RgbdCameraTest, GroundTruthBoxMatchesRenderedSilhouette) {
-  const experiments::TubeBenchConfig c = CleanScene();
+  const silbench::bench::TubeBenchConfig c = CleanScene();
   TubeBenchRig rig(c.rig, c.seed);
   int checked = 0;
   for (int i = 0; i < 20; ++i) {
@@ -101,7 +102,7 @@ TEST(RgbdCameraTest, GroundTruthBoxMatchesRenderedSilhouette) {
 }
 
 TEST(RgbdCameraTest, VisibleFractionIsOneForAnUnoccludedTubeInsideTheImage) {
-  const experiments::TubeBenchConfig c = CleanScene();
+  const silbench::bench::TubeBenchConfig c = CleanScene();
   TubeBenchRig rig(c.rig, c.seed);
   const RigFrame f = rig.NextFrame();
   ASSERT_FALSE(f.truth.objects.empty());
@@ -146,8 +147,8 @@ TEST(RgbdCameraTest, MotionBlurSmearsTheMovingEdge) {
                                           "camera.exposure_ms=16", "targets.count=1"};
   std::vector<std::string> blurred = fixed;
   blurred.insert(blurred.end(), {"camera.motion_blur=true", "camera.blur_subframes=16"});
-  const experiments::TubeBenchConfig sharp_scene = CleanScene(fixed);
-  const experiments::TubeBenchConfig blurred_scene = CleanScene(blurred);
+  const silbench::bench::TubeBenchConfig sharp_scene = CleanScene(fixed);
+  const silbench::bench::TubeBenchConfig blurred_scene = CleanScene(blurred);
   TubeBenchRig a(sharp_scene.rig, sharp_scene.seed);
   TubeBenchRig b(blurred_scene.rig, blurred_scene.seed);
   const RigFrame fa = a.NextFrame();
@@ -170,7 +171,7 @@ TEST(ImagerTest, AutoExposureHoldsTheTargetAndSetsTheBlur) {
     int smear;
   };
   auto at = [](const char* lux) {
-    const experiments::TubeBenchConfig c =
+    const silbench::bench::TubeBenchConfig c =
         CleanScene({"belt.speed=1.0", "targets.count=1", "camera.motion_blur=true",
                     "camera.blur_subframes=32", std::string("lighting.illuminance_lux=") + lux});
     TubeBenchRig rig(c.rig, c.seed);
@@ -207,7 +208,7 @@ TEST(ImagerTest, NoiseFollowsShotAndReadNoiseAtTheGain) {
                                         std::string("lighting.illuminance_lux=") + lux};
     std::vector<std::string> noisy = o;
     noisy.push_back("camera.imager.noise=true");
-    const experiments::TubeBenchConfig c0 = CleanScene(o), c1 = CleanScene(noisy);
+    const silbench::bench::TubeBenchConfig c0 = CleanScene(o), c1 = CleanScene(noisy);
     TubeBenchRig clean(c0.rig, c0.seed), rig(c1.rig, c1.seed);
     const RigFrame a = clean.NextFrame(), b = rig.NextFrame();
     EXPECT_EQ(a.sensor.gain, b.sensor.gain);
@@ -263,7 +264,7 @@ TEST(LensTest, ProjectionIsOpenCvsAndUndistortInvertsIt) {
 // Through a distorting lens a tube near the image side appears where OpenCV projects it (not
 // where a pinhole would), and its truth box still matches its rendered silhouette.
 TEST(LensTest, TubeNearTheSideAppearsWhereTheLensProjectsIt) {
-  const experiments::TubeBenchConfig c =
+  const silbench::bench::TubeBenchConfig c =
       CleanScene({"camera.distortion=[-0.2, 0.05, 0.001, -0.001, 0.0]", "targets.count=1",
                   "targets.first_x=-1.65"});
   ASSERT_TRUE(c.rig.camera.lens_distortion);
@@ -305,7 +306,7 @@ TEST(LensTest, TubeNearTheSideAppearsWhereTheLensProjectsIt) {
 
 TEST(RgbdCameraTest, DepthNoiseFollowsTheRmsModel) {
   // A flat wall straight ahead: the spread of depth over a patch matches z^2 s / (f B).
-  const experiments::TubeBenchConfig c =
+  const silbench::bench::TubeBenchConfig c =
       LoadBench({"targets.count=0", "camera.look_at=[0, 0, 0.92]", "camera.depth.quantization=0"});
   TubeBenchRig rig(c.rig, c.seed);
   const RigFrame f = rig.NextFrame();
@@ -336,7 +337,7 @@ bool SameFrame(const RigFrame& a, const RigFrame& b) {
 TEST(RgbdCameraTest, SameSeedGivesIdenticalFramesDifferentSeedChangesNoise) {
   // Tube 1 in view from the first frame; no placement jitter, so only the noise depends on the
   // seed.
-  experiments::TubeBenchConfig c =
+  silbench::bench::TubeBenchConfig c =
       LoadBench({"belt.speed=0.7", "targets.first_x=-0.9", "targets.spacing_jitter=0"});
   TubeBenchRig a(c.rig, c.seed);
   TubeBenchRig b(c.rig, c.seed);
@@ -370,7 +371,7 @@ TEST(RgbdCameraTest, RowUpdatesGiveTheBytesOfWholeFrames) {
   for (const std::vector<std::string>& extra : cases) {
     std::vector<std::string> o = {"targets.first_x=-0.9", "targets.spacing=0.5"};
     o.insert(o.end(), extra.begin(), extra.end());  // a later first_x replaces the first
-    const experiments::TubeBenchConfig c = LoadBench(o);
+    const silbench::bench::TubeBenchConfig c = LoadBench(o);
     TubeBenchRig rows(c.rig, c.seed);
     TubeBenchRig whole(c.rig, c.seed);
     whole.DrawWholeFrames(true);

@@ -69,7 +69,7 @@ std::vector<MatchedCell> MatchCells(const Experiment& e, const std::vector<Refer
   if (rows.empty()) throw InputError(ref_path, "", 0, "the reference table has no rows");
   std::vector<std::pair<double, double>> dv;
   for (const ExperimentCell& c : e.cells) {
-    const TubeBenchConfig config = ConfigForCell(e, c, quick);
+    const bench::TubeBenchConfig config = ConfigForCell(e, c, quick);
     dv.emplace_back(config.rig.world.targets.tube.diameter, config.rig.world.belt.speed);
   }
   std::vector<MatchedCell> cells;
@@ -335,7 +335,7 @@ CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opt
   std::unique_ptr<Evaluator> ev;
   if (r.replayed) {
     RecordCells(e, o, r.cells, log);
-    std::vector<BenchRecording> recordings;
+    std::vector<bench::BenchRecording> recordings;
     for (const MatchedCell& c : r.cells) {
       const std::string path = RecordingPath(o.out_dir, *c.cell);
       recordings.push_back(DecodeRecording(io::ReadFile(path), path));

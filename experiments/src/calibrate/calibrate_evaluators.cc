@@ -44,7 +44,8 @@ std::vector<CellScore> ScoreInWorkers(std::size_t n, int jobs,
 class ReplayEvaluator final : public Evaluator {
  public:
   ReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
-                  const std::vector<MatchedCell>& cells, std::vector<BenchRecording> recordings)
+                  const std::vector<MatchedCell>& cells,
+                  std::vector<bench::BenchRecording> recordings)
       : e_(e), o_(o), cells_(cells), recordings_(std::move(recordings)) {}
 
   std::vector<CellScore> Uncalibrated() override { return Run(o_.set); }
@@ -59,8 +60,8 @@ class ReplayEvaluator final : public Evaluator {
   // processes (forked with the recordings in memory). The scores are the same either way.
   std::vector<CellScore> Run(const std::vector<std::string>& overrides) {
     auto score = [&](std::size_t i) {
-      const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
-      return ScoreOf(ReplayBench(config, recordings_[i]).summary);
+      const bench::TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
+      return ScoreOf(bench::ReplayBench(config, recordings_[i]).summary);
     };
     if (o_.jobs == 1 || AvailableCores() == 1 || serial_s_ < 0.5) {
       const auto t0 = Clock::now();
@@ -77,7 +78,7 @@ class ReplayEvaluator final : public Evaluator {
   const Experiment& e_;
   const CalibrateOptions& o_;
   const std::vector<MatchedCell>& cells_;
-  std::vector<BenchRecording> recordings_;
+  std::vector<bench::BenchRecording> recordings_;
   double serial_s_ = -1.0;  // the first evaluation's time in this process
 };
 
@@ -127,8 +128,9 @@ class SimulateEvaluator final : public Evaluator {
     const std::vector<CellScore> out = ScoreInWorkers(
         n, o_.jobs, [&](std::size_t i) { return "cell " + cells_[i].cell->key; },
         [&](std::size_t i) {
-          const TubeBenchConfig config = ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
-          return ScoreOf(RunBench(config).summary);
+          const bench::TubeBenchConfig config =
+              ConfigForCell(e_, *cells_[i].cell, o_.quick, overrides);
+          return ScoreOf(bench::RunBench(config).summary);
         });
     std::ostringstream lines;
     for (std::size_t i = 0; i < n; ++i) {
@@ -153,13 +155,13 @@ class SimulateEvaluator final : public Evaluator {
 
 }  // namespace
 
-CellScore ScoreOf(const RunSummary& s) {
+CellScore ScoreOf(const bench::RunSummary& s) {
   return {s.triggered, s.total, s.measured, s.ptrig, s.err_mean_m, s.t_mean_s};
 }
 
 std::unique_ptr<Evaluator> MakeReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
                                                const std::vector<MatchedCell>& cells,
-                                               std::vector<BenchRecording> recordings) {
+                                               std::vector<bench::BenchRecording> recordings) {
   return std::make_unique<ReplayEvaluator>(e, o, cells, std::move(recordings));
 }
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "silbench/bench/loop/bench_run.h"
 #include "silbench/experiments/calibrate/calibrate.h"
-#include "silbench/experiments/loop/bench_run.h"
 
 namespace silbench::experiments {
 
@@ -69,12 +69,12 @@ class Evaluator {
 std::vector<std::string> EvaluationOverrides(const CalibrateOptions& o,
                                              const std::vector<double>& x);
 
-CellScore ScoreOf(const RunSummary& s);
+CellScore ScoreOf(const bench::RunSummary& s);
 
 // Replays the recorded passes (all fitted keys act after the detector).
 std::unique_ptr<Evaluator> MakeReplayEvaluator(const Experiment& e, const CalibrateOptions& o,
                                                const std::vector<MatchedCell>& cells,
-                                               std::vector<BenchRecording> recordings);
+                                               std::vector<bench::BenchRecording> recordings);
 // Runs every cell on the worker processes; evaluations are appended to `cache_path` and read back
 // from it on resume.
 std::unique_ptr<Evaluator> MakeSimulateEvaluator(const Experiment& e, const CalibrateOptions& o,

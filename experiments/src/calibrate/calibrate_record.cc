@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool SameScores(const RunSummary& a, const RunSummary& b) {
+bool SameScores(const bench::RunSummary& a, const bench::RunSummary& b) {
   return a.triggered == b.triggered && a.total == b.total && a.measured == b.measured &&
          a.err_mean_m == b.err_mean_m && a.t_mean_s == b.t_mean_s &&
          a.false_triggers == b.false_triggers && a.mota == b.mota;
@@ -35,13 +35,13 @@ struct RecordCounters {
 // run's scores, write the recording atomically.
 void RecordCell(const Experiment& e, const CalibrateOptions& o, const ExperimentCell& cell,
                 const std::string& path, RecordCounters* counters) {
-  const TubeBenchConfig config = ConfigForCell(e, cell, o.quick, o.set);
-  BenchRecording rec;
-  BenchRunOptions ro;
+  const bench::TubeBenchConfig config = ConfigForCell(e, cell, o.quick, o.set);
+  bench::BenchRecording rec;
+  bench::BenchRunOptions ro;
   ro.on_any_frame = [counters] { counters->frames.fetch_add(1, std::memory_order_relaxed); };
-  const BenchRunResult live = RunBench(config, ro, &rec);
+  const bench::BenchRunResult live = bench::RunBench(config, ro, &rec);
   const std::string bytes = EncodeRecording(rec);
-  const BenchRunResult replay = ReplayBench(config, DecodeRecording(bytes, path));
+  const bench::BenchRunResult replay = bench::ReplayBench(config, DecodeRecording(bytes, path));
   if (!SameScores(live.summary, replay.summary)) {
     throw std::logic_error("the replay of cell " + cell.key + " differs from its run");
   }

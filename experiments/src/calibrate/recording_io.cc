@@ -11,7 +11,7 @@ using json = nlohmann::json;
 constexpr const char* kFormat = "silbench-recording-1";
 
 // Compact rows: arrays in a fixed order rather than objects.
-json FrameRow(const RecordedFrame& f) {
+json FrameRow(const bench::RecordedFrame& f) {
   json dets = json::array();
   for (std::size_t i = 0; i < f.detected.detections.size(); ++i) {
     const perception::Detection& d = f.detected.detections[i];
@@ -35,8 +35,8 @@ json FrameRow(const RecordedFrame& f) {
           objects};
 }
 
-RecordedFrame ParseFrame(const json& j) {
-  RecordedFrame f;
+bench::RecordedFrame ParseFrame(const json& j) {
+  bench::RecordedFrame f;
   f.index = j.at(0).get<std::int64_t>();
   f.t = j.at(1).get<SimTime>();
   f.encoder_mps = j.at(2).get<double>();
@@ -67,22 +67,22 @@ RecordedFrame ParseFrame(const json& j) {
   return f;
 }
 
-json PassJson(const PassRecording& p) {
+json PassJson(const bench::PassRecording& p) {
   json frames = json::array();
-  for (const RecordedFrame& f : p.frames) frames.push_back(FrameRow(f));
+  for (const bench::RecordedFrame& f : p.frames) frames.push_back(FrameRow(f));
   json targets = json::array();
   for (const sim::TargetTruth& t : p.targets) {
     targets.push_back({t.id, t.diameter, t.height, t.spawn_time, t.retire_time,
                        static_cast<int>(t.fate), t.lead_cross_time, t.trail_cross_time});
   }
   json laser = json::array();
-  for (const SignalEdgeRow& e : p.laser) laser.push_back({e.t, e.high});
+  for (const bench::SignalEdgeRow& e : p.laser) laser.push_back({e.t, e.high});
   return {{"frames", frames}, {"targets", targets}, {"laser", laser},
           {"start", p.start}, {"end", p.end},       {"renderer", p.renderer}};
 }
 
-PassRecording ParsePass(const json& j) {
-  PassRecording p;
+bench::PassRecording ParsePass(const json& j) {
+  bench::PassRecording p;
   for (const json& f : j.at("frames")) p.frames.push_back(ParseFrame(f));
   for (const json& t : j.at("targets")) {
     sim::TargetTruth g;
@@ -106,7 +106,7 @@ PassRecording ParsePass(const json& j) {
 
 }  // namespace
 
-std::string EncodeRecording(const BenchRecording& r) {
+std::string EncodeRecording(const bench::BenchRecording& r) {
   json j = {{"format", kFormat}, {"has_calibration", r.has_calibration}};
   if (r.has_calibration) j["calibration"] = PassJson(r.calibration);
   j["run"] = PassJson(r.run);
@@ -114,13 +114,13 @@ std::string EncodeRecording(const BenchRecording& r) {
   return std::string(bytes.begin(), bytes.end());
 }
 
-BenchRecording DecodeRecording(const std::string& bytes, const std::string& path) {
+bench::BenchRecording DecodeRecording(const std::string& bytes, const std::string& path) {
   try {
     const json j = json::from_cbor(bytes);
     if (j.value("format", std::string()) != kFormat) {
       throw InputError(path, "format", 0, std::string("not a ") + kFormat + " file");
     }
-    BenchRecording r;
+    bench::BenchRecording r;
     r.has_calibration = j.at("has_calibration").get<bool>();
     if (r.has_calibration) r.calibration = ParsePass(j.at("calibration"));
     r.run = ParsePass(j.at("run"));

@@ -4,12 +4,12 @@
 
 #include <string>
 
-#include "silbench/experiments/loop/bench_run.h"
+#include "silbench/bench/loop/bench_run.h"
 
 namespace silbench::experiments {
 
-std::string EncodeRecording(const BenchRecording& recording);
+std::string EncodeRecording(const bench::BenchRecording& recording);
 // Throws InputError naming `path` when the bytes are not a recording of this format.
-BenchRecording DecodeRecording(const std::string& bytes, const std::string& path);
+bench::BenchRecording DecodeRecording(const std::string& bytes, const std::string& path);
 
 }  // namespace silbench::experiments

@@ -12,13 +12,13 @@
 #include <vector>
 
 #include "check/expectations.h"
+#include "silbench/bench/loop/litchi_scoring.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/jobs/fruit_track_job.h"
 #include "silbench/experiments/jobs/picking_job.h"
 #include "silbench/experiments/jobs/preposition_job.h"
 #include "silbench/experiments/jobs/run_job.h"
-#include "silbench/experiments/loop/litchi_scoring.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/experiments/sweep/experiment.h"
 #include "silbench/experiments/sweep/sweep.h"
 #include "silbench/io/output_dir.h"
@@ -53,39 +53,39 @@ void NoRunSamples(std::map<std::string, double>* m) {
 }
 
 // The run's metrics by the names of summary.json (kRunMetrics).
-std::map<std::string, double> RunMetrics(const RunSummary& s) {
+std::map<std::string, double> RunMetrics(const bench::RunSummary& s) {
   std::map<std::string, double> m;
-  VisitTriggerSummary(s,
-                      [&m](const char* name, auto value) { m[name] = static_cast<double>(value); });
+  bench::VisitTriggerSummary(
+      s, [&m](const char* name, auto value) { m[name] = static_cast<double>(value); });
   if (s.tracks_scored) {  // not for a stack that reports no tracks (events mode)
-    for (const auto& [name, value] : TrackingSummaryValues(s)) m[name] = value;
+    for (const auto& [name, value] : bench::TrackingSummaryValues(s)) m[name] = value;
   }
   NoRunSamples(&m);
   return m;
 }
 
-Metrics RunTube(const std::string& target, const SceneLoadOptions& load, const CheckOptions& o,
-                const fs::path& dir, std::ostream& log) {
+Metrics RunTube(const std::string& target, const bench::SceneLoadOptions& load,
+                const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   RunJobOptions ro;
   ro.out_dir = (dir / "run").string();
   ro.progress = o.progress;
-  return {{"run", RunMetrics(RunBenchJob(LoadScene(target, load), ro, log).summary)}};
+  return {{"run", RunMetrics(RunBenchJob(bench::LoadScene(target, load), ro, log).summary)}};
 }
 
 // An orchard scene: the pre-positioning over `views` trees (2 by default), cell preposition;
 // the fruit tracking over `sequences` drives (1 by default), cell fruit_track.
-Metrics RunOrchard(const LitchiBenchConfig& config, int views, int sequences, const CheckOptions& o,
-                   const fs::path& dir, std::ostream& log) {
+Metrics RunOrchard(const bench::LitchiBenchConfig& config, int views, int sequences,
+                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
   PrepositionJobOptions po;
   po.out_dir = (dir / "run").string();
   po.views = views > 0 ? views : 2;
   po.progress = o.progress;
   Metrics m;
-  FruitLocalisation fruits;
+  bench::FruitLocalisation fruits;
   for (const auto& [k, v] : PrepositionMetrics(RunPrepositionJob(config, po, log, &fruits)))
     m["preposition"][k] = v;
   if (config.preposition.rgbd) {
-    for (const auto& [k, v] : FruitMetrics(fruits)) m["preposition"][k] = v;
+    for (const auto& [k, v] : bench::FruitMetrics(fruits)) m["preposition"][k] = v;
     NoSamples(&m["preposition"], "fruit_located_rate",
               {"fruit_err_m_mean", "fruit_err_m_median", "fruit_err_m_p90", "fruit_err_m_max"});
   }
@@ -103,9 +103,10 @@ Metrics RunOrchard(const LitchiBenchConfig& config, int views, int sequences, co
   return m;
 }
 
-Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, const Expectations& x,
-                  const CheckOptions& o, const fs::path& dir, std::ostream& log) {
-  const LitchiBenchConfig config = LoadLitchiScene(target, load);
+Metrics RunLitchi(const std::string& target, const bench::SceneLoadOptions& load,
+                  const Expectations& x, const CheckOptions& o, const fs::path& dir,
+                  std::ostream& log) {
+  const bench::LitchiBenchConfig config = bench::LoadLitchiScene(target, load);
   if (config.orchard.enabled) return RunOrchard(config, x.views, x.sequences, o, dir, log);
   const int clusters = x.clusters;
   PickingJobOptions po;
@@ -113,12 +114,12 @@ Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, const
   po.clusters = clusters > 0 ? clusters : 10;
   po.progress = o.progress;
   po.jobs = o.jobs;
-  FruitLocalisation fruits;
-  const std::vector<PickingRecord> rows = RunPickingJob(config, po, log, &fruits);
+  bench::FruitLocalisation fruits;
+  const std::vector<bench::PickingRecord> rows = RunPickingJob(config, po, log, &fruits);
   Metrics m;
-  for (const auto& [method, records] : ByMethod(rows)) {
+  for (const auto& [method, records] : bench::ByMethod(rows)) {
     std::map<std::string, double>& c = m[method];
-    for (const auto& [k, v] : PickingMethodMetrics(records)) c[k] = v;
+    for (const auto& [k, v] : bench::PickingMethodMetrics(records)) c[k] = v;
     NoSamples(&c, "found_rate", {"err_px_mean", "err_px_median", "err_px_p90", "err_px_max"});
     NoSamples(&c, "stereo_matched_rate",
               {"err_m_mean", "err_m_median", "err_m_p90", "err_m_max", "err_m_std", "rel_err_mean",
@@ -126,9 +127,9 @@ Metrics RunLitchi(const std::string& target, const SceneLoadOptions& load, const
     NoSamples(&c, "rgbd_found_rate",
               {"rgbd_err_m_mean", "rgbd_err_m_median", "rgbd_err_m_p90", "rgbd_err_m_max"});
   }
-  const PickingOverall overall = SummariseClusters(rows);
+  const bench::PickingOverall overall = bench::SummariseClusters(rows);
   m["overall"] = {{"settled", overall.settled}, {"type_b_fraction", overall.type_b_fraction}};
-  for (const auto& [k, v] : FruitMetrics(fruits)) m["overall"][k] = v;
+  for (const auto& [k, v] : bench::FruitMetrics(fruits)) m["overall"][k] = v;
   NoSamples(&m["overall"], "fruit_located_rate",
             {"fruit_err_m_mean", "fruit_err_m_median", "fruit_err_m_p90", "fruit_err_m_max"});
   return m;
@@ -169,9 +170,9 @@ Metrics RunExperiment(const std::string& target, bool quick, const CheckOptions&
 
 // The scene's overrides: the --set-file's, then the expectations' `set:` (a bad value is
 // reported at its line of the expectations file).
-SceneLoadOptions LoadOptionsOf(Kind kind, const Expectations& x, const CheckOptions& o) {
-  SceneLoadOptions load;
-  if (!o.set_file.empty()) AddSetFile(o.set_file, &load);
+bench::SceneLoadOptions LoadOptionsOf(Kind kind, const Expectations& x, const CheckOptions& o) {
+  bench::SceneLoadOptions load;
+  if (!o.set_file.empty()) bench::AddSetFile(o.set_file, &load);
   for (std::size_t i = 0; i < x.set.size(); ++i) {
     load.overrides.push_back(x.set[i]);
     load.override_origins[x.set[i].substr(0, x.set[i].find('='))] = {x.path, x.set_lines[i]};
@@ -184,13 +185,13 @@ SceneLoadOptions LoadOptionsOf(Kind kind, const Expectations& x, const CheckOpti
 // Loads the target as the run will (an InputError before anything is written).
 void PreloadTarget(Kind kind, const std::string& target, const Expectations& x,
                    const CheckOptions& o) {
-  if (kind == Kind::kTube) (void)LoadScene(target, LoadOptionsOf(kind, x, o));
-  if (kind == Kind::kLitchi) (void)LoadLitchiScene(target, LoadOptionsOf(kind, x, o));
+  if (kind == Kind::kTube) (void)bench::LoadScene(target, LoadOptionsOf(kind, x, o));
+  if (kind == Kind::kLitchi) (void)bench::LoadLitchiScene(target, LoadOptionsOf(kind, x, o));
 }
 
 Metrics RunTarget(Kind kind, const std::string& target, const Expectations& x,
                   const CheckOptions& o, const fs::path& dir, std::ostream& log) {
-  const SceneLoadOptions load = LoadOptionsOf(kind, x, o);
+  const bench::SceneLoadOptions load = LoadOptionsOf(kind, x, o);
   if (kind == Kind::kTube) return RunTube(target, load, o, dir, log);
   if (kind == Kind::kLitchi) return RunLitchi(target, load, x, o, dir, log);
   return RunExperiment(target, x.quick, o, dir, log);
@@ -238,8 +239,8 @@ struct Planned {
 std::vector<Planned> PlanChecks(Kind kind, const Expectations& x, const CheckOptions& o) {
   std::map<std::string, std::string> by_key;
   // A litchi scene with an orchard: section runs the pre-positioning.
-  const bool orchard =
-      kind == Kind::kLitchi && LoadLitchiScene(o.target, LoadOptionsOf(kind, x, o)).orchard.enabled;
+  const bool orchard = kind == Kind::kLitchi &&
+                       bench::LoadLitchiScene(o.target, LoadOptionsOf(kind, x, o)).orchard.enabled;
   const auto cells_of = CellsOf(kind, o.target, o, orchard, &by_key);
   const std::string default_cell = kind == Kind::kTube ? "run" : "each";
   std::vector<Planned> plan;

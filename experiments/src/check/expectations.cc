@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "scene/yaml_reader.h"
-#include "silbench/experiments/loop/trigger_scoring.h"
-#include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/bench/loop/trigger_scoring.h"
+#include "silbench/bench/scene/scene_loader.h"
 
 namespace silbench::experiments {
 namespace {
@@ -14,11 +14,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // One entry of checks:.
-Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckTarget kind,
+Check ReadCheck(bench::YamlReader& r, const YAML::Node& c, const std::string& k, CheckTarget kind,
                 const Expectations& x) {
   r.ExpectMap(c, k, {"metric", "cell", "min", "max", "baseline", "relative", "absolute"});
   Check ch;
-  ch.line = YamlReader::LineOf(c);
+  ch.line = bench::YamlReader::LineOf(c);
   ch.relative = x.relative;
   ch.absolute = x.absolute;
   if (!c["metric"]) r.Fail(k + ".metric", ch.line, "every check names a metric");
@@ -41,7 +41,7 @@ Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckT
       list += "; in cell fruit_track:";
       for (const std::string& m : kFruitTrackMetrics) list += " " + m;
     }
-    r.Fail(k + ".metric", YamlReader::LineOf(c["metric"]),
+    r.Fail(k + ".metric", bench::YamlReader::LineOf(c["metric"]),
            "unknown metric '" + ch.metric + "' for this target; known: " + list);
   }
   if (c["cell"]) ch.cell = r.As<std::string>(c["cell"], k + ".cell", "a cell name");
@@ -63,18 +63,19 @@ Check ReadCheck(YamlReader& r, const YAML::Node& c, const std::string& k, CheckT
     r.Fail(k, ch.line, "a check needs min, max or baseline: true");
   }
   if (ch.has_min && ch.has_max && ch.min > ch.max) {
-    r.Fail(k + ".max", YamlReader::LineOf(c["max"]), "max is below min");
+    r.Fail(k + ".max", bench::YamlReader::LineOf(c["max"]), "max is below min");
   }
   if (ch.relative < 0.0 || ch.absolute < 0.0) r.Fail(k, ch.line, "tolerances must be >= 0");
   if (ch.baseline && x.baseline.empty()) {
-    r.Fail(k + ".baseline", YamlReader::LineOf(c["baseline"]),
+    r.Fail(k + ".baseline", bench::YamlReader::LineOf(c["baseline"]),
            "a baseline check needs the file's baseline: key");
   }
   return ch;
 }
 
 // The keys that apply to the target as a whole.
-void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Expectations* x) {
+void ReadTargetKeys(bench::YamlReader& r, const YAML::Node& root, CheckTarget kind,
+                    Expectations* x) {
   if (root["targets"]) {
     x->targets = static_cast<int>(r.IntegerIn(root["targets"], "targets", 1, 100000));
   }
@@ -90,7 +91,7 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
   if (root["quick"]) x->quick = r.As<bool>(root["quick"], "quick", "true or false");
   const auto only_for = [&](const char* key, bool ok, const char* what) {
     if (root[key] && !ok) {
-      r.Fail(key, YamlReader::LineOf(root[key]), std::string("applies only to ") + what);
+      r.Fail(key, bench::YamlReader::LineOf(root[key]), std::string("applies only to ") + what);
     }
   };
   only_for("targets", kind == CheckTarget::kTube, "a tube scene (an experiment sets its own)");
@@ -100,15 +101,16 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
   only_for("quick", kind == CheckTarget::kExperiment, "an experiment");
   only_for("set", kind != CheckTarget::kExperiment, "scenes (an experiment has its own set:)");
   if (const YAML::Node s = root["set"]) {
-    if (!s.IsSequence()) r.Fail("set", YamlReader::LineOf(s), "expected a list of key=value");
+    if (!s.IsSequence())
+      r.Fail("set", bench::YamlReader::LineOf(s), "expected a list of key=value");
     for (std::size_t i = 0; i < s.size(); ++i) {
       const std::string key = "set[" + std::to_string(i) + "]";
       const std::string entry = r.As<std::string>(s[i], key, "key=value");
       if (entry.find('=') == std::string::npos || entry.front() == '=') {
-        r.Fail(key, YamlReader::LineOf(s[i]), "expected key=value, got '" + entry + "'");
+        r.Fail(key, bench::YamlReader::LineOf(s[i]), "expected key=value, got '" + entry + "'");
       }
       x->set.push_back(entry);
-      x->set_lines.push_back(YamlReader::LineOf(s[i]));
+      x->set_lines.push_back(bench::YamlReader::LineOf(s[i]));
     }
   }
   if (root["baseline"]) {
@@ -124,7 +126,7 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
       x->absolute = r.As<double>(t["absolute"], "tolerance.absolute", "a number");
     }
     if (!(x->relative >= 0.0) || !(x->absolute >= 0.0)) {
-      r.Fail("tolerance", YamlReader::LineOf(t), "tolerances must be >= 0");
+      r.Fail("tolerance", bench::YamlReader::LineOf(t), "tolerances must be >= 0");
     }
   }
 }
@@ -134,9 +136,9 @@ void ReadTargetKeys(YamlReader& r, const YAML::Node& root, CheckTarget kind, Exp
 // summary.json's names: the trigger scores, then the tracker's.
 const std::vector<std::string> kRunMetrics = [] {
   std::vector<std::string> names;
-  const RunSummary none;
-  VisitTriggerSummary(none, [&names](const char* name, auto) { names.push_back(name); });
-  for (const auto& [name, value] : TrackingSummaryValues(none)) names.push_back(name);
+  const bench::RunSummary none;
+  bench::VisitTriggerSummary(none, [&names](const char* name, auto) { names.push_back(name); });
+  for (const auto& [name, value] : bench::TrackingSummaryValues(none)) names.push_back(name);
   return names;
 }();
 const std::vector<std::string> kPickingMetrics = {
@@ -184,14 +186,15 @@ const std::set<std::string> kSummed = {"triggered",   "total",  "measured",     
                                        "id_switches", "frames", "frames_dropped", "mot_idsw"};
 
 CheckTarget CheckTargetOf(const std::string& path) {
-  const YAML::Node root = ParseYamlFile(path, "file");
+  const YAML::Node root = bench::ParseYamlFile(path, "file");
   if (root.IsMap() && (root["grid"] || root["cells"])) return CheckTarget::kExperiment;
-  return SceneBench(path) == Bench::kLitchi ? CheckTarget::kLitchi : CheckTarget::kTube;
+  return bench::SceneBench(path) == bench::Bench::kLitchi ? CheckTarget::kLitchi
+                                                          : CheckTarget::kTube;
 }
 
 Expectations LoadExpectations(const std::string& path, CheckTarget kind) {
-  const YAML::Node root = ParseYamlFile(path, "expectations file");
-  YamlReader r(path);
+  const YAML::Node root = bench::ParseYamlFile(path, "expectations file");
+  bench::YamlReader r(path);
   Expectations x;
   x.path = path;
   r.ExpectMap(root, "",
@@ -200,7 +203,7 @@ Expectations LoadExpectations(const std::string& path, CheckTarget kind) {
   ReadTargetKeys(r, root, kind, &x);
   const YAML::Node checks = root["checks"];
   if (!checks || !checks.IsSequence() || checks.size() == 0) {
-    r.Fail("checks", checks ? YamlReader::LineOf(checks) : 0,
+    r.Fail("checks", checks ? bench::YamlReader::LineOf(checks) : 0,
            "expected a non-empty list of checks ({metric: ..., min/max/baseline})");
   }
   for (std::size_t i = 0; i < checks.size(); ++i) {

@@ -58,7 +58,7 @@ class CalibrateCommand final : public Command {
     }
     for (const std::string& f : fit_) options_.fit.push_back(experiments::ParseFitKey(f));
     experiments::Experiment experiment = experiments::LoadExperiment(experiment_);
-    if (!set_file_.empty()) experiments::AddSetFile(set_file_, &experiment);
+    if (!set_file_.empty()) silbench::experiments::AddSetFile(set_file_, &experiment);
     options_.progress = true;
     options_.progress_tty = tty;
     options_.cells = slurm_.Cells();

@@ -3,9 +3,9 @@
 #include <sstream>
 
 #include "cli/command.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/jobs/evaluate_job.h"
-#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::cli {
 namespace {
@@ -55,9 +55,9 @@ class EvaluateCommand final : public Command {
     options_.buckets = ParseEdges(buckets_);
     options_.tracking = !no_tracking_;
     options_.progress = tty;
-    experiments::SceneLoadOptions load;
+    silbench::bench::SceneLoadOptions load;
     load.overrides = overrides_;
-    experiments::RunEvaluateJob(experiments::LoadScene(scene_, load), options_, std::cout);
+    experiments::RunEvaluateJob(silbench::bench::LoadScene(scene_, load), options_, std::cout);
     return 0;
   }
 

@@ -33,8 +33,8 @@ class PickingCommand final : public Command {
   }
 
   int Run(bool tty) override {
-    const experiments::LitchiBenchConfig config =
-        experiments::LoadLitchiScene(scene_.scene, scene_.LoadOptions());
+    const silbench::bench::LitchiBenchConfig config =
+        silbench::bench::LoadLitchiScene(scene_.scene, scene_.LoadOptions());
     io::CheckOutputDirUsable(options_.out_dir);
     options_.progress = tty;
     const auto rows = experiments::RunPickingJob(config, options_, std::cout);

@@ -21,8 +21,8 @@ class RenderCommand final : public Command {
 
   int Run(bool tty) override {
     options_.progress = tty;
-    experiments::RunRenderJob(experiments::LoadScene(scene_.scene, scene_.LoadOptions()), options_,
-                              std::cout);
+    experiments::RunRenderJob(silbench::bench::LoadScene(scene_.scene, scene_.LoadOptions()),
+                              options_, std::cout);
     return 0;
   }
 

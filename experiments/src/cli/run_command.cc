@@ -33,8 +33,8 @@ class RunCommand final : public Command {
       }
       extra.push_back("targets.count=" + std::to_string(targets_));
     }
-    const experiments::TubeBenchConfig config =
-        experiments::LoadScene(scene_.scene, scene_.LoadOptions(extra));
+    const silbench::bench::TubeBenchConfig config =
+        silbench::bench::LoadScene(scene_.scene, scene_.LoadOptions(extra));
     if (counted && !config.rig.world.targets.list.empty()) {
       throw InputError(
           "--targets", "--targets", 0,

@@ -23,9 +23,10 @@ std::optional<std::uint64_t> SceneArgs::Seed() const {
   return static_cast<std::uint64_t>(*seed);
 }
 
-experiments::SceneLoadOptions SceneArgs::LoadOptions(const std::vector<std::string>& extra) const {
-  experiments::SceneLoadOptions load;
-  if (!set_file.empty()) experiments::AddSetFile(set_file, &load);
+silbench::bench::SceneLoadOptions SceneArgs::LoadOptions(
+    const std::vector<std::string>& extra) const {
+  silbench::bench::SceneLoadOptions load;
+  if (!set_file.empty()) silbench::bench::AddSetFile(set_file, &load);
   load.overrides.insert(load.overrides.end(), overrides.begin(), overrides.end());
   load.overrides.insert(load.overrides.end(), extra.begin(), extra.end());
   load.seed = Seed();

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/scene/scene_loader.h"
+#include "silbench/bench/scene/scene_loader.h"
 
 namespace silbench::cli {
 
@@ -23,7 +23,7 @@ struct SceneArgs {
   // The --seed value (InputError when negative).
   std::optional<std::uint64_t> Seed() const;
   // The loader's options: the --set-file's overrides, the --set ones, then `extra`; the seed.
-  experiments::SceneLoadOptions LoadOptions(const std::vector<std::string>& extra = {}) const;
+  silbench::bench::SceneLoadOptions LoadOptions(const std::vector<std::string>& extra = {}) const;
 };
 
 }  // namespace silbench::cli

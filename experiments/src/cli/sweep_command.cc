@@ -66,7 +66,7 @@ class SweepCommand final : public Command {
     options_.cells = slurm_.Cells();
     options_.write_report = !no_report_;
     experiments::Experiment experiment = experiments::LoadExperiment(experiment_);
-    if (!set_file_.empty()) experiments::AddSetFile(set_file_, &experiment);
+    if (!set_file_.empty()) silbench::experiments::AddSetFile(set_file_, &experiment);
     options_.progress = tty;
     if (slurm_.slurm) {
       experiments::SweepInvocation inv;

@@ -2,9 +2,9 @@
 #include <iostream>
 
 #include "cli/command.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/jobs/track_job.h"
-#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::cli {
 namespace {
@@ -28,11 +28,11 @@ class TrackCommand final : public Command {
   }
 
   int Run(bool) override {
-    experiments::TubeBenchConfig config;
+    silbench::bench::TubeBenchConfig config;
     if (!scene_.empty()) {
-      experiments::SceneLoadOptions load;
+      silbench::bench::SceneLoadOptions load;
       load.overrides = overrides_;
-      config = experiments::LoadScene(scene_, load);
+      config = silbench::bench::LoadScene(scene_, load);
     } else if (!overrides_.empty()) {
       throw InputError("--set", "--set", 0, "needs --scene (the file it changes)");
     }

@@ -13,10 +13,10 @@
 #include <sstream>
 
 #include "dataset/dataset_internal.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/experiments/build_info.h"
-#include "silbench/experiments/scene/scene_loader.h"
 #include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/progress_line.h"
@@ -252,11 +252,12 @@ DatasetScene LoadDatasetScene(const std::string& path, const std::vector<std::st
   DatasetScene s;
   s.path = path;
   s.overrides = overrides;
-  SceneLoadOptions load;
+  bench::SceneLoadOptions load;
   load.overrides = overrides;
   load.seed = seed;
   load.for_dataset = true;
-  s.litchi = SceneBench(path) == Bench::kLitchi;  // InputError for a file that is no scene
+  s.litchi =
+      bench::SceneBench(path) == bench::Bench::kLitchi;  // InputError for a file that is no scene
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
@@ -265,9 +266,9 @@ DatasetScene LoadDatasetScene(const std::string& path, const std::vector<std::st
   const fs::path dir = fs::path(path).parent_path();
   s.base_dir = dir.empty() ? "." : dir.string();
   if (s.litchi) {
-    s.litchi_config = LoadLitchiSceneFromString(s.text, path, s.base_dir, load);
+    s.litchi_config = bench::LoadLitchiSceneFromString(s.text, path, s.base_dir, load);
   } else {
-    s.tube = LoadSceneFromString(s.text, path, s.base_dir, load);
+    s.tube = bench::LoadSceneFromString(s.text, path, s.base_dir, load);
   }
   return s;
 }

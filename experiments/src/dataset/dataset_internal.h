@@ -49,12 +49,13 @@ inline json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.
 // the sequence's draws as more of them, under the unit's seed (what was drawn goes to *used:
 // `set`, the scene keys and values; `drawn`, the choices behind them, for the metadata).
 // std::runtime_error naming the seed and the key when the scene refuses a draw.
-TubeBenchConfig RandomizeTube(const DatasetScene& scene, std::uint64_t unit_seed, json* used);
+bench::TubeBenchConfig RandomizeTube(const DatasetScene& scene, std::uint64_t unit_seed,
+                                     json* used);
 // One view of a litchi cluster (or of an orchard tree's), as RandomizeTube: lighting, backdrop,
 // camera positions, noise, props; the fruits' colours are jittered in *specs (not scene keys).
-LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_seed,
-                                  const Eigen::Vector3d& cluster_centre,
-                                  std::vector<sim::ClusterSpec>* specs, json* used);
+bench::LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_seed,
+                                         const Eigen::Vector3d& cluster_centre,
+                                         std::vector<sim::ClusterSpec>* specs, json* used);
 
 // What one render gives the label writers.
 struct View {
@@ -68,7 +69,7 @@ struct View {
 };
 
 // The augmentation variants of one render: "" is the original.
-std::vector<std::string> Variants(const DatasetAugmentation& a);
+std::vector<std::string> Variants(const bench::DatasetAugmentation& a);
 
 struct Plan {
   bool litchi = false;

@@ -13,9 +13,9 @@ namespace silbench::experiments {
 namespace dataset_detail {
 
 // The augmentation variants of one render: "" is the original.
-std::vector<std::string> Variants(const DatasetAugmentation& a) {
+std::vector<std::string> Variants(const bench::DatasetAugmentation& a) {
   std::vector<std::string> v{""};
-  if (a.mode != AugmentMode::kExpand) return v;
+  if (a.mode != bench::AugmentMode::kExpand) return v;
   if (a.motion_blur.enabled) v.push_back("blur");
   if (a.copy_cut.enabled) v.push_back("cut");
   if (a.brightness.enabled) v.push_back("bright");
@@ -37,7 +37,7 @@ std::string SequenceName(int unit) {
 }
 
 Plan MakePlan(const DatasetScene& scene, const DatasetOptions& o) {
-  const DatasetConfig& d = scene.dataset();
+  const bench::DatasetConfig& d = scene.dataset();
   Plan p;
   p.litchi = scene.litchi;
   p.images = o.images;

@@ -7,10 +7,10 @@
 #include <cmath>
 
 #include "dataset/dataset_internal.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/core/units.h"
-#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::experiments::dataset_detail {
 namespace {
@@ -46,21 +46,22 @@ std::string YamlFlow(const json& v) {
 // Sunny, cloudy or back-lit; `towards_camera` is the direction from the targets to the camera.
 // The whole lighting section (illuminance and shadows at their defaults); the mode and factors
 // drawn go to *drawn.
-json DrawLighting(const LightRandomization& z, const Eigen::Vector3d& towards_camera, Rng& rng,
-                  json* drawn) {
-  const LightMode mode = z.modes[static_cast<std::size_t>(rng.I(0, int(z.modes.size()) - 1))];
+json DrawLighting(const bench::LightRandomization& z, const Eigen::Vector3d& towards_camera,
+                  Rng& rng, json* drawn) {
+  const bench::LightMode mode =
+      z.modes[static_cast<std::size_t>(rng.I(0, int(z.modes.size()) - 1))];
   const double k = rng.U(z.intensity), w = rng.U(z.warmth);
   Eigen::Vector3d dir;
   double sun = 0.0, ambient = 0.0;
   const Eigen::Vector3d away = Eigen::Vector3d(-towards_camera.x(), -towards_camera.y(), 0.0)
                                    .normalized();  // horizontal, from the camera's side
   const Eigen::Vector3d side = away.cross(Eigen::Vector3d::UnitZ());
-  if (mode == LightMode::kSunny) {
+  if (mode == bench::LightMode::kSunny) {
     dir = away * rng.U(0.2, 1.0) + side * rng.U(-1.0, 1.0) -
           Eigen::Vector3d::UnitZ() * rng.U(0.4, 1.5);
     sun = 0.95;
     ambient = 0.28;
-  } else if (mode == LightMode::kCloudy) {
+  } else if (mode == bench::LightMode::kCloudy) {
     dir = away * rng.U(-0.3, 0.3) + side * rng.U(-0.3, 0.3) - Eigen::Vector3d::UnitZ();
     sun = 0.35;
     ambient = 0.62;
@@ -77,7 +78,7 @@ json DrawLighting(const LightRandomization& z, const Eigen::Vector3d& towards_ca
       Eigen::Vector3d::Constant(ambient * k)
           .cwiseProduct(Eigen::Vector3d(1.0 + 0.3 * w, 1.0, 1.0 - 0.3 * w))
           .cwiseMin(4.0);
-  *drawn = {{"mode", LightModeName(mode)}, {"intensity", k}, {"warmth", w}};
+  *drawn = {{"mode", bench::LightModeName(mode)}, {"intensity", k}, {"warmth", w}};
   return {{"sun_direction", Vec(dir.normalized())},
           {"sun_color", Vec(sun_color)},
           {"ambient", Vec(ambient_color)},
@@ -130,9 +131,9 @@ struct UnitRig {
 
 // The tubes of a sequence: those that pass through the view while it is recorded; the
 // targets.* keys.
-void PlaceTubes(const TubeBenchConfig& base, const UnitRig& u, Rng& rng, json* set) {
-  const DatasetConfig& d = base.dataset;
-  const DatasetRandomization& z = d.randomize;
+void PlaceTubes(const bench::TubeBenchConfig& base, const UnitRig& u, Rng& rng, json* set) {
+  const bench::DatasetConfig& d = base.dataset;
+  const bench::DatasetRandomization& z = d.randomize;
   const sim::BeltConfig& belt = base.rig.world.belt;
   const sim::CameraConfig& cam = base.rig.camera;
   if (z.targets.enabled) {
@@ -185,8 +186,8 @@ void PlaceTubes(const TubeBenchConfig& base, const UnitRig& u, Rng& rng, json* s
 
 // Distractor boxes beside and behind the belt, occluding posts in front of it (after the scene's
 // own props): scenery.props.
-void AddTubeProps(const TubeBenchConfig& base, const UnitRig& u, Rng& rng, json* set) {
-  const DatasetRandomization& z = base.dataset.randomize;
+void AddTubeProps(const bench::TubeBenchConfig& base, const UnitRig& u, Rng& rng, json* set) {
+  const bench::DatasetRandomization& z = base.dataset.randomize;
   const sim::TubeBenchRigConfig& rig = base.rig;
   std::vector<sim::PropConfig> props = rig.scenery.props;
   if (z.distractors.enabled) {
@@ -222,8 +223,9 @@ void AddTubeProps(const TubeBenchConfig& base, const UnitRig& u, Rng& rng, json*
 }
 
 // The scene loader's options for a unit: the command's, then the draws, each as --set key=value.
-SceneLoadOptions UnitLoadOptions(const DatasetScene& scene, const json& set, std::uint64_t seed) {
-  SceneLoadOptions load;
+bench::SceneLoadOptions UnitLoadOptions(const DatasetScene& scene, const json& set,
+                                        std::uint64_t seed) {
+  bench::SceneLoadOptions load;
   load.overrides = scene.overrides;
   for (const auto& [key, value] : set.items())
     load.overrides.push_back(key + "=" + YamlFlow(value));
@@ -241,10 +243,11 @@ SceneLoadOptions UnitLoadOptions(const DatasetScene& scene, const json& set, std
 
 }  // namespace
 
-TubeBenchConfig RandomizeTube(const DatasetScene& scene, std::uint64_t unit_seed, json* used) {
-  const TubeBenchConfig& base = scene.tube;
-  const DatasetConfig& d = base.dataset;
-  const DatasetRandomization& z = d.randomize;
+bench::TubeBenchConfig RandomizeTube(const DatasetScene& scene, std::uint64_t unit_seed,
+                                     json* used) {
+  const bench::TubeBenchConfig& base = scene.tube;
+  const bench::DatasetConfig& d = base.dataset;
+  const bench::DatasetRandomization& z = d.randomize;
   const sim::CameraConfig& cam = base.rig.camera;
   Rng rng(StreamSeed(unit_seed, kRandomizeStream));
   json set = json::object(), drawn = json::object();
@@ -295,20 +298,20 @@ TubeBenchConfig RandomizeTube(const DatasetScene& scene, std::uint64_t unit_seed
   AddTubeProps(base, unit, rng, &set);
   *used = {{"set", set}, {"drawn", drawn}};
   try {
-    return LoadSceneFromString(scene.text, scene.path, scene.base_dir,
-                               UnitLoadOptions(scene, set, unit_seed));
+    return bench::LoadSceneFromString(scene.text, scene.path, scene.base_dir,
+                                      UnitLoadOptions(scene, set, unit_seed));
   } catch (const InputError& e) {
     RefuseDraw("unit seed", unit_seed, e);
   }
 }
 
-LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_seed,
-                                  const Eigen::Vector3d& cluster_centre,
-                                  std::vector<sim::ClusterSpec>* specs, json* used) {
-  const LitchiBenchConfig& base = scene.litchi_config;
+bench::LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_seed,
+                                         const Eigen::Vector3d& cluster_centre,
+                                         std::vector<sim::ClusterSpec>* specs, json* used) {
+  const bench::LitchiBenchConfig& base = scene.litchi_config;
   const sim::LitchiRigConfig& rig = base.rig;
-  const DatasetConfig& d = base.dataset;
-  const DatasetRandomization& z = d.randomize;
+  const bench::DatasetConfig& d = base.dataset;
+  const bench::DatasetRandomization& z = d.randomize;
   Rng rng(StreamSeed(view_seed, kRandomizeStream));
   json set = json::object(), drawn = json::object();
   if (z.sensor_noise.enabled) {
@@ -325,8 +328,8 @@ LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_
     set["stereo.position"] = Vec(stereo);
     set["rgbd.position"] = Vec(rgbd);
   }
-  const Eigen::Vector3d cam = d.camera == DatasetCamera::kRgbd ? rgbd
-                              : d.camera == DatasetCamera::kRight
+  const Eigen::Vector3d cam = d.camera == bench::DatasetCamera::kRgbd ? rgbd
+                              : d.camera == bench::DatasetCamera::kRight
                                   ? stereo + Eigen::Vector3d(rig.stereo.baseline, 0, 0)
                                   : stereo;
   if (z.lighting.enabled) {
@@ -384,8 +387,8 @@ LitchiBenchConfig RandomizeLitchi(const DatasetScene& scene, std::uint64_t view_
   if (props.size() != rig.props.size()) set["props"] = PropsJson(props, true);
   *used = {{"set", set}, {"drawn", drawn}};
   try {
-    return LoadLitchiSceneFromString(scene.text, scene.path, scene.base_dir,
-                                     UnitLoadOptions(scene, set, view_seed));
+    return bench::LoadLitchiSceneFromString(scene.text, scene.path, scene.base_dir,
+                                            UnitLoadOptions(scene, set, view_seed));
   } catch (const InputError& e) {
     RefuseDraw("view seed", view_seed, e);
   }

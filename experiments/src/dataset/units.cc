@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "dataset/dataset_internal.h"
+#include "silbench/bench/loop/picking_truth.h"
 #include "silbench/core/random.h"
 #include "silbench/core/sim_time.h"
-#include "silbench/experiments/loop/picking_truth.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
 #include "silbench/sim/litchi_rig.h"
@@ -40,10 +40,10 @@ json CameraJson(const CameraModel& cam) {
 }
 
 // Applies the augmentations chosen for this variant; returns what was done.
-json Augment(const DatasetAugmentation& a, const std::string& variant, std::uint64_t seed,
+json Augment(const bench::DatasetAugmentation& a, const std::string& variant, std::uint64_t seed,
              ImageRgb8* rgb, IdImage* mask) {
   Rng rng(seed);
-  const bool expand = a.mode == AugmentMode::kExpand;
+  const bool expand = a.mode == bench::AugmentMode::kExpand;
   auto chosen = [&](const char* name, bool enabled, double p) {
     // Every draw happens whether or not it is used, so one choice never shifts the others.
     const bool hit = rng.P(p);
@@ -103,13 +103,13 @@ struct MotRow {
 // Writes one render's images (one per variant) and returns the MOT rows of its original.
 void EmitRender(const DatasetScene& scene, const Plan& plan, int unit, int render, View& view,
                 int images_left, UnitFiles* files, std::vector<MotRow>* mot, json* unit_meta) {
-  const DatasetConfig& d = scene.dataset();
+  const bench::DatasetConfig& d = scene.dataset();
   const std::string split = kSplits[plan.unit_split[static_cast<std::size_t>(unit)]];
   const Image<std::uint16_t> depth_mm = io::DepthToMillimetres(view.depth);
   LabelPolicy policy;
   policy.min_visible_fraction = d.min_visible_fraction;
   policy.min_visible_pixels = d.min_visible_pixels;
-  policy.flag_low_visibility = d.low_visibility == LowVisibility::kFlag;
+  policy.flag_low_visibility = d.low_visibility == bench::LowVisibility::kFlag;
   const int w = view.rgb.width, h = view.rgb.height;
   for (std::size_t v = 0; v < plan.variants.size() && static_cast<int>(v) < images_left; ++v) {
     const std::string& variant = plan.variants[v];
@@ -222,7 +222,7 @@ void RunTubeUnit(const DatasetScene& scene, const Plan& plan, int unit, std::uin
                  UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
   auto t0 = std::chrono::steady_clock::now();
   json used;
-  const TubeBenchConfig c = RandomizeTube(scene, unit_seed, &used);
+  const bench::TubeBenchConfig c = RandomizeTube(scene, unit_seed, &used);
   if (!renderers->tube) {
     const sim::RenderSize size = sim::TubeBenchRenderSize(c.rig.camera);
     renderers->tube =
@@ -282,7 +282,7 @@ struct LitchiUnitScene {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
 };
 
-LitchiUnitScene SettleLitchiUnit(const LitchiBenchConfig& base, std::uint64_t unit_seed) {
+LitchiUnitScene SettleLitchiUnit(const bench::LitchiBenchConfig& base, std::uint64_t unit_seed) {
   LitchiUnitScene u;
   u.stage = std::make_unique<sim::LitchiStage>(base.world, base.orchard, unit_seed);
   u.stage->Settle();
@@ -298,7 +298,7 @@ LitchiUnitScene SettleLitchiUnit(const LitchiBenchConfig& base, std::uint64_t un
 // One cluster's labels in a view: its fruits (class 0, track id = instance id), the cluster
 // (class 1: its fruits' pixels) and, with the stem class, its stems (class 2).
 void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::ClusterViewTruth& vt,
-                      const LitchiBenchConfig& config, View* v) {
+                      const bench::LitchiBenchConfig& config, View* v) {
   const sim::ClusterTruth& truth = u.stage->truths()[c];
   LabelObject cluster;
   cluster.class_id = 1;
@@ -325,7 +325,7 @@ void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::Cluste
   json t = {{"picking_point_W", Vec(truth.picking_point_W)},
             {"picking_px", {vt.picking_px.x(), vt.picking_px.y()}},
             {"picking_in_image", vt.picking_in_image},
-            {"scene_type", std::string(1, MidlineTruthOf(vt, config).type)}};
+            {"scene_type", std::string(1, bench::MidlineTruthOf(vt, config).type)}};
   if (u.stage->orchard()) t["cluster"] = c;
   v->truth.push_back(t);
   if (config.dataset.stem_class) {
@@ -341,10 +341,10 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
                    UnitFiles* files, json* unit_meta, WorkerRenderers* renderers) {
   auto t0 = std::chrono::steady_clock::now();
   double setup_s = 0.0, render_s = 0.0, write_s = 0.0;
-  LitchiBenchConfig base = scene.litchi_config;
+  bench::LitchiBenchConfig base = scene.litchi_config;
   base.seed = unit_seed;
   const LitchiUnitScene u = SettleLitchiUnit(base, unit_seed);
-  const DatasetConfig& d = base.dataset;
+  const bench::DatasetConfig& d = base.dataset;
   const int images = plan.ImagesIn(unit);
   const int per_render = static_cast<int>(plan.variants.size());
   const int renders = (images + per_render - 1) / per_render;
@@ -355,7 +355,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
         StreamSeed(unit_seed, kRandomizeStream, static_cast<std::uint64_t>(r));
     json used;
     std::vector<sim::ClusterSpec> look = u.stage->specs();
-    const LitchiBenchConfig c = RandomizeLitchi(scene, view_seed, u.centre, &look, &used);
+    const bench::LitchiBenchConfig c = RandomizeLitchi(scene, view_seed, u.centre, &look, &used);
     if (!renderers->stereo) {
       renderers->stereo = std::make_unique<sim::render::Renderer>(
           c.rig.stereo.width, c.rig.stereo.height, c.rig.gl_backend);
@@ -370,7 +370,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
       ls.clusters.push_back({&look[i], &u.stage->poses()[i], &u.stage->truths()[i]});
     View v;
     std::vector<sim::ClusterViewTruth> clusters;
-    if (d.camera == DatasetCamera::kRgbd) {
+    if (d.camera == bench::DatasetCamera::kRgbd) {
       sim::RgbdFrame f = rig.RenderRgbd(ls, view_seed);
       v.rgb = std::move(f.rgb);
       v.depth = std::move(f.depth);
@@ -379,7 +379,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
       clusters = std::move(f.clusters);
     } else {
       sim::StereoFrame f = rig.RenderStereo(ls, view_seed);
-      const bool left = d.camera == DatasetCamera::kLeft;
+      const bool left = d.camera == bench::DatasetCamera::kLeft;
       v.rgb = std::move(left ? f.left : f.right);
       v.camera = left ? f.left_camera : f.right_camera;
       sim::ClusterViewTruth& vt = left ? f.left_truth : f.right_truth;
@@ -396,7 +396,7 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
       v.info = {{"cluster", unit}};
     }
     v.info["view"] = r;
-    v.info["camera_name"] = DatasetCameraName(d.camera);
+    v.info["camera_name"] = bench::DatasetCameraName(d.camera);
     v.info["settled"] = u.stage->all_settled();
     if (!u.stage->orchard())
       v.info["settle_time_s"] = SimTimeToSeconds(u.stage->settle().front().time);

@@ -9,13 +9,13 @@
 
 namespace silbench::experiments {
 
-std::string PickingCsv(const std::vector<PickingRecord>& rows) {
+std::string PickingCsv(const std::vector<bench::PickingRecord>& rows) {
   std::ostringstream o;
   o << "cluster,seed,fruits,settled,settle_time_s,type,deviation_deg,method,found,failure,pred_u,"
        "pred_v,true_u,true_v,err_px,stereo_matched,pred_x,pred_y,pred_z,true_x,true_y,true_z,"
        "err_m,within_r1,within_r2,cut,rgbd_found,rgbd_err_m,rgbd_depth_source,pred_type\n";
   char buf[1024];
-  for (const PickingRecord& r : rows) {
+  for (const bench::PickingRecord& r : rows) {
     std::snprintf(buf, sizeof(buf),
                   "%d,%llu,%d,%d,%.3f,%c,%.2f,%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%.5f,"
                   "%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%.5f,%s,%s\n",
@@ -31,15 +31,15 @@ std::string PickingCsv(const std::vector<PickingRecord>& rows) {
   return o.str();
 }
 
-std::string FruitCsv(const std::vector<FruitRecord>& rows) {
-  const bool views =
-      std::any_of(rows.begin(), rows.end(), [](const FruitRecord& r) { return r.view >= 0; });
+std::string FruitCsv(const std::vector<bench::FruitRecord>& rows) {
+  const bool views = std::any_of(rows.begin(), rows.end(),
+                                 [](const bench::FruitRecord& r) { return r.view >= 0; });
   std::ostringstream o;
   o << (views ? "view," : "")
     << "cluster,fruit,true_x,true_y,true_z,true_range_m,visible_fraction,located,pred_x,pred_y,"
        "pred_z,err_m\n";
   char buf[512];
-  for (const FruitRecord& r : rows) {
+  for (const bench::FruitRecord& r : rows) {
     if (views) o << r.view << ',';
     std::snprintf(buf, sizeof(buf), "%d,%d,%.5f,%.5f,%.5f,%.5f,%.4f,%d,%.5f,%.5f,%.5f,%.5f\n",
                   r.cluster, r.fruit, r.true_x, r.true_y, r.true_z, r.true_range_m,
@@ -49,18 +49,19 @@ std::string FruitCsv(const std::vector<FruitRecord>& rows) {
   return o.str();
 }
 
-std::string FruitLocalisationJson(const FruitLocalisation& fruits) {
+std::string FruitLocalisationJson(const bench::FruitLocalisation& fruits) {
   nlohmann::ordered_json f = {{"fruits", fruits.fruits.size()},
                               {"false_fruits", fruits.false_fruits}};
-  for (const auto& [k, v] : FruitMetrics(fruits)) f[k] = v;
+  for (const auto& [k, v] : bench::FruitMetrics(fruits)) f[k] = v;
   // By the true distance from the RGB-D camera, in 0.5 m bins (those with fruits).
   nlohmann::ordered_json bins = nlohmann::ordered_json::array();
   for (int b = 0; b < 40; ++b) {
     const double lo = 0.5 * b, hi = lo + 0.5;
     int total = 0;
-    for (const FruitRecord& r : fruits.fruits) total += r.true_range_m >= lo && r.true_range_m < hi;
+    for (const bench::FruitRecord& r : fruits.fruits)
+      total += r.true_range_m >= lo && r.true_range_m < hi;
     if (total == 0) continue;
-    const std::vector<double> e = LocatedErrors(fruits.fruits, lo, hi);
+    const std::vector<double> e = bench::LocatedErrors(fruits.fruits, lo, hi);
     bins.push_back({{"range_m", {lo, hi}},
                     {"fruits", total},
                     {"located", e.size()},
@@ -72,16 +73,16 @@ std::string FruitLocalisationJson(const FruitLocalisation& fruits) {
   return f.dump();
 }
 
-std::string PickingSummaryJson(const LitchiBenchConfig& config,
-                               const std::vector<PickingRecord>& records,
+std::string PickingSummaryJson(const bench::LitchiBenchConfig& config,
+                               const std::vector<bench::PickingRecord>& records,
                                const perception::StereoCalibration* calibration,
-                               const FruitLocalisation* fruits) {
+                               const bench::FruitLocalisation* fruits) {
   nlohmann::ordered_json j;
   j["scene"] = config.source_file;
   j["seed"] = config.seed;
   j["r1_m"] = config.scoring.r1;
   j["r2_m"] = config.scoring.r2;
-  const PickingOverall overall = SummariseClusters(records);
+  const bench::PickingOverall overall = bench::SummariseClusters(records);
   j["clusters"] = overall.clusters;
   j["settled"] = overall.settled;
   j["type_b_fraction"] = overall.type_b_fraction;
@@ -98,9 +99,9 @@ std::string PickingSummaryJson(const LitchiBenchConfig& config,
   }
   j["stereo_calibration"] = cal;
   nlohmann::ordered_json methods = nlohmann::ordered_json::object();
-  for (const auto& [name, rs] : ByMethod(records)) {
+  for (const auto& [name, rs] : bench::ByMethod(records)) {
     nlohmann::ordered_json m = nlohmann::ordered_json::object();
-    for (const auto& [k, v] : PickingMethodMetrics(rs)) m[k] = v;
+    for (const auto& [k, v] : bench::PickingMethodMetrics(rs)) m[k] = v;
     methods[name] = m;
   }
   j["methods"] = methods;

@@ -13,7 +13,8 @@
 namespace silbench::experiments {
 namespace {
 
-bool StateAt(const std::vector<SignalEdgeRow>& edges, std::size_t* cursor, SimTime t, bool state) {
+bool StateAt(const std::vector<bench::SignalEdgeRow>& edges, std::size_t* cursor, SimTime t,
+             bool state) {
   while (*cursor < edges.size() && edges[*cursor].t <= t) state = edges[(*cursor)++].high;
   return state;
 }
@@ -36,14 +37,14 @@ nlohmann::ordered_json WallStats(std::vector<double> ms) {
 
 }  // namespace
 
-std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
-  const RunSummary& s = r.summary;
+std::string SummaryJson(const bench::BenchRunResult& r, const bench::TubeBenchConfig& c) {
+  const bench::RunSummary& s = r.summary;
   nlohmann::ordered_json j;
   j["scene"] = c.source_file;
   j["seed"] = s.seed;
   j["diameter_m"] = c.rig.world.targets.list.empty() ? c.rig.world.targets.tube.diameter : 0.0;
   j["belt_speed_mps"] = c.rig.world.belt.speed;
-  VisitTriggerSummary(s, [&j](const char* name, auto value) { j[name] = value; });
+  bench::VisitTriggerSummary(s, [&j](const char* name, auto value) { j[name] = value; });
   j["device_latency_ms"] = c.device.latency_ms;
   j["device_budget_ms"] = c.device.budget_ms;
   const bool external = c.pipeline.stack == perception::PerceptionStack::kExternal;
@@ -55,19 +56,19 @@ std::string SummaryJson(const BenchRunResult& r, const TubeBenchConfig& c) {
   }
   j["detector"] = external ? r.stack : perception::DetectorLabel(c.pipeline.detector);
   // A stack that reports no tracks (events mode) has no tracking scores: null.
-  for (const auto& [name, value] : TrackingSummaryValues(s)) {
+  for (const auto& [name, value] : bench::TrackingSummaryValues(s)) {
     j[name] = s.tracks_scored ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
   }
   return j.dump(2) + "\n";
 }
 
-std::string TargetsCsv(const BenchRunResult& r) {
+std::string TargetsCsv(const bench::BenchRunResult& r) {
   std::ostringstream targets;
   targets << std::setprecision(9)
           << "id,diameter_m,passed,triggered,track_id,id_switches,laser_rise_ns,laser_fall_ns,pta_"
              "rise_ns,"
              "pta_fall_ns,trigger_ns,v_mps,l1_m,l2_m,err_m,t_s,centre_offset_m\n";
-  for (const TargetRecord& t : r.targets) {
+  for (const bench::TargetRecord& t : r.targets) {
     targets << t.id << ',' << t.diameter_m << ',' << t.passed << ',' << t.triggered << ','
             << t.track_id << ',' << t.id_switches << ',' << t.laser_rise << ',' << t.laser_fall
             << ',' << t.pta_rise << ',' << t.pta_fall << ',' << t.trigger_time << ',' << t.v_mps
@@ -77,7 +78,7 @@ std::string TargetsCsv(const BenchRunResult& r) {
   return targets.str();
 }
 
-std::string TraceCsv(const BenchRunResult& r, double rate_hz) {
+std::string TraceCsv(const bench::BenchRunResult& r, double rate_hz) {
   std::ostringstream trace;
   trace << std::setprecision(6) << "time_ns,laser,pta,belt_speed_mps\n";
   std::size_t li = 0, pi = 0, ei = 0;
@@ -100,10 +101,10 @@ std::string ExactNumber(double v) {
   return std::string(buf, res.ptr);
 }
 
-std::string TracksCsv(const std::vector<TrackRow>& rows) {
+std::string TracksCsv(const std::vector<bench::TrackRow>& rows) {
   std::string s =
       "frame,time_ns,track_id,det_x0,det_y0,det_x1,det_y1,kf_x0,kf_y0,kf_x1,kf_y1,score,matched\n";
-  for (const TrackRow& row : rows) {
+  for (const bench::TrackRow& row : rows) {
     const perception::Box& d = row.track.detection_box;
     const perception::Box& k = row.track.kalman_box;
     s += std::to_string(row.frame) + ',' + std::to_string(row.t) + ',' +
@@ -116,9 +117,9 @@ std::string TracksCsv(const std::vector<TrackRow>& rows) {
   return s;
 }
 
-std::string DetectionsCsv(const std::vector<DetectionRow>& rows) {
+std::string DetectionsCsv(const std::vector<bench::DetectionRow>& rows) {
   std::string s = "frame,time_ns,x0,y0,x1,y1,score,class\n";
-  for (const DetectionRow& row : rows) {
+  for (const bench::DetectionRow& row : rows) {
     const perception::Box& b = row.detection.box;
     s += std::to_string(row.frame) + ',' + std::to_string(row.t);
     for (double v : {b.x0, b.y0, b.x1, b.y1, row.detection.score}) s += ',' + ExactNumber(v);
@@ -127,9 +128,9 @@ std::string DetectionsCsv(const std::vector<DetectionRow>& rows) {
   return s;
 }
 
-std::string FramesCsv(const std::vector<DeviceFrameRow>& rows) {
+std::string FramesCsv(const std::vector<bench::DeviceFrameRow>& rows) {
   std::string s = "frame,time_ns,processed,event_time_ns\n";
-  for (const DeviceFrameRow& row : rows) {
+  for (const bench::DeviceFrameRow& row : rows) {
     s += std::to_string(row.frame) + ',' + std::to_string(row.t) + ',' +
          (row.processed ? "1," + std::to_string(row.t_event) : std::string("0,")) + '\n';
   }
@@ -156,14 +157,14 @@ namespace silbench::experiments {
 namespace {
 
 template <typename Row>
-std::string MotText(const MotFrameBoxes& frames, Row row) {
+std::string MotText(const bench::MotFrameBoxes& frames, Row row) {
   std::string out;
   for (const auto& [frame, boxes] : frames) {
-    std::vector<const MotBox*> sorted;
-    for (const MotBox& b : boxes) sorted.push_back(&b);
+    std::vector<const bench::MotBox*> sorted;
+    for (const bench::MotBox& b : boxes) sorted.push_back(&b);
     std::stable_sort(sorted.begin(), sorted.end(),
-                     [](const MotBox* a, const MotBox* b) { return a->id < b->id; });
-    for (const MotBox* b : sorted) {
+                     [](const bench::MotBox* a, const bench::MotBox* b) { return a->id < b->id; });
+    for (const bench::MotBox* b : sorted) {
       // No fixed row length: a huge box (1e300 px) is a long row, written whole.
       char buf[256];
       const int n = row(buf, sizeof buf, static_cast<long long>(frame), *b);
@@ -182,16 +183,16 @@ std::string MotText(const MotFrameBoxes& frames, Row row) {
 
 }  // namespace
 
-std::string MotGroundTruthText(const MotFrameBoxes& frames) {
-  return MotText(frames, [](char* buf, std::size_t size, long long frame, const MotBox& b) {
+std::string MotGroundTruthText(const bench::MotFrameBoxes& frames) {
+  return MotText(frames, [](char* buf, std::size_t size, long long frame, const bench::MotBox& b) {
     return std::snprintf(buf, size, "%lld,%d,%.3f,%.3f,%.3f,%.3f,1,%d,%.4f\n", frame, b.id,
                          b.box.x0 + 1.0, b.box.y0 + 1.0, b.box.width(), b.box.height(),
                          b.distractor ? 8 : 1, b.visibility);
   });
 }
 
-std::string MotTrackerText(const MotFrameBoxes& frames) {
-  return MotText(frames, [](char* buf, std::size_t size, long long frame, const MotBox& b) {
+std::string MotTrackerText(const bench::MotFrameBoxes& frames) {
+  return MotText(frames, [](char* buf, std::size_t size, long long frame, const bench::MotBox& b) {
     return std::snprintf(buf, size, "%lld,%d,%.3f,%.3f,%.3f,%.3f,%.4f,-1,-1,-1\n", frame, b.id,
                          b.box.x0 + 1.0, b.box.y0 + 1.0, b.box.width(), b.box.height(), b.score);
   });
@@ -205,8 +206,8 @@ std::string MotSeqinfo(const std::string& name, double fps, std::int64_t length,
   return o.str();
 }
 
-nlohmann::ordered_json TrackingMetricsJson(const TrackingMetrics& m) {
-  const TrackingCounts& c = m.counts;
+nlohmann::ordered_json TrackingMetricsJson(const bench::TrackingMetrics& m) {
+  const bench::TrackingCounts& c = m.counts;
   nlohmann::ordered_json j;
   j["mota"] = m.mota;
   j["motp"] = m.motp;

@@ -110,10 +110,10 @@ RecordedDetections ReadDetectionsFile(const std::string& path) {
   return d;
 }
 
-std::vector<DeviceFrameRow> ReadFramesCsv(const std::string& path) {
+std::vector<bench::DeviceFrameRow> ReadFramesCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", 0, "cannot open the frames file");
-  std::vector<DeviceFrameRow> rows;
+  std::vector<bench::DeviceFrameRow> rows;
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {
@@ -127,7 +127,7 @@ std::vector<DeviceFrameRow> ReadFramesCsv(const std::string& path) {
     if (line.empty()) continue;
     const std::vector<std::string> c = SplitCsv(line);
     if (c.size() != 4) throw InputError(path, "frames.csv", n, "expected 4 columns");
-    DeviceFrameRow r;
+    bench::DeviceFrameRow r;
     r.frame = WholeNumber(path, n, c[0], "frame", 0, kMaxFrame);
     r.t = WholeNumber(path, n, c[1], "time_ns", 0, kMaxTimeNs);
     r.processed = WholeNumber(path, n, c[2], "processed", 0, 1) != 0;
@@ -157,10 +157,10 @@ bool IsDistractorClass(int c) { return c == 2 || c == 7 || c == 8 || c == 12; }
 
 }  // namespace
 
-MotFrameBoxes ReadMotGroundTruth(const std::string& path) {
+bench::MotFrameBoxes ReadMotGroundTruth(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", 0, "cannot open the ground-truth file");
-  MotFrameBoxes out;
+  bench::MotFrameBoxes out;
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {
@@ -173,7 +173,7 @@ MotFrameBoxes ReadMotGroundTruth(const std::string& path) {
                        "expected frame, id, left, top, width, height, conf, class[, visibility]");
     }
     const std::int64_t frame = WholeNumber(path, n, c[0], "frame", 1, kMaxFrame);
-    MotBox b;
+    bench::MotBox b;
     b.id = static_cast<int>(WholeNumber(path, n, c[1], "id", 0, 2e9));
     const double l = Number(path, n, c[2], "bb_left") - 1.0;
     const double t = Number(path, n, c[3], "bb_top") - 1.0;

@@ -32,7 +32,7 @@ constexpr const char* kMotBenchmark = "SILBENCH";
 struct CocoImage {
   std::int64_t id = 0;
   std::string file;  // relative to images/SPLIT/
-  std::vector<TruthBox> truth;
+  std::vector<bench::TruthBox> truth;
   std::vector<double> visibility;  // of each truth box
 };
 
@@ -97,7 +97,7 @@ std::vector<CocoImage> ReadCocoSplit(const std::string& file) {
     }
     const int category = Get<int>(j, "category_id", file, where);
     if (category < 1) throw InputError(file, where + ".category_id", 0, "must be >= 1");
-    TruthBox t;
+    bench::TruthBox t;
     t.box = {bbox[0], bbox[1], bbox[0] + bbox[2], bbox[1] + bbox[3]};
     t.class_id = category - 1;
     t.crowd = j.contains("iscrowd") && Get<int>(j, "iscrowd", file, where) != 0;
@@ -132,7 +132,7 @@ std::pair<std::uint64_t, std::uint64_t> FileId(const std::string& path) {
   return {static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino)};
 }
 
-json MetricsJson(const DetectionMetrics& m) {
+json MetricsJson(const bench::DetectionMetrics& m) {
   json j;
   j["images"] = m.images;
   j["truths"] = m.truths;
@@ -147,7 +147,7 @@ json MetricsJson(const DetectionMetrics& m) {
 
 // COCO's interpolated precision at recall 0, 0.05, ... up to the highest recall reached (the
 // curve AP integrates, every fifth of its 101 points).
-PlotSeries PrSeries(const ClassDetectionMetrics& c, const std::string& name, Rgb color,
+PlotSeries PrSeries(const bench::ClassDetectionMetrics& c, const std::string& name, Rgb color,
                     bool dashed) {
   PlotSeries s{name, {}, {}, color, dashed};
   const double reached = c.curve_recall.empty() ? 0.0 : c.curve_recall.back();
@@ -170,7 +170,7 @@ ImageRgb8 PrPlot(const EvaluateOutcome& o, const std::string& label) {
   const bool one_class = o.detection.classes.size() == 1;
   int i = 0;
   char name[64];
-  for (const ClassDetectionMetrics& c : o.detection.classes) {
+  for (const bench::ClassDetectionMetrics& c : o.detection.classes) {
     if (c.truths == 0) continue;
     if (one_class) {
       std::snprintf(name, sizeof name, "all: AP50 %.3f", c.ap50);
@@ -180,7 +180,7 @@ ImageRgb8 PrPlot(const EvaluateOutcome& o, const std::string& label) {
     chart.series.push_back(PrSeries(c, name, SeriesColor(i++), false));
   }
   for (const VisibilityBucket& b : o.buckets) {
-    for (const ClassDetectionMetrics& c : b.metrics.classes) {
+    for (const bench::ClassDetectionMetrics& c : b.metrics.classes) {
       if (c.truths == 0) continue;
       std::snprintf(name, sizeof name, "%svis %.0f-%.0f%%: %.3f",
                     one_class ? "" : ("c" + std::to_string(c.class_id) + " ").c_str(), 100.0 * b.lo,
@@ -208,7 +208,7 @@ void CheckOptions(const EvaluateOptions& o) {
 // detections as a COCO results list, and which file each image is (the MOT sequences' img1/
 // entries are hard links to these, so a sequence frame reuses its image's detections).
 struct SplitDetections {
-  std::vector<ImageDetections> scored;
+  std::vector<bench::ImageDetections> scored;
   std::map<std::pair<std::uint64_t, std::uint64_t>, std::size_t> by_file;
   json coco_results = json::array();
 };
@@ -221,7 +221,7 @@ SplitDetections DetectSplit(const std::vector<CocoImage>& images, const fs::path
     const CocoImage& im = images[i];
     const fs::path image = root / "images" / o.split / im.file;
     const fs::path depth_png = root / "depth" / o.split / im.file;
-    ImageDetections d;
+    bench::ImageDetections d;
     d.truth = im.truth;
     d.detections = detector.Detect(LoadFrame(image.string(), depth ? depth_png.string() : ""));
     for (const Detection& det : d.detections) {
@@ -243,7 +243,7 @@ SplitDetections DetectSplit(const std::vector<CocoImage>& images, const fs::path
 
 // COCO metrics with only the truths of one visibility range counted (the others ignored).
 std::vector<VisibilityBucket> BucketMetrics(const std::vector<CocoImage>& images,
-                                            const std::vector<ImageDetections>& scored,
+                                            const std::vector<bench::ImageDetections>& scored,
                                             const std::vector<double>& inner_edges) {
   std::vector<double> edges = {0.0};
   edges.insert(edges.end(), inner_edges.begin(), inner_edges.end());
@@ -254,7 +254,7 @@ std::vector<VisibilityBucket> BucketMetrics(const std::vector<CocoImage>& images
     bucket.lo = edges[b];
     bucket.hi = edges[b + 1];
     const bool last = b + 2 == edges.size();
-    std::vector<ImageDetections> in_bucket = scored;
+    std::vector<bench::ImageDetections> in_bucket = scored;
     for (std::size_t i = 0; i < images.size(); ++i) {
       for (std::size_t k = 0; k < in_bucket[i].truth.size(); ++k) {
         const double v = images[i].visibility[k];
@@ -262,7 +262,7 @@ std::vector<VisibilityBucket> BucketMetrics(const std::vector<CocoImage>& images
         if (!inside) in_bucket[i].truth[k].ignore = true;
       }
     }
-    bucket.metrics = EvaluateDetections(in_bucket);
+    bucket.metrics = bench::EvaluateDetections(in_bucket);
     buckets.push_back(std::move(bucket));
   }
   return buckets;
@@ -270,12 +270,12 @@ std::vector<VisibilityBucket> BucketMetrics(const std::vector<CocoImage>& images
 
 // The split's sequences: det.txt, the tracker at the sequence's rate, scored on gt.txt; their
 // files go into `dir`, the per-sequence metrics into the returned array.
-json ScoreSequences(const TubeBenchConfig& config, const fs::path& mot_split,
+json ScoreSequences(const bench::TubeBenchConfig& config, const fs::path& mot_split,
                     const std::string& split, const SplitDetections& found_in_split,
                     perception::Detector& detector, io::StagedOutputDir& dir,
                     EvaluateOutcome* out) {
   json per_sequence = json::array();
-  std::vector<TrackingCounts> counts;
+  std::vector<bench::TrackingCounts> counts;
   std::vector<fs::path> seqs;
   for (const fs::directory_entry& e : fs::directory_iterator(mot_split)) {
     if (e.is_directory()) seqs.push_back(e.path());
@@ -288,7 +288,7 @@ json ScoreSequences(const TubeBenchConfig& config, const fs::path& mot_split,
     const std::string ini_path = (seq / "seqinfo.ini").string();
     const MotSeqinfoData info = ReadMotSeqinfo(ini_path);
     perception::TriggerPipeline pipeline(config.pipeline, {info.fps, info.width, info.height});
-    MotFrameBoxes dets, tracks;
+    bench::MotFrameBoxes dets, tracks;
     for (std::int64_t f = 1; f <= info.length; ++f) {
       char img[32];
       std::snprintf(img, sizeof img, "img1/%06lld.png", static_cast<long long>(f));
@@ -304,8 +304,8 @@ json ScoreSequences(const TubeBenchConfig& config, const fs::path& mot_split,
         tracks[f].push_back({tr.id, tr.kalman_box, false, tr.score, 1.0});
       }
     }
-    const MotFrameBoxes truth = ReadMotGroundTruth((seq / "gt" / "gt.txt").string());
-    counts.push_back(CountTracking(MotSequenceOf(truth, tracks)));
+    const bench::MotFrameBoxes truth = ReadMotGroundTruth((seq / "gt" / "gt.txt").string());
+    counts.push_back(bench::CountTracking(bench::MotSequenceOf(truth, tracks)));
     const std::string seq_dir = "mot/" + split_dir + "/" + name;
     fs::create_directories(dir.Path(seq_dir + "/det"));
     dir.WriteText(seq_dir + "/det/det.txt", MotTrackerText(dets));
@@ -313,16 +313,16 @@ json ScoreSequences(const TubeBenchConfig& config, const fs::path& mot_split,
     dir.WriteText("mot/trackers/" + split_dir + "/silbench/data/" + name + ".txt",
                   MotTrackerText(tracks));
     json s = json{{"sequence", name}};
-    s.update(TrackingMetricsJson(TrackingMetricsOf({counts.back()})));
+    s.update(TrackingMetricsJson(bench::TrackingMetricsOf({counts.back()})));
     per_sequence.push_back(s);
   }
   out->sequences = static_cast<int>(seqs.size());
-  out->tracking = TrackingMetricsOf(counts);
+  out->tracking = bench::TrackingMetricsOf(counts);
   return per_sequence;
 }
 
-json MetricsFile(const TubeBenchConfig& config, const EvaluateOptions& o, const std::string& label,
-                 const EvaluateOutcome& out, const json* per_sequence) {
+json MetricsFile(const bench::TubeBenchConfig& config, const EvaluateOptions& o,
+                 const std::string& label, const EvaluateOutcome& out, const json* per_sequence) {
   json m;
   m["dataset"] = o.dataset;
   m["split"] = o.split;
@@ -330,7 +330,7 @@ json MetricsFile(const TubeBenchConfig& config, const EvaluateOptions& o, const 
   m["detector"] = label;
   m["detection"] = MetricsJson(out.detection);
   json classes = json::array();
-  for (const ClassDetectionMetrics& c : out.detection.classes) {
+  for (const bench::ClassDetectionMetrics& c : out.detection.classes) {
     classes.push_back({{"class", c.class_id},
                        {"truths", c.truths},
                        {"detections", c.detections},
@@ -388,7 +388,7 @@ void LogOutcome(const EvaluateOptions& o, const std::string& label, const Evalua
 
 }  // namespace
 
-EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOptions& o,
+EvaluateOutcome RunEvaluateJob(const bench::TubeBenchConfig& config, const EvaluateOptions& o,
                                std::ostream& log) {
   CheckOptions(o);
   const fs::path root(o.dataset);
@@ -410,7 +410,7 @@ EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOpti
 
   EvaluateOutcome out;
   const SplitDetections found = DetectSplit(images, root, o, depth, *detector);
-  out.detection = EvaluateDetections(found.scored);
+  out.detection = bench::EvaluateDetections(found.scored);
   out.buckets = BucketMetrics(images, found.scored, o.buckets);
 
   io::StagedOutputDir dir(o.out_dir);

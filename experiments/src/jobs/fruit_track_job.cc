@@ -11,6 +11,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "jobs/fruit_track_tables.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/core/sensor_frame.h"
@@ -30,6 +31,12 @@
 namespace silbench::experiments {
 namespace {
 
+using fruit_track_tables::Fraction;
+using fruit_track_tables::SequenceCsv;
+using fruit_track_tables::Table3;
+using fruit_track_tables::Table4;
+using fruit_track_tables::ThresholdCsv;
+
 constexpr std::uint64_t kFruitTrackStream = 0x66747263;  // "ftrc"
 constexpr std::uint64_t kErrorStream = 0x66746572;       // "fter"
 constexpr const char* kBenchmark = "SILBENCH-fruit";
@@ -38,17 +45,17 @@ constexpr const char* kBenchmark = "SILBENCH-fruit";
 struct FrameRecord {
   SimTime t = 0;
   std::vector<perception::Detection> detections;
-  std::vector<MotBox> truth;
+  std::vector<bench::MotBox> truth;
   std::vector<int> truth_class;  // perception::kRipeFruit or kHalfMatureFruit, per truth box
 };
 
 struct SequenceData {
   FruitTrackSequence info;
   std::vector<FrameRecord> frames;
-  std::vector<std::vector<MotBox>> tracks;  // ByteTrack at the scene's settings, every class
+  std::vector<std::vector<bench::MotBox>> tracks;  // ByteTrack at the scene's settings, every class
 };
 
-int FrameCount(const FruitTrackConfig& k) {
+int FrameCount(const bench::FruitTrackConfig& k) {
   return static_cast<int>(std::floor((k.span.max - k.span.min) / k.speed * k.fps + 1e-9)) + 1;
 }
 
@@ -78,7 +85,7 @@ void TruthBoxes(const sim::RgbdFrame& f, const sim::OrchardSpec& tree, double mi
       const int id = t.first_fruit_id + v.fruit;
       const Extent& e = ext[static_cast<std::size_t>(id)];
       if (v.visible_pixels <= 0 || e.x1 < 0) continue;
-      MotBox b;
+      bench::MotBox b;
       b.id = id;
       b.box = {static_cast<double>(e.x0), static_cast<double>(e.y0), static_cast<double>(e.x1 + 1),
                static_cast<double>(e.y1 + 1)};
@@ -92,12 +99,13 @@ void TruthBoxes(const sim::RgbdFrame& f, const sim::OrchardSpec& tree, double mi
   }
 }
 
-std::unique_ptr<perception::Detector> MakeFruitDetector(const LitchiBenchConfig& config) try {
-  const FruitTrackConfig& k = config.fruit_track;
+std::unique_ptr<perception::Detector> MakeFruitDetector(
+    const bench::LitchiBenchConfig& config) try {
+  const bench::FruitTrackConfig& k = config.fruit_track;
   if (k.detector.kind == perception::DetectorKind::kOnnx)
     return perception::MakeDetector(k.detector);
-  const perception::FruitDetectorConfig c =
-      k.ClassicalFruits(config.picking.fruit_split, FruitSplitReferenceDistance() / k.distance);
+  const perception::FruitDetectorConfig c = k.ClassicalFruits(
+      config.picking.fruit_split, bench::FruitSplitReferenceDistance() / k.distance);
   ValidatePrefixed("picking.fruit_", c.split);  // scaled to the distance; the loader: unscaled
   return std::make_unique<perception::FruitDetector>(c);
 } catch (const ConfigError& e) {
@@ -105,7 +113,7 @@ std::unique_ptr<perception::Detector> MakeFruitDetector(const LitchiBenchConfig&
 }
 
 ImageRgb8 DrawFrame(const ImageRgb8& rgb, const FrameRecord& frame,
-                    const std::vector<MotBox>& tracks) {
+                    const std::vector<bench::MotBox>& tracks) {
   cv::Mat im(rgb.height, rgb.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data.data()));
   cv::Mat draw = im.clone();
   auto rect = [](const perception::Box& b) {
@@ -113,7 +121,7 @@ ImageRgb8 DrawFrame(const ImageRgb8& rgb, const FrameRecord& frame,
                     cv::Point(static_cast<int>(b.x1), static_cast<int>(b.y1)));
   };
   for (std::size_t i = 0; i < frame.truth.size(); ++i) {
-    const MotBox& t = frame.truth[i];
+    const bench::MotBox& t = frame.truth[i];
     cv::rectangle(draw, rect(t.box),
                   t.distractor ? cv::Scalar(128, 128, 128) : cv::Scalar(255, 255, 255), 1);
   }
@@ -123,7 +131,7 @@ ImageRgb8 DrawFrame(const ImageRgb8& rgb, const FrameRecord& frame,
         d.class_id == perception::kRipeFruit ? cv::Scalar(255, 230, 0) : cv::Scalar(0, 230, 255),
         1);
   }
-  for (const MotBox& t : tracks) {
+  for (const bench::MotBox& t : tracks) {
     const Rgb c = SeriesColor(t.id);
     cv::rectangle(draw, rect(t.box), cv::Scalar(c[0], c[1], c[2]), 2);
     cv::putText(draw, std::to_string(t.id),
@@ -135,7 +143,7 @@ ImageRgb8 DrawFrame(const ImageRgb8& rgb, const FrameRecord& frame,
   return out;
 }
 
-perception::ByteTrackConfig TrackerAt(const FruitTrackConfig& k, double score, bool byte) {
+perception::ByteTrackConfig TrackerAt(const bench::FruitTrackConfig& k, double score, bool byte) {
   perception::ByteTrackConfig c = k.tracker;
   c.frame_rate = k.fps;
   c.track_thresh = score;
@@ -150,15 +158,15 @@ class FrameTracker {
  public:
   FrameTracker(const perception::ByteTrackConfig& config, int cls, double min_box_area)
       : tracker_(config), cls_(cls), min_box_area_(min_box_area) {}
-  std::vector<MotBox> Step(const FrameRecord& f) {
+  std::vector<bench::MotBox> Step(const FrameRecord& f) {
     std::vector<perception::Detection> dets;
     for (const perception::Detection& d : f.detections)
       if (cls_ < 0 || d.class_id == cls_) dets.push_back(d);
-    std::vector<MotBox> boxes;
+    std::vector<bench::MotBox> boxes;
     for (const perception::Track& t : tracker_.Update(dets, f.t)) {
       const perception::Box& b = t.kalman_box;
       if ((b.x1 - b.x0) * (b.y1 - b.y0) < min_box_area_) continue;
-      MotBox m;
+      bench::MotBox m;
       m.id = t.id;
       m.box = b;
       m.score = t.score;
@@ -173,20 +181,20 @@ class FrameTracker {
   double min_box_area_;
 };
 
-std::vector<std::vector<MotBox>> RunTracker(const std::vector<FrameRecord>& frames,
-                                            const perception::ByteTrackConfig& config, int cls,
-                                            double min_box_area) {
+std::vector<std::vector<bench::MotBox>> RunTracker(const std::vector<FrameRecord>& frames,
+                                                   const perception::ByteTrackConfig& config,
+                                                   int cls, double min_box_area) {
   FrameTracker tracker(config, cls, min_box_area);
-  std::vector<std::vector<MotBox>> out;
+  std::vector<std::vector<bench::MotBox>> out;
   for (const FrameRecord& f : frames) out.push_back(tracker.Step(f));
   return out;
 }
 
-MotSequence Scored(const std::vector<FrameRecord>& frames,
-                   const std::vector<std::vector<MotBox>>& tracks, int cls) {
-  MotSequence s;
+bench::MotSequence Scored(const std::vector<FrameRecord>& frames,
+                          const std::vector<std::vector<bench::MotBox>>& tracks, int cls) {
+  bench::MotSequence s;
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    MotFrame m;
+    bench::MotFrame m;
     for (std::size_t t = 0; t < frames[i].truth.size(); ++t)
       if (cls < 0 || frames[i].truth_class[t] == cls) m.truth.push_back(frames[i].truth[t]);
     m.tracks = tracks[i];
@@ -197,11 +205,11 @@ MotSequence Scored(const std::vector<FrameRecord>& frames,
 
 // One sequence: the tree settles, the breeze starts, the camera drives past; ByteTrack at the
 // scene's settings follows the fruits as the frames come (images: each frame drawn with them).
-SequenceData RunSequence(const LitchiBenchConfig& config, int index, sim::LitchiRig* rig,
+SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim::LitchiRig* rig,
                          const perception::Detector& detector,
                          const perception::ByteTrackConfig& tracker_config,
                          const io::StagedOutputDir* images) {
-  const FruitTrackConfig& k = config.fruit_track;
+  const bench::FruitTrackConfig& k = config.fruit_track;
   FrameTracker tracker(tracker_config, -1, k.min_box_area);
   SequenceData s;
   s.info.sequence = index;
@@ -254,14 +262,14 @@ SequenceData RunSequence(const LitchiBenchConfig& config, int index, sim::Litchi
   return s;
 }
 
-MotFrameBoxes ByFrame(const std::vector<std::vector<MotBox>>& boxes) {
-  MotFrameBoxes out;
+bench::MotFrameBoxes ByFrame(const std::vector<std::vector<bench::MotBox>>& boxes) {
+  bench::MotFrameBoxes out;
   for (std::size_t i = 0; i < boxes.size(); ++i) out[static_cast<std::int64_t>(i) + 1] = boxes[i];
   return out;
 }
 
-MotFrameBoxes TruthByFrame(const std::vector<FrameRecord>& frames) {
-  MotFrameBoxes out;
+bench::MotFrameBoxes TruthByFrame(const std::vector<FrameRecord>& frames) {
+  bench::MotFrameBoxes out;
   for (std::size_t i = 0; i < frames.size(); ++i)
     out[static_cast<std::int64_t>(i) + 1] = frames[i].truth;
   return out;
@@ -282,93 +290,6 @@ std::string DetText(const std::vector<FrameRecord>& frames) {
   return o.str();
 }
 
-std::string Percent(double v) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.1f", 100.0 * v);
-  return b;
-}
-
-double Fraction(int part, int whole) { return whole > 0 ? static_cast<double>(part) / whole : 0.0; }
-
-std::string Table3(const FruitTrackResult& r) {
-  std::ostringstream o;
-  o << "# IDF1 and MOTA against the detection score threshold (layout of the paper's Table 3)\n\n"
-    << "ByteTrack and a SORT-like tracker (the same Kalman filter and IoU association, without "
-       "ByteTrack's second association of the low-score boxes), over all fruits; DeepSORT is "
-       "not emulated. Percent.\n\n"
-    << "| score | IDF1-BYTE | IDF1-SORT | MOTA-BYTE | MOTA-SORT | HOTA-BYTE | IDSW-BYTE |\n"
-    << "|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const FruitTrackThreshold& t : r.thresholds) {
-    char line[200];
-    std::snprintf(line, sizeof(line), "| %.2f | %s | %s | %s | %s | %s | %d |\n", t.score,
-                  Percent(t.byte.idf1).c_str(), Percent(t.sort.idf1).c_str(),
-                  Percent(t.byte.mota).c_str(), Percent(t.sort.mota).c_str(),
-                  Percent(t.byte.hota).c_str(), t.byte.counts.idsw);
-    o << line;
-  }
-  return o.str();
-}
-
-std::string Table4(const LitchiBenchConfig& config, const FruitTrackResult& r) {
-  const perception::ByteTrackConfig& k = config.fruit_track.tracker;
-  std::ostringstream o;
-  char line[256];
-  std::snprintf(line, sizeof(line),
-                "# ByteTrack on litchi fruit of different ripeness (layout of the paper's Table "
-                "4)\n\nTrack threshold %.2f, buffer %d frames, match threshold %.2f (IoU >= "
-                "%.2f), minimum box area %.0f px^2; each class tracked on its own detections. "
-                "Percent.\n\n",
-                k.track_thresh, k.track_buffer, k.match_thresh, 1.0 - k.match_thresh,
-                config.fruit_track.min_box_area);
-  o << line << "| | MOTA | MOTP | MT | ML | IDF1 | fruits |\n|---|---:|---:|---:|---:|---:|---:|\n";
-  const std::pair<const char*, const TrackingMetrics*> rows[] = {
-      {"Ripe litchi", &r.ripe},
-      {"Half-mature litchi", &r.half_mature},
-      {"All (one tracker)", &r.all}};
-  for (const auto& [name, m] : rows) {
-    const TrackingCounts& c = m->counts;
-    std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %s | %s | %d |\n", name,
-                  Percent(m->mota).c_str(), Percent(m->motp).c_str(),
-                  Percent(Fraction(c.mt, c.gt_ids)).c_str(),
-                  Percent(Fraction(c.ml, c.gt_ids)).c_str(), Percent(m->idf1).c_str(), c.gt_ids);
-    o << line;
-  }
-  return o.str();
-}
-
-std::string ThresholdCsv(const FruitTrackResult& r) {
-  std::ostringstream o;
-  o << "score,tracker,idf1,mota,motp,hota,idsw,mt,pt,ml,gt_ids,tracker_ids,tp,fn,fp,frag\n";
-  char line[256];
-  for (const FruitTrackThreshold& t : r.thresholds) {
-    for (const auto& [name, m] :
-         {std::pair<const char*, const TrackingMetrics*>{"bytetrack", &t.byte},
-          {"sort", &t.sort}}) {
-      const TrackingCounts& c = m->counts;
-      std::snprintf(line, sizeof(line),
-                    "%.2f,%s,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d\n", t.score, name,
-                    m->idf1, m->mota, m->motp, m->hota, c.idsw, c.mt, c.pt, c.ml, c.gt_ids,
-                    c.tracker_ids, c.clear_tp, c.clear_fn, c.clear_fp, c.frag);
-      o << line;
-    }
-  }
-  return o.str();
-}
-
-std::string SequenceCsv(const FruitTrackResult& r) {
-  std::ostringstream o;
-  o << "sequence,seed,frames,clusters,settled,fruits,ripe,half_mature,detections,mota,idf1,idsw\n";
-  for (const FruitTrackSequence& s : r.sequences) {
-    const TrackingMetrics m = TrackingMetricsOf({s.byte});
-    char line[256];
-    std::snprintf(line, sizeof(line), "%d,%llu,%d,%d,%d,%d,%d,%d,%lld,%.6f,%.6f,%d\n", s.sequence,
-                  static_cast<unsigned long long>(s.seed), s.frames, s.clusters, s.settled,
-                  s.fruits, s.ripe, s.half_mature, s.detections, m.mota, m.idf1, s.byte.idsw);
-    o << line;
-  }
-  return o.str();
-}
-
 ImageRgb8 ThresholdPlot(const FruitTrackResult& r) {
   LineChart chart;
   chart.title = "Fruit tracking against the detection score threshold";
@@ -383,7 +304,7 @@ ImageRgb8 ThresholdPlot(const FruitTrackResult& r) {
     p.color = SeriesColor(s / 2);
     p.dashed = s % 2 == 1;
     for (const FruitTrackThreshold& t : r.thresholds) {
-      const TrackingMetrics& m = s % 2 == 0 ? t.byte : t.sort;
+      const bench::TrackingMetrics& m = s % 2 == 0 ? t.byte : t.sort;
       p.x.push_back(t.score);
       p.y.push_back(100.0 * (s < 2 ? m.idf1 : m.mota));
     }
@@ -392,7 +313,7 @@ ImageRgb8 ThresholdPlot(const FruitTrackResult& r) {
   return DrawLineChart(chart);
 }
 
-void CheckFruitTrackInputs(const LitchiBenchConfig& config, const FruitTrackJobOptions& o) {
+void CheckFruitTrackInputs(const bench::LitchiBenchConfig& config, const FruitTrackJobOptions& o) {
   if (o.sequences < 1 || o.sequences > 1000) {
     throw InputError("--sequences", "--sequences", 0,
                      "must be in [1, 1000], got " + std::to_string(o.sequences));
@@ -407,37 +328,37 @@ void CheckFruitTrackInputs(const LitchiBenchConfig& config, const FruitTrackJobO
 // The sequences' tracking counts: all, ripe, half-mature; per score threshold BYTE and SORT.
 struct FruitTrackCounts {
   explicit FruitTrackCounts(std::size_t thresholds) : byte(thresholds), sort(thresholds) {}
-  std::vector<TrackingCounts> ripe, half, all;
-  std::vector<std::vector<TrackingCounts>> byte, sort;
+  std::vector<bench::TrackingCounts> ripe, half, all;
+  std::vector<std::vector<bench::TrackingCounts>> byte, sort;
 };
 
 // One sequence scored: its line (ByteTrack's counts over every class); its counts into *counts.
-FruitTrackSequence ScoreSequence(const SequenceData& s, const FruitTrackConfig& k,
+FruitTrackSequence ScoreSequence(const SequenceData& s, const bench::FruitTrackConfig& k,
                                  const perception::ByteTrackConfig& paper,
                                  FruitTrackCounts* counts) {
   FruitTrackSequence info = s.info;
-  info.byte = CountTracking(Scored(s.frames, s.tracks, -1));
+  info.byte = bench::CountTracking(Scored(s.frames, s.tracks, -1));
   counts->all.push_back(info.byte);
-  counts->ripe.push_back(CountTracking(
+  counts->ripe.push_back(bench::CountTracking(
       Scored(s.frames, RunTracker(s.frames, paper, perception::kRipeFruit, k.min_box_area),
              perception::kRipeFruit)));
-  counts->half.push_back(CountTracking(
+  counts->half.push_back(bench::CountTracking(
       Scored(s.frames, RunTracker(s.frames, paper, perception::kHalfMatureFruit, k.min_box_area),
              perception::kHalfMatureFruit)));
   for (std::size_t i = 0; i < k.score_thresholds.size(); ++i) {
     const double score = k.score_thresholds[i];
-    counts->byte[i].push_back(CountTracking(
+    counts->byte[i].push_back(bench::CountTracking(
         Scored(s.frames, RunTracker(s.frames, TrackerAt(k, score, true), -1, k.min_box_area), -1)));
-    counts->sort[i].push_back(CountTracking(Scored(
+    counts->sort[i].push_back(bench::CountTracking(Scored(
         s.frames, RunTracker(s.frames, TrackerAt(k, score, false), -1, k.min_box_area), -1)));
   }
   return info;
 }
 
 // The sequence `seq` in MOTChallenge's layout: mot/gt/ (seqinfo, gt, det) and mot/trackers/.
-void WriteSequenceMot(const LitchiBenchConfig& config, const std::string& seq,
+void WriteSequenceMot(const bench::LitchiBenchConfig& config, const std::string& seq,
                       const SequenceData& s, io::StagedOutputDir* out) {
-  const FruitTrackConfig& k = config.fruit_track;
+  const bench::FruitTrackConfig& k = config.fruit_track;
   const std::string gt = std::string("mot/gt/") + kBenchmark + "/" + seq;
   std::filesystem::create_directories(out->Path(gt + "/gt"));
   std::filesystem::create_directories(out->Path(gt + "/det"));
@@ -463,7 +384,7 @@ std::string SeqmapText(int sequences) {
 }
 
 // The run's files beside the sequences' (the seqmap, summary, tables, plot), then the commit.
-void WriteFruitTrackFiles(const LitchiBenchConfig& config, const FruitTrackJobOptions& o,
+void WriteFruitTrackFiles(const bench::LitchiBenchConfig& config, const FruitTrackJobOptions& o,
                           const FruitTrackResult& r, io::StagedOutputDir* out, std::ostream& log) {
   std::filesystem::create_directories(out->Path("mot/gt/seqmaps"));
   out->WriteText(std::string("mot/gt/seqmaps/") + kBenchmark + ".txt", SeqmapText(o.sequences));
@@ -481,10 +402,10 @@ void WriteFruitTrackFiles(const LitchiBenchConfig& config, const FruitTrackJobOp
 
 }  // namespace
 
-FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTrackJobOptions& o,
-                                  std::ostream& log) {
+FruitTrackResult RunFruitTrackJob(const bench::LitchiBenchConfig& config,
+                                  const FruitTrackJobOptions& o, std::ostream& log) {
   CheckFruitTrackInputs(config, o);
-  const FruitTrackConfig& k = config.fruit_track;
+  const bench::FruitTrackConfig& k = config.fruit_track;
   std::unique_ptr<io::StagedOutputDir> out;
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
   const std::unique_ptr<perception::Detector> detector = MakeFruitDetector(config);
@@ -510,19 +431,19 @@ FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config, const FruitTr
                    progress.elapsed_s() / (q + 1));
   }
   progress.End();
-  r.all = TrackingMetricsOf(counts.all);
-  r.ripe = TrackingMetricsOf(counts.ripe);
-  r.half_mature = TrackingMetricsOf(counts.half);
+  r.all = bench::TrackingMetricsOf(counts.all);
+  r.ripe = bench::TrackingMetricsOf(counts.ripe);
+  r.half_mature = bench::TrackingMetricsOf(counts.half);
   for (std::size_t i = 0; i < k.score_thresholds.size(); ++i) {
-    r.thresholds.push_back({k.score_thresholds[i], TrackingMetricsOf(counts.byte[i]),
-                            TrackingMetricsOf(counts.sort[i])});
+    r.thresholds.push_back({k.score_thresholds[i], bench::TrackingMetricsOf(counts.byte[i]),
+                            bench::TrackingMetricsOf(counts.sort[i])});
   }
   if (out) WriteFruitTrackFiles(config, o, r, out.get(), log);
   return r;
 }
 
 std::vector<std::pair<std::string, double>> FruitTrackMetrics(const FruitTrackResult& r) {
-  const TrackingCounts& c = r.all.counts;
+  const bench::TrackingCounts& c = r.all.counts;
   std::vector<std::pair<std::string, double>> m = {{"mota", r.all.mota},
                                                    {"idf1", r.all.idf1},
                                                    {"hota", r.all.hota},
@@ -530,8 +451,9 @@ std::vector<std::pair<std::string, double>> FruitTrackMetrics(const FruitTrackRe
                                                    {"idsw", c.idsw},
                                                    {"mt_fraction", Fraction(c.mt, c.gt_ids)},
                                                    {"ml_fraction", Fraction(c.ml, c.gt_ids)}};
-  for (const auto& [name, t] : {std::pair<std::string, const TrackingMetrics*>{"ripe", &r.ripe},
-                                {"half_mature", &r.half_mature}}) {
+  for (const auto& [name, t] :
+       {std::pair<std::string, const bench::TrackingMetrics*>{"ripe", &r.ripe},
+        {"half_mature", &r.half_mature}}) {
     m.emplace_back(name + "_mota", t->mota);
     m.emplace_back(name + "_motp", t->motp);
     m.emplace_back(name + "_mt_fraction", Fraction(t->counts.mt, t->counts.gt_ids));
@@ -549,8 +471,9 @@ std::vector<std::pair<std::string, double>> FruitTrackMetrics(const FruitTrackRe
   return m;
 }
 
-std::string FruitTrackSummaryJson(const LitchiBenchConfig& config, const FruitTrackResult& r) {
-  const FruitTrackConfig& k = config.fruit_track;
+std::string FruitTrackSummaryJson(const bench::LitchiBenchConfig& config,
+                                  const FruitTrackResult& r) {
+  const bench::FruitTrackConfig& k = config.fruit_track;
   nlohmann::ordered_json j;
   j["scene"] = config.source_file;
   j["seed"] = config.seed;

@@ -13,14 +13,14 @@
 #include <sstream>
 #include <utility>
 
+#include "silbench/bench/loop/litchi_scoring.h"
+#include "silbench/bench/loop/picking_truth.h"
+#include "silbench/bench/loop/stereo_rig_calibration.h"
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/core/statistics.h"
 #include "silbench/experiments/formats/litchi_formats.h"
-#include "silbench/experiments/loop/litchi_scoring.h"
-#include "silbench/experiments/loop/picking_truth.h"
-#include "silbench/experiments/loop/stereo_rig_calibration.h"
 #include "silbench/experiments/report/picking_draw.h"
 #include "silbench/experiments/workers/worker_pool.h"
 #include "silbench/io/output_dir.h"
@@ -85,7 +85,7 @@ struct ScaledMethods {
 
 // PickingConfig::Validate (the scene loader) checks the constants unscaled; scaled to a camera's
 // view they must stay in range too: InputError naming picking.pixel_scale otherwise.
-void CheckScaledMethods(const LitchiBenchConfig& config) {
+void CheckScaledMethods(const bench::LitchiBenchConfig& config) {
   const perception::PickingConfig& c = config.picking;
   const std::pair<const char*, double> cameras[] = {{"stereo", c.stereo_pixel_scale},
                                                     {"RGB-D", c.rgbd_pixel_scale}};
@@ -165,7 +165,7 @@ struct ClusterShot {
   perception::ClusterSegmentation left_segmentation, rgbd_segmentation;
 };
 
-ClusterShot Shoot(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig) {
+ClusterShot Shoot(const bench::LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig) {
   ClusterShot s;
   sim::LitchiStage stage(config.world, seed);
   s.settle = stage.Settle().front();
@@ -180,8 +180,8 @@ ClusterShot Shoot(const LitchiBenchConfig& config, std::uint64_t seed, sim::Litc
 // calibration by procedure the pair is matched rectified by it, and the point triangulated with
 // its Q; otherwise with the rig's nominal rectified geometry.
 void ScoreStereo(const PickingStack& stack, const ClusterShot& shot,
-                 const PickingScoringConfig& scoring, const Eigen::Vector2d& point,
-                 PickingRecord* r) {
+                 const bench::PickingScoringConfig& scoring, const Eigen::Vector2d& point,
+                 bench::PickingRecord* r) {
   const sim::StereoFrame& stereo = shot.stereo;
   const bool procedure = stack.rectifier != nullptr;
   const ImageRgb8& left = procedure ? shot.rectified.first : stereo.left;
@@ -206,14 +206,15 @@ void ScoreStereo(const PickingStack& stack, const ClusterShot& shot,
   r->err_m = (p - shot.truth.picking_point_W).norm();
   r->within_r1 = r->err_m <= scoring.r1;
   r->within_r2 = r->err_m <= scoring.r2;
-  r->cut = FaultTolerantCut(p, shot.truth.picking_point_W, shot.truth.main_stem, scoring);
+  r->cut = bench::FaultTolerantCut(p, shot.truth.picking_point_W, shot.truth.main_stem, scoring);
 }
 
 // One method on one cluster: the point on the left image (2D error), stereo (3D error) and the
 // RGB-D path on the RGB-D camera's own image.
-PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
-                          const PickingScoringConfig& scoring, perception::PickingMethod m,
-                          PickingRecord r, perception::PickingResult* left) {
+bench::PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
+                                 const bench::PickingScoringConfig& scoring,
+                                 perception::PickingMethod m, bench::PickingRecord r,
+                                 perception::PickingResult* left) {
   const sim::StereoFrame& stereo = shot.stereo;
   const sim::ClusterViewTruth& gt = stereo.left_truth;
   r.method = m;
@@ -247,26 +248,26 @@ PickingRecord ScoreMethod(const PickingStack& stack, const ClusterShot& shot,
 // The RGB-D fruit localisation on one cluster: the fruit region split into fruits, each located
 // from its own depth, scored against the cluster's true fruits.
 int LocateFruits(const PickingStack& stack, const ClusterShot& shot, int c,
-                 std::vector<FruitRecord>* out) {
+                 std::vector<bench::FruitRecord>* out) {
   const sim::RgbdFrame& f = shot.rgbd;
   const perception::ClusterSegmentation& seg = shot.rgbd_segmentation;
   std::vector<perception::FruitInstance> found;
   if (seg.found) found = perception::RedFruits(f.rgb, seg.fruit_regions, stack.config.fruit_split);
-  std::vector<TrueFruit> truth;
+  std::vector<bench::TrueFruit> truth;
   for (std::size_t t = 0; t < shot.truth.fruit_centres.size(); ++t) {
-    TrueFruit k{c, static_cast<int>(t), shot.truth.fruit_centres[t], 0.0};
+    bench::TrueFruit k{c, static_cast<int>(t), shot.truth.fruit_centres[t], 0.0};
     for (const sim::FruitView& v : f.truth.fruits)
       if (v.fruit == k.fruit) k.visible_fraction = v.visible_fraction;
     truth.push_back(k);
   }
-  return ScoreFruitInstances(f, found, truth, stack.config.fruit_radius_offset, out);
+  return bench::ScoreFruitInstances(f, found, truth, stack.config.fruit_radius_offset, out);
 }
 
-PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_t seed,
-                            const ClusterShot& shot) {
+bench::PickingRecord ClusterRecord(const bench::LitchiBenchConfig& config, int c,
+                                   std::uint64_t seed, const ClusterShot& shot) {
   const sim::ClusterViewTruth& gt = shot.stereo.left_truth;
-  const MidlineTruth mid = MidlineTruthOf(gt, config);
-  PickingRecord base;
+  const bench::MidlineTruth mid = bench::MidlineTruthOf(gt, config);
+  bench::PickingRecord base;
   base.cluster = c;
   base.seed = seed;
   base.fruits = static_cast<int>(shot.spec.fruits.size());
@@ -286,13 +287,13 @@ PickingRecord ClusterRecord(const LitchiBenchConfig& config, int c, std::uint64_
 
 // One cluster's results: its rows (one per method) and its fruits.
 struct ClusterResult {
-  std::vector<PickingRecord> rows;
-  std::vector<FruitRecord> fruits;
+  std::vector<bench::PickingRecord> rows;
+  std::vector<bench::FruitRecord> fruits;
   int false_fruits = 0;
 };
 
 // Cluster c on this rig: settled, seen, picked and scored; its drawing to `image` when given.
-ClusterResult RunCluster(const LitchiBenchConfig& config, const PickingStack& stack,
+ClusterResult RunCluster(const bench::LitchiBenchConfig& config, const PickingStack& stack,
                          const std::vector<perception::PickingMethod>& methods, int c,
                          sim::LitchiRig* rig, const std::string& image) {
   const std::uint64_t seed = StreamSeed(config.seed, kPickingStream, static_cast<std::uint64_t>(c));
@@ -302,7 +303,7 @@ ClusterResult RunCluster(const LitchiBenchConfig& config, const PickingStack& st
   shot.left_segmentation = stack.stereo.Segment(shot.stereo.left);
   shot.rgbd_segmentation = stack.rgbd.Segment(shot.rgbd.rgb);
   ClusterResult r;
-  const PickingRecord base = ClusterRecord(config, c, seed, shot);
+  const bench::PickingRecord base = ClusterRecord(config, c, seed, shot);
   r.false_fruits = LocateFruits(stack, shot, c, &r.fruits);
   perception::PickingResult kh_left, mid_left;
   for (const perception::PickingMethod m : methods) {
@@ -325,7 +326,7 @@ std::string ImageName(int c) {
 // A worker's result file: every field, doubles exact (nlohmann writes the shortest round trip).
 nlohmann::json ToJson(const ClusterResult& r) {
   nlohmann::json rows = nlohmann::json::array(), fruits = nlohmann::json::array();
-  for (const PickingRecord& k : r.rows) {
+  for (const bench::PickingRecord& k : r.rows) {
     rows.push_back({k.cluster,
                     k.seed,
                     k.fruits,
@@ -358,7 +359,7 @@ nlohmann::json ToJson(const ClusterResult& r) {
                     static_cast<int>(k.rgbd_depth_source),
                     static_cast<int>(k.pred_type)});
   }
-  for (const FruitRecord& f : r.fruits) {
+  for (const bench::FruitRecord& f : r.fruits) {
     fruits.push_back({f.view, f.cluster, f.fruit, f.true_x, f.true_y, f.true_z, f.true_range_m,
                       f.visible_fraction, f.located, f.pred_x, f.pred_y, f.pred_z, f.err_m});
   }
@@ -368,7 +369,7 @@ nlohmann::json ToJson(const ClusterResult& r) {
 ClusterResult FromJson(const nlohmann::json& j) {
   ClusterResult r;
   for (const nlohmann::json& a : j.at("rows")) {
-    PickingRecord k;
+    bench::PickingRecord k;
     int i = 0;
     k.cluster = a[i++];
     k.seed = a[i++];
@@ -395,7 +396,7 @@ ClusterResult FromJson(const nlohmann::json& j) {
     r.rows.push_back(k);
   }
   for (const nlohmann::json& a : j.at("fruits")) {
-    FruitRecord f;
+    bench::FruitRecord f;
     int i = 0;
     f.view = a[i++];
     f.cluster = a[i++];
@@ -412,7 +413,7 @@ ClusterResult FromJson(const nlohmann::json& j) {
 
 // The calibration by procedure, computed in a worker of its own (no GL context in this process:
 // llvmpipe's threads would not survive the fork of the cluster workers).
-perception::StereoCalibration CalibrateInWorker(const LitchiBenchConfig& config) {
+perception::StereoCalibration CalibrateInWorker(const bench::LitchiBenchConfig& config) {
   SharedBlock<perception::StereoCalibration> shared;
   SharedBlock<std::atomic<int>> ok;
   WorkerPoolOptions pool;
@@ -421,7 +422,7 @@ perception::StereoCalibration CalibrateInWorker(const LitchiBenchConfig& config)
   pool.on_failure = [&](int, const std::string& how) { failure = how; };
   RunWorkerPool(1, pool, [&](int) {
     sim::LitchiRig rig(config.rig, config.seed);
-    *shared.get() = CalibrateStereoRig(config, &rig);
+    *shared.get() = bench::CalibrateStereoRig(config, &rig);
     ok->store(1);
   });
   if (ok->load() != 1) throw std::runtime_error("the stereo calibration failed (" + failure + ")");
@@ -432,7 +433,7 @@ perception::StereoCalibration CalibrateInWorker(const LitchiBenchConfig& config)
 // cluster's result goes through a file in the staged folder, gathered in cluster order (the
 // bytes do not depend on `jobs`).
 std::vector<ClusterResult> RunClustersInWorkers(
-    const LitchiBenchConfig& config, const PickingJobOptions& o,
+    const bench::LitchiBenchConfig& config, const PickingJobOptions& o,
     const std::vector<perception::PickingMethod>& methods, const perception::StereoCalibration* k,
     int jobs, io::StagedOutputDir* out) {
   const std::filesystem::path work = out->Path(".work");
@@ -477,9 +478,9 @@ std::vector<ClusterResult> RunClustersInWorkers(
 
 }  // namespace
 
-std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
-                                         const PickingJobOptions& o, std::ostream& log,
-                                         FruitLocalisation* fruits_out) {
+std::vector<bench::PickingRecord> RunPickingJob(const bench::LitchiBenchConfig& config,
+                                                const PickingJobOptions& o, std::ostream& log,
+                                                bench::FruitLocalisation* fruits_out) {
   if (o.clusters < 1 || o.clusters > 100000) {
     throw InputError("--clusters", "--clusters", 0,
                      "must be in [1, 100000], got " + std::to_string(o.clusters));
@@ -509,7 +510,7 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
   const perception::StereoCalibration* calibration = nullptr;
   if (procedure) {
     stack.rectifier = std::make_unique<perception::StereoRectifier>(
-        parallel ? CalibrateInWorker(config) : CalibrateStereoRig(config, rig.get()));
+        parallel ? CalibrateInWorker(config) : bench::CalibrateStereoRig(config, rig.get()));
     calibration = &stack.rectifier->calibration();
     log << "stereo calibration by procedure: board found in " << calibration->views_used << "/"
         << calibration->views << " view pairs, RMS " << calibration->rms_px << " px, baseline "
@@ -528,8 +529,8 @@ std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
     }
     progress.End();
   }
-  std::vector<PickingRecord> rows;
-  FruitLocalisation fruits;
+  std::vector<bench::PickingRecord> rows;
+  bench::FruitLocalisation fruits;
   for (ClusterResult& r : results) {
     rows.insert(rows.end(), r.rows.begin(), r.rows.end());
     fruits.fruits.insert(fruits.fruits.end(), r.fruits.begin(), r.fruits.end());

@@ -10,14 +10,14 @@
 #include <ostream>
 #include <sstream>
 
+#include "silbench/bench/loop/litchi_scoring.h"
+#include "silbench/bench/loop/stereo_rig_calibration.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/core/sensor_frame.h"
 #include "silbench/core/statistics.h"
 #include "silbench/experiments/build_info.h"
 #include "silbench/experiments/formats/litchi_formats.h"
-#include "silbench/experiments/loop/litchi_scoring.h"
-#include "silbench/experiments/loop/stereo_rig_calibration.h"
 #include "silbench/experiments/report/picking_draw.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/io/png_io.h"
@@ -44,7 +44,7 @@ struct TreeShot {
   sim::RgbdFrame rgbd;  // with preposition.rgbd
 };
 
-TreeShot ShootTree(const LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig,
+TreeShot ShootTree(const bench::LitchiBenchConfig& config, std::uint64_t seed, sim::LitchiRig* rig,
                    bool rgbd) {
   TreeShot s;
   s.stage = std::make_unique<sim::LitchiStage>(config.world, config.orchard, seed);
@@ -55,20 +55,20 @@ TreeShot ShootTree(const LitchiBenchConfig& config, std::uint64_t seed, sim::Lit
 }
 
 // View v of n: the RGB-D camera's distance in front of the crown's middle.
-double RgbdDistance(const PrepositionConfig& p, int v, int n) {
+double RgbdDistance(const bench::PrepositionConfig& p, int v, int n) {
   return p.rgbd_distances.min + (p.rgbd_distances.max - p.rgbd_distances.min) * (v + 0.5) / n;
 }
 
 // The RGB-D fruit localisation on a tree: the red regions split into fruits, each located from
 // its own depth, scored against every cluster's true fruits.
-int LocateTreeFruits(const LitchiBenchConfig& config, const TreeShot& shot, double distance,
-                     int view, std::vector<FruitRecord>* out) {
+int LocateTreeFruits(const bench::LitchiBenchConfig& config, const TreeShot& shot, double distance,
+                     int view, std::vector<bench::FruitRecord>* out) {
   const sim::RgbdFrame& f = shot.rgbd;
   const Image<std::uint8_t> regions =
       perception::ColourFruitRegions(f.rgb, config.preposition.detector.classical);
   const perception::FruitSplitConfig split =
-      config.picking.fruit_split.Scaled(FruitSplitReferenceDistance() / distance);
-  std::vector<TrueFruit> truth;
+      config.picking.fruit_split.Scaled(bench::FruitSplitReferenceDistance() / distance);
+  std::vector<bench::TrueFruit> truth;
   for (std::size_t c = 0; c < shot.stage->truths().size(); ++c) {
     for (std::size_t t = 0; t < shot.stage->truths()[c].fruit_centres.size(); ++t) {
       truth.push_back({static_cast<int>(c), static_cast<int>(t),
@@ -77,8 +77,9 @@ int LocateTreeFruits(const LitchiBenchConfig& config, const TreeShot& shot, doub
     }
   }
   const std::size_t first = out->size();
-  const int false_fruits = ScoreFruitInstances(f, perception::RedFruits(f.rgb, regions, split),
-                                               truth, config.picking.fruit_radius_offset, out);
+  const int false_fruits =
+      bench::ScoreFruitInstances(f, perception::RedFruits(f.rgb, regions, split), truth,
+                                 config.picking.fruit_radius_offset, out);
   for (std::size_t i = first; i < out->size(); ++i) (*out)[i].view = view;
   return false_fruits;
 }
@@ -154,7 +155,7 @@ std::vector<perception::Box> Boxes(const perception::Detector& detector, const I
 
 // The view's records: each true cluster seen in the left image (matched to a left box by IoU,
 // greedily), then the pairs whose left box is no true cluster's.
-std::vector<PrepositionRecord> ScoreView(const LitchiBenchConfig& config, int view,
+std::vector<PrepositionRecord> ScoreView(const bench::LitchiBenchConfig& config, int view,
                                          const TreeShot& shot,
                                          const std::vector<perception::Box>& left_boxes,
                                          const perception::PairingResult& pairing,
@@ -377,9 +378,9 @@ std::vector<std::pair<std::string, double>> PrepositionMetrics(
           {"err_3d_m_p90", Quantile(err_3d, 0.9)}};
 }
 
-std::string PrepositionSummaryJson(const LitchiBenchConfig& config,
+std::string PrepositionSummaryJson(const bench::LitchiBenchConfig& config,
                                    const std::vector<PrepositionRecord>& records,
-                                   const FruitLocalisation* fruits) {
+                                   const bench::FruitLocalisation* fruits) {
   nlohmann::ordered_json j;
   j["scene"] = config.source_file;
   j["seed"] = config.seed;
@@ -399,9 +400,9 @@ std::string PrepositionSummaryJson(const LitchiBenchConfig& config,
   return j.dump(2) + "\n";
 }
 
-std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config,
+std::vector<PrepositionRecord> RunPrepositionJob(const bench::LitchiBenchConfig& config,
                                                  const PrepositionJobOptions& o, std::ostream& log,
-                                                 FruitLocalisation* fruits_out) {
+                                                 bench::FruitLocalisation* fruits_out) {
   if (o.views < 1 || o.views > 10000) {
     throw InputError("--views", "--views", 0,
                      "must be in [1, 10000], got " + std::to_string(o.views));
@@ -422,7 +423,8 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
   std::unique_ptr<perception::StereoRectifier> rectifier;
   if (config.picking.stereo_calibration == perception::StereoCalibrationSource::kProcedure) {
     sim::LitchiRig rig(config.rig, config.seed, &stereo_renderer, &rgbd_renderer);
-    rectifier = std::make_unique<perception::StereoRectifier>(CalibrateStereoRig(config, &rig));
+    rectifier =
+        std::make_unique<perception::StereoRectifier>(bench::CalibrateStereoRig(config, &rig));
     const perception::StereoCalibration& k = rectifier->calibration();
     log << "stereo calibration by procedure: board found in " << k.views_used << "/" << k.views
         << " view pairs, RMS " << k.rms_px << " px, baseline " << k.baseline_m() << " m\n";
@@ -430,7 +432,7 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
   const std::unique_ptr<perception::Detector> detector =
       perception::MakeDetector(config.preposition.detector);
   std::vector<PrepositionRecord> rows;
-  FruitLocalisation fruits;
+  bench::FruitLocalisation fruits;
   io::ProgressLine progress(o.progress);
   for (int v = 0; v < o.views; ++v) {
     const std::uint64_t seed = StreamSeed(config.seed, kPrepositionStream, v);
@@ -463,7 +465,7 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
                    progress.elapsed_s() / (v + 1));
   }
   progress.End();
-  const FruitLocalisation* located = config.preposition.rgbd ? &fruits : nullptr;
+  const bench::FruitLocalisation* located = config.preposition.rgbd ? &fruits : nullptr;
   if (out) {
     out->WriteText("clusters.csv", Csv(rows));
     if (located) out->WriteText("fruits.csv", FruitCsv(fruits.fruits));

@@ -64,7 +64,7 @@ nlohmann::json FrameJson(const sim::RigFrame& f) {
 
 }  // namespace
 
-void RunRenderJob(const TubeBenchConfig& config, const RenderJobOptions& options,
+void RunRenderJob(const bench::TubeBenchConfig& config, const RenderJobOptions& options,
                   std::ostream& log) {
   if (options.frames < 1 || options.frames > 1000000) {
     throw InputError("--frames", "--frames", 0,

@@ -15,7 +15,7 @@ namespace {
 // The run as a TrackEval MOTChallenge benchmark "SILBENCH", split "run", one sequence "run":
 // mot/gt/SILBENCH-run/run/{gt/gt.txt, seqinfo.ini}, mot/gt/seqmaps/SILBENCH-run.txt and
 // mot/trackers/SILBENCH-run/silbench/data/run.txt.
-void WriteMotFiles(const BenchRunResult& r, const TubeBenchConfig& config,
+void WriteMotFiles(const bench::BenchRunResult& r, const bench::TubeBenchConfig& config,
                    io::StagedOutputDir* out) {
   namespace fs = std::filesystem;
   for (const char* dir : {"mot/gt/SILBENCH-run/run/gt", "mot/gt/seqmaps",
@@ -33,30 +33,30 @@ void WriteMotFiles(const BenchRunResult& r, const TubeBenchConfig& config,
 
 }  // namespace
 
-BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& options,
-                           std::ostream& log) {
+bench::BenchRunResult RunBenchJob(const bench::TubeBenchConfig& config,
+                                  const RunJobOptions& options, std::ostream& log) {
   io::CheckOutputDirUsable(options.out_dir);
   // Loads the assets: an InputError before anything is written.
   { sim::TubeBenchRig probe(config.rig, config.seed); }
   io::StagedOutputDir out(options.out_dir);
   if (options.video) std::filesystem::create_directories(out.Path("video"));
 
-  BenchRunOptions run;
+  bench::BenchRunOptions run;
   run.progress = options.progress;
   if (options.video) {
-    run.on_frame = [&](const FrameView& v) {
+    run.on_frame = [&](const bench::FrameView& v) {
       char name[64];
       std::snprintf(name, sizeof(name), "video/frame_%06lld.png",
                     static_cast<long long>(v.frame->sensor.index));
       io::WritePngRgb8(out.Path(name), AnnotateFrame(v));
     };
   }
-  BenchRunResult r;
+  bench::BenchRunResult r;
   try {
-    r = RunBench(config, run);
-  } catch (const IncompleteRun& e) {
+    r = bench::RunBench(config, run);
+  } catch (const bench::IncompleteRun& e) {
     // What the device put out up to the fault, kept for debugging the client; never scored.
-    const BenchRunResult& p = e.partial();
+    const bench::BenchRunResult& p = e.partial();
     out.WriteText("detections.csv", DetectionsCsv(p.detections));
     out.WriteText("tracks.csv", TracksCsv(p.tracks));
     out.WriteText("frames.csv", FramesCsv(p.frames));
@@ -65,9 +65,9 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
         out.Abandon(std::string("this run did not finish: ") + e.what() +
                     "\nThe CSVs here hold what the device put out up to that frame; they are "
                     "not scored.\n");
-    throw IncompleteRun(
+    throw bench::IncompleteRun(
         std::string(e.what()) + "\n(partial outputs, marked incomplete: " + where + ")",
-        std::make_shared<BenchRunResult>(p));
+        std::make_shared<bench::BenchRunResult>(p));
   }
 
   out.WriteText("summary.json", SummaryJson(r, config));
@@ -82,7 +82,7 @@ BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& o
   io::WritePngRgb8(out.Path("trace.png"), PlotTrace(r));
   if (r.summary.tracks_scored) WriteMotFiles(r, config, &out);
   out.Commit();
-  const RunSummary& s = r.summary;
+  const bench::RunSummary& s = r.summary;
   log << "Ptrig " << s.triggered << "/" << s.total << " = " << s.ptrig << ", Err mean "
       << s.err_mean_m * 100 << " cm (std " << s.err_std_m * 100 << "), T mean " << s.t_mean_s * 1000
       << " ms, false triggers " << s.false_triggers << ", id switches " << s.id_switches

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <vector>
 
+#include "silbench/bench/loop/bench_run.h"
 #include "silbench/core/errors.h"
 #include "silbench/experiments/formats/run_formats.h"
-#include "silbench/experiments/loop/bench_run.h"
 #include "silbench/io/output_dir.h"
 #include "silbench/perception/trigger_pipeline.h"
 
@@ -49,10 +49,10 @@ std::string ReadSequenceCamera(const TrackJobOptions& o, const RecordedDetection
 
 // Every detection must belong to a frame the device processed, at the same time.
 void CheckDetectionFrames(const RecordedDetections& input,
-                          const std::vector<DeviceFrameRow>& frames, const std::string& frames_path,
-                          const TrackJobOptions& o) {
-  std::map<std::int64_t, const DeviceFrameRow*> rows;
-  for (const DeviceFrameRow& f : frames) rows[f.frame] = &f;
+                          const std::vector<bench::DeviceFrameRow>& frames,
+                          const std::string& frames_path, const TrackJobOptions& o) {
+  std::map<std::int64_t, const bench::DeviceFrameRow*> rows;
+  for (const bench::DeviceFrameRow& f : frames) rows[f.frame] = &f;
   for (const auto& [frame, dets] : input.by_frame) {
     auto it = rows.find(frame);
     if (it == rows.end() || !it->second->processed) {
@@ -70,9 +70,9 @@ void CheckDetectionFrames(const RecordedDetections& input,
 
 // Frame f made up without frames.csv: processed, at its listed capture time or at the camera
 // rate from frame `base` at t0, its results out `latency` later.
-DeviceFrameRow SynthesisedFrame(const RecordedDetections& input, std::int64_t f, std::int64_t base,
-                                SimTime t0, double fps, SimTime latency) {
-  DeviceFrameRow r;
+bench::DeviceFrameRow SynthesisedFrame(const RecordedDetections& input, std::int64_t f,
+                                       std::int64_t base, SimTime t0, double fps, SimTime latency) {
+  bench::DeviceFrameRow r;
   r.frame = f;
   auto it = input.time_of_frame.find(f);
   r.t = it != input.time_of_frame.end()
@@ -85,15 +85,15 @@ DeviceFrameRow SynthesisedFrame(const RecordedDetections& input, std::int64_t f,
 
 // What the pipeline gave over the frames, as the files list it.
 struct TrackRecord {
-  std::vector<TrackRow> track_rows;
+  std::vector<bench::TrackRow> track_rows;
   std::vector<perception::TriggerEvent> triggers;
   std::vector<perception::SignalEdge> edges;
-  MotFrameBoxes mot;
+  bench::MotFrameBoxes mot;
   std::set<int> ids;
 };
 
 // One device frame (skipped unless processed) through the pipeline, into *record.
-void ProcessFrame(const DeviceFrameRow& f, const RecordedDetections& input,
+void ProcessFrame(const bench::DeviceFrameRow& f, const RecordedDetections& input,
                   perception::TriggerPipeline* pipeline, TrackRecord* record,
                   TrackJobOutcome* outcome) {
   if (!f.processed) return;
@@ -115,7 +115,7 @@ void ProcessFrame(const DeviceFrameRow& f, const RecordedDetections& input,
 // tracks.csv, events.csv, mot/track.txt and, against a gt.txt, tracking.json (its metrics into
 // *outcome), all or nothing.
 void WriteTrackFiles(const TrackJobOptions& o, const TrackRecord& record,
-                     const MotFrameBoxes& truth, TrackJobOutcome* outcome) {
+                     const bench::MotFrameBoxes& truth, TrackJobOutcome* outcome) {
   io::StagedOutputDir out(o.out_dir);
   out.WriteText("tracks.csv", TracksCsv(record.track_rows));
   out.WriteText("events.csv", EventsCsv(record.triggers, record.edges));
@@ -123,7 +123,7 @@ void WriteTrackFiles(const TrackJobOptions& o, const TrackRecord& record,
   out.WriteText("mot/track.txt", MotTrackerText(record.mot));
   if (!o.gt.empty()) {
     outcome->scored = true;
-    outcome->tracking = EvaluateTracking(MotSequenceOf(truth, record.mot));
+    outcome->tracking = bench::EvaluateTracking(bench::MotSequenceOf(truth, record.mot));
     out.WriteText("tracking.json", TrackingMetricsJson(outcome->tracking).dump(2) + "\n");
   }
   out.Commit();
@@ -139,7 +139,7 @@ void LogTrackOutcome(const TrackJobOptions& o, const TrackJobOutcome& outcome,
       << o.out_dir << "/tracks.csv, events.csv, mot/track.txt"
       << (o.gt.empty() ? "" : ", tracking.json") << "\n";
   if (outcome.scored) {
-    const TrackingMetrics& m = outcome.tracking;
+    const bench::TrackingMetrics& m = outcome.tracking;
     log << "tracking against " << o.gt << ": MOTA " << m.mota << ", MOTP " << m.motp << ", IDF1 "
         << m.idf1 << ", IDSW " << m.counts.idsw << ", HOTA " << m.hota << " (DetA " << m.deta
         << ", AssA " << m.assa << ", LocA " << m.loca << ")\n";
@@ -148,7 +148,7 @@ void LogTrackOutcome(const TrackJobOptions& o, const TrackJobOutcome& outcome,
 
 }  // namespace
 
-TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions& o,
+TrackJobOutcome RunTrackJob(const bench::TubeBenchConfig& config, const TrackJobOptions& o,
                             std::ostream& log) {
   const RecordedDetections input = ReadDetectionsFile(o.detections);
   const std::string frames_path = FramesPathOf(o, input);
@@ -156,9 +156,9 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
     // Without frames.csv there is no frame to process (a run that detected nothing has one).
     throw InputError(o.detections, "", 0, "no detections in the file, and no frames.csv");
   }
-  perception::PipelineCamera camera = PipelineCameraOf(config.rig.camera);
+  perception::PipelineCamera camera = bench::PipelineCameraOf(config.rig.camera);
   const std::string seqinfo = ReadSequenceCamera(o, input, &camera);
-  std::vector<DeviceFrameRow> frames;
+  std::vector<bench::DeviceFrameRow> frames;
   const double fps = camera.fps;
   const SimTime latency = static_cast<SimTime>(std::llround(config.device.latency_ms * 1e6));
   if (!frames_path.empty()) {
@@ -172,14 +172,16 @@ TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions
   // MOTChallenge: frame f is captured at (f - 1) / fps; silbench: the listed capture times.
   const std::int64_t base = input.mot ? 1 : f0;
   const SimTime t0 = input.mot || input.by_frame.empty() ? 0 : input.time_of_frame.at(f0);
-  const MotFrameBoxes truth = o.gt.empty() ? MotFrameBoxes{} : ReadMotGroundTruth(o.gt);
+  const bench::MotFrameBoxes truth =
+      o.gt.empty() ? bench::MotFrameBoxes{} : ReadMotGroundTruth(o.gt);
   io::CheckOutputDirUsable(o.out_dir);
 
   perception::TriggerPipeline pipeline(config.pipeline, camera);
   TrackRecord record;
   TrackJobOutcome outcome;
   if (!frames_path.empty()) {
-    for (const DeviceFrameRow& f : frames) ProcessFrame(f, input, &pipeline, &record, &outcome);
+    for (const bench::DeviceFrameRow& f : frames)
+      ProcessFrame(f, input, &pipeline, &record, &outcome);
   } else {
     for (std::int64_t f = f0; f <= f1; ++f) {
       ProcessFrame(SynthesisedFrame(input, f, base, t0, fps, latency), input, &pipeline, &record,

@@ -20,7 +20,8 @@ ImageRgb8 FromMat(const cv::Mat& m) {
   return im;
 }
 
-bool StateAt(const std::vector<SignalEdgeRow>& edges, std::size_t* cursor, SimTime t, bool state) {
+bool StateAt(const std::vector<bench::SignalEdgeRow>& edges, std::size_t* cursor, SimTime t,
+             bool state) {
   while (*cursor < edges.size() && edges[*cursor].t <= t) state = edges[(*cursor)++].high;
   return state;
 }
@@ -32,8 +33,8 @@ std::string Fmt(const char* f, double v) {
 }
 
 // One panel: laser (blue, upper) and PTA (red, lower) between t0 and t1.
-void DrawPanel(cv::Mat& img, const cv::Rect& area, const BenchRunResult& r, SimTime t0, SimTime t1,
-               const std::string& title) {
+void DrawPanel(cv::Mat& img, const cv::Rect& area, const bench::BenchRunResult& r, SimTime t0,
+               SimTime t1, const std::string& title) {
   const cv::Scalar kLaser(40, 90, 220), kPta(220, 50, 40), kAxis(60, 60, 60), kGrid(220, 220, 220);
   cv::rectangle(img, area, kAxis, 1);
   cv::putText(img, title, {area.x, area.y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kAxis, 1,
@@ -55,7 +56,7 @@ void DrawPanel(cv::Mat& img, const cv::Rect& area, const BenchRunResult& r, SimT
     cv::putText(img, Fmt(step < 0.1 ? "%.2f" : "%.1f", ts), {x - 14, area.y + area.height + 16},
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, kAxis, 1, cv::LINE_AA);
   }
-  auto draw = [&](const std::vector<SignalEdgeRow>& edges, int lo, int hi,
+  auto draw = [&](const std::vector<bench::SignalEdgeRow>& edges, int lo, int hi,
                   const cv::Scalar& colour) {
     std::size_t cursor = 0;
     bool state = StateAt(edges, &cursor, t0, false);
@@ -80,15 +81,15 @@ void DrawPanel(cv::Mat& img, const cv::Rect& area, const BenchRunResult& r, SimT
 
 }  // namespace
 
-ImageRgb8 PlotTrace(const BenchRunResult& r, int width, int height) {
+ImageRgb8 PlotTrace(const bench::BenchRunResult& r, int width, int height) {
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const int margin = 40;
   const int gap = 70;  // between the panels: tick labels of the upper, title of the lower
   const int panel_h = (height - 2 * margin - gap) / 2;
   DrawPanel(img, {margin, margin, width - 2 * margin, panel_h}, r, r.start, r.end,
             "laser and PTA signals, whole run (time in s)");
-  const TargetRecord* first = nullptr;
-  for (const TargetRecord& t : r.targets) {
+  const bench::TargetRecord* first = nullptr;
+  for (const bench::TargetRecord& t : r.targets) {
     if (t.measured) {
       first = &t;
       break;
@@ -106,7 +107,7 @@ ImageRgb8 PlotTrace(const BenchRunResult& r, int width, int height) {
   return FromMat(img);
 }
 
-ImageRgb8 AnnotateFrame(const FrameView& v) {
+ImageRgb8 AnnotateFrame(const bench::FrameView& v) {
   cv::Mat img = ToMat(v.frame->sensor.rgb);
   const perception::TriggerLine& l = *v.line;
   const cv::Scalar line_colour = v.pta_high ? cv::Scalar(230, 30, 30) : cv::Scalar(30, 200, 30);

@@ -10,10 +10,10 @@
 #include <sstream>
 
 #include "scene/yaml_reader.h"
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/parse.h"
 #include "silbench/core/random.h"
-#include "silbench/experiments/scene/scene_loader.h"
 
 namespace silbench::experiments {
 namespace {
@@ -24,7 +24,7 @@ constexpr int kMaxCells = 100000;
 
 // A value for a scene key: a scalar, or a flow list of scalars (for vector keys); never
 // non-finite. Returned as YAML text for the scene loader.
-void CheckFinite(const YamlReader& r, const YAML::Node& n, const std::string& key) {
+void CheckFinite(const bench::YamlReader& r, const YAML::Node& n, const std::string& key) {
   double v = 0.0;
   try {
     v = n.as<double>();
@@ -32,11 +32,11 @@ void CheckFinite(const YamlReader& r, const YAML::Node& n, const std::string& ke
     return;  // not a number (a word, a boolean): the scene decides
   }
   if (!std::isfinite(v)) {
-    r.Fail(key, YamlReader::LineOf(n), "must be a finite number, got '" + n.Scalar() + "'");
+    r.Fail(key, bench::YamlReader::LineOf(n), "must be a finite number, got '" + n.Scalar() + "'");
   }
 }
 
-std::string SceneValue(const YamlReader& r, const YAML::Node& n, const std::string& key,
+std::string SceneValue(const bench::YamlReader& r, const YAML::Node& n, const std::string& key,
                        bool allow_list) {
   if (n.IsScalar()) {
     CheckFinite(r, n, key);
@@ -45,22 +45,23 @@ std::string SceneValue(const YamlReader& r, const YAML::Node& n, const std::stri
   if (allow_list && n.IsSequence()) {
     std::string out = "[";
     for (std::size_t i = 0; i < n.size(); ++i) {
-      if (!n[i].IsScalar()) r.Fail(key, YamlReader::LineOf(n[i]), "expected a list of numbers");
+      if (!n[i].IsScalar())
+        r.Fail(key, bench::YamlReader::LineOf(n[i]), "expected a list of numbers");
       CheckFinite(r, n[i], key);
       out += (i ? ", " : "") + n[i].Scalar();
     }
     return out + "]";
   }
-  r.Fail(key, YamlReader::LineOf(n),
+  r.Fail(key, bench::YamlReader::LineOf(n),
          allow_list ? "expected a value (a number, a word or a list of numbers)"
                     : "expected a single value (a number or a word)");
 }
 
 // A scene key given as a map key: dotted, no empty segment, not one the experiment owns.
-std::string SceneKey(const YamlReader& r, const YAML::Node& k, const std::string& section) {
+std::string SceneKey(const bench::YamlReader& r, const YAML::Node& k, const std::string& section) {
   const std::string key = k.as<std::string>();
   const std::string where = section + "." + key;
-  const int line = YamlReader::LineOf(k);
+  const int line = bench::YamlReader::LineOf(k);
   if (key.empty() || key.front() == '.' || key.back() == '.' ||
       key.find("..") != std::string::npos) {
     r.Fail(where, line, "expected a dotted scene key, e.g. belt.speed");
@@ -157,7 +158,7 @@ namespace {
 using Point = std::vector<ExperimentParam>;
 
 // The keys about the experiment itself: name, scene, seed, sizes, reference table.
-void ReadHeader(const YamlReader& r, const YAML::Node& root, Experiment* e) {
+void ReadHeader(const bench::YamlReader& r, const YAML::Node& root, Experiment* e) {
   const std::string& path = e->path;
   const fs::path dir = fs::path(path).parent_path();
   auto resolve = [&](const std::string& p) {
@@ -172,10 +173,11 @@ void ReadHeader(const YamlReader& r, const YAML::Node& root, Experiment* e) {
     r.Fail("scene", 0, "missing: the scene file to sweep, e.g. scene: ../scenes/tube_bench.yaml");
   e->scene_path = resolve(r.As<std::string>(root["scene"], "scene", "a string"));
   if (!fs::is_regular_file(e->scene_path)) {
-    r.Fail("scene", YamlReader::LineOf(root["scene"]), "no such scene file: " + e->scene_path);
+    r.Fail("scene", bench::YamlReader::LineOf(root["scene"]),
+           "no such scene file: " + e->scene_path);
   }
-  if (SceneBench(e->scene_path) == Bench::kLitchi) {
-    r.Fail("scene", YamlReader::LineOf(root["scene"]),
+  if (bench::SceneBench(e->scene_path) == bench::Bench::kLitchi) {
+    r.Fail("scene", bench::YamlReader::LineOf(root["scene"]),
            e->scene_path +
                " is a litchi picking scene (bench: litchi); experiments sweep the tube bench. "
                "Run the litchi bench with silbench picking, or check it with silbench check");
@@ -195,7 +197,7 @@ void ReadHeader(const YamlReader& r, const YAML::Node& root, Experiment* e) {
   if (root["reference"]) {
     e->reference_path = resolve(r.As<std::string>(root["reference"], "reference", "a string"));
     if (!fs::is_regular_file(e->reference_path)) {
-      r.Fail("reference", YamlReader::LineOf(root["reference"]),
+      r.Fail("reference", bench::YamlReader::LineOf(root["reference"]),
              "no such file: " + e->reference_path);
     }
     e->reference = ReadReferenceTable(e->reference_path);
@@ -203,18 +205,19 @@ void ReadHeader(const YamlReader& r, const YAML::Node& root, Experiment* e) {
 }
 
 // The grid: the cartesian product of its value lists, the first key slowest.
-std::vector<Point> ReadGrid(const YamlReader& r, const YAML::Node& grid,
+std::vector<Point> ReadGrid(const bench::YamlReader& r, const YAML::Node& grid,
                             const std::set<std::string>& fixed_keys, Experiment* e) {
-  const int grid_line = YamlReader::LineOf(grid);
+  const int grid_line = bench::YamlReader::LineOf(grid);
   if (!grid.IsMap()) r.Fail("grid", grid_line, "expected a map of scene keys to value lists");
   if (grid.size() == 0) r.Fail("grid", grid_line, "the grid is empty: give at least one key");
   std::vector<Point> points(1);
   for (const auto& kv : grid) {
     const std::string key = SceneKey(r, kv.first, "grid");
     const std::string where = "grid." + key;
-    if (fixed_keys.count(key)) r.Fail(where, YamlReader::LineOf(kv.first), "also given under set");
+    if (fixed_keys.count(key))
+      r.Fail(where, bench::YamlReader::LineOf(kv.first), "also given under set");
     const YAML::Node values = kv.second;
-    const int line = YamlReader::LineOf(values);
+    const int line = bench::YamlReader::LineOf(values);
     if (!values.IsSequence()) r.Fail(where, line, "expected a list of values");
     if (values.size() == 0) r.Fail(where, line, "empty list: give at least one value");
     // The product is checked before it is made.
@@ -228,9 +231,9 @@ std::vector<Point> ReadGrid(const YamlReader& r, const YAML::Node& grid,
     for (const YAML::Node& v : values) {
       const std::string text = SceneValue(r, v, where, false);
       if (!seen.insert(CanonicalValue(text)).second) {
-        r.Fail(where, YamlReader::LineOf(v), "value " + text + " given twice");
+        r.Fail(where, bench::YamlReader::LineOf(v), "value " + text + " given twice");
       }
-      axis.push_back({key, text, YamlReader::LineOf(v), {}});
+      axis.push_back({key, text, bench::YamlReader::LineOf(v), {}});
     }
     std::vector<Point> next;
     for (const Point& pt : points) {
@@ -246,32 +249,33 @@ std::vector<Point> ReadGrid(const YamlReader& r, const YAML::Node& grid,
 }
 
 // An explicit list of cells, each setting the same keys.
-std::vector<Point> ReadCellList(const YamlReader& r, const YAML::Node& cells,
+std::vector<Point> ReadCellList(const bench::YamlReader& r, const YAML::Node& cells,
                                 const std::set<std::string>& fixed_keys, Experiment* e) {
   if (!cells.IsSequence() || cells.size() == 0) {
-    r.Fail("cells", YamlReader::LineOf(cells),
+    r.Fail("cells", bench::YamlReader::LineOf(cells),
            "expected a non-empty list of maps of scene keys to values");
   }
   if (cells.size() > static_cast<std::size_t>(kMaxCells)) {
-    r.Fail("cells", YamlReader::LineOf(cells), "more than " + std::to_string(kMaxCells) + " cells");
+    r.Fail("cells", bench::YamlReader::LineOf(cells),
+           "more than " + std::to_string(kMaxCells) + " cells");
   }
   std::vector<Point> points;
   std::set<std::string> seen;
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const YAML::Node c = cells[i];
     const std::string where = "cells[" + std::to_string(i) + "]";
-    const int line = YamlReader::LineOf(c);
+    const int line = bench::YamlReader::LineOf(c);
     if (!c.IsMap() || c.size() == 0) r.Fail(where, line, "expected a map of scene keys to values");
     Point pt;
     std::vector<std::string> keys;
     for (const auto& kv : c) {
       const std::string key = SceneKey(r, kv.first, where);
       if (fixed_keys.count(key)) {
-        r.Fail(where + "." + key, YamlReader::LineOf(kv.first), "also given under set");
+        r.Fail(where + "." + key, bench::YamlReader::LineOf(kv.first), "also given under set");
       }
       pt.push_back({key,
                     SceneValue(r, kv.second, where + "." + key, false),
-                    YamlReader::LineOf(kv.second),
+                    bench::YamlReader::LineOf(kv.second),
                     {}});
       keys.push_back(key);
     }
@@ -290,10 +294,10 @@ std::vector<Point> ReadCellList(const YamlReader& r, const YAML::Node& cells,
 
 // `variants:` a map of names to maps of scene overrides ({} for none); the points of the grid,
 // crossed with them (the variant first, slowest).
-std::vector<Point> ReadVariants(const YamlReader& r, const YAML::Node& variants,
+std::vector<Point> ReadVariants(const bench::YamlReader& r, const YAML::Node& variants,
                                 const std::set<std::string>& fixed_keys,
                                 const std::vector<Point>& points, Experiment* e) {
-  const int line = YamlReader::LineOf(variants);
+  const int line = bench::YamlReader::LineOf(variants);
   if (!variants.IsMap() || variants.size() == 0) {
     r.Fail("variants", line,
            "expected a map of names to maps of scene overrides, e.g. "
@@ -305,7 +309,7 @@ std::vector<Point> ReadVariants(const YamlReader& r, const YAML::Node& variants,
   for (const auto& kv : variants) {
     ExperimentVariant v;
     v.name = r.As<std::string>(kv.first, "variants", "a variant name");
-    v.line = YamlReader::LineOf(kv.first);
+    v.line = bench::YamlReader::LineOf(kv.first);
     const std::string where = "variants." + v.name;
     if (v.name.empty() || v.name.find_first_of(" =/") != std::string::npos) {
       r.Fail(where, v.line, "a variant name is a word without spaces, '=' or '/'");
@@ -314,19 +318,19 @@ std::vector<Point> ReadVariants(const YamlReader& r, const YAML::Node& variants,
       if (other.name == v.name) r.Fail(where, v.line, "variant given twice");
     }
     if (!kv.second.IsMap() && !kv.second.IsNull()) {
-      r.Fail(where, YamlReader::LineOf(kv.second), "expected a map of scene keys to values");
+      r.Fail(where, bench::YamlReader::LineOf(kv.second), "expected a map of scene keys to values");
     }
     if (kv.second.IsMap()) {
       for (const auto& o : kv.second) {
         const std::string key = SceneKey(r, o.first, where);
         if (fixed_keys.count(key) ||
             std::find(e->grid_keys.begin(), e->grid_keys.end(), key) != e->grid_keys.end()) {
-          r.Fail(where + "." + key, YamlReader::LineOf(o.first),
+          r.Fail(where + "." + key, bench::YamlReader::LineOf(o.first),
                  "also given under set or grid: a variant may not override it");
         }
         v.overrides.push_back({key,
                                SceneValue(r, o.second, where + "." + key, true),
-                               YamlReader::LineOf(o.first),
+                               bench::YamlReader::LineOf(o.first),
                                {}});
       }
     }
@@ -387,8 +391,8 @@ void MakeCells(const std::vector<Point>& points, Experiment* e) {
 Experiment LoadExperiment(const std::string& path) {
   Experiment e;
   e.path = path;
-  const YAML::Node root = ParseYamlFile(path, "experiment file", &e.text);
-  YamlReader r(path);
+  const YAML::Node root = bench::ParseYamlFile(path, "experiment file", &e.text);
+  bench::YamlReader r(path);
   if (!root || root.IsNull()) r.Fail("", 0, "the experiment file is empty");
   if (!root.IsMap()) r.Fail("", 1, "an experiment file must be a map of keys");
   r.ExpectMap(root, "",
@@ -398,18 +402,20 @@ Experiment LoadExperiment(const std::string& path) {
   std::set<std::string> fixed_keys;
   if (const YAML::Node set = root["set"]) {
     if (!set.IsMap())
-      r.Fail("set", YamlReader::LineOf(set), "expected a map of scene keys to values");
+      r.Fail("set", bench::YamlReader::LineOf(set), "expected a map of scene keys to values");
     for (const auto& kv : set) {
       const std::string key = SceneKey(r, kv.first, "set");
-      e.fixed.push_back(
-          {key, SceneValue(r, kv.second, "set." + key, true), YamlReader::LineOf(kv.first), {}});
+      e.fixed.push_back({key,
+                         SceneValue(r, kv.second, "set." + key, true),
+                         bench::YamlReader::LineOf(kv.first),
+                         {}});
       fixed_keys.insert(key);
     }
   }
   // The swept points: a grid or a list of cells.
   const YAML::Node grid = root["grid"], cells = root["cells"];
   if (grid && cells)
-    r.Fail("cells", YamlReader::LineOf(cells), "give either grid or cells, not both");
+    r.Fail("cells", bench::YamlReader::LineOf(cells), "give either grid or cells, not both");
   if (!grid && !cells) {
     r.Fail("grid", 0, "missing: a grid of values to sweep, e.g. grid: {belt.speed: [0.3, 0.5]}");
   }
@@ -419,18 +425,18 @@ Experiment LoadExperiment(const std::string& path) {
     points = ReadVariants(r, variants, fixed_keys, points, &e);
   }
   if (points.size() * static_cast<std::size_t>(e.repeats) > static_cast<std::size_t>(kMaxCells)) {
-    r.Fail("repeats", YamlReader::LineOf(root["repeats"]),
+    r.Fail("repeats", bench::YamlReader::LineOf(root["repeats"]),
            "more than " + std::to_string(kMaxCells) + " cells");
   }
   if (const YAML::Node paired = root["paired"]) {
     if (!paired.IsSequence()) {
-      r.Fail("paired", YamlReader::LineOf(paired), "expected a list of grid keys");
+      r.Fail("paired", bench::YamlReader::LineOf(paired), "expected a list of grid keys");
     }
     for (std::size_t i = 0; i < paired.size(); ++i) {
       const std::string key =
           r.As<std::string>(paired[i], "paired[" + std::to_string(i) + "]", "a grid key");
       if (std::find(e.grid_keys.begin(), e.grid_keys.end(), key) == e.grid_keys.end()) {
-        r.Fail("paired[" + std::to_string(i) + "]", YamlReader::LineOf(paired[i]),
+        r.Fail("paired[" + std::to_string(i) + "]", bench::YamlReader::LineOf(paired[i]),
                "'" + key + "' is not a grid key");
       }
       e.paired.push_back(key);
@@ -443,14 +449,14 @@ Experiment LoadExperiment(const std::string& path) {
 }
 
 void AddSetFile(const std::string& path, Experiment* e) {
-  for (const SetFileEntry& s : ReadSetFile(path))
+  for (const bench::SetFileEntry& s : bench::ReadSetFile(path))
     e->fixed.push_back({s.key, s.value, s.line, path});
   for (const ExperimentCell& cell : e->cells) (void)ConfigForCell(*e, cell, false);
 }
 
-TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, bool quick,
-                              const std::vector<std::string>& extra) {
-  SceneLoadOptions load;
+bench::TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, bool quick,
+                                     const std::vector<std::string>& extra) {
+  bench::SceneLoadOptions load;
   std::vector<const ExperimentParam*> given;
   for (const ExperimentParam& p : e.fixed) given.push_back(&p);
   for (const ExperimentParam& p : cell.params) {
@@ -467,9 +473,9 @@ TubeBenchConfig ConfigForCell(const Experiment& e, const ExperimentCell& cell, b
   load.overrides.push_back("targets.count=" + std::to_string(quick ? e.quick_targets : e.targets));
   load.overrides.insert(load.overrides.end(), extra.begin(), extra.end());
   load.seed = cell.seed;
-  TubeBenchConfig config;
+  bench::TubeBenchConfig config;
   try {
-    config = LoadScene(e.scene_path, load);
+    config = bench::LoadScene(e.scene_path, load);
   } catch (const InputError& ex) {
     if (ex.file().rfind("--set ", 0) != 0) throw;  // an error in the scene file itself
     for (const std::string& o : extra) {

@@ -16,6 +16,7 @@
 
 #include "silbench/core/errors.h"
 #include "silbench/io/output_dir.h"
+#include "silbench/io/progress_line.h"
 #include "sweep/slurm_internal.h"
 
 namespace silbench::experiments {
@@ -106,7 +107,7 @@ int Follow(const std::string& array_job, const std::string& final_job, int tasks
            const fs::path& final_log, const SlurmJobs& jobs, fs::file_time_type submitted,
            const SlurmOptions& s, std::ostream& out, std::ostream& log) {
   std::string last;
-  const auto t0 = std::chrono::steady_clock::now();
+  io::ProgressLine progress(s.progress);
   std::vector<std::string> ids = {final_job};
   if (!array_job.empty()) ids.insert(ids.begin(), array_job);
   const std::string final_what = final_log.stem().string() + " job " + final_job;
@@ -129,8 +130,7 @@ int Follow(const std::string& array_job, const std::string& final_job, int tasks
       }
       (state == "PENDING" ? pending : running) += CountTasks(id);
     }
-    const int seconds = static_cast<int>(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    const int seconds = static_cast<int>(progress.elapsed_s());
     std::ostringstream now;
     now << "slurm: ";
     if (!array_job.empty()) {
@@ -139,7 +139,7 @@ int Follow(const std::string& array_job, const std::string& final_job, int tasks
     }
     now << final_what << ": " << final_state;
     if (s.progress) {
-      log << "\r" << now.str() << " (" << seconds << " s)   " << std::flush;
+      progress.Print("%s (%d s)", now.str().c_str(), seconds);
     } else if (now.str() != last) {
       log << now.str() << " (" << seconds << " s)\n" << std::flush;
     }
@@ -147,7 +147,7 @@ int Follow(const std::string& array_job, const std::string& final_job, int tasks
     if (final_state == "done" && running + pending == 0) break;
     std::this_thread::sleep_for(std::chrono::seconds(std::max(1, s.poll_s)));
   }
-  if (s.progress) log << "\n";
+  progress.End();
   bool ok = false;
   std::string state = SlurmJobState(final_job, &ok);
   if (state.rfind("unknown", 0) == 0) {

@@ -63,7 +63,7 @@ std::string Fingerprint(const Experiment& e, bool quick) {
 }
 
 // Frames a cell will take, roughly (for the time-left estimate only).
-double ExpectedFrames(const TubeBenchConfig& c) {
+double ExpectedFrames(const bench::TubeBenchConfig& c) {
   auto pass = [&](int n, double v) {
     v = std::max(v, 0.02);
     const sim::TargetsConfig& t = c.rig.world.targets;
@@ -90,8 +90,8 @@ std::string Duration(double s) {
   return buf;
 }
 
-json CellJson(const Experiment& e, const ExperimentCell& cell, const TubeBenchConfig& c,
-              const BenchRunResult& r, bool quick) {
+json CellJson(const Experiment& e, const ExperimentCell& cell, const bench::TubeBenchConfig& c,
+              const bench::BenchRunResult& r, bool quick) {
   json j;
   j["experiment"] = e.name;
   j["cell"] = cell.index;
@@ -104,16 +104,17 @@ json CellJson(const Experiment& e, const ExperimentCell& cell, const TubeBenchCo
   j["quick"] = quick;
   j["d_m"] = c.rig.world.targets.tube.diameter;
   j["v_mps"] = c.rig.world.belt.speed;
-  const RunSummary& s = r.summary;
+  const bench::RunSummary& s = r.summary;
   json summary = json::object();  // sorted by name, as every cell file's keys
-  VisitTriggerSummary(s, [&summary](const char* name, auto value) { summary[name] = value; });
+  bench::VisitTriggerSummary(s,
+                             [&summary](const char* name, auto value) { summary[name] = value; });
   j["summary"] = summary;
   // A stack that reports no tracks (events mode) has no tracking scores: left out (empty).
   if (s.tracks_scored) {
-    for (const auto& [name, value] : TrackingSummaryValues(s)) j["summary"][name] = value;
+    for (const auto& [name, value] : bench::TrackingSummaryValues(s)) j["summary"][name] = value;
   }
   json targets = json::array();
-  for (const TargetRecord& t : r.targets) {
+  for (const bench::TargetRecord& t : r.targets) {
     if (!t.passed) continue;
     targets.push_back({{"id", t.id},
                        {"d_m", t.diameter_m},
@@ -133,10 +134,10 @@ json CellJson(const Experiment& e, const ExperimentCell& cell, const TubeBenchCo
 // One cell, in a worker process: run, write into a temporary folder, rename into place.
 void RunCell(const Experiment& e, const ExperimentCell& cell, bool quick, const fs::path& cells_dir,
              SharedCounters* counters) {
-  const TubeBenchConfig config = ConfigForCell(e, cell, quick);
-  BenchRunOptions options;
+  const bench::TubeBenchConfig config = ConfigForCell(e, cell, quick);
+  bench::BenchRunOptions options;
   options.on_any_frame = [counters] { counters->frames.fetch_add(1); };
-  const BenchRunResult r = RunBench(config, options);
+  const bench::BenchRunResult r = bench::RunBench(config, options);
 
   const fs::path tmp = cells_dir / (".tmp-" + cell.slug + "-" + io::TempSuffix());
   fs::remove_all(tmp);

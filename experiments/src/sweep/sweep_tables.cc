@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/loop/trigger_scoring.h"
+#include "silbench/bench/loop/trigger_scoring.h"
 #include "sweep_report_internal.h"
 
 namespace silbench::experiments {
@@ -38,7 +38,7 @@ std::string ResultsCsv(const Experiment& e, const std::vector<CellData>& cells) 
   o << ",repeat,d_m,v_mps,triggered,total,ptrig,err_mean_m,err_std_m,t_mean_s,t_std_s,"
        "centre_offset_mean_m,centre_offset_std_m,measured,calibration_latency_s,false_triggers,"
        "id_switches,frames,frames_dropped,seed";
-  for (const auto& [name, value] : TrackingSummaryValues({})) o << ',' << name;
+  for (const auto& [name, value] : bench::TrackingSummaryValues({})) o << ',' << name;
   o << '\n';
   for (const CellData& c : cells) {
     const json& s = c.j.at("summary");
@@ -57,7 +57,7 @@ std::string ResultsCsv(const Experiment& e, const std::vector<CellData>& cells) 
       << s.at("false_triggers").get<int>() << ',' << s.at("id_switches").get<int>() << ','
       << s.at("frames").get<long long>() << ',' << s.at("frames_dropped").get<long long>() << ','
       << c.j.at("seed").get<std::uint64_t>();
-    for (const auto& [k, unused] : TrackingSummaryValues({})) {
+    for (const auto& [k, unused] : bench::TrackingSummaryValues({})) {
       o << ',';  // empty for a cell recorded before tracking metrics existed
       if (s.contains(k)) o << F("%.6f", s.at(k).get<double>());
     }

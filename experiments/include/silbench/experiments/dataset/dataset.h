@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/scene/litchi_bench_config.h"
-#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/bench/scene/litchi_bench_config.h"
+#include "silbench/bench/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -27,10 +27,12 @@ struct DatasetScene {
   std::string base_dir;                // its folder (relative names in it resolve there)
   std::vector<std::string> overrides;  // --set key=value, in order
   bool litchi = false;
-  TubeBenchConfig tube;
-  LitchiBenchConfig litchi_config;
+  bench::TubeBenchConfig tube;
+  bench::LitchiBenchConfig litchi_config;
   std::uint64_t seed() const { return litchi ? litchi_config.seed : tube.seed; }
-  const DatasetConfig& dataset() const { return litchi ? litchi_config.dataset : tube.dataset; }
+  const bench::DatasetConfig& dataset() const {
+    return litchi ? litchi_config.dataset : tube.dataset;
+  }
 };
 
 // Loads a scene of either bench (its `bench` key); InputError naming file, key and line.

@@ -9,31 +9,31 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/loop/bench_run.h"
-#include "silbench/experiments/metrics/tracking_metrics.h"
-#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/bench/loop/bench_run.h"
+#include "silbench/bench/metrics/tracking_metrics.h"
+#include "silbench/bench/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
 // summary.json's text (keys in a fixed order; the same run gives the same bytes).
-std::string SummaryJson(const BenchRunResult& result, const TubeBenchConfig& config);
+std::string SummaryJson(const bench::BenchRunResult& result, const bench::TubeBenchConfig& config);
 
 // trace.csv: the oscilloscope, both signals and the encoder speed on one time base, sampled at
 // rate_hz from the first frame to the end of the run.
 // rate_hz must be positive (not checked).
-std::string TraceCsv(const BenchRunResult& result, double rate_hz);
+std::string TraceCsv(const bench::BenchRunResult& result, double rate_hz);
 
 // targets.csv's text: one row per target (ids, pulses in ns, L1, L2, Err, T, centre offset).
-std::string TargetsCsv(const BenchRunResult& result);
+std::string TargetsCsv(const bench::BenchRunResult& result);
 
 // The perception logs of a run, numbers written exactly (shortest round-trip form), so that
 // `silbench track` can replay detections.csv + frames.csv bit for bit:
 // tracks.csv (frame, time_ns, track_id, detection box, Kalman box, score, matched),
 // detections.csv (frame, time_ns, x0, y0, x1, y1, score, class), frames.csv (frame, time_ns,
 // processed, event_time_ns) and events.csv (PTA triggers and per-track signal edges).
-std::string TracksCsv(const std::vector<TrackRow>& rows);
-std::string DetectionsCsv(const std::vector<DetectionRow>& rows);
-std::string FramesCsv(const std::vector<DeviceFrameRow>& rows);
+std::string TracksCsv(const std::vector<bench::TrackRow>& rows);
+std::string DetectionsCsv(const std::vector<bench::DetectionRow>& rows);
+std::string FramesCsv(const std::vector<bench::DeviceFrameRow>& rows);
 std::string EventsCsv(const std::vector<perception::TriggerEvent>& triggers,
                       const std::vector<perception::SignalEdge>& edges);
 
@@ -49,21 +49,21 @@ struct RecordedDetections {
 RecordedDetections ReadDetectionsFile(const std::string& path);
 
 // frames.csv of a run; InputError naming the file and line.
-std::vector<DeviceFrameRow> ReadFramesCsv(const std::string& path);
+std::vector<bench::DeviceFrameRow> ReadFramesCsv(const std::string& path);
 
 // MOTChallenge ground truth, gt.txt: frame, id, left, top, w, h, conf, class, visibility
 // (1-based frames and pixels), taken as TrackEval's MOT17 preprocessing takes it: rows with
 // conf 0 are dropped, classes 2, 7, 8 and 12 are distractors, any other class but 1 is dropped.
 // InputError naming the file, the column and the line.
-MotFrameBoxes ReadMotGroundTruth(const std::string& path);
+bench::MotFrameBoxes ReadMotGroundTruth(const std::string& path);
 
 // gt.txt rows (conf 1, class 1, or 8 for a distractor, the visibility) and tracker rows
 // (frame, id, left, top, w, h, score, -1, -1, -1), ascending frame then id.
-std::string MotGroundTruthText(const MotFrameBoxes& frames);
-std::string MotTrackerText(const MotFrameBoxes& frames);
+std::string MotGroundTruthText(const bench::MotFrameBoxes& frames);
+std::string MotTrackerText(const bench::MotFrameBoxes& frames);
 // The tracking metrics as JSON (MOTA, MOTP, IDF1, IDP, IDR, IDSW, HOTA, DetA, AssA, LocA, their
 // recall/precision parts, and the counts).
-nlohmann::ordered_json TrackingMetricsJson(const TrackingMetrics& metrics);
+nlohmann::ordered_json TrackingMetricsJson(const bench::TrackingMetrics& metrics);
 
 // A MOTChallenge sequence's seqinfo.ini: frameRate, seqLength, imWidth, imHeight (InputError
 // naming the file, the key and the line when one is missing or out of range).

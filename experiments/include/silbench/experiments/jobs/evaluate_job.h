@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/metrics/detection_metrics.h"
-#include "silbench/experiments/metrics/tracking_metrics.h"
-#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/bench/metrics/detection_metrics.h"
+#include "silbench/bench/metrics/tracking_metrics.h"
+#include "silbench/bench/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -29,14 +29,14 @@ struct EvaluateOptions {
 
 struct VisibilityBucket {
   double lo = 0.0, hi = 1.0;
-  DetectionMetrics metrics;  // the other buckets' truth ignored
+  bench::DetectionMetrics metrics;  // the other buckets' truth ignored
 };
 
 struct EvaluateOutcome {
-  DetectionMetrics detection;
+  bench::DetectionMetrics detection;
   std::vector<VisibilityBucket> buckets;
   int sequences = 0;
-  TrackingMetrics tracking;  // all sequences combined (TrackEval's COMBINED_SEQ)
+  bench::TrackingMetrics tracking;  // all sequences combined (TrackEval's COMBINED_SEQ)
 };
 
 // Writes DIR/metrics.json, DIR/detections_coco.json (COCO results: image_id, category_id,
@@ -44,7 +44,7 @@ struct EvaluateOutcome {
 // DIR/mot/SILBENCH-SPLIT/SEQ/det/det.txt and DIR/mot/trackers/SILBENCH-SPLIT/silbench/data/
 // SEQ.txt (TrackEval reads them beside the dataset's mot/ folder). InputError naming the file
 // and key for a dataset that is not one, nothing written.
-EvaluateOutcome RunEvaluateJob(const TubeBenchConfig& config, const EvaluateOptions& options,
+EvaluateOutcome RunEvaluateJob(const bench::TubeBenchConfig& config, const EvaluateOptions& options,
                                std::ostream& log);
 
 }  // namespace silbench::experiments

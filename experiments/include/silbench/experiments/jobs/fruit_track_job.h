@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/metrics/tracking_metrics.h"
-#include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/bench/metrics/tracking_metrics.h"
+#include "silbench/bench/scene/litchi_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -44,19 +44,19 @@ struct FruitTrackSequence {
   int clusters = 0, settled = 0;
   int fruits = 0, ripe = 0, half_mature = 0;  // true fruits seen (visible) in some frame
   long long detections = 0;                   // boxes over the frames, after the error model
-  TrackingCounts byte;                        // ByteTrack at the scene's settings, all fruits
+  bench::TrackingCounts byte;                 // ByteTrack at the scene's settings, all fruits
 };
 
 // One detection score threshold of Table 3.
 struct FruitTrackThreshold {
   double score = 0.0;
-  TrackingMetrics byte, sort;
+  bench::TrackingMetrics byte, sort;
 };
 
 struct FruitTrackResult {
   std::vector<FruitTrackSequence> sequences;
-  std::vector<FruitTrackThreshold> thresholds;  // Table 3, fruit_track.score_thresholds' order
-  TrackingMetrics all, ripe, half_mature;       // Table 4 (and all fruits at the same settings)
+  std::vector<FruitTrackThreshold> thresholds;    // Table 3, fruit_track.score_thresholds' order
+  bench::TrackingMetrics all, ripe, half_mature;  // Table 4 (and all fruits at the same settings)
 };
 
 // Runs the sequences; with out_dir writes summary.json, table3.md, table4.md, thresholds.csv,
@@ -65,11 +65,12 @@ struct FruitTrackResult {
 // SILBENCH-fruit.txt, trackers/SILBENCH-fruit/bytetrack/data/seq_NNN.txt at the scene's
 // settings, and each sequence's detections as det/det.txt). InputError for bad options or a
 // scene without an orchard section, before anything is written.
-FruitTrackResult RunFruitTrackJob(const LitchiBenchConfig& config,
+FruitTrackResult RunFruitTrackJob(const bench::LitchiBenchConfig& config,
                                   const FruitTrackJobOptions& options, std::ostream& log);
 
 // summary.json: the scene, the settings, Table 3 and Table 4 with each row's counts.
-std::string FruitTrackSummaryJson(const LitchiBenchConfig& config, const FruitTrackResult& result);
+std::string FruitTrackSummaryJson(const bench::LitchiBenchConfig& config,
+                                  const FruitTrackResult& result);
 
 // The metrics `silbench check` reads, in order: mota, idf1, hota, motp, idsw, mt_fraction,
 // ml_fraction (ByteTrack, all fruits), then ripe_mota, ripe_motp, ripe_mt_fraction,

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "silbench/experiments/loop/litchi_scoring.h"
-#include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/bench/loop/litchi_scoring.h"
+#include "silbench/bench/scene/litchi_bench_config.h"
 #include "silbench/perception/picking/picking_config.h"
 
 namespace silbench::experiments {
@@ -32,9 +32,9 @@ struct PickingJobOptions {
 // is written.
 // std::runtime_error when a worker fails (the stereo calibration or a cluster); nothing is written
 // then.
-std::vector<PickingRecord> RunPickingJob(const LitchiBenchConfig& config,
-                                         const PickingJobOptions& options, std::ostream& log,
-                                         FruitLocalisation* fruits = nullptr);
+std::vector<bench::PickingRecord> RunPickingJob(const bench::LitchiBenchConfig& config,
+                                                const PickingJobOptions& options, std::ostream& log,
+                                                bench::FruitLocalisation* fruits = nullptr);
 
 // "kmeans_harris", "midline", "normals", "both" (the first two) or "all"; InputError (key
 // --method) for anything else.

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/loop/litchi_scoring.h"
-#include "silbench/experiments/scene/litchi_bench_config.h"
+#include "silbench/bench/loop/litchi_scoring.h"
+#include "silbench/bench/scene/litchi_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -58,10 +58,10 @@ struct PrepositionRecord {
 // written.
 // With preposition.rgbd, each view also runs the RGB-D fruit localisation (the RGB-D camera at
 // that view's distance of preposition.rgbd_distances), handed back in *fruits when given.
-std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config,
+std::vector<PrepositionRecord> RunPrepositionJob(const bench::LitchiBenchConfig& config,
                                                  const PrepositionJobOptions& options,
                                                  std::ostream& log,
-                                                 FruitLocalisation* fruits = nullptr);
+                                                 bench::FruitLocalisation* fruits = nullptr);
 
 // The summary's metrics, in its order: clusters (true clusters in the left view), detected_rate,
 // paired_rate (of those in both views), mismatched_pairs, fragment_pairs, false_pairs, scored
@@ -70,8 +70,8 @@ std::vector<PrepositionRecord> RunPrepositionJob(const LitchiBenchConfig& config
 std::vector<std::pair<std::string, double>> PrepositionMetrics(
     const std::vector<PrepositionRecord>& records);
 
-std::string PrepositionSummaryJson(const LitchiBenchConfig& config,
+std::string PrepositionSummaryJson(const bench::LitchiBenchConfig& config,
                                    const std::vector<PrepositionRecord>& records,
-                                   const FruitLocalisation* fruits = nullptr);
+                                   const bench::FruitLocalisation* fruits = nullptr);
 
 }  // namespace silbench::experiments

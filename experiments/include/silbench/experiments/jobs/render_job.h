@@ -5,7 +5,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/bench/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -16,7 +16,7 @@ struct RenderJobOptions {
 };
 
 // Throws InputError for bad input before anything is written.
-void RunRenderJob(const TubeBenchConfig& config, const RenderJobOptions& options,
+void RunRenderJob(const bench::TubeBenchConfig& config, const RenderJobOptions& options,
                   std::ostream& log);
 
 }  // namespace silbench::experiments

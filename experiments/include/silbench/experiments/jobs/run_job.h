@@ -7,8 +7,8 @@
 #include <iosfwd>
 #include <string>
 
-#include "silbench/experiments/loop/bench_run.h"
-#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/bench/loop/bench_run.h"
+#include "silbench/bench/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -22,7 +22,7 @@ struct RunJobOptions {
 // Throws InputError for bad input before anything is written.
 // IncompleteRun when an external stack faults mid-run (its partial CSVs are then kept in
 // "<out_dir>.incomplete").
-BenchRunResult RunBenchJob(const TubeBenchConfig& config, const RunJobOptions& options,
-                           std::ostream& log);
+bench::BenchRunResult RunBenchJob(const bench::TubeBenchConfig& config,
+                                  const RunJobOptions& options, std::ostream& log);
 
 }  // namespace silbench::experiments

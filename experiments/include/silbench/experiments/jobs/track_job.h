@@ -11,8 +11,8 @@
 #include <ostream>
 #include <string>
 
-#include "silbench/experiments/metrics/tracking_metrics.h"
-#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/bench/metrics/tracking_metrics.h"
+#include "silbench/bench/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -29,7 +29,7 @@ struct TrackJobOutcome {
   int tracks = 0;    // distinct track ids
   int triggers = 0;  // PTA triggers
   bool scored = false;
-  TrackingMetrics tracking;  // against options.gt
+  bench::TrackingMetrics tracking;  // against options.gt
 };
 
 // Writes DIR/tracks.csv, DIR/events.csv (the formats of `silbench run`) and DIR/mot/track.txt
@@ -37,7 +37,7 @@ struct TrackJobOutcome {
 // and pixels, Kalman boxes); with a gt.txt also DIR/tracking.json (metrics/tracking_metrics.h:
 // CLEAR, Identity and HOTA, frames matched by their MOTChallenge numbers). InputError naming
 // file and line for malformed input.
-TrackJobOutcome RunTrackJob(const TubeBenchConfig& config, const TrackJobOptions& options,
+TrackJobOutcome RunTrackJob(const bench::TubeBenchConfig& config, const TrackJobOptions& options,
                             std::ostream& log);
 
 }  // namespace silbench::experiments

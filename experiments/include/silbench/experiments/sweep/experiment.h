@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "silbench/experiments/scene/tube_bench_config.h"
+#include "silbench/bench/scene/tube_bench_config.h"
 
 namespace silbench::experiments {
 
@@ -86,8 +86,8 @@ void AddSetFile(const std::string& path, Experiment* experiment);
 // The scene config of one cell: the scene file with the fixed and the cell's overrides,
 // targets.count = targets (or quick_targets), then `extra` ("key=value", applied last) and the
 // cell's seed. Throws InputError.
-TubeBenchConfig ConfigForCell(const Experiment& experiment, const ExperimentCell& cell, bool quick,
-                              const std::vector<std::string>& extra = {});
+bench::TubeBenchConfig ConfigForCell(const Experiment& experiment, const ExperimentCell& cell,
+                                     bool quick, const std::vector<std::string>& extra = {});
 
 // FNV-1a, 64 bit: the hash that turns a cell key into its seed stream (fixed forever).
 std::uint64_t Fnv1a64(const std::string& text);

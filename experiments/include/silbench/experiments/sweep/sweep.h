@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "silbench/experiments/loop/bench_run.h"
+#include "silbench/bench/loop/bench_run.h"
 #include "silbench/experiments/sweep/experiment.h"
 
 namespace silbench::experiments {
@@ -57,7 +57,7 @@ struct SweepOutcome {
   int missing = 0;  // merge_only: cells of the experiment without their cell.json
   bool report_written = false;
   std::int64_t frames = 0;  // frames simulated by this invocation (calibration included)
-  RunTiming timing;         // summed over the cells this invocation ran
+  bench::RunTiming timing;  // summed over the cells this invocation ran
   double wall_s = 0.0;
 };
 
