@@ -6,6 +6,7 @@ add_executable(silbench_tests
   core/subprocess_test.cc
   io/output_dir_test.cc
   io/progress_line_test.cc
+  io/png_io_test.cc
   sim/physics_test.cc
   sim/render_test.cc
   sim/gl_backend_test.cc

@@ -189,7 +189,8 @@ Image<std::uint16_t> DepthToMillimetres(const DepthImage& depth) {
   Image<std::uint16_t> mm(depth.width, depth.height, 1);
   for (std::size_t i = 0; i < depth.data.size(); ++i) {
     const double v = std::round(static_cast<double>(depth.data[i]) * 1000.0);
-    mm.data[i] = static_cast<std::uint16_t>(std::clamp(v, 0.0, 65535.0));
+    // NaN (no depth) and negatives are invalid (0); a NaN must not reach the cast.
+    mm.data[i] = v > 0.0 ? static_cast<std::uint16_t>(std::min(v, 65535.0)) : 0;
   }
   return mm;
 }

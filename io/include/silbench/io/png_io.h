@@ -24,7 +24,8 @@ std::string EncodePngGray16(const Image<std::uint16_t>& image);
 ImageRgb8 ReadPngRgb8(const std::string& path);
 Image<std::uint16_t> ReadPngGray16(const std::string& path);
 
-// Depth in metres → uint16 millimetres (0 stays 0; clamps at 65535).
+// Depth in metres → uint16 millimetres, rounded (0, negative and NaN give 0, the invalid value;
+// clamps at 65535).
 Image<std::uint16_t> DepthToMillimetres(const DepthImage& depth);
 
 }  // namespace silbench::io
