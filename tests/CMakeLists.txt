@@ -40,6 +40,7 @@ add_executable(silbench_tests
   experiments/preposition_test.cc
   experiments/fruit_track_test.cc
   experiments/dataset_test.cc
+  experiments/dataset_keys_test.cc
   experiments/track_test.cc
   experiments/check_test.cc
   experiments/worker_pool_test.cc
