@@ -37,6 +37,7 @@ add_executable(silbench_tests
   experiments/slurm_test.cc
   experiments/sweep_test.cc
   experiments/picking_job_test.cc
+  experiments/picking_draw_test.cc
   experiments/preposition_test.cc
   experiments/fruit_track_test.cc
   experiments/dataset_test.cc

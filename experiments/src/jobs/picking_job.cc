@@ -305,14 +305,19 @@ ClusterResult RunCluster(const bench::LitchiBenchConfig& config, const PickingSt
   ClusterResult r;
   const bench::PickingRecord base = ClusterRecord(config, c, seed, shot);
   r.false_fruits = LocateFruits(stack, shot, c, &r.fruits);
-  perception::PickingResult kh_left, mid_left;
-  for (const perception::PickingMethod m : methods) {
-    r.rows.push_back(ScoreMethod(stack, shot, config.scoring, m, base,
-                                 m == perception::PickingMethod::kMidline ? &mid_left : &kh_left));
-  }
+  // Each method's result on the left image, in its own slot of the drawing.
+  std::map<perception::PickingMethod, perception::PickingResult> left;
+  for (const perception::PickingMethod m : methods)
+    r.rows.push_back(ScoreMethod(stack, shot, config.scoring, m, base, &left[m]));
   if (!image.empty()) {
-    io::WritePngRgb8(image,
-                     DrawPicking(shot.stereo.left, kh_left, mid_left, shot.stereo.left_truth));
+    const auto slot = [&](perception::PickingMethod m) {
+      const auto it = left.find(m);
+      return it == left.end() ? nullptr : &it->second;
+    };
+    const PickingDrawing drawing{slot(perception::PickingMethod::kKmeansHarris),
+                                 slot(perception::PickingMethod::kMidline),
+                                 slot(perception::PickingMethod::kNormals)};
+    io::WritePngRgb8(image, DrawPicking(shot.stereo.left, drawing, shot.stereo.left_truth));
   }
   return r;
 }

@@ -1,6 +1,6 @@
-// The per-cluster drawing of `silbench picking`: the left image with the picking method's steps
-// (cluster box, stem ROI, Harris corners, the chosen corner, the Hough line, the picking line),
-// the predicted point P (method) and the mid-line point, and the true picking point P'.
+// The per-cluster drawing of `silbench picking`: the left image with the K-means/Harris method's
+// steps (cluster box, stem ROI, Harris corners, the chosen corner, the Hough line, the picking
+// line), the point P of each method that ran, and the true picking point P'.
 #pragma once
 
 #include <vector>
@@ -12,10 +12,19 @@
 
 namespace silbench::experiments {
 
-// Draws on a copy of `left`, cropped around the cluster (with `margin` px) unless crop is false.
-ImageRgb8 DrawPicking(const ImageRgb8& left, const perception::PickingResult& method,
-                      const perception::PickingResult& midline, const sim::ClusterViewTruth& truth,
-                      bool crop = true, int margin = 120);
+// The methods' results on one cluster's left image; null: the method did not run.
+struct PickingDrawing {
+  const perception::PickingResult* kmeans_harris = nullptr;  // with its steps drawn
+  const perception::PickingResult* midline = nullptr;
+  const perception::PickingResult* normals = nullptr;
+};
+
+// Draws on a copy of `left`, cropped around the cluster (with `margin` px) unless crop is false:
+// the K-means/Harris steps and point, the mid-line point and the normals method's point, each
+// method's failure, and P'. The legend (only the methods drawn) sits in a band above the image,
+// which is widened when the crop is narrower than the legend.
+ImageRgb8 DrawPicking(const ImageRgb8& left, const PickingDrawing& methods,
+                      const sim::ClusterViewTruth& truth, bool crop = true, int margin = 120);
 
 // A detected cluster box of `silbench preposition` and what became of it.
 struct PrepositionView {
