@@ -65,8 +65,39 @@ stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (pa
   fx: 3636                     # px (16 mm / 4.4 um)
   fy: 3636
   baseline: 0.110
-  error_rotation_deg: 0.0      # the right camera's mounting error (the rig as built, drawn once
-  error_translation: 0.0       #   from the seed; m): rendered, not in the nominal calibration
+  error_rotation_deg: 0.0      # an extra mounting error of the right camera (a direction drawn
+  error_translation: 0.0       #   once from the seed; m), on top of the tolerances
+  # The cameras' error sources (docs/error_sources.md, "The litchi rigs' cameras"); `imaging:
+  # ideal` is the camera before them (the render as lit plus rgb_noise_std; the reference of
+  # scenes/reference/litchi_ideal_cameras.yaml).
+  imaging: physical
+  exposure_mode: auto          # auto | shutter_priority | manual (exposure_ms, gain)
+  exposure_ms: 10.0
+  gain: 1.0
+  auto_exposure: {target: 0.4, tolerance: 0.05, min_ms: 0.02, max_ms: 16.0}
+  imager:                      # a 1/1.8" CCD of 4.4 um pixels (ICX274 class)
+    pixel_um: 4.4
+    quantum_efficiency: 0.45
+    full_well_e: 9000
+    read_noise_e: 10
+    f_number: 4.0
+    lens_transmission: 0.9
+    max_gain: 16
+    noise: true
+  psf_sigma_px: 0.5            # diffraction at f/4 and defocus over 0.9-1.1 m
+  bayer: true                  # RGGB samples, bilinear demosaicing
+  lens_distortion: true
+  distortion: [-0.04, 0.0, 0.0, 0.0, 0.0]   # k1 k2 p1 p2 k3: -0.3 % at the corners
+  reports_distortion: true
+  rgb_noise_std: 0.0           # DN, extra Gaussian noise (the only noise if imaging: ideal)
+  rolling_shutter_ms: 0        # global shutter (CCD)
+  tolerances:                  # each camera as built, drawn once from the seed (std; clipped at 3)
+    focal: 0.005               # relative
+    principal_point_px: 8
+    k1: 0.005
+    decentering: 0.0002        # p1, p2
+    rotation_deg: 0.1          # the right camera's mounting, about each axis
+    translation_m: 0.0003
   calibration:                 # the lab's calibration routine: a checkerboard held at `poses`
     inner_cols: 9              #   poses about distance_m in front of the rig (inner corners:
     inner_rows: 6              #   one odd, one even), calibrated with OpenCV (stereoCalibrate)
@@ -74,16 +105,31 @@ stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (pa
     poses: 12
     distance_m: 1.0
     max_tilt_deg: 30
-  rgb_noise_std: 2.0           # DN
+    flatness_m: 0.0005         # the board as made (std): its bow, m ...
+    print_scale: 0.001         #   ... and its print's scale error
 
 rgbd:                          # D435-like (sensors.md)
   position: [0.0, -0.6, 1.30]
   width: 1280
   height: 720
   hfov_deg: 69
-  rgb_noise_std: 2.0
+  imaging: physical            # the colour imager, an OV2740 (1.4 um, rolling shutter)
+  exposure_mode: auto
+  exposure_ms: 10.0
+  gain: 1.0
+  auto_exposure: {target: 0.4, tolerance: 0.05, min_ms: 0.1, max_ms: 30.0}
+  imager: {pixel_um: 1.4, quantum_efficiency: 0.6, full_well_e: 4500, read_noise_e: 2.5,
+           f_number: 2.0, lens_transmission: 0.9, max_gain: 16, noise: true}
+  psf_sigma_px: 0.6
+  bayer: true
+  lens_distortion: true
+  distortion: [-0.0022, 0.0, 0.0, 0.0, 0.0]  # about 1 px at the corners ...
+  reports_distortion: false    #   ... while a D435's colour stream reports zeros
+  rgb_noise_std: 0.0
+  rolling_shutter_ms: 25       # rows exposed one after another (seen when the camera moves)
   depth:
     noise: true
+    model: stereo_matching     # iid: independent per pixel (the D455 model, as before)
     baseline: 0.050
     hfov_deg: 87
     subpixel: 0.08             # px, RMS_z = z^2 s / (f B)
@@ -91,6 +137,10 @@ rgbd:                          # D435-like (sensors.md)
     min_range: 0.28
     max_range: 10.0
     edge_jump: 0.05
+    window_px: 9               # the matching window: the error's correlation length
+    flying_fraction: 0.5       # far pixels at a depth edge given a depth between the surfaces
+    dark_level: 4              # DN: black (every channel below) has no depth
+    saturated_level: 250       # DN: saturated white (every channel at or above) has none
 
 lighting:
   sun_direction: [0.3, 0.7, -1.0]

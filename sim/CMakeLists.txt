@@ -14,6 +14,8 @@ add_library(silbench_sim
   src/render/motion_blur.cc
   src/render/gltf_validation.cc
   src/render/sensor_noise.cc
+  src/render/stereo_depth.cc
+  src/render/colour_camera.cc
   src/render/imager.cc
   src/render/lens_warp.cc
   src/render/procedural_texture.cc
@@ -23,6 +25,9 @@ add_library(silbench_sim
   src/tube_bench_truth.cc
   src/litchi_rig_config.cc
   src/litchi_rig.cc
+  src/litchi_camera.cc
+  src/litchi_view_truth.cc
+  src/calibration_board.cc
   src/orchard.cc
   src/litchi_stage.cc
   src/physics_engine.cc)

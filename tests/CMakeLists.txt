@@ -12,6 +12,8 @@ add_executable(silbench_tests
   sim/gl_backend_test.cc
   sim/gltf_loader_test.cc
   sim/litchi_cluster_test.cc
+  sim/litchi_cameras_test.cc
+  sim/stereo_depth_test.cc
   sim/litchi_stage_test.cc
   perception/perception_test.cc
   perception/detector_test.cc

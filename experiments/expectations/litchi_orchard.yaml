@@ -8,6 +8,12 @@
 # The fruit tracking (one drive past a tree, 91 frames), measured when it came: MOTA 0.322,
 # IDF1 0.504, MOTP 0.786, MT 0.20, ML 0.475 (40 fruits); ripe MOTA 0.280 (36), half-mature 0.772
 # (4). The classical split merges fruits that overlap in the image, hence ripe < half-mature.
+# With the cameras' error sources (issue 34; the ideal cameras: --set-file
+# scenes/reference/litchi_ideal_cameras.yaml): detected 0.917, paired 0.833, mean 24.6 mm, max
+# 57.3 mm, relative 0.87 %; fruits 0.41, median 11.3 mm; MOTA 0.196, IDF1 0.419, MOTP 0.747,
+# ML 0.50, half-mature MOTA 0.35 (the colour threshold loses the yellow-green fruit in the
+# imager's noise and the demosaicing's colour fringes; the rolling shutter shears the drive's
+# frames).
 views: 2
 sequences: 1
 checks:
@@ -21,8 +27,8 @@ checks:
   - {metric: fruit_located_rate_visible, cell: preposition, min: 0.25}
   - {metric: fruit_err_m_median, cell: preposition, max: 0.02}
   # ByteTrack at the paper's settings following the fruits of one drive.
-  - {metric: mota, cell: fruit_track, min: 0.2}
+  - {metric: mota, cell: fruit_track, min: 0.15}
   - {metric: idf1, cell: fruit_track, min: 0.4}
   - {metric: motp, cell: fruit_track, min: 0.7}
   - {metric: ml_fraction, cell: fruit_track, max: 0.6}
-  - {metric: half_mature_mota, cell: fruit_track, min: 0.5}
+  - {metric: half_mature_mota, cell: fruit_track, min: 0.3}

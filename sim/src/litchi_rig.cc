@@ -6,6 +6,9 @@
 #include <random>
 #include <stdexcept>
 
+#include "calibration_board.h"
+#include "litchi_camera.h"
+#include "litchi_view_truth.h"
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
@@ -14,12 +17,15 @@
 #include "silbench/sim/render/procedural_texture.h"
 #include "silbench/sim/render/renderer.h"
 #include "silbench/sim/render/sensor_noise.h"
+#include "silbench/sim/render/stereo_depth.h"
 #include "stage_lighting.h"
 
 namespace silbench::sim {
 namespace {
 
 constexpr std::uint64_t kStereoErrorStream = 0x63616c65;  // "cale"
+constexpr std::uint64_t kToleranceStream = 0x746f6c65;    // "tole"
+constexpr std::uint64_t kBoardStream = 0x6d616465;        // "made"
 
 // Unit-cylinder (z from -0.5 to 0.5, diameter 1) placed from a to b with diameter d.
 Eigen::Matrix4d CylinderBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double d) {
@@ -38,6 +44,14 @@ Eigen::Isometry3d LookingAlongY(const Eigen::Vector3d& p) {
   return LookAt(p, p + Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ());
 }
 
+std::unique_ptr<render::Renderer> MakeRenderer(const RenderSize& size, const LitchiRigConfig& c) {
+  return std::make_unique<render::Renderer>(size.width, size.height, c.gl_backend);
+}
+
+bool Physical(const render::ColourCameraConfig& c) {
+  return c.imaging == render::Imaging::kPhysical;
+}
+
 }  // namespace
 
 struct LitchiRig::Impl {
@@ -48,9 +62,11 @@ struct LitchiRig::Impl {
   render::Lighting lighting;
   int fruit_asset[2] = {0, 0}, stem_asset[2] = {0, 0}, leaf_asset[2] = {0, 0},
       box_asset[2] = {0, 0};
-  CameraModel left, right, rgbd;
-  CameraModel right_as_built;  // right with the mounting error, drawn once from the rig seed
-  int board_asset = -1;        // the calibration checkerboard (stereo renderer), made on demand
+  CameraModel left, right, rgbd;  // the nominal rectified pair; the RGB-D camera as it reports
+  LitchiCamera left_cam, right_cam, rgbd_cam;  // each as built (litchi_camera.h)
+  int board_asset = -1;  // the calibration checkerboard (stereo renderer), made on demand
+  std::uint64_t rig_seed = 0;
+  Eigen::Vector3d rgbd_velocity = Eigen::Vector3d::Zero();  // m/s, the RGB-D camera's
   render::NoiseBank stereo_noise, rgbd_noise;
   std::size_t last_triangles = 0;
   std::size_t fruit_tris = 0, stem_tris = 0, leaf_tris = 0, box_tris = 0;
@@ -62,23 +78,20 @@ struct LitchiRig::Impl {
   Impl(const LitchiRigConfig& c, std::uint64_t seed, render::Renderer* shared_stereo,
        render::Renderer* shared_rgbd)
       : config(c),
-        own_stereo(shared_stereo ? nullptr
-                                 : std::make_unique<render::Renderer>(
-                                       c.stereo.width, c.stereo.height, c.gl_backend)),
-        own_rgbd(shared_rgbd ? nullptr
-                             : std::make_unique<render::Renderer>(c.rgbd.width, c.rgbd.height,
-                                                                  c.gl_backend)),
+        own_stereo(shared_stereo ? nullptr : MakeRenderer(LitchiStereoRenderSize(c), c)),
+        own_rgbd(shared_rgbd ? nullptr : MakeRenderer(LitchiRgbdRenderSize(c), c)),
         stereo_renderer(shared_stereo ? *shared_stereo : *own_stereo),
         rgbd_renderer(shared_rgbd ? *shared_rgbd : *own_rgbd),
         stereo_noise(StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank)),
                      6u * static_cast<std::size_t>(c.stereo.width) * c.stereo.height,
-                     c.stereo.rgb_noise_std),
+                     c.stereo.camera.rgb_noise_std, Physical(c.stereo.camera)),
         rgbd_noise(StreamSeed(seed, static_cast<std::uint64_t>(RandomStream::kNoiseBank), 1),
                    6u * static_cast<std::size_t>(c.rgbd.width) * c.rgbd.height,
-                   c.rgbd.rgb_noise_std) {
-    if (stereo_renderer.width() != c.stereo.width || stereo_renderer.height() != c.stereo.height ||
-        rgbd_renderer.width() != c.rgbd.width || rgbd_renderer.height() != c.rgbd.height) {
-      throw std::logic_error("LitchiRig: a shared renderer's size is not its camera's");
+                   c.rgbd.camera.rgb_noise_std, Physical(c.rgbd.camera)) {
+    const RenderSize ss = LitchiStereoRenderSize(c), rgbd_size = LitchiRgbdRenderSize(c);
+    if (stereo_renderer.width() != ss.width || stereo_renderer.height() != ss.height ||
+        rgbd_renderer.width() != rgbd_size.width || rgbd_renderer.height() != rgbd_size.height) {
+      throw std::logic_error("LitchiRig: a shared renderer's size is not its camera's render size");
     }
     if (shared_stereo) stereo_renderer.ClearAssets();
     if (shared_rgbd) rgbd_renderer.ClearAssets();
@@ -106,48 +119,68 @@ struct LitchiRig::Impl {
     right.X_WC = LookingAlongY(s.position + Eigen::Vector3d(s.baseline, 0, 0));
     rgbd.intrinsics = IntrinsicsFromHfov(c.rgbd.width, c.rgbd.height, c.rgbd.hfov_deg);
     rgbd.X_WC = LookingAlongY(c.rgbd.position);
-    right_as_built = right;
+    rig_seed = seed;
+    BuildCameras(seed, ss, rgbd_size);
+  }
+
+  // The cameras as built: with ideal imaging the nominal pair (the right one with the explicit
+  // mounting error) and RGB-D camera; with physical imaging each stereo camera also with its
+  // tolerances (focal length, centre, lens), the right one's mounting, and the lenses'
+  // distortion.
+  void BuildCameras(std::uint64_t seed, const RenderSize& stereo_size,
+                    const RenderSize& rgbd_size) {
+    const StereoRigConfig& s = config.stereo;
+    left_cam.config = right_cam.config = s.camera;
+    left_cam.nominal = left_cam.as_built = left;
+    right_cam.nominal = right_cam.as_built = right;
     if (s.error_rotation_deg > 0.0 || s.error_translation > 0.0) {
       std::mt19937_64 rng(StreamSeed(seed, kStereoErrorStream));
       std::normal_distribution<double> n01(0.0, 1.0);
       Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
       Eigen::Vector3d shift(n01(rng), n01(rng), n01(rng));
       const Eigen::AngleAxisd err(s.error_rotation_deg * kPi / 180.0, axis.normalized());
-      right_as_built.X_WC.linear() = right.X_WC.linear() * err.toRotationMatrix();
-      right_as_built.X_WC.translation() += shift.normalized() * s.error_translation;
+      right_cam.as_built.X_WC.linear() = right.X_WC.linear() * err.toRotationMatrix();
+      right_cam.as_built.X_WC.translation() += shift.normalized() * s.error_translation;
     }
-  }
-
-  // A flat checkerboard: (inner_cols + 1) x (inner_rows + 1) squares inside a one-square white
-  // margin, in the x-y plane of its frame (one unit a square), facing +z, its first inner corner
-  // at (2, 2).
-  static render::Asset CheckerboardAsset(const CalibrationTargetConfig& b) {
-    const int w = b.inner_cols + 3, h = b.inner_rows + 3;  // squares, margin included
-    constexpr int kPx = 16;                                // texture pixels per square
-    render::Asset a;
-    render::TextureImage t;
-    t.width = w * kPx;
-    t.height = h * kPx;
-    t.rgba.assign(static_cast<std::size_t>(t.width) * t.height * 4, 255);
-    for (int y = 0; y < t.height; ++y) {
-      for (int x = 0; x < t.width; ++x) {
-        const int sx = x / kPx, sy = y / kPx;
-        const bool inside = sx >= 1 && sx < w - 1 && sy >= 1 && sy < h - 1;
-        const std::uint8_t v = inside && (sx + sy) % 2 == 0 ? 20 : 235;
-        std::uint8_t* p = &t.rgba[(static_cast<std::size_t>(y) * t.width + x) * 4];
-        p[0] = p[1] = p[2] = v;
+    CameraIntrinsics left_lens = left.intrinsics, right_lens = right.intrinsics;
+    if (left_cam.physical()) {
+      const StereoTolerancesConfig& t = s.tolerances;
+      std::mt19937_64 rng(StreamSeed(seed, kToleranceStream));
+      std::normal_distribution<double> n01(0.0, 1.0);
+      const auto draw = [&](double sd) { return sd * std::clamp(n01(rng), -3.0, 3.0); };
+      for (CameraIntrinsics* k : {&left_lens, &right_lens}) {
+        const double f = 1.0 + draw(t.focal);
+        k->fx *= f;
+        k->fy *= f;
+        k->cx += draw(t.principal_point_px);
+        k->cy += draw(t.principal_point_px);
+        std::array<double, 5> d = s.camera.distortion;
+        d[0] += draw(t.k1);
+        d[2] += draw(t.decentering);
+        d[3] += draw(t.decentering);
+        if (s.camera.lens_distortion) k->distortion = d;
       }
+      const double r = t.rotation_deg * kPi / 180.0;
+      const Eigen::Matrix3d R = (Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitZ()))
+                                    .toRotationMatrix();
+      right_cam.as_built.X_WC.linear() = right_cam.as_built.X_WC.linear() * R;
+      const Eigen::Vector3d shift(draw(t.translation_m), draw(t.translation_m),
+                                  draw(t.translation_m));
+      right_cam.as_built.X_WC.translation() += right.X_WC.linear() * shift;
     }
-    a.textures.push_back(std::move(t));
-    render::MeshPrimitive q;
-    // Texture row 0 is the top: v runs down the board's -y... keep u along +x, v along +y.
-    q.positions = {0, 0, 0, float(w), 0, 0, float(w), float(h), 0, 0, float(h), 0};
-    q.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
-    q.uvs = {0, 0, 1, 0, 1, 1, 0, 1};
-    q.indices = {0, 1, 2, 0, 2, 3};
-    q.texture = 0;
-    a.primitives.push_back(std::move(q));
-    return a;
+    left_cam.Build(left_lens, stereo_size);
+    right_cam.Build(right_lens, stereo_size);
+    const render::ColourCameraConfig& rc = config.rgbd.camera;
+    rgbd_cam.config = rc;
+    rgbd_cam.nominal = rgbd_cam.as_built = rgbd;
+    CameraIntrinsics rgbd_lens = rgbd.intrinsics;
+    if (rgbd_cam.physical() && rc.lens_distortion) {
+      rgbd_lens.distortion = rc.distortion;
+      if (rc.reports_distortion) rgbd.intrinsics.distortion = rc.distortion;
+    }
+    rgbd_cam.Build(rgbd_lens, rgbd_size);
   }
 
   render::DrawItem Item(int asset, const Eigen::Matrix4d& X, const Eigen::Vector3d& color,
@@ -298,73 +331,16 @@ struct LitchiRig::Impl {
     return items;
   }
 
-  // Every cluster's truth in a view (without the images).
-  std::vector<ClusterViewTruth> Truths(const CameraModel& cam, const LitchiScene& scene,
-                                       const IdImage& ids) const {
-    std::vector<ClusterViewTruth> out;
-    int first = 1;
-    for (const PosedCluster& pc : scene.clusters) {
-      out.push_back(Truth(cam, *pc.spec, *pc.pose, *pc.truth, first, ids));
-      first += static_cast<int>(pc.pose->fruits.size());
-    }
-    return out;
-  }
-
-  // The first cluster's truth with the view's images.
-  static ClusterViewTruth WithImages(const ClusterViewTruth& t, IdImage ids, DepthImage depth) {
-    ClusterViewTruth out = t;
-    out.ids = std::move(ids);
-    out.depth = std::move(depth);
-    return out;
-  }
-
-  ClusterViewTruth Truth(const CameraModel& cam, const ClusterSpec& spec,
-                         const ClusterSnapshot& pose, const ClusterTruth& truth, int first_fruit_id,
-                         const IdImage& ids) const {
-    ClusterViewTruth v;
-    v.first_fruit_id = first_fruit_id;
-    const int n = static_cast<int>(pose.fruits.size());
-    const CameraIntrinsics& k = cam.intrinsics;
-    const Eigen::Isometry3d X_CW = cam.X_WC.inverse();
-    int x0 = k.width, y0 = k.height, x1 = -1, y1 = -1;
-    std::vector<int> count(pose.fruits.size(), 0);
-    for (int y = 0; y < k.height; ++y) {
-      for (int x = 0; x < k.width; ++x) {
-        const int i = static_cast<int>(ids.at(x, y)) - first_fruit_id;
-        if (i < 0 || i >= n) continue;
-        ++count[static_cast<std::size_t>(i)];
-        x0 = std::min(x0, x);
-        y0 = std::min(y0, y);
-        x1 = std::max(x1, x);
-        y1 = std::max(y1, y);
-      }
-    }
-    v.cluster_visible = x1 >= 0;
-    if (v.cluster_visible) {
-      v.box_px[0] = x0;
-      v.box_px[1] = y0;
-      v.box_px[2] = x1 + 1;
-      v.box_px[3] = y1 + 1;
-    }
-    const Eigen::Vector3d pc = X_CW * truth.picking_point_W;
-    v.picking_depth = pc.z();
-    if (pc.z() > 0.0) {
-      v.picking_px = Eigen::Vector2d(k.fx * pc.x() / pc.z() + k.cx, k.fy * pc.y() / pc.z() + k.cy);
-      v.picking_in_image = v.picking_px.x() >= 0 && v.picking_px.y() >= 0 &&
-                           v.picking_px.x() < k.width && v.picking_px.y() < k.height;
-    }
-    for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
-      FruitView f;
-      f.fruit = static_cast<int>(i);
-      const Eigen::Vector3d c = X_CW * pose.fruits[i].translation();
-      f.centre_px = Eigen::Vector2d(k.fx * c.x() / c.z() + k.cx, k.fy * c.y() / c.z() + k.cy);
-      const double r_px = k.fx * 0.5 * spec.fruits[i].diameter / c.z();
-      f.visible_pixels = count[i];
-      f.projected_area_px = kPi * r_px * r_px;
-      f.visible_fraction = std::min(1.0, count[i] / f.projected_area_px);
-      v.fruits.push_back(f);
-    }
-    return v;
+  // The lab's backdrop `distance` in front of the stereo rig (behind the calibration board).
+  render::DrawItem Backdrop(double distance) {
+    const Eigen::Vector3d& p = config.stereo.position;
+    Eigen::Matrix4d back = Eigen::Matrix4d::Identity();
+    back.block<3, 3>(0, 0) = Eigen::Vector3d(6.0, 0.05, 4.0).asDiagonal();
+    back.block<3, 1>(0, 3) =
+        Eigen::Vector3d(p.x() + 0.5 * config.stereo.baseline, p.y() + distance, p.z());
+    render::DrawItem it = Item(box_asset[0], back, config.background_color, 0, box_tris, false);
+    if (config.background_texture_variant != 0) it.uv_scale = Eigen::Vector2f(12.0f, 8.0f);
+    return it;
   }
 };
 
@@ -404,15 +380,26 @@ StereoFrame LitchiRig::RenderStereo(const LitchiScene& scene, std::uint64_t view
   render::Lighting light;
   const std::vector<render::DrawItem> items = m.Items(scene, 0, &light);
   render::RenderOutput out_l, out_r;
-  m.stereo_renderer.Render(m.left, 0.05, 50.0, items, light, {}, &out_l);
-  // The right camera as built: its mounting error moves the pose it renders from, not the
-  // nominal rectified calibration.
-  const CameraModel& right_true = m.right_as_built;
-  m.stereo_renderer.Render(right_true, 0.05, 50.0, items, light, {}, &out_r);
-  const std::size_t n = out_l.rgb.data.size();
-  if (s.rgb_noise_std > 0.0) {
-    render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 11), n), &out_l.rgb);
-    render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 12), n), &out_r.rgb);
+  // The cameras as built: the right one's mounting error (and with physical imaging each one's
+  // tolerances and lens) move what they see, not the nominal rectified calibration.
+  if (m.left_cam.physical()) {
+    // One exposure for both (the pair is triggered and set together), metered on the left.
+    const StillShot shot{&items, &light, m.config.lighting.illuminance_lux, {}, 0.05, 50.0};
+    render::ExposureSetting setting;
+    out_l = ShootStill(m.left_cam, m.stereo_renderer, shot, m.stereo_noise,
+                       StreamSeed(view_seed, 11), false, &setting);
+    out_r = ShootStill(m.right_cam, m.stereo_renderer, shot, m.stereo_noise,
+                       StreamSeed(view_seed, 12), true, &setting);
+    f.exposure_s = setting.exposure_s;
+    f.gain = setting.gain;
+  } else {
+    m.stereo_renderer.Render(m.left, 0.05, 50.0, items, light, {}, &out_l);
+    m.stereo_renderer.Render(m.right_cam.as_built, 0.05, 50.0, items, light, {}, &out_r);
+    const std::size_t n = out_l.rgb.data.size();
+    if (s.camera.rgb_noise_std > 0.0) {
+      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 11), n), &out_l.rgb);
+      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 12), n), &out_r.rgb);
+    }
   }
   f.disparity = Image<float>(s.width, s.height, 1);
   for (std::size_t i = 0; i < out_l.depth.data.size(); ++i) {
@@ -421,92 +408,136 @@ StereoFrame LitchiRig::RenderStereo(const LitchiScene& scene, std::uint64_t view
   }
   f.left = std::move(out_l.rgb);
   f.right = std::move(out_r.rgb);
-  f.left_clusters = m.Truths(m.left, scene, out_l.ids);
-  f.right_clusters = m.Truths(right_true, scene, out_r.ids);
+  f.left_clusters = ViewTruths(m.left_cam.as_built, scene, out_l.ids);
+  f.right_clusters = ViewTruths(m.right_cam.as_built, scene, out_r.ids);
   f.left_truth =
-      Impl::WithImages(f.left_clusters.front(), std::move(out_l.ids), std::move(out_l.depth));
+      WithViewImages(f.left_clusters.front(), std::move(out_l.ids), std::move(out_l.depth));
   f.right_truth =
-      Impl::WithImages(f.right_clusters.front(), std::move(out_r.ids), std::move(out_r.depth));
+      WithViewImages(f.right_clusters.front(), std::move(out_r.ids), std::move(out_r.depth));
   return f;
 }
 
 RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_seed) {
   Impl& m = *impl_;
+  const LitchiRgbdConfig& rc = m.config.rgbd;
   RgbdFrame f;
   f.camera = m.rgbd;
   render::Lighting light;
   const std::vector<render::DrawItem> items = m.Items(scene, 1, &light);
   render::RenderOutput out;
-  m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, light, {}, &out);
-  DepthImage true_depth = out.depth;
-  const std::size_t n = out.rgb.data.size();
-  if (m.config.rgbd.rgb_noise_std > 0.0) {
-    render::ApplyRgbNoise(m.rgbd_noise.RgbDn(StreamSeed(view_seed, 21), n), &out.rgb);
+  ImageRgb8 clean;  // the colour before its noise: where the depth camera finds no texture
+  const bool matching = rc.depth.model == render::DepthNoiseConfig::Model::kStereoMatching;
+  if (m.rgbd_cam.physical()) {
+    const StillShot shot{&items, &light,         m.config.lighting.illuminance_lux, {}, 0.05,
+                         50.0,   m.rgbd_velocity};
+    render::ExposureSetting setting;
+    out = ShootStill(m.rgbd_cam, m.rgbd_renderer, shot, m.rgbd_noise, StreamSeed(view_seed, 21),
+                     false, &setting, matching ? &clean : nullptr);
+    f.exposure_s = setting.exposure_s;
+    f.gain = setting.gain;
+  } else {
+    m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, light, {}, &out);
+    if (matching) clean = out.rgb;
+    if (rc.camera.rgb_noise_std > 0.0) {
+      render::ApplyRgbNoise(m.rgbd_noise.RgbDn(StreamSeed(view_seed, 21), out.rgb.data.size()),
+                            &out.rgb);
+    }
   }
-  render::ApplyDepthNoise(m.config.rgbd.depth,
-                          m.rgbd_noise.Gaussian(StreamSeed(view_seed, 22), out.depth.data.size()),
-                          &out.depth);
+  DepthImage true_depth = out.depth;
+  const float* gaussian = m.rgbd_noise.Gaussian(StreamSeed(view_seed, 22), out.depth.data.size());
+  if (matching) {
+    render::ApplyStereoDepth(rc.depth, gaussian, StreamSeed(view_seed, 23),
+                             m.rgbd_cam.as_built.intrinsics.fx, clean, &out.depth);
+  } else {
+    render::ApplyDepthNoise(rc.depth, gaussian, &out.depth);
+  }
   f.rgb = std::move(out.rgb);
   f.depth = std::move(out.depth);
-  f.clusters = m.Truths(m.rgbd, scene, out.ids);
-  f.truth = Impl::WithImages(f.clusters.front(), std::move(out.ids), std::move(true_depth));
+  f.clusters = ViewTruths(m.rgbd_cam.as_built, scene, out.ids);
+  f.truth = WithViewImages(f.clusters.front(), std::move(out.ids), std::move(true_depth));
   return f;
 }
 
 CameraModel LitchiRig::LeftCamera() const { return impl_->left; }
 CameraModel LitchiRig::RightCamera() const { return impl_->right; }
-CameraModel LitchiRig::RightCameraAsBuilt() const { return impl_->right_as_built; }
+CameraModel LitchiRig::LeftCameraAsBuilt() const { return impl_->left_cam.as_built; }
+CameraModel LitchiRig::RightCameraAsBuilt() const { return impl_->right_cam.as_built; }
 
 std::vector<std::pair<ImageRgb8, ImageRgb8>> LitchiRig::RenderCalibrationViews(std::uint64_t seed) {
   Impl& m = *impl_;
   const StereoRigConfig& s = m.config.stereo;
   const CalibrationTargetConfig& b = s.calibration;
-  if (m.board_asset < 0) m.board_asset = m.stereo_renderer.AddAsset(Impl::CheckerboardAsset(b));
-  std::mt19937_64 rng(StreamSeed(seed, 0x626f6172 /* "boar" */));
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  // The rig's mid-point and the extent of the common view at the board's distance.
-  const Eigen::Vector3d mid = s.position + Eigen::Vector3d(0.5 * s.baseline, 0, 0);
-  const double half_w = 0.5 * s.width / s.fx * b.distance_m - 0.5 * s.baseline;
-  const double half_h = 0.5 * s.height / s.fy * b.distance_m;
-  const double side_w = (b.inner_cols + 3) * b.square_m, side_h = (b.inner_rows + 3) * b.square_m;
+  if (m.board_asset < 0) {
+    // The lab's board as printed and mounted (physical imaging: not quite flat, not quite to
+    // scale; an ideal board otherwise).
+    const BoardImperfection made =
+        m.left_cam.physical() ? DrawBoardImperfection(b, StreamSeed(m.rig_seed, kBoardStream))
+                              : BoardImperfection{};
+    m.board_asset = m.stereo_renderer.AddAsset(CheckerboardAsset(b, made));
+  }
   std::vector<std::pair<ImageRgb8, ImageRgb8>> views;
-  for (int i = 0; i < b.poses; ++i) {
-    // Board centre over a 3 x 3 pattern of the view (as far out as the board still fits), tilted
-    // about its horizontal and vertical axes and turned a little in its plane.
-    const double fx = std::max(0.0, half_w - 0.6 * side_w),
-                 fz = std::max(0.0, half_h - 0.6 * side_h);
-    const Eigen::Vector3d centre = mid + Eigen::Vector3d(fx * ((i % 3) - 1 + 0.3 * u(rng)),
-                                                         b.distance_m * (1.0 + 0.1 * u(rng)),
-                                                         fz * (((i / 3) % 3) - 1 + 0.3 * u(rng)));
-    const double tilt = b.max_tilt_deg * kPi / 180.0;
-    // Board frame -> world (a rotation): x to +x, y to +z, z (its face) towards the rig (-y).
-    const Eigen::Matrix3d facing = (Eigen::Matrix3d() << 1, 0, 0, 0, 0, -1, 0, 1, 0).finished();
-    const Eigen::Matrix3d R = (Eigen::AngleAxisd(tilt * u(rng), Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(tilt * u(rng), Eigen::Vector3d::UnitX()) *
-                               Eigen::AngleAxisd(0.1 * u(rng), Eigen::Vector3d::UnitY()))
-                                  .toRotationMatrix() *
-                              facing;
+  const std::vector<Eigen::Matrix4d> poses = BoardPoses(s, seed);
+  render::ExposureSetting setting;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
     render::DrawItem board;
     board.asset = m.board_asset;
-    board.X_WA = Eigen::Matrix4d::Identity();
-    board.X_WA.block<3, 3>(0, 0) = R * b.square_m;
-    board.X_WA.block<3, 1>(0, 3) = centre - R * Eigen::Vector3d(0.5 * side_w, 0.5 * side_h, 0.0);
+    board.X_WA = poses[i];
     render::RenderOutput l, r;
     const render::RenderRequest rgb_only{true, false, false, {}};
-    m.stereo_renderer.Render(m.left, 0.05, 50.0, {board}, m.lighting, rgb_only, &l);
-    m.stereo_renderer.Render(m.right_as_built, 0.05, 50.0, {board}, m.lighting, rgb_only, &r);
-    if (s.rgb_noise_std > 0.0) {
-      const std::size_t n = l.rgb.data.size();
-      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 31, i), n), &l.rgb);
-      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 32, i), n), &r.rgb);
+    const std::uint64_t k = i;
+    if (m.left_cam.physical()) {
+      // The board held in the lab, the backdrop behind it; the exposure set on the first view
+      // and kept (a lab fixes it before the series).
+      const std::vector<render::DrawItem> items = {board, m.Backdrop(b.distance_m + 1.0)};
+      const StillShot shot{&items,   &m.lighting, m.config.lighting.illuminance_lux,
+                           rgb_only, 0.05,        50.0};
+      l = ShootStill(m.left_cam, m.stereo_renderer, shot, m.stereo_noise, StreamSeed(seed, 31, k),
+                     i > 0, &setting);
+      r = ShootStill(m.right_cam, m.stereo_renderer, shot, m.stereo_noise, StreamSeed(seed, 32, k),
+                     true, &setting);
+    } else {
+      m.stereo_renderer.Render(m.left, 0.05, 50.0, {board}, m.lighting, rgb_only, &l);
+      m.stereo_renderer.Render(m.right_cam.as_built, 0.05, 50.0, {board}, m.lighting, rgb_only, &r);
+      if (s.camera.rgb_noise_std > 0.0) {
+        const std::size_t n = l.rgb.data.size();
+        render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 31, k), n), &l.rgb);
+        render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 32, k), n), &r.rgb);
+      }
     }
     views.emplace_back(std::move(l.rgb), std::move(r.rgb));
   }
   return views;
 }
 CameraModel LitchiRig::RgbdCamera() const { return impl_->rgbd; }
+
+RenderSize LitchiStereoRenderSize(const LitchiRigConfig& c) {
+  const StereoRigConfig& s = c.stereo;
+  const render::ColourCameraConfig& cam = s.camera;
+  if (!Physical(cam) || !cam.lens_distortion) return {s.width, s.height};
+  // The widest pinhole the tolerances can ask for: the most barrel k1 they allow, and room for
+  // the centre's and the decentering's shifts.
+  CameraIntrinsics k{s.width, s.height, s.fx, s.fy, 0.5 * (s.width - 1), 0.5 * (s.height - 1), {}};
+  k.distortion = cam.distortion;
+  k.distortion[0] -= 3.0 * s.tolerances.k1;
+  const CameraIntrinsics p = render::PinholeRenderIntrinsics(k);
+  const int margin = static_cast<int>(std::ceil(3.0 * s.tolerances.principal_point_px)) + 4;
+  return {p.width + 2 * margin, p.height + 2 * margin};
+}
+
+RenderSize LitchiRgbdRenderSize(const LitchiRigConfig& c) {
+  const LitchiRgbdConfig& r = c.rgbd;
+  CameraIntrinsics k = IntrinsicsFromHfov(r.width, r.height, r.hfov_deg);
+  k.distortion = r.camera.distortion;
+  const CameraIntrinsics p = LitchiPinhole(r.camera, k);
+  return {p.width, p.height};
+}
 void LitchiRig::SetRgbdPosition(const Eigen::Vector3d& position_W) {
-  impl_->rgbd.X_WC = LookingAlongY(position_W);
+  Impl& m = *impl_;
+  m.rgbd.X_WC = LookingAlongY(position_W);
+  m.rgbd_cam.nominal.X_WC = m.rgbd_cam.as_built.X_WC = m.rgbd_cam.pinhole.X_WC = m.rgbd.X_WC;
+}
+void LitchiRig::SetRgbdVelocity(const Eigen::Vector3d& velocity_W) {
+  impl_->rgbd_velocity = velocity_W;
 }
 std::size_t LitchiRig::LastTriangleCount() const { return impl_->last_triangles; }
 std::string LitchiRig::RendererDescription() const { return impl_->stereo_renderer.Description(); }

@@ -17,6 +17,57 @@ void CalibrationTargetConfig::Validate() const {
   InRange("poses", poses, 3, 200);
   InRange("distance_m", distance_m, 0.1, 50.0);
   InRange("max_tilt_deg", max_tilt_deg, 0.0, 60.0);
+  InRange("flatness_m", flatness_m, 0.0, 0.01);
+  InRange("print_scale", print_scale, 0.0, 0.05);
+}
+
+void StereoTolerancesConfig::Validate() const {
+  InRange("focal", focal, 0.0, 0.1);
+  InRange("principal_point_px", principal_point_px, 0.0, 100.0);
+  InRange("k1", k1, 0.0, 0.2);
+  InRange("decentering", decentering, 0.0, 0.01);
+  InRange("rotation_deg", rotation_deg, 0.0, 2.0);
+  InRange("translation_m", translation_m, 0.0, 0.01);
+}
+
+render::ColourCameraConfig StereoCameraDefaults() {
+  render::ColourCameraConfig c;
+  c.imager.pixel_um = 4.4;
+  c.imager.quantum_efficiency = 0.45;
+  c.imager.full_well_e = 9000.0;
+  c.imager.read_noise_e = 10.0;
+  c.imager.f_number = 4.0;
+  c.imager.lens_transmission = 0.9;
+  c.imager.max_gain = 16.0;
+  c.auto_exposure.min_ms = 0.02;
+  c.auto_exposure.max_ms = 16.0;  // 60 frames/s
+  c.psf_sigma_px = 0.5;
+  c.distortion = {-0.04, 0.0, 0.0, 0.0, 0.0};
+  return c;
+}
+
+render::ColourCameraConfig RgbdCameraDefaults() {
+  render::ColourCameraConfig c;
+  c.imager.pixel_um = 1.4;
+  c.imager.quantum_efficiency = 0.6;
+  c.imager.full_well_e = 4500.0;
+  c.imager.read_noise_e = 2.5;
+  c.imager.f_number = 2.0;
+  c.imager.lens_transmission = 0.9;
+  c.imager.max_gain = 16.0;
+  c.auto_exposure.min_ms = 0.1;
+  c.auto_exposure.max_ms = 30.0;
+  c.psf_sigma_px = 0.6;
+  c.distortion = {-0.0022, 0.0, 0.0, 0.0, 0.0};  // about 1 px at the corners
+  c.reports_distortion = false;
+  c.rolling_shutter_ms = 25.0;
+  return c;
+}
+
+render::DepthNoiseConfig RgbdDepthDefaults() {
+  render::DepthNoiseConfig d{true, 0.050, 87.0, 0.08, 0.001, 0.28, 10.0, 0.05};
+  d.model = render::DepthNoiseConfig::Model::kStereoMatching;
+  return d;
 }
 
 void StereoRigConfig::Validate() const {
@@ -28,8 +79,9 @@ void StereoRigConfig::Validate() const {
   Positive("baseline", baseline, 5.0);
   InRange("error_rotation_deg", error_rotation_deg, 0.0, 10.0);
   InRange("error_translation", error_translation, 0.0, 0.1);
-  InRange("rgb_noise_std", rgb_noise_std, 0.0, 50.0);
+  ValidateSection("tolerances", tolerances);
   ValidateSection("calibration", calibration);
+  camera.Validate();
 }
 
 void LitchiRgbdConfig::Validate() const {
@@ -37,7 +89,7 @@ void LitchiRgbdConfig::Validate() const {
   InRange("width", width, 16, 8192);
   InRange("height", height, 16, 8192);
   InRange("hfov_deg", hfov_deg, 10.0, 150.0);
-  InRange("rgb_noise_std", rgb_noise_std, 0.0, 50.0);
+  camera.Validate();
   ValidateSection("depth", depth);
 }
 

@@ -1,6 +1,7 @@
 // `silbench dataset`'s randomisation as scene keys: what a unit drew reloads its scene.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -47,6 +48,32 @@ TEST(DatasetTest, TubeDrawsAreSceneKeysThatReloadTheUnit) {
   ASSERT_EQ(c.rig.world.targets.list.size(), set["targets.list"].size());
   EXPECT_EQ(c.rig.world.targets.list[0].x, set["targets.list"][0]["x"].get<double>());
   EXPECT_EQ(c.rig.camera.exposure_ms, set["camera.exposure_ms"].get<double>());
+}
+
+// --set-file reaches the dataset's scene as it reaches every scene command's (it was read and
+// then ignored): a bad value in it is refused naming the key, a good one shows in the frames.
+TEST(DatasetTest, SetFileReachesTheScene) {
+  const std::string base = ScratchDir("dataset_set_file");
+  io::WriteFileAtomic(base + "/bad.yaml", "set:\n  camera.fps: -1\n");
+  std::string log;
+  EXPECT_EQ(Dataset(SourceDir() + "/scenes/tube_bench.yaml --images 2 --jobs 1 --set-file " + base +
+                        "/bad.yaml --out " + base + "/bad",
+                    &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("camera.fps"), std::string::npos) << log;
+  // 60 deg instead of 90: fx = 424 / tan(30 deg) = 734.4 px in every frame's camera.
+  io::WriteFileAtomic(base + "/hfov.yaml", "set:\n  camera.hfov_deg: 60\n");
+  ASSERT_EQ(
+      Dataset(SourceDir() + "/scenes/tube_bench.yaml --images 2 --jobs 1 --seed 3 --set-file " +
+                  base + "/hfov.yaml --out " + base +
+                  "/out --set dataset.frames_per_sequence=2"
+                  " --split 1,0,0",
+              &log),
+      0)
+      << log;
+  const json meta = json::parse(io::ReadFile(base + "/out/meta/00000_000.json"));
+  EXPECT_NEAR(meta.at("camera").at("fx").get<double>(), 424.0 / std::tan(M_PI / 6.0), 1e-6);
 }
 
 }  // namespace

@@ -283,5 +283,35 @@ TEST(PickingJobTest, CalibrationByProcedureMeasuresTheMountingError) {
   EXPECT_LT(err_p, 0.5 * err_n);
 }
 
+// The default rig as built (its tolerances and lenses, no extra mounting error): a calibration
+// contributes the systematic part of the 3D error, so the procedure's and the nominal
+// calibration's points differ, and the nominal one, which knows no tolerance, errs more.
+TEST(PickingJobTest, TheRigAsBuiltSeparatesProcedureFromNominalCalibration) {
+  silbench::bench::LitchiBenchConfig config = silbench::bench::LoadLitchiScene(kScene);
+  experiments::PickingJobOptions o;
+  o.clusters = 4;
+  o.method = "kmeans_harris";
+  std::ostringstream log;
+  const auto procedure = experiments::RunPickingJob(config, o, log);
+  config.picking.stereo_calibration = perception::StereoCalibrationSource::kNominal;
+  const auto nominal = experiments::RunPickingJob(config, o, log);
+  double err_p = 0, err_n = 0, apart = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < procedure.size(); ++i) {
+    if (!procedure[i].stereo_matched || !nominal[i].stereo_matched) continue;
+    err_p += procedure[i].err_m;
+    err_n += nominal[i].err_m;
+    apart += (Eigen::Vector3d(procedure[i].pred_x, procedure[i].pred_y, procedure[i].pred_z) -
+              Eigen::Vector3d(nominal[i].pred_x, nominal[i].pred_y, nominal[i].pred_z))
+                 .norm();
+    ++n;
+  }
+  ASSERT_GT(n, 0);
+  std::printf("3D error as built: procedure %.4f m, nominal %.4f m, points %.4f m apart (%d)\n",
+              err_p / n, err_n / n, apart / n, n);
+  EXPECT_GT(apart / n, 0.003);
+  EXPECT_LT(err_p, err_n);
+}
+
 }  // namespace
 }  // namespace silbench

@@ -166,14 +166,14 @@ TEST(PrepositionJobTest, BadInputExitsTwoAndWritesNothing) {
 
 TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   const std::string dir = ScratchDir("preposition_run");
-  const std::string args = kOrchard + " --views 1 --set picking.stereo_calibration=nominal";
+  // The lab's calibration by procedure (the default): the cameras as built have tolerances and
+  // lenses that the nominal geometry does not know (5 % relative error with it).
+  const std::string args = kOrchard + " --views 1";
   ASSERT_EQ(Preposition(args + " --out " + dir + "/a"), 0);
   ASSERT_EQ(Preposition(args + " --out " + dir + "/b"), 0);
   for (const char* f : {"clusters.csv", "table3.md", "fruits.csv"})
     EXPECT_EQ(ReadText(dir + "/a/" + f), ReadText(dir + "/b/" + f)) << f;
-  silbench::bench::SceneLoadOptions o;
-  o.overrides = {"picking.stereo_calibration=nominal"};
-  const auto config = silbench::bench::LoadLitchiScene(kOrchard, o);
+  const auto config = silbench::bench::LoadLitchiScene(kOrchard);
   experiments::PrepositionJobOptions opt;
   opt.views = 1;
   std::ostringstream log;
@@ -181,11 +181,13 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   const auto rows = experiments::RunPrepositionJob(config, opt, log, &fruits);
   std::map<std::string, double> m;
   for (const auto& [k, v] : experiments::PrepositionMetrics(rows)) m[k] = v;
-  // Seed 1's tree: every cluster in the left view found, those in both views paired; none
-  // mismatched; the distances within 3 % of the truth at 2.8 m.
+  // Seed 1's tree: most clusters in the left view found and paired (4 of 6 measured with the
+  // physical cameras: one at the image's edge is found as a fragment, one not matched in the
+  // right image; 5 of 6 with the ideal ones); none mismatched; the distances within 3 % of the
+  // truth at 2.8 m.
   EXPECT_GE(m["clusters"], 3);
-  EXPECT_GE(m["detected_rate"], 0.8);
-  EXPECT_GE(m["paired_rate"], 0.8);
+  EXPECT_GE(m["detected_rate"], 0.6);
+  EXPECT_GE(m["paired_rate"], 0.6);
   EXPECT_EQ(m["mismatched_pairs"], 0);
   EXPECT_GE(m["scored"], 3);
   EXPECT_LT(m["abs_err_m_max"], 0.09);

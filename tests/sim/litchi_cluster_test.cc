@@ -226,7 +226,10 @@ silbench::bench::LitchiBenchConfig WithAssets() {
 }
 
 TEST(LitchiRigTest, StereoAndRgbdViewsOfASettledCluster) {
-  const silbench::bench::LitchiBenchConfig c = WithAssets();
+  silbench::bench::LitchiBenchConfig c = WithAssets();
+  // The rig's nominal, rectified geometry: ideal stereo cameras (the physical ones' lenses and
+  // tolerances: tests/sim/litchi_cameras_test.cc).
+  c.rig.stereo.camera.imaging = render::Imaging::kIdeal;
   const ClusterSpec spec = GenerateCluster(c.world.cluster, 3);
   ClusterWorld world(c.world, spec, c.seed);
   ASSERT_TRUE(world.Settle().settled);
@@ -302,6 +305,30 @@ TEST(LitchiSceneTest, SceneFileHoldsTheDefaults) {
   EXPECT_EQ(f.rig.stereo.position, d.rig.stereo.position);
   EXPECT_EQ(f.rig.stereo.fx, d.rig.stereo.fx);
   EXPECT_EQ(f.rig.rgbd.depth.min_range, d.rig.rgbd.depth.min_range);
+  // The cameras' error sources, each camera's own defaults.
+  for (const auto& [file, def] : {std::pair{&f.rig.stereo.camera, &d.rig.stereo.camera},
+                                  std::pair{&f.rig.rgbd.camera, &d.rig.rgbd.camera}}) {
+    EXPECT_EQ(file->imaging, def->imaging);
+    EXPECT_EQ(file->exposure_mode, def->exposure_mode);
+    EXPECT_EQ(file->auto_exposure.max_ms, def->auto_exposure.max_ms);
+    EXPECT_EQ(file->imager.pixel_um, def->imager.pixel_um);
+    EXPECT_EQ(file->imager.full_well_e, def->imager.full_well_e);
+    EXPECT_EQ(file->imager.read_noise_e, def->imager.read_noise_e);
+    EXPECT_EQ(file->imager.f_number, def->imager.f_number);
+    EXPECT_EQ(file->psf_sigma_px, def->psf_sigma_px);
+    EXPECT_EQ(file->distortion, def->distortion);
+    EXPECT_EQ(file->reports_distortion, def->reports_distortion);
+    EXPECT_EQ(file->rgb_noise_std, def->rgb_noise_std);
+    EXPECT_EQ(file->bayer, def->bayer);
+  }
+  EXPECT_EQ(f.rig.stereo.tolerances.principal_point_px, d.rig.stereo.tolerances.principal_point_px);
+  EXPECT_EQ(f.rig.stereo.tolerances.translation_m, d.rig.stereo.tolerances.translation_m);
+  EXPECT_EQ(f.rig.stereo.calibration.flatness_m, d.rig.stereo.calibration.flatness_m);
+  EXPECT_EQ(f.rig.stereo.calibration.print_scale, d.rig.stereo.calibration.print_scale);
+  EXPECT_EQ(f.rig.rgbd.depth.model, d.rig.rgbd.depth.model);
+  EXPECT_EQ(f.rig.rgbd.depth.window_px, d.rig.rgbd.depth.window_px);
+  EXPECT_EQ(f.rig.rgbd.depth.flying_fraction, d.rig.rgbd.depth.flying_fraction);
+  EXPECT_EQ(f.rig.rgbd.depth.saturated_level, d.rig.rgbd.depth.saturated_level);
   EXPECT_EQ(f.picking.method.roi_height, d.picking.method.roi_height);
   EXPECT_EQ(f.picking.method.circle_radius, d.picking.method.circle_radius);
   EXPECT_EQ(f.picking.sgbm.p2, d.picking.sgbm.p2);

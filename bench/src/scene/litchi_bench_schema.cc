@@ -1,6 +1,7 @@
 // The litchi picking bench's scene schema: physics, cluster, orchard, settle, stereo, rgbd,
 // picking, preposition and fruit_track, one field table per section. Private to the scene loader
 // (scene_loader.cc reads the shared sections).
+#include "error_source_schema.h"
 #include "scene_schema.h"
 #include "yaml_reader.h"
 
@@ -269,27 +270,40 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
   }
   if (const YAML::Node n = root["stereo"]) {
     sim::StereoRigConfig& k = c->rig.stereo;
-    ReadFields(
-        r, n, "stereo",
-        {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
-         Num("fx", &k.fx), Num("fy", &k.fy), Num("baseline", &k.baseline),
-         Num("error_rotation_deg", &k.error_rotation_deg),
-         Num("error_translation", &k.error_translation), Num("rgb_noise_std", &k.rgb_noise_std)},
-        {"calibration"});
+    std::vector<Field> fields = {Vec("position", &k.position),
+                                 Int("width", &k.width),
+                                 Int("height", &k.height),
+                                 Num("fx", &k.fx),
+                                 Num("fy", &k.fy),
+                                 Num("baseline", &k.baseline),
+                                 Num("error_rotation_deg", &k.error_rotation_deg),
+                                 Num("error_translation", &k.error_translation)};
+    for (Field& f : ColourCameraFields(&k.camera)) fields.push_back(std::move(f));
+    ReadFields(r, n, "stereo", fields, {"calibration", "tolerances", "auto_exposure", "imager"});
+    ReadColourCameraSections(r, n, "stereo", &k.camera);
     if (const YAML::Node b = n["calibration"]) {
       sim::CalibrationTargetConfig& t = k.calibration;
       ReadFields(r, b, "stereo.calibration",
                  {Int("inner_cols", &t.inner_cols), Int("inner_rows", &t.inner_rows),
                   Num("square_m", &t.square_m), Int("poses", &t.poses),
-                  Num("distance_m", &t.distance_m), Num("max_tilt_deg", &t.max_tilt_deg)});
+                  Num("distance_m", &t.distance_m), Num("max_tilt_deg", &t.max_tilt_deg),
+                  Num("flatness_m", &t.flatness_m), Num("print_scale", &t.print_scale)});
+    }
+    if (const YAML::Node b = n["tolerances"]) {
+      sim::StereoTolerancesConfig& t = k.tolerances;
+      ReadFields(r, b, "stereo.tolerances",
+                 {Num("focal", &t.focal), Num("principal_point_px", &t.principal_point_px),
+                  Num("k1", &t.k1), Num("decentering", &t.decentering),
+                  Num("rotation_deg", &t.rotation_deg), Num("translation_m", &t.translation_m)});
     }
   }
   if (const YAML::Node n = root["rgbd"]) {
     sim::LitchiRgbdConfig& k = c->rig.rgbd;
-    ReadFields(r, n, "rgbd",
-               {Vec("position", &k.position), Int("width", &k.width), Int("height", &k.height),
-                Num("hfov_deg", &k.hfov_deg), Num("rgb_noise_std", &k.rgb_noise_std)},
-               {"depth"});
+    std::vector<Field> fields = {Vec("position", &k.position), Int("width", &k.width),
+                                 Int("height", &k.height), Num("hfov_deg", &k.hfov_deg)};
+    for (Field& f : ColourCameraFields(&k.camera)) fields.push_back(std::move(f));
+    ReadFields(r, n, "rgbd", fields, {"depth", "auto_exposure", "imager"});
+    ReadColourCameraSections(r, n, "rgbd", &k.camera);
     if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "rgbd.depth", &k.depth);
   }
   if (const YAML::Node n = root["lighting"]) ReadLighting(r, n, &c->rig.lighting);

@@ -158,7 +158,12 @@ void ReadDepth(YamlReader& r, const YAML::Node& n, const std::string& p,
              {Flag("noise", &d->enabled), Num("baseline", &d->baseline),
               Num("hfov_deg", &d->hfov_deg), Num("subpixel", &d->subpixel),
               Num("quantization", &d->quantization), Num("min_range", &d->min_range),
-              Num("max_range", &d->max_range), Num("edge_jump", &d->edge_jump)});
+              Num("max_range", &d->max_range), Num("edge_jump", &d->edge_jump),
+              Pick("model", &d->model,
+                   {{"iid", sim::render::DepthNoiseConfig::Model::kIid},
+                    {"stereo_matching", sim::render::DepthNoiseConfig::Model::kStereoMatching}}),
+              Int("window_px", &d->window_px), Num("flying_fraction", &d->flying_fraction),
+              Int("dark_level", &d->dark_level), Int("saturated_level", &d->saturated_level)});
 }
 
 void ReadSeed(YamlReader& r, const YAML::Node& root, std::uint64_t* seed) {

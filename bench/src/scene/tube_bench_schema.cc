@@ -92,15 +92,11 @@ void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
       {Vec("position", &k->position), Vec("look_at", &k->look_at), Vec("up", &k->up),
        Int("width", &k->width), Int("height", &k->height), Num("hfov_deg", &k->hfov_deg),
        Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
-       Pick("exposure_mode", &k->exposure_mode,
-            {{"auto", sim::render::ExposureMode::kAuto},
-             {"shutter_priority", sim::render::ExposureMode::kShutterPriority},
-             {"manual", sim::render::ExposureMode::kManual}}),
-       Num("exposure_ms", &k->exposure_ms), Num("gain", &k->gain),
-       Flag("lens_distortion", &k->lens_distortion), Coefficients("distortion", &k->distortion),
-       Flag("motion_blur", &k->motion_blur), Int("blur_subframes", &k->blur_subframes),
-       Num("blur_max_step_px", &k->blur_max_step_px), Num("rgb_noise_std", &k->rgb_noise_std),
-       Num("near", &k->near), Num("far", &k->far)},
+       ExposureModeField(&k->exposure_mode), Num("exposure_ms", &k->exposure_ms),
+       Num("gain", &k->gain), Flag("lens_distortion", &k->lens_distortion),
+       Coefficients("distortion", &k->distortion), Flag("motion_blur", &k->motion_blur),
+       Int("blur_subframes", &k->blur_subframes), Num("blur_max_step_px", &k->blur_max_step_px),
+       Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
       {"depth", "auto_exposure", "imager"});
   if (const YAML::Node d = n["depth"]) ReadDepth(r, d, "camera.depth", &k->depth);
   if (const YAML::Node a = n["auto_exposure"]) ReadAutoExposure(r, a, &k->auto_exposure);

@@ -29,8 +29,9 @@ class DatasetCommand final : public Command {
   int Run(bool tty) override {
     const std::optional<std::uint64_t> seed = scene_.Seed();
     options_.split = experiments::ParseSplit(split_);
+    // --set-file's entries first, then --set (as every scene command applies them).
     const experiments::DatasetScene scene =
-        experiments::LoadDatasetScene(scene_.scene, scene_.overrides, seed);
+        experiments::LoadDatasetScene(scene_.scene, scene_.LoadOptions().overrides, seed);
     options_.progress = tty;
     const auto outcome = experiments::RunDataset(scene, options_, std::cerr);
     const char* unit = scene.litchi ? (outcome.units == 1 ? "cluster" : "clusters")

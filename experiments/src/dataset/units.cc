@@ -357,10 +357,12 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
     std::vector<sim::ClusterSpec> look = u.stage->specs();
     const bench::LitchiBenchConfig c = RandomizeLitchi(scene, view_seed, u.centre, &look, &used);
     if (!renderers->stereo) {
-      renderers->stereo = std::make_unique<sim::render::Renderer>(
-          c.rig.stereo.width, c.rig.stereo.height, c.rig.gl_backend);
-      renderers->rgbd = std::make_unique<sim::render::Renderer>(c.rig.rgbd.width, c.rig.rgbd.height,
-                                                                c.rig.gl_backend);
+      const sim::RenderSize ss = sim::LitchiStereoRenderSize(c.rig),
+                            rs = sim::LitchiRgbdRenderSize(c.rig);
+      renderers->stereo =
+          std::make_unique<sim::render::Renderer>(ss.width, ss.height, c.rig.gl_backend);
+      renderers->rgbd =
+          std::make_unique<sim::render::Renderer>(rs.width, rs.height, c.rig.gl_backend);
     }
     sim::LitchiRig rig(c.rig, c.seed, renderers->stereo.get(), renderers->rgbd.get());
     (*unit_meta)["renderer"] = rig.RendererDescription();

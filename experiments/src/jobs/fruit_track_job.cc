@@ -229,6 +229,7 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
     const sim::LitchiScene scene = stage.Scene();
     rig->SetRgbdPosition(
         {centre.x() + k.span.min + k.speed * t, centre.y() - k.distance, k.height});
+    rig->SetRgbdVelocity({k.speed, 0.0, 0.0});  // the platform drives along the row
     const sim::RgbdFrame f = rig->RenderRgbd(
         scene, StreamSeed(s.info.seed, kFruitTrackStream, static_cast<std::uint64_t>(i)));
     SensorFrame frame;

@@ -416,10 +416,11 @@ std::vector<PrepositionRecord> RunPrepositionJob(const bench::LitchiBenchConfig&
   if (!o.out_dir.empty()) out = std::make_unique<io::StagedOutputDir>(o.out_dir);
   if (out && o.images) std::filesystem::create_directories(out->Path("images"));
   // One pair of renderers; each view builds its rig on them (the RGB-D camera moves per view).
-  sim::render::Renderer stereo_renderer(config.rig.stereo.width, config.rig.stereo.height,
+  const sim::RenderSize stereo_size = sim::LitchiStereoRenderSize(config.rig),
+                        rgbd_size = sim::LitchiRgbdRenderSize(config.rig);
+  sim::render::Renderer stereo_renderer(stereo_size.width, stereo_size.height,
                                         config.rig.gl_backend);
-  sim::render::Renderer rgbd_renderer(config.rig.rgbd.width, config.rig.rgbd.height,
-                                      config.rig.gl_backend);
+  sim::render::Renderer rgbd_renderer(rgbd_size.width, rgbd_size.height, config.rig.gl_backend);
   std::unique_ptr<perception::StereoRectifier> rectifier;
   if (config.picking.stereo_calibration == perception::StereoCalibrationSource::kProcedure) {
     sim::LitchiRig rig(config.rig, config.seed, &stereo_renderer, &rgbd_renderer);

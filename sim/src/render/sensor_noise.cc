@@ -19,6 +19,10 @@ void DepthNoiseConfig::Validate() const {
   check::InRange("min_range", min_range, 0.0, 100.0);
   check::InRange("max_range", max_range, min_range, 65.0);
   check::InRange("edge_jump", edge_jump, 0.0, 10.0);
+  check::InRange("window_px", window_px, 1, 31);
+  check::InRange("flying_fraction", flying_fraction, 0.0, 1.0);
+  check::InRange("dark_level", dark_level, 0, 255);
+  check::InRange("saturated_level", saturated_level, 1, 256);
 }
 
 namespace {

@@ -16,6 +16,7 @@
 #include "silbench/sim/litchi_rig_config.h"
 #include "silbench/sim/orchard.h"
 #include "silbench/sim/physics/litchi_cluster.h"
+#include "silbench/sim/render_size.h"
 
 namespace silbench::sim {
 
@@ -82,6 +83,7 @@ struct StereoFrame {
   ClusterViewTruth right_truth;
   // Every cluster of the scene, in its order (the first is left_truth without the images).
   std::vector<ClusterViewTruth> left_clusters, right_clusters;
+  double exposure_s = 0.0, gain = 1.0;  // the pair's setting (physical imaging; 0: ideal)
 };
 
 struct RgbdFrame {
@@ -90,7 +92,13 @@ struct RgbdFrame {
   CameraModel camera;
   ClusterViewTruth truth;                  // the first cluster's, with the view's images
   std::vector<ClusterViewTruth> clusters;  // every cluster's (the first without the images)
+  double exposure_s = 0.0, gain = 1.0;     // the colour imager's setting (0: ideal imaging)
 };
+
+// The renderers' sizes for a rig's cameras (shared renderers must have them): the image, padded
+// for the lens under physical imaging (the stereo pair's for its tolerances' widest lens).
+RenderSize LitchiStereoRenderSize(const LitchiRigConfig& config);
+RenderSize LitchiRgbdRenderSize(const LitchiRigConfig& config);
 
 class LitchiRig {
  public:
@@ -123,12 +131,18 @@ class LitchiRig {
   // The rectified stereo calibration (left camera; the right one is `baseline` to its right).
   CameraModel LeftCamera() const;
   CameraModel RightCamera() const;
-  CameraModel RightCameraAsBuilt() const;  // with the mounting error: what the images show
+  // The cameras as built (mounting error; with physical imaging also the tolerances and the
+  // lens distortion): what the images show.
+  CameraModel LeftCameraAsBuilt() const;
+  CameraModel RightCameraAsBuilt() const;
   CameraModel RgbdCamera() const;
   // Moves the RGB-D camera (still looking along +y) for the views that follow: a camera on a
   // platform driving along the row.
   // position_W in metres, not checked.
   void SetRgbdPosition(const Eigen::Vector3d& position_W);
+  // The RGB-D camera's velocity while it exposes (m/s, world; zero by default): a rolling shutter
+  // (rgbd.rolling_shutter_ms) exposes its rows from where the camera was then. Not checked.
+  void SetRgbdVelocity(const Eigen::Vector3d& velocity_W);
   std::size_t LastTriangleCount() const;
   std::string RendererDescription() const;
 

@@ -15,6 +15,7 @@
 
 #include "silbench/core/sensor_frame.h"
 #include "silbench/sim/physics/bench_world.h"
+#include "silbench/sim/render_size.h"
 #include "silbench/sim/tube_bench_rig_config.h"
 
 namespace silbench::sim {
@@ -60,11 +61,6 @@ struct RigFrame {
   FrameTruth truth;
 };
 
-// The size of the renderer a rig draws with (a renderer shared between rigs must have it): the
-// camera's image, padded under lens distortion (render/lens_warp.h).
-struct RenderSize {
-  int width = 0, height = 0;
-};
 // std::invalid_argument when the distortion needs a render over 8192 px (PinholeRenderIntrinsics).
 RenderSize TubeBenchRenderSize(const CameraConfig& camera);
 

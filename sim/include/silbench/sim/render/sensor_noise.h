@@ -26,8 +26,17 @@ struct DepthNoiseConfig {
   double min_range = 0.4;       // m; closer is invalid (0)
   double max_range = 6.0;       // m; farther is invalid (0)
   double edge_jump = 0.05;      // m; a pixel next to a jump larger than this is invalid; 0 = off
+  // kIid: the error drawn independently per pixel (the tube bench's D455, as before);
+  // kStereoMatching: a D435-class camera's (stereo_depth.h: correlated over the matching window,
+  // the stereo shadow and flying pixels at depth edges, holes on black and saturated surfaces).
+  enum class Model { kIid, kStereoMatching } model = Model::kIid;
+  int window_px = 9;             // the matching window in the depth image's pixels
+  double flying_fraction = 0.5;  // of the far pixels at a depth edge (not in the shadow)
+  int dark_level = 4;            // DN: colour pixels with every channel below it: no depth
+  int saturated_level = 250;     // DN: every channel at or above it: no depth
 
-  void Validate() const;  // ConfigError: baseline, hfov_deg, ...
+  // ConfigError: baseline, hfov_deg, ..., window_px, flying_fraction, dark_level, saturated_level
+  void Validate() const;
 };
 
 // Standard normal quantiles at (k + 0.5) / 4096.
