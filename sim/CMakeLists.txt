@@ -29,6 +29,8 @@ add_library(silbench_sim
   src/litchi_view_truth.cc
   src/calibration_board.cc
   src/orchard.cc
+  src/litchi_tree.cc
+  src/plant_assets.cc
   src/litchi_stage.cc
   src/physics_engine.cc)
 target_include_directories(silbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -9,6 +9,7 @@
 #include "calibration_board.h"
 #include "litchi_camera.h"
 #include "litchi_view_truth.h"
+#include "plant_assets.h"
 #include "silbench/core/config_error.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
@@ -62,6 +63,7 @@ struct LitchiRig::Impl {
   render::Lighting lighting;
   int fruit_asset[2] = {0, 0}, stem_asset[2] = {0, 0}, leaf_asset[2] = {0, 0},
       box_asset[2] = {0, 0};
+  int twig_asset[2] = {0, 0}, leaflet_asset[2] = {0, 0};  // a grown tree's (plant_assets.h)
   CameraModel left, right, rgbd;  // the nominal rectified pair; the RGB-D camera as it reports
   LitchiCamera left_cam, right_cam, rgbd_cam;  // each as built (litchi_camera.h)
   int board_asset = -1;  // the calibration checkerboard (stereo renderer), made on demand
@@ -70,6 +72,7 @@ struct LitchiRig::Impl {
   render::NoiseBank stereo_noise, rgbd_noise;
   std::size_t last_triangles = 0;
   std::size_t fruit_tris = 0, stem_tris = 0, leaf_tris = 0, box_tris = 0;
+  std::size_t twig_tris = 0, leaflet_tris = 0;
 
   static render::Asset Load(const LitchiRigConfig& c, const char* name) {
     return render::LoadGltfAsset((std::filesystem::path(c.assets_dir) / name).string());
@@ -107,6 +110,13 @@ struct LitchiRig::Impl {
       leaf_asset[i] = rs[i]->AddAsset(leaf);
       box_asset[i] = rs[i]->AddAsset(box);
     }
+    const render::Asset twig = TwigAsset(stem), leaflet = LeafletAsset(leaf);
+    for (int i = 0; i < 2; ++i) {
+      twig_asset[i] = rs[i]->AddAsset(twig);
+      leaflet_asset[i] = rs[i]->AddAsset(leaflet);
+    }
+    twig_tris = twig.TriangleCount();
+    leaflet_tris = leaflet.TriangleCount();
     fruit_tris = fruit.TriangleCount();
     stem_tris = stem.TriangleCount();
     leaf_tris = leaf.TriangleCount();
@@ -211,7 +221,8 @@ struct LitchiRig::Impl {
 
   // One cluster's fruits (ids from first_fruit_id), pedicels, stems (stem_id), branch, leaves.
   void ClusterItems(const PosedCluster& pc, int r, int first_fruit_id, std::uint16_t stem_id,
-                    bool shadow, std::size_t* leaves, std::vector<render::DrawItem>* items) {
+                    bool shadow, bool draw_branch, std::size_t* leaves,
+                    std::vector<render::DrawItem>* items) {
     const ClusterSpec& spec = *pc.spec;
     const ClusterSnapshot& pose = *pc.pose;
     const Eigen::Vector3d stem_color = spec.stem_color;
@@ -236,11 +247,13 @@ struct LitchiRig::Impl {
                             CylinderBetween(a - ext, b + ext, spec.segments[i].diameter),
                             stem_color, stem_id, stem_tris, shadow));
     }
-    items->push_back(
-        Item(stem_asset[r],
-             CylinderBetween(spec.anchor_W - 0.25 * spec.branch_direction_W,
-                             spec.anchor_W + 0.25 * spec.branch_direction_W, spec.branch_diameter),
-             spec.branch_color, kBranchInstanceId, stem_tris, shadow));
+    if (draw_branch) {
+      items->push_back(Item(
+          stem_asset[r],
+          CylinderBetween(spec.anchor_W - 0.25 * spec.branch_direction_W,
+                          spec.anchor_W + 0.25 * spec.branch_direction_W, spec.branch_diameter),
+          spec.branch_color, kBranchInstanceId, stem_tris, shadow));
+    }
     for (const LeafSpec& l : spec.leaves) {
       items->push_back(
           Item(leaf_asset[r], LeafMatrix(l), l.color, LeafId((*leaves)++), leaf_tris, shadow));
@@ -252,14 +265,30 @@ struct LitchiRig::Impl {
   void OrchardItems(const OrchardSpec& o, int r, bool shadow, std::size_t* leaves,
                     std::vector<render::DrawItem>* items) {
     for (const WoodSpec& w : o.wood) {
-      items->push_back(Item(stem_asset[r], CylinderBetween(w.p0_W, w.p1_W, w.diameter),
-                            o.wood_color, kBranchInstanceId, stem_tris, shadow));
+      // A grown tree's pieces overlap at their joints by half a diameter, so bends stay closed.
+      const Eigen::Vector3d ext =
+          o.shoots ? Eigen::Vector3d((w.p1_W - w.p0_W).normalized() * 0.5 * w.diameter)
+                   : Eigen::Vector3d::Zero();
+      // A grown tree's thin pieces (twigs, shoots, rachises) and its leaflets are low-poly.
+      const bool thin = o.shoots && w.diameter < 0.02;
+      items->push_back(Item(thin ? twig_asset[r] : stem_asset[r],
+                            CylinderBetween(w.p0_W - ext, w.p1_W + ext, w.diameter), o.wood_color,
+                            kBranchInstanceId, thin ? twig_tris : stem_tris, shadow));
     }
     for (const LeafSpec& l : o.leaflets) {
-      items->push_back(
-          Item(leaf_asset[r], LeafMatrix(l), l.color, LeafId((*leaves)++), leaf_tris, shadow));
+      items->push_back(Item(o.shoots ? leaflet_asset[r] : leaf_asset[r], LeafMatrix(l), l.color,
+                            LeafId((*leaves)++), o.shoots ? leaflet_tris : leaf_tris, shadow));
     }
     for (const BackgroundTree& t : o.background) {
+      for (const WoodSpec& w : t.wood) {
+        items->push_back(Item(twig_asset[r], CylinderBetween(w.p0_W, w.p1_W, w.diameter),
+                              o.wood_color, kSceneryInstanceId, twig_tris, false));
+      }
+      for (const LeafSpec& l : t.leaflets) {
+        items->push_back(Item(leaflet_asset[r], LeafMatrix(l), t.color, kSceneryInstanceId,
+                              leaflet_tris, false));
+      }
+      if (!t.wood.empty()) continue;  // grown: no trunk pole and blobs
       items->push_back(Item(stem_asset[r],
                             CylinderBetween(t.trunk.p0_W, t.trunk.p1_W, t.trunk.diameter),
                             o.wood_color, kSceneryInstanceId, stem_tris, false));
@@ -301,8 +330,11 @@ struct LitchiRig::Impl {
     int next_fruit = 1;
     std::size_t leaves = 0;
     for (std::size_t c = 0; c < scene.clusters.size(); ++c) {
+      // A grown tree's shoot holds the cluster; otherwise its own piece of branch is drawn.
+      const bool branch = scene.orchard == nullptr || !scene.orchard->shoots;
       ClusterItems(scene.clusters[c], r, next_fruit,
-                   static_cast<std::uint16_t>(kStemInstanceId + c), shadow, &leaves, &items);
+                   static_cast<std::uint16_t>(kStemInstanceId + c), shadow, branch, &leaves,
+                   &items);
       next_fruit += static_cast<int>(scene.clusters[c].pose->fruits.size());
     }
     if (next_fruit - 1 > kMaxSceneFruits) {

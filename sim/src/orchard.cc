@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "litchi_tree.h"
 #include "physics/sampling.h"
 #include "silbench/core/config_error.h"
 #include "silbench/core/random.h"
@@ -69,34 +70,6 @@ std::vector<Eigen::Vector3d> PlaceAnchors(const OrchardConfig& o, double spacing
   return out;
 }
 
-// A compound (paripinnate) leaf at `base` along `dir`: leaflet pairs along its rachis.
-void AddCompoundLeaf(const OrchardConfig& o, const ClusterConfig& c, const Eigen::Vector3d& base,
-                     const Eigen::Vector3d& dir, Sampler& s, std::vector<LeafSpec>* out) {
-  const int pairs = s.I(o.leaflet_pairs_min, o.leaflet_pairs_max);
-  const double length = s.U(o.leaflet_length);
-  Eigen::Vector3d e1, e2;
-  Basis(dir, &e1, &e2);
-  const double roll = s.U(-kPi, kPi);
-  const Eigen::Vector3d face = (std::cos(roll) * e1 + std::sin(roll) * e2).normalized();
-  const Eigen::Vector3d side = face.cross(dir).normalized();
-  const Eigen::Vector3d color = Vary(c.leaf_color, c.color_variation, s);
-  for (int k = 0; k < pairs; ++k) {
-    const Eigen::Vector3d at = base + dir * (0.35 * length * (k + 0.6));
-    for (int sign = -1; sign <= 1; sign += 2) {
-      LeafSpec l;
-      l.base_W = at;
-      const double a = Deg(s.U(40.0, 60.0));
-      l.direction_W = (std::cos(a) * dir + sign * std::sin(a) * side).normalized();
-      l.normal_W = Cone(face, Deg(s.U(0.0, 25.0)), s.U(-kPi, kPi));
-      l.normal_W = (l.normal_W - l.normal_W.dot(l.direction_W) * l.direction_W).normalized();
-      l.length = length * s.U(0.8, 1.1);
-      l.width = 0.33 * l.length;
-      l.color = color;
-      out->push_back(l);
-    }
-  }
-}
-
 void AddBackground(const OrchardConfig& o, const ClusterConfig& c, Sampler& s, OrchardSpec* spec) {
   for (int i = 0; i < o.background_trees; ++i) {
     BackgroundTree t;
@@ -115,6 +88,33 @@ void AddBackground(const OrchardConfig& o, const ClusterConfig& c, Sampler& s, O
     }
     t.color = Vary(0.75 * c.leaf_color, c.color_variation, s);
     spec->background.push_back(t);
+  }
+}
+
+// The grown tree (litchi_tree.h) with its clusters on their shoots, and a row of grown trees
+// behind it: fewer twigs, larger leaves (a level of detail for trees 3-9 m further away).
+void GrowOrchard(const OrchardConfig& o, const ClusterConfig& cluster, std::uint64_t seed,
+                 const std::vector<Eigen::Vector3d>& anchors, Sampler& s, OrchardSpec* spec) {
+  spec->shoots = true;
+  for (std::size_t i = 0; i < anchors.size(); ++i) {
+    ClusterConfig c = cluster;
+    c.anchor = anchors[i];
+    spec->cluster_seeds.push_back(StreamSeed(seed, kClusterSeedStream, i));
+    spec->clusters.push_back(GenerateCluster(c, spec->cluster_seeds.back()));
+  }
+  GrowLitchiTree(o, cluster, OrchardTreeShape(o), anchors, s, &spec->wood, &spec->leaflets);
+  for (int i = 0; i < o.background_trees; ++i) {
+    TreeShape t = OrchardTreeShape(o);
+    const Eigen::Vector3d shift(s.U(-7.0, 7.0), s.U(3.0, 9.0), 0.0);
+    t.crown_centre += shift;
+    t.crown_radii *= s.U(0.85, 1.15);
+    t.foot = Eigen::Vector3d(t.crown_centre.x(), t.crown_centre.y(), 0.0);
+    t.twig_fraction = 0.1;
+    t.leaf_scale = 3.0;
+    BackgroundTree b;
+    b.color = Vary(0.75 * cluster.leaf_color, cluster.color_variation, s);
+    GrowLitchiTree(o, cluster, t, {}, s, &b.wood, &b.leaflets);
+    spec->background.push_back(std::move(b));
   }
 }
 
@@ -187,6 +187,10 @@ OrchardSpec GenerateOrchard(const OrchardConfig& o, const ClusterConfig& cluster
   spec.sky_color = o.sky_color;
   spec.wood_color = o.wood_color;
   const std::vector<Eigen::Vector3d> anchors = PlaceAnchors(o, 2.0 * cluster.Reach(), s);
+  if (o.tree == OrchardTree::kGrown) {
+    GrowOrchard(o, cluster, seed, anchors, s, &spec);
+    return spec;
+  }
   // The trunk behind the crown's middle; each cluster's bearing twig climbs back from its anchor
   // to a scaffold branch that joins the trunk's top.
   const Eigen::Vector3d foot(o.crown_centre.x(), o.crown_centre.y() + 0.5 * o.crown_depth + 0.4,

@@ -214,5 +214,27 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   }
 }
 
+// The grown tree (orchard.tree: grown): its dome of leaves hides some clusters, but the clusters
+// on its face are found, paired and ranged as on the reference tree.
+TEST(PrepositionJobTest, AGrownTreeIsRangedToo) {
+  silbench::bench::SceneLoadOptions o;
+  o.overrides = {"orchard.tree=grown", "picking.stereo_calibration=nominal",
+                 "stereo.imaging=ideal"};
+  const auto config = silbench::bench::LoadLitchiScene(kOrchard, o);
+  experiments::PrepositionJobOptions opt;
+  opt.views = 1;
+  std::ostringstream log;
+  const auto rows = experiments::RunPrepositionJob(config, opt, log);
+  std::map<std::string, double> m;
+  for (const auto& [k, v] : experiments::PrepositionMetrics(rows)) m[k] = v;
+  std::printf("grown tree: detected %.3f, paired %.3f, mean error %.4f m over %.0f clusters\n",
+              m["detected_rate"], m["paired_rate"], m["abs_err_m_mean"], m["clusters"]);
+  // Measured: 3 of 6 detected, 2 paired (the classical detector is a colour threshold; the
+  // leaves hide or split the others).
+  EXPECT_GE(m["detected_rate"], 0.33);
+  EXPECT_GE(m["scored"], 1);
+  EXPECT_LT(m["rel_err_mean"], 0.03);
+}
+
 }  // namespace
 }  // namespace silbench

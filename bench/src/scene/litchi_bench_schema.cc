@@ -176,7 +176,9 @@ void ReadOrchard(YamlReader& r, const YAML::Node& n, sim::OrchardConfig* k) {
   k->enabled = true;
   ReadFields(
       r, n, "orchard",
-      {Anchors("anchors", &k->anchors), Int("clusters", &k->clusters),
+      {Pick("tree", &k->tree,
+            {{"sticks", sim::OrchardTree::kSticks}, {"grown", sim::OrchardTree::kGrown}}),
+       Anchors("anchors", &k->anchors), Int("clusters", &k->clusters),
        Vec("crown_centre", &k->crown_centre), Num("crown_width", &k->crown_width),
        Num("crown_height", &k->crown_height), Num("crown_depth", &k->crown_depth),
        Num("trunk_diameter", &k->trunk_diameter), Int("compound_leaves", &k->compound_leaves),

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <random>
 
+#include "silbench/core/config_error.h"  // Range
 #include "silbench/core/units.h"
 #include "silbench/sim/physics/physics_config.h"
 

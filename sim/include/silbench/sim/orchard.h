@@ -18,9 +18,16 @@
 
 namespace silbench::sim {
 
+// How the tree is made: grown (a trunk, curving scaffolds, laterals and twigs in a dome crown,
+// leaf rosettes at the twigs' tips, each cluster terminal on a leafy shoot; litchi_tree.h) or
+// sticks (straight poles from one point and horizontal twigs with leaves scattered over the
+// crown's face, the background trees ellipsoids: the tree as it was, kept as the reference).
+enum class OrchardTree { kSticks, kGrown };
+
 // The scene file's `orchard:` section.
 struct OrchardConfig {
   bool enabled = false;  // the scene has an orchard: section
+  OrchardTree tree = OrchardTree::kSticks;
   // Cluster anchors: the listed ones (orchard.anchors), else `clusters` drawn on the tree's
   // front face (within crown_width x crown_height around crown_centre, crown_depth deep).
   std::vector<Eigen::Vector3d> anchors;
@@ -46,11 +53,14 @@ struct WoodSpec {
   double diameter = 0.0;
 };
 
-// A background tree: a trunk and a crown of ellipsoid blobs (centre, radii), foliage-coloured.
+// A background tree: a trunk and a crown of ellipsoid blobs (centre, radii), foliage-coloured
+// (sticks), or a grown tree's wood and leaflets (grown; trunk and blobs unused).
 struct BackgroundTree {
   WoodSpec trunk;
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> blobs;
   Eigen::Vector3d color = Eigen::Vector3d::Ones();
+  std::vector<WoodSpec> wood;
+  std::vector<LeafSpec> leaflets;
 };
 
 struct OrchardSpec {
@@ -62,6 +72,7 @@ struct OrchardSpec {
   Eigen::Vector3d ground_color = Eigen::Vector3d::Ones();
   Eigen::Vector3d sky_color = Eigen::Vector3d::Ones();
   Eigen::Vector3d wood_color = Eigen::Vector3d::Ones();
+  bool shoots = false;  // grown: the clusters hang from the tree's shoots (no branch of their own)
 };
 
 // The tree of `seed`: its clusters (ClusterConfig's ranges; the anchor of each replaced by its
