@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -69,6 +70,9 @@ struct LitchiRig::Impl {
   int board_asset = -1;  // the calibration checkerboard (stereo renderer), made on demand
   std::uint64_t rig_seed = 0;
   Eigen::Vector3d rgbd_velocity = Eigen::Vector3d::Zero();  // m/s, the RGB-D camera's
+  // A video (SetRgbdVideo): the auto exposure's setting for the next frame, once metered.
+  bool rgbd_video = false;
+  std::optional<render::ExposureSetting> rgbd_exposure;
   render::NoiseBank stereo_noise, rgbd_noise;
   std::size_t last_triangles = 0;
   std::size_t fruit_tris = 0, stem_tris = 0, leaf_tris = 0, box_tris = 0;
@@ -462,11 +466,19 @@ RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_see
   if (m.rgbd_cam.physical()) {
     const StillShot shot{&items, &light,         m.config.lighting.illuminance_lux, {}, 0.05,
                          50.0,   m.rgbd_velocity};
-    render::ExposureSetting setting;
+    // A still view meters itself; a video's frame takes the setting the last frame left.
+    const bool metered = m.rgbd_video && m.rgbd_exposure.has_value();
+    render::ExposureSetting setting = metered ? *m.rgbd_exposure : render::ExposureSetting{};
     out = ShootStill(m.rgbd_cam, m.rgbd_renderer, shot, m.rgbd_noise, StreamSeed(view_seed, 21),
-                     false, &setting, matching ? &clean : nullptr);
+                     metered, &setting, matching || m.rgbd_video ? &clean : nullptr);
     f.exposure_s = setting.exposure_s;
     f.gain = setting.gain;
+    if (m.rgbd_video) {
+      const render::ColourCameraConfig& cc = rc.camera;
+      m.rgbd_exposure =
+          render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
+                               m.config.lighting.illuminance_lux, setting, render::MeanLevel(clean));
+    }
   } else {
     m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, light, {}, &out);
     if (matching) clean = out.rgb;
@@ -567,6 +579,10 @@ void LitchiRig::SetRgbdPosition(const Eigen::Vector3d& position_W) {
   Impl& m = *impl_;
   m.rgbd.X_WC = LookingAlongY(position_W);
   m.rgbd_cam.nominal.X_WC = m.rgbd_cam.as_built.X_WC = m.rgbd_cam.pinhole.X_WC = m.rgbd.X_WC;
+}
+void LitchiRig::SetRgbdVideo(bool video) {
+  impl_->rgbd_video = video;
+  impl_->rgbd_exposure.reset();
 }
 void LitchiRig::SetRgbdVelocity(const Eigen::Vector3d& velocity_W) {
   impl_->rgbd_velocity = velocity_W;

@@ -166,5 +166,21 @@ TEST(LitchiCamerasTest, ARollingShutterLeansAVerticalRodWhenTheCameraMoves) {
   EXPECT_NEAR(lean, expected, 0.25 * std::abs(expected) + 0.5);
 }
 
+// A video's auto exposure: the first frame meters itself as a still does (the same bytes), the
+// next ones take the setting the loop left, which holds while the scene's level stays within
+// the tolerance.
+TEST(LitchiCamerasTest, AVideosExposureFollowsFromFrameToFrame) {
+  Settled s = SettledCluster();
+  LitchiRig rig(s.config.rig, s.config.seed);
+  const RgbdFrame still = rig.RenderRgbd(s.spec, s.pose, s.truth, 1);
+  rig.SetRgbdVideo(true);
+  const RgbdFrame first = rig.RenderRgbd(s.spec, s.pose, s.truth, 1);
+  const RgbdFrame second = rig.RenderRgbd(s.spec, s.pose, s.truth, 2);
+  EXPECT_EQ(first.rgb.data, still.rgb.data);
+  EXPECT_EQ(second.exposure_s, first.exposure_s);
+  EXPECT_EQ(second.gain, first.gain);
+  EXPECT_GT(first.exposure_s, 0.0);
+}
+
 }  // namespace
 }  // namespace silbench::sim

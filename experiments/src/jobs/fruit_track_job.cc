@@ -223,6 +223,7 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
   s.info.frames = frames;
   const Eigen::Vector3d& centre = config.orchard.crown_centre;
   std::vector<char> seen_fruit(sim::kStemInstanceId, 0);
+  rig->SetRgbdVideo(true);  // one drive: the camera's exposure follows from frame to frame
   for (int i = 0; i < frames; ++i) {
     const double t = i / k.fps;
     stage.AdvanceTo(SecondsToSimTime(t));

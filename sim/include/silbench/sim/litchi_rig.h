@@ -143,6 +143,11 @@ class LitchiRig {
   // The RGB-D camera's velocity while it exposes (m/s, world; zero by default): a rolling shutter
   // (rgbd.rolling_shutter_ms) exposes its rows from where the camera was then. Not checked.
   void SetRgbdVelocity(const Eigen::Vector3d& velocity_W);
+  // true: the RGB-D views that follow are one video (physical imaging): the first meters its
+  // exposure on itself, each next one takes the setting the auto exposure left after the last
+  // (render/imager.h NextExposure), as a running camera's does, without a metering render.
+  // false (the default): every view is a still, metered on itself. Either call restarts.
+  void SetRgbdVideo(bool video);
   std::size_t LastTriangleCount() const;
   std::string RendererDescription() const;
 
