@@ -475,9 +475,9 @@ RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_see
     f.gain = setting.gain;
     if (m.rgbd_video) {
       const render::ColourCameraConfig& cc = rc.camera;
-      m.rgbd_exposure =
-          render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
-                               m.config.lighting.illuminance_lux, setting, render::MeanLevel(clean));
+      m.rgbd_exposure = render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
+                                             m.config.lighting.illuminance_lux, setting,
+                                             render::MeanLevel(clean));
     }
   } else {
     m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, light, {}, &out);
