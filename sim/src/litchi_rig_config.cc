@@ -30,15 +30,27 @@ void StereoTolerancesConfig::Validate() const {
   InRange("translation_m", translation_m, 0.0, 0.01);
 }
 
-render::ColourCameraConfig StereoCameraDefaults() {
+namespace {
+
+// A colour camera of this imager (pixel pitch, QE at 555 nm, full well, read noise) behind a
+// lens of this f-number (transmission 0.9), analog gain up to 16.
+render::ColourCameraConfig CameraOf(double pixel_um, double qe, double full_well_e,
+                                    double read_noise_e, double f_number) {
   render::ColourCameraConfig c;
-  c.imager.pixel_um = 4.4;
-  c.imager.quantum_efficiency = 0.45;
-  c.imager.full_well_e = 9000.0;
-  c.imager.read_noise_e = 10.0;
-  c.imager.f_number = 4.0;
+  c.imager.pixel_um = pixel_um;
+  c.imager.quantum_efficiency = qe;
+  c.imager.full_well_e = full_well_e;
+  c.imager.read_noise_e = read_noise_e;
+  c.imager.f_number = f_number;
   c.imager.lens_transmission = 0.9;
   c.imager.max_gain = 16.0;
+  return c;
+}
+
+}  // namespace
+
+render::ColourCameraConfig StereoCameraDefaults() {
+  render::ColourCameraConfig c = CameraOf(4.4, 0.45, 9000.0, 10.0, 4.0);
   c.auto_exposure.min_ms = 0.02;
   c.auto_exposure.max_ms = 16.0;  // 60 frames/s
   c.psf_sigma_px = 0.5;
@@ -47,14 +59,7 @@ render::ColourCameraConfig StereoCameraDefaults() {
 }
 
 render::ColourCameraConfig RgbdCameraDefaults() {
-  render::ColourCameraConfig c;
-  c.imager.pixel_um = 1.4;
-  c.imager.quantum_efficiency = 0.6;
-  c.imager.full_well_e = 4500.0;
-  c.imager.read_noise_e = 2.5;
-  c.imager.f_number = 2.0;
-  c.imager.lens_transmission = 0.9;
-  c.imager.max_gain = 16.0;
+  render::ColourCameraConfig c = CameraOf(1.4, 0.6, 4500.0, 2.5, 2.0);
   c.auto_exposure.min_ms = 0.1;
   c.auto_exposure.max_ms = 30.0;
   c.psf_sigma_px = 0.6;

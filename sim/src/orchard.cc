@@ -12,9 +12,6 @@ namespace silbench::sim {
 namespace {
 
 using check::Number;
-using detail::Basis;
-using detail::Cone;
-using detail::Deg;
 using detail::kPi;
 using detail::Sampler;
 using detail::Vary;
