@@ -133,7 +133,10 @@ fruit_track:
 dataset:                       # silbench dataset: one unit is a tree (all its clusters)
   camera: left                 # the large-FOV rig's left view (true depth)
   stem_class: true             # classes fruit, cluster, stem
-  views_per_cluster: 2         # views of each settled tree, each randomised
+  maturity_classes: false      # true: ripe_fruit, half_mature_fruit, cluster, stem (the shipped
+                               #   litchi model's classes, assets/models/README.md)
+  views_per_cluster: 8         # views of each settled tree, each randomised (a tree settles
+                               #   once: 8 views, 2.8 images/s on 2 cores; 2 views, ~1 image/s)
   randomize:
     distractors:
       enabled: false           # boxes do not grow in orchards; the canopy occludes

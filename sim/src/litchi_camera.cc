@@ -34,7 +34,13 @@ void LitchiCamera::Build(const CameraIntrinsics& lens, const RenderSize& render)
   pinhole.X_WC = as_built.X_WC;
   const bool same = k.width == lens.width && k.height == lens.height && !lens.HasDistortion() &&
                     k.cx == lens.cx && k.cy == lens.cy;
-  warp = same ? nullptr : std::make_shared<const render::LensWarp>(lens, k);
+  warped = !same;
+  warp_.reset();
+}
+
+const render::LensWarp& LitchiCamera::Warp() const {
+  if (!warp_) warp_ = render::SharedLensWarp(as_built.intrinsics, pinhole.intrinsics);
+  return *warp_;
 }
 
 namespace {
@@ -90,10 +96,11 @@ render::RenderOutput ShootStill(const LitchiCamera& cam, render::Renderer& rende
   DrawExposed(cam, renderer, shot, light, &drawn);
   render::ApplyPsf(c.psf_sigma_px, &drawn.rgb);
   render::RenderOutput out;
-  if (cam.warp) {
-    if (shot.request.rgb) cam.warp->Rgb(drawn.rgb, &out.rgb);
-    if (shot.request.depth) cam.warp->Depth(drawn.depth, &out.depth);
-    if (shot.request.ids) cam.warp->Ids(drawn.ids, &out.ids);
+  if (cam.warped) {
+    const render::LensWarp& warp = cam.Warp();
+    if (shot.request.rgb) warp.Rgb(drawn.rgb, &out.rgb);
+    if (shot.request.depth) warp.Depth(drawn.depth, &out.depth);
+    if (shot.request.ids) warp.Ids(drawn.ids, &out.ids);
   } else {
     out = std::move(drawn);
   }

@@ -24,13 +24,20 @@ struct LitchiCamera {
   CameraModel nominal;   // the design; its distortion is the nominal lens's when reported
   CameraModel as_built;  // what the images show (distortion included when formed through it)
   CameraModel pinhole;   // as_built's pose, the pinhole intrinsics it is rendered with
-  std::shared_ptr<const render::LensWarp> warp;  // null: the render is the image
+  bool warped = false;   // false: the render is the image
 
   // `lens`: the as-built lens intrinsics (distortion when the lens forms the images); `render`:
   // the renderer's size (at least the pinhole's; std::logic_error otherwise), the pinhole
   // centred in it.
   void Build(const CameraIntrinsics& lens, const RenderSize& render);
   bool physical() const { return config.imaging == render::Imaging::kPhysical; }
+  // The lens warp (when warped), built on first use: a rig's camera that takes no view (the
+  // stereo pair in a dataset of RGB-D views) never pays for undistorting its every pixel.
+  // Not thread-safe (a rig is used by one thread).
+  const render::LensWarp& Warp() const;
+
+ private:
+  mutable std::shared_ptr<const render::LensWarp> warp_;
 };
 
 // The pinhole intrinsics a lens needs (lens_warp.h), for physical imaging with distortion.

@@ -73,7 +73,8 @@ struct LitchiRig::Impl {
   // A video (SetRgbdVideo): the auto exposure's setting for the next frame, once metered.
   bool rgbd_video = false;
   std::optional<render::ExposureSetting> rgbd_exposure;
-  render::NoiseBank stereo_noise, rgbd_noise;
+  // The noise banks (millions of draws each), made when a camera first takes a view.
+  render::LazyNoiseBank stereo_noise, rgbd_noise;
   std::size_t last_triangles = 0;
   std::size_t fruit_tris = 0, stem_tris = 0, leaf_tris = 0, box_tris = 0;
   std::size_t twig_tris = 0, leaflet_tris = 0;
@@ -406,7 +407,7 @@ RgbdFrame LitchiRig::RenderRgbd(const ClusterSpec& spec, const ClusterSnapshot& 
   return RenderRgbd(OneCluster(spec, pose, truth), view_seed);
 }
 
-StereoFrame LitchiRig::RenderStereo(const LitchiScene& scene, std::uint64_t view_seed) {
+StereoFrame LitchiRig::RenderStereo(const LitchiScene& scene, std::uint64_t view_seed, bool right) {
   Impl& m = *impl_;
   const StereoRigConfig& s = m.config.stereo;
   StereoFrame f;
@@ -422,19 +423,22 @@ StereoFrame LitchiRig::RenderStereo(const LitchiScene& scene, std::uint64_t view
     // One exposure for both (the pair is triggered and set together), metered on the left.
     const StillShot shot{&items, &light, m.config.lighting.illuminance_lux, {}, 0.05, 50.0};
     render::ExposureSetting setting;
-    out_l = ShootStill(m.left_cam, m.stereo_renderer, shot, m.stereo_noise,
+    out_l = ShootStill(m.left_cam, m.stereo_renderer, shot, *m.stereo_noise,
                        StreamSeed(view_seed, 11), false, &setting);
-    out_r = ShootStill(m.right_cam, m.stereo_renderer, shot, m.stereo_noise,
-                       StreamSeed(view_seed, 12), true, &setting);
+    if (right) {
+      out_r = ShootStill(m.right_cam, m.stereo_renderer, shot, *m.stereo_noise,
+                         StreamSeed(view_seed, 12), true, &setting);
+    }
     f.exposure_s = setting.exposure_s;
     f.gain = setting.gain;
   } else {
     m.stereo_renderer.Render(m.left, 0.05, 50.0, items, light, {}, &out_l);
-    m.stereo_renderer.Render(m.right_cam.as_built, 0.05, 50.0, items, light, {}, &out_r);
+    if (right) m.stereo_renderer.Render(m.right_cam.as_built, 0.05, 50.0, items, light, {}, &out_r);
     const std::size_t n = out_l.rgb.data.size();
     if (s.camera.rgb_noise_std > 0.0) {
-      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 11), n), &out_l.rgb);
-      render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(view_seed, 12), n), &out_r.rgb);
+      render::ApplyRgbNoise(m.stereo_noise->RgbDn(StreamSeed(view_seed, 11), n), &out_l.rgb);
+      if (right)
+        render::ApplyRgbNoise(m.stereo_noise->RgbDn(StreamSeed(view_seed, 12), n), &out_r.rgb);
     }
   }
   f.disparity = Image<float>(s.width, s.height, 1);
@@ -445,9 +449,10 @@ StereoFrame LitchiRig::RenderStereo(const LitchiScene& scene, std::uint64_t view
   f.left = std::move(out_l.rgb);
   f.right = std::move(out_r.rgb);
   f.left_clusters = ViewTruths(m.left_cam.as_built, scene, out_l.ids);
-  f.right_clusters = ViewTruths(m.right_cam.as_built, scene, out_r.ids);
   f.left_truth =
       WithViewImages(f.left_clusters.front(), std::move(out_l.ids), std::move(out_l.depth));
+  if (!right) return f;
+  f.right_clusters = ViewTruths(m.right_cam.as_built, scene, out_r.ids);
   f.right_truth =
       WithViewImages(f.right_clusters.front(), std::move(out_r.ids), std::move(out_r.depth));
   return f;
@@ -469,7 +474,7 @@ RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_see
     // A still view meters itself; a video's frame takes the setting the last frame left.
     const bool metered = m.rgbd_video && m.rgbd_exposure.has_value();
     render::ExposureSetting setting = metered ? *m.rgbd_exposure : render::ExposureSetting{};
-    out = ShootStill(m.rgbd_cam, m.rgbd_renderer, shot, m.rgbd_noise, StreamSeed(view_seed, 21),
+    out = ShootStill(m.rgbd_cam, m.rgbd_renderer, shot, *m.rgbd_noise, StreamSeed(view_seed, 21),
                      metered, &setting, matching || m.rgbd_video ? &clean : nullptr);
     f.exposure_s = setting.exposure_s;
     f.gain = setting.gain;
@@ -483,12 +488,12 @@ RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_see
     m.rgbd_renderer.Render(m.rgbd, 0.05, 50.0, items, light, {}, &out);
     if (matching) clean = out.rgb;
     if (rc.camera.rgb_noise_std > 0.0) {
-      render::ApplyRgbNoise(m.rgbd_noise.RgbDn(StreamSeed(view_seed, 21), out.rgb.data.size()),
+      render::ApplyRgbNoise(m.rgbd_noise->RgbDn(StreamSeed(view_seed, 21), out.rgb.data.size()),
                             &out.rgb);
     }
   }
   DepthImage true_depth = out.depth;
-  const float* gaussian = m.rgbd_noise.Gaussian(StreamSeed(view_seed, 22), out.depth.data.size());
+  const float* gaussian = m.rgbd_noise->Gaussian(StreamSeed(view_seed, 22), out.depth.data.size());
   if (matching) {
     render::ApplyStereoDepth(rc.depth, gaussian, StreamSeed(view_seed, 23),
                              m.rgbd_cam.as_built.intrinsics.fx, clean, &out.depth);
@@ -535,17 +540,17 @@ std::vector<std::pair<ImageRgb8, ImageRgb8>> LitchiRig::RenderCalibrationViews(s
       const std::vector<render::DrawItem> items = {board, m.Backdrop(b.distance_m + 1.0)};
       const StillShot shot{&items,   &m.lighting, m.config.lighting.illuminance_lux,
                            rgb_only, 0.05,        50.0};
-      l = ShootStill(m.left_cam, m.stereo_renderer, shot, m.stereo_noise, StreamSeed(seed, 31, k),
+      l = ShootStill(m.left_cam, m.stereo_renderer, shot, *m.stereo_noise, StreamSeed(seed, 31, k),
                      i > 0, &setting);
-      r = ShootStill(m.right_cam, m.stereo_renderer, shot, m.stereo_noise, StreamSeed(seed, 32, k),
+      r = ShootStill(m.right_cam, m.stereo_renderer, shot, *m.stereo_noise, StreamSeed(seed, 32, k),
                      true, &setting);
     } else {
       m.stereo_renderer.Render(m.left, 0.05, 50.0, {board}, m.lighting, rgb_only, &l);
       m.stereo_renderer.Render(m.right_cam.as_built, 0.05, 50.0, {board}, m.lighting, rgb_only, &r);
       if (s.camera.rgb_noise_std > 0.0) {
         const std::size_t n = l.rgb.data.size();
-        render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 31, k), n), &l.rgb);
-        render::ApplyRgbNoise(m.stereo_noise.RgbDn(StreamSeed(seed, 32, k), n), &r.rgb);
+        render::ApplyRgbNoise(m.stereo_noise->RgbDn(StreamSeed(seed, 31, k), n), &l.rgb);
+        render::ApplyRgbNoise(m.stereo_noise->RgbDn(StreamSeed(seed, 32, k), n), &r.rgb);
       }
     }
     views.emplace_back(std::move(l.rgb), std::move(r.rgb));

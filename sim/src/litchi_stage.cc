@@ -1,7 +1,10 @@
 #include "silbench/sim/litchi_stage.h"
 
+#include <algorithm>
+#include <exception>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace silbench::sim {
 
@@ -17,6 +20,35 @@ struct LitchiStage::Impl {
   std::vector<SettleResult> settle;
   std::vector<ClusterSnapshot> poses;
   std::vector<ClusterTruth> truths;
+
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+  // fn(c) for every cluster c, cluster c on thread c mod T; the first exception (by cluster) is
+  // rethrown once all threads have finished.
+  template <typename Fn>
+  void ForEachCluster(std::size_t n, Fn&& fn) {
+    const std::size_t t = std::min<std::size_t>(n, static_cast<std::size_t>(threads));
+    if (t <= 1) {
+      for (std::size_t c = 0; c < n; ++c) fn(c);
+      return;
+    }
+    std::vector<std::exception_ptr> errors(n);
+    const auto run = [&](std::size_t first) {
+      for (std::size_t c = first; c < n; c += t) {
+        try {
+          fn(c);
+        } catch (...) {
+          errors[c] = std::current_exception();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t i = 1; i < t; ++i) pool.emplace_back(run, i);
+    run(0);
+    for (std::thread& th : pool) th.join();
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
 
   void RequireSettled(const char* what) const {
     if (worlds.empty())
@@ -50,17 +82,26 @@ LitchiStage::LitchiStage(const ClusterWorldConfig& world, std::uint64_t seed)
 
 LitchiStage::~LitchiStage() = default;
 
+void LitchiStage::SetThreads(int threads) {
+  if (threads < 1) throw std::invalid_argument("LitchiStage::SetThreads: at least 1 thread");
+  impl_->threads = threads;
+}
+
 const std::vector<SettleResult>& LitchiStage::Settle() {
   Impl& m = *impl_;
   if (!m.worlds.empty()) throw std::logic_error("LitchiStage::Settle() called twice");
   const std::size_t n = m.specs.size();
   m.poses.resize(n);
   m.truths.resize(n);
-  for (std::size_t c = 0; c < n; ++c) {
-    m.worlds.push_back(std::make_unique<ClusterWorld>(m.world_config, m.specs[c], m.seeds[c]));
-    m.settle.push_back(m.worlds.back()->Settle());
-    m.t0.push_back(m.worlds.back()->time());
-  }
+  std::vector<std::unique_ptr<ClusterWorld>> worlds(n);
+  m.settle.resize(n);
+  m.t0.resize(n);
+  m.ForEachCluster(n, [&](std::size_t c) {
+    worlds[c] = std::make_unique<ClusterWorld>(m.world_config, m.specs[c], m.seeds[c]);
+    m.settle[c] = worlds[c]->Settle();
+    m.t0[c] = worlds[c]->time();
+  });
+  m.worlds = std::move(worlds);
   m.TakePoses();
   return m.settle;
 }
@@ -73,7 +114,8 @@ void LitchiStage::Breeze(double force_std, double time_s) {
 void LitchiStage::AdvanceTo(SimTime since_settled) {
   Impl& m = *impl_;
   m.RequireSettled("AdvanceTo");
-  for (std::size_t c = 0; c < m.worlds.size(); ++c) m.worlds[c]->StepTo(m.t0[c] + since_settled);
+  m.ForEachCluster(m.worlds.size(),
+                   [&](std::size_t c) { m.worlds[c]->StepTo(m.t0[c] + since_settled); });
   m.TakePoses();
 }
 

@@ -39,31 +39,6 @@ Eigen::Matrix4d BoxAt(const Eigen::Vector3d& center, const Eigen::Vector3d& size
   return Scaled(X, size);
 }
 
-bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
-  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
-         a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
-}
-
-// A lens warp for the intrinsics, from the last few built in this process: building one
-// undistorts every pixel (tens of milliseconds), and the rigs of a worker (a sweep's passes, a
-// dataset's units) mostly share their camera. A LensWarp is immutable once built.
-std::shared_ptr<const render::LensWarp> SharedLensWarp(const CameraIntrinsics& lens,
-                                                       const CameraIntrinsics& pinhole) {
-  struct Entry {
-    CameraIntrinsics lens, pinhole;
-    std::shared_ptr<const render::LensWarp> warp;
-  };
-  static std::mutex mutex;
-  static std::deque<Entry> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  for (const Entry& e : cache) {
-    if (SameIntrinsics(e.lens, lens) && SameIntrinsics(e.pinhole, pinhole)) return e.warp;
-  }
-  if (cache.size() >= 4) cache.pop_front();
-  cache.push_back({lens, pinhole, std::make_shared<const render::LensWarp>(lens, pinhole)});
-  return cache.back().warp;
-}
-
 // The smallest band holding both (an empty band adds nothing).
 render::RowBand Hull(const render::RowBand& a, const render::RowBand& b) {
   if (a.end <= a.begin) return b;
@@ -165,7 +140,7 @@ struct TubeBenchRig::Impl {
     }
     if (shared) renderer.ClearAssets();
     if (camera.intrinsics.HasDistortion()) {
-      warp = SharedLensWarp(camera.intrinsics, render_camera.intrinsics);
+      warp = render::SharedLensWarp(camera.intrinsics, render_camera.intrinsics);
     }
     lighting = ToRenderLighting(c.lighting);
     if (c.lighting.shadows) lighting.shadow_receivers = ShadowReceivers(c);

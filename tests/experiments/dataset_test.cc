@@ -274,6 +274,45 @@ TEST(DatasetTest, OrchardTreesLabelEveryClusterAndRepeat) {
   EXPECT_EQ(meta["tree"], 0);
 }
 
+// Maturity classes (fruit-track's learned detector's): a fruit is ripe_fruit (0) exactly when the
+// tree's truth says mature, half_mature_fruit (1) otherwise; the cluster is class 2.
+TEST(DatasetTest, OrchardMaturityClassesFollowTheFruitsTruth) {
+  const std::string dir = ScratchDir("dataset_maturity") + "/out";
+  std::string log;
+  ASSERT_EQ(Dataset(SourceDir() +
+                        "/scenes/litchi_orchard.yaml --images 1 --jobs 1 --split 1,0,0"
+                        " --set orchard.clusters=3 --set orchard.compound_leaves=40"
+                        " --set cluster.half_mature_fraction=0.5 --set dataset.stem_class=false"
+                        " --set dataset.maturity_classes=true --out " +
+                        dir,
+                    &log),
+            0)
+      << log;
+  const std::string yaml = io::ReadFile(dir + "/data.yaml");
+  EXPECT_NE(yaml.find("0: \"ripe_fruit\"\n  1: \"half_mature_fruit\"\n  2: \"cluster\""),
+            std::string::npos)
+      << yaml;
+  int checked = 0;
+  CheckLabels(dir, 3, &checked);
+  const json meta = json::parse(io::ReadFile(dir + "/meta/00000_000.json"));
+  int ripe = 0, half = 0, clusters = 0;
+  for (const auto& o : meta["objects"]) {
+    if (o["status"] != "kept") continue;
+    if (o.contains("mature")) {
+      const bool mature = o["mature"].get<bool>();
+      EXPECT_EQ(o["class_id"].get<int>(), mature ? 0 : 1) << o.dump();
+      EXPECT_EQ(o["class"], mature ? "ripe_fruit" : "half_mature_fruit");
+      (mature ? ripe : half) += 1;
+    } else {
+      EXPECT_EQ(o["class_id"].get<int>(), 2) << o.dump();
+      ++clusters;
+    }
+  }
+  EXPECT_GT(ripe, 0);
+  EXPECT_GT(half, 0);
+  EXPECT_GE(clusters, 2);
+}
+
 // Same seed: byte-identical with 1 or 2 workers; another seed: different images.
 TEST(DatasetTest, SameSeedSameBytesWithAnyWorkerCount) {
   const std::string base = ScratchDir("dataset_determinism");

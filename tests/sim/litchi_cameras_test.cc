@@ -127,6 +127,25 @@ TEST(LitchiCamerasTest, APointNearTheCornerAppearsWhereTheLensProjectsIt) {
   EXPECT_GT((seen - *rig.LeftCamera().ProjectWorld(p_W)).norm(), 3.0);
 }
 
+// A left view alone (a dataset of the left camera) is the pair's left view, byte for byte, with
+// nothing drawn for the right camera; a second rig of the same seed (whose lens warps come from
+// the process's cache) draws the same.
+TEST(LitchiCamerasTest, TheLeftViewAloneIsThePairsLeftView) {
+  Settled s = SettledCluster();
+  LitchiRig rig(s.config.rig, s.config.seed);
+  const LitchiScene scene{{{&s.spec, &s.pose, &s.truth}}};
+  const StereoFrame both = rig.RenderStereo(scene, 5);
+  LitchiRig again(s.config.rig, s.config.seed);
+  const StereoFrame left = again.RenderStereo(scene, 5, /*right=*/false);
+  EXPECT_EQ(left.left.data, both.left.data);
+  EXPECT_EQ(left.left_truth.ids.data, both.left_truth.ids.data);
+  EXPECT_EQ(left.exposure_s, both.exposure_s);
+  EXPECT_TRUE(left.right.empty());
+  EXPECT_TRUE(left.right_clusters.empty());
+  ASSERT_FALSE(both.right.empty());
+  EXPECT_NE(both.right.data, both.left.data);
+}
+
 // The D435's rolling shutter: a vertical rod seen from a camera driving past leans, its lower
 // rows (exposed later) displaced against the motion by v t f / z; at rest it stands straight.
 TEST(LitchiCamerasTest, ARollingShutterLeansAVerticalRodWhenTheCameraMoves) {

@@ -82,6 +82,28 @@ TEST(LitchiStageTest, ABreezeMovesTheClustersOnTheirOwnClocks) {
   EXPECT_EQ(again.truths()[0].fruit_centres[0], stage.truths()[0].fruit_centres[0]);  // seeded
 }
 
+// The clusters' worlds step on several threads: the same settling and the same swaying, to the
+// bit, as on one.
+TEST(LitchiStageTest, ThreadsChangeNothing) {
+  const auto run = [](int threads) {
+    LitchiStage stage(Small(), Tree(4), 11);
+    stage.SetThreads(threads);
+    stage.Settle();
+    stage.Breeze(0.05, 0.5);
+    stage.AdvanceTo(SecondsToSimTime(0.5));
+    return stage.truths();
+  };
+  const std::vector<ClusterTruth> one = run(1), three = run(3);
+  ASSERT_EQ(one.size(), three.size());
+  ASSERT_GE(one.size(), 3u);
+  for (std::size_t c = 0; c < one.size(); ++c) {
+    EXPECT_EQ(one[c].fruit_centres, three[c].fruit_centres) << c;
+    EXPECT_EQ(one[c].picking_point_W, three[c].picking_point_W) << c;
+  }
+  LitchiStage stage(Small(), 1);
+  EXPECT_THROW(stage.SetThreads(0), std::invalid_argument);
+}
+
 TEST(LitchiStageTest, NothingMovesBeforeItSettles) {
   LitchiStage stage(Small(), 1);
   EXPECT_THROW(stage.AdvanceTo(0), std::logic_error);

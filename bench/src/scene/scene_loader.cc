@@ -267,6 +267,7 @@ void ReadDataset(YamlReader& r, const YAML::Node& n, DatasetConfig* d) {
              {"left", DatasetCamera::kLeft},
              {"right", DatasetCamera::kRight}}),
        Text("class_name", &d->class_name), Flag("stem_class", &d->stem_class),
+       Flag("maturity_classes", &d->maturity_classes),
        Int("frames_per_sequence", &d->frames_per_sequence), Int("frame_stride", &d->frame_stride),
        Int("views_per_cluster", &d->views_per_cluster),
        Num("min_visible_fraction", &d->min_visible_fraction),

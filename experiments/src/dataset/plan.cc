@@ -46,7 +46,9 @@ Plan MakePlan(const DatasetScene& scene, const DatasetOptions& o) {
   p.images_per_unit = p.renders_per_unit * static_cast<int>(p.variants.size());
   p.units = (o.images + p.images_per_unit - 1) / p.images_per_unit;
   if (p.litchi) {
-    p.class_names = {"fruit", "cluster"};
+    p.class_names = d.maturity_classes
+                        ? std::vector<std::string>{"ripe_fruit", "half_mature_fruit", "cluster"}
+                        : std::vector<std::string>{"fruit", "cluster"};
     if (d.stem_class) p.class_names.push_back("stem");
   } else {
     p.class_names = {d.class_name};

@@ -296,15 +296,18 @@ LitchiUnitScene SettleLitchiUnit(const bench::LitchiBenchConfig& base, std::uint
 }
 
 // One cluster's labels in a view: its fruits (class 0, track id = instance id), the cluster
-// (class 1: its fruits' pixels) and, with the stem class, its stems (class 2).
+// (class 1: its fruits' pixels) and, with the stem class, its stems (class 2); with maturity
+// classes ripe fruits 0, half-mature ones 1, and the cluster and stem one class further on.
 void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::ClusterViewTruth& vt,
                       const bench::LitchiBenchConfig& config, View* v) {
   const sim::ClusterTruth& truth = u.stage->truths()[c];
+  const int shift = config.dataset.maturity_classes ? 1 : 0;
   LabelObject cluster;
-  cluster.class_id = 1;
+  cluster.class_id = 1 + shift;
   for (const sim::FruitView& fv : vt.fruits) {
+    const bool mature = u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].mature;
     LabelObject fruit;
-    fruit.class_id = 0;
+    fruit.class_id = shift && !mature ? 1 : 0;
     fruit.track_id = vt.first_fruit_id + fv.fruit;
     fruit.ids = {static_cast<std::uint16_t>(vt.first_fruit_id + fv.fruit)};
     fruit.full_area_px = fv.projected_area_px;
@@ -317,7 +320,7 @@ void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::Cluste
         {"diameter_m", u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].diameter}};
     if (u.stage->orchard()) {
       t["cluster"] = c;
-      t["mature"] = u.stage->specs()[c].fruits[static_cast<std::size_t>(fv.fruit)].mature;
+      t["mature"] = mature;
     }
     v->truth.push_back(t);
   }
@@ -330,7 +333,7 @@ void AddClusterLabels(const LitchiUnitScene& u, std::size_t c, const sim::Cluste
   v->truth.push_back(t);
   if (config.dataset.stem_class) {
     LabelObject stem;
-    stem.class_id = 2;
+    stem.class_id = 2 + shift;
     stem.ids = {static_cast<std::uint16_t>(sim::kStemInstanceId + c)};
     v->objects.push_back(stem);
     v->truth.push_back(u.stage->orchard() ? json{{"cluster", c}} : json::object());
@@ -380,8 +383,8 @@ void RunLitchiUnit(const DatasetScene& scene, const Plan& plan, int unit, std::u
       v.ids = std::move(f.truth.ids);
       clusters = std::move(f.clusters);
     } else {
-      sim::StereoFrame f = rig.RenderStereo(ls, view_seed);
       const bool left = d.camera == bench::DatasetCamera::kLeft;
+      sim::StereoFrame f = rig.RenderStereo(ls, view_seed, /*right=*/!left);
       v.rgb = std::move(left ? f.left : f.right);
       v.camera = left ? f.left_camera : f.right_camera;
       sim::ClusterViewTruth& vt = left ? f.left_truth : f.right_truth;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -223,16 +224,10 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
   s.info.frames = frames;
   const Eigen::Vector3d& centre = config.orchard.crown_centre;
   std::vector<char> seen_fruit(sim::kStemInstanceId, 0);
-  rig->SetRgbdVideo(true);  // one drive: the camera's exposure follows from frame to frame
-  for (int i = 0; i < frames; ++i) {
-    const double t = i / k.fps;
-    stage.AdvanceTo(SecondsToSimTime(t));
-    const sim::LitchiScene scene = stage.Scene();
-    rig->SetRgbdPosition(
-        {centre.x() + k.span.min + k.speed * t, centre.y() - k.distance, k.height});
-    rig->SetRgbdVelocity({k.speed, 0.0, 0.0});  // the platform drives along the row
-    const sim::RgbdFrame f = rig->RenderRgbd(
-        scene, StreamSeed(s.info.seed, kFruitTrackStream, static_cast<std::uint64_t>(i)));
+  // Perception of frame i (detector, truth, tracker, drawing) runs on its own thread while the
+  // main thread steps and renders frame i + 1: each stage keeps its order, so the results are
+  // those of one thread.
+  const auto perceive = [&](int i, double t, const sim::RgbdFrame& f) {
     SensorFrame frame;
     frame.index = i;
     frame.t_capture = SecondsToSimTime(t);
@@ -260,7 +255,23 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
       io::WritePngRgb8(images->Path(name), DrawFrame(f.rgb, rec, s.tracks.back()));
     }
     s.frames.push_back(std::move(rec));
+  };
+  rig->SetRgbdVideo(true);  // one drive: the camera's exposure follows from frame to frame
+  std::future<void> perceiving;
+  for (int i = 0; i < frames; ++i) {
+    const double t = i / k.fps;
+    stage.AdvanceTo(SecondsToSimTime(t));
+    const sim::LitchiScene scene = stage.Scene();
+    rig->SetRgbdPosition(
+        {centre.x() + k.span.min + k.speed * t, centre.y() - k.distance, k.height});
+    rig->SetRgbdVelocity({k.speed, 0.0, 0.0});  // the platform drives along the row
+    sim::RgbdFrame f = rig->RenderRgbd(
+        scene, StreamSeed(s.info.seed, kFruitTrackStream, static_cast<std::uint64_t>(i)));
+    if (perceiving.valid()) perceiving.get();  // frame i - 1's perception (and its exception)
+    perceiving = std::async(std::launch::async,
+                            [&perceive, i, t, frame = std::move(f)] { perceive(i, t, frame); });
   }
+  if (perceiving.valid()) perceiving.get();
   return s;
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -148,6 +150,32 @@ void LensWarp::Ids(const IdImage& pinhole, IdImage* lens, int row_begin, int row
   for (std::size_t i = first; i < last; ++i) {
     lens->data[i] = pinhole.data[static_cast<std::size_t>(nearest_[i])];
   }
+}
+
+namespace {
+
+bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
+}
+
+}  // namespace
+
+std::shared_ptr<const LensWarp> SharedLensWarp(const CameraIntrinsics& lens,
+                                               const CameraIntrinsics& pinhole) {
+  struct Entry {
+    CameraIntrinsics lens, pinhole;
+    std::shared_ptr<const LensWarp> warp;
+  };
+  static std::mutex mutex;
+  static std::deque<Entry> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const Entry& e : cache) {
+    if (SameIntrinsics(e.lens, lens) && SameIntrinsics(e.pinhole, pinhole)) return e.warp;
+  }
+  if (cache.size() >= 6) cache.pop_front();  // a litchi rig's three cameras, twice
+  cache.push_back({lens, pinhole, std::make_shared<const LensWarp>(lens, pinhole)});
+  return cache.back().warp;
 }
 
 }  // namespace silbench::sim::render

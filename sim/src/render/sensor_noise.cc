@@ -156,12 +156,20 @@ void ApplyRgbNoise(const std::int8_t* dn, ImageRgb8* rgb) {
 NoiseBank::NoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn, bool q12)
     : gaussian_(size), dn_(size), q12_(q12 ? size : 0) {
   const float* table = GaussianTable();
+  // Each draw is one of the table's values: its DN and fixed-point forms are looked up, not
+  // rounded per draw (the same values, a bank of millions built in a fraction of the time).
+  std::vector<std::int8_t> dn_of(kTableSize);
+  std::vector<std::int16_t> q12_of(kTableSize);
+  for (std::size_t k = 0; k < kTableSize; ++k) {
+    // round(v + s g) = v + round(s g) for integer v: the RGB noise is kept in whole DN.
+    dn_of[k] =
+        static_cast<std::int8_t>(std::clamp(std::lround(rgb_std_dn * table[k]), -127L, 127L));
+    q12_of[k] = static_cast<std::int16_t>(std::lround(4096.0 * table[k]));  // |z| < 5
+  }
   ForEachTableIndex(run_seed, size, [&](std::size_t i, std::uint64_t idx) {
     gaussian_[i] = table[idx];
-    // round(v + s g) = v + round(s g) for integer v: the RGB noise is kept in whole DN.
-    dn_[i] =
-        static_cast<std::int8_t>(std::clamp(std::lround(rgb_std_dn * table[idx]), -127L, 127L));
-    if (q12) q12_[i] = static_cast<std::int16_t>(std::lround(4096.0 * table[idx]));  // |z| < 5
+    dn_[i] = dn_of[idx];
+    if (q12) q12_[i] = q12_of[idx];
   });
 }
 

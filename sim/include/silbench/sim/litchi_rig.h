@@ -116,7 +116,9 @@ class LitchiRig {
 
   // `view_seed` draws the image noise. The scene has at least one cluster, at most
   // kMaxSceneClusters with kMaxSceneFruits fruits together (std::invalid_argument).
-  StereoFrame RenderStereo(const LitchiScene& scene, std::uint64_t view_seed);
+  // Without `right` only the left view is drawn (the right image, truths and clusters stay
+  // empty); the left one is the same as with it.
+  StereoFrame RenderStereo(const LitchiScene& scene, std::uint64_t view_seed, bool right = true);
   RgbdFrame RenderRgbd(const LitchiScene& scene, std::uint64_t view_seed);
   // One cluster in front of the lab's backdrop.
   StereoFrame RenderStereo(const ClusterSpec& spec, const ClusterSnapshot& pose,

@@ -35,9 +35,13 @@ class LitchiStage {
   LitchiStage(const LitchiStage&) = delete;
   LitchiStage& operator=(const LitchiStage&) = delete;
 
-  // Releases each cluster in its own world, in order, and lets it settle
-  // (ClusterWorld::Settle); the poses and truths are then the settled ones. Once only
-  // (std::logic_error otherwise).
+  // The clusters' worlds are independent: Settle and AdvanceTo step them on up to `threads`
+  // threads (default: the machine's cores), each world on one thread from start to end, so the
+  // results do not depend on the count. At least 1 (std::invalid_argument).
+  void SetThreads(int threads);
+
+  // Releases each cluster in its own world and lets it settle (ClusterWorld::Settle); the poses
+  // and truths are then the settled ones. Once only (std::logic_error otherwise).
   const std::vector<SettleResult>& Settle();
   // From now on a breeze blows on every cluster (ClusterWorld::Breeze). After Settle.
   // Before Settle, this, AdvanceTo, all_settled and Scene throw std::logic_error.

@@ -123,7 +123,10 @@ struct DatasetAugmentation {
 struct DatasetConfig {
   DatasetCamera camera = DatasetCamera::kRgbd;  // tube: rgbd; litchi: also the stereo rig's
   std::string class_name = "tube";              // tube bench: the label's class name (e.g. trunk)
-  bool stem_class = false;       // litchi: also label the main stem and stalks as "stem"
+  bool stem_class = false;  // litchi: also label the main stem and stalks as "stem"
+  // litchi: fruits as two classes by maturity, ripe_fruit (0) and half_mature_fruit (1), then
+  // cluster and stem (the classes of fruit-track's learned detector); false: one fruit class.
+  bool maturity_classes = false;
   int frames_per_sequence = 16;  // tube: dataset frames per simulated run (one MOT sequence)
   int frame_stride = 3;          // tube: camera frames from one dataset frame to the next
   int views_per_cluster = 2;     // litchi: views rendered of each settled cluster

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "silbench/core/camera_model.h"
@@ -51,5 +52,12 @@ class LensWarp {
   // Per lens row, the first and last pinhole row any of its samples reads.
   std::vector<std::int32_t> src_row_lo_, src_row_hi_;
 };
+
+// A lens warp for the intrinsics, from the last few built in this process (thread-safe): building
+// one undistorts every pixel (tens of milliseconds at 848x480, a quarter of a second at
+// 1600x1200), and the rigs of a worker (a sweep's passes, a dataset's views) mostly share their
+// cameras. A LensWarp is immutable once built.
+std::shared_ptr<const LensWarp> SharedLensWarp(const CameraIntrinsics& lens,
+                                               const CameraIntrinsics& pinhole);
 
 }  // namespace silbench::sim::render

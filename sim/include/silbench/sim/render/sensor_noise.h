@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "silbench/core/image.h"
@@ -61,6 +62,26 @@ class NoiseBank {
   std::vector<float> gaussian_;
   std::vector<std::int8_t> dn_;
   std::vector<std::int16_t> q12_;
+};
+
+// A NoiseBank made when first asked for (a rig's camera that takes no view never pays for its
+// millions of draws); the same bank as built at once. Not thread-safe.
+class LazyNoiseBank {
+ public:
+  LazyNoiseBank(std::uint64_t run_seed, std::size_t size, double rgb_std_dn, bool q12)
+      : run_seed_(run_seed), size_(size), rgb_std_dn_(rgb_std_dn), q12_(q12) {}
+  const NoiseBank& operator*() {
+    if (!bank_) bank_ = std::make_unique<NoiseBank>(run_seed_, size_, rgb_std_dn_, q12_);
+    return *bank_;
+  }
+  const NoiseBank* operator->() { return &**this; }
+
+ private:
+  std::uint64_t run_seed_;
+  std::size_t size_;
+  double rgb_std_dn_;
+  bool q12_;
+  std::unique_ptr<NoiseBank> bank_;
 };
 
 // Applies range limits, and when config.enabled, edge invalidation, noise and quantisation.

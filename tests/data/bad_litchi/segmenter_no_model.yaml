@@ -1,5 +1,0 @@
-bench: litchi
-assets_dir: ../../../assets
-picking:
-  segmenter:
-    kind: onnx
