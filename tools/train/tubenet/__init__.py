@@ -11,6 +11,16 @@ The modules, in the order a training run uses them:
     export       ONNX export for OpenCV 4.6, cv2.dnn check and timing, digests
     train        EMA, optimiser, schedule, the epoch loop and the run folder's files
 
+The instance segmenter (tools/train/train_segmenter.py, eval_seg_onnx.py) adds:
+
+    seg_data     several datasets' objects and masks (meta/*.json + masks/*.png), eval truth
+    seg_dataset  its training stream: jittered letterbox, biased crops, stride-4 mask targets
+    seg_model    TubeSegNet: TubeNet + prototypes + mask coefficients (YOLOv8-seg layout)
+    seg_loss     box/class loss (multi-class, flagged ignored) + YOLOv8-style mask loss
+    seg_eval     decoding as perception's onnx_segmenter.cc, box and mask AP per class
+    seg_export   two-output ONNX export, cv2.dnn check and timing
+    seg_train    its trainer, epoch loop, log and exports
+
 The entry points are tools/train/train_detector.py and tools/train/eval_onnx.py.
 """
 import os

@@ -56,12 +56,15 @@ def cxcywh_to_xyxy(b):
 
 
 @torch.no_grad()
-def assign(scores, boxes, grid, stride, gt, gt_mask, topk=10, alpha=0.5, beta=6.0, radius=1.5):
+def assign(scores, boxes, grid, stride, gt, gt_mask, topk=10, alpha=0.5, beta=6.0, radius=1.5,
+           return_index=False):
     """Task-aligned top-k assignment (see the module docstring).
 
     scores [B, N, C] sigmoid, boxes [B, N, 4] xyxy (both detached), grid [N, 2] anchor centres,
     stride [N], gt [B, M, 5] (cls, xyxy), gt_mask [B, M].
-    Returns target boxes [B, N, 4], target scores [B, N, C], foreground mask [B, N]."""
+    Returns target boxes [B, N, 4], target scores [B, N, C], foreground mask [B, N], and with
+    return_index also the index [B, N] of each anchor's ground-truth row (the segmenter's mask
+    loss needs it; meaningful where the mask is set)."""
     B, N, C = scores.shape
     M = gt.shape[1]
     gcls, gbox = gt[..., 0].long(), gt[..., 1:]
@@ -89,6 +92,8 @@ def assign(scores, boxes, grid, stride, gt, gt_mask, topk=10, alpha=0.5, beta=6.
     iou_pos = iou * pos
     norm = (align * iou_pos.amax(-1, keepdim=True) / (align.amax(-1, keepdim=True) + 1e-9)).amax(1)
     tscore = F.one_hot(tcls.clamp(0, C - 1), C).float() * (norm * fg)[..., None]
+    if return_index:
+        return tbox, tscore, fg, gi
     return tbox, tscore, fg
 
 

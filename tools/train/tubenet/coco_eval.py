@@ -50,15 +50,16 @@ def iou_matrix(a, b, crowd=None):
     return inter / np.maximum(union, 1e-12)
 
 
-def match_image(det, det_score, gt, ignore, crowd, thrs):
+def match_image(det, det_score, gt, ignore, crowd, thrs, iou_fn=iou_matrix):
     """COCO evaluateImg for one image and one class: greedy by descending score; each det takes
     the best-IoU still-free GT with IoU >= t, preferring non-ignored GTs; crowd GTs can absorb any
     number of dets. Returns det matched [T, D] bool, det ignored [T, D] bool, gt matched [T, G]
-    (GT order as given), dets sorted by score (order indices)."""
+    (GT order as given), dets sorted by score (order indices). iou_fn(det rows, gt rows, crowd)
+    gives the IoU matrix (boxes by default; the segmenter's evaluation passes mask IoU)."""
     order = np.argsort(-det_score, kind='mergesort')
     det = det[order]
     gorder = np.argsort(ignore, kind='mergesort')   # non-ignored first
-    ious = iou_matrix(det, gt[gorder], crowd[gorder])
+    ious = iou_fn(det, gt[gorder], crowd[gorder])
     ig, cr = ignore[gorder], crowd[gorder]
     T, D, G = len(thrs), len(det), len(gt)
     dtm = np.zeros((T, D), bool)

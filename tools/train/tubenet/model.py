@@ -144,8 +144,8 @@ class TubeNet(nn.Module):
             nn.init.constant_(h.wh.bias, math.log(2.0))  # initial boxes 2 strides wide
             nn.init.normal_(h.wh.weight, std=0.01)
 
-    def raw(self, x):
-        """Returns xy offsets [B, 2, N], log-sizes [B, 2, N], class logits [B, nc, N]."""
+    def features(self, x):
+        """Backbone + neck: (stride-4 stem feature, neck features at strides 8, 16, 32)."""
         x = self.stem(x)
         p4 = self.s4(x)
         p8 = self.s8(p4)
@@ -154,6 +154,11 @@ class TubeNet(nn.Module):
         f16 = self.n16(torch.cat([self.up(p32), p16], 1))
         f8 = [self.up(f16), p8] + ([self.detail(p4)] if self.detail is not None else [])
         f8 = self.n8(torch.cat(f8, 1))
+        return p4, f8, f16, p32
+
+    def raw(self, x):
+        """Returns xy offsets [B, 2, N], log-sizes [B, 2, N], class logits [B, nc, N]."""
+        _, f8, f16, p32 = self.features(x)
         xys, whs, cls = [], [], []
         for head, f, n in zip(self.heads, (f8, f16, p32), self.sizes):
             a, b, c = head(f)

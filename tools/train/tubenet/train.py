@@ -166,16 +166,17 @@ class Trainer:
 class TrainLog:
     """train_log.csv: one row per epoch (val columns when evaluated) and a final val row."""
 
-    def __init__(self, path):
+    def __init__(self, path, fields=None):
         self.path = path
+        self.fields = fields or LOG_FIELDS
         with open(path, 'w', newline='') as f:
-            csv.DictWriter(f, LOG_FIELDS).writeheader()
+            csv.DictWriter(f, self.fields).writeheader()
 
     def write(self, row):
         """Appends a row; floats with 6 significant digits, missing columns empty."""
         with open(self.path, 'a', newline='') as f:
-            csv.DictWriter(f, LOG_FIELDS).writerow({k: (f'{v:.6g}' if isinstance(v, float) else v)
-                                                    for k, v in row.items()})
+            csv.DictWriter(f, self.fields).writerow({k: (f'{v:.6g}' if isinstance(v, float) else v)
+                                                     for k, v in row.items()})
 
 
 def val_columns(m):
