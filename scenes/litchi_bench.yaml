@@ -57,6 +57,8 @@ settle:
   solver_iterations: 100       # Bullet solver iterations per step for the final hold
   coarse_iterations: 20        # while the cluster still swings (0: solver_iterations throughout)
   refine_energy: 2.5e-4        # J; below this mean kinetic energy the full iterations take over
+  breeze_iterations: 100       # while a breeze sways the settled cluster (fruit-track); fewer
+                               #   soften the chains (20: the fruits sag ~2 cm, 50: ~5 mm)
 
 stereo:                        # MV-EM200C pair, 16 mm lenses, parallel axes (papers 002/003)
   position: [-0.055, -1.0, 1.30]   # left camera; the right one is `baseline` to its right
@@ -189,12 +191,15 @@ picking:                       # the paper gives no constants; these are ours
   normals_line_height: 0.25    # the line P lies on, x H above the box (0.25 measured best here)
   normals_alpha: 0.05          # Shapiro-Wilk significance: below it, type B
   normals_min_normals: 8
-  # The normals method's per-fruit masks: the classical split of the cluster's region, or a
-  # YOLOv8-seg / YOLO11-seg model's instance masks (an ONNX export OpenCV 4.6 reads), e.g.
+  # The normals method's per-fruit masks (and pre-positioning's RGB-D fruits): a YOLOv8-seg /
+  # YOLO11-seg model's instance masks (an ONNX export OpenCV 4.6 reads; with no model: the
+  # shipped litchi model's fruits, assets/models/README.md), or `kind: classical`, the classical
+  # split of the cluster's region. Your own, e.g.
   #   segmenter: {kind: onnx, model: fruit_seg.onnx, input_size: 640, classes: [0],
   #               conf_thresh: 0.25, nms_thresh: 0.7, mask_threshold: 0.5}
   segmenter:
-    kind: classical
+    kind: onnx
+    conf_thresh: 0.25
   # Which stereo calibration matching and triangulation use: `procedure` (the lab's routine on
   # the board of stereo.calibration: rectification and Q estimated by OpenCV, with its residual
   # errors) or `nominal` (the rig's ideal geometry, which knows no mounting error).

@@ -57,8 +57,10 @@ lighting:                      # an orchard under the sun
   shadows: true                # the tree and its clusters shade the ground
 
 preposition:
-  detector:                    # classical: red closed into one region per cluster; or
-    kind: classical            #   kind: onnx with model: a cluster detector's .onnx
+  detector:                    # onnx: the shipped litchi model's clusters (class 2) when no
+    kind: onnx                 #   model is named (assets/models/README.md), or your cluster
+    conf_thresh: 0.3           #   detector's .onnx with model:; classical: red closed into
+    # one region per cluster with the keys below (scenes/reference/litchi_classical_perception.yaml)
     hue_min: 170               # OpenCV hue 0..180, wrapping through 0
     hue_max: 12
     sat_min: 90
@@ -100,9 +102,11 @@ fruit_track:
   breeze_time: 1.0             # s
   min_visibility: 0.25         # fruits less visible are distractors (neither hit nor miss)
   score_thresholds: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]   # Table 3's rows
-  detector:                    # classical: ripe fruit in this red range (class 0), half-mature
-    kind: classical            #   in half_mature's (class 1), split fruit by fruit; or kind: onnx
-    hue_min: 170               #   with model: a fruit detector (class 0 ripe, 1 half-mature)
+  detector:                    # onnx: the shipped litchi model's fruits (class 0 ripe, 1 half-
+    kind: onnx                 #   mature) when no model is named, or your fruit detector with
+    # model:; classical: ripe fruit in this red range (class 0), half-mature in half_mature's
+    # (class 1), split fruit by fruit (scenes/reference/litchi_classical_perception.yaml)
+    hue_min: 170
     hue_max: 12
     sat_min: 130               # the fruit ~200, the wood and the ground ~85
     sat_max: 255

@@ -251,7 +251,7 @@ std::vector<Detection> DecodeYoloOutput(const float* data, const OutputLayout& l
   // Element r of anchor j.
   const auto at = [&](int j, int r) -> double {
     return v8 ? data[static_cast<std::size_t>(r) * n + j]
-              : data[static_cast<std::size_t>(j) * (5 + nc) + r];
+              : data[static_cast<std::size_t>(j) * (5 + nc + layout.mask_rows) + r];
   };
   const int first_class = v8 ? 4 : 5;
   std::vector<Detection> out;
@@ -317,6 +317,20 @@ OnnxDetector::OnnxDetector(const OnnxDetectorConfig& config)
     }
   }
   if (net_->output_name.empty()) throw fail(why);
+  // Prototypes beside the detections: an instance segmentation model, whose mask coefficients
+  // follow the class scores.
+  for (const cv::Mat& m : loaded.blank_results) {
+    const std::vector<int> p = onnx_net::DimsOf(m);
+    if (p.size() != 4 || p[0] != 1) continue;
+    if (layout_.num_classes <= p[1]) {
+      throw fail("its prototypes " + onnx_net::DimsText(p) + " ask for " + std::to_string(p[1]) +
+                 " mask coefficients, more than the detections' rows after the box leave (" +
+                 std::to_string(layout_.num_classes) + ")");
+    }
+    layout_.mask_rows = p[1];
+    layout_.num_classes -= p[1];
+    break;
+  }
   for (std::size_t i = 0; i < config_.classes.size(); ++i) {
     if (config_.classes[i] >= layout_.num_classes) {
       throw fail("class id " + std::to_string(config_.classes[i]) +

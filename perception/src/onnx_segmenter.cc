@@ -144,8 +144,25 @@ std::vector<SegmentedInstance> OnnxSegmenter::Segment(const ImageRgb8& rgb) cons
              candidates[i].score == k.score && candidates[i].class_id == k.class_id))
       ++i;
     const int j = anchor[i];
-    for (int y = 0; y < ph; ++y)
-      for (int x = 0; x < pw; ++x) {
+    // Each image pixel of the box: its centre in the input, then on the prototypes' grid.
+    const int bx0 = std::max(0, static_cast<int>(std::floor(k.box.x0)));
+    const int by0 = std::max(0, static_cast<int>(std::floor(k.box.y0)));
+    const int bx1 = std::min(rgb.width, static_cast<int>(std::ceil(k.box.x1)));
+    const int by1 = std::min(rgb.height, static_cast<int>(std::ceil(k.box.y1)));
+    if (bx1 <= bx0 || by1 <= by0) continue;
+    // The mask on the prototypes' grid, only where the box's pixels sample it (a cell around
+    // each corner's sample, clamped to the grid).
+    const auto grid = [](double v, int n) {
+      return std::clamp(static_cast<int>(std::floor(v)), 0, n - 1);
+    };
+    const int gu0 = grid((bx0 + 0.5) * t.scale_x * sx + t.pad_x * sx - 0.5, pw);
+    const int gv0 = grid((by0 + 0.5) * t.scale_y * sy + t.pad_y * sy - 0.5, ph);
+    const int gu1 =
+        std::min(pw - 1, grid((bx1 - 0.5) * t.scale_x * sx + t.pad_x * sx - 0.5, pw) + 2);
+    const int gv1 =
+        std::min(ph - 1, grid((by1 - 0.5) * t.scale_y * sy + t.pad_y * sy - 0.5, ph) + 2);
+    for (int y = std::max(0, gv0 - 1); y <= gv1; ++y)
+      for (int x = std::max(0, gu0 - 1); x <= gu1; ++x) {
         double v = 0.0;
         for (int m = 0; m < nm; ++m) {
           v += at(j, 4 + nc + m) * p[(static_cast<std::size_t>(m) * ph + y) * pw + x];
@@ -153,12 +170,6 @@ std::vector<SegmentedInstance> OnnxSegmenter::Segment(const ImageRgb8& rgb) cons
         sigmoid[static_cast<std::size_t>(y) * pw + x] =
             static_cast<float>(1.0 / (1.0 + std::exp(-v)));
       }
-    // Each image pixel of the box: its centre in the input, then on the prototypes' grid.
-    const int bx0 = std::max(0, static_cast<int>(std::floor(k.box.x0)));
-    const int by0 = std::max(0, static_cast<int>(std::floor(k.box.y0)));
-    const int bx1 = std::min(rgb.width, static_cast<int>(std::ceil(k.box.x1)));
-    const int by1 = std::min(rgb.height, static_cast<int>(std::ceil(k.box.y1)));
-    if (bx1 <= bx0 || by1 <= by0) continue;
     cv::Mat mask(by1 - by0, bx1 - bx0, CV_8UC1, cv::Scalar(0));
     for (int y = by0; y < by1; ++y)
       for (int x = bx0; x < bx1; ++x) {

@@ -154,6 +154,29 @@ TEST(SceneLoaderTest, PropsTextureVariantsAndScoringAreSceneKeys) {
   EXPECT_EQ(l.rig.fruit_texture_variant, 5u);
 }
 
+// A litchi scene's learned stages that name no model run the shipped one, each with its classes
+// (fruits for fruit-track and the picking segmenter, clusters for pre-positioning); a model the
+// scene names keeps every class unless it says which.
+TEST(SceneLoaderTest, LitchiStagesWithoutAModelRunTheShippedOne) {
+  SceneLoadOptions o;
+  o.overrides = {"fruit_track.detector.kind=onnx", "preposition.detector.kind=onnx",
+                 "picking.segmenter.kind=onnx"};
+  const LitchiBenchConfig l = LoadLitchiScene(SourceDir() + "/scenes/litchi_orchard.yaml", o);
+  const std::string shipped = (std::filesystem::path(SourceDir()) / "assets" / kShippedLitchiModel)
+                                  .lexically_normal()
+                                  .string();
+  EXPECT_EQ(l.fruit_track.detector.onnx.model, shipped);
+  EXPECT_EQ(l.fruit_track.detector.onnx.classes, (std::vector<int>{0, 1}));
+  EXPECT_EQ(l.fruit_track.detector.onnx.input_size, 640);
+  EXPECT_EQ(l.preposition.detector.onnx.model, shipped);
+  EXPECT_EQ(l.preposition.detector.onnx.classes, (std::vector<int>{kShippedLitchiClusterClass}));
+  EXPECT_EQ(l.picking.segmenter.net.model, shipped);
+  EXPECT_EQ(l.picking.segmenter.net.classes, (std::vector<int>{0, 1}));
+  o.overrides.push_back("fruit_track.detector.model=" + shipped);
+  const LitchiBenchConfig named = LoadLitchiScene(SourceDir() + "/scenes/litchi_orchard.yaml", o);
+  EXPECT_TRUE(named.fruit_track.detector.onnx.classes.empty());
+}
+
 // dataset.frame_stride must divide camera.fps only where a dataset is made (issue 15: `run
 // --set camera.fps=25` was refused for the dataset section's sake).
 TEST(SceneLoaderTest, TheDatasetStrideIsCheckedOnlyForDatasets) {

@@ -124,9 +124,10 @@ TEST(FruitTrackTest, BadInputExitsTwoAndWritesNothing) {
       {"--set fruit_track.score_thresholds=[0.5,1.5]", "key 'fruit_track.score_thresholds'"},
       {"--set fruit_track.tracker.track_buffr=3", "fruit_track.tracker.track_buffr"},
       {"--set fruit_track.detector.half_mature.hue_min=200", "fruit_track.detector.half_mature"},
-      {"--set fruit_track.detector.kind=onnx", "fruit_track.detector"},
-      // The split scaled to 10 m (0.6 / 10 of picking.fruit_*): 5 px -> 0.3 px.
-      {"--set fruit_track.distance=10",
+      {"--set fruit_track.detector.model=no_such_fruits.onnx",
+       "no_such_fruits.onnx: key 'fruit_track.detector.model': model file not found"},
+      // The classical split scaled to 10 m (0.6 / 10 of picking.fruit_*): 5 px -> 0.3 px.
+      {"--set fruit_track.detector.kind=classical --set fruit_track.distance=10",
        "key 'fruit_track.distance': picking.fruit_min_radius_px: must be in [0.5, 1000], got 0.3"},
       {"--sequences 0", "--sequences"}};
   for (const auto& [args, message] : cases) {

@@ -49,9 +49,7 @@ TEST(PickingJobTest, BadInputExitsTwoAndWritesNothing) {
        ":5: key 'picking.sgbm_min_disparity': the SGBM search [256, 272) px"},
       {"cluster_behind_rig.yaml", ":3: key 'cluster.anchor': the cluster reaches to"},
       {"segmenter_missing_model.yaml", ":4: key 'picking.segmenter.model': " + bad +
-                                           "no_such_segmenter.onnx: model file not found"},
-      {"segmenter_no_model.yaml",
-       "key 'picking.segmenter.model': missing: kind onnx needs a model"}};
+                                           "no_such_segmenter.onnx: model file not found"}};
   for (const auto& [file, message] : cases) {
     std::string log;
     EXPECT_EQ(Picking(bad + file + " --out " + dir + "/out", &log), 2) << file;

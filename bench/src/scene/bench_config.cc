@@ -147,6 +147,7 @@ void LitchiBenchConfig::ResolvePixelScales() {
 
 perception::DetectorConfig PrepositionConfig::DefaultClusterDetector() {
   perception::DetectorConfig d;
+  d.onnx.input_size = 640;  // the litchi models'
   perception::ClassicalDetectorConfig& c = d.classical;
   c.hue_min = 170.0;  // wraps through 0: ripe litchi red
   c.hue_max = 12.0;
@@ -172,7 +173,10 @@ void PrepositionConfig::Validate() const {
 
 perception::DetectorConfig FruitTrackConfig::DefaultFruitDetector() {
   perception::DetectorConfig d;
+  d.kind = perception::DetectorKind::kOnnx;  // the shipped litchi model (scene_loader.h)
   d.classical = perception::FruitDetectorConfig::DefaultRipe();
+  d.kind = perception::DetectorKind::kOnnx;  // the shipped litchi model's clusters
+  d.onnx.input_size = 640;                   // the litchi models' (fruits of 15-50 px need it)
   return d;
 }
 

@@ -268,7 +268,8 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
          Num("hold_time", &k.hold_time), Num("wind_force", &k.wind_force),
          Num("wind_time", &k.wind_time), Num("wind_until", &k.wind_until),
          Num("damping", &k.damping), Int("solver_iterations", &k.solver_iterations),
-         Int("coarse_iterations", &k.coarse_iterations), Num("refine_energy", &k.refine_energy)});
+         Int("coarse_iterations", &k.coarse_iterations), Num("refine_energy", &k.refine_energy),
+         Int("breeze_iterations", &k.breeze_iterations)});
   }
   if (const YAML::Node n = root["stereo"]) {
     sim::StereoRigConfig& k = c->rig.stereo;

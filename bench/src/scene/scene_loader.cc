@@ -485,12 +485,18 @@ LitchiBenchConfig BuildLitchi(YAML::Node root, const std::string& path, const st
   if (options.seed) config.seed = *options.seed;
   config.source_file = path;
   config.rig.assets_dir = AssetsDir(options, base_dir, assets_dir);
-  ResolveModelPath(reader, base_dir, "preposition.detector.model", "",
-                   &config.preposition.detector.onnx.model);
-  ResolveModelPath(reader, base_dir, "picking.segmenter.model", "",
-                   &config.picking.segmenter.net.model);
-  ResolveModelPath(reader, base_dir, "fruit_track.detector.model", "",
-                   &config.fruit_track.detector.onnx.model);
+  // The shipped model where none is named, with its classes for the stage unless given.
+  const std::string shipped =
+      (fs::path(config.rig.assets_dir) / kShippedLitchiModel).lexically_normal().string();
+  const auto resolve = [&](const char* key, const std::vector<int>& classes,
+                           perception::OnnxDetectorConfig* o) {
+    if (o->model.empty() && o->classes.empty()) o->classes = classes;
+    ResolveModelPath(reader, base_dir, key, shipped, &o->model);
+  };
+  resolve("preposition.detector.model", {kShippedLitchiClusterClass},
+          &config.preposition.detector.onnx);
+  resolve("picking.segmenter.model", {0, 1}, &config.picking.segmenter.net);
+  resolve("fruit_track.detector.model", {0, 1}, &config.fruit_track.detector.onnx);
   try {
     config.ResolveDisparityRange();
     config.ResolvePixelScales();

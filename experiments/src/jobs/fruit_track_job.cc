@@ -224,8 +224,9 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
   s.info.frames = frames;
   const Eigen::Vector3d& centre = config.orchard.crown_centre;
   std::vector<char> seen_fruit(sim::kStemInstanceId, 0);
-  // Perception of frame i (detector, truth, tracker, drawing) runs on its own thread while the
-  // main thread steps and renders frame i + 1: each stage keeps its order, so the results are
+  // Three stages overlap: the physics steps to frame i + 1 on its own thread while the main
+  // thread renders frame i from a copy of its poses, and frame i - 1's perception (detector,
+  // truth, tracker, drawing) runs on a third. Each stage keeps its order, so the results are
   // those of one thread.
   const auto perceive = [&](int i, double t, const sim::RgbdFrame& f) {
     SensorFrame frame;
@@ -258,15 +259,29 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
   };
   rig->SetRgbdVideo(true);  // one drive: the camera's exposure follows from frame to frame
   std::future<void> perceiving;
+  stage.AdvanceTo(0);
   for (int i = 0; i < frames; ++i) {
     const double t = i / k.fps;
-    stage.AdvanceTo(SecondsToSimTime(t));
-    const sim::LitchiScene scene = stage.Scene();
+    // This frame's poses copied, the physics steps on to the next frame's while it renders.
+    const std::vector<sim::ClusterSnapshot> poses = stage.poses();
+    const std::vector<sim::ClusterTruth> truths = stage.truths();
+    sim::LitchiScene scene = stage.Scene();
+    for (std::size_t c = 0; c < scene.clusters.size(); ++c) {
+      scene.clusters[c].pose = &poses[c];
+      scene.clusters[c].truth = &truths[c];
+    }
+    std::future<void> stepping;
+    if (i + 1 < frames) {
+      stepping = std::async(std::launch::async, [&stage, next = (i + 1) / k.fps] {
+        stage.AdvanceTo(SecondsToSimTime(next));
+      });
+    }
     rig->SetRgbdPosition(
         {centre.x() + k.span.min + k.speed * t, centre.y() - k.distance, k.height});
     rig->SetRgbdVelocity({k.speed, 0.0, 0.0});  // the platform drives along the row
     sim::RgbdFrame f = rig->RenderRgbd(
         scene, StreamSeed(s.info.seed, kFruitTrackStream, static_cast<std::uint64_t>(i)));
+    if (stepping.valid()) stepping.get();
     if (perceiving.valid()) perceiving.get();  // frame i - 1's perception (and its exception)
     perceiving = std::async(std::launch::async,
                             [&perceive, i, t, frame = std::move(f)] { perceive(i, t, frame); });

@@ -23,6 +23,7 @@
 #include "silbench/io/png_io.h"
 #include "silbench/io/progress_line.h"
 #include "silbench/perception/detector.h"
+#include "silbench/perception/onnx_segmenter.h"
 #include "silbench/perception/picking/fruit_instances.h"
 #include "silbench/perception/picking/picking_point.h"
 #include "silbench/perception/stereo/box_pairing.h"
@@ -59,15 +60,30 @@ double RgbdDistance(const bench::PrepositionConfig& p, int v, int n) {
   return p.rgbd_distances.min + (p.rgbd_distances.max - p.rgbd_distances.min) * (v + 0.5) / n;
 }
 
-// The RGB-D fruit localisation on a tree: the red regions split into fruits, each located from
-// its own depth, scored against every cluster's true fruits.
-int LocateTreeFruits(const bench::LitchiBenchConfig& config, const TreeShot& shot, double distance,
-                     int view, std::vector<bench::FruitRecord>* out) {
-  const sim::RgbdFrame& f = shot.rgbd;
+// The fruits of an RGB-D view: a segmenter's instance masks (picking.segmenter: onnx), or the red
+// regions (the cluster detector's colour range) split into fruits.
+std::vector<perception::FruitInstance> TreeFruits(const bench::LitchiBenchConfig& config,
+                                                  const ImageRgb8& rgb, double distance,
+                                                  const perception::OnnxSegmenter* segmenter) {
+  std::vector<perception::FruitInstance> fruits;
+  if (segmenter) {
+    for (perception::SegmentedInstance& s : segmenter->Segment(rgb))
+      fruits.push_back(std::move(s.mask));
+    return fruits;
+  }
   const Image<std::uint8_t> regions =
-      perception::ColourFruitRegions(f.rgb, config.preposition.detector.classical);
+      perception::ColourFruitRegions(rgb, config.preposition.detector.classical);
   const perception::FruitSplitConfig split =
       config.picking.fruit_split.Scaled(bench::FruitSplitReferenceDistance() / distance);
+  return perception::RedFruits(rgb, regions, split);
+}
+
+// The RGB-D fruit localisation on a tree: each fruit located from its own depth, scored against
+// every cluster's true fruits.
+int LocateTreeFruits(const bench::LitchiBenchConfig& config, const TreeShot& shot, double distance,
+                     int view, const perception::OnnxSegmenter* segmenter,
+                     std::vector<bench::FruitRecord>* out) {
+  const sim::RgbdFrame& f = shot.rgbd;
   std::vector<bench::TrueFruit> truth;
   for (std::size_t c = 0; c < shot.stage->truths().size(); ++c) {
     for (std::size_t t = 0; t < shot.stage->truths()[c].fruit_centres.size(); ++t) {
@@ -78,7 +94,7 @@ int LocateTreeFruits(const bench::LitchiBenchConfig& config, const TreeShot& sho
   }
   const std::size_t first = out->size();
   const int false_fruits =
-      bench::ScoreFruitInstances(f, perception::RedFruits(f.rgb, regions, split), truth,
+      bench::ScoreFruitInstances(f, TreeFruits(config, f.rgb, distance, segmenter), truth,
                                  config.picking.fruit_radius_offset, out);
   for (std::size_t i = first; i < out->size(); ++i) (*out)[i].view = view;
   return false_fruits;
@@ -396,6 +412,11 @@ std::string PrepositionSummaryJson(const bench::LitchiBenchConfig& config,
     j["fruit_localisation"] = nlohmann::ordered_json::parse(FruitLocalisationJson(*fruits));
     j["fruit_localisation"]["rgbd_distances_m"] = {config.preposition.rgbd_distances.min,
                                                    config.preposition.rgbd_distances.max};
+    // (the classical split, the reference, says nothing, as before there was a choice)
+    if (config.picking.segmenter_kind == perception::SegmenterKind::kOnnx) {
+      j["fruit_localisation"]["segmenter"] =
+          perception::OnnxDetectorLabel(config.picking.segmenter.net.model);
+    }
   }
   return j.dump(2) + "\n";
 }
@@ -432,6 +453,10 @@ std::vector<PrepositionRecord> RunPrepositionJob(const bench::LitchiBenchConfig&
   }
   const std::unique_ptr<perception::Detector> detector =
       perception::MakeDetector(config.preposition.detector);
+  const std::unique_ptr<const perception::OnnxSegmenter> segmenter =
+      config.picking.segmenter_kind == perception::SegmenterKind::kOnnx
+          ? std::make_unique<perception::OnnxSegmenter>(config.picking.segmenter)
+          : nullptr;
   std::vector<PrepositionRecord> rows;
   bench::FruitLocalisation fruits;
   io::ProgressLine progress(o.progress);
@@ -443,7 +468,8 @@ std::vector<PrepositionRecord> RunPrepositionJob(const bench::LitchiBenchConfig&
     sim::LitchiRig rig(rig_config, config.seed, &stereo_renderer, &rgbd_renderer);
     const TreeShot shot = ShootTree(config, seed, &rig, config.preposition.rgbd);
     if (config.preposition.rgbd) {
-      fruits.false_fruits += LocateTreeFruits(config, shot, distance, v, &fruits.fruits);
+      fruits.false_fruits +=
+          LocateTreeFruits(config, shot, distance, v, segmenter.get(), &fruits.fruits);
       fruits.clusters += static_cast<int>(shot.stage->truths().size());
     }
     std::pair<ImageRgb8, ImageRgb8> rect;

@@ -70,6 +70,7 @@ void SettleConfig::Validate() const {
   InRange("damping", damping, 0.0, 0.999);
   InRange("solver_iterations", solver_iterations, 1, 1000);
   InRange("coarse_iterations", coarse_iterations, 0, solver_iterations);
+  InRange("breeze_iterations", breeze_iterations, 1, 1000);
   InRange("refine_energy", refine_energy, kinetic_energy, 1.0);
 }
 

@@ -460,7 +460,7 @@ void ClusterWorld::Breeze(double force_std, double time_s) {
   if (force_std <= 0.0) return;
   for (const auto& b : impl_->bodies)
     if (b->getInvMass() > 0.0) b->setDamping(kAirDamping, kAirDamping);
-  impl_->world->getSolverInfo().m_numIterations = impl_->config.settle.solver_iterations;
+  impl_->world->getSolverInfo().m_numIterations = impl_->config.settle.breeze_iterations;
 }
 
 void ClusterWorld::Step() { impl_->Step(); }

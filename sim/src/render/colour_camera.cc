@@ -56,26 +56,33 @@ void ApplyPsf(double sigma_px, ImageRgb8* rgb) {
   const int w = rgb->width, h = rgb->height;
   std::vector<std::uint8_t> tmp(rgb->data.size());
   std::uint8_t* p = rgb->data.data();
-  // Rows, then columns; each output rounded to a whole level.
+  // Rows, then columns; each output rounded to a whole level. Inside a row each tap adds its
+  // shifted row (vectorised); the r pixels at each end clamp their taps.
+  std::vector<int> row_acc(static_cast<std::size_t>(w) * 3);
+  const int lo = std::min(r, w), hi = std::max(lo, w - r);  // [lo, hi): no clamping
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* row = p + static_cast<std::size_t>(y) * w * 3;
     std::uint8_t* out = tmp.data() + static_cast<std::size_t>(y) * w * 3;
+    std::fill(row_acc.begin(), row_acc.end(), 0);
+    for (int k = 0; k <= 2 * r; ++k) {
+      const int t = taps[static_cast<std::size_t>(k)];
+      const std::uint8_t* s = row + 3 * (k - r);
+      for (int i = 3 * lo; i < 3 * hi; ++i) row_acc[static_cast<std::size_t>(i)] += t * s[i];
+    }
     for (int x = 0; x < w; ++x) {
-      const bool inside = x >= r && x + r < w;  // no clamping needed: the common case
+      if (x == lo && hi > lo) x = hi;
+      if (x >= w) break;
       for (int c = 0; c < 3; ++c) {
         int sum = 0;
-        if (inside) {
-          const std::uint8_t* s = row + 3 * (x - r) + c;
-          for (int k = 0; k <= 2 * r; ++k) sum += taps[static_cast<std::size_t>(k)] * s[3 * k];
-        } else {
-          for (int k = -r; k <= r; ++k) {
-            const int xx = std::clamp(x + k, 0, w - 1);
-            sum += taps[static_cast<std::size_t>(k + r)] * row[3 * xx + c];
-          }
+        for (int k = -r; k <= r; ++k) {
+          const int xx = std::clamp(x + k, 0, w - 1);
+          sum += taps[static_cast<std::size_t>(k + r)] * row[3 * xx + c];
         }
-        out[3 * x + c] = static_cast<std::uint8_t>((sum + 8192) >> 14);
+        row_acc[static_cast<std::size_t>(3 * x + c)] = sum;
       }
     }
+    for (std::size_t i = 0; i < row_acc.size(); ++i)
+      out[i] = static_cast<std::uint8_t>((row_acc[i] + 8192) >> 14);
   }
   std::vector<int> acc(static_cast<std::size_t>(w) * 3);
   for (int y = 0; y < h; ++y) {

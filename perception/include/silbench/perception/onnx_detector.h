@@ -6,7 +6,10 @@
 //   - Ultralytics YOLOv8 / YOLO11: [1, 4 + C, N], rows cx, cy, w, h (input pixels) then C class
 //     scores (after the sigmoid);
 //   - YOLOv5-style: [1, N, 5 + C], columns cx, cy, w, h, objectness, C class probabilities
-//     (score = objectness x class probability).
+//     (score = objectness x class probability);
+//   - an instance segmentation model of either layout (a second output [1, M, H, W] of mask
+//     prototypes, M coefficients after the class scores): its boxes, the masks ignored
+//     (OnnxSegmenter reads them).
 // Each anchor takes its best class; anchors at or below conf_thresh or of a class not kept are
 // dropped, the boxes mapped back to image pixels (clipped to the image) and NMS run per class,
 // as Ultralytics' non_max_suppression does. Stock Ultralytics exports need
@@ -62,6 +65,9 @@ struct OutputLayout {
   YoloLayout layout = YoloLayout::kV8;  // never kAuto
   int num_classes = 0;
   int num_anchors = 0;
+  // An instance segmentation model's (YOLOv8-seg: [1, 4 + C + M, N] beside prototypes
+  // [1, M, H, W]): the M mask coefficients after the class scores, which detection ignores.
+  int mask_rows = 0;
 };
 // From the output's dimensions; throws std::invalid_argument saying why no layout fits.
 OutputLayout OutputLayoutOf(const std::vector<int>& dims, YoloLayout wanted);

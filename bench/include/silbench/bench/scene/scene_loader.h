@@ -19,6 +19,13 @@ namespace silbench::bench {
 // The detector model a tube scene runs when its detector is onnx and it names no model: the
 // model trained on the bench's own images (assets/models/README.md), in the assets folder.
 inline constexpr const char* kShippedDetectorModel = "models/tube_yolo.onnx";
+// The litchi scenes' learned fruit perception (assets/models/README.md): an instance segmenter
+// trained on orchard images, classes 0 ripe fruit, 1 half-mature fruit, 2 cluster. A litchi
+// scene's onnx detector or segmenter that names no model runs it, keeping fruit-track's and
+// the picking segmenter's fruits (classes 0 and 1) and preposition's clusters (class 2) unless
+// the scene says which classes.
+inline constexpr const char* kShippedLitchiModel = "models/litchi_seg.onnx";
+inline constexpr int kShippedLitchiClusterClass = 2;
 
 struct SceneLoadOptions {
   std::vector<std::string> overrides;  // "key=value", value in YAML syntax ("0.5", "[0, 1, 2]")

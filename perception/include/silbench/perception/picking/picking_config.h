@@ -36,13 +36,21 @@ struct PickingConfig {
   NormalsConfig normals;  // picking.normals_<field>: the instance-mask method (contour_normals.h)
   // The instance masks of the normals method: the classical split of the cluster's region
   // (SplitFruits), or a YOLOv8-seg model's masks (picking.segmenter, onnx_segmenter.h).
-  SegmenterKind segmenter_kind = SegmenterKind::kClassical;
-  OnnxSegmenterConfig segmenter;
+  SegmenterKind segmenter_kind = SegmenterKind::kOnnx;  // the shipped litchi model
+  OnnxSegmenterConfig segmenter = DefaultSegmenter();
   double rgbd_depth_band = 0.15;  // m: RGB-D depth this close to the cluster's is the structure's
                                   // (structure_depth.h)
   // How much larger a fruit looks on each camera's image than where the method's pixel
   // constants are for (KmeansHarrisConfig::Scaled); the scene loader derives them.
   double stereo_pixel_scale = 1.0;
+  // The segmenter's defaults: a 640 px input (the litchi models', and Ultralytics' default), a
+  // fruit kept from a score of 0.25 (Ultralytics' predict default).
+  static OnnxSegmenterConfig DefaultSegmenter() {
+    OnnxSegmenterConfig s;
+    s.net.input_size = 640;
+    s.net.conf_thresh = 0.25;
+    return s;
+  }
   double rgbd_pixel_scale = 1.0;
 
   // ConfigError with the picking section's keys (sgbm_p1, fruit_min_radius_px, pixel_scale, ...).

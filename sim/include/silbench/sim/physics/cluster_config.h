@@ -91,6 +91,10 @@ struct SettleConfig {
   // (BENCHMARKS.md); a fruit may come to rest on another side of its neighbour.
   int solver_iterations = 100;
   int coarse_iterations = 20;
+  // The iterations per step while a breeze blows on the settled cluster (fruit-track's sway),
+  // by default the final hold's. Fewer make the chains softer: with 20 the fruits sag about
+  // 2 cm at once (a fifth of the physics' cost), with 50 about 5 mm (BENCHMARKS.md).
+  int breeze_iterations = 100;
   double refine_energy = 2.5e-4;  // J, 50 x kinetic_energy
 
   // ConfigError: max_time, kinetic_energy, ..., refine_energy
