@@ -42,6 +42,7 @@ add_executable(silbench_tests
   experiments/picking_job_test.cc
   experiments/picking_draw_test.cc
   experiments/preposition_test.cc
+  experiments/litchi_model_test.cc
   experiments/fruit_track_test.cc
   experiments/dataset_test.cc
   experiments/dataset_keys_test.cc
