@@ -43,6 +43,7 @@ add_executable(silbench_tests
   experiments/picking_draw_test.cc
   experiments/preposition_test.cc
   experiments/litchi_model_test.cc
+  experiments/dataset_labels_test.cc
   experiments/fruit_track_test.cc
   experiments/dataset_test.cc
   experiments/dataset_keys_test.cc
