@@ -14,6 +14,10 @@
 # ML 0.50, half-mature MOTA 0.27 (the colour threshold loses the yellow-green fruit in the
 # imager's noise and the demosaicing's colour fringes; the rolling shutter shears the drive's
 # frames; the exposure follows from frame to frame). The half-mature figure rests on 4 fruits.
+# With the shipped learned model (issue 34, the default; the colour threshold: --set-file
+# scenes/reference/litchi_classical_perception.yaml): detected 1.0, paired 0.917, mean 28.9 mm,
+# max 64.8 mm, relative 1.03 %; fruits 0.45, median 8.2 mm; MOTA 0.707, IDF1 0.800, MOTP
+# 0.825, ML 0.25, half-mature MOTA 0.84. The tracking bounds are set for the model.
 views: 2
 sequences: 1
 checks:
@@ -27,8 +31,8 @@ checks:
   - {metric: fruit_located_rate_visible, cell: preposition, min: 0.25}
   - {metric: fruit_err_m_median, cell: preposition, max: 0.02}
   # ByteTrack at the paper's settings following the fruits of one drive.
-  - {metric: mota, cell: fruit_track, min: 0.15}
-  - {metric: idf1, cell: fruit_track, min: 0.4}
-  - {metric: motp, cell: fruit_track, min: 0.7}
-  - {metric: ml_fraction, cell: fruit_track, max: 0.6}
-  - {metric: half_mature_mota, cell: fruit_track, min: 0.2}
+  - {metric: mota, cell: fruit_track, min: 0.5}
+  - {metric: idf1, cell: fruit_track, min: 0.65}
+  - {metric: motp, cell: fruit_track, min: 0.75}
+  - {metric: ml_fraction, cell: fruit_track, max: 0.45}
+  - {metric: half_mature_mota, cell: fruit_track, min: 0.4}
