@@ -5,6 +5,7 @@
 add_library(silbench_bench
   src/scene/yaml_reader.cc
   src/scene/scene_loader.cc
+  src/scene/model_probes.cc
   src/scene/tube_bench_schema.cc
   src/scene/litchi_bench_schema.cc
   src/scene/error_source_schema.cc

@@ -149,6 +149,11 @@ lighting:
   sun_color: [0.85, 0.82, 0.78]
   ambient: [0.35, 0.36, 0.38]
 background_color: [0.78, 0.80, 0.82]
+look: real                     # real: fruits round, ovoid or heart-shaped with plated, mottled,
+                               #   glossy skins (half-mature green with a red blush), a woody
+                               #   rachis, textured ground and sky with the sun's disc (orchard);
+                               #   reference: spheres in one colour, flat ground and sky, as before
+                               #   (scenes/reference/litchi_reference_plants.yaml)
 render:
   backend: auto                  # OpenGL: auto (EGL on a GPU, else OSMesa), osmesa or egl (docs/rendering.md)
 

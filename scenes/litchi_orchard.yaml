@@ -24,9 +24,9 @@ cluster:                       # panicles: the axis forks on below the topmost f
   leaves_max: 2
 
 orchard:
-  tree: sticks                 # sticks: poles and scattered leaves (the reference, as before);
-                               #   grown: trunk, curving scaffolds, twigs, a dome crown of leaf
-                               #   rosettes, clusters terminal on leafy shoots (litchi_tree.h)
+  tree: grown                  # grown: trunk, curving scaffolds, twigs, a dome crown of leaf
+                               #   rosettes, clusters terminal on leafy shoots (litchi_tree.h);
+                               #   sticks: poles and scattered leaves (the reference, as before)
   clusters: 6                  # drawn on the tree's front face, two cluster reaches apart
   crown_centre: [0.0, 2.0, 1.60]   # m: the middle of where the tree holds fruit
   crown_width: 1.0             # m (x); the view is 1.2 x 0.9 m at 2.8 m

@@ -19,17 +19,20 @@ add_library(silbench_sim
   src/render/imager.cc
   src/render/lens_warp.cc
   src/render/procedural_texture.cc
+  src/render/lit_programs.cc
   src/stage_config.cc
   src/tube_bench_rig_config.cc
   src/tube_bench_rig.cc
   src/tube_bench_truth.cc
   src/litchi_rig_config.cc
+  src/litchi_look.cc
   src/litchi_rig.cc
   src/litchi_camera.cc
   src/litchi_view_truth.cc
   src/calibration_board.cc
   src/orchard.cc
   src/litchi_tree.cc
+  src/litchi_skin.cc
   src/plant_assets.cc
   src/litchi_stage.cc
   src/physics_engine.cc)

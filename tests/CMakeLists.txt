@@ -16,6 +16,7 @@ add_executable(silbench_tests
   sim/stereo_depth_test.cc
   sim/litchi_stage_test.cc
   sim/litchi_tree_test.cc
+  sim/litchi_look_test.cc
   perception/perception_test.cc
   perception/detector_test.cc
   perception/detector_error_model_test.cc

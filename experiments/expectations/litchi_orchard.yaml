@@ -18,15 +18,21 @@
 # scenes/reference/litchi_classical_perception.yaml): detected 1.0, paired 0.917, mean 28.9 mm,
 # max 64.8 mm, relative 1.03 %; fruits 0.45, median 8.2 mm; MOTA 0.707, IDF1 0.800, MOTP
 # 0.825, ML 0.25, half-mature MOTA 0.84. The tracking bounds are set for the model.
+# With the grown tree in the real look (issue 34 point 1, the default since; the reference:
+# --set-file scenes/reference/litchi_reference_plants.yaml) and the model retrained on it:
+# detected 0.917, paired 0.75, mean 60.5 mm, max 226 mm (one pair of a cluster behind leaves:
+# the template caught the leaves in front), relative 2.1 %; fruits 0.44, median 8.1 mm; MOTA
+# 0.555, IDF1 0.682, MOTP 0.777, ML 0.31, half-mature MOTA 0.81. The error bounds are widened
+# for the leaves' tail; the colour threshold still fails the detection and tracking bounds.
 views: 2
 sequences: 1
 checks:
   - {metric: detected_rate, cell: preposition, min: 0.75}
   - {metric: paired_rate, cell: preposition, min: 0.7}
   - {metric: mismatched_pairs, cell: preposition, max: 0}
-  - {metric: abs_err_m_mean, cell: preposition, max: 0.04}
-  - {metric: rel_err_mean, cell: preposition, max: 0.015}
-  - {metric: abs_err_m_max, cell: preposition, max: 0.12}
+  - {metric: abs_err_m_mean, cell: preposition, max: 0.08}
+  - {metric: rel_err_mean, cell: preposition, max: 0.03}
+  - {metric: abs_err_m_max, cell: preposition, max: 0.3}
   # The RGB-D fruit localisation over the two trees (camera 1.55 and 2.65 m from the crown).
   - {metric: fruit_located_rate_visible, cell: preposition, min: 0.25}
   - {metric: fruit_err_m_median, cell: preposition, max: 0.02}

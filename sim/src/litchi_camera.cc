@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 
+#include "silbench/core/random.h"
+#include "silbench/core/units.h"
+#include "silbench/sim/litchi_rig_config.h"
 #include "silbench/sim/render/imager.h"
 
 namespace silbench::sim {
@@ -117,6 +121,78 @@ render::RenderOutput ShootStill(const LitchiCamera& cam, render::Renderer& rende
     render::ApplyImagerNoise(sigma, bank.GaussianQ12(noise_seed, out.rgb.data.size()), &out.rgb);
   }
   return out;
+}
+
+namespace {
+constexpr std::uint64_t kStereoErrorStream = 0x63616c65;  // "cale"
+constexpr std::uint64_t kToleranceStream = 0x746f6c65;    // "tole"
+}  // namespace
+
+// The cameras as built: with ideal imaging the nominal pair (the right one with the explicit
+// mounting error) and RGB-D camera; with physical imaging each stereo camera also with its
+// tolerances (focal length, centre, lens), the right one's mounting, and the lenses'
+// distortion.
+void BuildLitchiCameras(const LitchiRigConfig& config, std::uint64_t seed,
+                        const RenderSize& stereo_size, const RenderSize& rgbd_size,
+                        const CameraModel& left, const CameraModel& right, CameraModel* rgbd_model,
+                        LitchiCamera* left_cam_out, LitchiCamera* right_cam_out,
+                        LitchiCamera* rgbd_cam_out) {
+  LitchiCamera& left_cam = *left_cam_out;
+  LitchiCamera& right_cam = *right_cam_out;
+  LitchiCamera& rgbd_cam = *rgbd_cam_out;
+  CameraModel& rgbd = *rgbd_model;
+  const StereoRigConfig& s = config.stereo;
+  left_cam.config = right_cam.config = s.camera;
+  left_cam.nominal = left_cam.as_built = left;
+  right_cam.nominal = right_cam.as_built = right;
+  if (s.error_rotation_deg > 0.0 || s.error_translation > 0.0) {
+    std::mt19937_64 rng(StreamSeed(seed, kStereoErrorStream));
+    std::normal_distribution<double> n01(0.0, 1.0);
+    Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
+    Eigen::Vector3d shift(n01(rng), n01(rng), n01(rng));
+    const Eigen::AngleAxisd err(s.error_rotation_deg * kPi / 180.0, axis.normalized());
+    right_cam.as_built.X_WC.linear() = right.X_WC.linear() * err.toRotationMatrix();
+    right_cam.as_built.X_WC.translation() += shift.normalized() * s.error_translation;
+  }
+  CameraIntrinsics left_lens = left.intrinsics, right_lens = right.intrinsics;
+  if (left_cam.physical()) {
+    const StereoTolerancesConfig& t = s.tolerances;
+    std::mt19937_64 rng(StreamSeed(seed, kToleranceStream));
+    std::normal_distribution<double> n01(0.0, 1.0);
+    const auto draw = [&](double sd) { return sd * std::clamp(n01(rng), -3.0, 3.0); };
+    for (CameraIntrinsics* k : {&left_lens, &right_lens}) {
+      const double f = 1.0 + draw(t.focal);
+      k->fx *= f;
+      k->fy *= f;
+      k->cx += draw(t.principal_point_px);
+      k->cy += draw(t.principal_point_px);
+      std::array<double, 5> d = s.camera.distortion;
+      d[0] += draw(t.k1);
+      d[2] += draw(t.decentering);
+      d[3] += draw(t.decentering);
+      if (s.camera.lens_distortion) k->distortion = d;
+    }
+    const double r = t.rotation_deg * kPi / 180.0;
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitZ()))
+                                  .toRotationMatrix();
+    right_cam.as_built.X_WC.linear() = right_cam.as_built.X_WC.linear() * R;
+    const Eigen::Vector3d shift(draw(t.translation_m), draw(t.translation_m),
+                                draw(t.translation_m));
+    right_cam.as_built.X_WC.translation() += right.X_WC.linear() * shift;
+  }
+  left_cam.Build(left_lens, stereo_size);
+  right_cam.Build(right_lens, stereo_size);
+  const render::ColourCameraConfig& rc = config.rgbd.camera;
+  rgbd_cam.config = rc;
+  rgbd_cam.nominal = rgbd_cam.as_built = rgbd;
+  CameraIntrinsics rgbd_lens = rgbd.intrinsics;
+  if (rgbd_cam.physical() && rc.lens_distortion) {
+    rgbd_lens.distortion = rc.distortion;
+    if (rc.reports_distortion) rgbd.intrinsics.distortion = rc.distortion;
+  }
+  rgbd_cam.Build(rgbd_lens, rgbd_size);
 }
 
 }  // namespace silbench::sim

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "silbench/core/camera_model.h"
+#include "silbench/sim/litchi_rig_config.h"
 #include "silbench/sim/render/colour_camera.h"
 #include "silbench/sim/render/lens_warp.h"
 #include "silbench/sim/render/renderer.h"
@@ -59,5 +60,15 @@ render::RenderOutput ShootStill(const LitchiCamera& camera, render::Renderer& re
                                 const StillShot& shot, const render::NoiseBank& bank,
                                 std::uint64_t noise_seed, bool metered,
                                 render::ExposureSetting* setting, ImageRgb8* clean = nullptr);
+
+// The rig's cameras as built (litchi_rig.h): with ideal imaging the nominal pair (the right one
+// with the explicit mounting error) and RGB-D camera; with physical imaging each stereo camera
+// also with its tolerances (focal length, centre, lens) drawn from `seed`, the right one's
+// mounting, and the lenses' distortion. `left`, `right`: the nominal rectified pair; *rgbd the
+// nominal RGB-D camera (its reported distortion set here).
+void BuildLitchiCameras(const LitchiRigConfig& config, std::uint64_t seed,
+                        const RenderSize& stereo_size, const RenderSize& rgbd_size,
+                        const CameraModel& left, const CameraModel& right, CameraModel* rgbd,
+                        LitchiCamera* left_cam, LitchiCamera* right_cam, LitchiCamera* rgbd_cam);
 
 }  // namespace silbench::sim

@@ -9,6 +9,7 @@
 
 #include "calibration_board.h"
 #include "litchi_camera.h"
+#include "litchi_look.h"
 #include "litchi_view_truth.h"
 #include "plant_assets.h"
 #include "silbench/core/config_error.h"
@@ -25,9 +26,7 @@
 namespace silbench::sim {
 namespace {
 
-constexpr std::uint64_t kStereoErrorStream = 0x63616c65;  // "cale"
-constexpr std::uint64_t kToleranceStream = 0x746f6c65;    // "tole"
-constexpr std::uint64_t kBoardStream = 0x6d616465;        // "made"
+constexpr std::uint64_t kBoardStream = 0x6d616465;  // "made"
 
 // Unit-cylinder (z from -0.5 to 0.5, diameter 1) placed from a to b with diameter d.
 Eigen::Matrix4d CylinderBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double d) {
@@ -65,6 +64,7 @@ struct LitchiRig::Impl {
   int fruit_asset[2] = {0, 0}, stem_asset[2] = {0, 0}, leaf_asset[2] = {0, 0},
       box_asset[2] = {0, 0};
   int twig_asset[2] = {0, 0}, leaflet_asset[2] = {0, 0};  // a grown tree's (plant_assets.h)
+  RealLook real[2];               // look: real (litchi_look.h), each renderer's
   CameraModel left, right, rgbd;  // the nominal rectified pair; the RGB-D camera as it reports
   LitchiCamera left_cam, right_cam, rgbd_cam;  // each as built (litchi_camera.h)
   int board_asset = -1;  // the calibration checkerboard (stereo renderer), made on demand
@@ -120,6 +120,10 @@ struct LitchiRig::Impl {
       twig_asset[i] = rs[i]->AddAsset(twig);
       leaflet_asset[i] = rs[i]->AddAsset(leaflet);
     }
+    if (c.look == LitchiLook::kReal) {
+      const std::shared_ptr<const RealLookAssets> made = SharedRealLookAssets(c, box);
+      for (int i = 0; i < 2; ++i) real[i] = RealLook(*rs[i], *made, fruit);
+    }
     twig_tris = twig.TriangleCount();
     leaflet_tris = leaflet.TriangleCount();
     fruit_tris = fruit.TriangleCount();
@@ -135,79 +139,14 @@ struct LitchiRig::Impl {
     rgbd.intrinsics = IntrinsicsFromHfov(c.rgbd.width, c.rgbd.height, c.rgbd.hfov_deg);
     rgbd.X_WC = LookingAlongY(c.rgbd.position);
     rig_seed = seed;
-    BuildCameras(seed, ss, rgbd_size);
-  }
-
-  // The cameras as built: with ideal imaging the nominal pair (the right one with the explicit
-  // mounting error) and RGB-D camera; with physical imaging each stereo camera also with its
-  // tolerances (focal length, centre, lens), the right one's mounting, and the lenses'
-  // distortion.
-  void BuildCameras(std::uint64_t seed, const RenderSize& stereo_size,
-                    const RenderSize& rgbd_size) {
-    const StereoRigConfig& s = config.stereo;
-    left_cam.config = right_cam.config = s.camera;
-    left_cam.nominal = left_cam.as_built = left;
-    right_cam.nominal = right_cam.as_built = right;
-    if (s.error_rotation_deg > 0.0 || s.error_translation > 0.0) {
-      std::mt19937_64 rng(StreamSeed(seed, kStereoErrorStream));
-      std::normal_distribution<double> n01(0.0, 1.0);
-      Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
-      Eigen::Vector3d shift(n01(rng), n01(rng), n01(rng));
-      const Eigen::AngleAxisd err(s.error_rotation_deg * kPi / 180.0, axis.normalized());
-      right_cam.as_built.X_WC.linear() = right.X_WC.linear() * err.toRotationMatrix();
-      right_cam.as_built.X_WC.translation() += shift.normalized() * s.error_translation;
-    }
-    CameraIntrinsics left_lens = left.intrinsics, right_lens = right.intrinsics;
-    if (left_cam.physical()) {
-      const StereoTolerancesConfig& t = s.tolerances;
-      std::mt19937_64 rng(StreamSeed(seed, kToleranceStream));
-      std::normal_distribution<double> n01(0.0, 1.0);
-      const auto draw = [&](double sd) { return sd * std::clamp(n01(rng), -3.0, 3.0); };
-      for (CameraIntrinsics* k : {&left_lens, &right_lens}) {
-        const double f = 1.0 + draw(t.focal);
-        k->fx *= f;
-        k->fy *= f;
-        k->cx += draw(t.principal_point_px);
-        k->cy += draw(t.principal_point_px);
-        std::array<double, 5> d = s.camera.distortion;
-        d[0] += draw(t.k1);
-        d[2] += draw(t.decentering);
-        d[3] += draw(t.decentering);
-        if (s.camera.lens_distortion) k->distortion = d;
-      }
-      const double r = t.rotation_deg * kPi / 180.0;
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitX()) *
-                                 Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(draw(r), Eigen::Vector3d::UnitZ()))
-                                    .toRotationMatrix();
-      right_cam.as_built.X_WC.linear() = right_cam.as_built.X_WC.linear() * R;
-      const Eigen::Vector3d shift(draw(t.translation_m), draw(t.translation_m),
-                                  draw(t.translation_m));
-      right_cam.as_built.X_WC.translation() += right.X_WC.linear() * shift;
-    }
-    left_cam.Build(left_lens, stereo_size);
-    right_cam.Build(right_lens, stereo_size);
-    const render::ColourCameraConfig& rc = config.rgbd.camera;
-    rgbd_cam.config = rc;
-    rgbd_cam.nominal = rgbd_cam.as_built = rgbd;
-    CameraIntrinsics rgbd_lens = rgbd.intrinsics;
-    if (rgbd_cam.physical() && rc.lens_distortion) {
-      rgbd_lens.distortion = rc.distortion;
-      if (rc.reports_distortion) rgbd.intrinsics.distortion = rc.distortion;
-    }
-    rgbd_cam.Build(rgbd_lens, rgbd_size);
+    BuildLitchiCameras(c, seed, ss, rgbd_size, left, right, &rgbd, &left_cam, &right_cam,
+                       &rgbd_cam);
   }
 
   render::DrawItem Item(int asset, const Eigen::Matrix4d& X, const Eigen::Vector3d& color,
                         std::uint16_t id, std::size_t tris, bool shadow) {
-    render::DrawItem it;
-    it.asset = asset;
-    it.X_WA = X;
-    it.color = color.cast<float>();
-    it.instance_id = id;
-    it.casts_shadow = shadow;
     last_triangles += tris;
-    return it;
+    return MakeItem(asset, X, color, id, shadow);
   }
 
   static Eigen::Matrix4d LeafMatrix(const LeafSpec& l) {
@@ -231,14 +170,19 @@ struct LitchiRig::Impl {
     const ClusterSpec& spec = *pc.spec;
     const ClusterSnapshot& pose = *pc.pose;
     const Eigen::Vector3d stem_color = spec.stem_color;
+    const bool real_look = config.look == LitchiLook::kReal;
     for (std::size_t i = 0; i < pose.fruits.size(); ++i) {
       const FruitSpec& f = spec.fruits[i];
-      Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
-      X.block<3, 3>(0, 0) = pose.fruits[i].linear() * (f.diameter * f.axes).asDiagonal();
-      X.block<3, 1>(0, 3) = pose.fruits[i].translation();
-      items->push_back(Item(fruit_asset[r], X, f.color,
-                            static_cast<std::uint16_t>(first_fruit_id + static_cast<int>(i)),
-                            fruit_tris, shadow));
+      const auto id = static_cast<std::uint16_t>(first_fruit_id + static_cast<int>(i));
+      if (real_look) {
+        real[r].AddFruit(f, pose.fruits[i], pose.pedicel_tops[i], id, shadow,
+                         {items, &last_triangles});
+      } else {
+        Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+        X.block<3, 3>(0, 0) = pose.fruits[i].linear() * (f.diameter * f.axes).asDiagonal();
+        X.block<3, 1>(0, 3) = pose.fruits[i].translation();
+        items->push_back(Item(fruit_asset[r], X, f.color, id, fruit_tris, shadow));
+      }
       items->push_back(Item(stem_asset[r],
                             CylinderBetween(pose.pedicel_tops[i], pose.fruits[i].translation(),
                                             spec.pedicel_diameter),
@@ -246,11 +190,15 @@ struct LitchiRig::Impl {
     }
     for (std::size_t i = 0; i < pose.segments.size(); ++i) {
       // Overlap the joints a little so that the stem reads as one piece.
+      // The real look's rachis (the main stem) is wood: the branch's colour, tapering.
+      const bool rachis = real_look && static_cast<int>(i) < spec.main_segments;
+      const double d =
+          spec.segments[i].diameter *
+          (rachis ? RealLook::RachisScale(static_cast<int>(i), spec.main_segments) : 1.0);
       const Eigen::Vector3d a = pose.segments[i].first, b = pose.segments[i].second;
-      const Eigen::Vector3d ext = (b - a).normalized() * 0.5 * spec.segments[i].diameter;
-      items->push_back(Item(stem_asset[r],
-                            CylinderBetween(a - ext, b + ext, spec.segments[i].diameter),
-                            stem_color, stem_id, stem_tris, shadow));
+      const Eigen::Vector3d ext = (b - a).normalized() * 0.5 * d;
+      items->push_back(Item(stem_asset[r], CylinderBetween(a - ext, b + ext, d),
+                            rachis ? spec.branch_color : stem_color, stem_id, stem_tris, shadow));
     }
     if (draw_branch) {
       items->push_back(Item(
@@ -267,8 +215,8 @@ struct LitchiRig::Impl {
 
   // The orchard around the clusters: the tree's wood and leaves (casting the sun's shadow on the
   // ground), the row behind, the ground and the sky.
-  void OrchardItems(const OrchardSpec& o, int r, bool shadow, std::size_t* leaves,
-                    std::vector<render::DrawItem>* items) {
+  void OrchardItems(const OrchardSpec& o, int r, bool shadow, const render::Lighting& light,
+                    std::size_t* leaves, std::vector<render::DrawItem>* items) {
     for (const WoodSpec& w : o.wood) {
       // A grown tree's pieces overlap at their joints by half a diameter, so bends stay closed.
       const Eigen::Vector3d ext =
@@ -303,6 +251,11 @@ struct LitchiRig::Impl {
         X.block<3, 1>(0, 3) = centre;
         items->push_back(Item(fruit_asset[r], X, t.color, kSceneryInstanceId, fruit_tris, false));
       }
+    }
+    if (config.look == LitchiLook::kReal) {
+      const Eigen::Vector3d eye = (r == 0 ? left : rgbd).X_WC.translation();
+      real[r].AddGroundAndSky(o.ground_color, o.sky_color, eye, light, {items, &last_triangles});
+      return;
     }
     Eigen::Matrix4d ground = Eigen::Matrix4d::Identity();
     ground.block<3, 3>(0, 0) = Eigen::Vector3d(80.0, 80.0, 0.1).asDiagonal();
@@ -353,7 +306,7 @@ struct LitchiRig::Impl {
                            leaf ? leaf_tris : box_tris, false));
     }
     if (scene.orchard) {
-      OrchardItems(*scene.orchard, r, shadow, &leaves, &items);
+      OrchardItems(*scene.orchard, r, shadow, *light, &leaves, &items);
       return items;
     }
     // The lab's backdrop, 1 m behind the (first) cluster (not drawn as a cached static layer: the

@@ -152,6 +152,24 @@ TEST(SceneLoaderTest, PropsTextureVariantsAndScoringAreSceneKeys) {
   ASSERT_EQ(l.rig.props.size(), 1u);
   EXPECT_EQ(l.rig.props[0].shape, sim::PropShape::kLeaf);
   EXPECT_EQ(l.rig.fruit_texture_variant, 5u);
+  EXPECT_EQ(l.rig.look, sim::LitchiLook::kReal);
+  // The plants' reference: the look and the tree as before (a set-file of two keys).
+  SceneLoadOptions r;
+  AddSetFile(SourceDir() + "/scenes/reference/litchi_reference_plants.yaml", &r);
+  const LitchiBenchConfig ref = LoadLitchiScene(SourceDir() + "/scenes/litchi_orchard.yaml", r);
+  EXPECT_EQ(ref.rig.look, sim::LitchiLook::kReference);
+  EXPECT_EQ(ref.orchard.tree, sim::OrchardTree::kSticks);
+  EXPECT_EQ(LoadLitchiScene(SourceDir() + "/scenes/litchi_orchard.yaml").orchard.tree,
+            sim::OrchardTree::kGrown);
+  SceneLoadOptions bad;
+  bad.overrides = {"look=pretty"};
+  try {
+    LoadLitchiScene(SourceDir() + "/scenes/litchi_bench.yaml", bad);
+    ADD_FAILURE() << "look=pretty was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("look"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("reference"), std::string::npos) << e.what();
+  }
 }
 
 // A litchi scene's learned stages that name no model run the shipped one, each with its classes

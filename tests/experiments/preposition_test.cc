@@ -181,17 +181,18 @@ TEST(PrepositionJobTest, ATreeAtThreeMetresIsRangedAndRepeatsByteForByte) {
   const auto rows = experiments::RunPrepositionJob(config, opt, log, &fruits);
   std::map<std::string, double> m;
   for (const auto& [k, v] : experiments::PrepositionMetrics(rows)) m[k] = v;
-  // Seed 1's tree: most clusters in the left view found and paired (4 of 6 measured with the
-  // physical cameras: one at the image's edge is found as a fragment, one not matched in the
-  // right image; 5 of 6 with the ideal ones); none mismatched; the distances within 3 % of the
-  // truth at 2.8 m.
+  // Seed 1's grown tree (the default): most clusters in the left view found, half of them
+  // paired (measured: 3 of 6; the crown's leaves hide the others in one image or catch the
+  // template), none mismatched; the distances within 5 % of the truth at 2.8 m (measured: mean
+  // 2.5 %, the worst pair 19 cm off where leaves in front of a cluster filled its template; the
+  // reference tree of before gave 4 of 6 paired and a worst pair under 9 cm).
   EXPECT_GE(m["clusters"], 3);
   EXPECT_GE(m["detected_rate"], 0.6);
-  EXPECT_GE(m["paired_rate"], 0.6);
+  EXPECT_GE(m["paired_rate"], 0.45);
   EXPECT_EQ(m["mismatched_pairs"], 0);
   EXPECT_GE(m["scored"], 3);
-  EXPECT_LT(m["abs_err_m_max"], 0.09);
-  EXPECT_LT(m["rel_err_mean"], 0.02);
+  EXPECT_LT(m["abs_err_m_max"], 0.25);
+  EXPECT_LT(m["rel_err_mean"], 0.05);
   EXPECT_GT(m["abs_err_m_max"], 0.0);  // a measurement, not the truth
   // The RGB-D camera 2.1 m from the crown (the middle of 1.0-3.2 m for one view): fruits
   // located one by one at their own depth, over every cluster of the tree.

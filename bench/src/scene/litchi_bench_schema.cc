@@ -244,12 +244,15 @@ void ReadLitchiScene(YamlReader& r, const YAML::Node& root, LitchiBenchConfig* c
   r.ExpectMap(
       root, "",
       {"bench", "seed", "assets_dir", "physics", "cluster", "orchard", "settle", "stereo", "rgbd",
-       "lighting", "render", "background_color", "fruit_texture_variant",
+       "lighting", "render", "look", "background_color", "fruit_texture_variant",
        "background_texture_variant", "props", "picking", "preposition", "fruit_track", "dataset"});
   ReadSeed(r, root, &c->seed);
   r.String(root, "", "assets_dir", assets_dir);
   r.Vector3(root, "", "background_color", &c->rig.background_color);
-  for (const Field& f : {Variant("fruit_texture_variant", &c->rig.fruit_texture_variant),
+  for (const Field& f : {Pick("look", &c->rig.look,
+                              {{"real", sim::LitchiLook::kReal},
+                               {"reference", sim::LitchiLook::kReference}}),
+                         Variant("fruit_texture_variant", &c->rig.fruit_texture_variant),
                          Variant("background_texture_variant", &c->rig.background_texture_variant),
                          Props("props", &c->rig.props, true)}) {
     f.read(r, root, "");

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "error_source_schema.h"
+#include "model_probes.h"
 #include "scene_schema.h"
 #include "silbench/core/errors.h"
 #include "yaml_reader.h"
@@ -429,8 +430,11 @@ void ResolveDetectorModel(const YamlReader& reader, const std::string& base_dir,
 void CheckDetectorModel(const YamlReader& reader, const std::string& key,
                         const perception::DetectorConfig& d) {
   if (d.kind != perception::DetectorKind::kOnnx) return;
+  const std::string probe_key = ProbeKey("detector", d.onnx);
+  if (ProbePassed(probe_key)) return;
   try {
     const perception::OnnxDetector probe(d.onnx);
+    RememberProbe(probe_key);
   } catch (const InputError& e) {
     // A --set argument names the file itself; the scene's key does not.
     reader.Fail(key, reader.LineFor(key),
@@ -515,8 +519,13 @@ LitchiBenchConfig BuildLitchi(YAML::Node root, const std::string& path, const st
   CheckDetectorModel(reader, "fruit_track.detector.model", config.fruit_track.detector);
   if (config.picking.segmenter_kind == perception::SegmenterKind::kOnnx) {
     const std::string key = "picking.segmenter.model";
+    std::string probe_key = ProbeKey("segmenter", config.picking.segmenter.net);
+    if (!probe_key.empty()) probe_key += std::to_string(config.picking.segmenter.mask_threshold);
     try {
-      const perception::OnnxSegmenter probe(config.picking.segmenter);
+      if (!ProbePassed(probe_key)) {
+        const perception::OnnxSegmenter probe(config.picking.segmenter);
+        RememberProbe(probe_key);
+      }
     } catch (const InputError& e) {
       reader.Fail(key, reader.LineFor(key),
                   reader.Overridden(key) ? e.message()

@@ -41,6 +41,7 @@ class GlContext;
   X(PFNGLDISABLEPROC, Disable)                                 \
   X(PFNGLDRAWBUFFERSPROC, DrawBuffers)                         \
   X(PFNGLDRAWELEMENTSPROC, DrawElements)                       \
+  X(PFNGLDRAWELEMENTSINSTANCEDPROC, DrawElementsInstanced)     \
   X(PFNGLENABLEPROC, Enable)                                   \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray) \
   X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer) \
@@ -68,6 +69,7 @@ class GlContext;
   X(PFNGLSHADERSOURCEPROC, ShaderSource)                       \
   X(PFNGLTEXIMAGE2DPROC, TexImage2D)                           \
   X(PFNGLTEXPARAMETERIPROC, TexParameteri)                     \
+  X(PFNGLUNIFORM1FPROC, Uniform1f)                             \
   X(PFNGLUNIFORM1IPROC, Uniform1i)                             \
   X(PFNGLUNIFORM1UIPROC, Uniform1ui)                           \
   X(PFNGLUNIFORM2FPROC, Uniform2f)                             \
@@ -77,6 +79,8 @@ class GlContext;
   X(PFNGLUNIFORMMATRIX3FVPROC, UniformMatrix3fv)               \
   X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)               \
   X(PFNGLUSEPROGRAMPROC, UseProgram)                           \
+  X(PFNGLVERTEXATTRIBDIVISORPROC, VertexAttribDivisor)         \
+  X(PFNGLVERTEXATTRIBIPOINTERPROC, VertexAttribIPointer)       \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)         \
   X(PFNGLVIEWPORTPROC, Viewport)
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdlib>
 #include <glm/glm.hpp>
 #include <stdexcept>
 #include <string>
@@ -23,7 +24,23 @@ inline GLuint CompileShader(const GlApi& gl, GLenum type, const char* src) {
   if (!ok) {
     char log[2048];
     gl.GetShaderInfoLog(s, sizeof(log), nullptr, log);
-    throw std::runtime_error(std::string("GL shader compile failed: ") + log);
+    // The log names lines as "0:N(col)": quote the line it names.
+    std::string message = std::string("GL shader compile failed: ") + log;
+    const std::string text(log), source(src);
+    const std::size_t colon = text.find("0:");
+    if (colon != std::string::npos) {
+      const int line = std::atoi(text.c_str() + colon + 2);
+      std::size_t begin = 0;
+      for (int i = 1; i < line && begin != std::string::npos; ++i) {
+        begin = source.find('\n', begin);
+        if (begin != std::string::npos) ++begin;
+      }
+      if (begin != std::string::npos) {
+        message += " (line " + std::to_string(line) + ": " +
+                   source.substr(begin, source.find('\n', begin) - begin) + ")";
+      }
+    }
+    throw std::runtime_error(message);
   }
   return s;
 }

@@ -3,9 +3,12 @@
 #include <cstdint>
 #include <limits>
 
+#include "lit_programs.h"
+
 namespace silbench::sim::render {
 
-GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures) {
+GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures,
+                     GLuint instance_buffer) {
   const int tex_base = static_cast<int>(textures->size());
   for (const TextureImage& t : asset.textures) {
     GLuint tex = 0;
@@ -64,10 +67,16 @@ GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* t
     gl.EnableVertexAttribArray(2);
     gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
                            reinterpret_cast<void*>(6 * sizeof(float)));
+    EnableInstanceAttributes(gl);  // pointed at the renderer's instance buffer, again per draw
+    PointInstanceAttributes(gl, instance_buffer, 0);
     gl.BindVertexArray(0);
     g.index_count = static_cast<GLsizei>(p.indices.size());
     g.base_color = p.base_color;
     g.texture = p.texture < 0 ? -1 : tex_base + p.texture;
+    g.relief_texture = p.relief_texture < 0 ? -1 : tex_base + p.relief_texture;
+    g.relief_height = p.relief_height;
+    g.specular = p.specular;
+    g.shininess = p.shininess;
     gpu.primitives.push_back(g);
   }
   return gpu;

@@ -19,7 +19,10 @@ struct GpuPrimitive {
   GLuint ebo = 0;
   GLsizei index_count = 0;
   Eigen::Vector4f base_color;
-  int texture = -1;  // index into Renderer::Impl::textures
+  int texture = -1;         // index into Renderer::Impl::textures
+  int relief_texture = -1;  // likewise; MeshPrimitive's relief and gloss
+  float relief_height = 0.0f, specular = 0.0f, shininess = 1.0f;
+  bool per_pixel() const { return relief_texture >= 0 || specular > 0.0f; }
 };
 
 struct GpuAsset {
@@ -28,7 +31,9 @@ struct GpuAsset {
 };
 
 // Uploads `asset`: its textures are appended to *textures (the renderer's list, shared by every
-// asset) and its primitives name them by their index there.
-GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures);
+// asset) and its primitives name them by their index there; each primitive's vertex array takes
+// its per-instance attributes (lit_programs.h) from `instance_buffer`.
+GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures,
+                     GLuint instance_buffer);
 
 }  // namespace silbench::sim::render

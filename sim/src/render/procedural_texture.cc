@@ -7,12 +7,9 @@
 #include "silbench/core/units.h"
 
 namespace silbench::sim::render {
-namespace {
 
-// Uniform in [0, 1) from a hash.
 double Hash01(std::uint64_t h) { return static_cast<double>(Mix64(h) >> 11) * 0x1.0p-53; }
 
-// Periodic value noise on a `cells` x `cells` lattice, smooth interpolation.
 double ValueNoise(std::uint64_t seed, double u, double v, int cells) {
   const double x = u * cells, y = v * cells;
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
@@ -27,8 +24,6 @@ double ValueNoise(std::uint64_t seed, double u, double v, int cells) {
   const double bottom = at(x0, y0 + 1) + sx * (at(x0 + 1, y0 + 1) - at(x0, y0 + 1));
   return top + sy * (bottom - top);
 }
-
-}  // namespace
 
 TextureImage ProceduralTexture(std::uint64_t variant, int size) {
   TextureImage t;

@@ -12,72 +12,30 @@
 #include "gl_api.h"
 #include "gl_program.h"
 #include "gpu_asset.h"
+#include "lit_programs.h"
 #include "shadows.h"
 #include "silbench/core/errors.h"
 #include "silbench/sim/render/gl_context.h"
 
 namespace silbench::sim::render {
-namespace {
-
-// Lambert lighting per vertex (Gouraud): exact for the flat boxes, and the 32-sided tubes shade
-// smoothly; it halves llvmpipe's per-pixel cost compared with per-fragment lighting.
-constexpr const char* kVertexShader = R"(#version 330 core
-layout(location = 0) in vec3 a_position;
-layout(location = 1) in vec3 a_normal;
-layout(location = 2) in vec2 a_uv;
-uniform mat4 u_model;
-uniform mat4 u_view_projection;
-uniform mat3 u_normal_matrix;
-uniform vec2 u_uv_scale;
-uniform vec2 u_uv_offset;
-uniform vec4 u_base_color;
-uniform vec3 u_to_sun_W;
-uniform vec3 u_sun_color;
-uniform vec3 u_ambient;
-out vec3 v_color;
-out vec2 v_uv;
-void main() {
-  gl_Position = u_view_projection * (u_model * vec4(a_position, 1.0));
-  vec3 n = normalize(u_normal_matrix * a_normal);
-  float lambert = max(dot(n, u_to_sun_W), 0.0);
-  v_color = u_base_color.rgb * (u_ambient + u_sun_color * lambert);
-  v_uv = a_uv * u_uv_scale + u_uv_offset;
-}
-)";
-
-constexpr const char* kFragmentShader = R"(#version 330 core
-in vec3 v_color;
-in vec2 v_uv;
-uniform int u_has_texture;
-uniform sampler2D u_texture;
-uniform uint u_instance_id;
-layout(location = 0) out vec4 o_color;
-layout(location = 1) out uint o_id;
-void main() {
-  vec3 c = v_color;
-  if (u_has_texture != 0) c *= texture(u_texture, v_uv).rgb;
-  o_color = vec4(clamp(c, 0.0, 1.0), 1.0);
-  o_id = u_instance_id;
-}
-)";
-
-}  // namespace
 
 struct Renderer::Impl {
   int width;
   int height;
   std::unique_ptr<GlContext> context;
-  GlApi gl;  // the context's entry points
-  GLuint program = 0;
+  GlApi gl;             // the context's entry points
+  ProgramSlots plain;   // per-vertex lighting: everything but relief and gloss
+  ProgramSlots relief;  // per-pixel lighting: primitives with relief or gloss
   ShadowPass shadows;
+  GLuint instance_buffer = 0;           // the items' per-instance attributes of a draw
+  std::vector<InstanceData> instances;  // what it holds
   GLuint fbo = 0;
   GLuint color_rb = 0;
   GLuint id_rb = 0;
   GLuint depth_rb = 0;
   std::vector<GpuAsset> assets;
   std::vector<GLuint> textures;
-  GLint u_model = -1, u_vp = -1, u_nm = -1, u_uv_scale = -1, u_uv_offset = -1, u_base = -1,
-        u_has_tex = -1, u_tex = -1, u_sun = -1, u_sun_color = -1, u_ambient = -1, u_id = -1;
+  Eigen::Vector3f eye_W = Eigen::Vector3f::Zero();  // the camera being drawn (highlights)
   std::vector<float> depth_buffer;
   std::vector<std::uint8_t> rgba_buffer;  // colour read-backs (ReadRgb)
 
@@ -92,20 +50,12 @@ struct Renderer::Impl {
 
   Impl(int w, int h, GlBackend backend)
       : width(w), height(h), context(CreateGlContext(backend)), gl(LoadGlApi(*context)) {
-    program = LinkProgram(gl, kVertexShader, kFragmentShader);
+    plain = PlainProgram(gl);
+    relief = ReliefProgram(gl);
+    gl.GenBuffers(1, &instance_buffer);
+    gl.BindBuffer(GL_ARRAY_BUFFER, instance_buffer);
+    gl.BufferData(GL_ARRAY_BUFFER, sizeof(InstanceData), nullptr, GL_STREAM_DRAW);
     shadows = ShadowPass(gl);
-    u_model = gl.GetUniformLocation(program, "u_model");
-    u_vp = gl.GetUniformLocation(program, "u_view_projection");
-    u_nm = gl.GetUniformLocation(program, "u_normal_matrix");
-    u_uv_scale = gl.GetUniformLocation(program, "u_uv_scale");
-    u_uv_offset = gl.GetUniformLocation(program, "u_uv_offset");
-    u_base = gl.GetUniformLocation(program, "u_base_color");
-    u_has_tex = gl.GetUniformLocation(program, "u_has_texture");
-    u_tex = gl.GetUniformLocation(program, "u_texture");
-    u_sun = gl.GetUniformLocation(program, "u_to_sun_W");
-    u_sun_color = gl.GetUniformLocation(program, "u_sun_color");
-    u_ambient = gl.GetUniformLocation(program, "u_ambient");
-    u_id = gl.GetUniformLocation(program, "u_instance_id");
 
     GLuint rbs[3];
     MakeFramebuffer(&static_fbo, static_rbs);
@@ -159,7 +109,9 @@ struct Renderer::Impl {
     gl.DeleteFramebuffers(1, &fbo);
     gl.DeleteRenderbuffers(3, static_rbs);
     gl.DeleteFramebuffers(1, &static_fbo);
-    gl.DeleteProgram(program);
+    gl.DeleteBuffers(1, &instance_buffer);
+    gl.DeleteProgram(plain.id);
+    gl.DeleteProgram(relief.id);
     gl.DeleteProgram(shadows.program());
   }
 
@@ -182,7 +134,7 @@ struct Renderer::Impl {
 
   int AddAsset(const Asset& asset) {
     context->MakeCurrent();
-    assets.push_back(UploadAsset(gl, asset, &textures));
+    assets.push_back(UploadAsset(gl, asset, &textures, instance_buffer));
     return static_cast<int>(assets.size()) - 1;
   }
 
@@ -264,36 +216,133 @@ struct Renderer::Impl {
     gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
   }
 
-  void Draw(const Eigen::Matrix4d& view_projection, const std::vector<DrawItem>& items,
-            const Lighting& light) {
-    const glm::mat4 vp = ToGlm(view_projection);
-    gl.UseProgram(program);
-    gl.UniformMatrix4fv(u_vp, 1, GL_FALSE, glm::value_ptr(vp));
+  // The frame's uniforms (projection, sun, texture units) of program `p`, made current.
+  void UseFrame(const ProgramSlots& p, const glm::mat4& vp, const Lighting& light) const {
+    gl.UseProgram(p.id);
+    gl.UniformMatrix4fv(p.vp, 1, GL_FALSE, glm::value_ptr(vp));
     const Eigen::Vector3f to_sun = -light.sun_direction_W.normalized();
-    gl.Uniform3f(u_sun, to_sun.x(), to_sun.y(), to_sun.z());
-    gl.Uniform3f(u_sun_color, light.sun_color.x(), light.sun_color.y(), light.sun_color.z());
-    gl.Uniform3f(u_ambient, light.ambient.x(), light.ambient.y(), light.ambient.z());
-    gl.Uniform1i(u_tex, 0);
-    gl.ActiveTexture(GL_TEXTURE0);
+    gl.Uniform3f(p.sun, to_sun.x(), to_sun.y(), to_sun.z());
+    gl.Uniform3f(p.sun_color, light.sun_color.x(), light.sun_color.y(), light.sun_color.z());
+    gl.Uniform3f(p.ambient, light.ambient.x(), light.ambient.y(), light.ambient.z());
+    gl.Uniform1i(p.tex, 0);
+    if (p.relief >= 0) gl.Uniform1i(p.relief, 1);
+    if (p.eye >= 0) gl.Uniform3f(p.eye, eye_W.x(), eye_W.y(), eye_W.z());
+  }
+
+  // Whether the item's bounds lie wholly outside one plane of the view volume (clip space): GL
+  // would clip all of its triangles, so skipping it changes no pixel and saves their vertices.
+  bool OutsideView(const Eigen::Matrix4d& view_projection, const DrawItem& item) const {
+    const GpuAsset& a = assets[static_cast<std::size_t>(item.asset)];
+    if (!(a.lo.x() <= a.hi.x())) return true;  // no vertices
+    const Eigen::Matrix4d M = view_projection * item.X_WA;
+    int outside[6] = {0, 0, 0, 0, 0, 0};  // x < -w, x > w, y < -w, y > w, z < -w, z > w
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector4d q =
+          M * Eigen::Vector4d((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
+                              (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
+      for (int axis = 0; axis < 3; ++axis) {
+        outside[2 * axis] += q[axis] < -q.w() ? 1 : 0;
+        outside[2 * axis + 1] += q[axis] > q.w() ? 1 : 0;
+      }
+    }
+    return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
+  }
+
+  // A run of items drawn as instances of one primitive: instances [first, first + count).
+  struct Batch {
+    const GpuPrimitive* primitive = nullptr;
+    std::size_t first = 0, count = 0;
+  };
+
+  static InstanceData Instance(const DrawItem& item, const GpuPrimitive& p) {
+    InstanceData d{};
+    const glm::mat4 model = ToGlm(item.X_WA);
+    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(model)));
+    const float* m = glm::value_ptr(model);
+    const float* nm = glm::value_ptr(normal_matrix);
+    std::copy(m, m + 16, d.model);
+    std::copy(nm, nm + 9, d.normal_matrix);
+    d.base_color[0] = p.base_color[0] * item.color.x();
+    d.base_color[1] = p.base_color[1] * item.color.y();
+    d.base_color[2] = p.base_color[2] * item.color.z();
+    d.base_color[3] = p.base_color[3];
+    d.uv[0] = item.uv_scale.x();
+    d.uv[1] = item.uv_scale.y();
+    d.uv[2] = item.uv_offset.x();
+    d.uv[3] = item.uv_offset.y();
+    d.id = item.instance_id;
+    return d;
+  }
+
+  // The items in the view as batches, in their order: consecutive items of one single-primitive
+  // asset share a batch (a multi-primitive asset's items draw one by one, primitive by primitive,
+  // as before); their instances in *instances.
+  std::vector<Batch> Batches(const Eigen::Matrix4d& view_projection,
+                             const std::vector<DrawItem>& items) {
+    std::vector<Batch> batches;
+    instances.clear();
+    int last_asset = -1;
     for (const DrawItem& item : items) {
       SILBENCH_THROW_UNLESS(item.asset >= 0 && static_cast<std::size_t>(item.asset) < assets.size(),
                             "bad asset handle " + std::to_string(item.asset));
-      const glm::mat4 model = ToGlm(item.X_WA);
-      const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(model)));
-      gl.UniformMatrix4fv(u_model, 1, GL_FALSE, glm::value_ptr(model));
-      gl.UniformMatrix3fv(u_nm, 1, GL_FALSE, glm::value_ptr(normal_matrix));
-      gl.Uniform2f(u_uv_scale, item.uv_scale.x(), item.uv_scale.y());
-      gl.Uniform2f(u_uv_offset, item.uv_offset.x(), item.uv_offset.y());
-      gl.Uniform1ui(u_id, item.instance_id);
-      for (const GpuPrimitive& p : assets[static_cast<std::size_t>(item.asset)].primitives) {
-        gl.Uniform4f(u_base, p.base_color[0] * item.color.x(), p.base_color[1] * item.color.y(),
-                     p.base_color[2] * item.color.z(), p.base_color[3]);
-        gl.Uniform1i(u_has_tex, p.texture >= 0 ? 1 : 0);
-        if (p.texture >= 0)
-          gl.BindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.texture)]);
-        gl.BindVertexArray(p.vao);
-        gl.DrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
+      if (OutsideView(view_projection, item)) continue;
+      const GpuAsset& a = assets[static_cast<std::size_t>(item.asset)];
+      if (a.primitives.size() == 1 && item.asset == last_asset) {
+        instances.push_back(Instance(item, a.primitives.front()));
+        ++batches.back().count;
+        continue;
       }
+      for (const GpuPrimitive& p : a.primitives) {
+        batches.push_back({&p, instances.size(), 1});
+        instances.push_back(Instance(item, p));
+      }
+      last_asset = a.primitives.size() == 1 ? item.asset : -1;
+    }
+    return batches;
+  }
+
+  void Draw(const Eigen::Matrix4d& view_projection, const std::vector<DrawItem>& items,
+            const Lighting& light) {
+    const std::vector<Batch> batches = Batches(view_projection, items);
+    if (batches.empty()) return;
+    gl.BindBuffer(GL_ARRAY_BUFFER, instance_buffer);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(InstanceData)),
+                  instances.data(), GL_STREAM_DRAW);
+    const glm::mat4 vp = ToGlm(view_projection);
+    UseFrame(plain, vp, light);
+    gl.ActiveTexture(GL_TEXTURE0);
+    const ProgramSlots* current = &plain;
+    bool relief_frame_set = false;
+    for (const Batch& b : batches) {
+      const GpuPrimitive& p = *b.primitive;
+      const ProgramSlots* want = p.per_pixel() ? &relief : &plain;
+      if (want != current) {
+        if (want == &relief && !relief_frame_set) {
+          UseFrame(relief, vp, light);
+          relief_frame_set = true;
+        } else {
+          gl.UseProgram(want->id);
+        }
+        current = want;
+      }
+      gl.Uniform1i(current->has_tex, p.texture >= 0 ? 1 : 0);
+      if (p.texture >= 0)
+        gl.BindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.texture)]);
+      if (current == &relief) {
+        gl.Uniform1i(relief.has_relief, p.relief_texture >= 0 ? 1 : 0);
+        gl.Uniform1f(relief.relief_height, p.relief_height);
+        gl.Uniform1f(relief.specular, p.specular);
+        gl.Uniform1f(relief.shininess, p.shininess);
+        if (p.relief_texture >= 0) {
+          gl.ActiveTexture(GL_TEXTURE1);
+          gl.BindTexture(GL_TEXTURE_2D, textures[static_cast<std::size_t>(p.relief_texture)]);
+          gl.ActiveTexture(GL_TEXTURE0);
+        }
+      }
+      gl.BindVertexArray(p.vao);
+      PointInstanceAttributes(gl, instance_buffer, b.first);
+      gl.DrawElementsInstanced(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr,
+                               static_cast<GLsizei>(b.count));
     }
     gl.BindVertexArray(0);
   }
@@ -429,7 +478,7 @@ struct Renderer::Impl {
       CopyStaticLayer(req.ids, band ? rows : RowBand{});
     }
     Draw(vp, dynamics, light);
-    if (req.rgb) shadows.Draw(gl, vp, dynamics, light, assets);
+    if (req.rgb) shadows.Draw(gl, vp, dynamics, light, assets, instance_buffer);
     const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     gl.DrawBuffers(2, both);
     if (band) gl.Disable(GL_SCISSOR_TEST);
@@ -497,6 +546,7 @@ struct Renderer::Impl {
     CheckRequest(req, out, acc);
     context->MakeCurrent();
     const Eigen::Matrix4d vp = ViewProjection(camera, n, f);
+    eye_W = camera.X_WC.translation().cast<float>();
 
     std::vector<DrawItem> statics;
     std::vector<DrawItem> dynamics;

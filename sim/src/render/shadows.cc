@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "gl_program.h"
+#include "lit_programs.h"
 #include "silbench/core/errors.h"
 
 namespace silbench::sim::render {
@@ -18,7 +19,7 @@ namespace {
 // by the receiver's shadow factor ambient / (ambient + sun * lambert).
 constexpr const char* kShadowVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
-uniform mat4 u_model;
+layout(location = 3) in mat4 i_model;
 uniform mat4 u_shadow;
 uniform mat4 u_view_projection;
 uniform vec4 u_plane;
@@ -26,7 +27,7 @@ uniform vec4 u_bounds[6];
 uniform int u_bound_count;
 out float gl_ClipDistance[7];
 void main() {
-  vec4 world = u_model * vec4(a_position, 1.0);
+  vec4 world = i_model * vec4(a_position, 1.0);
   vec4 flat_h = u_shadow * world;
   vec3 p = flat_h.xyz / flat_h.w;
   for (int i = 0; i < 6; ++i) {
@@ -52,6 +53,29 @@ Eigen::Matrix4d FlattenOnto(const Eigen::Vector4d& plane, const Eigen::Vector3d&
   m.topRightCorner<3, 1>() = -plane.w() * l;
   m(3, 3) = nl;
   return m;
+}
+
+// Whether the shadow of an asset (its bounds) at X_WA, flattened by `flatten` as the shadow
+// shader flattens it (divided by w, then projected), lies wholly outside one plane of the view
+// volume of `view_projection`.
+bool ShadowOutsideView(const Eigen::Matrix4d& view_projection, const Eigen::Matrix4d& flatten,
+                       const Eigen::Matrix4d& X_WA, const GpuAsset& a) {
+  if (!(a.lo.x() <= a.hi.x())) return true;  // no vertices
+  const Eigen::Matrix4d F = flatten * X_WA;
+  int outside[6] = {0, 0, 0, 0, 0, 0};
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector4d f =
+        F * Eigen::Vector4d((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
+                            (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
+    if (f.w() == 0.0) return false;  // (the sun along the plane: nothing to decide here)
+    const Eigen::Vector4d q =
+        view_projection * Eigen::Vector4d(f.x() / f.w(), f.y() / f.w(), f.z() / f.w(), 1.0);
+    for (int axis = 0; axis < 3; ++axis) {
+      outside[2 * axis] += q[axis] < -q.w() ? 1 : 0;
+      outside[2 * axis + 1] += q[axis] > q.w() ? 1 : 0;
+    }
+  }
+  return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
 }
 
 // The sun's share of a receiver's light taken away: ambient / (ambient + sun * lambert), per
@@ -125,7 +149,6 @@ std::vector<Eigen::Vector3d> ClipToHalfSpace(const std::vector<Eigen::Vector3d>&
 
 ShadowPass::ShadowPass(const GlApi& gl)
     : program_(LinkProgram(gl, kShadowVertexShader, kShadowFragmentShader)) {
-  u_model_ = gl.GetUniformLocation(program_, "u_model");
   u_shadow_ = gl.GetUniformLocation(program_, "u_shadow");
   u_view_projection_ = gl.GetUniformLocation(program_, "u_view_projection");
   u_plane_ = gl.GetUniformLocation(program_, "u_plane");
@@ -136,8 +159,42 @@ ShadowPass::ShadowPass(const GlApi& gl)
 
 void ShadowPass::Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection,
                       const std::vector<DrawItem>& items, const Lighting& light,
-                      const std::vector<GpuAsset>& assets) const {
+                      const std::vector<GpuAsset>& assets, GLuint instance_buffer) const {
   if (light.shadow_receivers.empty()) return;
+  // A receiver's casters as instances (only their model matrices are read), consecutive casters
+  // of one single-primitive asset in one draw, as Renderer::Draw batches them; a caster whose
+  // bounds, flattened onto the receiver and projected, lie wholly outside one plane of the view
+  // volume casts no shadow pixel and is left out (the flattened mesh lies within its flattened
+  // bounds' hull).
+  struct Run {
+    const GpuPrimitive* primitive;
+    std::size_t first, count;
+  };
+  std::vector<Run> runs;
+  std::vector<InstanceData> instances;
+  const auto casters = [&](const Eigen::Matrix4d& flatten) {
+    runs.clear();
+    instances.clear();
+    int last_asset = -1;
+    for (const DrawItem& item : items) {
+      if (!item.casts_shadow || item.is_static) continue;
+      const GpuAsset& a = assets.at(static_cast<std::size_t>(item.asset));
+      if (ShadowOutsideView(view_projection, flatten, item.X_WA, a)) continue;
+      InstanceData d{};
+      const glm::mat4 model = ToGlm(item.X_WA);
+      std::copy(glm::value_ptr(model), glm::value_ptr(model) + 16, d.model);
+      if (a.primitives.size() == 1 && item.asset == last_asset) {
+        instances.push_back(d);
+        ++runs.back().count;
+        continue;
+      }
+      for (const GpuPrimitive& p : a.primitives) {
+        runs.push_back({&p, instances.size(), 1});
+        instances.push_back(d);
+      }
+      last_asset = a.primitives.size() == 1 ? item.asset : -1;
+    }
+  };
   const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
   const GLenum only0[] = {GL_COLOR_ATTACHMENT0, GL_NONE};
   gl.DrawBuffers(2, only0);
@@ -157,7 +214,13 @@ void ShadowPass::Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection,
     SILBENCH_THROW_UNLESS(r.bounds.size() <= 6, "a shadow receiver has at most 6 bounds");
     const Eigen::Vector3f factor = ShadowFactor(light, r.plane.head<3>());
     if (factor == Eigen::Vector3f::Ones() || std::abs(r.plane.head<3>().dot(l)) < 1e-6) continue;
-    const glm::mat4 flatten = ToGlm(FlattenOnto(r.plane, l));
+    const Eigen::Matrix4d flatten_d = FlattenOnto(r.plane, l);
+    casters(flatten_d);
+    if (runs.empty()) continue;
+    gl.BindBuffer(GL_ARRAY_BUFFER, instance_buffer);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(InstanceData)),
+                  instances.data(), GL_STREAM_DRAW);
+    const glm::mat4 flatten = ToGlm(flatten_d);
     gl.UniformMatrix4fv(u_shadow_, 1, GL_FALSE, glm::value_ptr(flatten));
     gl.Uniform4f(u_plane_, static_cast<float>(r.plane.x()), static_cast<float>(r.plane.y()),
                  static_cast<float>(r.plane.z()), static_cast<float>(r.plane.w()));
@@ -169,14 +232,11 @@ void ShadowPass::Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection,
     gl.Uniform4fv(u_bounds_, 6, bounds);
     gl.Uniform1i(u_bound_count_, static_cast<GLint>(r.bounds.size()));
     gl.Uniform3f(u_factor_, factor.x(), factor.y(), factor.z());
-    for (const DrawItem& item : items) {
-      if (!item.casts_shadow || item.is_static) continue;
-      const glm::mat4 model = ToGlm(item.X_WA);
-      gl.UniformMatrix4fv(u_model_, 1, GL_FALSE, glm::value_ptr(model));
-      for (const GpuPrimitive& p : assets.at(static_cast<std::size_t>(item.asset)).primitives) {
-        gl.BindVertexArray(p.vao);
-        gl.DrawElements(GL_TRIANGLES, p.index_count, GL_UNSIGNED_INT, nullptr);
-      }
+    for (const Run& run : runs) {
+      gl.BindVertexArray(run.primitive->vao);
+      PointInstanceAttributes(gl, instance_buffer, run.first);
+      gl.DrawElementsInstanced(GL_TRIANGLES, run.primitive->index_count, GL_UNSIGNED_INT, nullptr,
+                               static_cast<GLsizei>(run.count));
     }
   }
   for (int i = 0; i < 7; ++i) gl.Disable(GL_CLIP_DISTANCE0 + static_cast<GLenum>(i));

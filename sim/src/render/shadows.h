@@ -26,17 +26,18 @@ class ShadowPass {
   // The casters' shadows over what is drawn in the bound framebuffer: colour only (ids and depth
   // stay), depth-tested against the frame so that what stands in front of a shadow hides it.
   // Back faces of the flattened casters are culled: a convex caster darkens each shadow pixel
-  // once. `assets` are the renderer's, indexed by DrawItem::asset.
+  // once. `assets` are the renderer's, indexed by DrawItem::asset; the casters' instances go
+  // through `instance_buffer` (the renderer's, which the assets' vertex arrays read).
   void Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection,
             const std::vector<DrawItem>& items, const Lighting& light,
-            const std::vector<GpuAsset>& assets) const;
+            const std::vector<GpuAsset>& assets, GLuint instance_buffer) const;
 
   GLuint program() const { return program_; }
 
  private:
   GLuint program_ = 0;
-  GLint u_model_ = -1, u_shadow_ = -1, u_view_projection_ = -1, u_plane_ = -1, u_bounds_ = -1,
-        u_bound_count_ = -1, u_factor_ = -1;
+  GLint u_shadow_ = -1, u_view_projection_ = -1, u_plane_ = -1, u_bounds_ = -1, u_bound_count_ = -1,
+        u_factor_ = -1;
 };
 
 // Where a box's shadow may fall on `receiver`: the box (its 8 corners, world, homogeneous)

@@ -96,8 +96,17 @@ struct LitchiRgbdConfig {
   void Validate() const;
 };
 
+// How the plants and the orchard are drawn (the scene key `look`): real (sim/src/litchi_look.h:
+// fruits round, ovoid or heart-shaped along their pedicels, their skin plated, mottled and glossy,
+// half-mature ones green with a red blush; the rachis woody; the orchard's ground grass and
+// litter, its sky a gradient with clouds and the sun's disc) or reference (the look before it,
+// kept as the reference: spheres with fruit.gltf's skin in their class colour, thin stems, flat
+// ground and sky).
+enum class LitchiLook { kReference, kReal };
+
 struct LitchiRigConfig {
   std::string assets_dir;  // fruit, stem, leaf and box .gltf
+  LitchiLook look = LitchiLook::kReal;
   StereoRigConfig stereo;
   LitchiRgbdConfig rgbd;
   LightingConfig lighting;

@@ -18,16 +18,17 @@
 
 namespace silbench::sim {
 
-// How the tree is made: grown (a trunk, curving scaffolds, laterals and twigs in a dome crown,
-// leaf rosettes at the twigs' tips, each cluster terminal on a leafy shoot; litchi_tree.h) or
-// sticks (straight poles from one point and horizontal twigs with leaves scattered over the
-// crown's face, the background trees ellipsoids: the tree as it was, kept as the reference).
+// How the tree is made: grown (the default: a trunk, curving scaffolds, laterals and twigs in a
+// dome crown, leaf rosettes at the twigs' tips, each cluster terminal on a leafy shoot;
+// litchi_tree.h) or sticks (straight poles from one point and horizontal twigs with leaves
+// scattered over the crown's face, the background trees ellipsoids: the tree as it was, kept as
+// the reference).
 enum class OrchardTree { kSticks, kGrown };
 
 // The scene file's `orchard:` section.
 struct OrchardConfig {
   bool enabled = false;  // the scene has an orchard: section
-  OrchardTree tree = OrchardTree::kSticks;
+  OrchardTree tree = OrchardTree::kGrown;
   // Cluster anchors: the listed ones (orchard.anchors), else `clusters` drawn on the tree's
   // front face (within crown_width x crown_height around crown_centre, crown_depth deep).
   std::vector<Eigen::Vector3d> anchors;

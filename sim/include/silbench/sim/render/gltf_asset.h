@@ -27,6 +27,14 @@ struct MeshPrimitive {
   std::vector<std::uint32_t> indices;  // triangles
   Eigen::Vector4f base_color{1.0f, 1.0f, 1.0f, 1.0f};
   int texture = -1;  // index into Asset::textures, -1 for none
+  // Surface relief and gloss (built assets only; glTF files load without): a height map (index
+  // into Asset::textures, its red channel 0..255 for 0..relief_height, in the asset frame's
+  // units) that bends the normal per pixel, and a Blinn-Phong highlight of the sun of this
+  // strength and exponent. Either makes the renderer light the primitive per pixel.
+  int relief_texture = -1;
+  float relief_height = 0.0f;
+  float specular = 0.0f;
+  float shininess = 1.0f;
 };
 
 struct Asset {

@@ -9,6 +9,13 @@
 
 namespace silbench::sim::render {
 
+// Uniform in [0, 1) from a hash of h.
+double Hash01(std::uint64_t h);
+
+// Periodic value noise in [0, 1] at (u, v) on a `cells` x `cells` lattice over the unit square,
+// smoothly interpolated. cells > 0 (not checked).
+double ValueNoise(std::uint64_t seed, double u, double v, int cells);
+
 // A size x size RGBA texture (tileable), the same bytes for the same variant.
 // size > 0 (not checked).
 TextureImage ProceduralTexture(std::uint64_t variant, int size = 128);
