@@ -7,6 +7,28 @@
 
 namespace silbench::sim::render {
 
+std::array<Eigen::Vector4d, 8> BoundsCorners(const GpuAsset& a) {
+  std::array<Eigen::Vector4d, 8> c;
+  for (int i = 0; i < 8; ++i) {
+    c[static_cast<std::size_t>(i)] =
+        Eigen::Vector4d((i & 1) ? a.hi.x() : a.lo.x(), (i & 2) ? a.hi.y() : a.lo.y(),
+                        (i & 4) ? a.hi.z() : a.lo.z(), 1.0);
+  }
+  return c;
+}
+
+bool OutsideClipVolume(const std::array<Eigen::Vector4d, 8>& q) {
+  for (int axis = 0; axis < 3; ++axis) {
+    bool below = true, above = true;
+    for (const Eigen::Vector4d& p : q) {
+      below = below && p[axis] < -p.w();
+      above = above && p[axis] > p.w();
+    }
+    if (below || above) return true;
+  }
+  return false;
+}
+
 GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures,
                      GLuint instance_buffer) {
   const int tex_base = static_cast<int>(textures->size());

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "gl_api.h"
@@ -29,6 +30,13 @@ struct GpuAsset {
   std::vector<GpuPrimitive> primitives;
   Eigen::Vector3d lo{0.0, 0.0, 0.0}, hi{0.0, 0.0, 0.0};  // bounds of the vertices, asset frame
 };
+
+// The bounds' 8 corners (asset frame, homogeneous); `a` must have vertices (lo <= hi).
+std::array<Eigen::Vector4d, 8> BoundsCorners(const GpuAsset& a);
+
+// Whether the clip-space points `q` (homogeneous) all lie outside one plane of the view volume
+// (-w <= x, y, z <= w): GL clips everything inside their convex hull, so it draws no pixel.
+bool OutsideClipVolume(const std::array<Eigen::Vector4d, 8>& q);
 
 // Uploads `asset`: its textures are appended to *textures (the renderer's list, shared by every
 // asset) and its primitives name them by their index there; each primitive's vertex array takes

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -235,17 +236,9 @@ struct Renderer::Impl {
     const GpuAsset& a = assets[static_cast<std::size_t>(item.asset)];
     if (!(a.lo.x() <= a.hi.x())) return true;  // no vertices
     const Eigen::Matrix4d M = view_projection * item.X_WA;
-    int outside[6] = {0, 0, 0, 0, 0, 0};  // x < -w, x > w, y < -w, y > w, z < -w, z > w
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector4d q =
-          M * Eigen::Vector4d((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
-                              (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
-      for (int axis = 0; axis < 3; ++axis) {
-        outside[2 * axis] += q[axis] < -q.w() ? 1 : 0;
-        outside[2 * axis + 1] += q[axis] > q.w() ? 1 : 0;
-      }
-    }
-    return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
+    std::array<Eigen::Vector4d, 8> q = BoundsCorners(a);
+    for (Eigen::Vector4d& p : q) p = M * p;
+    return OutsideClipVolume(q);
   }
 
   // A run of items drawn as instances of one primitive: instances [first, first + count).

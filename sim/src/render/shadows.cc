@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -62,20 +63,13 @@ bool ShadowOutsideView(const Eigen::Matrix4d& view_projection, const Eigen::Matr
                        const Eigen::Matrix4d& X_WA, const GpuAsset& a) {
   if (!(a.lo.x() <= a.hi.x())) return true;  // no vertices
   const Eigen::Matrix4d F = flatten * X_WA;
-  int outside[6] = {0, 0, 0, 0, 0, 0};
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector4d f =
-        F * Eigen::Vector4d((c & 1) ? a.hi.x() : a.lo.x(), (c & 2) ? a.hi.y() : a.lo.y(),
-                            (c & 4) ? a.hi.z() : a.lo.z(), 1.0);
+  std::array<Eigen::Vector4d, 8> q = BoundsCorners(a);
+  for (Eigen::Vector4d& p : q) {
+    const Eigen::Vector4d f = F * p;
     if (f.w() == 0.0) return false;  // (the sun along the plane: nothing to decide here)
-    const Eigen::Vector4d q =
-        view_projection * Eigen::Vector4d(f.x() / f.w(), f.y() / f.w(), f.z() / f.w(), 1.0);
-    for (int axis = 0; axis < 3; ++axis) {
-      outside[2 * axis] += q[axis] < -q.w() ? 1 : 0;
-      outside[2 * axis + 1] += q[axis] > q.w() ? 1 : 0;
-    }
+    p = view_projection * Eigen::Vector4d(f.x() / f.w(), f.y() / f.w(), f.z() / f.w(), 1.0);
   }
-  return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
+  return OutsideClipVolume(q);
 }
 
 // The sun's share of a receiver's light taken away: ambient / (ambient + sun * lambert), per
