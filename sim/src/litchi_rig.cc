@@ -72,6 +72,7 @@ struct LitchiRig::Impl {
   Eigen::Vector3d rgbd_velocity = Eigen::Vector3d::Zero();  // m/s, the RGB-D camera's
   // A video (SetRgbdVideo): the auto exposure's setting for the next frame, once metered.
   bool rgbd_video = false;
+  bool rgbd_sensor_depth = true;  // SetRgbdSensorDepth
   std::optional<render::ExposureSetting> rgbd_exposure;
   // The noise banks (millions of draws each), made when a camera first takes a view.
   render::LazyNoiseBank stereo_noise, rgbd_noise;
@@ -420,7 +421,8 @@ RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_see
   const std::vector<render::DrawItem> items = m.Items(scene, 1, &light);
   render::RenderOutput out;
   ImageRgb8 clean;  // the colour before its noise: where the depth camera finds no texture
-  const bool matching = rc.depth.model == render::DepthNoiseConfig::Model::kStereoMatching;
+  const bool matching =
+      m.rgbd_sensor_depth && rc.depth.model == render::DepthNoiseConfig::Model::kStereoMatching;
   if (m.rgbd_cam.physical()) {
     const StillShot shot{&items, &light,         m.config.lighting.illuminance_lux, {}, 0.05,
                          50.0,   m.rgbd_velocity};
@@ -445,16 +447,19 @@ RgbdFrame LitchiRig::RenderRgbd(const LitchiScene& scene, std::uint64_t view_see
                             &out.rgb);
     }
   }
-  DepthImage true_depth = out.depth;
-  const float* gaussian = m.rgbd_noise->Gaussian(StreamSeed(view_seed, 22), out.depth.data.size());
-  if (matching) {
-    render::ApplyStereoDepth(rc.depth, gaussian, StreamSeed(view_seed, 23),
-                             m.rgbd_cam.as_built.intrinsics.fx, clean, &out.depth);
-  } else {
-    render::ApplyDepthNoise(rc.depth, gaussian, &out.depth);
+  DepthImage true_depth = m.rgbd_sensor_depth ? out.depth : std::move(out.depth);
+  if (m.rgbd_sensor_depth) {
+    const float* gaussian =
+        m.rgbd_noise->Gaussian(StreamSeed(view_seed, 22), out.depth.data.size());
+    if (matching) {
+      render::ApplyStereoDepth(rc.depth, gaussian, StreamSeed(view_seed, 23),
+                               m.rgbd_cam.as_built.intrinsics.fx, clean, &out.depth);
+    } else {
+      render::ApplyDepthNoise(rc.depth, gaussian, &out.depth);
+    }
+    f.depth = std::move(out.depth);
   }
   f.rgb = std::move(out.rgb);
-  f.depth = std::move(out.depth);
   f.clusters = ViewTruths(m.rgbd_cam.as_built, scene, out.ids);
   f.truth = WithViewImages(f.clusters.front(), std::move(out.ids), std::move(true_depth));
   return f;
@@ -542,6 +547,7 @@ void LitchiRig::SetRgbdVideo(bool video) {
   impl_->rgbd_video = video;
   impl_->rgbd_exposure.reset();
 }
+void LitchiRig::SetRgbdSensorDepth(bool wanted) { impl_->rgbd_sensor_depth = wanted; }
 void LitchiRig::SetRgbdVelocity(const Eigen::Vector3d& velocity_W) {
   impl_->rgbd_velocity = velocity_W;
 }

@@ -201,5 +201,26 @@ TEST(LitchiCamerasTest, AVideosExposureFollowsFromFrameToFrame) {
   EXPECT_GT(first.exposure_s, 0.0);
 }
 
+// Without the sensor's depth (a consumer of the colour alone, fruit-track) the view leaves its
+// depth empty and is otherwise the same: colour, truths and their depth, byte for byte.
+TEST(LitchiCamerasTest, AViewWithoutTheSensorsDepthIsTheSameColourAndTruth) {
+  Settled s = SettledCluster();
+  LitchiRig rig(s.config.rig, s.config.seed);
+  rig.SetRgbdVelocity({0.15, 0.0, 0.0});  // rolling shutter bands too
+  const RgbdFrame with = rig.RenderRgbd(s.spec, s.pose, s.truth, 4);
+  rig.SetRgbdSensorDepth(false);
+  const RgbdFrame without = rig.RenderRgbd(s.spec, s.pose, s.truth, 4);
+  ASSERT_FALSE(with.depth.empty());
+  EXPECT_TRUE(without.depth.empty());
+  EXPECT_EQ(without.rgb.data, with.rgb.data);
+  EXPECT_EQ(without.truth.ids.data, with.truth.ids.data);
+  EXPECT_EQ(without.truth.depth.data, with.truth.depth.data);
+  ASSERT_EQ(without.clusters.size(), with.clusters.size());
+  EXPECT_EQ(without.clusters.front().fruits.size(), with.clusters.front().fruits.size());
+  EXPECT_NE(with.depth.data, with.truth.depth.data);  // the sensor's depth has its errors
+  rig.SetRgbdSensorDepth(true);
+  EXPECT_EQ(rig.RenderRgbd(s.spec, s.pose, s.truth, 4).depth.data, with.depth.data);
+}
+
 }  // namespace
 }  // namespace silbench::sim

@@ -584,6 +584,58 @@ TEST(RendererTest, RowBandRenderMatchesTheWholeFrame) {
   }
 }
 
+// A frame drawn band by band (as a rolling shutter draws it; each band leaves out what cannot
+// reach its rows) is the whole frame, colour, depth and ids, shadows included: boxes all over
+// the image, some across band edges, each casting a shadow on the floor.
+TEST(RendererTest, BandsThatCullTheirItemsTileTheWholeFrame) {
+  const Asset box = ProjectAsset("box.gltf");
+  const CameraModel cam = SmallCamera({0.4, -2.2, 1.6}, {0, 0.2, 0.2});
+  Renderer r(320, 240);
+  const int a = r.AddAsset(box);
+  Lighting light;
+  light.sun_direction_W = Eigen::Vector3f(0.3f, 1.0f, -1.0f);
+  light.sun_color = Eigen::Vector3f(0.8f, 0.8f, 0.8f);
+  light.ambient = Eigen::Vector3f(0.3f, 0.3f, 0.3f);
+  light.shadow_receivers.push_back(
+      {Eigen::Vector4d(0, 0, 1, 0),
+       {Eigen::Vector4d(0, 1, 0, 3.0), Eigen::Vector4d(0, -1, 0, 3.0)}});
+  std::vector<DrawItem> items(1);
+  items[0].asset = a;  // the floor, top at z = 0
+  items[0].X_WA.block<3, 3>(0, 0) = Eigen::Vector3d(8, 8, 0.1).asDiagonal();
+  items[0].X_WA(2, 3) = -0.05;
+  for (int i = 0; i < 36; ++i) {
+    DrawItem b;
+    b.asset = a;
+    const double h = 0.05 + 0.03 * (i % 7);
+    const Eigen::AngleAxisd turn(0.4 * i, Eigen::Vector3d::UnitZ());
+    b.X_WA.block<3, 3>(0, 0) = turn.toRotationMatrix() * Eigen::Vector3d(0.1, 0.1, h).asDiagonal();
+    b.X_WA.block<3, 1>(0, 3) =
+        Eigen::Vector3d(-0.9 + 0.3 * (i % 6), -0.6 + 0.35 * (i / 6), 0.04 * (i % 5) + 0.5 * h);
+    b.instance_id = static_cast<std::uint16_t>(i + 1);
+    b.casts_shadow = true;
+    b.color = Eigen::Vector3f(0.9f, 0.3f + 0.02f * i, 0.2f);
+    items.push_back(b);
+  }
+  RenderOutput whole;
+  r.Render(cam, 0.05, 20, items, light, {}, &whole);
+  ASSERT_GT(std::count_if(whole.ids.data.begin(), whole.ids.data.end(),
+                          [](std::uint16_t id) { return id > 0; }),
+            2000);
+  for (int bands : {2, 7, 32}) {
+    RenderOutput tiled;
+    tiled.rgb = ImageRgb8(320, 240, 3);
+    tiled.depth = DepthImage(320, 240, 1);
+    tiled.ids = IdImage(320, 240, 1);
+    for (int b = 0; b < bands; ++b) {
+      RenderRequest req{true, true, true, {b * 240 / bands, (b + 1) * 240 / bands}};
+      r.Render(cam, 0.05, 20, items, light, req, &tiled);
+    }
+    EXPECT_TRUE(tiled.rgb.data == whole.rgb.data) << bands << " bands";
+    EXPECT_TRUE(tiled.depth.data == whole.depth.data) << bands << " bands";
+    EXPECT_TRUE(tiled.ids.data == whole.ids.data) << bands << " bands";
+  }
+}
+
 // A band renders depth and ids too, into the rows of full-size images; with
 // whole_if_static_redrawn a changed static layer (new lighting) makes it a whole frame.
 TEST(RendererTest, RowBandOfAllImagesAndWholeFrameWhenTheStaticLayerChanges) {

@@ -233,7 +233,6 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
     frame.index = i;
     frame.t_capture = SecondsToSimTime(t);
     frame.rgb = f.rgb;
-    frame.depth = f.depth;
     frame.camera = f.camera;
     FrameRecord rec;
     rec.t = frame.t_capture;
@@ -257,7 +256,8 @@ SequenceData RunSequence(const bench::LitchiBenchConfig& config, int index, sim:
     }
     s.frames.push_back(std::move(rec));
   };
-  rig->SetRgbdVideo(true);  // one drive: the camera's exposure follows from frame to frame
+  rig->SetRgbdVideo(true);         // one drive: the camera's exposure follows from frame to frame
+  rig->SetRgbdSensorDepth(false);  // the fruit detectors look at the colour only
   std::future<void> perceiving;
   stage.AdvanceTo(0);
   for (int i = 0; i < frames; ++i) {
@@ -444,20 +444,30 @@ FruitTrackResult RunFruitTrackJob(const bench::LitchiBenchConfig& config,
   FruitTrackResult r;
   FruitTrackCounts counts(k.score_thresholds.size());
   io::ProgressLine progress(o.progress);
+  const perception::ByteTrackConfig paper = TrackerAt(k, k.tracker.track_thresh, true);
+  // Sequence q is scored (Table 3's trackers re-run) and its MOT files written on a thread while
+  // q + 1 runs; one at a time and in order, so the counts are those of one thread.
+  std::future<void> scoring;
+  const auto scored = [&](int done) {
+    if (!scoring.valid()) return;
+    scoring.get();
+    progress.Print("fruit-track: %d/%d sequences, %.1f s/sequence", done, o.sequences,
+                   progress.elapsed_s() / done);
+  };
   for (int q = 0; q < o.sequences; ++q) {
     char seq[32];
     std::snprintf(seq, sizeof(seq), "seq_%03d", q);
     if (out && o.images)
       std::filesystem::create_directories(out->Path(std::string("images/") + seq));
-    const perception::ByteTrackConfig paper = TrackerAt(k, k.tracker.track_thresh, true);
-    const SequenceData s =
+    SequenceData s =
         RunSequence(config, q, &rig, *detector, paper, out && o.images ? out.get() : nullptr);
-    const FruitTrackSequence info = ScoreSequence(s, k, paper, &counts);
-    if (out) WriteSequenceMot(config, seq, s, out.get());
-    r.sequences.push_back(info);
-    progress.Print("fruit-track: %d/%d sequences, %.1f s/sequence", q + 1, o.sequences,
-                   progress.elapsed_s() / (q + 1));
+    scored(q);
+    scoring = std::async(std::launch::async, [&, name = std::string(seq), s = std::move(s)] {
+      r.sequences.push_back(ScoreSequence(s, k, paper, &counts));
+      if (out) WriteSequenceMot(config, name, s, out.get());
+    });
   }
+  scored(o.sequences);
   progress.End();
   r.all = bench::TrackingMetricsOf(counts.all);
   r.ripe = bench::TrackingMetricsOf(counts.ripe);

@@ -29,6 +29,18 @@ bool OutsideClipVolume(const std::array<Eigen::Vector4d, 8>& q) {
   return false;
 }
 
+Eigen::Matrix4d RowBandClip(int height, int begin, int end) {
+  constexpr double kMarginRows = 2.0;
+  const double h = static_cast<double>(height);
+  const double lo = 2.0 * (begin - kMarginRows) / h - 1.0;  // window y -> NDC y
+  const double hi = 2.0 * (end + kMarginRows) / h - 1.0;
+  const double centre = 0.5 * (hi + lo), half = 0.5 * (hi - lo);
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m(1, 1) = 1.0 / half;
+  m(1, 3) = -centre / half;
+  return m;
+}
+
 GpuAsset UploadAsset(const GlApi& gl, const Asset& asset, std::vector<GLuint>* textures,
                      GLuint instance_buffer) {
   const int tex_base = static_cast<int>(textures->size());

@@ -38,6 +38,13 @@ std::array<Eigen::Vector4d, 8> BoundsCorners(const GpuAsset& a);
 // (-w <= x, y, z <= w): GL clips everything inside their convex hull, so it draws no pixel.
 bool OutsideClipVolume(const std::array<Eigen::Vector4d, 8>& q);
 
+// Clip coordinates -> the clip coordinates of the sub-volume that draws only framebuffer rows
+// [begin, end) of a `height`-row viewport (with two rows of margin for the rasteriser's
+// rounding): y is scaled and shifted so that those rows span -w..w, x and z stay. A bound that
+// OutsideClipVolume puts outside it after this matrix draws no pixel in the rows, so a
+// scissored band may leave it out.
+Eigen::Matrix4d RowBandClip(int height, int begin, int end);
+
 // Uploads `asset`: its textures are appended to *textures (the renderer's list, shared by every
 // asset) and its primitives name them by their index there; each primitive's vertex array takes
 // its per-instance attributes (lit_programs.h) from `instance_buffer`.

@@ -269,16 +269,16 @@ struct Renderer::Impl {
 
   // The items in the view as batches, in their order: consecutive items of one single-primitive
   // asset share a batch (a multi-primitive asset's items draw one by one, primitive by primitive,
-  // as before); their instances in *instances.
-  std::vector<Batch> Batches(const Eigen::Matrix4d& view_projection,
-                             const std::vector<DrawItem>& items) {
+  // as before); their instances in *instances. `cull`: the clip volume items are tested against
+  // (the view's, or a row band's: RowBandClip).
+  std::vector<Batch> Batches(const Eigen::Matrix4d& cull, const std::vector<DrawItem>& items) {
     std::vector<Batch> batches;
     instances.clear();
     int last_asset = -1;
     for (const DrawItem& item : items) {
       SILBENCH_THROW_UNLESS(item.asset >= 0 && static_cast<std::size_t>(item.asset) < assets.size(),
                             "bad asset handle " + std::to_string(item.asset));
-      if (OutsideView(view_projection, item)) continue;
+      if (OutsideView(cull, item)) continue;
       const GpuAsset& a = assets[static_cast<std::size_t>(item.asset)];
       if (a.primitives.size() == 1 && item.asset == last_asset) {
         instances.push_back(Instance(item, a.primitives.front()));
@@ -295,8 +295,8 @@ struct Renderer::Impl {
   }
 
   void Draw(const Eigen::Matrix4d& view_projection, const std::vector<DrawItem>& items,
-            const Lighting& light) {
-    const std::vector<Batch> batches = Batches(view_projection, items);
+            const Lighting& light, const Eigen::Matrix4d& cull) {
+    const std::vector<Batch> batches = Batches(cull, items);
     if (batches.empty()) return;
     gl.BindBuffer(GL_ARRAY_BUFFER, instance_buffer);
     gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(InstanceData)),
@@ -448,7 +448,7 @@ struct Renderer::Impl {
     gl.Disable(GL_SCISSOR_TEST);  // the cached layer is always whole
     gl.BindFramebuffer(GL_FRAMEBUFFER, static_fbo);
     Clear();
-    Draw(vp, statics, light);
+    Draw(vp, statics, light, vp);
     static_valid = true;
     static_vp = vp;
     static_items = statics;
@@ -459,6 +459,9 @@ struct Renderer::Impl {
   // moving items drawn over it and, for colour, their shadows; with `band`, only `rows`.
   void DrawFrame(const Eigen::Matrix4d& vp, bool has_statics, const std::vector<DrawItem>& dynamics,
                  const Lighting& light, const RenderRequest& req, bool band, const RowBand& rows) {
+    // Only the band's rows are drawn, so what cannot reach them is left out as what lies
+    // outside the view is.
+    const Eigen::Matrix4d cull = band ? RowBandClip(height, rows.begin, rows.end) * vp : vp;
     if (band) {
       // Image row r is framebuffer row r (the projection flips the image).
       gl.Enable(GL_SCISSOR_TEST);
@@ -470,8 +473,8 @@ struct Renderer::Impl {
     } else {
       CopyStaticLayer(req.ids, band ? rows : RowBand{});
     }
-    Draw(vp, dynamics, light);
-    if (req.rgb) shadows.Draw(gl, vp, dynamics, light, assets, instance_buffer);
+    Draw(vp, dynamics, light, cull);
+    if (req.rgb) shadows.Draw(gl, vp, cull, dynamics, light, assets, instance_buffer);
     const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     gl.DrawBuffers(2, both);
     if (band) gl.Disable(GL_SCISSOR_TEST);

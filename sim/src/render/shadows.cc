@@ -152,8 +152,9 @@ ShadowPass::ShadowPass(const GlApi& gl)
 }
 
 void ShadowPass::Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection,
-                      const std::vector<DrawItem>& items, const Lighting& light,
-                      const std::vector<GpuAsset>& assets, GLuint instance_buffer) const {
+                      const Eigen::Matrix4d& cull, const std::vector<DrawItem>& items,
+                      const Lighting& light, const std::vector<GpuAsset>& assets,
+                      GLuint instance_buffer) const {
   if (light.shadow_receivers.empty()) return;
   // A receiver's casters as instances (only their model matrices are read), consecutive casters
   // of one single-primitive asset in one draw, as Renderer::Draw batches them; a caster whose
@@ -173,7 +174,7 @@ void ShadowPass::Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection,
     for (const DrawItem& item : items) {
       if (!item.casts_shadow || item.is_static) continue;
       const GpuAsset& a = assets.at(static_cast<std::size_t>(item.asset));
-      if (ShadowOutsideView(view_projection, flatten, item.X_WA, a)) continue;
+      if (ShadowOutsideView(cull, flatten, item.X_WA, a)) continue;
       InstanceData d{};
       const glm::mat4 model = ToGlm(item.X_WA);
       std::copy(glm::value_ptr(model), glm::value_ptr(model) + 16, d.model);

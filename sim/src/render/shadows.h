@@ -27,8 +27,9 @@ class ShadowPass {
   // stay), depth-tested against the frame so that what stands in front of a shadow hides it.
   // Back faces of the flattened casters are culled: a convex caster darkens each shadow pixel
   // once. `assets` are the renderer's, indexed by DrawItem::asset; the casters' instances go
-  // through `instance_buffer` (the renderer's, which the assets' vertex arrays read).
-  void Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection,
+  // through `instance_buffer` (the renderer's, which the assets' vertex arrays read). Casters
+  // whose shadow lies outside the clip volume `cull` (the view's, or a row band's) are left out.
+  void Draw(const GlApi& gl, const Eigen::Matrix4d& view_projection, const Eigen::Matrix4d& cull,
             const std::vector<DrawItem>& items, const Lighting& light,
             const std::vector<GpuAsset>& assets, GLuint instance_buffer) const;
 

@@ -150,6 +150,10 @@ class LitchiRig {
   // (render/imager.h NextExposure), as a running camera's does, without a metering render.
   // false (the default): every view is a still, metered on itself. Either call restarts.
   void SetRgbdVideo(bool video);
+  // false: the RGB-D views that follow leave RgbdFrame::depth empty (the D435's depth field,
+  // rgbd.depth, is not formed; the colour, the truths and their depth are the same as with it),
+  // for a consumer that looks at the colour only. true by default.
+  void SetRgbdSensorDepth(bool wanted);
   std::size_t LastTriangleCount() const;
   std::string RendererDescription() const;
 
