@@ -12,6 +12,7 @@ add_library(silbench_sim
   src/render/gpu_asset.cc
   src/render/shadows.cc
   src/render/motion_blur.cc
+  src/render/fast_blur.cc
   src/render/gltf_validation.cc
   src/render/sensor_noise.cc
   src/render/stereo_depth.cc

@@ -404,6 +404,60 @@ struct TubeBenchRig::Impl {
     return s;
   }
 
+  // The fast blur's plan (render/motion_blur.h FastBlurInto): the rows the moving items and
+  // their shadows cover at the exposure's start, capture and end, and how each moves in it.
+  render::RowBand PlanFastBlur(SimTime t0, SimTime exposure,
+                               const std::vector<render::DrawItem>& items_c,
+                               const render::Lighting& light, render::BlurMotion* motion) const {
+    const BenchSnapshot a = At(t0), b = At(t0 + exposure);
+    const int height = render_camera.intrinsics.height;
+    render::RowBand band{height, 0};
+    std::size_t tris = 0;
+    for (const std::vector<render::DrawItem>& items : {Items(a, &tris), items_c, Items(b, &tris)}) {
+      const render::RowBand r =
+          renderer.DynamicRows(render_camera, config.camera.near, items, light);
+      if (r.end > r.begin) band = {std::min(band.begin, r.begin), std::max(band.end, r.end)};
+    }
+    motion->by_id.clear();
+    motion->other = Eigen::Vector3d(b.belt_position - a.belt_position, 0.0, 0.0);
+    for (const TargetPose& pa : a.targets) {
+      for (const TargetPose& pb : b.targets) {
+        if (pb.id != pa.id || pa.id <= 0) continue;
+        const auto id = static_cast<std::size_t>(pa.id);
+        if (motion->by_id.size() <= id) motion->by_id.resize(id + 1, motion->other);
+        motion->by_id[id] = pb.X_WT.translation() - pa.X_WT.translation();
+      }
+    }
+    return band.end > band.begin ? band : render::RowBand{0, 0};
+  }
+
+  // The sensor's images from what the lens formed: the auto exposure's next setting from their
+  // level, the imager's noise on the colour, the depth camera's on the depth.
+  void Sense(const render::RenderOutput& seen, const render::ExposureSetting& setting,
+             std::int64_t index, SensorFrame* sensor) {
+    const CameraConfig& cc = config.camera;
+    render::RenderOutput out;
+    out.rgb = seen.rgb;
+    out.depth = seen.depth;
+    exposure =
+        render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
+                             config.lighting.illuminance_lux, setting, render::MeanLevel(out.rgb));
+    const auto stream = [&](RandomStream s) {
+      return StreamSeed(seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
+    };
+    const std::array<std::uint16_t, 256> sigma =
+        render::NoiseSigmaQ8(cc.imager, setting.gain, cc.rgb_noise_std);
+    if (sigma[255] > 0) {
+      render::ApplyImagerNoise(
+          sigma, noise.GaussianQ12(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
+    }
+    render::ApplyDepthNoise(
+        cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),
+        &out.depth);
+    sensor->rgb = std::move(out.rgb);
+    sensor->depth = std::move(out.depth);
+  }
+
   RigFrame Next() {
     const std::int64_t index = next_frame++;
     const SimTime t_c = FrameTime(index);
@@ -436,7 +490,8 @@ struct TubeBenchRig::Impl {
     light.sun_color *= scale;
     light.ambient *= scale;
     const BenchSnapshot at_c = At(t_c);
-    const int n = blur ? SubframeCount(setting.exposure_s) : 1;
+    const bool fast = blur && cc.blur_method == CameraConfig::BlurMethod::kFast;
+    const int n = blur && !fast ? SubframeCount(setting.exposure_s) : 1;
     std::vector<render::DrawItem> items_c = Items(at_c, &last_triangles);
     // Rows that differ from the static scenery this frame: where the moving items are at the
     // capture and in every sub-frame. The frame's images are kept from the last one and only the
@@ -444,12 +499,17 @@ struct TubeBenchRig::Impl {
     // the renderer draws the whole frame when its static layer changed (a new exposure).
     const render::RowBand moved_c = renderer.DynamicRows(render_camera, cc.near, items_c, light);
     render::SubframePlan subframes;
-    if (blur) subframes = PlanSubframes(n, t0, t_exp, items_c, light);
+    render::BlurMotion fast_motion;
+    if (fast) {
+      subframes.band = PlanFastBlur(t0, t_exp, items_c, light, &fast_motion);
+    } else if (blur) {
+      subframes = PlanSubframes(n, t0, t_exp, items_c, light);
+    }
     const int height = render_camera.intrinsics.height;
     if (blur && whole_frames) subframes.band = {0, height};
     const render::RowBand moved = Hull(moved_c, subframes.band);
     render::RenderRequest req;
-    req.rgb = !blur || n % 2 == 1;
+    req.rgb = !blur || fast || n % 2 == 1;
     if (moved_last && !whole_frames) req.rows = Hull(moved, *moved_last);  // else the whole frame
     req.whole_if_static_redrawn = true;
     render::RenderOutput& drawn = pinhole_out;
@@ -457,9 +517,13 @@ struct TubeBenchRig::Impl {
         renderer.Render(render_camera, cc.near, cc.far, items_c, light, req, &drawn);
     const auto wall2 = std::chrono::steady_clock::now();
     timing.whole_frames += fresh.begin == 0 && fresh.end == height;
-    if (blur)
+    if (fast) {
+      render::FastBlurInto(render_camera, subframes.band, drawn.depth, drawn.ids,
+                           renderer.StaticLayer(cc.near, cc.far), fast_motion, &drawn.rgb);
+    } else if (blur) {
       render::BlurInto(renderer, render_camera, cc.near, cc.far, subframes, fresh, light,
                        &blur_scratch, &drawn);
+    }
     const auto wall3 = std::chrono::steady_clock::now();
     moved_last = moved;
     render::RenderOutput& seen = warp ? lens_out : pinhole_out;
@@ -471,27 +535,8 @@ struct TubeBenchRig::Impl {
       warp->Depth(drawn.depth, &lens_out.depth, b, e);
       warp->Ids(drawn.ids, &lens_out.ids, b, e);
     }
-    render::RenderOutput out;
-    out.rgb = seen.rgb;
-    out.depth = seen.depth;
     const auto wall4 = std::chrono::steady_clock::now();
-    exposure =
-        render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
-                             config.lighting.illuminance_lux, setting, render::MeanLevel(out.rgb));
-    const auto stream = [&](RandomStream s) {
-      return StreamSeed(seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
-    };
-    const std::array<std::uint16_t, 256> sigma =
-        render::NoiseSigmaQ8(cc.imager, setting.gain, cc.rgb_noise_std);
-    if (sigma[255] > 0) {
-      render::ApplyImagerNoise(
-          sigma, noise.GaussianQ12(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
-    }
-    render::ApplyDepthNoise(
-        cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),
-        &out.depth);
-    frame.sensor.rgb = std::move(out.rgb);
-    frame.sensor.depth = std::move(out.depth);
+    Sense(seen, setting, index, &frame.sensor);
     const auto wall5 = std::chrono::steady_clock::now();
     frame.truth = Truth(at_c, seen.ids);
     const auto wall6 = std::chrono::steady_clock::now();
@@ -522,6 +567,7 @@ std::size_t TubeBenchRig::SceneTriangleCount() const { return impl_->last_triang
 const RigTiming& TubeBenchRig::timing() const { return impl_->timing; }
 int TubeBenchRig::BlurSubframes() const {
   const CameraConfig& cc = impl_->config.camera;
+  if (cc.motion_blur && cc.blur_method == CameraConfig::BlurMethod::kFast) return 1;
   return cc.motion_blur && cc.blur_subframes > 1 ? impl_->SubframeCount(impl_->exposure.exposure_s)
                                                  : 1;
 }

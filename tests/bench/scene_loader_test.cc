@@ -51,6 +51,30 @@ TEST(SceneLoaderTest, BadSetIsNamed) {
   EXPECT_THROW(silbench::testing::LoadBench({"belt.speed.x=1"}), InputError);
 }
 
+// camera.motion_blur: a method (integrate, fast) or a flag (true: the default method, false:
+// off); anything else names the key and the choices.
+TEST(SceneLoaderTest, MotionBlurTakesAMethodOrAFlag) {
+  using M = silbench::sim::CameraConfig::BlurMethod;
+  const auto method = [](const char* v) {
+    return silbench::testing::LoadBench({std::string("camera.motion_blur=") + v}).rig.camera;
+  };
+  EXPECT_TRUE(method("fast").motion_blur);
+  EXPECT_EQ(method("fast").blur_method, M::kFast);
+  EXPECT_TRUE(method("integrate").motion_blur);
+  EXPECT_EQ(method("integrate").blur_method, M::kIntegrate);
+  EXPECT_TRUE(method("true").motion_blur);
+  EXPECT_EQ(method("true").blur_method, M::kIntegrate);  // the default method, for now
+  EXPECT_FALSE(method("false").motion_blur);
+  try {
+    method("sideways");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "camera.motion_blur");
+    EXPECT_NE(std::string(e.what()).find("integrate, fast, true, false"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SceneLoaderTest, MissingFileIsAnInputError) {
   EXPECT_THROW(LoadScene("/nonexistent/scene.yaml"), InputError);
 }

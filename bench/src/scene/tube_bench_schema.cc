@@ -86,6 +86,28 @@ void ReadWorld(YamlReader& r, const YAML::Node& root, sim::BenchWorldConfig* w) 
   }
 }
 
+// camera.motion_blur: integrate, fast, or true (the default method) / false (off).
+Field BlurField(sim::CameraConfig* k) {
+  return {"motion_blur", [k](YamlReader& r, const YAML::Node& m, const std::string& p) {
+            const YAML::Node n = m["motion_blur"];
+            if (!n) return;
+            const std::string key = YamlReader::Join(p, "motion_blur");
+            using M = sim::CameraConfig::BlurMethod;
+            const std::string word = n.IsScalar() ? n.Scalar() : "";
+            if (word == "integrate" || word == "fast") {
+              k->motion_blur = true;
+              k->blur_method = word == "fast" ? M::kFast : M::kIntegrate;
+              return;
+            }
+            bool on = false;
+            if (!n.IsScalar() || !YAML::convert<bool>::decode(n, on)) {
+              r.Fail(key, YamlReader::LineOf(n),
+                     "must be one of integrate, fast, true, false, got '" + word + "'");
+            }
+            k->motion_blur = on;
+          }};
+}
+
 void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
   ReadFields(
       r, n, "camera",
@@ -94,7 +116,7 @@ void ReadCamera(YamlReader& r, const YAML::Node& n, sim::CameraConfig* k) {
        Num("fps", &k->fps), Num("first_frame_time", &k->first_frame_time),
        ExposureModeField(&k->exposure_mode), Num("exposure_ms", &k->exposure_ms),
        Num("gain", &k->gain), Flag("lens_distortion", &k->lens_distortion),
-       Coefficients("distortion", &k->distortion), Flag("motion_blur", &k->motion_blur),
+       Coefficients("distortion", &k->distortion), BlurField(k),
        Int("blur_subframes", &k->blur_subframes), Num("blur_max_step_px", &k->blur_max_step_px),
        Num("rgb_noise_std", &k->rgb_noise_std), Num("near", &k->near), Num("far", &k->far)},
       {"depth", "auto_exposure", "imager"});

@@ -50,4 +50,27 @@ void BlurInto(Renderer& renderer, const CameraModel& camera, double near, double
               const SubframePlan& s, const RowBand& fresh, const Lighting& light,
               BlurScratch* scratch, RenderOutput* out);
 
+// The fast blur's motion over the exposure (start to end, world, metres): a moving pixel of
+// item id k moves with by_id[k] when k indexes it, else with `other` (the belt's surface, and
+// the moving items' shadows, which travel with the belt).
+struct BlurMotion {
+  std::vector<Eigen::Vector3d> by_id;
+  Eigen::Vector3d other = Eigen::Vector3d::Zero();
+};
+
+// The exposure's integral formed from the capture render alone, in `band`'s rows of *rgb (the
+// capture's colour there on entry; `depth` and `ids` are the capture's, `static_layer` the
+// renderer's static layer at the same camera and light). A pixel is moving where the capture
+// differs from the static layer (a moving surface in front of it, or a moving shadow on it).
+// Each moving pixel's image motion over the exposure follows from its depth and its item's
+// motion (pinhole `camera`); while the exposure lasts, pixel p shows what the capture holds at
+// p - s D(p) (s in [-1/2, 1/2], D the motion at p; a pixel that is still takes the motion of
+// the nearest moving pixel of its row) where that is moving, else the static layer at p. Along
+// rows (motion within 0.05 px of horizontal) the integral is exact over the capture's pixels
+// (prefix sums); otherwise it takes samples at most 0.5 px apart. Approximate where surfaces at
+// different depths pass each other (docs/error_sources.md). Deterministic, one thread.
+void FastBlurInto(const CameraModel& camera, const RowBand& band, const DepthImage& depth,
+                  const IdImage& ids, const RenderOutput& static_layer, const BlurMotion& motion,
+                  ImageRgb8* rgb);
+
 }  // namespace silbench::sim::render

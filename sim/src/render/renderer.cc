@@ -44,6 +44,9 @@ struct Renderer::Impl {
   GLuint static_fbo = 0;
   GLuint static_rbs[3] = {0, 0, 0};
   bool static_valid = false;
+  RenderOutput static_copy;  // StaticLayer's read-back
+  bool static_copy_valid = false;
+  double static_copy_near = 0.0, static_copy_far = 0.0;
   bool has_copy_image = false;  // glCopyImageSubData (GL 4.3 / ARB_copy_image)
   Eigen::Matrix4d static_vp = Eigen::Matrix4d::Zero();
   Lighting static_lighting;
@@ -341,57 +344,8 @@ struct Renderer::Impl {
   }
 
   RowBand DynamicRows(const CameraModel& camera, double n, const std::vector<DrawItem>& items,
-                      const Lighting& light) {
-    const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
-    const CameraIntrinsics& k = camera.intrinsics;
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    double v_lo = kInf, v_hi = -kInf;
-    bool anywhere = false;
-    // The rows of a convex region given by its vertices (its projection lies within theirs);
-    // a region wholly above or below the image adds none.
-    const auto add = [&](const std::vector<Eigen::Vector3d>& points) {
-      double lo = kInf, hi = -kInf;
-      for (const Eigen::Vector3d& p : points) {
-        const Eigen::Vector3d pc = X_CW * p;
-        if (pc.z() <= n) {
-          anywhere = true;  // reaches the near plane: anywhere
-          return;
-        }
-        const double v = k.fy * pc.y() / pc.z() + k.cy;
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-      if (hi < -3.0 || lo > height + 3.0) return;
-      v_lo = std::min(v_lo, lo);
-      v_hi = std::max(v_hi, hi);
-    };
-    const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
-    for (const DrawItem& item : items) {
-      if (item.is_static) continue;
-      const GpuAsset& a = assets.at(static_cast<std::size_t>(item.asset));
-      if (!(a.lo.x() <= a.hi.x())) continue;  // no vertices
-      std::vector<Eigen::Vector4d> corners;
-      for (int c = 0; c < 8; ++c) {
-        corners.push_back(item.X_WA * Eigen::Vector4d((c & 1) ? a.hi.x() : a.lo.x(),
-                                                      (c & 2) ? a.hi.y() : a.lo.y(),
-                                                      (c & 4) ? a.hi.z() : a.lo.z(), 1.0));
-      }
-      std::vector<Eigen::Vector3d> box;
-      for (const Eigen::Vector4d& c : corners) box.push_back(c.head<3>() / c.w());
-      add(box);
-      if (!item.casts_shadow) continue;
-      // Its shadow on each receiver (shadows.h).
-      for (const ShadowReceiver& r : light.shadow_receivers) {
-        const std::vector<Eigen::Vector3d> region = ShadowRegion(corners, r, l);
-        if (!region.empty()) add(region);
-      }
-    }
-    if (anywhere) return {0, height};
-    if (!(v_lo <= v_hi)) return {0, 0};
-    // Two rows of margin for the rasteriser's rounding.
-    const int b = static_cast<int>(std::floor(std::max(v_lo, -1.0e6))) - 2;
-    const int e = static_cast<int>(std::ceil(std::min(v_hi, 1.0e6))) + 3;
-    return {std::clamp(b, 0, height), std::clamp(e, 0, height)};
+                      const Lighting& light) const {
+    return DynamicRowsOf(camera, n, items, light, assets, height);
   }
 
   // Rows [y0, y0 + rows) of the colour attachment into the same rows of *rgb. Read as RGBA (the
@@ -450,6 +404,7 @@ struct Renderer::Impl {
     Clear();
     Draw(vp, statics, light, vp);
     static_valid = true;
+    static_copy_valid = false;
     static_vp = vp;
     static_items = statics;
     static_lighting = light;
@@ -532,6 +487,22 @@ struct Renderer::Impl {
     }
   }
 
+  const RenderOutput& StaticLayer(double n, double f) {
+    if (!static_valid) {
+      static_copy = RenderOutput{};
+      return static_copy;
+    }
+    if (static_copy_valid && static_copy_near == n && static_copy_far == f) return static_copy;
+    context->MakeCurrent();
+    gl.BindFramebuffer(GL_FRAMEBUFFER, static_fbo);
+    ReadBack({0, height}, n, f, RenderRequest{true, true, false, {}}, &static_copy, nullptr);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    static_copy_valid = true;
+    static_copy_near = n;
+    static_copy_far = f;
+    return static_copy;
+  }
+
   // With `acc` (a band, RGB only): the band's RGBA values are added into *acc instead of read.
   RowBand Render(const CameraModel& camera, double n, double f, const std::vector<DrawItem>& items,
                  const Lighting& light, const RenderRequest& req, RenderOutput* out,
@@ -581,6 +552,9 @@ void Renderer::RenderAccumulate(const CameraModel& camera, double near, double f
 RowBand Renderer::DynamicRows(const CameraModel& camera, double near,
                               const std::vector<DrawItem>& items, const Lighting& lighting) const {
   return impl_->DynamicRows(camera, near, items, lighting);
+}
+const RenderOutput& Renderer::StaticLayer(double near, double far) {
+  return impl_->StaticLayer(near, far);
 }
 std::string Renderer::Description() const {
   impl_->context->MakeCurrent();  // glGetString answers for the current context

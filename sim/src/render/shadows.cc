@@ -6,6 +6,7 @@
 #include <cmath>
 #include <glm/glm.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <limits>
 #include <utility>
 
 #include "gl_program.h"
@@ -259,6 +260,60 @@ std::vector<Eigen::Vector3d> ShadowRegion(const std::vector<Eigen::Vector4d>& co
   std::vector<Eigen::Vector3d> region = HullOnPlane(flat, receiver.plane.head<3>());
   for (const Eigen::Vector4d& bound : receiver.bounds) region = ClipToHalfSpace(region, bound);
   return region;
+}
+
+RowBand DynamicRowsOf(const CameraModel& camera, double n, const std::vector<DrawItem>& items,
+                      const Lighting& light, const std::vector<GpuAsset>& assets, int height) {
+  const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
+  const CameraIntrinsics& k = camera.intrinsics;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double v_lo = kInf, v_hi = -kInf;
+  bool anywhere = false;
+  // The rows of a convex region given by its vertices (its projection lies within theirs);
+  // a region wholly above or below the image adds none.
+  const auto add = [&](const std::vector<Eigen::Vector3d>& points) {
+    double lo = kInf, hi = -kInf;
+    for (const Eigen::Vector3d& p : points) {
+      const Eigen::Vector3d pc = X_CW * p;
+      if (pc.z() <= n) {
+        anywhere = true;  // reaches the near plane: anywhere
+        return;
+      }
+      const double v = k.fy * pc.y() / pc.z() + k.cy;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    if (hi < -3.0 || lo > height + 3.0) return;
+    v_lo = std::min(v_lo, lo);
+    v_hi = std::max(v_hi, hi);
+  };
+  const Eigen::Vector3d l = light.sun_direction_W.cast<double>().normalized();
+  for (const DrawItem& item : items) {
+    if (item.is_static) continue;
+    const GpuAsset& a = assets.at(static_cast<std::size_t>(item.asset));
+    if (!(a.lo.x() <= a.hi.x())) continue;  // no vertices
+    std::vector<Eigen::Vector4d> corners;
+    for (int c = 0; c < 8; ++c) {
+      corners.push_back(item.X_WA * Eigen::Vector4d((c & 1) ? a.hi.x() : a.lo.x(),
+                                                    (c & 2) ? a.hi.y() : a.lo.y(),
+                                                    (c & 4) ? a.hi.z() : a.lo.z(), 1.0));
+    }
+    std::vector<Eigen::Vector3d> box;
+    for (const Eigen::Vector4d& c : corners) box.push_back(c.head<3>() / c.w());
+    add(box);
+    if (!item.casts_shadow) continue;
+    // Its shadow on each receiver (shadows.h).
+    for (const ShadowReceiver& r : light.shadow_receivers) {
+      const std::vector<Eigen::Vector3d> region = ShadowRegion(corners, r, l);
+      if (!region.empty()) add(region);
+    }
+  }
+  if (anywhere) return {0, height};
+  if (!(v_lo <= v_hi)) return {0, 0};
+  // Two rows of margin for the rasteriser's rounding.
+  const int b = static_cast<int>(std::floor(std::max(v_lo, -1.0e6))) - 2;
+  const int e = static_cast<int>(std::ceil(std::min(v_hi, 1.0e6))) + 3;
+  return {std::clamp(b, 0, height), std::clamp(e, 0, height)};
 }
 
 }  // namespace silbench::sim::render

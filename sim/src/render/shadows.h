@@ -47,4 +47,10 @@ class ShadowPass {
 std::vector<Eigen::Vector3d> ShadowRegion(const std::vector<Eigen::Vector4d>& corners,
                                           const ShadowReceiver& receiver, const Eigen::Vector3d& l);
 
+// Renderer::DynamicRows: the image rows (of `height`) that the non-static items and their
+// shadows on `light`'s receivers may cover (their bounds' projections, two rows of margin);
+// `assets` are the renderer's, indexed by DrawItem::asset.
+RowBand DynamicRowsOf(const CameraModel& camera, double near, const std::vector<DrawItem>& items,
+                      const Lighting& light, const std::vector<GpuAsset>& assets, int height);
+
 }  // namespace silbench::sim::render

@@ -95,7 +95,8 @@ class TubeBenchRig {
   std::string RendererDescription() const;
   std::size_t SceneTriangleCount() const;  // triangles drawn in the last frame's t_capture render
   const RigTiming& timing() const;
-  int BlurSubframes() const;  // sub-frames per exposure (1 without motion blur)
+  int BlurSubframes()
+      const;  // sub-frames per exposure (1 without motion blur or with the fast one)
 
  private:
   struct Impl;

@@ -115,6 +115,12 @@ class Renderer {
   RowBand DynamicRows(const CameraModel& camera, double near, const std::vector<DrawItem>& items,
                       const Lighting& lighting = {}) const;
 
+  // The cached static layer (what the last Render drew of the static items: no moving item, no
+  // shadow) as colour and depth (linearised with `near` and `far` as Render's, 0 where nothing
+  // was drawn); empty images before a Render with static items. Read back once per redraw of
+  // the layer (a changed camera, lighting or static item list), then kept.
+  const RenderOutput& StaticLayer(double near, double far);
+
   std::string Description() const;
   int width() const;
   int height() const;
