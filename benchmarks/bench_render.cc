@@ -1,9 +1,11 @@
 // Benchmark: physics + render of the tube bench per camera frame (RGB + depth + instance ids,
-// noise on), with motion blur off and on; with --perception also the stack of `silbench run`
-// (the scene's perception::TriggerPipeline: detector -> ByteTrack -> PTA) on every frame. Prints
-// per-frame wall-time percentiles.
+// noise on), with motion blur off and on (the scene's method, or integrate and fast: the
+// sub-frames and the one-render blur of docs/error_sources.md); with --perception also the stack of
+// `silbench run` (the scene's perception::TriggerPipeline: detector -> ByteTrack -> PTA) on every
+// frame. Prints per-frame wall-time percentiles.
 //
-// Usage: silbench_bench_render [--frames N] [--blur off|on|both] [--perception] [--scene FILE]
+// Usage: silbench_bench_render [--frames N] [--blur off|on|both|integrate|fast|all] [--perception]
+// [--scene FILE]
 //                              [--set k=v ...]
 // For the one-core figure run it as `taskset -c 0 silbench_bench_render`.
 #include <malloc.h>
@@ -48,14 +50,16 @@ std::optional<int> ParseOptions(int argc, char** argv, Options* o) {
       o->with_perception = true;
     else {
       std::fprintf(stderr,
-                   "usage: %s [--frames N] [--blur off|on|both] [--perception] [--scene FILE] "
+                   "usage: %s [--frames N] [--blur off|on|both|integrate|fast|all] [--perception] "
+                   "[--scene FILE] "
                    "[--set k=v ...]\n",
                    argv[0]);
       return a == "--help" ? 0 : 2;
     }
   }
-  if (o->blur_modes != "off" && o->blur_modes != "on" && o->blur_modes != "both") {
-    std::fprintf(stderr, "--blur must be off, on or both\n");
+  const std::string& b = o->blur_modes;
+  if (b != "off" && b != "on" && b != "both" && b != "integrate" && b != "fast" && b != "all") {
+    std::fprintf(stderr, "--blur must be off, on, both, integrate, fast or all\n");
     return 2;
   }
   if (o->frames < 10) {
@@ -65,8 +69,8 @@ std::optional<int> ParseOptions(int argc, char** argv, Options* o) {
   return std::nullopt;
 }
 
-// One blur mode ("false" or "true"): its table row on stdout, the stages' means on stderr; 1 when
-// a frame came without pixels.
+// One blur mode (a camera.motion_blur value: false, true, integrate, fast): its table row on
+// stdout, the stages' means on stderr; 1 when a frame came without pixels.
 int BenchBlurMode(const Options& opt, const char* blur) {
   const int frames = opt.frames;
   const bool with_perception = opt.with_perception;
@@ -101,8 +105,10 @@ int BenchBlurMode(const Options& opt, const char* blur) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const silbench::benchmarks::FrameStats s = silbench::benchmarks::Summarise(ms);
   std::printf("| %s (%d sub-frames) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
-              std::strcmp(blur, "true") == 0 ? "on" : "off", rig.BlurSubframes(), frames, s.mean,
-              s.p50, s.p90, s.p99, s.max, frames / wall);
+              std::strcmp(blur, "true") == 0    ? "on"
+              : std::strcmp(blur, "false") == 0 ? "off"
+                                                : blur,
+              rig.BlurSubframes(), frames, s.mean, s.p50, s.p90, s.p99, s.max, frames / wall);
   const silbench::sim::RigTiming& t = rig.timing();
   const double per = 1e3 / frames;
   std::fprintf(stderr,
@@ -134,11 +140,14 @@ int main(int argc, char** argv) {
       "| blur | frames | mean ms | p50 ms | p90 ms | p99 ms | max ms | frames/s (1/mean) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   try {
-    for (const char* blur : {"false", "true"}) {
-      if (opt.blur_modes != "both" && (opt.blur_modes == "on") != (std::strcmp(blur, "true") == 0))
-        continue;
+    const std::string& m = opt.blur_modes;
+    std::vector<const char*> modes;
+    if (m == "off" || m == "both" || m == "all") modes.push_back("false");
+    if (m == "on" || m == "both") modes.push_back("true");
+    if (m == "integrate" || m == "all") modes.push_back("integrate");
+    if (m == "fast" || m == "all") modes.push_back("fast");
+    for (const char* blur : modes)
       if (BenchBlurMode(opt, blur) != 0) return 1;
-    }
   } catch (const silbench::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -17,8 +17,10 @@ constexpr double kStillPx = 1e-3;      // motion below this: the pixel stays as 
 struct RowMotion {
   std::vector<std::uint8_t> moving;
   std::vector<double> du, dv;
+  std::vector<int> left;  // scratch: the nearest moving pixel at or left of each
   double reach = 0.0;     // the largest |du| of the row's moving pixels
   bool along_row = true;  // every moving pixel's |dv| below kRowMotionPx
+  int x0 = 0, x1 = 0;     // the pixels the row's blur can change: [x0, x1)
 };
 
 class FastBlur {
@@ -54,10 +56,25 @@ class FastBlur {
     m->dv.assign(static_cast<std::size_t>(w_), 0.0);
     m->reach = 0.0;
     m->along_row = true;
+    int lo = w_, hi = -1;
+    {  // the moving flags, branch-free (it vectorises)
+      const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w_);
+      const float* d = &depth_.data[row];
+      const float* ds = &layer_.depth.data[row];
+      const std::uint8_t* c = &rgb_.data[3 * row];
+      const std::uint8_t* cs = &layer_.rgb.data[3 * row];
+      std::uint8_t* flag = m->moving.data();
+      for (std::size_t x = 0; x < static_cast<std::size_t>(w_); ++x) {
+        flag[x] = static_cast<std::uint8_t>((d[x] != ds[x]) | (c[3 * x] != cs[3 * x]) |
+                                            (c[3 * x + 1] != cs[3 * x + 1]) |
+                                            (c[3 * x + 2] != cs[3 * x + 2]));
+      }
+    }
     for (int x = 0; x < w_; ++x) {
-      if (!Moving(x, y)) continue;
       const auto xi = static_cast<std::size_t>(x);
-      m->moving[xi] = 1;
+      if (!m->moving[xi]) continue;
+      lo = std::min(lo, x);
+      hi = x;
       const float z = depth_.at(x, y);
       if (!(z > 0.0f)) continue;
       const std::uint16_t id = ids_.at(x, y);
@@ -73,12 +90,16 @@ class FastBlur {
     }
     // Still pixels: the motion of the nearest moving pixel (left or right) within the reach.
     const double reach = m->reach + 1.0;
-    std::vector<int> left(static_cast<std::size_t>(w_), -1);
-    for (int x = 0, last = -1; x < w_; ++x) {
+    const int span = static_cast<int>(std::ceil(reach)) + 1;
+    m->x0 = hi < 0 ? 0 : std::max(0, lo - span);
+    m->x1 = hi < 0 ? 0 : std::min(w_, hi + 1 + span);
+    std::vector<int>& left = m->left;
+    left.resize(static_cast<std::size_t>(w_));
+    for (int x = m->x0, last = -1; x < m->x1; ++x) {
       if (m->moving[static_cast<std::size_t>(x)]) last = x;
       left[static_cast<std::size_t>(x)] = last;
     }
-    for (int x = w_ - 1, next = -1; x >= 0; --x) {
+    for (int x = m->x1 - 1, next = -1; x >= m->x0; --x) {
       const auto xi = static_cast<std::size_t>(x);
       if (m->moving[xi]) {
         next = x;
@@ -98,38 +119,61 @@ class FastBlur {
   // row's prefix sums (pixels as boxes, the row's ends extended), the static layer filling what
   // is not moving.
   void AlongRow(int y, const RowMotion& m, std::uint8_t* out) {
-    const auto w = static_cast<std::size_t>(w_);
-    prefix_.assign(4 * (w + 1), 0.0);
+    // Pixels [x0, x1): each one's moving colour and weight (premultiplied), and their running
+    // sums from x0; what lies outside is still (weight 0), or beyond the image's ends.
+    const auto x0 = static_cast<std::size_t>(m.x0), x1 = static_cast<std::size_t>(m.x1);
+    const std::size_t n = x1 - x0;
+    value_.resize(4 * n);
+    prefix_.resize(4 * (n + 1));
     const std::uint8_t* src = &rgb_.data[rgb_.Index(0, y)];
-    for (std::size_t x = 0; x < w; ++x) {
-      const double mv = m.moving[x];
-      for (std::size_t c = 0; c < 3; ++c)
-        prefix_[4 * (x + 1) + c] = prefix_[4 * x + c] + mv * src[3 * x + c];
-      prefix_[4 * (x + 1) + 3] = prefix_[4 * x + 3] + mv;
+    for (std::size_t c = 0; c < 4; ++c) prefix_[c] = 0.0f;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t x = x0 + i;
+      const float mv = m.moving[x];
+      float* v = &value_[4 * i];
+      v[0] = mv * src[3 * x];
+      v[1] = mv * src[3 * x + 1];
+      v[2] = mv * src[3 * x + 2];
+      v[3] = mv;
+      for (std::size_t c = 0; c < 4; ++c) prefix_[4 * (i + 1) + c] = prefix_[4 * i + c] + v[c];
     }
-    // F(t, c): the integral over [0, t] of channel c (3: the moving weight), ends extended.
-    const auto F = [&](double t, std::size_t c) {
-      const auto last = static_cast<double>(w);
-      if (t <= 0.0) {
-        const double v = c < 3 ? m.moving[0] * src[c] : m.moving[0];
-        return t * v;
+    // The integral over [x0, t] of the four channels (pixel k covers [k, k + 1)); the image's
+    // end pixels extend beyond it, the still pixels outside [x0, x1) add nothing.
+    const auto lo = static_cast<double>(x0), hi = static_cast<double>(x1);
+    const bool left_end = x0 == 0, right_end = x1 == static_cast<std::size_t>(w_);
+    const auto integral = [&](double t, double* r) {
+      std::size_t k = 0;
+      double f = 0.0;
+      if (t <= lo) {
+        if (!left_end) {
+          for (std::size_t c = 0; c < 4; ++c) r[c] = 0.0;
+          return;
+        }
+        f = t - lo;  // the first pixel extended to the left
+      } else if (t >= hi) {
+        if (!right_end) {
+          for (std::size_t c = 0; c < 4; ++c) r[c] = prefix_[4 * n + c];
+          return;
+        }
+        k = n - 1;  // the last pixel extended to the right
+        f = t - (hi - 1.0);
+      } else {
+        k = static_cast<std::size_t>(t - lo);
+        f = t - lo - static_cast<double>(k);
       }
-      if (t >= last) {
-        const double v = c < 3 ? m.moving[w - 1] * src[3 * (w - 1) + c] : m.moving[w - 1];
-        return prefix_[4 * w + c] + (t - last) * v;
-      }
-      const auto k = static_cast<std::size_t>(t);
-      const double v = c < 3 ? m.moving[k] * src[3 * k + c] : m.moving[k];
-      return prefix_[4 * k + c] + (t - static_cast<double>(k)) * v;
+      for (std::size_t c = 0; c < 4; ++c) r[c] = prefix_[4 * k + c] + f * value_[4 * k + c];
     };
     const std::uint8_t* layer = &layer_.rgb.data[layer_.rgb.Index(0, y)];
-    for (std::size_t x = 0; x < w; ++x) {
+    for (std::size_t x = x0; x < x1; ++x) {
       const double len = std::abs(m.du[x]);
       if (len < kStillPx) continue;
-      const double a = static_cast<double>(x) + 0.5 - 0.5 * len, b = a + len;
-      const double weight = F(b, 3) - F(a, 3);
+      const double a = static_cast<double>(x) + 0.5 - 0.5 * len;
+      double ia[4], ib[4];
+      integral(a, ia);
+      integral(a + len, ib);
+      const double inv = 1.0 / len, still = len - (ib[3] - ia[3]);
       for (std::size_t c = 0; c < 3; ++c) {
-        const double v = (F(b, c) - F(a, c) + layer[3 * x + c] * (len - weight)) / len;
+        const double v = (ib[c] - ia[c] + layer[3 * x + c] * still) * inv;
         out[3 * x + c] = static_cast<std::uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));
       }
     }
@@ -139,7 +183,7 @@ class FastBlur {
   // moving colour (bilinear, weighted by how much of it moves) over the static layer.
   void Sampled(int y, const RowMotion& m, std::uint8_t* out) const {
     const std::uint8_t* layer = &layer_.rgb.data[layer_.rgb.Index(0, y)];
-    for (int x = 0; x < w_; ++x) {
+    for (int x = m.x0; x < m.x1; ++x) {
       const auto xi = static_cast<std::size_t>(x);
       const double len = std::hypot(m.du[xi], m.dv[xi]);
       if (len < kStillPx) continue;
@@ -191,7 +235,7 @@ class FastBlur {
   const int w_, h_;
   std::vector<Eigen::Vector3d> by_id_;
   Eigen::Vector3d other_;
-  std::vector<double> prefix_;
+  std::vector<float> prefix_, value_;  // AlongRow: row sums are whole numbers < 2^24
 };
 
 }  // namespace
@@ -201,25 +245,32 @@ void FastBlurInto(const CameraModel& camera, const RowBand& band, const DepthIma
                   ImageRgb8* rgb) {
   if (band.end <= band.begin) return;
   const int w = rgb->width;
-  const ImageRgb8 capture = *rgb;  // the rows are read while the blurred ones are written
   const bool have_layer = static_layer.rgb.width == w && static_layer.depth.width == w;
   RenderOutput none;
   if (!have_layer) {  // no static items: every drawn pixel moves, the background is black
     none.rgb = ImageRgb8(w, rgb->height, 3);
     none.depth = DepthImage(w, rgb->height, 1);
   }
-  FastBlur blur(camera, depth, ids, have_layer ? static_layer : none, motion, capture);
+  // The capture is read until every row is blurred: the rows are formed apart, then written.
+  const std::size_t row_bytes = static_cast<std::size_t>(w) * 3;
+  const auto first = static_cast<std::size_t>(band.begin) * row_bytes;
+  std::vector<std::uint8_t> blurred(
+      rgb->data.begin() + static_cast<std::ptrdiff_t>(first),
+      rgb->data.begin() + static_cast<std::ptrdiff_t>(first) +
+          static_cast<std::ptrdiff_t>(static_cast<std::size_t>(band.end - band.begin) * row_bytes));
+  FastBlur blur(camera, depth, ids, have_layer ? static_layer : none, motion, *rgb);
   RowMotion m;
   for (int y = band.begin; y < band.end; ++y) {
     blur.Motion(y, &m);
     if (m.reach < kStillPx && m.along_row) continue;
-    std::uint8_t* out = &rgb->data[rgb->Index(0, y)];
+    std::uint8_t* out = &blurred[static_cast<std::size_t>(y - band.begin) * row_bytes];
     if (m.along_row) {
       blur.AlongRow(y, m, out);
     } else {
       blur.Sampled(y, m, out);
     }
   }
+  std::copy(blurred.begin(), blurred.end(), rgb->data.begin() + static_cast<std::ptrdiff_t>(first));
 }
 
 }  // namespace silbench::sim::render
