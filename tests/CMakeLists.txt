@@ -9,6 +9,7 @@ add_executable(silbench_tests
   io/png_io_test.cc
   sim/physics_test.cc
   sim/render_test.cc
+  sim/renderer_test.cc
   sim/fast_blur_test.cc
   sim/gl_backend_test.cc
   sim/gltf_loader_test.cc
