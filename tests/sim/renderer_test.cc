@@ -1,6 +1,8 @@
 // The renderer itself: the cached static layer is exact, shadows darken their receivers once,
 // and frames drawn in bands of rows (blur sub-frames, a rolling shutter's bands, each culled to
 // its rows) give the whole frame's bytes.
+#include "silbench/sim/render/renderer.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -9,7 +11,6 @@
 #include <vector>
 
 #include "silbench/sim/render/gltf_asset.h"
-#include "silbench/sim/render/renderer.h"
 #include "test_util.h"
 
 namespace silbench::sim::render {
