@@ -1,7 +1,8 @@
 // The fast motion blur (one render, camera.motion_blur: fast) against the sub-frame integration
 // it stands in for (camera.motion_blur: integrate, the reference) on the default tube scene at
-// 0.3, 0.5 and 0.7 m/s: the pixels of the rows where the blur matters, and the boxes the
-// classical and the shipped learned detector find in both.
+// 0.3, 0.5 and 0.7 m/s, and at 0.5 m/s with the camera turned along the belt (motion off the
+// rows): the pixels of the rows where the blur matters, and the boxes the classical and the
+// shipped learned detector find in both.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -32,9 +33,13 @@ struct Frames {
   std::vector<SensorFrame> integrate_frames, fast_frames;
 };
 
-Frames RunBench(const std::string& speed, int frames) {
-  const std::vector<std::string> base = {"belt.speed=" + speed, "camera.imager.noise=false",
-                                         "targets.first_x=-1.2", "camera.first_frame_time=3.0"};
+// `param`: the belt speed, and " oblique" for a camera turned 18 degrees along the belt (the
+// image motion then leaves the rows: the fast blur's sampled path).
+Frames RunBench(const std::string& param, int frames) {
+  const std::string speed = param.substr(0, param.find(' '));
+  std::vector<std::string> base = {"belt.speed=" + speed, "camera.imager.noise=false",
+                                   "targets.first_x=-1.2", "camera.first_frame_time=3.0"};
+  if (param.find("oblique") != std::string::npos) base.push_back("camera.look_at=[0.3, 0.0, 0.88]");
   Frames out;
   for (const char* blur : {"false", "integrate", "fast"}) {
     std::vector<std::string> o = base;
@@ -155,7 +160,8 @@ TEST_P(FastBlurTest, MatchesTheSubframeIntegrationInPixelsAndBoxes) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Speeds, FastBlurTest, ::testing::Values("0.3", "0.5", "0.7"));
+INSTANTIATE_TEST_SUITE_P(Speeds, FastBlurTest,
+                         ::testing::Values("0.3", "0.5", "0.7", "0.5 oblique"));
 
 }  // namespace
 }  // namespace silbench::sim
