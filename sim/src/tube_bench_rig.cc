@@ -436,12 +436,9 @@ struct TubeBenchRig::Impl {
   void Sense(const render::RenderOutput& seen, const render::ExposureSetting& setting,
              std::int64_t index, SensorFrame* sensor) {
     const CameraConfig& cc = config.camera;
-    render::RenderOutput out;
-    out.rgb = seen.rgb;
-    out.depth = seen.depth;
     exposure =
         render::NextExposure(cc.imager, cc.auto_exposure, cc.exposure_mode,
-                             config.lighting.illuminance_lux, setting, render::MeanLevel(out.rgb));
+                             config.lighting.illuminance_lux, setting, render::MeanLevel(seen.rgb));
     const auto stream = [&](RandomStream s) {
       return StreamSeed(seed, static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(index));
     };
@@ -449,13 +446,15 @@ struct TubeBenchRig::Impl {
         render::NoiseSigmaQ8(cc.imager, setting.gain, cc.rgb_noise_std);
     if (sigma[255] > 0) {
       render::ApplyImagerNoise(
-          sigma, noise.GaussianQ12(stream(RandomStream::kRgbNoise), out.rgb.data.size()), &out.rgb);
+          sigma, noise.GaussianQ12(stream(RandomStream::kRgbNoise), seen.rgb.data.size()), seen.rgb,
+          &sensor->rgb);
+    } else {
+      sensor->rgb = seen.rgb;
     }
+    sensor->depth = seen.depth;
     render::ApplyDepthNoise(
-        cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), out.depth.data.size()),
-        &out.depth);
-    sensor->rgb = std::move(out.rgb);
-    sensor->depth = std::move(out.depth);
+        cc.depth, noise.Gaussian(stream(RandomStream::kDepthNoise), sensor->depth.data.size()),
+        &sensor->depth);
   }
 
   RigFrame Next() {

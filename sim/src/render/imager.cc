@@ -108,18 +108,45 @@ std::array<std::uint16_t, 256> NoiseSigmaQ8(const ImagerConfig& imager, double g
   return sigma;
 }
 
+namespace {
+
+// `n` samples from `in` to `out` (which may be `in`). The level's sigma is gathered into a small
+// buffer first (a table lookup no SIMD unit of the baseline ISA does), so that the arithmetic
+// runs as one vectorised loop: 16-bit products split into their halves, no 32-bit multiply.
+void NoiseSamples(const std::uint16_t* sigma_q8, const std::int16_t* z_q12, const std::uint8_t* in,
+                  std::uint8_t* out, std::size_t n) {
+  constexpr std::size_t kChunk = 2048;
+  alignas(64) std::uint16_t s[kChunk];
+  for (std::size_t i0 = 0; i0 < n; i0 += kChunk) {
+    const std::size_t m = std::min(kChunk, n - i0);
+    const std::uint8_t* a = in + i0;
+    std::uint8_t* b = out + i0;
+    const std::int16_t* z = z_q12 + i0;
+    for (std::size_t i = 0; i < m; ++i) s[i] = sigma_q8[a[i]];
+    for (std::size_t i = 0; i < m; ++i) {
+      // |sigma_q8 * z_q12| < 65536 * 20480 < 2^31. floor(x + 0.5) of the noise in DN (prod is
+      // DN * 2^20); the arithmetic shift floors.
+      const std::int32_t prod = static_cast<std::int32_t>(s[i]) * z[i];
+      const int dn = (prod + (1 << 19)) >> 20;
+      const int v = a[i] + dn;
+      b[i] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+    }
+  }
+}
+
+}  // namespace
+
 void ApplyImagerNoise(const std::array<std::uint16_t, 256>& sigma_q8, const std::int16_t* z_q12,
                       ImageRgb8* rgb) {
-  std::uint8_t* p = rgb->data.data();
-  const std::size_t n = rgb->data.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    // |sigma_q8 * z_q12| < 65536 * 20480 < 2^31. floor(x + 0.5) of the noise in DN (prod is
-    // DN * 2^20); the arithmetic shift floors.
-    const std::int32_t prod = static_cast<std::int32_t>(sigma_q8[p[i]]) * z_q12[i];
-    const int dn = (prod + (1 << 19)) >> 20;
-    const int v = p[i] + dn;
-    p[i] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+  NoiseSamples(sigma_q8.data(), z_q12, rgb->data.data(), rgb->data.data(), rgb->data.size());
+}
+
+void ApplyImagerNoise(const std::array<std::uint16_t, 256>& sigma_q8, const std::int16_t* z_q12,
+                      const ImageRgb8& in, ImageRgb8* out) {
+  if (out->width != in.width || out->height != in.height || out->channels != in.channels) {
+    *out = ImageRgb8(in.width, in.height, in.channels);
   }
+  NoiseSamples(sigma_q8.data(), z_q12, in.data.data(), out->data.data(), in.data.size());
 }
 
 }  // namespace silbench::sim::render

@@ -117,9 +117,7 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, const float* gaussian, Dept
   const auto lo = static_cast<float>(config.min_range);
   const auto hi = static_cast<float>(config.max_range);
   if (!config.enabled) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (z[i] < lo || z[i] > hi) z[i] = 0.0f;
-    }
+    for (std::size_t i = 0; i < n; ++i) z[i] = ((z[i] < lo) | (z[i] > hi)) ? 0.0f : z[i];
     return;
   }
   const auto k = static_cast<float>(config.subpixel / (DepthFocalPx(config, w) * config.baseline));
@@ -133,13 +131,15 @@ void ApplyDepthNoise(const DepthNoiseConfig& config, const float* gaussian, Dept
       const float noisy = v + v * v * k * gaussian[i];
       const float quantised =
           q * static_cast<float>(static_cast<std::int32_t>(noisy * inv_q + 0.5f));
-      z[i] = (v > 0.0f && quantised >= lo && quantised <= hi) ? quantised : 0.0f;
+      const bool keep = (v > 0.0f) & (quantised >= lo) & (quantised <= hi);
+      z[i] = keep ? quantised : 0.0f;
     }
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       const float v = z[i];
       const float noisy = v + v * v * k * gaussian[i];
-      z[i] = (v > 0.0f && noisy >= lo && noisy <= hi) ? noisy : 0.0f;
+      const bool keep = (v > 0.0f) & (noisy >= lo) & (noisy <= hi);
+      z[i] = keep ? noisy : 0.0f;
     }
   }
 }

@@ -99,5 +99,8 @@ std::array<std::uint16_t, 256> NoiseSigmaQ8(const ImagerConfig& imager, double g
 // `z_q12` must hold rgb->data.size() values (not checked).
 void ApplyImagerNoise(const std::array<std::uint16_t, 256>& sigma_q8, const std::int16_t* z_q12,
                       ImageRgb8* rgb);
+// The same into `out` (resized to `in`'s shape): one pass instead of a copy and the noise.
+void ApplyImagerNoise(const std::array<std::uint16_t, 256>& sigma_q8, const std::int16_t* z_q12,
+                      const ImageRgb8& in, ImageRgb8* out);
 
 }  // namespace silbench::sim::render
