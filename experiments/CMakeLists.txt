@@ -12,6 +12,7 @@ add_library(silbench_experiments
   src/build_info.cc
   src/calibrate/calibrate.cc
   src/calibrate/calibrate_evaluators.cc
+  src/calibrate/box_search.cc
   src/calibrate/calibrate_fit.cc
   src/calibrate/calibrate_html.cc
   src/calibrate/calibrate_record.cc

@@ -94,8 +94,8 @@ camera:                        # RealSense D455 RGB with aligned depth
   # reported intrinsics carry it; perception.undistort says whether the stack undistorts.
   lens_distortion: true
   distortion: [-0.0565, 0.0682, 0.00037, 0.00069, -0.0218]
-  motion_blur: true            # integrate (sub-frames, the reference; `true` is it for now), fast
-                               #   (one render: docs/error_sources.md), or false
+  motion_blur: fast            # fast (one render: docs/error_sources.md), integrate (sub-frames,
+                               #   the reference), true (= fast) or false
   blur_subframes: 8            # at most; fewer when the belt moves less than
   blur_max_step_px: 0.5        #   this many pixels between sub-frames
   rgb_noise_std: 0.0           # DN, extra additive noise on top of the imager's

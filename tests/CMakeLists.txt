@@ -54,6 +54,7 @@ add_executable(silbench_tests
   experiments/check_test.cc
   experiments/worker_pool_test.cc
   experiments/calibrate_test.cc
+  experiments/box_search_test.cc
   experiments/dut_run_test.cc)
 # The suites mirror the modules (tests/<module>/); test_util.h is shared by all.
 target_include_directories(silbench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -63,7 +63,7 @@ TEST(SceneLoaderTest, MotionBlurTakesAMethodOrAFlag) {
   EXPECT_TRUE(method("integrate").motion_blur);
   EXPECT_EQ(method("integrate").blur_method, M::kIntegrate);
   EXPECT_TRUE(method("true").motion_blur);
-  EXPECT_EQ(method("true").blur_method, M::kIntegrate);  // the default method, for now
+  EXPECT_EQ(method("true").blur_method, M::kFast);  // the default method
   EXPECT_FALSE(method("false").motion_blur);
   try {
     method("sideways");

@@ -6,6 +6,7 @@
 
 #include <set>
 
+#include "silbench/bench/scene/scene_loader.h"
 #include "silbench/core/errors.h"
 #include "silbench/core/random.h"
 #include "silbench/experiments/report/plot.h"
@@ -101,6 +102,33 @@ TEST(ExperimentTest, VariantsCrossTheGridPairedWithTheirOverrides) {
   EXPECT_DOUBLE_EQ(ideal.rig.world.belt.speed, 0.5);
 }
 
+// The main job's experiment: the committed calibration as a variant ({set_file: ...}) beside the
+// physics-only bench, both on table5.yaml's seeds.
+TEST(ExperimentTest, AVariantTakesASetFilesOverrides) {
+  const Experiment e = LoadExperiment(SourceDir() + "/experiments/table5_calibrated.yaml");
+  const Experiment t5 = LoadExperiment(SourceDir() + "/experiments/table5.yaml");
+  ASSERT_EQ(e.variants.size(), 2u);
+  ASSERT_EQ(e.cells.size(), 18u);
+  const std::string cal =
+      SourceDir() + "/experiments/calibration/trunk_seek_table5/calibrated.yaml";
+  const std::vector<silbench::bench::SetFileEntry> entries = silbench::bench::ReadSetFile(cal);
+  ASSERT_EQ(e.variants[0].overrides.size(), entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    EXPECT_EQ(e.variants[0].overrides[i].key, entries[i].key);
+    EXPECT_EQ(e.variants[0].overrides[i].file, cal);
+  }
+  EXPECT_TRUE(e.variants[1].overrides.empty());
+  for (std::size_t i = 0; i < 9; ++i) {
+    EXPECT_EQ(e.cells[i].seed, t5.cells[i].seed);
+    EXPECT_EQ(e.cells[9 + i].seed, t5.cells[i].seed);
+  }
+  const auto calibrated = experiments::ConfigForCell(e, e.cells[4], false);
+  const auto physics = experiments::ConfigForCell(e, e.cells[9 + 4], false);
+  EXPECT_TRUE(calibrated.pipeline.detector.error_model.enabled);
+  EXPECT_GT(calibrated.pipeline.detector.error_model.bias_x, 0.1);
+  EXPECT_FALSE(physics.pipeline.detector.error_model.enabled);
+}
+
 TEST(ExperimentTest, Sha256MatchesTheStandardVectors) {
   EXPECT_EQ(io::Sha256Hex("abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
@@ -168,7 +196,9 @@ INSTANTIATE_TEST_SUITE_P(
                       "also given under set or grid"},
         BadExperiment{"variant_bad_value.yaml", "", "lighting.illuminance_lux", 7,
                       "must be in [0.1, 200000]"},
-        BadExperiment{"variants_not_map.yaml", "", "variants", 4, "expected a map of names"}),
+        BadExperiment{"variants_not_map.yaml", "", "variants", 4, "expected a map of names"},
+        BadExperiment{"variant_missing_set_file.yaml", "", "variants.calibrated.set_file", 5,
+                      "no such set file"}),
     [](const ::testing::TestParamInfo<BadExperiment>& info) {
       std::string name = info.param.file.substr(0, info.param.file.find('.'));
       return name;

@@ -67,25 +67,30 @@ bool SameFrame(const RigFrame& a, const RigFrame& b) {
 }
 
 // The default scene (blur, lens, imager and depth noise, shadows on) through both backends,
-// frame by frame and interleaved in one process: on llvmpipe the bytes are the same.
+// frame by frame and interleaved in one process, with each blur method: on llvmpipe the bytes are
+// the same.
 TEST(GlBackendTest, EglOnLlvmpipeRendersTheBytesOfOsMesa) {
   if (render::EglGpuAvailable()) GTEST_SKIP() << "a GPU draws other pixels than llvmpipe";
-  silbench::bench::TubeBenchConfig c = LoadBench({"targets.first_x=-0.9", "lighting.shadows=true"});
-  c.rig.gl_backend = render::GlBackend::kOsMesa;
-  TubeBenchRig osmesa(c.rig, c.seed);
-  c.rig.gl_backend = render::GlBackend::kEgl;
-  TubeBenchRig egl(c.rig, c.seed);
-  EXPECT_EQ(osmesa.RendererDescription().rfind("OSMesa", 0), 0u);
-  EXPECT_EQ(egl.RendererDescription().rfind("EGL", 0), 0u);
-  int with_tube = 0;
-  for (int i = 0; i < 6; ++i) {
-    const RigFrame a = osmesa.NextFrame();
-    const RigFrame b = egl.NextFrame();
-    EXPECT_TRUE(SameFrame(a, b)) << "frame " << i;
-    with_tube += !a.truth.objects.empty();
+  for (const char* blur : {"fast", "integrate"}) {
+    silbench::bench::TubeBenchConfig c = LoadBench({"targets.first_x=-0.9", "lighting.shadows=true",
+                                                    std::string("camera.motion_blur=") + blur});
+    c.rig.gl_backend = render::GlBackend::kOsMesa;
+    TubeBenchRig osmesa(c.rig, c.seed);
+    c.rig.gl_backend = render::GlBackend::kEgl;
+    TubeBenchRig egl(c.rig, c.seed);
+    EXPECT_EQ(osmesa.RendererDescription().rfind("OSMesa", 0), 0u);
+    EXPECT_EQ(egl.RendererDescription().rfind("EGL", 0), 0u);
+    int with_tube = 0;
+    for (int i = 0; i < 6; ++i) {
+      const RigFrame a = osmesa.NextFrame();
+      const RigFrame b = egl.NextFrame();
+      EXPECT_TRUE(SameFrame(a, b)) << blur << " frame " << i;
+      with_tube += !a.truth.objects.empty();
+    }
+    EXPECT_GT(with_tube, 0);
+    EXPECT_TRUE(c.rig.camera.motion_blur);
+    EXPECT_EQ(osmesa.BlurSubframes() > 1, std::string(blur) == "integrate");
   }
-  EXPECT_GT(with_tube, 0);
-  EXPECT_GT(osmesa.BlurSubframes(), 1);
 }
 
 }  // namespace

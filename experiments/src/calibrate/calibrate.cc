@@ -3,6 +3,8 @@
 // (calibrate_fit.cc) and the outputs (calibrate_report.cc) together.
 #include "silbench/experiments/calibrate/calibrate.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -280,9 +282,45 @@ CalibrationResults Prepare(const Experiment& e, CalibrateOptions& o) {
                      "nothing to record: a fitted key acts before the detector, so every "
                      "evaluation runs the cells");
   }
-  if (o.max_evals == 0) o.max_evals = static_cast<int>(o.fit.size()) * (r.replayed ? 60 : 20);
+  if (o.max_evals == 0) o.max_evals = static_cast<int>(o.fit.size()) * (r.replayed ? 100 : 20);
   PrepareDir(o.out_dir, Fingerprint(e, o));
   return r;
+}
+
+// Where the fit starts: each key's value on the bench as given (the last --set of it, else the
+// experiment's `set:`, else the scene file), clamped into its range; the range's centre for a key
+// none of them gives as a number.
+std::vector<double> StartValues(const Experiment& e, const CalibrateOptions& o) {
+  std::vector<double> x;
+  YAML::Node scene;
+  try {
+    scene = YAML::LoadFile(e.scene_path);
+  } catch (const YAML::Exception&) {
+    // LoadExperiment read it already; a scene that is gone now starts every key at its centre.
+  }
+  for (const FitKey& k : o.fit) {
+    std::optional<double> v;
+    for (const ExperimentParam& p : e.fixed) {
+      if (p.key == k.key) v = ParseDouble(p.value);
+    }
+    for (const std::string& kv : o.set) {
+      if (kv.rfind(k.key + "=", 0) == 0) v = ParseDouble(kv.substr(k.key.size() + 1));
+    }
+    if (!v && scene) {
+      YAML::Node n = YAML::Clone(scene);
+      std::size_t from = 0;
+      while (n && n.IsMap()) {
+        const std::size_t dot = k.key.find('.', from);
+        const YAML::Node& map = n;
+        n.reset(map[k.key.substr(from, dot == std::string::npos ? dot : dot - from)]);
+        if (dot == std::string::npos) break;
+        from = dot + 1;
+      }
+      if (n && n.IsScalar()) v = ParseDouble(n.Scalar());
+    }
+    x.push_back(v && std::isfinite(*v) ? std::clamp(*v, k.lo, k.hi) : 0.5 * (k.lo + k.hi));
+  }
+  return x;
 }
 
 }  // namespace
@@ -348,7 +386,7 @@ CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opt
   r.uncalibrated = ev->Uncalibrated();
   r.objective_uncalibrated = Objective(r.cells, r.uncalibrated, ones);
 
-  const int refit_evals = std::max(10, o.max_evals / 3);
+  const int refit_evals = std::max(10, o.max_evals / 5);
   const int planned =
       o.max_evals +
       (r.replayed ? (o.bootstrap + static_cast<int>(r.cells.size())) * refit_evals : 0);
@@ -364,10 +402,13 @@ CalibrateOutcome RunCalibration(const Experiment& e, const CalibrateOptions& opt
         Duration(std::max(0, planned - evals) / std::max(rate, 1e-9)).c_str());
     (void)done;
   };
-  r.fit = FitGlobal(*ev, o.fit, r.cells, ones, o.max_evals, [&](int n, double best) {
-    r.history.emplace_back(n, best);
-    progress("fit", n, best);
-  });
+  r.fit = FitGlobal(
+      *ev, o.fit, r.cells, ones, o.max_evals,
+      [&](int n, double best) {
+        r.history.emplace_back(n, best);
+        progress("fit", n, best);
+      },
+      StartValues(e, o), o.search);
   r.calibrated = ev->Evaluate(r.fit.x);
   for (int b = 0; b < o.bootstrap; ++b) {
     const FitResult f = Refit(*ev, o.fit, r.cells, BootstrapWeights(r.cells.size(), b), r.fit.x,

@@ -93,10 +93,12 @@ struct FitResult {
 
 using FitProgress = std::function<void(int evals_in_fit, double best)>;
 
-// The main fit: DIRECT-L over the box, then Sbplx from its best point.
+// The main fit from `start` (the bench's own values, clamped into the ranges): box_search.h
+// SearchBox on the objective, its Err terms' share for the staged search's first stage.
 FitResult FitGlobal(Evaluator& ev, const std::vector<FitKey>& keys,
                     const std::vector<MatchedCell>& cells, const std::vector<double>& weights,
-                    int max_evals, const FitProgress& progress);
+                    int max_evals, const FitProgress& progress, const std::vector<double>& start,
+                    FitSearch search);
 // A refit from `start` (Sbplx only), or, with `from_history`, the best point evaluated so far
 // under these weights (no new evaluations: full runs are too dear to refit).
 FitResult Refit(Evaluator& ev, const std::vector<FitKey>& keys,

@@ -39,11 +39,18 @@ class CalibrateCommand final : public Command {
     sub->add_flag("--quick", options_.quick,
                   "The experiment's quick_targets per cell instead of targets");
     sub->add_option("--max-evals", options_.max_evals,
-                    "Evaluations of the main fit (default: 60 per key when replaying, 20 per key\n"
+                    "Evaluations of the main fit (default: 100 per key when replaying, 20 per key\n"
                     "when every evaluation runs the cells)");
     sub->add_option("--bootstrap", options_.bootstrap,
                     "Refits on bootstrap resamples of the cells, for the fitted values'\n"
                     "uncertainty (0..1000; default 20)");
+    sub->add_option("--search", search_,
+                    "The main fit's search: staged (from the bench's own values: the error\n"
+                    "model's box terms on Err, then the other keys, each scanned over its range,\n"
+                    "then all from several starts) or direct (DIRECT-L from the ranges' centre,\n"
+                    "then Subplex: the search of the calibrations before issue 35)")
+        ->check(CLI::IsMember({"staged", "direct"}))
+        ->default_val("staged");
     sub->add_flag("--record-only", options_.record_only,
                   "Record the cells (all, or --cells) and stop: what the array tasks of\n"
                   "--slurm run")
@@ -57,6 +64,8 @@ class CalibrateCommand final : public Command {
       throw InputError("--jobs", "--jobs", 0, "must be 1..256 (0: one per core)");
     }
     for (const std::string& f : fit_) options_.fit.push_back(experiments::ParseFitKey(f));
+    options_.search =
+        search_ == "direct" ? experiments::FitSearch::kDirect : experiments::FitSearch::kStaged;
     experiments::Experiment experiment = experiments::LoadExperiment(experiment_);
     if (!set_file_.empty()) silbench::experiments::AddSetFile(set_file_, &experiment);
     options_.progress = true;
@@ -102,7 +111,7 @@ class CalibrateCommand final : public Command {
     if (!set_file_.empty()) cal += " --set-file " + ShellQuote(set_file_);
     if (options_.quick) cal += " --quick";
     if (options_.max_evals > 0) cal += " --max-evals " + std::to_string(options_.max_evals);
-    cal += " --bootstrap " + std::to_string(options_.bootstrap);
+    cal += " --bootstrap " + std::to_string(options_.bootstrap) + " --search " + search_;
     jobs.tool = "calibrate";
     jobs.job_name = "silbench-calibrate-" + experiment.name;
     jobs.silbench = SelfPath();
@@ -129,6 +138,7 @@ class CalibrateCommand final : public Command {
   std::string experiment_;
   std::vector<std::string> fit_;
   std::string set_file_;
+  std::string search_ = "staged";
   SlurmArgs slurm_;
   experiments::CalibrateOptions options_;
 };
@@ -137,8 +147,9 @@ class CalibrateCommand final : public Command {
     {35, "calibrate",
      "Fit scene keys (the detector error model, device jitter, exposure, ...) within their\n"
      "ranges so that an experiment's cells match a reference table's Ptrig and Err (e.g. the\n"
-     "paper's Table 5), by NLopt's DIRECT-L then Subplex on fixed seeds. Keys that act after\n"
-     "the detector are fitted by replaying recorded passes (each cell rendered once). Writes\n"
+     "paper's Table 5): each key scanned over its range, then Subplex from several starts, on\n"
+     "fixed seeds. Keys that act after the detector are fitted by replaying recorded passes\n"
+     "(each cell rendered once). Writes\n"
      "DIR/calibrated.yaml (for --set-file), report.html, fit.json (bootstrap uncertainty),\n"
      "cells.csv and loo.csv (each cell predicted by a fit on the others). Resumable.",
      [](CLI::App* sub) { return std::make_unique<CalibrateCommand>(sub); }});

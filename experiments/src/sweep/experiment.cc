@@ -292,8 +292,9 @@ std::vector<Point> ReadCellList(const bench::YamlReader& r, const YAML::Node& ce
   return points;
 }
 
-// `variants:` a map of names to maps of scene overrides ({} for none); the points of the grid,
-// crossed with them (the variant first, slowest).
+// `variants:` a map of names to maps of scene overrides ({} for none; {set_file: FILE} for a set
+// file's, e.g. a calibrated.yaml); the points of the grid, crossed with them (the variant first,
+// slowest).
 std::vector<Point> ReadVariants(const bench::YamlReader& r, const YAML::Node& variants,
                                 const std::set<std::string>& fixed_keys,
                                 const std::vector<Point>& points, Experiment* e) {
@@ -320,7 +321,26 @@ std::vector<Point> ReadVariants(const bench::YamlReader& r, const YAML::Node& va
     if (!kv.second.IsMap() && !kv.second.IsNull()) {
       r.Fail(where, bench::YamlReader::LineOf(kv.second), "expected a map of scene keys to values");
     }
-    if (kv.second.IsMap()) {
+    if (kv.second.IsMap() && kv.second.size() == 1 && kv.second["set_file"]) {
+      // {set_file: FILE}: the overrides of a set file (a calibrated.yaml), resolved against the
+      // experiment file's folder.
+      const YAML::Node f = kv.second["set_file"];
+      const std::string given = r.As<std::string>(f, where + ".set_file", "a file name");
+      const fs::path dir = fs::path(e->path).parent_path();
+      const std::string file =
+          fs::path(given).is_absolute() ? given : (dir / given).lexically_normal().string();
+      if (!fs::is_regular_file(file)) {
+        r.Fail(where + ".set_file", bench::YamlReader::LineOf(f), "no such set file: " + file);
+      }
+      for (const bench::SetFileEntry& o : bench::ReadSetFile(file)) {
+        if (fixed_keys.count(o.key) ||
+            std::find(e->grid_keys.begin(), e->grid_keys.end(), o.key) != e->grid_keys.end()) {
+          r.Fail(where + ".set_file", bench::YamlReader::LineOf(f),
+                 file + " sets " + o.key + ", also given under set or grid");
+        }
+        v.overrides.push_back({o.key, o.value, o.line, file});
+      }
+    } else if (kv.second.IsMap()) {
       for (const auto& o : kv.second) {
         const std::string key = SceneKey(r, o.first, where);
         if (fixed_keys.count(key) ||

@@ -58,6 +58,13 @@ std::string Fingerprint(const Experiment& e, bool quick) {
     if (!p.file.empty()) from_files.push_back(p.key + "=" + p.value);
   }
   if (!from_files.empty()) j["set_file"] = from_files;
+  json variant_files = json::array();  // variants' {set_file: FILE} values
+  for (const ExperimentVariant& v : e.variants) {
+    for (const ExperimentParam& p : v.overrides) {
+      if (!p.file.empty()) variant_files.push_back(v.name + ": " + p.key + "=" + p.value);
+    }
+  }
+  if (!variant_files.empty()) j["variant_set_files"] = variant_files;
   j["build"] = BuildGitCommit();
   return j.dump(2) + "\n";
 }

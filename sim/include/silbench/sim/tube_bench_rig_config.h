@@ -41,14 +41,15 @@ struct CameraConfig {
   // (docs/error_sources.md).
   bool lens_distortion = true;
   std::array<double, 5> distortion{-0.0565, 0.0682, 0.00037, 0.00069, -0.0218};
-  // Motion blur over the exposure (docs/error_sources.md): `integrate` draws sub-frames spread
-  // over it and averages them (the reference); `fast` forms the exposure's integral from the one
-  // capture render, each moving pixel's colour integrated along its image motion (its depth and
-  // its item's velocity) over the static layer (render/motion_blur.h FastBlurInto). The scene
-  // key takes integrate, fast, true (= the default method) or false (off).
+  // Motion blur over the exposure (docs/error_sources.md): `fast` (the default) forms the
+  // exposure's integral from the one capture render, each moving pixel's colour integrated along
+  // its image motion (its depth and its item's velocity) over the static layer
+  // (render/motion_blur.h FastBlurInto); `integrate` draws sub-frames spread over the exposure
+  // and averages them (the reference, 8 renders a frame). The scene key takes fast, integrate,
+  // true (= the default method) or false (off).
   enum class BlurMethod { kIntegrate, kFast };
   bool motion_blur = true;
-  BlurMethod blur_method = BlurMethod::kIntegrate;
+  BlurMethod blur_method = BlurMethod::kFast;
   // Sub-frames averaged over the exposure window: enough that the nearest belt surface moves at
   // most blur_max_step_px between two of them, at most blur_subframes.
   int blur_subframes = 8;

@@ -12,8 +12,9 @@
 //
 // Objective: the mean over the reference cells of ((Err - Err_ref) / (0.3 Err_ref))^2 +
 // ((Ptrig - Ptrig_ref) / 5 points)^2, i.e. in units of the tolerances the project holds a
-// calibration to. Optimiser: NLopt, DIRECT-L over the box of ranges, then Sbplx (Subplex) from its
-// best point; deterministic. Uncertainty: refits on bootstrap resamples of the reference cells;
+// calibration to. Optimiser: from the bench's own values, each key scanned over its range (the
+// box terms first, then the confidence and miss terms), then NLopt's Sbplx (Subplex) from several
+// starts; deterministic. Uncertainty: refits on bootstrap resamples of the reference cells;
 // prediction: leave-one-cell-out refits, each predicting the cell it left out.
 //
 // Output folder (resumable: the recordings and the evaluations of full runs are kept, the fits are
@@ -51,6 +52,10 @@ const std::vector<FitKey>& DefaultFitRanges();
 // Whether a key acts after the detector only (so a fit of it can replay recorded passes).
 bool ActsAfterDetector(const std::string& key);
 
+// The main fit's search (box_search.h SearchBox): staged (the box terms, then the others, then
+// all from several starts: the default), or DIRECT-L then one local search (the search before).
+enum class FitSearch { kStaged, kDirect };
+
 struct CalibrateOptions {
   std::string out_dir;
   std::string reference_path;  // empty: the experiment's `reference`
@@ -58,8 +63,9 @@ struct CalibrateOptions {
   std::vector<std::string> set;  // fixed "key=value" overrides for every evaluation
   bool quick = false;            // the experiment's quick_targets per cell
   int jobs = 0;                  // worker processes (recording, full runs); 0: one per core
-  int max_evals = 0;             // per main fit; 0: 60 per fitted key (20 in simulate mode)
+  int max_evals = 0;             // per main fit; 0: 100 per fitted key (20 in simulate mode)
   int bootstrap = 20;            // refits on resampled cells (0: none)
+  FitSearch search = FitSearch::kStaged;
   bool progress = false;
   // With progress: true rewrites one line on a terminal; false prints a line every 30 s (logs).
   bool progress_tty = true;
