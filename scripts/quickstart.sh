@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The main job on a fresh Debian 12 machine: install dependencies, build, and run the paper's
 # Table 5 experiment (tube diameter x belt speed, 50 tubes per cell, perception scored against
-# the laser beams) into out/table5, printing where the report is.
+# the laser beams) on the calibrated bench and on the physics-only bench side by side
+# (experiments/table5_calibrated.yaml) into out/table5, printing where the report is.
 #
 # Usage: bash scripts/quickstart.sh [--quick]
-#   --quick   5 tubes per cell instead of 50 (about a minute instead of about 5 on 2 cores)
+#   --quick   5 tubes per cell instead of 50 (about a minute instead of about 8 on 2 cores)
 # The sweep resumes if interrupted: run the same command again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,5 +31,5 @@ if [ -f "$out/sweep.json" ] && ! grep -q "\"build\": \"$build\"" "$out/sweep.jso
   mv "$out" "$out.previous"
   echo "quickstart: moved the sweep of an earlier build to $out.previous"
 fi
-build/experiments/silbench sweep experiments/table5.yaml --out "$out" $quick
+build/experiments/silbench sweep experiments/table5_calibrated.yaml --out "$out" $quick
 echo "quickstart: open $out/report.html (results.csv, regression.json, plots/ beside it)"

@@ -1,5 +1,7 @@
 #include "error_budget.h"
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -120,6 +122,66 @@ std::string ErrorBudgetHtml(const Experiment& e, const std::vector<BudgetCell>& 
     h << "</tr>\n";
   }
   h << "</table>\n";
+  return h.str();
+}
+
+std::string VariantsByCellHtml(const Experiment& e, const std::vector<BudgetCell>& cells) {
+  if (e.reference.empty() || e.variants.empty()) return "";
+  // (d, v) -> variant -> (Ptrig, Err, count), means over repeats.
+  std::map<std::pair<double, double>, std::map<std::string, std::array<double, 3>>> at;
+  for (const BudgetCell& c : cells) {
+    std::array<double, 3>& a = at[{c.d_m, c.v_mps}][c.variant];
+    a[0] += c.ptrig;
+    a[1] += c.err_mean_m;
+    a[2] += 1.0;
+  }
+  const auto ref_of = [&](double d_m, double v) -> const ReferenceRow* {
+    for (const ReferenceRow& r : e.reference) {
+      if (std::abs(r.d_cm - 100.0 * d_m) < 1e-6 && std::abs(r.v_mps - v) < 1e-6) return &r;
+    }
+    return nullptr;
+  };
+  std::ostringstream h;
+  h << "<h2>Per cell: the reference and each variant</h2>\n<p>Every (d, v) cell with the "
+       "reference's Ptrig and Err beside each variant's; <b>bold</b>: within the tolerances a "
+       "calibration is held to (Err within 30 % of the reference, Ptrig within 5 points).</p>\n"
+       "<table><tr><th>d (cm)</th><th>v (m/s)</th><th class=\"paper\">Ptrig paper</th>";
+  for (const ExperimentVariant& v : e.variants)
+    h << "<th>Ptrig " << io::XmlEscape(v.name) << "</th>";
+  h << "<th class=\"paper\">Err paper (cm)</th>";
+  for (const ExperimentVariant& v : e.variants) h << "<th>Err " << io::XmlEscape(v.name) << "</th>";
+  h << "</tr>\n";
+  std::map<std::string, std::array<int, 2>> within;  // variant -> (Ptrig, Err) cells within
+  int with_ref = 0;
+  for (const auto& [dv, by] : at) {
+    const ReferenceRow* ref = ref_of(dv.first, dv.second);
+    if (!ref) continue;
+    ++with_ref;
+    h << "<tr><td>" << Num("%g", 100.0 * dv.first) << "</td><td>" << Num("%g", dv.second)
+      << "</td><td class=\"paper\">" << Num("%.0f", ref->ptrig_pct) << "</td>";
+    const auto cell = [&](const std::string& v, int what) -> std::string {
+      const auto it = by.find(v);
+      if (it == by.end()) return "<td>&mdash;</td>";
+      const double n = it->second[2];
+      const double value = what == 0 ? 100.0 * it->second[0] / n : 100.0 * it->second[1] / n;
+      const bool ok = what == 0 ? std::abs(value - ref->ptrig_pct) <= 5.0
+                                : std::abs(value - ref->err_cm) <= 0.3 * ref->err_cm;
+      within[v][static_cast<std::size_t>(what)] += ok;
+      const std::string text = Num(what == 0 ? "%.1f" : "%.2f", value);
+      return "<td>" + (ok ? "<b>" + text + "</b>" : text) + "</td>";
+    };
+    for (const ExperimentVariant& v : e.variants) h << cell(v.name, 0);
+    h << "<td class=\"paper\">" << Num("%.2f", ref->err_cm) << "</td>";
+    for (const ExperimentVariant& v : e.variants) h << cell(v.name, 1);
+    h << "</tr>\n";
+  }
+  h << "<tr><td colspan=\"3\">cells within</td>";
+  for (const ExperimentVariant& v : e.variants)
+    h << "<td>" << within[v.name][0] << " / " << with_ref << "</td>";
+  h << "<td></td>";
+  for (const ExperimentVariant& v : e.variants)
+    h << "<td>" << within[v.name][1] << " / " << with_ref << "</td>";
+  h << "</tr>\n</table>\n";
   return h.str();
 }
 

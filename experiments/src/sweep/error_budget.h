@@ -22,5 +22,10 @@ struct BudgetCell {
 std::string ErrorBudgetCsv(const Experiment& e, const std::vector<BudgetCell>& cells);
 // The same as an HTML section.
 std::string ErrorBudgetHtml(const Experiment& e, const std::vector<BudgetCell>& cells);
+// With a reference table: each (d, v) cell as one row, the reference's Ptrig and Err beside every
+// variant's (for calibrated vs physics-only: what calibration adds, per cell), each value marked
+// where it is within the tolerances a calibration is held to (Err within 30 %, Ptrig within 5
+// points), and the count of such cells per variant. Empty without a reference.
+std::string VariantsByCellHtml(const Experiment& e, const std::vector<BudgetCell>& cells);
 
 }  // namespace silbench::experiments

@@ -101,7 +101,9 @@ std::string ReportHtml(const Experiment& e, const std::vector<CellData>& cells, 
     << " --out DIR" << (quick ? " --quick" : "") << "</code>.</p>\n";
 
   h << ResultsTableHtml(e, cells);
-  if (!e.variants.empty()) h << ErrorBudgetHtml(e, BudgetCells(cells));
+  if (!e.variants.empty()) {
+    h << VariantsByCellHtml(e, BudgetCells(cells)) << ErrorBudgetHtml(e, BudgetCells(cells));
+  }
   h << "<h2>Delay model T(d, v)</h2>\n<p>T = b0 + b1 d + b2 v + b3 d v + b4 d&sup2; + b5 v&sup2; "
        "by least squares, d in m, v in m/s, T in s (<a href=\"regression.json\">"
        "regression.json</a>). The per-cell fit is the paper's (one mean T per cell).</p>\n"
