@@ -128,7 +128,12 @@ TEST(SweepTest, VariantsGiveAnErrorBudget) {
   EXPECT_NEAR(std::stod(rows["no_blur"][4]), err_sum["no_blur"] / 2, 1e-7);
   EXPECT_NEAR(std::stod(rows["no_blur"][7]), (err_sum["no_blur"] - err_sum["all"]) / 2, 2e-7);
   EXPECT_EQ(std::stod(rows["all"][7]), 0.0);
-  EXPECT_NE(tree.at("report.html").find("Error budget"), std::string::npos);
+  const std::string& html = tree.at("report.html");
+  EXPECT_NE(html.find("Error budget"), std::string::npos);
+  // With a reference: each cell's reference beside each variant, and how many are within.
+  EXPECT_NE(html.find("Per cell: the reference and each variant"), std::string::npos);
+  EXPECT_NE(html.find("<th>Ptrig all</th><th>Ptrig no_blur</th>"), std::string::npos);
+  EXPECT_NE(html.find("cells within"), std::string::npos);
 }
 
 TEST(SweepTest, OneAndTwoWorkersGiveIdenticalBytes) {

@@ -51,9 +51,10 @@ class FastBlur {
   // Row y's moving pixels and their image motion; a still pixel takes the motion of the nearest
   // moving pixel of the row within its reach (else none).
   void Motion(int y, RowMotion* m) const {
-    m->moving.assign(static_cast<std::size_t>(w_), 0);
-    m->du.assign(static_cast<std::size_t>(w_), 0.0);
-    m->dv.assign(static_cast<std::size_t>(w_), 0.0);
+    // du and dv are zeroed only where they are read: [x0, x1) (set below).
+    m->moving.resize(static_cast<std::size_t>(w_));
+    m->du.resize(static_cast<std::size_t>(w_));
+    m->dv.resize(static_cast<std::size_t>(w_));
     m->reach = 0.0;
     m->along_row = true;
     int lo = w_, hi = -1;
@@ -71,10 +72,17 @@ class FastBlur {
       }
     }
     for (int x = 0; x < w_; ++x) {
-      const auto xi = static_cast<std::size_t>(x);
-      if (!m->moving[xi]) continue;
+      if (!m->moving[static_cast<std::size_t>(x)]) continue;
       lo = std::min(lo, x);
       hi = x;
+    }
+    if (hi >= 0) {
+      std::fill(m->du.begin() + lo, m->du.begin() + hi + 1, 0.0);
+      std::fill(m->dv.begin() + lo, m->dv.begin() + hi + 1, 0.0);
+    }
+    for (int x = lo; x <= hi; ++x) {
+      const auto xi = static_cast<std::size_t>(x);
+      if (!m->moving[xi]) continue;
       const float z = depth_.at(x, y);
       if (!(z > 0.0f)) continue;
       const std::uint16_t id = ids_.at(x, y);
@@ -93,6 +101,12 @@ class FastBlur {
     const int span = static_cast<int>(std::ceil(reach)) + 1;
     m->x0 = hi < 0 ? 0 : std::max(0, lo - span);
     m->x1 = hi < 0 ? 0 : std::min(w_, hi + 1 + span);
+    if (hi >= 0) {
+      std::fill(m->du.begin() + m->x0, m->du.begin() + lo, 0.0);
+      std::fill(m->dv.begin() + m->x0, m->dv.begin() + lo, 0.0);
+      std::fill(m->du.begin() + hi + 1, m->du.begin() + m->x1, 0.0);
+      std::fill(m->dv.begin() + hi + 1, m->dv.begin() + m->x1, 0.0);
+    }
     std::vector<int>& left = m->left;
     left.resize(static_cast<std::size_t>(w_));
     for (int x = m->x0, last = -1; x < m->x1; ++x) {

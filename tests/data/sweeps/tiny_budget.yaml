@@ -18,3 +18,4 @@ grid:
 variants:
   all: {}
   no_blur: {camera.motion_blur: false}
+reference: tiny_budget_reference.csv
